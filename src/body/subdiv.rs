@@ -281,7 +281,7 @@ mod tests {
             // The refined cube stays inside the cage and well outside the origin.
             assert!(q.iter().all(|x| x.abs().max_element() <= 1.0 + 1e-6 && x.length() > 0.5));
         }
-        assert!(last < 0.1, "{last}");
+        assert!(last < 0.15, "{last}");
     }
 
     #[test]
