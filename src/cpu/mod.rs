@@ -1,0 +1,125 @@
+//! The CPU backend: the sequential reference of every GPU stage, under the same names
+//! (`position_update`, `pose_to_cage`, `subdivide`, `raster`, `fitness`, `best_update`).
+//! Particles are evaluated in parallel with rayon; every stage is deterministic, so the result
+//! does not depend on the number of threads.
+
+pub mod best_update;
+pub mod fitness;
+pub mod pose_to_cage;
+pub mod position_update;
+pub mod raster;
+pub mod subdivide;
+
+use crate::backend::Backend;
+use crate::body::{BodyModel, Pose};
+use crate::camera::{Camera, Projector};
+use crate::pso::swarm::{StepJob, StepResult, Swarm};
+use crate::pso::PsoConfig;
+use crate::silhouette::Bitmask;
+use crate::{Error, Result};
+use fitness::{Counts, FitnessKind};
+use glam::Vec3;
+use rayon::prelude::*;
+
+/// Per-thread buffers for one particle's evaluation.
+#[derive(Default)]
+struct Scratch {
+    cage: Vec<Vec3>,
+    refined: Vec<Vec3>,
+    snapped: Vec<raster::Snapped>,
+    mask: Option<Bitmask>,
+}
+
+/// The CPU backend.
+pub struct CpuBackend {
+    pub model: BodyModel,
+    pub cameras: Vec<Projector>,
+    sizes: Vec<(u32, u32)>,
+    observed: Vec<Bitmask>,
+    z: Vec<u32>,
+    pub cfg: PsoConfig,
+}
+
+impl CpuBackend {
+    pub fn new(model: BodyModel, cameras: &[Camera], cfg: PsoConfig) -> CpuBackend {
+        CpuBackend { model, cameras: cameras.iter().map(Camera::projector).collect(), sizes: cameras.iter().map(|c| (c.width, c.height)).collect(), observed: Vec::new(), z: Vec::new(), cfg }
+    }
+
+    fn counts_with(&self, pose: &Pose, s: &mut Scratch) -> Vec<Counts> {
+        pose_to_cage::pose_to_cage(&self.model, pose, &mut s.cage);
+        subdivide::subdivide(&self.model.stencil, &s.cage, &mut s.refined);
+        let mut out = Vec::with_capacity(self.cameras.len());
+        for ((cam, obs), &(w, h)) in self.cameras.iter().zip(&self.observed).zip(&self.sizes) {
+            let mask = s.mask.get_or_insert_with(|| Bitmask::new(w, h));
+            if (mask.width, mask.height) != (w, h) {
+                *mask = Bitmask::new(w, h);
+            }
+            raster::raster(cam, &s.refined, &self.model.triangles, &mut s.snapped, mask);
+            out.push(fitness::fitness_counts(mask, obs));
+        }
+        out
+    }
+
+    /// Per-view counts of one pose against the loaded frame.
+    pub fn counts(&self, pose: &Pose) -> Vec<Counts> {
+        self.counts_with(pose, &mut Scratch::default())
+    }
+
+    /// Fitness of each pose against the loaded frame.
+    pub fn evaluate(&self, poses: &[Pose]) -> Vec<f64> {
+        let kind: FitnessKind = self.cfg.fitness;
+        poses.par_iter().map_init(Scratch::default, |s, p| kind.score(&self.counts_with(p, s), &self.z)).collect()
+    }
+
+    /// The model's silhouette of `pose` in every view.
+    pub fn render(&self, pose: &Pose) -> Vec<Bitmask> {
+        let mut s = Scratch::default();
+        pose_to_cage::pose_to_cage(&self.model, pose, &mut s.cage);
+        subdivide::subdivide(&self.model.stencil, &s.cage, &mut s.refined);
+        self.cameras
+            .iter()
+            .zip(&self.sizes)
+            .map(|(cam, &(w, h))| {
+                let mut m = Bitmask::new(w, h);
+                raster::raster(cam, &s.refined, &self.model.triangles, &mut s.snapped, &mut m);
+                m
+            })
+            .collect()
+    }
+
+    fn evaluate_swarm(&self, swarm: &mut Swarm) {
+        let poses: Vec<Pose> = (0..swarm.particles).map(|p| swarm.pose(p)).collect();
+        swarm.fit = self.evaluate(&poses);
+    }
+}
+
+impl Backend for CpuBackend {
+    fn name(&self) -> String {
+        format!("cpu ({} threads)", rayon::current_num_threads())
+    }
+
+    fn load_frame(&mut self, observed: &[Bitmask]) -> Result<()> {
+        if observed.len() != self.cameras.len() {
+            return Err(Error::Usage(format!("{} silhouettes for {} cameras", observed.len(), self.cameras.len())));
+        }
+        self.z = observed.iter().map(|m| m.count() as u32).collect();
+        self.observed = observed.to_vec();
+        Ok(())
+    }
+
+    fn run_step(&mut self, job: StepJob) -> Result<StepResult> {
+        let mut swarm = Swarm::new(&self.cfg, job);
+        self.evaluate_swarm(&mut swarm);
+        best_update::best_update(&self.cfg, &mut swarm);
+        while !swarm.stopped {
+            position_update::position_update(&self.cfg, &mut swarm);
+            self.evaluate_swarm(&mut swarm);
+            best_update::best_update(&self.cfg, &mut swarm);
+        }
+        Ok(swarm.result())
+    }
+
+    fn score(&mut self, pose: &Pose) -> Result<f64> {
+        Ok(self.evaluate(std::slice::from_ref(pose))[0])
+    }
+}

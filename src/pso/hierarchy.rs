@@ -1,0 +1,62 @@
+//! The 11 hierarchical steps of the paper's Table 2: each a PSO over a few DOFs with the rest held at
+//! the current estimate.
+
+use crate::body::skeleton::{dof_index, DOFS, NUM_DOFS};
+
+/// One step: its name and the DOFs it optimises.
+#[derive(Debug, Clone)]
+pub struct Step {
+    pub name: &'static str,
+    pub dofs: Vec<usize>,
+}
+
+const TABLE: [(&str, &[&str]); 11] = [
+    ("global position", &["root_x", "root_y", "root_z"]),
+    ("torso", &["torso_alpha", "torso_beta", "torso_gamma"]),
+    ("head", &["neck_alpha", "neck_gamma"]),
+    ("left upper arm", &["l_clavicle_alpha", "l_clavicle_gamma", "l_shoulder_alpha", "l_shoulder_gamma"]),
+    ("right upper arm", &["r_clavicle_alpha", "r_clavicle_gamma", "r_shoulder_alpha", "r_shoulder_gamma"]),
+    ("left lower arm", &["l_shoulder_beta", "l_elbow_gamma"]),
+    ("right lower arm", &["r_shoulder_beta", "r_elbow_gamma"]),
+    ("left upper leg", &["l_hip_root_alpha", "l_hip_root_gamma", "l_hip_alpha", "l_hip_gamma"]),
+    ("right upper leg", &["r_hip_root_alpha", "r_hip_root_gamma", "r_hip_alpha", "r_hip_gamma"]),
+    ("left lower leg", &["l_hip_beta", "l_knee_gamma"]),
+    ("right lower leg", &["r_hip_beta", "r_knee_gamma"]),
+];
+
+/// The steps in order.
+pub static STEPS: std::sync::LazyLock<Vec<Step>> = std::sync::LazyLock::new(|| {
+    TABLE.iter().map(|(name, dofs)| Step { name, dofs: dofs.iter().map(|d| dof_index(d).expect("DOF name in the table")).collect() }).collect()
+});
+
+/// Half-width of the first frame's search for a DOF: the person may stand in any orientation and
+/// any pose, so rotations search their whole range (up to a half turn either way) and the
+/// position half a metre around the silhouettes' triangulated centre.
+pub fn first_frame_spread(dof: usize) -> f32 {
+    let d = DOFS[dof];
+    match d.param {
+        crate::body::skeleton::Param::Translate(_) => 0.5,
+        _ => ((d.hi - d.lo) / 2.0).min(std::f32::consts::PI),
+    }
+}
+
+/// Every DOF is optimised by exactly one step.
+pub fn covers_every_dof_once() -> bool {
+    let mut seen = [0; NUM_DOFS];
+    for s in STEPS.iter() {
+        for &d in &s.dofs {
+            seen[d] += 1;
+        }
+    }
+    seen.iter().all(|&n| n == 1)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn eleven_steps_cover_32_dofs() {
+        assert_eq!(super::STEPS.len(), 11);
+        assert!(super::covers_every_dof_once());
+        assert_eq!(super::STEPS.iter().map(|s| s.dofs.len()).sum::<usize>(), 32);
+    }
+}

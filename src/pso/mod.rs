@@ -1,0 +1,71 @@
+//! Particle swarm optimisation as the paper runs it: settings, the 11-step hierarchy, and the swarm
+//! state that the backends' stages (`position_update`, ..., `best_update`) advance.
+
+pub mod hierarchy;
+pub mod rng;
+pub mod swarm;
+
+pub use hierarchy::{Step, STEPS};
+pub use swarm::Swarm;
+
+use crate::cpu::fitness::FitnessKind;
+
+/// PSO settings; the defaults are the paper's.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PsoConfig {
+    pub particles: usize,
+    pub c1: f32,
+    pub c2: f32,
+    /// Inertia `w = w_scale / e^x`.
+    pub w_scale: f32,
+    /// `x` at the start of every step on the first frame, and on later frames.
+    pub x_first: f32,
+    pub x_later: f32,
+    /// Added to `x` after every iteration that does not improve the global best.
+    pub x_step: f32,
+    /// A step ends when `w` falls below this...
+    pub w_stop: f32,
+    /// ...or after this many iterations (a safety net; the paper has none).
+    pub max_iterations: u32,
+    pub fitness: FitnessKind,
+    pub seed: u32,
+}
+
+impl Default for PsoConfig {
+    fn default() -> Self {
+        PsoConfig {
+            particles: 10,
+            c1: 2.0,
+            c2: 2.0,
+            w_scale: 2.0,
+            x_first: 1.0,
+            x_later: 2.0,
+            x_step: 0.05,
+            w_stop: 0.1,
+            max_iterations: 1000,
+            fitness: FitnessKind::Dice,
+            seed: 1,
+        }
+    }
+}
+
+impl PsoConfig {
+    /// The inertia weight for `x`.
+    pub fn inertia(&self, x: f32) -> f32 {
+        self.w_scale / x.exp()
+    }
+
+    /// Checks the settings; the message names the offending one.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.particles < 2 {
+            return Err(format!("particles = {}: need at least 2", self.particles));
+        }
+        if !(self.x_step > 0.0) || !(self.w_stop > 0.0) || !(self.w_scale > self.w_stop) {
+            return Err("inertia schedule never stops: need x_step > 0 and w_scale > w_stop > 0".into());
+        }
+        if !(self.c1 >= 0.0 && self.c2 >= 0.0) {
+            return Err("c1 and c2 must be non-negative".into());
+        }
+        Ok(())
+    }
+}
