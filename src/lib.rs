@@ -10,3 +10,5 @@ pub mod pso;
 pub mod silhouette;
 
 pub use error::{Error, Result};
+pub mod capture;
+pub mod synth;

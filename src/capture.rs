@@ -1,0 +1,146 @@
+//! A capture on disk: `calibration.toml`, `silhouettes/<camera>/<frame>.png`, and for synthetic
+//! captures `ground_truth.json`. Loading checks everything before anything is tracked, so that a
+//! bad capture fails at once with the file and the fault named.
+
+use crate::body::skeleton::{Pose, JOINT_NAMES};
+use crate::camera::{calibration, Camera};
+use crate::error::{read_text, Error, Result};
+use crate::silhouette::Bitmask;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Ground truth of a synthetic capture.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct GroundTruth {
+    pub fps: f64,
+    pub joint_names: Vec<String>,
+    pub frames: Vec<TruthFrame>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct TruthFrame {
+    pub frame: String,
+    pub pose: Pose,
+    /// Joint positions in metres, in `joint_names` order.
+    pub joints: Vec<[f32; 3]>,
+}
+
+impl GroundTruth {
+    pub fn load(path: &Path) -> Result<GroundTruth> {
+        let gt: GroundTruth = serde_json::from_str(&read_text(path)?).map_err(|e| Error::invalid(path, format!("not a ground-truth file: {e}")))?;
+        if gt.joint_names.len() != JOINT_NAMES.len() || gt.frames.iter().any(|f| f.joints.len() != JOINT_NAMES.len()) {
+            return Err(Error::invalid(path, format!("expected {} joints per frame", JOINT_NAMES.len())));
+        }
+        Ok(gt)
+    }
+}
+
+/// A loaded capture.
+#[derive(Debug, Clone)]
+pub struct Capture {
+    pub dir: PathBuf,
+    pub cameras: Vec<Camera>,
+    /// Frame names (file stems), in time order.
+    pub frame_names: Vec<String>,
+    /// `silhouettes[frame][camera]`.
+    pub silhouettes: Vec<Vec<Bitmask>>,
+    pub ground_truth: Option<GroundTruth>,
+}
+
+/// The frames of one camera's folder: `(stem, path)` sorted by the number in the stem (so that
+/// `10.png` follows `9.png`), then by name.
+fn list_frames(dir: &Path) -> Result<Vec<(String, PathBuf)>> {
+    let rd = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+    let mut out = Vec::new();
+    for entry in rd {
+        let path = entry.map_err(|e| Error::io(dir, e))?.path();
+        let name = path.file_name().unwrap_or_default().to_string_lossy().into_owned();
+        if name.starts_with('.') {
+            continue;
+        }
+        if !path.is_file() || path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()) != Some("png".into()) {
+            return Err(Error::invalid(&path, "not a PNG file (silhouettes must be PNG masks named <frame>.png)"));
+        }
+        let stem = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
+        out.push((stem, path));
+    }
+    let key = |s: &str| -> (u64, String) {
+        let digits: String = s.chars().filter(|c| c.is_ascii_digit()).collect();
+        (digits.parse().unwrap_or(u64::MAX), s.to_string())
+    };
+    out.sort_by_key(|(s, _)| key(s));
+    Ok(out)
+}
+
+impl Capture {
+    /// Loads and checks a capture directory. With `frames`, only that range of frame indices.
+    pub fn load(dir: &Path, frames: Option<std::ops::Range<usize>>) -> Result<Capture> {
+        if !dir.is_dir() {
+            return Err(Error::invalid(dir, "not a capture directory"));
+        }
+        let cameras = calibration::load(&dir.join("calibration.toml"))?;
+        let sil = dir.join("silhouettes");
+        let mut names: Option<(PathBuf, Vec<String>)> = None;
+        let mut per_cam = Vec::new();
+        for cam in &cameras {
+            let cdir = sil.join(&cam.name);
+            if !cdir.is_dir() {
+                return Err(Error::invalid(&cdir, format!("missing: camera `{}` of calibration.toml has no silhouettes", cam.name)));
+            }
+            let list = list_frames(&cdir)?;
+            if list.is_empty() {
+                return Err(Error::invalid(&cdir, "no silhouette PNGs"));
+            }
+            let stems: Vec<String> = list.iter().map(|(s, _)| s.clone()).collect();
+            match &names {
+                None => names = Some((cdir.clone(), stems)),
+                Some((first_dir, first)) => {
+                    if first.len() != stems.len() {
+                        return Err(Error::invalid(&cdir, format!("{} frames, but {} has {}", stems.len(), first_dir.display(), first.len())));
+                    }
+                    if let Some((a, b)) = first.iter().zip(&stems).find(|(a, b)| a != b) {
+                        return Err(Error::invalid(&cdir, format!("frame `{b}` where {} has `{a}`", first_dir.display())));
+                    }
+                }
+            }
+            per_cam.push(list);
+        }
+        let (_, all_names) = names.expect("at least one camera");
+        let range = frames.unwrap_or(0..all_names.len());
+        if range.start >= range.end || range.end > all_names.len() {
+            return Err(Error::Usage(format!("frame range {}..{} is outside the capture's {} frames", range.start, range.end, all_names.len())));
+        }
+        let mut silhouettes = Vec::with_capacity(range.len());
+        for f in range.clone() {
+            let mut views = Vec::with_capacity(cameras.len());
+            for (cam, list) in cameras.iter().zip(&per_cam) {
+                let path = &list[f].1;
+                let m = Bitmask::load_png(path)?;
+                if (m.width, m.height) != (cam.width, cam.height) {
+                    return Err(Error::invalid(path, format!("image is {}x{}, but calibration.toml gives camera `{}` size {}x{}", m.width, m.height, cam.name, cam.width, cam.height)));
+                }
+                if m.count() == 0 {
+                    return Err(Error::invalid(path, "empty silhouette (no foreground pixel): the fitness needs the subject in every view"));
+                }
+                views.push(m);
+            }
+            silhouettes.push(views);
+        }
+        let gt_path = dir.join("ground_truth.json");
+        let ground_truth = if gt_path.exists() {
+            let mut gt = GroundTruth::load(&gt_path)?;
+            if gt.frames.len() != all_names.len() {
+                return Err(Error::invalid(&gt_path, format!("{} frames, but the silhouettes have {}", gt.frames.len(), all_names.len())));
+            }
+            gt.frames = gt.frames[range.clone()].to_vec();
+            Some(gt)
+        } else {
+            None
+        };
+        Ok(Capture { dir: dir.to_path_buf(), cameras, frame_names: all_names[range].to_vec(), silhouettes, ground_truth })
+    }
+
+    pub fn num_frames(&self) -> usize {
+        self.silhouettes.len()
+    }
+}

@@ -1,0 +1,151 @@
+//! Synthetic captures: a studio rig like the paper's, a motion (built in or from a BVH file)
+//! retargeted onto the body model, silhouettes rendered by the CPU rasteriser from a finer model
+//! than the tracker uses, plus optional silhouette noise, and the ground truth.
+
+pub mod bvh;
+pub mod noise;
+pub mod retarget;
+
+use crate::body::skeleton::{Pose, JOINT_NAMES};
+use crate::body::{BodyDims, BodyModel, DEFAULT_LEVELS};
+use crate::camera::{calibration, Camera};
+use crate::capture::{GroundTruth, TruthFrame};
+use crate::cpu::CpuBackend;
+use crate::error::{Error, Result};
+use crate::pso::PsoConfig;
+use glam::DVec3;
+use std::path::{Path, PathBuf};
+
+/// The built-in motion: two walking steps (DeepMimic, see src/synth/NOTICE.md).
+pub const BUILTIN_WALK: &str = include_str!("deepmimic_walk.bvh");
+
+/// Where a motion comes from.
+#[derive(Debug, Clone)]
+pub enum Motion {
+    Builtin,
+    File(PathBuf),
+}
+
+impl Motion {
+    pub fn parse(s: &str) -> Motion {
+        if s == "builtin" || s == "walk" {
+            Motion::Builtin
+        } else {
+            Motion::File(PathBuf::from(s))
+        }
+    }
+    fn load(&self) -> Result<(bvh::Bvh, PathBuf)> {
+        match self {
+            Motion::Builtin => Ok((bvh::Bvh::parse(BUILTIN_WALK, Path::new("builtin walk"))?, PathBuf::from("builtin walk"))),
+            Motion::File(p) => Ok((bvh::Bvh::load(p)?, p.clone())),
+        }
+    }
+}
+
+/// Settings of a synthetic capture.
+#[derive(Debug, Clone)]
+pub struct SynthConfig {
+    pub motion: Motion,
+    pub cameras: usize,
+    pub width: u32,
+    pub height: u32,
+    pub fps: f64,
+    /// Frame range of the resampled motion (all frames if `None`).
+    pub frames: Option<std::ops::Range<usize>>,
+    /// Probability that a pixel on the silhouette's boundary flips (see [`noise`]).
+    pub noise: f32,
+    /// Subdivision levels of the model that renders the silhouettes.
+    pub levels: u32,
+    pub body: BodyDims,
+    pub seed: u32,
+}
+
+impl Default for SynthConfig {
+    fn default() -> Self {
+        SynthConfig { motion: Motion::Builtin, cameras: 10, width: 720, height: 576, fps: 25.0, frames: None, noise: 0.2, levels: DEFAULT_LEVELS + 1, body: BodyDims::default(), seed: 1 }
+    }
+}
+
+/// The paper's kind of studio: `n` cameras on a circle of 4.5 m around the capture area, at
+/// alternating heights, looking at the middle of the body; focal length scaled with the width so
+/// that the framing does not depend on the resolution.
+pub fn studio_rig(n: usize, width: u32, height: u32) -> Vec<Camera> {
+    let f = 800.0 * width as f64 / 720.0;
+    (0..n)
+        .map(|i| {
+            let a = i as f64 * std::f64::consts::TAU / n as f64 + 0.3;
+            let h = if i % 2 == 0 { 1.7 } else { 2.6 };
+            let eye = DVec3::new(4.5 * a.cos(), 4.5 * a.sin(), h);
+            Camera::look_at(&format!("cam_{:02}", i + 1), width, height, f, eye, DVec3::new(0.0, 0.0, 0.95))
+        })
+        .collect()
+}
+
+/// The poses of a synthetic capture (retargeted, resampled, cut to the frame range).
+pub fn motion_poses(cfg: &SynthConfig) -> Result<Vec<Pose>> {
+    let (clip, path) = cfg.motion.load()?;
+    let skel = crate::body::Skeleton::new(cfg.body);
+    let (poses, _clamped) = retarget::retarget(&clip, &skel, &path)?;
+    let poses = retarget::resample(&poses, 1.0 / clip.frame_time, cfg.fps);
+    let range = cfg.frames.clone().unwrap_or(0..poses.len());
+    if range.start >= range.end || range.end > poses.len() {
+        return Err(Error::Usage(format!("frames {}..{} outside the motion's {} frames at {} fps", range.start, range.end, poses.len(), cfg.fps)));
+    }
+    Ok(poses[range].to_vec())
+}
+
+/// Writes a capture to `out`, which must not exist yet. Everything is written into a temporary
+/// sibling folder that is renamed into place at the end, so a failure leaves nothing behind.
+/// Returns the number of frames.
+pub fn write_capture(cfg: &SynthConfig, out: &Path, mut progress: impl FnMut(usize, usize)) -> Result<usize> {
+    if out.exists() {
+        return Err(Error::invalid(out, "already exists; synth writes a new capture folder and never overwrites one"));
+    }
+    if cfg.cameras == 0 || cfg.width < 16 || cfg.height < 16 {
+        return Err(Error::Usage("need at least one camera and 16x16 pixels".into()));
+    }
+    let poses = motion_poses(cfg)?;
+    let cams = studio_rig(cfg.cameras, cfg.width, cfg.height);
+    let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
+    let tmp = parent.join(format!(".{}.partial-{}", out.file_name().unwrap_or_default().to_string_lossy(), std::process::id()));
+    let result = write_into(cfg, &poses, &cams, &tmp, &mut progress);
+    match result {
+        Ok(()) => std::fs::rename(&tmp, out).map_err(|e| Error::io(out, e)).map(|_| poses.len()),
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&tmp);
+            Err(e)
+        }
+    }
+}
+
+fn write_into(cfg: &SynthConfig, poses: &[Pose], cams: &[Camera], dir: &Path, progress: &mut impl FnMut(usize, usize)) -> Result<()> {
+    let mkdir = |p: &Path| std::fs::create_dir_all(p).map_err(|e| Error::io(p, e));
+    mkdir(dir)?;
+    calibration::save(&dir.join("calibration.toml"), cams)?;
+    let model = BodyModel::new(cfg.body, cfg.levels);
+    let skel = model.skeleton.clone();
+    let render = CpuBackend::new(model, cams, PsoConfig::default());
+    for c in cams {
+        mkdir(&dir.join("silhouettes").join(&c.name))?;
+    }
+    let mut truth = GroundTruth { fps: cfg.fps, joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(), frames: Vec::new() };
+    for (f, pose) in poses.iter().enumerate() {
+        let name = format!("{f:06}");
+        for (v, (mut mask, cam)) in render.render(pose).into_iter().zip(cams).enumerate() {
+            noise::boundary_noise(&mut mask, cfg.noise, crate::pso::rng::stream_seed(cfg.seed, f as u32, 1000, v as u32, 0));
+            if mask.count() == 0 {
+                return Err(Error::Usage(format!("frame {f}: the subject is outside camera {}; choose other frames", cam.name)));
+            }
+            let path = dir.join("silhouettes").join(&cam.name).join(format!("{name}.png"));
+            std::fs::write(&path, mask.to_png_bytes()).map_err(|e| Error::io(&path, e))?;
+        }
+        truth.frames.push(TruthFrame { frame: name, pose: *pose, joints: skel.joints(pose).iter().map(|j| j.to_array()).collect() });
+        progress(f + 1, poses.len());
+    }
+    let gt = serde_json::to_vec_pretty(&truth).expect("ground truth serialises");
+    let p = dir.join("ground_truth.json");
+    std::fs::write(&p, gt).map_err(|e| Error::io(&p, e))?;
+    let body = dir.join("body.toml");
+    std::fs::write(&body, cfg.body.to_toml_string()).map_err(|e| Error::io(&body, e))
+}
