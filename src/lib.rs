@@ -12,3 +12,5 @@ pub mod silhouette;
 pub use error::{Error, Result};
 pub mod capture;
 pub mod synth;
+pub mod eval;
+pub mod track;

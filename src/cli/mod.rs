@@ -1,0 +1,56 @@
+//! Subcommands of the binary. Each one is a thin layer over the library.
+
+mod demo;
+mod eval;
+mod synth;
+mod track;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "vk-posetrack", version, about = "Markerless multi-view human-body tracking by hierarchical PSO", long_about = None)]
+#[command(after_help = "Examples:\n  vk-posetrack demo\n  vk-posetrack synth --motion builtin --out cap\n  vk-posetrack track cap --out run\n  vk-posetrack eval run --capture cap")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Make a synthetic capture from a motion (built in, or a BVH file)
+    Synth(synth::Args),
+    /// Track a capture and write poses.json
+    Track(track::Args),
+    /// Error per joint and per frame of one or more runs against a capture's ground truth
+    Eval(eval::Args),
+    /// Synthesise a capture, track it and evaluate it, in one go
+    Demo(demo::Args),
+}
+
+pub fn run() -> anyhow::Result<()> {
+    match Cli::parse().command {
+        Command::Synth(a) => synth::run(a),
+        Command::Track(a) => track::run(a),
+        Command::Eval(a) => eval::run(a),
+        Command::Demo(a) => demo::run(a),
+    }
+}
+
+/// Parses a frame range `A..B` (end exclusive).
+pub fn parse_range(s: &str) -> Result<std::ops::Range<usize>, String> {
+    let (a, b) = s.split_once("..").ok_or_else(|| format!("`{s}`: expected a range like 0..10"))?;
+    let a: usize = a.trim().parse().map_err(|_| format!("`{s}`: bad start"))?;
+    let b: usize = b.trim().parse().map_err(|_| format!("`{s}`: bad end"))?;
+    if a >= b {
+        return Err(format!("`{s}`: empty range"));
+    }
+    Ok(a..b)
+}
+
+/// A progress bar on stderr (hidden when stderr is not a terminal).
+pub fn bar(len: usize, what: &str) -> indicatif::ProgressBar {
+    let b = indicatif::ProgressBar::new(len as u64);
+    b.set_style(indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} {msg} ({elapsed}, eta {eta})").expect("valid template").progress_chars("=> "));
+    b.set_prefix(what.to_string());
+    b
+}

@@ -1,0 +1,65 @@
+use anyhow::Context;
+use std::path::PathBuf;
+use vk_posetrack::body::BodyDims;
+use vk_posetrack::synth::{write_capture, Motion, SynthConfig};
+
+#[derive(clap::Args, Clone)]
+pub struct Args {
+    /// `builtin` (a DeepMimic walk) or a BVH file
+    #[arg(long, default_value = "builtin")]
+    pub motion: String,
+    /// The capture folder to create (must not exist)
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long, default_value_t = 10)]
+    pub cameras: usize,
+    #[arg(long, default_value_t = 720)]
+    pub width: u32,
+    #[arg(long, default_value_t = 576)]
+    pub height: u32,
+    #[arg(long, default_value_t = 25.0)]
+    pub fps: f64,
+    /// Frame range of the motion at --fps, e.g. 0..10 (default: all)
+    #[arg(long, value_parser = super::parse_range)]
+    pub frames: Option<std::ops::Range<usize>>,
+    /// Probability that a silhouette boundary pixel flips (0 = the renderer's exact masks)
+    #[arg(long, default_value_t = 0.2)]
+    pub noise: f32,
+    /// Body file of the synthetic subject (default: the adult default)
+    #[arg(long)]
+    pub body: Option<PathBuf>,
+    /// Subdivision levels of the rendering model (default: one finer than the tracker's)
+    #[arg(long)]
+    pub levels: Option<u32>,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u32,
+}
+
+impl Args {
+    pub fn config(&self) -> anyhow::Result<SynthConfig> {
+        let mut c = SynthConfig { motion: Motion::parse(&self.motion), cameras: self.cameras, width: self.width, height: self.height, fps: self.fps, frames: self.frames.clone(), noise: self.noise, seed: self.seed, ..SynthConfig::default() };
+        if let Some(b) = &self.body {
+            c.body = BodyDims::load(b)?;
+        }
+        if let Some(l) = self.levels {
+            anyhow::ensure!(l <= 4, "--levels {l}: at most 4");
+            c.levels = l;
+        }
+        anyhow::ensure!((0.0..=1.0).contains(&self.noise), "--noise {} must be within 0..1", self.noise);
+        anyhow::ensure!(self.fps > 0.0 && self.fps <= 1000.0, "--fps {} must be within 0..1000", self.fps);
+        Ok(c)
+    }
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let cfg = a.config()?;
+    let bar = super::bar(0, "synth");
+    let n = write_capture(&cfg, &a.out, |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })
+    .with_context(|| format!("synth into {}", a.out.display()))?;
+    bar.finish_and_clear();
+    println!("wrote {} ({} frames, {} cameras, {}x{})", a.out.display(), n, cfg.cameras, cfg.width, cfg.height);
+    Ok(())
+}

@@ -1,0 +1,123 @@
+use anyhow::Context;
+use std::path::{Path, PathBuf};
+use vk_posetrack::body::{BodyDims, BodyModel, DEFAULT_LEVELS};
+use vk_posetrack::capture::Capture;
+use vk_posetrack::cpu::fitness::FitnessKind;
+use vk_posetrack::cpu::CpuBackend;
+use vk_posetrack::pso::PsoConfig;
+use vk_posetrack::track::{TrackResult, Tracker};
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum BackendKind {
+    /// The sequential reference (particles evaluated in parallel)
+    Cpu,
+}
+
+#[derive(clap::Args, Clone)]
+pub struct Args {
+    /// The capture folder (calibration.toml, silhouettes/)
+    pub capture: PathBuf,
+    /// Output folder for poses.json (created if missing)
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long, value_enum, default_value = "cpu")]
+    pub backend: BackendKind,
+    #[command(flatten)]
+    pub pso: PsoArgs,
+    /// Frame range to track, e.g. 0..10 (default: all)
+    #[arg(long, value_parser = super::parse_range)]
+    pub frames: Option<std::ops::Range<usize>>,
+    /// Body file of the subject (default: the capture's body.toml if present, else the adult default)
+    #[arg(long)]
+    pub body: Option<PathBuf>,
+    /// Replace an existing poses.json in --out
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(clap::Args, Clone)]
+pub struct PsoArgs {
+    #[arg(long, default_value_t = 10)]
+    pub particles: usize,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u32,
+    /// overlap (the paper's Eq. 5), dice or iou
+    #[arg(long, default_value = "dice")]
+    pub fitness: FitnessKind,
+    /// Subdivision levels of the body model
+    #[arg(long, default_value_t = DEFAULT_LEVELS)]
+    pub levels: u32,
+    #[arg(long, default_value_t = 2.0)]
+    pub c1: f32,
+    #[arg(long, default_value_t = 2.0)]
+    pub c2: f32,
+    /// Initial x of w = 2/e^x on the first frame
+    #[arg(long, default_value_t = 1.0)]
+    pub x_first: f32,
+    /// Initial x on later frames
+    #[arg(long, default_value_t = 2.0)]
+    pub x_later: f32,
+    /// Added to x per iteration without improvement
+    #[arg(long, default_value_t = 0.05)]
+    pub x_step: f32,
+    /// A step stops when w falls below this
+    #[arg(long, default_value_t = 0.1)]
+    pub w_stop: f32,
+}
+
+impl PsoArgs {
+    pub fn config(&self) -> anyhow::Result<PsoConfig> {
+        let c = PsoConfig { particles: self.particles, seed: self.seed, fitness: self.fitness, c1: self.c1, c2: self.c2, x_first: self.x_first, x_later: self.x_later, x_step: self.x_step, w_stop: self.w_stop, ..PsoConfig::default() };
+        c.validate().map_err(anyhow::Error::msg)?;
+        anyhow::ensure!(self.levels <= 4, "--levels {}: at most 4", self.levels);
+        Ok(c)
+    }
+}
+
+/// The body of a capture: `--body`, else the capture's own body.toml, else the default.
+pub fn body_for(capture: &Path, body: Option<&Path>) -> anyhow::Result<BodyDims> {
+    let own = capture.join("body.toml");
+    Ok(match body {
+        Some(b) => BodyDims::load(b)?,
+        None if own.is_file() => BodyDims::load(&own)?,
+        None => BodyDims::default(),
+    })
+}
+
+/// Tracks `capture` and writes `out/poses.json`; returns the result.
+pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, frames: Option<std::ops::Range<usize>>, body: Option<&Path>, force: bool) -> anyhow::Result<TrackResult> {
+    let poses_path = out.join("poses.json");
+    if poses_path.exists() && !force {
+        anyhow::bail!("{}: already exists (pass --force to replace it)", poses_path.display());
+    }
+    let cfg = pso.config()?;
+    let capture = Capture::load(capture_dir, frames)?;
+    let dims = body_for(capture_dir, body)?;
+    let model = BodyModel::new(dims, pso.levels);
+    let mut backend = CpuBackend::new(model.clone(), &capture.cameras, cfg);
+    let mut tracker = Tracker { backend: &mut backend, skeleton: model.skeleton.clone(), cfg, levels: pso.levels };
+    let bar = super::bar(capture.num_frames(), "track");
+    let result = tracker.track(&capture, |done, _, r| {
+        bar.set_position(done as u64);
+        bar.set_message(format!("fitness {:.3}, {} it, {:.2} s", r.fitness, r.iterations, r.seconds));
+    })?;
+    bar.finish_and_clear();
+    std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
+    vk_posetrack::error::write_atomic(&poses_path, &serde_json::to_vec_pretty(&result)?)?;
+    let secs: f64 = result.frames.iter().map(|f| f.seconds).sum();
+    println!(
+        "tracked {} frames of {} on {}: {:.2} s/frame, {:.0} iterations/frame -> {}",
+        result.frames.len(),
+        capture_dir.display(),
+        result.backend,
+        secs / result.frames.len() as f64,
+        result.frames.iter().map(|f| f.iterations as f64).sum::<f64>() / result.frames.len() as f64,
+        poses_path.display()
+    );
+    Ok(result)
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let BackendKind::Cpu = a.backend;
+    track(&a.capture, &a.out, &a.pso, a.frames, a.body.as_deref(), a.force).map(|_| ())
+}
