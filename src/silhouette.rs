@@ -99,6 +99,9 @@ impl Bitmask {
             return Err(Error::invalid(path, "not a PNG file"));
         }
         let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png).map_err(|e| Error::invalid(path, format!("unreadable PNG: {e}")))?;
+        if let image::DynamicImage::ImageLuma8(g) = &img {
+            return Ok(Bitmask::from_luma(g));
+        }
         let rgb = img.to_rgb8();
         let mut m = Bitmask::new(rgb.width(), rgb.height());
         for (x, y, p) in rgb.enumerate_pixels() {

@@ -21,15 +21,21 @@ pub const GUARD_PX: f32 = 32768.0;
 /// A vertex in fixed point, or `None` if it could not be projected (behind the camera or far off).
 pub type Snapped = Option<[i32; 2]>;
 
-/// Snaps a projected point to fixed point (round half away from zero, as GLSL `round` may not:
-/// both backends use `floor(x * 16 + 0.5)`).
+/// `floor(x)` for |x| < 2^24 without a libm call (the baseline x86-64 target has no SSE4.1 round).
+#[inline]
+fn floor_small(x: f32) -> i32 {
+    let t = x as i32;
+    t - ((t as f32) > x) as i32
+}
+
+/// Snaps a projected point to fixed point: `floor(x * 16 + 0.5)` on both backends.
 pub fn snap(p: Option<Vec2>) -> Snapped {
     let p = p?;
     if !(p.x.abs() < GUARD_PX && p.y.abs() < GUARD_PX) {
         return None;
     }
     let s = ONE as f32;
-    Some([(p.x * s + 0.5).floor() as i32, (p.y * s + 0.5).floor() as i32])
+    Some([floor_small(p.x * s + 0.5), floor_small(p.y * s + 0.5)])
 }
 
 /// Projects and snaps every vertex for one camera.
@@ -64,37 +70,72 @@ fn edge_on_row(a: [i64; 2], b: [i64; 2], py: i64) -> (i64, i64, i64) {
     (c, s, if top_left(a, b) { 0 } else { 1 })
 }
 
+/// Pixel centres `lo..=hi` (one axis) that lie within the fixed-point interval `[a, b]`.
+fn centres(a: i64, b: i64, n: u32) -> (i64, i64) {
+    // Centre of pixel k is k*ONE + HALF: first with centre >= a, last with centre <= b.
+    ((a - HALF + ONE - 1).div_euclid(ONE).max(0), (b - HALF).div_euclid(ONE).min(n as i64 - 1))
+}
+
 /// Rows whose pixel centres can meet the triangle, clamped to the image.
 fn rows(t: &[[i64; 2]; 3], height: u32) -> std::ops::RangeInclusive<i64> {
-    let lo = t.iter().map(|p| p[1]).min().unwrap();
-    let hi = t.iter().map(|p| p[1]).max().unwrap();
-    // Centre of row py is py*ONE + HALF; first row with centre >= lo, last with centre <= hi.
-    let first = (lo - HALF + ONE - 1).div_euclid(ONE).max(0);
-    let last = (hi - HALF).div_euclid(ONE).min(height as i64 - 1);
-    first..=last
+    let (lo, hi) = centres(t.iter().map(|p| p[1]).min().unwrap(), t.iter().map(|p| p[1]).max().unwrap(), height);
+    lo..=hi
 }
+
+/// Bounding boxes narrower than this are scanned pixel by pixel (cheaper than the divisions that
+/// solve a span exactly); both ways apply the same rule and give the same pixels.
+const SCAN_WIDTH: i64 = 12;
 
 /// Rasterises front-facing triangles into `mask`, one covered span per triangle row.
 pub fn raster_snapped(verts: &[Snapped], triangles: &[[u32; 3]], mask: &mut Bitmask) {
-    let width = mask.width as i64;
     for tri in triangles {
         let Some(t) = setup(verts[tri[0] as usize], verts[tri[1] as usize], verts[tri[2] as usize]) else { continue };
+        let (x_lo, x_hi) = centres(t.iter().map(|p| p[0]).min().unwrap(), t.iter().map(|p| p[0]).max().unwrap(), mask.width);
+        let rows = rows(&t, mask.height);
+        if x_lo > x_hi || rows.is_empty() {
+            continue;
+        }
         let edges = [(t[1], t[2]), (t[2], t[0]), (t[0], t[1])];
-        for py in rows(&t, mask.height) {
-            let (mut lo, mut hi) = (0i64, width - 1);
-            for &(a, b) in &edges {
-                let (c, s, m) = edge_on_row(a, b, py);
-                // Solve c + s*px >= m for px.
-                if s > 0 {
-                    lo = lo.max((m - c + s - 1).div_euclid(s));
-                } else if s < 0 {
-                    hi = hi.min((c - m).div_euclid(-s));
-                } else if c < m {
-                    hi = -1;
+        let py0 = *rows.start();
+        // Per edge at row py0: value at pixel x_lo, step per pixel, step per row, threshold.
+        let mut e = edges.map(|(a, b)| {
+            let (c, s, m) = edge_on_row(a, b, py0);
+            (c + s * x_lo, s, (b[0] - a[0]) * ONE, m)
+        });
+        for py in rows {
+            let (mut lo, mut hi) = (x_lo, x_hi);
+            if x_hi - x_lo < SCAN_WIDTH {
+                let mut first = None;
+                let mut last = x_lo - 1;
+                let mut v = e.map(|x| x.0);
+                for px in x_lo..=x_hi {
+                    if v[0] >= e[0].3 && v[1] >= e[1].3 && v[2] >= e[2].3 {
+                        first.get_or_insert(px);
+                        last = px;
+                    }
+                    for k in 0..3 {
+                        v[k] += e[k].1;
+                    }
+                }
+                lo = first.unwrap_or(x_hi + 1);
+                hi = last;
+            } else {
+                for &(v, s, _, m) in &e {
+                    // Solve v + s*(px - x_lo) >= m for px.
+                    if s > 0 {
+                        lo = lo.max(x_lo + (m - v + s - 1).div_euclid(s));
+                    } else if s < 0 {
+                        hi = hi.min(x_lo + (v - m).div_euclid(-s));
+                    } else if v < m {
+                        hi = -1;
+                    }
                 }
             }
             if lo <= hi {
                 mask.set_span(py as u32, lo as u32, hi as u32 + 1);
+            }
+            for k in 0..3 {
+                e[k].0 += e[k].2;
             }
         }
     }
@@ -106,8 +147,7 @@ pub fn raster_per_pixel(verts: &[Snapped], triangles: &[[u32; 3]], mask: &mut Bi
     for tri in triangles {
         let Some(t) = setup(verts[tri[0] as usize], verts[tri[1] as usize], verts[tri[2] as usize]) else { continue };
         let edges = [(t[1], t[2]), (t[2], t[0]), (t[0], t[1])];
-        let x_lo = t.iter().map(|p| p[0]).min().unwrap().div_euclid(ONE).max(0);
-        let x_hi = t.iter().map(|p| p[0]).max().unwrap().div_euclid(ONE).min(mask.width as i64 - 1);
+        let (x_lo, x_hi) = centres(t.iter().map(|p| p[0]).min().unwrap(), t.iter().map(|p| p[0]).max().unwrap(), mask.width);
         for py in rows(&t, mask.height) {
             for px in x_lo..=x_hi {
                 let inside = edges.iter().all(|&(a, b)| {
