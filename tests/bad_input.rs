@@ -1,0 +1,133 @@
+//! Every kind of bad input gets one clear error naming the file and the fault, a non-zero exit, no
+//! panic, and no output.
+
+mod common;
+use common::*;
+use std::path::Path;
+
+/// Tracks `cap` into a fresh output folder and checks that the failure left nothing behind.
+fn track_fails(cap: &Path, needles: &[&str]) {
+    let out = cap.parent().unwrap().join(format!("{}-run", cap.file_name().unwrap().to_string_lossy()));
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--particles", "2"]);
+    assert_clean_failure(&o, needles);
+    assert!(!out.join("poses.json").exists(), "partial output written");
+}
+
+fn png(w: u32, h: u32, on: bool) -> Vec<u8> {
+    let img = image::GrayImage::from_pixel(w, h, image::Luma([if on { 255 } else { 0 }]));
+    let mut c = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut c, image::ImageFormat::Png).unwrap();
+    c.into_inner()
+}
+
+#[test]
+fn missing_calibration() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "c");
+    std::fs::remove_file(cap.join("calibration.toml")).unwrap();
+    track_fails(&cap, &["calibration.toml", "No such file"]);
+}
+
+#[test]
+fn malformed_calibration() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "c");
+    let p = cap.join("calibration.toml");
+    let text = std::fs::read_to_string(&p).unwrap();
+    std::fs::write(&p, text.replacen("matrix = [", "matrix = [[1.0, 2.0], ", 1)).unwrap();
+    track_fails(&cap, &["calibration.toml", "camera [cam_01]", "`matrix` must be 3x3"]);
+    std::fs::write(&p, "[cam_01\nname = 1").unwrap();
+    track_fails(&cap, &["calibration.toml", "not valid TOML"]);
+}
+
+#[test]
+fn camera_without_silhouettes() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "c");
+    std::fs::remove_dir_all(cap.join("silhouettes/cam_02")).unwrap();
+    track_fails(&cap, &["silhouettes/cam_02", "camera `cam_02`", "no silhouettes"]);
+}
+
+#[test]
+fn image_size_differs_from_calibration() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "c");
+    std::fs::write(cap.join("silhouettes/cam_03/000001.png"), png(97, 80, true)).unwrap();
+    track_fails(&cap, &["cam_03/000001.png", "97x80", "96x80"]);
+}
+
+#[test]
+fn frame_counts_differ() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "c");
+    std::fs::remove_file(cap.join("silhouettes/cam_02/000001.png")).unwrap();
+    track_fails(&cap, &["silhouettes/cam_02", "1 frames", "has 2"]);
+}
+
+#[test]
+fn empty_silhouette() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "c");
+    std::fs::write(cap.join("silhouettes/cam_01/000000.png"), png(96, 80, false)).unwrap();
+    track_fails(&cap, &["cam_01/000000.png", "empty silhouette"]);
+}
+
+#[test]
+fn non_png_files() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "c");
+    std::fs::write(cap.join("silhouettes/cam_01/000001.png"), b"\xff\xd8\xff\xe0 a JPEG really").unwrap();
+    track_fails(&cap, &["cam_01/000001.png", "not a PNG"]);
+    let cap = small_capture(d.path(), "c2");
+    std::fs::write(cap.join("silhouettes/cam_01/notes.txt"), b"hello").unwrap();
+    track_fails(&cap, &["cam_01/notes.txt", "not a PNG"]);
+    let cap = small_capture(d.path(), "c3");
+    let mut bytes = png(96, 80, true);
+    bytes.truncate(40);
+    std::fs::write(cap.join("silhouettes/cam_02/000000.png"), bytes).unwrap();
+    track_fails(&cap, &["cam_02/000000.png", "unreadable PNG"]);
+}
+
+#[test]
+fn bvh_that_cannot_be_parsed() {
+    let d = tempfile::tempdir().unwrap();
+    let bvh = d.path().join("bad.bvh");
+    std::fs::write(&bvh, "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0\n}\n").unwrap();
+    let out = d.path().join("cap");
+    let o = run(&["synth", "--motion", bvh.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_clean_failure(&o, &["bad.bvh", "line 5", "expected a number"]);
+    assert!(!out.exists());
+    // No half-written capture either: nothing but the BVH is left in the folder.
+    assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);
+    let o = run(&["synth", "--motion", d.path().join("missing.bvh").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_clean_failure(&o, &["missing.bvh", "No such file"]);
+}
+
+#[test]
+fn nothing_the_user_made_is_overwritten() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "c");
+    // synth refuses an existing folder.
+    let o = run(&["synth", "--out", cap.to_str().unwrap(), "--cameras", "3", "--width", "96", "--height", "80", "--frames", "0..2"]);
+    assert_clean_failure(&o, &["already exists"]);
+    // track refuses to replace a poses.json without --force.
+    let out = d.path().join("run");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("poses.json"), "mine").unwrap();
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_clean_failure(&o, &["poses.json", "already exists", "--force"]);
+    assert_eq!(std::fs::read_to_string(out.join("poses.json")).unwrap(), "mine");
+}
+
+#[test]
+fn bad_options_and_runs() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "c");
+    let o = run(&["track", cap.to_str().unwrap(), "--out", d.path().join("r").to_str().unwrap(), "--fitness", "nope"]);
+    assert_clean_failure(&o, &["unknown fitness `nope`"]);
+    let o = run(&["track", cap.to_str().unwrap(), "--out", d.path().join("r").to_str().unwrap(), "--frames", "5..9"]);
+    assert_clean_failure(&o, &["outside the capture's 2 frames"]);
+    std::fs::write(d.path().join("poses.json"), "{").unwrap();
+    let o = run(&["eval", d.path().join("poses.json").to_str().unwrap(), "--capture", cap.to_str().unwrap()]);
+    assert_clean_failure(&o, &["poses.json", "not a poses.json"]);
+}

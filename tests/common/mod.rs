@@ -1,0 +1,36 @@
+//! Helpers shared by the integration tests: run the real binary, make small captures.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_vk-posetrack"))
+}
+
+/// Runs the binary and returns its output.
+pub fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("the binary runs")
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A small synthetic capture (3 cameras, 96x80, 2 frames) in `dir/name`.
+pub fn small_capture(dir: &Path, name: &str) -> PathBuf {
+    let out = dir.join(name);
+    let o = run(&["synth", "--out", out.to_str().unwrap(), "--cameras", "3", "--width", "96", "--height", "80", "--frames", "0..2"]);
+    assert!(o.status.success(), "synth failed: {}", stderr(&o));
+    out
+}
+
+/// Asserts a clean failure: non-zero exit, no panic, and every `needle` in the message.
+pub fn assert_clean_failure(o: &Output, needles: &[&str]) {
+    let e = stderr(o);
+    assert!(!o.status.success(), "expected failure, got success; stderr: {e}");
+    assert!(!e.contains("panicked"), "panic: {e}");
+    for n in needles {
+        assert!(e.contains(n), "`{n}` not in: {e}");
+    }
+}
