@@ -14,3 +14,4 @@ pub mod capture;
 pub mod synth;
 pub mod eval;
 pub mod track;
+pub mod bench;

@@ -1,5 +1,6 @@
 //! Subcommands of the binary. Each one is a thin layer over the library.
 
+mod bench;
 mod demo;
 mod eval;
 mod synth;
@@ -25,6 +26,8 @@ enum Command {
     Eval(eval::Args),
     /// Synthesise a capture, track it and evaluate it, in one go
     Demo(demo::Args),
+    /// Time per stage, per iteration and per frame on a capture
+    Bench(bench::Args),
 }
 
 pub fn run() -> anyhow::Result<()> {
@@ -33,6 +36,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Track(a) => track::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Demo(a) => demo::run(a),
+        Command::Bench(a) => bench::run(a),
     }
 }
 
