@@ -93,9 +93,11 @@ impl Tracker<'_> {
     pub fn track_frame(&mut self, index: u32, start: Pose, first: bool) -> Result<(Pose, u32)> {
         let mut estimate = start;
         let mut iterations = 0;
-        for (s, step) in STEPS.iter().enumerate() {
+        for (k, step) in STEPS.iter().cycle().take(STEPS.len() * self.cfg.passes as usize).enumerate() {
+            // Later passes refine: they search around the estimate as on a later frame.
+            let first = first && k < STEPS.len();
             let spread = step.dofs.iter().map(|&d| if first { first_frame_spread(d) } else { DOFS[d].spread }).collect();
-            let job = StepJob { frame: index, step: s as u32, dofs: step.dofs.clone(), estimate, spread, x0: if first { self.cfg.x_first } else { self.cfg.x_later } };
+            let job = StepJob { frame: index, step: k as u32, dofs: step.dofs.clone(), estimate, spread, x0: if first { self.cfg.x_first } else { self.cfg.x_later } };
             let r = self.backend.run_step(job)?;
             estimate = r.best;
             iterations += r.iterations;
@@ -105,18 +107,21 @@ impl Tracker<'_> {
 
     /// Tracks every frame of `capture`; `progress(done, total, last)` after each frame.
     pub fn track(&mut self, capture: &Capture, mut progress: impl FnMut(usize, usize, &FrameResult)) -> Result<TrackResult> {
-        let mut frames = Vec::with_capacity(capture.num_frames());
-        let mut estimate = None;
+        let mut frames: Vec<FrameResult> = Vec::with_capacity(capture.num_frames());
         for (f, views) in capture.silhouettes.iter().enumerate() {
             let t0 = std::time::Instant::now();
             self.backend.load_frame(views)?;
-            let (start, first) = match estimate {
-                None => (self.initial_pose(&capture.cameras, views), true),
-                Some(p) => (p, false),
+            let (start, first) = match frames.as_slice() {
+                [] => (self.initial_pose(&capture.cameras, views), true),
+                [.., a, b] if self.cfg.predict => {
+                    let mut p: Pose = std::array::from_fn(|d| 2.0 * b.pose[d] - a.pose[d]);
+                    crate::body::skeleton::clamp_to_bounds(&mut p);
+                    (p, false)
+                }
+                [.., b] => (b.pose, false),
             };
             let (pose, iterations) = self.track_frame(f as u32, start, first)?;
             let fitness = self.backend.score(&pose)?;
-            estimate = Some(pose);
             let r = FrameResult {
                 frame: capture.frame_names[f].clone(),
                 pose,

@@ -63,11 +63,17 @@ pub struct PsoArgs {
     /// A step stops when w falls below this
     #[arg(long, default_value_t = 0.1)]
     pub w_stop: f32,
+    /// Start each frame from a constant-velocity prediction instead of the previous estimate
+    #[arg(long)]
+    pub predict: bool,
+    /// Passes of the 11-step hierarchy per frame
+    #[arg(long, default_value_t = 1)]
+    pub passes: u32,
 }
 
 impl PsoArgs {
     pub fn config(&self) -> anyhow::Result<PsoConfig> {
-        let c = PsoConfig { particles: self.particles, seed: self.seed, fitness: self.fitness, c1: self.c1, c2: self.c2, x_first: self.x_first, x_later: self.x_later, x_step: self.x_step, w_stop: self.w_stop, ..PsoConfig::default() };
+        let c = PsoConfig { particles: self.particles, seed: self.seed, fitness: self.fitness, c1: self.c1, c2: self.c2, x_first: self.x_first, x_later: self.x_later, x_step: self.x_step, w_stop: self.w_stop, predict: self.predict, passes: self.passes, ..PsoConfig::default() };
         c.validate().map_err(anyhow::Error::msg)?;
         anyhow::ensure!(self.levels <= 4, "--levels {}: at most 4", self.levels);
         Ok(c)

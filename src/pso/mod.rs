@@ -29,6 +29,11 @@ pub struct PsoConfig {
     pub max_iterations: u32,
     pub fitness: FitnessKind,
     pub seed: u32,
+    /// Start each frame from a constant-velocity prediction (`2 x_{t-1} - x_{t-2}`) instead of the
+    /// previous estimate (the paper's choice).
+    pub predict: bool,
+    /// Passes of the 11-step hierarchy per frame (the paper makes one).
+    pub passes: u32,
 }
 
 impl Default for PsoConfig {
@@ -45,6 +50,8 @@ impl Default for PsoConfig {
             max_iterations: 1000,
             fitness: FitnessKind::Dice,
             seed: 1,
+            predict: false,
+            passes: 1,
         }
     }
 }
@@ -62,6 +69,9 @@ impl PsoConfig {
         }
         if !(self.x_step > 0.0) || !(self.w_stop > 0.0) || !(self.w_scale > self.w_stop) {
             return Err("inertia schedule never stops: need x_step > 0 and w_scale > w_stop > 0".into());
+        }
+        if self.passes == 0 || self.passes > 10 {
+            return Err(format!("passes = {}: need 1 to 10", self.passes));
         }
         if !(self.c1 >= 0.0 && self.c2 >= 0.0) {
             return Err("c1 and c2 must be non-negative".into());
