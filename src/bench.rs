@@ -63,7 +63,8 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
     cpu.load_frame(&capture.silhouettes[0])?;
     let pose: Pose = match &capture.ground_truth {
         Some(gt) => gt.frames[0].pose,
-        None => Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: model.levels }.initial_pose(&capture.cameras, &capture.silhouettes[0]),
+        None => Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: model.levels }
+            .initial_pose(&capture.cameras, &capture.silhouettes[0]),
     };
     let cam = capture.cameras[0].projector();
     let (w, h) = (capture.cameras[0].width, capture.cameras[0].height);
@@ -73,14 +74,37 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
     raster::project(&cam, &refined, &mut snapped);
     raster::raster_snapped(&snapped, &model.triangles, &mut mask);
     let (p, v) = (cfg.particles, capture.cameras.len());
-    let job = StepJob { frame: 1, step: 3, dofs: STEPS[3].dofs.clone(), estimate: pose, spread: STEPS[3].dofs.iter().map(|&d| crate::body::skeleton::DOFS[d].spread).collect(), x0: cfg.x_later };
+    let job = StepJob {
+        frame: 1,
+        step: 3,
+        dofs: STEPS[3].dofs.clone(),
+        estimate: pose,
+        spread: STEPS[3].dofs.iter().map(|&d| crate::body::skeleton::DOFS[d].spread).collect(),
+        x0: cfg.x_later,
+    };
     let mut swarm = Swarm::new(&cfg, job.clone());
     let obs = &capture.silhouettes[0][0];
     let mut stages = vec![
-        StageTime { stage: "position_update", seconds: median(reps, || position_update::position_update(&cfg, &mut swarm)).as_secs_f64(), per_iteration: 1 },
-        StageTime { stage: "pose_to_cage", seconds: median(reps, || pose_to_cage::pose_to_cage(model, &pose, &mut cage)).as_secs_f64(), per_iteration: p },
-        StageTime { stage: "subdivide", seconds: median(reps, || subdivide::subdivide(&model.stencil, &cage, &mut refined)).as_secs_f64(), per_iteration: p },
-        StageTime { stage: "raster: project", seconds: median(reps, || raster::project(&cam, &refined, &mut snapped)).as_secs_f64(), per_iteration: p * v },
+        StageTime {
+            stage: "position_update",
+            seconds: median(reps, || position_update::position_update(&cfg, &mut swarm)).as_secs_f64(),
+            per_iteration: 1,
+        },
+        StageTime {
+            stage: "pose_to_cage",
+            seconds: median(reps, || pose_to_cage::pose_to_cage(model, &pose, &mut cage)).as_secs_f64(),
+            per_iteration: p,
+        },
+        StageTime {
+            stage: "subdivide",
+            seconds: median(reps, || subdivide::subdivide(&model.stencil, &cage, &mut refined)).as_secs_f64(),
+            per_iteration: p,
+        },
+        StageTime {
+            stage: "raster: project",
+            seconds: median(reps, || raster::project(&cam, &refined, &mut snapped)).as_secs_f64(),
+            per_iteration: p * v,
+        },
         StageTime {
             stage: "raster: fill",
             seconds: median(reps, || {
@@ -90,10 +114,21 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
             .as_secs_f64(),
             per_iteration: p * v,
         },
-        StageTime { stage: "fitness", seconds: median(reps, || { std::hint::black_box(fitness::fitness_counts(&mask, obs)); }).as_secs_f64(), per_iteration: p * v },
+        StageTime {
+            stage: "fitness",
+            seconds: median(reps, || {
+                std::hint::black_box(fitness::fitness_counts(&mask, obs));
+            })
+            .as_secs_f64(),
+            per_iteration: p * v,
+        },
     ];
     swarm.fit = vec![0.0; p];
-    stages.push(StageTime { stage: "best_update", seconds: median(reps, || crate::cpu::best_update::best_update(&cfg, &mut Swarm { stopped: false, ..swarm.clone() })).as_secs_f64(), per_iteration: 1 });
+    stages.push(StageTime {
+        stage: "best_update",
+        seconds: median(reps, || crate::cpu::best_update::best_update(&cfg, &mut Swarm { stopped: false, ..swarm.clone() })).as_secs_f64(),
+        per_iteration: 1,
+    });
     let poses: Vec<Pose> = (0..p).map(|i| swarm.pose(i)).collect();
     let iteration_s = median(reps, || {
         position_update::position_update(&cfg, &mut swarm);
@@ -102,7 +137,11 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
     })
     .as_secs_f64();
     // Whole frames: track the first two.
-    let two = Capture { silhouettes: capture.silhouettes[..2.min(capture.num_frames())].to_vec(), frame_names: capture.frame_names[..2.min(capture.num_frames())].to_vec(), ..capture.clone() };
+    let two = Capture {
+        silhouettes: capture.silhouettes[..2.min(capture.num_frames())].to_vec(),
+        frame_names: capture.frame_names[..2.min(capture.num_frames())].to_vec(),
+        ..capture.clone()
+    };
     let mut tracker = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: model.levels };
     let r = tracker.track(&two, |_, _, _| {})?;
     let last = r.frames.last().expect("one frame at least");
@@ -142,7 +181,12 @@ pub fn bench_levels(capture: &Capture, pose: &Pose, dims: crate::body::BodyDims,
             let b = CpuBackend::new(BodyModel::new(dims, l), &capture.cameras, cfg);
             let masks = b.render(pose);
             let xor: u64 = masks.iter().zip(&reference).map(|(a, r)| a.count() + r.count() - 2 * a.and_count(r)).sum();
-            LevelRow { levels: l, triangles: b.model.triangles.len(), xor_percent_vs_level4: 100.0 * xor as f64 / total as f64, render_all_views_s: median(reps, || drop(b.render(pose))).as_secs_f64() }
+            LevelRow {
+                levels: l,
+                triangles: b.model.triangles.len(),
+                xor_percent_vs_level4: 100.0 * xor as f64 / total as f64,
+                render_all_views_s: median(reps, || drop(b.render(pose))).as_secs_f64(),
+            }
         })
         .collect()
 }
@@ -151,19 +195,38 @@ pub fn bench_levels(capture: &Capture, pose: &Pose, dims: crate::body::BodyDims,
 pub fn report(b: &CpuBench, levels: &[LevelRow]) -> String {
     use std::fmt::Write;
     let mut s = String::new();
-    let _ = writeln!(s, "backend {}: {} particles, {} views {}x{}, level {} ({} triangles)", b.backend, b.particles, b.views, b.width, b.height, b.levels, b.triangles);
+    let _ = writeln!(
+        s,
+        "backend {}: {} particles, {} views {}x{}, level {} ({} triangles)",
+        b.backend, b.particles, b.views, b.width, b.height, b.levels, b.triangles
+    );
     let _ = writeln!(s, "{:<18} {:>12} {:>8} {:>14}", "stage", "per call", "calls", "per iteration");
     for st in &b.stages {
-        let _ = writeln!(s, "{:<18} {:>9.1} us {:>8} {:>11.2} ms", st.stage, st.seconds * 1e6, st.per_iteration, st.seconds * st.per_iteration as f64 * 1e3);
+        let _ = writeln!(
+            s,
+            "{:<18} {:>9.1} us {:>8} {:>11.2} ms",
+            st.stage,
+            st.seconds * 1e6,
+            st.per_iteration,
+            st.seconds * st.per_iteration as f64 * 1e3
+        );
     }
     let _ = writeln!(s, "(stage times are one thread; the iteration below runs particles on all threads)");
     let _ = writeln!(s, "iteration (wall)   {:>9.2} ms", b.iteration_s * 1e3);
-    let _ = writeln!(s, "frame (wall)       {:>9.2} s   ({} iterations; frame 0: {:.2} s)", b.frame_s, b.iterations_per_frame, b.first_frame_s);
+    let _ =
+        writeln!(s, "frame (wall)       {:>9.2} s   ({} iterations; frame 0: {:.2} s)", b.frame_s, b.iterations_per_frame, b.first_frame_s);
     let _ = writeln!(s, "pose-view evaluations per second: {:.0}", b.pose_views_per_s);
     if !levels.is_empty() {
         let _ = writeln!(s, "\nsubdivision level: triangles, silhouette pixels differing from level 4, render all views");
         for l in levels {
-            let _ = writeln!(s, "level {}  {:>7} tris  {:>6.2} %  {:>8.2} ms", l.levels, l.triangles, l.xor_percent_vs_level4, l.render_all_views_s * 1e3);
+            let _ = writeln!(
+                s,
+                "level {}  {:>7} tris  {:>6.2} %  {:>8.2} ms",
+                l.levels,
+                l.triangles,
+                l.xor_percent_vs_level4,
+                l.render_all_views_s * 1e3
+            );
         }
     }
     s

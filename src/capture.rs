@@ -27,7 +27,8 @@ pub struct TruthFrame {
 
 impl GroundTruth {
     pub fn load(path: &Path) -> Result<GroundTruth> {
-        let gt: GroundTruth = serde_json::from_str(&read_text(path)?).map_err(|e| Error::invalid(path, format!("not a ground-truth file: {e}")))?;
+        let gt: GroundTruth =
+            serde_json::from_str(&read_text(path)?).map_err(|e| Error::invalid(path, format!("not a ground-truth file: {e}")))?;
         if gt.joint_names.len() != JOINT_NAMES.len() || gt.frames.iter().any(|f| f.joints.len() != JOINT_NAMES.len()) {
             return Err(Error::invalid(path, format!("expected {} joints per frame", JOINT_NAMES.len())));
         }
@@ -96,7 +97,10 @@ impl Capture {
                 None => names = Some((cdir.clone(), stems)),
                 Some((first_dir, first)) => {
                     if first.len() != stems.len() {
-                        return Err(Error::invalid(&cdir, format!("{} frames, but {} has {}", stems.len(), first_dir.display(), first.len())));
+                        return Err(Error::invalid(
+                            &cdir,
+                            format!("{} frames, but {} has {}", stems.len(), first_dir.display(), first.len()),
+                        ));
                     }
                     if let Some((a, b)) = first.iter().zip(&stems).find(|(a, b)| a != b) {
                         return Err(Error::invalid(&cdir, format!("frame `{b}` where {} has `{a}`", first_dir.display())));
@@ -108,7 +112,12 @@ impl Capture {
         let (_, all_names) = names.expect("at least one camera");
         let range = frames.unwrap_or(0..all_names.len());
         if range.start >= range.end || range.end > all_names.len() {
-            return Err(Error::Usage(format!("frame range {}..{} is outside the capture's {} frames", range.start, range.end, all_names.len())));
+            return Err(Error::Usage(format!(
+                "frame range {}..{} is outside the capture's {} frames",
+                range.start,
+                range.end,
+                all_names.len()
+            )));
         }
         let mut silhouettes = Vec::with_capacity(range.len());
         for f in range.clone() {
@@ -117,10 +126,19 @@ impl Capture {
                 let path = &list[f].1;
                 let m = Bitmask::load_png(path)?;
                 if (m.width, m.height) != (cam.width, cam.height) {
-                    return Err(Error::invalid(path, format!("image is {}x{}, but calibration.toml gives camera `{}` size {}x{}", m.width, m.height, cam.name, cam.width, cam.height)));
+                    return Err(Error::invalid(
+                        path,
+                        format!(
+                            "image is {}x{}, but calibration.toml gives camera `{}` size {}x{}",
+                            m.width, m.height, cam.name, cam.width, cam.height
+                        ),
+                    ));
                 }
                 if m.count() == 0 {
-                    return Err(Error::invalid(path, "empty silhouette (no foreground pixel): the fitness needs the subject in every view"));
+                    return Err(Error::invalid(
+                        path,
+                        "empty silhouette (no foreground pixel): the fitness needs the subject in every view",
+                    ));
                 }
                 views.push(m);
             }

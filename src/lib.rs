@@ -1,5 +1,20 @@
 //! vk-posetrack: markerless multi-view articulated human-body tracking by hierarchical particle
 //! swarm optimisation over a subdivision-surface body model (Mussi, Ivekovic, Cagnoni 2010).
+//!
+//! Open a capture and track it:
+//!
+//! ```no_run
+//! use vk_posetrack::{body::{BodyDims, BodyModel}, capture::Capture, cpu::CpuBackend, pso::PsoConfig, track::Tracker};
+//!
+//! let capture = Capture::load("cap".as_ref(), None)?;
+//! let cfg = PsoConfig::default(); // the paper's settings, Dice fitness
+//! let model = BodyModel::new(BodyDims::default(), vk_posetrack::body::DEFAULT_LEVELS);
+//! let mut backend = CpuBackend::new(model.clone(), &capture.cameras, cfg);
+//! let mut tracker = Tracker { backend: &mut backend, skeleton: model.skeleton.clone(), cfg, levels: model.levels };
+//! let result = tracker.track(&capture, |done, total, _| eprintln!("{done}/{total}"))?;
+//! println!("frame 0 left wrist at {:?} m", result.frames[0].joints[8]);
+//! # Ok::<(), vk_posetrack::Error>(())
+//! ```
 
 pub mod backend;
 pub mod body;
@@ -10,8 +25,8 @@ pub mod pso;
 pub mod silhouette;
 
 pub use error::{Error, Result};
-pub mod capture;
-pub mod synth;
-pub mod eval;
-pub mod track;
 pub mod bench;
+pub mod capture;
+pub mod eval;
+pub mod synth;
+pub mod track;

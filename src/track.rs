@@ -97,7 +97,14 @@ impl Tracker<'_> {
             // Later passes refine: they search around the estimate as on a later frame.
             let first = first && k < STEPS.len();
             let spread = step.dofs.iter().map(|&d| if first { first_frame_spread(d) } else { DOFS[d].spread }).collect();
-            let job = StepJob { frame: index, step: k as u32, dofs: step.dofs.clone(), estimate, spread, x0: if first { self.cfg.x_first } else { self.cfg.x_later } };
+            let job = StepJob {
+                frame: index,
+                step: k as u32,
+                dofs: step.dofs.clone(),
+                estimate,
+                spread,
+                x0: if first { self.cfg.x_first } else { self.cfg.x_later },
+            };
             let r = self.backend.run_step(job)?;
             estimate = r.best;
             iterations += r.iterations;

@@ -22,7 +22,14 @@ fn job(truth: &vk_posetrack::body::Pose, step: usize) -> StepJob {
     for &d in &STEPS[step].dofs {
         start[d] += 0.5 * DOFS[d].spread;
     }
-    StepJob { frame: 3, step: step as u32, dofs: STEPS[step].dofs.clone(), estimate: start, spread: STEPS[step].dofs.iter().map(|&d| DOFS[d].spread).collect(), x0: 2.0 }
+    StepJob {
+        frame: 3,
+        step: step as u32,
+        dofs: STEPS[step].dofs.clone(),
+        estimate: start,
+        spread: STEPS[step].dofs.iter().map(|&d| DOFS[d].spread).collect(),
+        x0: 2.0,
+    }
 }
 
 #[test]

@@ -127,7 +127,17 @@ impl Cage {
             let y = Vec3::Y;
             let (ua, fa) = (d.upper_arm_radius, d.forearm_radius);
             // Upper arm from inside the shoulder to just past the elbow.
-            c.tube(6, sh, up, &[ring(sh - y * 0.05, ua * 1.1, ua * 1.2), ring(sh + y * (d.upper_arm * 0.5), ua, ua), ring(el + y * 0.03, ua * 0.8, ua * 0.8)], mirror);
+            c.tube(
+                6,
+                sh,
+                up,
+                &[
+                    ring(sh - y * 0.05, ua * 1.1, ua * 1.2),
+                    ring(sh + y * (d.upper_arm * 0.5), ua, ua),
+                    ring(el + y * 0.03, ua * 0.8, ua * 0.8),
+                ],
+                mirror,
+            );
             // Forearm and hand; the hand is flat, palm forward.
             let h = d.hand;
             c.tube(
@@ -149,11 +159,25 @@ impl Cage {
                 14,
                 hip,
                 Vec3::X,
-                &[ring(hip + up * 0.06, th * 1.05, th * 1.05), ring(hip - up * (d.thigh * 0.3), th, th), ring(kn + up * 0.02, th * 0.7, th * 0.7)],
+                &[
+                    ring(hip + up * 0.06, th * 1.05, th * 1.05),
+                    ring(hip - up * (d.thigh * 0.3), th, th),
+                    ring(kn + up * 0.02, th * 0.7, th * 0.7),
+                ],
                 mirror,
             );
             // Shank, then the foot, both bound to the knee (the ankle has no DOF).
-            c.tube(15, kn, Vec3::X, &[ring(kn + up * 0.04, sk * 1.05, sk * 1.05), ring(kn - up * (d.shank * 0.35), sk, sk), ring(an + up * 0.02, sk * 0.6, sk * 0.6)], mirror);
+            c.tube(
+                15,
+                kn,
+                Vec3::X,
+                &[
+                    ring(kn + up * 0.04, sk * 1.05, sk * 1.05),
+                    ring(kn - up * (d.shank * 0.35), sk, sk),
+                    ring(an + up * 0.02, sk * 0.6, sk * 0.6),
+                ],
+                mirror,
+            );
             let sole = an.z - d.ankle_height;
             let x = Vec3::X;
             let at = |dx: f32, z: f32| Vec3::new(an.x + dx, an.y, z);
@@ -161,7 +185,11 @@ impl Cage {
                 15,
                 kn,
                 up,
-                &[ring(at(-0.06, sole + 0.045), 0.04, 0.033), ring(at(0.05, sole + 0.04), 0.04, 0.045), ring(at(d.foot - 0.06, sole + 0.02) - x * 0.0, 0.02, 0.04)],
+                &[
+                    ring(at(-0.06, sole + 0.045), 0.04, 0.033),
+                    ring(at(0.05, sole + 0.04), 0.04, 0.045),
+                    ring(at(d.foot - 0.06, sole + 0.02) - x * 0.0, 0.02, 0.04),
+                ],
                 mirror,
             );
         }

@@ -29,12 +29,7 @@ impl BodyModel {
     pub fn new(dims: BodyDims, levels: u32) -> BodyModel {
         let cage = Cage::body(&dims);
         let refined = subdiv::refine(&cage.mesh(), levels).expect("the built-in cage is a closed manifold");
-        let triangles = refined
-            .mesh
-            .faces
-            .iter()
-            .flat_map(|f| [[f[0], f[1], f[2]], [f[0], f[2], f[3]]])
-            .collect();
+        let triangles = refined.mesh.faces.iter().flat_map(|f| [[f[0], f[1], f[2]], [f[0], f[2], f[3]]]).collect();
         BodyModel { skeleton: Skeleton::new(dims), cage, levels, stencil: refined.stencil, triangles }
     }
     pub fn num_refined_vertices(&self) -> usize {

@@ -20,11 +20,27 @@ pub type Pose = [f32; NUM_DOFS];
 
 /// Joint names, indexed as in the paper.
 pub const JOINT_NAMES: [&str; NUM_JOINTS] = [
-    "root", "torso", "neck", "head", "head_top",
-    "l_clavicle", "l_shoulder", "l_elbow", "l_wrist",
-    "r_clavicle", "r_shoulder", "r_elbow", "r_wrist",
-    "l_hip_root", "l_hip", "l_knee", "l_ankle",
-    "r_hip_root", "r_hip", "r_knee", "r_ankle",
+    "root",
+    "torso",
+    "neck",
+    "head",
+    "head_top",
+    "l_clavicle",
+    "l_shoulder",
+    "l_elbow",
+    "l_wrist",
+    "r_clavicle",
+    "r_shoulder",
+    "r_elbow",
+    "r_wrist",
+    "l_hip_root",
+    "l_hip",
+    "l_knee",
+    "l_ankle",
+    "r_hip_root",
+    "r_hip",
+    "r_knee",
+    "r_ankle",
 ];
 
 /// Parent of each joint (`usize::MAX` for the root).

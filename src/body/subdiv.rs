@@ -126,11 +126,8 @@ fn cc_level(mesh: &PolyMesh, rows: &[Row]) -> Result<(PolyMesh, Vec<Row>), Topol
     let vertex_rows: Vec<Row> = (0..nv)
         .map(|v| {
             let p = &rows[v];
-            let boundary: Vec<u32> = v_edges[v]
-                .iter()
-                .filter(|k| edges[k].1.len() == 1)
-                .map(|&(a, b)| if a as usize == v { b } else { a })
-                .collect();
+            let boundary: Vec<u32> =
+                v_edges[v].iter().filter(|k| edges[k].1.len() == 1).map(|&(a, b)| if a as usize == v { b } else { a }).collect();
             if v_edges[v].is_empty() {
                 p.clone()
             } else if !boundary.is_empty() {
@@ -202,7 +199,11 @@ mod tests {
     use glam::Vec3;
 
     pub(crate) fn cube() -> (PolyMesh, Vec<Vec3>) {
-        let p: Vec<Vec3> = (0..8).map(|i| Vec3::new(if i & 1 != 0 { 1.0 } else { -1.0 }, if i & 2 != 0 { 1.0 } else { -1.0 }, if i & 4 != 0 { 1.0 } else { -1.0 })).collect();
+        let p: Vec<Vec3> = (0..8)
+            .map(|i| {
+                Vec3::new(if i & 1 != 0 { 1.0 } else { -1.0 }, if i & 2 != 0 { 1.0 } else { -1.0 }, if i & 4 != 0 { 1.0 } else { -1.0 })
+            })
+            .collect();
         // Counter-clockwise seen from outside.
         let faces = vec![vec![0, 2, 3, 1], vec![4, 5, 7, 6], vec![0, 1, 5, 4], vec![2, 6, 7, 3], vec![0, 4, 6, 2], vec![1, 3, 7, 5]];
         (PolyMesh { num_vertices: 8, faces }, p)
@@ -287,7 +288,8 @@ mod tests {
     #[test]
     fn general_polygons_and_boundaries() {
         // A closed triangular prism: two triangles and three quads.
-        let prism = PolyMesh { num_vertices: 6, faces: vec![vec![0, 2, 1], vec![3, 4, 5], vec![0, 1, 4, 3], vec![1, 2, 5, 4], vec![2, 0, 3, 5]] };
+        let prism =
+            PolyMesh { num_vertices: 6, faces: vec![vec![0, 2, 1], vec![3, 4, 5], vec![0, 1, 4, 3], vec![1, 2, 5, 4], vec![2, 0, 3, 5]] };
         let r = refine(&prism, 1).unwrap();
         assert_eq!(r.mesh.faces.len(), 2 * 3 + 3 * 4);
         assert_eq!(r.mesh.num_vertices, 6 + 5 + 9);

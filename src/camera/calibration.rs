@@ -49,7 +49,11 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Camera>> {
         let distortions = numbers(field("distortions")?).ok_or_else(|| bad("`distortions` must be numbers".into()))?;
         let ok_len = if fisheye { distortions.len() == 4 } else { matches!(distortions.len(), 4 | 5) };
         if !ok_len {
-            return Err(bad(format!("`distortions` has {} values; expected {}", distortions.len(), if fisheye { "4 (fisheye k1..k4)" } else { "4 or 5 (k1 k2 p1 p2 [k3])" })));
+            return Err(bad(format!(
+                "`distortions` has {} values; expected {}",
+                distortions.len(),
+                if fisheye { "4 (fisheye k1..k4)" } else { "4 or 5 (k1 k2 p1 p2 [k3])" }
+            )));
         }
         let vec3 = |f: &str| -> Result<[f64; 3]> {
             let v = numbers(field(f)?).filter(|v| v.len() == 3).ok_or_else(|| bad(format!("`{f}` must be 3 numbers")))?;
@@ -142,7 +146,14 @@ error = 0.0
         let cams: Vec<Camera> = (0..12)
             .map(|i| {
                 let a = i as f64 * 0.5;
-                let mut c = Camera::look_at(&format!("cam_{}", i + 1), 720, 576, 800.0 + i as f64, DVec3::new(4.0 * a.cos(), 4.0 * a.sin(), 2.0), DVec3::new(0.0, 0.0, 1.0));
+                let mut c = Camera::look_at(
+                    &format!("cam_{}", i + 1),
+                    720,
+                    576,
+                    800.0 + i as f64,
+                    DVec3::new(4.0 * a.cos(), 4.0 * a.sin(), 2.0),
+                    DVec3::new(0.0, 0.0, 1.0),
+                );
                 c.distortions = vec![0.01 * i as f64, -0.002, 0.0005, 0.0, 0.0001];
                 c
             })

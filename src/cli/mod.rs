@@ -10,7 +10,9 @@ use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
 #[command(name = "vk-posetrack", version, about = "Markerless multi-view human-body tracking by hierarchical PSO", long_about = None)]
-#[command(after_help = "Examples:\n  vk-posetrack demo\n  vk-posetrack synth --motion builtin --out cap\n  vk-posetrack track cap --out run\n  vk-posetrack eval run --capture cap")]
+#[command(
+    after_help = "Examples:\n  vk-posetrack demo\n  vk-posetrack synth --motion builtin --out cap\n  vk-posetrack track cap --out run\n  vk-posetrack eval run --capture cap"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -54,7 +56,11 @@ pub fn parse_range(s: &str) -> Result<std::ops::Range<usize>, String> {
 /// A progress bar on stderr (hidden when stderr is not a terminal).
 pub fn bar(len: usize, what: &str) -> indicatif::ProgressBar {
     let b = indicatif::ProgressBar::new(len as u64);
-    b.set_style(indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} {msg} ({elapsed}, eta {eta})").expect("valid template").progress_chars("=> "));
+    b.set_style(
+        indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} {msg} ({elapsed}, eta {eta})")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
     b.set_prefix(what.to_string());
     b
 }

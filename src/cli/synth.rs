@@ -37,7 +37,17 @@ pub struct Args {
 
 impl Args {
     pub fn config(&self) -> anyhow::Result<SynthConfig> {
-        let mut c = SynthConfig { motion: Motion::parse(&self.motion), cameras: self.cameras, width: self.width, height: self.height, fps: self.fps, frames: self.frames.clone(), noise: self.noise, seed: self.seed, ..SynthConfig::default() };
+        let mut c = SynthConfig {
+            motion: Motion::parse(&self.motion),
+            cameras: self.cameras,
+            width: self.width,
+            height: self.height,
+            fps: self.fps,
+            frames: self.frames.clone(),
+            noise: self.noise,
+            seed: self.seed,
+            ..SynthConfig::default()
+        };
         if let Some(b) = &self.body {
             c.body = BodyDims::load(b)?;
         }

@@ -73,7 +73,20 @@ pub struct PsoArgs {
 
 impl PsoArgs {
     pub fn config(&self) -> anyhow::Result<PsoConfig> {
-        let c = PsoConfig { particles: self.particles, seed: self.seed, fitness: self.fitness, c1: self.c1, c2: self.c2, x_first: self.x_first, x_later: self.x_later, x_step: self.x_step, w_stop: self.w_stop, predict: self.predict, passes: self.passes, ..PsoConfig::default() };
+        let c = PsoConfig {
+            particles: self.particles,
+            seed: self.seed,
+            fitness: self.fitness,
+            c1: self.c1,
+            c2: self.c2,
+            x_first: self.x_first,
+            x_later: self.x_later,
+            x_step: self.x_step,
+            w_stop: self.w_stop,
+            predict: self.predict,
+            passes: self.passes,
+            ..PsoConfig::default()
+        };
         c.validate().map_err(anyhow::Error::msg)?;
         anyhow::ensure!(self.levels <= 4, "--levels {}: at most 4", self.levels);
         Ok(c)
@@ -91,7 +104,14 @@ pub fn body_for(capture: &Path, body: Option<&Path>) -> anyhow::Result<BodyDims>
 }
 
 /// Tracks `capture` and writes `out/poses.json`; returns the result.
-pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, frames: Option<std::ops::Range<usize>>, body: Option<&Path>, force: bool) -> anyhow::Result<TrackResult> {
+pub fn track(
+    capture_dir: &Path,
+    out: &Path,
+    pso: &PsoArgs,
+    frames: Option<std::ops::Range<usize>>,
+    body: Option<&Path>,
+    force: bool,
+) -> anyhow::Result<TrackResult> {
     let poses_path = out.join("poses.json");
     if poses_path.exists() && !force {
         anyhow::bail!("{}: already exists (pass --force to replace it)", poses_path.display());

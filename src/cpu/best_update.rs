@@ -43,7 +43,14 @@ mod tests {
     use crate::pso::swarm::StepJob;
 
     fn swarm(cfg: &PsoConfig) -> Swarm {
-        let job = StepJob { frame: 0, step: 0, dofs: vec![0, 1], estimate: t_pose(&BodyDims::default()), spread: vec![0.1, 0.1], x0: cfg.x_later };
+        let job = StepJob {
+            frame: 0,
+            step: 0,
+            dofs: vec![0, 1],
+            estimate: t_pose(&BodyDims::default()),
+            spread: vec![0.1, 0.1],
+            x0: cfg.x_later,
+        };
         Swarm::new(cfg, job)
     }
 

@@ -42,7 +42,14 @@ pub struct CpuBackend {
 
 impl CpuBackend {
     pub fn new(model: BodyModel, cameras: &[Camera], cfg: PsoConfig) -> CpuBackend {
-        CpuBackend { model, cameras: cameras.iter().map(Camera::projector).collect(), sizes: cameras.iter().map(|c| (c.width, c.height)).collect(), observed: Vec::new(), z: Vec::new(), cfg }
+        CpuBackend {
+            model,
+            cameras: cameras.iter().map(Camera::projector).collect(),
+            sizes: cameras.iter().map(|c| (c.width, c.height)).collect(),
+            observed: Vec::new(),
+            z: Vec::new(),
+            cfg,
+        }
     }
 
     fn counts_with(&self, pose: &Pose, s: &mut Scratch) -> Vec<Counts> {

@@ -134,8 +134,8 @@ pub fn raster_snapped(verts: &[Snapped], triangles: &[[u32; 3]], mask: &mut Bitm
             if lo <= hi {
                 mask.set_span(py as u32, lo as u32, hi as u32 + 1);
             }
-            for k in 0..3 {
-                e[k].0 += e[k].2;
+            for edge in &mut e {
+                edge.0 += edge.2;
             }
         }
     }

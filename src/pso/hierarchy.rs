@@ -26,7 +26,10 @@ const TABLE: [(&str, &[&str]); 11] = [
 
 /// The steps in order.
 pub static STEPS: std::sync::LazyLock<Vec<Step>> = std::sync::LazyLock::new(|| {
-    TABLE.iter().map(|(name, dofs)| Step { name, dofs: dofs.iter().map(|d| dof_index(d).expect("DOF name in the table")).collect() }).collect()
+    TABLE
+        .iter()
+        .map(|(name, dofs)| Step { name, dofs: dofs.iter().map(|d| dof_index(d).expect("DOF name in the table")).collect() })
+        .collect()
 });
 
 /// Half-width of the first frame's search for a DOF: the person may stand in any orientation and

@@ -67,13 +67,16 @@ impl PsoConfig {
         if self.particles < 2 {
             return Err(format!("particles = {}: need at least 2", self.particles));
         }
-        if !(self.x_step > 0.0) || !(self.w_stop > 0.0) || !(self.w_scale > self.w_stop) {
+        // Written so that NaN settings fail too.
+        let ok = self.x_step > 0.0 && self.w_stop > 0.0 && self.w_scale > self.w_stop;
+        if !ok {
             return Err("inertia schedule never stops: need x_step > 0 and w_scale > w_stop > 0".into());
         }
         if self.passes == 0 || self.passes > 10 {
             return Err(format!("passes = {}: need 1 to 10", self.passes));
         }
-        if !(self.c1 >= 0.0 && self.c2 >= 0.0) {
+        let ok = self.c1 >= 0.0 && self.c2 >= 0.0;
+        if !ok {
             return Err("c1 and c2 must be non-negative".into());
         }
         Ok(())

@@ -62,7 +62,18 @@ pub struct SynthConfig {
 
 impl Default for SynthConfig {
     fn default() -> Self {
-        SynthConfig { motion: Motion::Builtin, cameras: 10, width: 720, height: 576, fps: 25.0, frames: None, noise: 0.2, levels: DEFAULT_LEVELS + 1, body: BodyDims::default(), seed: 1 }
+        SynthConfig {
+            motion: Motion::Builtin,
+            cameras: 10,
+            width: 720,
+            height: 576,
+            fps: 25.0,
+            frames: None,
+            noise: 0.2,
+            levels: DEFAULT_LEVELS + 1,
+            body: BodyDims::default(),
+            seed: 1,
+        }
     }
 }
 
@@ -89,7 +100,13 @@ pub fn motion_poses(cfg: &SynthConfig) -> Result<Vec<Pose>> {
     let poses = retarget::resample(&poses, 1.0 / clip.frame_time, cfg.fps);
     let range = cfg.frames.clone().unwrap_or(0..poses.len());
     if range.start >= range.end || range.end > poses.len() {
-        return Err(Error::Usage(format!("frames {}..{} outside the motion's {} frames at {} fps", range.start, range.end, poses.len(), cfg.fps)));
+        return Err(Error::Usage(format!(
+            "frames {}..{} outside the motion's {} frames at {} fps",
+            range.start,
+            range.end,
+            poses.len(),
+            cfg.fps
+        )));
     }
     Ok(poses[range].to_vec())
 }

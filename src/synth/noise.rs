@@ -38,7 +38,8 @@ mod tests {
         }
         let before = m.clone();
         boundary_noise(&mut m, 0.5, 3);
-        let changed: Vec<(u32, u32)> = (0..40).flat_map(|y| (0..40).map(move |x| (x, y))).filter(|&(x, y)| m.get(x, y) != before.get(x, y)).collect();
+        let changed: Vec<(u32, u32)> =
+            (0..40).flat_map(|y| (0..40).map(move |x| (x, y))).filter(|&(x, y)| m.get(x, y) != before.get(x, y)).collect();
         assert!(changed.len() > 40 && changed.len() < 120, "{}", changed.len());
         assert!(changed.iter().all(|&(x, y)| (9..=30).contains(&x) && (9..=30).contains(&y)));
         assert!(m.get(20, 20) && !m.get(0, 0));

@@ -31,7 +31,9 @@ fn first_child(b: &Bvh, j: usize) -> Option<usize> {
 }
 
 fn find_map(b: &Bvh, path: &Path) -> Result<Map> {
-    let need = |names: &[&str], what: &str| b.find(names).ok_or_else(|| Error::invalid(path, format!("no {what} joint (looked for {})", names.join(", "))));
+    let need = |names: &[&str], what: &str| {
+        b.find(names).ok_or_else(|| Error::invalid(path, format!("no {what} joint (looked for {})", names.join(", "))))
+    };
     let end_of = |j: usize| -> Result<Point> {
         match first_child(b, j) {
             Some(c) => Ok(Point::Joint(c)),
@@ -94,7 +96,10 @@ pub fn retarget(b: &Bvh, skel: &Skeleton, path: &Path) -> Result<(Vec<Pose>, usi
     };
     // Scale the clip's trajectory by the ratio of leg lengths, so that steps fit our legs.
     let first = b.positions(0);
-    let leg = |k: usize| (at(&first, map.limbs[k][1]) - at(&first, map.limbs[k][0])).length() + (at(&first, map.limbs[k][2]) - at(&first, map.limbs[k][1])).length();
+    let leg = |k: usize| {
+        (at(&first, map.limbs[k][1]) - at(&first, map.limbs[k][0])).length()
+            + (at(&first, map.limbs[k][2]) - at(&first, map.limbs[k][1])).length()
+    };
     let clip_leg = (leg(2) + leg(3)) / 2.0;
     if clip_leg < 1e-6 {
         return Err(Error::invalid(path, "the legs have zero length"));
@@ -126,7 +131,11 @@ pub fn retarget(b: &Bvh, skel: &Skeleton, path: &Path) -> Result<(Vec<Pose>, usi
         let (a, g) = swing(skel.frames[2].transpose() * g_of(&pose, PARENT[2]).transpose() * d);
         (pose[i("neck_alpha")], pose[i("neck_gamma")]) = (a, g);
         // Limbs: (upper joint, hinge joint, DOF name prefixes).
-        for (k, (upper, hinge, up_name, hinge_name)) in [(6, 7, "l_shoulder", "l_elbow"), (10, 11, "r_shoulder", "r_elbow"), (14, 15, "l_hip", "l_knee"), (18, 19, "r_hip", "r_knee")].into_iter().enumerate() {
+        for (k, (upper, hinge, up_name, hinge_name)) in
+            [(6, 7, "l_shoulder", "l_elbow"), (10, 11, "r_shoulder", "r_elbow"), (14, 15, "l_hip", "l_knee"), (18, 19, "r_hip", "r_knee")]
+                .into_iter()
+                .enumerate()
+        {
             let [p0, p1, p2] = map.limbs[k].map(|p| at(&ps, p));
             let fu = skel.frames[upper];
             let gp = g_of(&pose, PARENT[upper]);
