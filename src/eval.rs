@@ -130,3 +130,45 @@ pub fn report(e: &Evaluation, has_truth: bool) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::capture::TruthFrame;
+    use crate::pso::PsoConfig;
+    use crate::track::FrameResult;
+
+    fn run(dx: f32) -> TrackResult {
+        let frames = (0..2)
+            .map(|f| FrameResult {
+                frame: format!("{f:06}"),
+                pose: [0.0; 32],
+                joints: (0..21).map(|j| [j as f32 + dx, f as f32, 0.0]).collect(),
+                fitness: 1.0,
+                iterations: 1,
+                seconds: 0.0,
+            })
+            .collect();
+        TrackResult { capture: "c".into(), backend: "cpu".into(), pso: PsoConfig::default(), levels: 2, joint_names: vec![], dof_names: vec![], frames }
+    }
+
+    #[test]
+    fn errors_and_spread_by_hand() {
+        let truth = GroundTruth {
+            fps: 25.0,
+            joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+            frames: (0..2).map(|f| TruthFrame { frame: format!("{f:06}"), pose: [0.0; 32], joints: (0..21).map(|j| [j as f32, f as f32, 0.0]).collect() }).collect(),
+        };
+        // Two runs, 1 cm and 3 cm off along x: mean error 2 cm, max 3 cm, sample sigma sqrt(2) cm.
+        let e = evaluate(&[("a".into(), run(0.01)), ("b".into(), run(0.03))], Some(&truth)).unwrap();
+        assert!((e.mean_cm - 2.0).abs() < 1e-3, "{}", e.mean_cm);
+        assert!((e.joints["l_wrist"].max_cm - 3.0).abs() < 1e-3);
+        assert!((e.sigma_cm["l_wrist"] - 2f64.sqrt()).abs() < 1e-3);
+        assert_eq!(e.frames.len(), 2);
+        // A run of another length is refused, naming it.
+        let mut short = run(0.0);
+        short.frames.pop();
+        let err = evaluate(&[("a".into(), run(0.0)), ("short.json".into(), short)], Some(&truth)).unwrap_err().to_string();
+        assert!(err.contains("short.json") && err.contains("1 frames"), "{err}");
+    }
+}

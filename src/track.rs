@@ -151,3 +151,24 @@ impl Tracker<'_> {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::{BodyDims, BodyModel};
+    use crate::cpu::CpuBackend;
+    use crate::synth::studio_rig;
+
+    #[test]
+    fn silhouette_centroids_triangulate_near_the_pelvis() {
+        let d = BodyDims::default();
+        let mut pose = t_pose(&d);
+        pose[0] = 0.7;
+        pose[1] = -0.4;
+        let cams = studio_rig(6, 240, 192);
+        let views = CpuBackend::new(BodyModel::new(d, 1), &cams, PsoConfig::default()).render(&pose);
+        let c = triangulate_centre(&cams, &views).unwrap();
+        let root = glam::DVec3::new(0.7, -0.4, d.root_height() as f64);
+        assert!((c - root).length() < 0.25, "{c} vs {root}");
+    }
+}
