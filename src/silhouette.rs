@@ -20,15 +20,18 @@ impl Bitmask {
         Bitmask { width, height, stride, words: vec![0; (stride * height) as usize] }
     }
 
+    #[inline]
     pub fn get(&self, x: u32, y: u32) -> bool {
         self.words[(y * self.stride + x / 32) as usize] >> (x % 32) & 1 == 1
     }
 
+    #[inline]
     pub fn set(&mut self, x: u32, y: u32) {
         self.words[(y * self.stride + x / 32) as usize] |= 1 << (x % 32);
     }
 
     /// Sets pixels `x0..x1` (exclusive) of row `y`, one word at a time.
+    #[inline]
     pub fn set_span(&mut self, y: u32, x0: u32, x1: u32) {
         if x0 >= x1 {
             return;

@@ -222,6 +222,7 @@ pub struct Transform {
 
 impl Transform {
     pub const IDENTITY: Transform = Transform { rot: Mat3::IDENTITY, pos: Vec3::ZERO };
+    #[inline]
     pub fn apply(&self, v: Vec3) -> Vec3 {
         self.rot * v + self.pos
     }

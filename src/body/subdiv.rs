@@ -28,6 +28,7 @@ impl Stencil {
         self.offsets.len() - 1
     }
     /// The row of refined vertex `i`.
+    #[inline]
     pub fn row(&self, i: usize) -> impl Iterator<Item = (u32, f32)> + '_ {
         let (a, b) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
         self.indices[a..b].iter().copied().zip(self.weights[a..b].iter().copied())

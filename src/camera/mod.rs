@@ -104,6 +104,7 @@ impl Camera {
 impl Projector {
     /// Pixel coordinates (x right, y down, pixel centres at +0.5) of a world point, or `None` if it
     /// lies behind the near plane.
+    #[inline]
     pub fn project(&self, p: Vec3) -> Option<Vec2> {
         let q = self.rot * p + self.trans;
         if q.z < NEAR {

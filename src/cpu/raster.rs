@@ -29,6 +29,7 @@ fn floor_small(x: f32) -> i32 {
 }
 
 /// Snaps a projected point to fixed point: `floor(x * 16 + 0.5)` on both backends.
+#[inline]
 pub fn snap(p: Option<Vec2>) -> Snapped {
     let p = p?;
     if !(p.x.abs() < GUARD_PX && p.y.abs() < GUARD_PX) {
