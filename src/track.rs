@@ -93,7 +93,8 @@ impl Tracker<'_> {
     pub fn track_frame(&mut self, index: u32, start: Pose, first: bool) -> Result<(Pose, u32)> {
         let mut estimate = start;
         let mut iterations = 0;
-        for (k, step) in STEPS.iter().cycle().take(STEPS.len() * self.cfg.passes as usize).enumerate() {
+        let passes = if first { self.cfg.first_passes } else { self.cfg.passes };
+        for (k, step) in STEPS.iter().cycle().take(STEPS.len() * passes as usize).enumerate() {
             // Later passes refine: they search around the estimate as on a later frame.
             let first = first && k < STEPS.len();
             let spread = step.dofs.iter().map(|&d| if first { first_frame_spread(d) } else { DOFS[d].spread }).collect();
@@ -120,11 +121,6 @@ impl Tracker<'_> {
             self.backend.load_frame(views)?;
             let (start, first) = match frames.as_slice() {
                 [] => (self.initial_pose(&capture.cameras, views), true),
-                [.., a, b] if self.cfg.predict => {
-                    let mut p: Pose = std::array::from_fn(|d| 2.0 * b.pose[d] - a.pose[d]);
-                    crate::body::skeleton::clamp_to_bounds(&mut p);
-                    (p, false)
-                }
                 [.., b] => (b.pose, false),
             };
             let (pose, iterations) = self.track_frame(f as u32, start, first)?;

@@ -63,10 +63,10 @@ pub struct PsoArgs {
     /// A step stops when w falls below this
     #[arg(long, default_value_t = 0.1)]
     pub w_stop: f32,
-    /// Start each frame from a constant-velocity prediction instead of the previous estimate
-    #[arg(long)]
-    pub predict: bool,
-    /// Passes of the 11-step hierarchy per frame
+    /// Passes of the 11-step hierarchy on the first frame
+    #[arg(long, default_value_t = 1)]
+    pub first_passes: u32,
+    /// Passes of the 11-step hierarchy on every later frame
     #[arg(long, default_value_t = 1)]
     pub passes: u32,
 }
@@ -83,7 +83,7 @@ impl PsoArgs {
             x_later: self.x_later,
             x_step: self.x_step,
             w_stop: self.w_stop,
-            predict: self.predict,
+            first_passes: self.first_passes,
             passes: self.passes,
             ..PsoConfig::default()
         };

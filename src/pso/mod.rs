@@ -29,10 +29,9 @@ pub struct PsoConfig {
     pub max_iterations: u32,
     pub fitness: FitnessKind,
     pub seed: u32,
-    /// Start each frame from a constant-velocity prediction (`2 x_{t-1} - x_{t-2}`) instead of the
-    /// previous estimate (the paper's choice).
-    pub predict: bool,
-    /// Passes of the 11-step hierarchy per frame (the paper makes one).
+    /// Passes of the 11-step hierarchy on the first frame, and on every later frame (the paper
+    /// makes one). Later passes search around the estimate as on a later frame.
+    pub first_passes: u32,
     pub passes: u32,
 }
 
@@ -50,7 +49,7 @@ impl Default for PsoConfig {
             max_iterations: 1000,
             fitness: FitnessKind::Dice,
             seed: 1,
-            predict: false,
+            first_passes: 1,
             passes: 1,
         }
     }
@@ -72,8 +71,8 @@ impl PsoConfig {
         if !ok {
             return Err("inertia schedule never stops: need x_step > 0 and w_scale > w_stop > 0".into());
         }
-        if self.passes == 0 || self.passes > 10 {
-            return Err(format!("passes = {}: need 1 to 10", self.passes));
+        if !(1..=10).contains(&self.passes) || !(1..=10).contains(&self.first_passes) {
+            return Err(format!("passes = {}, first_passes = {}: need 1 to 10", self.passes, self.first_passes));
         }
         let ok = self.c1 >= 0.0 && self.c2 >= 0.0;
         if !ok {
