@@ -149,7 +149,15 @@ mod tests {
                 seconds: 0.0,
             })
             .collect();
-        TrackResult { capture: "c".into(), backend: "cpu".into(), pso: PsoConfig::default(), levels: 2, joint_names: vec![], dof_names: vec![], frames }
+        TrackResult {
+            capture: "c".into(),
+            backend: "cpu".into(),
+            pso: PsoConfig::default(),
+            levels: 2,
+            joint_names: vec![],
+            dof_names: vec![],
+            frames,
+        }
     }
 
     #[test]
@@ -157,7 +165,13 @@ mod tests {
         let truth = GroundTruth {
             fps: 25.0,
             joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
-            frames: (0..2).map(|f| TruthFrame { frame: format!("{f:06}"), pose: [0.0; 32], joints: (0..21).map(|j| [j as f32, f as f32, 0.0]).collect() }).collect(),
+            frames: (0..2)
+                .map(|f| TruthFrame {
+                    frame: format!("{f:06}"),
+                    pose: [0.0; 32],
+                    joints: (0..21).map(|j| [j as f32, f as f32, 0.0]).collect(),
+                })
+                .collect(),
         };
         // Two runs, 1 cm and 3 cm off along x: mean error 2 cm, max 3 cm, sample sigma sqrt(2) cm.
         let e = evaluate(&[("a".into(), run(0.01)), ("b".into(), run(0.03))], Some(&truth)).unwrap();

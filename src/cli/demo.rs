@@ -5,12 +5,8 @@ pub struct Args {
     /// Folder for the capture (OUT/capture) and the run (OUT/run); must not exist
     #[arg(long, default_value = "demo")]
     pub out: PathBuf,
-    #[arg(long, default_value_t = 10)]
-    pub cameras: usize,
-    #[arg(long, default_value_t = 720)]
-    pub width: u32,
-    #[arg(long, default_value_t = 576)]
-    pub height: u32,
+    #[command(flatten)]
+    pub rig: super::synth::RigArgs,
     /// Frames of the built-in walk at 25 fps
     #[arg(long, value_parser = super::parse_range, default_value = "0..10")]
     pub frames: std::ops::Range<usize>,
@@ -26,9 +22,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let synth = super::synth::Args {
         motion: "builtin".into(),
         out: capture.clone(),
-        cameras: a.cameras,
-        width: a.width,
-        height: a.height,
+        rig: a.rig,
         fps: 25.0,
         frames: Some(a.frames.clone()),
         noise: 0.2,

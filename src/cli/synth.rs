@@ -11,12 +11,8 @@ pub struct Args {
     /// The capture folder to create (must not exist)
     #[arg(long)]
     pub out: PathBuf,
-    #[arg(long, default_value_t = 10)]
-    pub cameras: usize,
-    #[arg(long, default_value_t = 720)]
-    pub width: u32,
-    #[arg(long, default_value_t = 576)]
-    pub height: u32,
+    #[command(flatten)]
+    pub rig: RigArgs,
     #[arg(long, default_value_t = 25.0)]
     pub fps: f64,
     /// Frame range of the motion at --fps, e.g. 0..10 (default: all)
@@ -33,6 +29,17 @@ pub struct Args {
     pub levels: Option<u32>,
     #[arg(long, default_value_t = 1)]
     pub seed: u32,
+}
+
+/// The studio rig: the paper's 10 cameras at 720x576 by default.
+#[derive(clap::Args, Clone)]
+pub struct RigArgs {
+    #[arg(long, default_value_t = 10)]
+    pub cameras: usize,
+    #[arg(long, default_value_t = 720)]
+    pub width: u32,
+    #[arg(long, default_value_t = 576)]
+    pub height: u32,
 }
 
 impl Args {
