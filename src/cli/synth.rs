@@ -46,9 +46,9 @@ impl Args {
     pub fn config(&self) -> anyhow::Result<SynthConfig> {
         let mut c = SynthConfig {
             motion: Motion::parse(&self.motion),
-            cameras: self.cameras,
-            width: self.width,
-            height: self.height,
+            cameras: self.rig.cameras,
+            width: self.rig.width,
+            height: self.rig.height,
             fps: self.fps,
             frames: self.frames.clone(),
             noise: self.noise,
