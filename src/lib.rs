@@ -7,7 +7,7 @@
 //! use vk_posetrack::{body::{BodyDims, BodyModel}, capture::Capture, cpu::CpuBackend, pso::PsoConfig, track::Tracker};
 //!
 //! let capture = Capture::load("cap".as_ref(), None)?;
-//! let cfg = PsoConfig::default(); // the paper's settings, Dice fitness
+//! let cfg = PsoConfig::default(); // the paper's settings and fitness
 //! let model = BodyModel::new(BodyDims::default(), vk_posetrack::body::DEFAULT_LEVELS);
 //! let mut backend = CpuBackend::new(model.clone(), &capture.cameras, cfg);
 //! let mut tracker = Tracker { backend: &mut backend, skeleton: model.skeleton.clone(), cfg, levels: model.levels };

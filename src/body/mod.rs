@@ -12,7 +12,7 @@ pub use skeleton::{Pose, Skeleton, JOINT_NAMES, NUM_DOFS, NUM_JOINTS};
 pub use subdiv::{PolyMesh, Refined, Stencil};
 
 /// Default subdivision level of the tracking model (chosen by measurement; see README, "Body model").
-pub const DEFAULT_LEVELS: u32 = 2;
+pub const DEFAULT_LEVELS: u32 = 1;
 
 /// Everything needed to turn a pose into a refined surface: skeleton, cage, stencil, triangles.
 #[derive(Debug, Clone)]

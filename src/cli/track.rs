@@ -42,7 +42,7 @@ pub struct PsoArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u32,
     /// overlap (the paper's Eq. 5), dice or iou
-    #[arg(long, default_value = "dice")]
+    #[arg(long, default_value = "overlap")]
     pub fitness: FitnessKind,
     /// Subdivision levels of the body model
     #[arg(long, default_value_t = DEFAULT_LEVELS)]

@@ -47,7 +47,7 @@ impl Default for PsoConfig {
             x_step: 0.05,
             w_stop: 0.1,
             max_iterations: 1000,
-            fitness: FitnessKind::Dice,
+            fitness: FitnessKind::Overlap,
             seed: 1,
             first_passes: 1,
             passes: 1,
