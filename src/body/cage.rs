@@ -174,7 +174,9 @@ impl Cage {
                 &[
                     ring(kn + up * 0.04, sk * 1.05, sk * 1.05),
                     ring(kn - up * (d.shank * 0.35), sk, sk),
-                    ring(an + up * 0.02, sk * 0.6, sk * 0.6),
+                    ring(an + up * 0.03, sk * 0.65, sk * 0.65),
+                    // Down into the foot, so that the rounded end never leaves a gap at the ankle.
+                    ring(an - up * 0.04, sk * 0.6, sk * 0.6),
                 ],
                 mirror,
             );

@@ -71,12 +71,15 @@ impl Args {
 pub fn run(a: Args) -> anyhow::Result<()> {
     let cfg = a.config()?;
     let bar = super::bar(0, "synth");
-    let n = write_capture(&cfg, &a.out, |done, total| {
+    let (n, clamped) = write_capture(&cfg, &a.out, |done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     })
     .with_context(|| format!("synth into {}", a.out.display()))?;
     bar.finish_and_clear();
     println!("wrote {} ({} frames, {} cameras, {}x{})", a.out.display(), n, cfg.cameras, cfg.width, cfg.height);
+    if clamped > 0 {
+        println!("note: {clamped} DOF values of the clip (all frames) lay outside the anatomical bounds and were clamped");
+    }
     Ok(())
 }

@@ -63,6 +63,12 @@ pub struct PsoArgs {
     /// A step stops when w falls below this
     #[arg(long, default_value_t = 0.1)]
     pub w_stop: f32,
+    /// The 2 of w = 2/e^x
+    #[arg(long, default_value_t = 2.0)]
+    pub w_scale: f32,
+    /// Safety limit on iterations per step (the paper has none)
+    #[arg(long, default_value_t = 1000)]
+    pub max_iterations: u32,
     /// Passes of the 11-step hierarchy on the first frame
     #[arg(long, default_value_t = 1)]
     pub first_passes: u32,
@@ -84,6 +90,8 @@ impl PsoArgs {
             x_step: self.x_step,
             w_stop: self.w_stop,
             first_passes: self.first_passes,
+            w_scale: self.w_scale,
+            max_iterations: self.max_iterations,
             passes: self.passes,
             ..PsoConfig::default()
         };

@@ -94,9 +94,14 @@ pub fn studio_rig(n: usize, width: u32, height: u32) -> Vec<Camera> {
 
 /// The poses of a synthetic capture (retargeted, resampled, cut to the frame range).
 pub fn motion_poses(cfg: &SynthConfig) -> Result<Vec<Pose>> {
+    Ok(motion(cfg)?.0)
+}
+
+/// [`motion_poses`], and how many DOF values of the clip had to be clamped into their bounds.
+pub fn motion(cfg: &SynthConfig) -> Result<(Vec<Pose>, usize)> {
     let (clip, path) = cfg.motion.load()?;
     let skel = crate::body::Skeleton::new(cfg.body);
-    let (poses, _clamped) = retarget::retarget(&clip, &skel, &path)?;
+    let (poses, clamped) = retarget::retarget(&clip, &skel, &path)?;
     let poses = retarget::resample(&poses, 1.0 / clip.frame_time, cfg.fps);
     let range = cfg.frames.clone().unwrap_or(0..poses.len());
     if range.start >= range.end || range.end > poses.len() {
@@ -108,27 +113,27 @@ pub fn motion_poses(cfg: &SynthConfig) -> Result<Vec<Pose>> {
             cfg.fps
         )));
     }
-    Ok(poses[range].to_vec())
+    Ok((poses[range].to_vec(), clamped))
 }
 
 /// Writes a capture to `out`, which must not exist yet. Everything is written into a temporary
 /// sibling folder that is renamed into place at the end, so a failure leaves nothing behind.
-/// Returns the number of frames.
-pub fn write_capture(cfg: &SynthConfig, out: &Path, mut progress: impl FnMut(usize, usize)) -> Result<usize> {
+/// Returns the number of frames and of DOF values clamped into their bounds while retargeting.
+pub fn write_capture(cfg: &SynthConfig, out: &Path, mut progress: impl FnMut(usize, usize)) -> Result<(usize, usize)> {
     if out.exists() {
         return Err(Error::invalid(out, "already exists; synth writes a new capture folder and never overwrites one"));
     }
     if cfg.cameras == 0 || cfg.width < 16 || cfg.height < 16 {
         return Err(Error::Usage("need at least one camera and 16x16 pixels".into()));
     }
-    let poses = motion_poses(cfg)?;
+    let (poses, clamped) = motion(cfg)?;
     let cams = studio_rig(cfg.cameras, cfg.width, cfg.height);
     let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
     let tmp = parent.join(format!(".{}.partial-{}", out.file_name().unwrap_or_default().to_string_lossy(), std::process::id()));
     let result = write_into(cfg, &poses, &cams, &tmp, &mut progress);
     match result {
-        Ok(()) => std::fs::rename(&tmp, out).map_err(|e| Error::io(out, e)).map(|_| poses.len()),
+        Ok(()) => std::fs::rename(&tmp, out).map_err(|e| Error::io(out, e)).map(|_| (poses.len(), clamped)),
         Err(e) => {
             let _ = std::fs::remove_dir_all(&tmp);
             Err(e)
