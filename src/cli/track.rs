@@ -70,10 +70,10 @@ pub struct PsoArgs {
     #[arg(long, default_value_t = 1000)]
     pub max_iterations: u32,
     /// Passes of the 11-step hierarchy on the first frame
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 2)]
     pub first_passes: u32,
-    /// Passes of the 11-step hierarchy on every later frame
-    #[arg(long, default_value_t = 1)]
+    /// Passes of the 11-step hierarchy on every later frame (the paper makes 1)
+    #[arg(long, default_value_t = 2)]
     pub passes: u32,
 }
 

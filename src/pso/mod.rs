@@ -29,8 +29,10 @@ pub struct PsoConfig {
     pub max_iterations: u32,
     pub fitness: FitnessKind,
     pub seed: u32,
-    /// Passes of the 11-step hierarchy on the first frame, and on every later frame (the paper
-    /// makes one). Later passes search around the estimate as on a later frame.
+    /// Passes of the 11-step hierarchy on the first frame, and on every later frame. The paper
+    /// makes one; two are the default because a second pass lets the global position and the trunk
+    /// be refitted with the limbs in place (measured: BENCHMARKS.md). Later passes search around
+    /// the estimate as on a later frame.
     pub first_passes: u32,
     pub passes: u32,
 }
@@ -49,8 +51,8 @@ impl Default for PsoConfig {
             max_iterations: 1000,
             fitness: FitnessKind::Overlap,
             seed: 1,
-            first_passes: 1,
-            passes: 1,
+            first_passes: 2,
+            passes: 2,
         }
     }
 }
