@@ -17,7 +17,8 @@ fn synth_track_eval_within_bound() {
     assert!(o.status.success(), "{}", stderr(&o));
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let mean = e["mean_cm"].as_f64().unwrap();
-    // Measured 4.0 cm on this capture (low resolution: one pixel is about 2 cm at the subject).
+    // Measured 3.7 cm on this capture, worst joint 7.3 cm (low resolution: one pixel is about 2 cm
+    // at the subject, and only 3 frames).
     assert!(mean < 5.0, "mean error {mean} cm");
     for (name, j) in e["joints"].as_object().unwrap() {
         assert!(j["mean_cm"].as_f64().unwrap() < 12.0, "{name}: {j}");
