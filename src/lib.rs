@@ -25,6 +25,9 @@ pub mod pso;
 pub mod silhouette;
 
 pub use error::{Error, Result};
+
+/// The commit this library was built from (`git describe`), or `unknown`.
+pub const COMMIT: &str = env!("VK_POSETRACK_COMMIT");
 pub mod bench;
 pub mod capture;
 pub mod eval;

@@ -32,6 +32,9 @@ pub struct FrameResult {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TrackResult {
     pub capture: String,
+    /// The commit of the tracker that wrote this file.
+    #[serde(default)]
+    pub commit: String,
     pub backend: String,
     pub pso: PsoConfig,
     pub levels: u32,
@@ -138,6 +141,7 @@ impl Tracker<'_> {
         }
         Ok(TrackResult {
             capture: capture.dir.display().to_string(),
+            commit: crate::COMMIT.to_string(),
             backend: self.backend.name(),
             pso: self.cfg,
             levels: self.levels,

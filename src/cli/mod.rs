@@ -9,7 +9,7 @@ mod track;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "vk-posetrack", version, about = "Markerless multi-view human-body tracking by hierarchical PSO", long_about = None)]
+#[command(name = "vk-posetrack", version = concat!(env!("CARGO_PKG_VERSION"), " (", env!("VK_POSETRACK_COMMIT"), ")"), about = "Markerless multi-view human-body tracking by hierarchical PSO", long_about = None)]
 #[command(
     after_help = "Examples:\n  vk-posetrack demo\n  vk-posetrack synth --motion builtin --out cap\n  vk-posetrack track cap --out run\n  vk-posetrack eval run --capture cap"
 )]
