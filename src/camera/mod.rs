@@ -15,7 +15,7 @@ pub struct Camera {
     pub height: u32,
     /// Intrinsic matrix, row-major as in the file: [[fx, s, cx], [0, fy, cy], [0, 0, 1]].
     pub matrix: [[f64; 3]; 3],
-    /// OpenCV distortion: k1 k2 p1 p2 [k3] (pinhole) or k1 k2 k3 k4 (fisheye).
+    /// OpenCV distortion: `k1 k2 p1 p2 [k3]` (pinhole) or `k1 k2 k3 k4` (fisheye).
     pub distortions: Vec<f64>,
     /// World-to-camera rotation as a Rodrigues vector.
     pub rotation: [f64; 3],
