@@ -151,6 +151,7 @@ mod tests {
             .collect();
         TrackResult {
             capture: "c".into(),
+            commit: String::new(),
             backend: "cpu".into(),
             pso: PsoConfig::default(),
             levels: 2,
