@@ -195,6 +195,7 @@ pub fn bench_levels(capture: &Capture, pose: &Pose, dims: crate::body::BodyDims,
 pub fn report(b: &CpuBench, levels: &[LevelRow]) -> String {
     use std::fmt::Write;
     let mut s = String::new();
+    let _ = writeln!(s, "vk-posetrack {}", crate::COMMIT);
     let _ = writeln!(
         s,
         "backend {}: {} particles, {} views {}x{}, level {} ({} triangles)",
