@@ -162,3 +162,18 @@ impl Capture {
         self.silhouettes.len()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frames_sort_by_number_and_hidden_files_are_skipped() {
+        let d = tempfile::tempdir().unwrap();
+        for n in ["10.png", "9.png", "frame_100.png", ".DS_Store"] {
+            std::fs::write(d.path().join(n), b"").unwrap();
+        }
+        let stems: Vec<String> = list_frames(d.path()).unwrap().into_iter().map(|(s, _)| s).collect();
+        assert_eq!(stems, ["9", "10", "frame_100"]);
+    }
+}
