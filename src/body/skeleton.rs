@@ -282,13 +282,6 @@ impl Skeleton {
     }
 }
 
-/// Clamps every DOF of `pose` into its bounds.
-pub fn clamp_to_bounds(pose: &mut Pose) {
-    for (v, d) in pose.iter_mut().zip(DOFS.iter()) {
-        *v = v.clamp(d.lo, d.hi);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

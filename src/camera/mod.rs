@@ -130,11 +130,6 @@ impl Projector {
         };
         Some(Vec2::new(self.f.x * xd + self.skew * yd + self.c.x, self.f.y * yd + self.c.y))
     }
-
-    /// Whether the camera sees `p` in front of it.
-    pub fn depth(&self, p: Vec3) -> f32 {
-        (self.rot * p + self.trans).z
-    }
 }
 
 #[cfg(test)]

@@ -93,7 +93,6 @@ impl PsoArgs {
             w_scale: self.w_scale,
             max_iterations: self.max_iterations,
             passes: self.passes,
-            ..PsoConfig::default()
         };
         c.validate().map_err(anyhow::Error::msg)?;
         anyhow::ensure!(self.levels <= 4, "--levels {}: at most 4", self.levels);

@@ -1,7 +1,7 @@
 //! The 11 hierarchical steps of the paper's Table 2: each a PSO over a few DOFs with the rest held at
 //! the current estimate.
 
-use crate::body::skeleton::{dof_index, DOFS, NUM_DOFS};
+use crate::body::skeleton::{dof_index, DOFS};
 
 /// One step: its name and the DOFs it optimises.
 #[derive(Debug, Clone)]
@@ -43,23 +43,26 @@ pub fn first_frame_spread(dof: usize) -> f32 {
     }
 }
 
-/// Every DOF is optimised by exactly one step.
-pub fn covers_every_dof_once() -> bool {
-    let mut seen = [0; NUM_DOFS];
-    for s in STEPS.iter() {
-        for &d in &s.dofs {
-            seen[d] += 1;
-        }
-    }
-    seen.iter().all(|&n| n == 1)
-}
-
 #[cfg(test)]
 mod tests {
+    use super::*;
+    use crate::body::skeleton::NUM_DOFS;
+
+    /// Every DOF is optimised by exactly one step.
+    pub fn covers_every_dof_once() -> bool {
+        let mut seen = [0; NUM_DOFS];
+        for s in STEPS.iter() {
+            for &d in &s.dofs {
+                seen[d] += 1;
+            }
+        }
+        seen.iter().all(|&n| n == 1)
+    }
+
     #[test]
     fn eleven_steps_cover_32_dofs() {
         assert_eq!(super::STEPS.len(), 11);
-        assert!(super::covers_every_dof_once());
+        assert!(covers_every_dof_once());
         assert_eq!(super::STEPS.iter().map(|s| s.dofs.len()).sum::<usize>(), 32);
     }
 }
