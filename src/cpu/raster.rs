@@ -85,7 +85,7 @@ fn rows(t: &[[i64; 2]; 3], height: u32) -> std::ops::RangeInclusive<i64> {
 
 /// Bounding boxes narrower than this are scanned pixel by pixel (cheaper than the divisions that
 /// solve a span exactly); both ways apply the same rule and give the same pixels.
-const SCAN_WIDTH: i64 = 12;
+const SCAN_WIDTH: i64 = 16;
 
 /// Rasterises front-facing triangles into `mask`, one covered span per triangle row.
 pub fn raster_snapped(verts: &[Snapped], triangles: &[[u32; 3]], mask: &mut Bitmask) {
@@ -106,20 +106,24 @@ pub fn raster_snapped(verts: &[Snapped], triangles: &[[u32; 3]], mask: &mut Bitm
         for py in rows {
             let (mut lo, mut hi) = (x_lo, x_hi);
             if x_hi - x_lo < SCAN_WIDTH {
-                let mut first = None;
-                let mut last = x_lo - 1;
+                // Branch-free: one bit per pixel of the row, then the span from its ends (a row of
+                // a convex triangle is one interval).
+                let mut bits = 0u32;
                 let mut v = e.map(|x| x.0);
-                for px in x_lo..=x_hi {
-                    if v[0] >= e[0].3 && v[1] >= e[1].3 && v[2] >= e[2].3 {
-                        first.get_or_insert(px);
-                        last = px;
-                    }
-                    for k in 0..3 {
-                        v[k] += e[k].1;
+                for k in 0..=(x_hi - x_lo) as u32 {
+                    let inside = (v[0] >= e[0].3) & (v[1] >= e[1].3) & (v[2] >= e[2].3);
+                    bits |= (inside as u32) << k;
+                    for (vi, ei) in v.iter_mut().zip(&e) {
+                        *vi += ei.1;
                     }
                 }
-                lo = first.unwrap_or(x_hi + 1);
-                hi = last;
+                if bits == 0 {
+                    lo = 1;
+                    hi = 0;
+                } else {
+                    lo = x_lo + bits.trailing_zeros() as i64;
+                    hi = x_lo + 31 - bits.leading_zeros() as i64;
+                }
             } else {
                 for &(v, s, _, m) in &e {
                     // Solve v + s*(px - x_lo) >= m for px.
