@@ -126,14 +126,20 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
     swarm.fit = vec![0.0; p];
     stages.push(StageTime {
         stage: "best_update",
-        seconds: median(reps, || crate::cpu::best_update::best_update(&cfg, &mut Swarm { stopped: false, ..swarm.clone() })).as_secs_f64(),
+        seconds: median(reps, || {
+            // Keep the swarm running: a stopped swarm's best_update returns at once.
+            swarm.stopped = false;
+            crate::cpu::best_update::best_update(&cfg, &mut swarm)
+        })
+        .as_secs_f64(),
         per_iteration: 1,
     });
-    let poses: Vec<Pose> = (0..p).map(|i| swarm.pose(i)).collect();
     let iteration_s = median(reps, || {
+        swarm.stopped = false;
         position_update::position_update(&cfg, &mut swarm);
+        let poses: Vec<Pose> = (0..p).map(|i| swarm.pose(i)).collect();
         swarm.fit = cpu.evaluate(&poses);
-        crate::cpu::best_update::best_update(&cfg, &mut Swarm { stopped: false, ..swarm.clone() });
+        crate::cpu::best_update::best_update(&cfg, &mut swarm);
     })
     .as_secs_f64();
     // Whole frames: track the first two.

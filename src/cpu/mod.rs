@@ -52,9 +52,14 @@ impl CpuBackend {
         }
     }
 
-    fn counts_with(&self, pose: &Pose, s: &mut Scratch) -> Vec<Counts> {
+    /// `pose_to_cage` then `subdivide`: the refined surface of `pose` in `s.refined`.
+    fn surface(&self, pose: &Pose, s: &mut Scratch) {
         pose_to_cage::pose_to_cage(&self.model, pose, &mut s.cage);
         subdivide::subdivide(&self.model.stencil, &s.cage, &mut s.refined);
+    }
+
+    fn counts_with(&self, pose: &Pose, s: &mut Scratch) -> Vec<Counts> {
+        self.surface(pose, s);
         let mut out = Vec::with_capacity(self.cameras.len());
         for ((cam, obs), &(w, h)) in self.cameras.iter().zip(&self.observed).zip(&self.sizes) {
             let mask = s.mask.get_or_insert_with(|| Bitmask::new(w, h));
@@ -81,8 +86,7 @@ impl CpuBackend {
     /// The model's silhouette of `pose` in every view.
     pub fn render(&self, pose: &Pose) -> Vec<Bitmask> {
         let mut s = Scratch::default();
-        pose_to_cage::pose_to_cage(&self.model, pose, &mut s.cage);
-        subdivide::subdivide(&self.model.stencil, &s.cage, &mut s.refined);
+        self.surface(pose, &mut s);
         self.cameras
             .iter()
             .zip(&self.sizes)
