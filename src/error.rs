@@ -19,6 +19,9 @@ pub enum Error {
     /// A request that is not about one file (bad option value, inconsistent settings).
     #[error("{0}")]
     Usage(String),
+    /// The Vulkan backend failed (no loader, no device, a device limit, a failed call).
+    #[error(transparent)]
+    Gpu(#[from] crate::vulkan::GpuError),
 }
 
 impl Error {

@@ -23,6 +23,7 @@ pub mod cpu;
 pub mod error;
 pub mod pso;
 pub mod silhouette;
+pub mod vulkan;
 
 pub use error::{Error, Result};
 

@@ -1,0 +1,23 @@
+#version 450
+// fitness: one fitness per particle from its per-view counts (CPU twin: `cpu::fitness`,
+// `FitnessKind::score`), in double like the CPU. One invocation per particle. It also zeroes the
+// counts that raster adds into, ready for the next iteration.
+#include "common.glsl"
+layout(local_size_x = WG_SIZE) in;
+
+void main() {
+    if (swarm_stopped()) return;
+    uint p = gl_GlobalInvocationID.x;
+    if (p >= params.n_particles) return;
+    double f = 0.0LF;
+    for (uint v = 0u; v < params.n_views; v++) {
+        uint pv = p * params.n_views + v;
+        uvec2 c = counts[pv];
+        counts[pv] = uvec2(0u);
+        double and_ = double(c.x), m = double(c.y), z = double(cameras[v].z);
+        if (params.fitness_kind == FITNESS_OVERLAP) f += and_ / z;
+        else if (params.fitness_kind == FITNESS_DICE) f += 2.0LF * and_ / (z + m);
+        else f += and_ / (z + m - and_);
+    }
+    fit[p] = f;
+}

@@ -1,0 +1,69 @@
+#version 450
+// pose_to_cage: forward kinematics of one particle's pose and rigid skinning of the cage
+// (CPU twin: `cpu::pose_to_cage`). One workgroup per particle: invocation 0 walks the 21 joints
+// (parents come first), then all invocations place the cage vertices.
+#include "common.glsl"
+#include "trig.glsl"
+layout(local_size_x = WG_SIZE) in;
+
+shared mat3 g_rot[NUM_JOINTS];
+shared vec3 g_pos[NUM_JOINTS];
+
+mat3 dof_frame(uint j) {
+    uint b = 9u * j;
+    return mat3(params.joint_frame[b], params.joint_frame[b + 1u], params.joint_frame[b + 2u],
+                params.joint_frame[b + 3u], params.joint_frame[b + 4u], params.joint_frame[b + 5u],
+                params.joint_frame[b + 6u], params.joint_frame[b + 7u], params.joint_frame[b + 8u]);
+}
+
+// `skeleton::euler`: Rz(gamma) Rx(alpha) Ry(beta), the matrices as glam builds them.
+mat3 euler(float a, float b, float g) {
+    float sa, ca, sb, cb, sg, cg;
+    sin_cos(a, sa, ca);
+    sin_cos(b, sb, cb);
+    sin_cos(g, sg, cg);
+    mat3 rx = mat3(1.0, 0.0, 0.0, 0.0, ca, sa, 0.0, -sa, ca);
+    mat3 ry = mat3(cb, 0.0, -sb, 0.0, 1.0, 0.0, sb, 0.0, cb);
+    mat3 rz = mat3(cg, sg, 0.0, -sg, cg, 0.0, 0.0, 0.0, 1.0);
+    return rz * rx * ry;
+}
+
+void main() {
+    if (swarm_stopped()) return;
+    uint p = gl_WorkGroupID.x;
+    if (gl_LocalInvocationID.x == 0u) {
+        float pose[MAX_DOFS];
+        for (uint i = 0u; i < MAX_DOFS; i++) pose[i] = step.estimate[i];
+        uint D = step.n_dofs;
+        for (uint k = 0u; k < D; k++) pose[step.dof_index[k]] = pos[p * D + k];
+        // Euler angles per joint from the DOF table.
+        vec3 abg[NUM_JOINTS];
+        for (uint j = 0u; j < NUM_JOINTS; j++) abg[j] = vec3(0.0);
+        vec3 root = vec3(0.0);
+        for (uint i = 0u; i < MAX_DOFS; i++) {
+            uint prm = params.dof_param[i];
+            if (prm >= PARAM_TRANSLATE_X) root[prm - PARAM_TRANSLATE_X] = pose[i];
+            else abg[params.dof_joint[i]][prm - PARAM_ALPHA] = pose[i];
+        }
+        for (uint j = 0u; j < NUM_JOINTS; j++) {
+            mat3 f = dof_frame(j);
+            mat3 local = f * euler(abg[j].x, abg[j].y, abg[j].z) * transpose(f);
+            if (j == 0u) {
+                g_rot[0] = local;
+                g_pos[0] = root;
+            } else {
+                uint par = params.joint_parent[j];
+                vec3 off = vec3(params.joint_offset[3u * j], params.joint_offset[3u * j + 1u], params.joint_offset[3u * j + 2u]);
+                g_rot[j] = g_rot[par] * local;
+                g_pos[j] = g_rot[par] * off + g_pos[par];
+            }
+        }
+    }
+    // The joint transforms written by invocation 0 are read by all.
+    barrier();
+    uint n = params.n_cage;
+    for (uint v = gl_LocalInvocationID.x; v < n; v += WG_SIZE) {
+        uint j = cage_joint[v];
+        cage[p * n + v] = vec4(g_rot[j] * cage_local[v].xyz + g_pos[j], 0.0);
+    }
+}

@@ -1,0 +1,125 @@
+#version 450
+// raster: the atomic-counting silhouette rasteriser fused with the per-view counts (CPU twins:
+// `cpu::raster::raster_snapped` and `cpu::fitness::fitness_counts`). One workgroup per (band of
+// rows, view, particle): the band's bits of the model bitmask are set in shared memory with
+// atomicOr, one word per run of up to 32 pixels, then ANDed with the observed bitmask and
+// counted; the counts are added to the (particle, view) totals. No bitmask goes to global memory
+// unless `write_masks` asks for it (tests, rendering).
+//
+// The rule is the CPU's, so the pixels are identical: fixed-point vertices, integer edge
+// functions in 64 bits, pixel centres at +0.5, a top-left fill rule, back faces culled.
+#include "common.glsl"
+layout(local_size_x = WG_SIZE) in;
+
+#define ONE int64_t(1 << SUBPIXEL_BITS)
+#define HALF int64_t(1 << (SUBPIXEL_BITS - 1))
+
+shared uint band_mask[RASTER_BAND_WORDS];
+shared uint red_and[WG_SIZE];
+shared uint red_model[WG_SIZE];
+
+// Edge a -> b on pixel-centre row py: E(px) = c + s * px, inside when E >= m (0 on top-left edges).
+void edge_on_row(i64vec2 a, i64vec2 b, int64_t py, out int64_t c, out int64_t s, out int64_t m) {
+    int64_t sy = py * ONE + HALF;
+    c = (b.x - a.x) * (sy - a.y) - (b.y - a.y) * (HALF - a.x);
+    s = -(b.y - a.y) * ONE;
+    int64_t dx = b.x - a.x, dy = b.y - a.y;
+    m = (dy < 0 || (dy == 0 && dx > 0)) ? 0 : 1;
+}
+
+// Pixel centres lo..=hi within the fixed-point interval [a, b], clamped to 0..n-1.
+ivec2 centres(int64_t a, int64_t b, int n) {
+    int64_t lo = (a - HALF + ONE - 1) >> SUBPIXEL_BITS;
+    int64_t hi = (b - HALF) >> SUBPIXEL_BITS;
+    return ivec2(int(max(lo, int64_t(0))), int(min(hi, int64_t(n - 1))));
+}
+
+void raster_triangle(uint t, uint sbase, int W, int row0, int row1, uint wpr) {
+    ivec2 s0 = snapped[sbase + triangles[3u * t]];
+    ivec2 s1 = snapped[sbase + triangles[3u * t + 1u]];
+    ivec2 s2 = snapped[sbase + triangles[3u * t + 2u]];
+    if (s0.x == UNPROJECTED || s1.x == UNPROJECTED || s2.x == UNPROJECTED) return;
+    i64vec2 a = i64vec2(s0), b = i64vec2(s1), c = i64vec2(s2);
+    int64_t area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+    // Front faces have negative area in y-down pixels; reorder them to positive area.
+    if (area >= 0) return;
+    i64vec2 t0 = a, t1 = c, t2 = b;
+    ivec2 xs = centres(min(min(t0.x, t1.x), t2.x), max(max(t0.x, t1.x), t2.x), W);
+    ivec2 ys = centres(min(min(t0.y, t1.y), t2.y), max(max(t0.y, t1.y), t2.y), 1 << 30);
+    int y_lo = max(ys.x, row0), y_hi = min(ys.y, row1);
+    if (xs.x > xs.y || y_lo > y_hi) return;
+    for (int py = y_lo; py <= y_hi; py++) {
+        int64_t c0, st0, m0, c1, st1, m1, c2, st2, m2;
+        edge_on_row(t1, t2, int64_t(py), c0, st0, m0);
+        edge_on_row(t2, t0, int64_t(py), c1, st1, m1);
+        edge_on_row(t0, t1, int64_t(py), c2, st2, m2);
+        int64_t px0 = int64_t(xs.x);
+        int64_t e0 = c0 + st0 * px0, e1 = c1 + st1 * px0, e2 = c2 + st2 * px0;
+        uint row_base = uint(py - row0) * wpr;
+        int px = xs.x;
+        while (px <= xs.y) {
+            int word = px >> 5;
+            int end = min(xs.y, word * 32 + 31);
+            uint bits = 0u;
+            for (; px <= end; px++) {
+                if (e0 >= m0 && e1 >= m1 && e2 >= m2) bits |= 1u << uint(px & 31);
+                e0 += st0;
+                e1 += st1;
+                e2 += st2;
+            }
+            if (bits != 0u) atomicOr(band_mask[row_base + uint(word)], bits);
+        }
+    }
+}
+
+void main() {
+    if (swarm_stopped()) return;
+    uint band = gl_WorkGroupID.x;
+    uint v = gl_WorkGroupID.y;
+    uint p = gl_WorkGroupID.z;
+    uint lid = gl_LocalInvocationID.x;
+    CameraGpu cam = cameras[v];
+    int H = int(cam.height);
+    int row0 = int(band * params.band_rows);
+    if (row0 >= H) return;
+    int row1 = min(row0 + int(params.band_rows), H) - 1;
+    uint pv = p * params.n_views + v;
+    ivec4 box = bbox[pv];
+    if (box.x > box.z) return;
+    ivec2 rows = centres(int64_t(box.y), int64_t(box.w), H);
+    if (rows.y < row0 || rows.x > row1) return;
+    uint wpr = cam.words_per_row;
+    uint words = uint(row1 - row0 + 1) * wpr;
+    for (uint i = lid; i < words; i += WG_SIZE) band_mask[i] = 0u;
+    // The band is clear before any triangle sets bits in it.
+    barrier();
+    uint sbase = pv * params.n_refined;
+    for (uint t = lid; t < params.n_triangles; t += WG_SIZE) raster_triangle(t, sbase, int(cam.width), row0, row1, wpr);
+    // Every triangle's bits are in before the band is counted.
+    barrier();
+    uint n_and = 0u, n_model = 0u;
+    uint obase = cam.mask_offset + uint(row0) * wpr;
+    uint mbase = p * params.mask_words + obase;
+    for (uint i = lid; i < words; i += WG_SIZE) {
+        uint m = band_mask[i];
+        n_and += bitCount(m & observed[obase + i]);
+        n_model += bitCount(m);
+        if (params.write_masks != 0u) masks[mbase + i] = m;
+    }
+    red_and[lid] = n_and;
+    red_model[lid] = n_model;
+    // Partial counts are in shared memory before the tree reduction reads them.
+    barrier();
+    for (uint s = WG_SIZE / 2u; s > 0u; s >>= 1) {
+        if (lid < s) {
+            red_and[lid] += red_and[lid + s];
+            red_model[lid] += red_model[lid + s];
+        }
+        // Each level of the tree reads the previous level's sums.
+        barrier();
+    }
+    if (lid == 0u) {
+        atomicAdd(counts[pv].x, red_and[0]);
+        atomicAdd(counts[pv].y, red_model[0]);
+    }
+}

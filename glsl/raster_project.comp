@@ -1,0 +1,76 @@
+#version 450
+// raster_project: the first half of the raster stage (CPU twin: `cpu::raster::project`). Projects
+// one particle's refined vertices into one view and snaps them to fixed point; also the bounding
+// box of the snapped vertices, so that raster skips the bands the silhouette cannot reach.
+// One workgroup per (view, particle). `precise` keeps the CPU's order of operations.
+#include "common.glsl"
+layout(local_size_x = WG_SIZE) in;
+
+shared int bb[4];
+
+// `Projector::project` then `raster::snap`.
+ivec2 project_snap(CameraGpu c, vec3 p) {
+    precise float qx = ((c.rot0 * p.x + c.rot3 * p.y) + c.rot6 * p.z) + c.tx;
+    precise float qy = ((c.rot1 * p.x + c.rot4 * p.y) + c.rot7 * p.z) + c.ty;
+    precise float qz = ((c.rot2 * p.x + c.rot5 * p.y) + c.rot8 * p.z) + c.tz;
+    if (!(qz >= params.near)) return ivec2(UNPROJECTED);
+    precise float x = qx / qz;
+    precise float y = qy / qz;
+    precise float xd, yd;
+    if (c.fisheye != 0u) {
+        precise float r = sqrt(x * x + y * y);
+        if (r < 1e-8) {
+            xd = x;
+            yd = y;
+        } else {
+            precise float t = atan(r);
+            precise float t2 = t * t;
+            precise float td = t * (1.0 + t2 * (c.d0 + t2 * (c.d1 + t2 * (c.d2 + t2 * c.d3))));
+            xd = x * td / r;
+            yd = y * td / r;
+        }
+    } else {
+        precise float r2 = x * x + y * y;
+        precise float radial = 1.0 + r2 * (c.d0 + r2 * (c.d1 + r2 * c.d4));
+        xd = x * radial + 2.0 * c.d2 * x * y + c.d3 * (r2 + 2.0 * x * x);
+        yd = y * radial + c.d2 * (r2 + 2.0 * y * y) + 2.0 * c.d3 * x * y;
+    }
+    precise float u = c.fx * xd + c.skew * yd + c.cx;
+    precise float v = c.fy * yd + c.cy;
+    if (!(abs(u) < params.guard_px && abs(v) < params.guard_px)) return ivec2(UNPROJECTED);
+    precise float su = u * float(1 << SUBPIXEL_BITS) + 0.5;
+    precise float sv = v * float(1 << SUBPIXEL_BITS) + 0.5;
+    return ivec2(int(floor(su)), int(floor(sv)));
+}
+
+void main() {
+    if (swarm_stopped()) return;
+    uint v = gl_WorkGroupID.x;
+    uint p = gl_WorkGroupID.y;
+    uint lid = gl_LocalInvocationID.x;
+    if (lid == 0u) {
+        bb[0] = 2147483647;
+        bb[1] = 2147483647;
+        bb[2] = -2147483647;
+        bb[3] = -2147483647;
+    }
+    // The box is reset before any invocation widens it.
+    barrier();
+    CameraGpu c = cameras[v];
+    uint n = params.n_refined;
+    uint src = p * n;
+    uint dst = (p * params.n_views + v) * n;
+    for (uint r = lid; r < n; r += WG_SIZE) {
+        ivec2 s = project_snap(c, refined[src + r].xyz);
+        snapped[dst + r] = s;
+        if (s.x != UNPROJECTED) {
+            atomicMin(bb[0], s.x);
+            atomicMin(bb[1], s.y);
+            atomicMax(bb[2], s.x);
+            atomicMax(bb[3], s.y);
+        }
+    }
+    // All vertices are in the box before it is written out.
+    barrier();
+    if (lid == 0u) bbox[p * params.n_views + v] = ivec4(bb[0], bb[1], bb[2], bb[3]);
+}

@@ -1,0 +1,36 @@
+#version 450
+// swarm_init: seeds every (particle, DOF) generator and scatters the swarm (CPU twin:
+// `cpu::swarm_init`). One invocation per (particle, DOF).
+#include "common.glsl"
+#include "mt19937.glsl"
+layout(local_size_x = WG_SIZE) in;
+
+void main() {
+    uint D = step.n_dofs;
+    uint G = params.n_particles * D;
+    uint g = gl_GlobalInvocationID.x;
+    if (g >= G) return;
+    uint p = g / D;
+    uint k = g % D;
+    mt_seed(g, G, stream_seed(step.seed, step.frame, step.step, p, k));
+    float u = mt_unit(g, G);
+    uint dof = step.dof_index[k];
+    float centre = step.estimate[dof];
+    precise float x = p == 0u ? centre : centre + (2.0 * u - 1.0) * step.spread[k];
+    x = clamp(x, params.dof_lo[dof], params.dof_hi[dof]);
+    pos[g] = x;
+    vel[g] = 0.0;
+    pbest[g] = x;
+    if (k == 0u) {
+        fit[p] = neg_inf();
+        pbest_fit[p] = neg_inf();
+    }
+    if (p == 0u) state.gbest[k] = x;
+    if (g == 0u) {
+        state.gbest_fit = neg_inf();
+        state.k = 0u;
+        state.iterations = 0u;
+        state.stopped = 0u;
+        state.best = 0u;
+    }
+}

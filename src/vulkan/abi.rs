@@ -1,0 +1,230 @@
+//! The one owner of everything the shaders and the host must agree on: struct layouts, binding
+//! numbers, workgroup sizes and limits. `build.rs` includes this file and writes `layout.glsl` from
+//! it (every shader includes that), so the GLSL side is generated, never a second copy.
+//!
+//! Layout rule: structs hold only 4-byte scalars, `f64`s and arrays of them, with no padding (the
+//! macro asserts it). For such structs `#[repr(C)]` and GLSL's std430 give the same offsets.
+
+/// Defines a `#[repr(C)]` + bytemuck struct and its GLSL declaration from one field list.
+macro_rules! gpu_struct {
+    ($(#[$m:meta])* $name:ident { $($(#[$fm:meta])* $field:ident : $ty:tt),* $(,)? }) => {
+        $(#[$m])*
+        #[repr(C)]
+        #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+        pub struct $name { $($(#[$fm])* pub $field: $ty),* }
+        impl $name {
+            pub const GLSL: &'static str =
+                concat!("struct ", stringify!($name), " {\n", $("  ", glsl_field!($field, $ty), ";\n",)* "};\n");
+        }
+        // No padding anywhere: repr(C) offsets then equal std430 offsets.
+        const _: () = assert!(std::mem::size_of::<$name>() == 0 $(+ std::mem::size_of::<$ty>())*);
+    };
+}
+
+macro_rules! glsl_field {
+    ($f:ident, u32) => { concat!("uint ", stringify!($f)) };
+    ($f:ident, i32) => { concat!("int ", stringify!($f)) };
+    ($f:ident, f32) => { concat!("float ", stringify!($f)) };
+    ($f:ident, f64) => { concat!("double ", stringify!($f)) };
+    ($f:ident, [u32; $n:ident]) => { concat!("uint ", stringify!($f), "[", stringify!($n), "]") };
+    ($f:ident, [f32; $n:ident]) => { concat!("float ", stringify!($f), "[", stringify!($n), "]") };
+}
+
+/// DOFs of the pose vector (the paper's 32).
+pub const MAX_DOFS: usize = 32;
+/// Joints of the skeleton.
+pub const NUM_JOINTS: usize = 21;
+/// 3 floats per joint offset.
+pub const JOINT_OFFSET_FLOATS: usize = 3 * NUM_JOINTS;
+/// 9 floats (a column-major 3x3) per joint DOF frame.
+pub const JOINT_FRAME_FLOATS: usize = 9 * NUM_JOINTS;
+
+/// Invocations per workgroup of the per-element stages (swarm_init, position_update, subdivide,
+/// fitness) and of the per-particle or per-view ones (pose_to_cage, raster_project, raster).
+pub const WG_SIZE: u32 = 64;
+/// Invocations of the single best_update workgroup (it reduces over all particles).
+pub const BEST_WG_SIZE: u32 = 256;
+/// Shared-memory words of one raster band: a band of rows of one (particle, view) bitmask is
+/// rasterised and counted in shared memory. 15 KiB, so that it and the reduction scratch fit the
+/// 16 KiB every Vulkan device has.
+pub const RASTER_BAND_WORDS: u32 = 3840;
+/// Fractional bits of snapped vertices; the CPU rasteriser's constant, checked equal in a test.
+pub const SUBPIXEL_BITS: u32 = 4;
+/// A snapped vertex that could not be projected.
+pub const UNPROJECTED: i32 = i32::MIN;
+/// MT19937 state words per generator, plus one for its index.
+pub const MT_WORDS: u32 = 625;
+
+/// `fitness_kind` values.
+pub const FITNESS_OVERLAP: u32 = 0;
+pub const FITNESS_DICE: u32 = 1;
+pub const FITNESS_IOU: u32 = 2;
+
+/// `dof_param` values: 0..2 rotate (alpha, beta, gamma), 3..5 translate the root along X, Y, Z.
+pub const PARAM_ALPHA: u32 = 0;
+pub const PARAM_TRANSLATE_X: u32 = 3;
+
+gpu_struct! {
+    /// Everything fixed for one engine: sizes, the body model's skeleton, the PSO constants.
+    Params {
+        n_particles: u32,
+        n_views: u32,
+        n_cage: u32,
+        n_refined: u32,
+        n_triangles: u32,
+        /// Rows per raster band, and bands per view (the tallest view's).
+        band_rows: u32,
+        n_bands: u32,
+        max_iterations: u32,
+        fitness_kind: u32,
+        /// Words of all views' bitmasks of one particle (the observed frame's size).
+        mask_words: u32,
+        /// 1: raster also writes each (particle, view) bitmask to `masks` (tests and rendering).
+        write_masks: u32,
+        c1: f32,
+        c2: f32,
+        /// `camera::NEAR` and `cpu::raster::GUARD_PX`.
+        near: f32,
+        guard_px: f32,
+        joint_parent: [u32; NUM_JOINTS],
+        joint_offset: [f32; JOINT_OFFSET_FLOATS],
+        joint_frame: [f32; JOINT_FRAME_FLOATS],
+        dof_joint: [u32; MAX_DOFS],
+        dof_param: [u32; MAX_DOFS],
+        dof_lo: [f32; MAX_DOFS],
+        dof_hi: [f32; MAX_DOFS],
+    }
+}
+
+gpu_struct! {
+    /// One hierarchical step: which DOFs move, where the swarm starts, when it stops.
+    Step {
+        frame: u32,
+        step: u32,
+        seed: u32,
+        n_dofs: u32,
+        /// The swarm stops once the inertia counter reaches this (w(x0 + k x_step) < w_stop first).
+        stop_k: u32,
+        pad: u32,
+        dof_index: [u32; MAX_DOFS],
+        spread: [f32; MAX_DOFS],
+        estimate: [f32; MAX_DOFS],
+    }
+}
+
+gpu_struct! {
+    /// The swarm's shared state, written by swarm_init and best_update; read back once per step.
+    State {
+        gbest_fit: f64,
+        /// Iterations without improvement of the global best (x = x0 + k x_step).
+        k: u32,
+        iterations: u32,
+        stopped: u32,
+        /// Index of the particle that holds the global best.
+        best: u32,
+        gbest: [f32; MAX_DOFS],
+    }
+}
+
+gpu_struct! {
+    /// One camera as the rasteriser projects through it (see `camera::Projector`).
+    CameraGpu {
+        /// World-to-camera rotation, column-major.
+        rot0: f32, rot1: f32, rot2: f32, rot3: f32, rot4: f32, rot5: f32, rot6: f32, rot7: f32, rot8: f32,
+        tx: f32, ty: f32, tz: f32,
+        fx: f32, fy: f32, cx: f32, cy: f32, skew: f32,
+        d0: f32, d1: f32, d2: f32, d3: f32, d4: f32,
+        fisheye: u32,
+        width: u32,
+        height: u32,
+        words_per_row: u32,
+        /// Offset of this view's observed bitmask in `observed` (and of its model mask in a
+        /// particle's slice of `masks`), in words.
+        mask_offset: u32,
+        /// Observed silhouette pixels (|O|, never zero).
+        z: u32,
+    }
+}
+
+/// The storage buffers, by binding number. One descriptor set holds them all; every pipeline
+/// uses the same layout.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BindingDecl {
+    pub binding: u32,
+    pub name: &'static str,
+    /// GLSL element type; `array` buffers are runtime arrays of it, others hold one value.
+    pub ty: &'static str,
+    pub array: bool,
+}
+
+macro_rules! bindings {
+    ($($konst:ident = $n:literal : $name:literal $ty:literal $array:literal),* $(,)?) => {
+        pub mod binding { $(pub const $konst: u32 = $n;)* }
+        pub const BINDINGS: &[BindingDecl] = &[$(BindingDecl { binding: $n, name: $name, ty: $ty, array: $array }),*];
+    };
+}
+
+bindings! {
+    PARAMS = 0: "params" "Params" false,
+    STEP = 1: "step" "Step" false,
+    STATE = 2: "state" "State" false,
+    W_TABLE = 3: "w_table" "float" true,
+    POS = 4: "pos" "float" true,
+    VEL = 5: "vel" "float" true,
+    PBEST = 6: "pbest" "float" true,
+    FIT = 7: "fit" "double" true,
+    PBEST_FIT = 8: "pbest_fit" "double" true,
+    RNG = 9: "rng" "uint" true,
+    CAGE_LOCAL = 10: "cage_local" "vec4" true,
+    CAGE_JOINT = 11: "cage_joint" "uint" true,
+    STENCIL_OFFSETS = 12: "stencil_offsets" "uint" true,
+    STENCIL_ENTRIES = 13: "stencil_entries" "uvec2" true,
+    TRIANGLES = 14: "triangles" "uint" true,
+    CAMERAS = 15: "cameras" "CameraGpu" true,
+    OBSERVED = 16: "observed" "uint" true,
+    CAGE = 17: "cage" "vec4" true,
+    REFINED = 18: "refined" "vec4" true,
+    SNAPPED = 19: "snapped" "ivec2" true,
+    BBOX = 20: "bbox" "ivec4" true,
+    COUNTS = 21: "counts" "uvec2" true,
+    MASKS = 22: "masks" "uint" true,
+}
+
+/// The GLSL header every shader includes: extensions, constants, structs and buffers.
+pub fn glsl_header() -> String {
+    let mut s = String::from("// Generated by build.rs from src/vulkan/abi.rs. Do not edit.\n");
+    s += "#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require\n";
+    for (name, v) in [
+        ("MAX_DOFS", MAX_DOFS as i64),
+        ("NUM_JOINTS", NUM_JOINTS as i64),
+        ("JOINT_OFFSET_FLOATS", JOINT_OFFSET_FLOATS as i64),
+        ("JOINT_FRAME_FLOATS", JOINT_FRAME_FLOATS as i64),
+        ("WG_SIZE", WG_SIZE as i64),
+        ("BEST_WG_SIZE", BEST_WG_SIZE as i64),
+        ("RASTER_BAND_WORDS", RASTER_BAND_WORDS as i64),
+        ("SUBPIXEL_BITS", SUBPIXEL_BITS as i64),
+        ("MT_WORDS", MT_WORDS as i64),
+        ("FITNESS_OVERLAP", FITNESS_OVERLAP as i64),
+        ("FITNESS_DICE", FITNESS_DICE as i64),
+        ("FITNESS_IOU", FITNESS_IOU as i64),
+        ("PARAM_ALPHA", PARAM_ALPHA as i64),
+        ("PARAM_TRANSLATE_X", PARAM_TRANSLATE_X as i64),
+    ] {
+        s += &format!("#define {name} {v}\n");
+    }
+    // i32::MIN has no literal form in GLSL.
+    const _: () = assert!(UNPROJECTED == -2147483647 - 1);
+    s += "#define UNPROJECTED (-2147483647 - 1)\n";
+    for decl in [Params::GLSL, Step::GLSL, State::GLSL, CameraGpu::GLSL] {
+        s += decl;
+    }
+    for b in BINDINGS {
+        let block = format!("Buf_{}", b.name);
+        if b.array {
+            s += &format!("layout(std430, set = 0, binding = {}) buffer {block} {{ {} {}[]; }};\n", b.binding, b.ty, b.name);
+        } else {
+            s += &format!("layout(std430, set = 0, binding = {}) buffer {block} {{ {} {}; }};\n", b.binding, b.ty, b.name);
+        }
+    }
+    s
+}

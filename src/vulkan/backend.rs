@@ -1,0 +1,100 @@
+//! `VulkanBackend`: the tracker's `Backend` on the GPU engine.
+
+use super::abi::{Step, MAX_DOFS};
+use super::context::{Context, ContextOptions};
+use super::engine::{Engine, EngineConfig};
+use crate::backend::Backend;
+use crate::body::{BodyModel, Pose};
+use crate::camera::Camera;
+use crate::pso::swarm::{StepJob, StepResult};
+use crate::pso::{PsoConfig, STEPS};
+use crate::silhouette::Bitmask;
+use crate::{Error, Result};
+use std::sync::Arc;
+
+/// PSO iterations per submission by default (BENCHMARKS.md, "Iterations per submission").
+pub const DEFAULT_BATCH: u32 = 8;
+
+pub struct VulkanBackend {
+    pub engine: Engine,
+    pub cfg: PsoConfig,
+}
+
+/// The inertia schedule of one step as the GPU reads it: `w` for every value of the counter `k`
+/// until the first `w < w_stop`, and that `k`. `x` is accumulated in `f32` exactly as
+/// `cpu::best_update` does, so both backends stop after the same iteration.
+pub fn inertia_table(cfg: &PsoConfig, x0: f32) -> (Vec<f32>, u32) {
+    let mut x = x0;
+    let mut w = Vec::new();
+    for k in 0..=cfg.max_iterations {
+        let wk = cfg.inertia(x);
+        w.push(wk);
+        if wk < cfg.w_stop {
+            return (w, k);
+        }
+        x += cfg.x_step;
+    }
+    (w, u32::MAX)
+}
+
+/// The step's parameters as the GPU reads them.
+pub fn step_params(cfg: &PsoConfig, job: &StepJob) -> Step {
+    let mut s: Step = bytemuck::Zeroable::zeroed();
+    s.frame = job.frame;
+    s.step = job.step;
+    s.seed = cfg.seed;
+    s.n_dofs = job.dofs.len() as u32;
+    for (k, (&d, &sp)) in job.dofs.iter().zip(&job.spread).enumerate() {
+        s.dof_index[k] = d as u32;
+        s.spread[k] = sp;
+    }
+    s.estimate = job.estimate;
+    s
+}
+
+impl VulkanBackend {
+    pub fn new(opts: &ContextOptions, model: &BodyModel, cameras: &[Camera], cfg: PsoConfig, batch: u32) -> Result<VulkanBackend> {
+        let ctx = Arc::new(Context::new(opts)?);
+        Self::with_context(ctx, model, cameras, cfg, EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch, readback: false })
+    }
+
+    pub fn with_context(ctx: Arc<Context>, model: &BodyModel, cameras: &[Camera], cfg: PsoConfig, ecfg: EngineConfig) -> Result<VulkanBackend> {
+        Ok(VulkanBackend { engine: Engine::new(ctx, model, cameras, cfg, ecfg)?, cfg })
+    }
+}
+
+/// The most DOFs any step of the hierarchy moves.
+pub fn max_step_dofs() -> usize {
+    STEPS.iter().map(|s| s.dofs.len()).max().unwrap_or(1)
+}
+
+impl Backend for VulkanBackend {
+    fn name(&self) -> String {
+        format!("vulkan ({})", self.engine.ctx.info.name)
+    }
+
+    fn load_frame(&mut self, observed: &[Bitmask]) -> Result<()> {
+        self.engine.load_frame(observed)
+    }
+
+    fn run_step(&mut self, job: StepJob) -> Result<StepResult> {
+        let d = job.dofs.len();
+        if d == 0 || d > self.engine.cfg.max_step_dofs || d > MAX_DOFS || job.spread.len() != d {
+            return Err(Error::Usage(format!("a step of {d} DOFs: the engine was made for 1 to {}", self.engine.cfg.max_step_dofs)));
+        }
+        let (w, stop_k) = inertia_table(&self.cfg, job.x0);
+        let mut step = step_params(&self.cfg, &job);
+        step.stop_k = stop_k;
+        self.engine.set_step(&step, &w);
+        let state = self.engine.run_step()?;
+        let mut best = job.estimate;
+        for (k, &dof) in job.dofs.iter().enumerate() {
+            best[dof] = state.gbest[k];
+        }
+        Ok(StepResult { best, fitness: state.gbest_fit, iterations: state.iterations })
+    }
+
+    fn score(&mut self, pose: &Pose) -> Result<f64> {
+        Ok(self.engine.evaluate(std::slice::from_ref(pose))?.fitness[0])
+    }
+}

@@ -1,0 +1,121 @@
+//! One compute pipeline per stage, all sharing one descriptor-set layout (every binding of
+//! `abi::BINDINGS`). The stage names are the shader file names and the CPU twins' names.
+
+use super::abi::BINDINGS;
+use super::context::Context;
+use super::error::{vk_err, vk_err_pair, GpuResult};
+use ash::vk;
+use std::sync::Arc;
+
+macro_rules! stages {
+    ($($variant:ident => $name:literal),* $(,)?) => {
+        /// The GPU stages, in the order an iteration runs them (`swarm_init` starts a step).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum Stage { $($variant),* }
+        impl Stage {
+            pub const ALL: &'static [Stage] = &[$(Stage::$variant),*];
+            pub fn name(self) -> &'static str {
+                match self { $(Stage::$variant => $name),* }
+            }
+            fn spirv(self) -> &'static [u8] {
+                match self { $(Stage::$variant => include_bytes!(concat!(env!("OUT_DIR"), "/", $name, ".spv"))),* }
+            }
+        }
+    };
+}
+
+stages! {
+    SwarmInit => "swarm_init",
+    PositionUpdate => "position_update",
+    PoseToCage => "pose_to_cage",
+    Subdivide => "subdivide",
+    RasterProject => "raster_project",
+    Raster => "raster",
+    Fitness => "fitness",
+    BestUpdate => "best_update",
+}
+
+/// The stages of one PSO iteration, in order.
+pub const ITERATION: [Stage; 7] =
+    [Stage::PositionUpdate, Stage::PoseToCage, Stage::Subdivide, Stage::RasterProject, Stage::Raster, Stage::Fitness, Stage::BestUpdate];
+
+pub struct Pipelines {
+    pub set_layout: vk::DescriptorSetLayout,
+    pub layout: vk::PipelineLayout,
+    pipelines: Vec<vk::Pipeline>,
+    ctx: Arc<Context>,
+}
+
+impl Pipelines {
+    pub fn new(ctx: Arc<Context>) -> GpuResult<Pipelines> {
+        let device = &ctx.device;
+        let bindings: Vec<_> = BINDINGS
+            .iter()
+            .map(|b| {
+                vk::DescriptorSetLayoutBinding::default()
+                    .binding(b.binding)
+                    .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                    .descriptor_count(1)
+                    .stage_flags(vk::ShaderStageFlags::COMPUTE)
+            })
+            .collect();
+        let limit = ctx.info.limits.max_per_stage_descriptor_storage_buffers as usize;
+        if bindings.len() > limit {
+            return Err(super::GpuError::Unsupported(format!("the engine binds {} storage buffers; this device allows {limit}", bindings.len())));
+        }
+        // Handles are collected into `p` as they are made, so that Drop cleans up after a failure.
+        let mut p = Pipelines { set_layout: vk::DescriptorSetLayout::null(), layout: vk::PipelineLayout::null(), pipelines: Vec::new(), ctx: ctx.clone() };
+        // SAFETY: valid device; the create infos live until each call returns.
+        unsafe {
+            p.set_layout = device
+                .create_descriptor_set_layout(&vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings), None)
+                .map_err(vk_err("vkCreateDescriptorSetLayout"))?;
+            let layouts = [p.set_layout];
+            p.layout = device
+                .create_pipeline_layout(&vk::PipelineLayoutCreateInfo::default().set_layouts(&layouts), None)
+                .map_err(vk_err("vkCreatePipelineLayout"))?;
+            let mut modules = Vec::new();
+            for s in Stage::ALL {
+                let code = ash::util::read_spv(&mut std::io::Cursor::new(s.spirv())).expect("build.rs wrote valid SPIR-V");
+                match device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) {
+                    Ok(m) => modules.push(m),
+                    Err(e) => {
+                        modules.iter().for_each(|&m| device.destroy_shader_module(m, None));
+                        return Err(vk_err("vkCreateShaderModule")(e));
+                    }
+                }
+            }
+            let infos: Vec<_> = modules
+                .iter()
+                .map(|&m| {
+                    vk::ComputePipelineCreateInfo::default()
+                        .stage(vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(m).name(c"main"))
+                        .layout(p.layout)
+                })
+                .collect();
+            let made = device.create_compute_pipelines(vk::PipelineCache::null(), &infos, None);
+            modules.iter().for_each(|&m| device.destroy_shader_module(m, None));
+            p.pipelines = made.map_err(vk_err_pair("vkCreateComputePipelines"))?;
+        }
+        Ok(p)
+    }
+
+    pub fn get(&self, s: Stage) -> vk::Pipeline {
+        self.pipelines[s as usize]
+    }
+}
+
+impl Drop for Pipelines {
+    fn drop(&mut self) {
+        let d = &self.ctx.device;
+        // SAFETY: the engine waits for the device to go idle before dropping its pipelines; null
+        // handles (a failed construction) are ignored by Vulkan.
+        unsafe {
+            for &p in &self.pipelines {
+                d.destroy_pipeline(p, None);
+            }
+            d.destroy_pipeline_layout(self.layout, None);
+            d.destroy_descriptor_set_layout(self.set_layout, None);
+        }
+    }
+}

@@ -1,0 +1,251 @@
+//! The GPU stages against their CPU twins, on whatever Vulkan device the machine has (lavapipe in
+//! CI), with the Khronos validation layers on: any validation message fails the test.
+
+use std::sync::Arc;
+use vk_posetrack::backend::Backend;
+use vk_posetrack::body::skeleton::{t_pose, DOFS};
+use vk_posetrack::body::{BodyDims, BodyModel, Pose};
+use vk_posetrack::cpu::{fitness, pose_to_cage, raster, subdivide, CpuBackend};
+use vk_posetrack::pso::swarm::{StepJob, Swarm};
+use vk_posetrack::pso::{rng, PsoConfig, STEPS};
+use vk_posetrack::silhouette::Bitmask;
+use vk_posetrack::synth::studio_rig;
+use vk_posetrack::vulkan::backend::{inertia_table, max_step_dofs, step_params};
+use vk_posetrack::vulkan::{Context, ContextOptions, Engine, EngineConfig, VulkanBackend};
+
+fn context() -> Arc<Context> {
+    Arc::new(Context::new(&ContextOptions { device: None, validation: true }).expect("a Vulkan device with the validation layers"))
+}
+
+/// Fails the test if the validation layers reported anything.
+fn assert_no_validation_messages(ctx: &Context) {
+    let m = ctx.take_validation_messages();
+    assert!(m.is_empty(), "{} validation messages, the first: {}", m.len(), m[0]);
+}
+
+/// Poses around a walking stance: every DOF moved by up to a quarter of its spread on later
+/// frames (deterministic, seeded).
+fn poses(n: usize, seed: u32) -> Vec<Pose> {
+    let base = t_pose(&BodyDims::default());
+    let mut r = rng::stream(seed, 0, 0, 0, 0);
+    (0..n)
+        .map(|i| {
+            let mut p = base;
+            for (k, d) in DOFS.iter().enumerate() {
+                let u = rng::unit(&mut r) * 2.0 - 1.0;
+                // Arms down a little so that limbs overlap the trunk in some views.
+                let centre = if k == 12 || k == 18 { 1.2 } else { p[k] };
+                p[k] = (centre + u * d.spread * if i == 0 { 0.0 } else { 2.0 }).clamp(d.lo, d.hi);
+            }
+            p
+        })
+        .collect()
+}
+
+struct Setup {
+    model: BodyModel,
+    cpu: CpuBackend,
+    observed: Vec<Bitmask>,
+    cameras: Vec<vk_posetrack::camera::Camera>,
+}
+
+fn setup(views: usize, w: u32, h: u32, cfg: PsoConfig) -> Setup {
+    let model = BodyModel::new(BodyDims::default(), 1);
+    let cameras = studio_rig(views, w, h);
+    let mut cpu = CpuBackend::new(model.clone(), &cameras, cfg);
+    let observed = cpu.render(&poses(2, 99)[1]);
+    cpu.load_frame(&observed).unwrap();
+    Setup { model, cpu, observed, cameras }
+}
+
+fn engine(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoConfig) -> Engine {
+    let ecfg = EngineConfig { particles, max_step_dofs: max_step_dofs(), batch: 4, readback: true };
+    let mut e = Engine::new(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
+    e.load_frame(&s.observed).unwrap();
+    e
+}
+
+#[test]
+fn raster_is_bit_exact_on_the_same_snapped_vertices() {
+    let ctx = context();
+    let cfg = PsoConfig::default();
+    let s = setup(3, 200, 160, cfg);
+    let ps = poses(6, 7);
+    let mut e = engine(&ctx, &s, ps.len(), cfg);
+    let (mut cage, mut refined, mut snapped) = (Vec::new(), Vec::new(), Vec::new());
+    let mut all = Vec::new();
+    let mut want_masks = Vec::new();
+    let mut want_counts = Vec::new();
+    for p in &ps {
+        pose_to_cage::pose_to_cage(&s.model, p, &mut cage);
+        subdivide::subdivide(&s.model.stencil, &cage, &mut refined);
+        for (cam, obs) in s.cpu.cameras.iter().zip(&s.observed) {
+            raster::project(cam, &refined, &mut snapped);
+            let mut m = Bitmask::new(obs.width, obs.height);
+            raster::raster_snapped(&snapped, &s.model.triangles, &mut m);
+            want_counts.push(fitness::fitness_counts(&m, obs));
+            want_masks.extend_from_slice(&m.words);
+            all.extend(snapped.iter().map(|v| v.unwrap_or([i32::MIN; 2])));
+        }
+    }
+    let (counts, masks) = e.raster_snapped(&all).unwrap();
+    assert_eq!(counts, want_counts);
+    let masks = masks.unwrap();
+    let differ = masks.iter().zip(&want_masks).filter(|(a, b)| a != b).count();
+    assert_eq!(differ, 0, "{differ} of {} mask words differ", masks.len());
+    assert!(want_counts.iter().all(|c| c.model > 200), "the poses cover pixels in every view: {want_counts:?}");
+    assert_no_validation_messages(&ctx);
+}
+
+#[test]
+fn fk_subdivision_projection_and_counts_match_the_cpu() {
+    let ctx = context();
+    let cfg = PsoConfig::default();
+    let s = setup(4, 240, 192, cfg);
+    let ps = poses(8, 3);
+    let mut e = engine(&ctx, &s, ps.len(), cfg);
+    let got = e.evaluate(&ps).unwrap();
+    let im = e.intermediates().unwrap();
+    let (nc, nr, v) = (s.model.cage.local.len(), s.model.num_refined_vertices(), s.cameras.len());
+    let (mut cage, mut refined, mut snapped) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut max_cage, mut max_refined, mut snap_diff, mut snap_far) = (0f32, 0f32, 0usize, 0usize);
+    for (i, p) in ps.iter().enumerate() {
+        pose_to_cage::pose_to_cage(&s.model, p, &mut cage);
+        subdivide::subdivide(&s.model.stencil, &cage, &mut refined);
+        for (k, c) in cage.iter().enumerate() {
+            let g = im.cage[i * nc + k];
+            max_cage = max_cage.max((glam::Vec3::new(g[0], g[1], g[2]) - *c).length());
+        }
+        for (k, r) in refined.iter().enumerate() {
+            let g = im.refined[i * nr + k];
+            max_refined = max_refined.max((glam::Vec3::new(g[0], g[1], g[2]) - *r).length());
+        }
+        // Projection on the GPU's own refined vertices, so that only the projection differs.
+        let gpu_refined: Vec<glam::Vec3> = im.refined[i * nr..(i + 1) * nr].iter().map(|g| glam::Vec3::new(g[0], g[1], g[2])).collect();
+        for (view, cam) in s.cpu.cameras.iter().enumerate() {
+            raster::project(cam, &gpu_refined, &mut snapped);
+            for (k, sv) in snapped.iter().enumerate() {
+                let g = im.snapped[(i * v + view) * nr + k];
+                let want = sv.unwrap_or([i32::MIN; 2]);
+                if g != want {
+                    snap_diff += 1;
+                    if (g[0] - want[0]).abs() > 1 || (g[1] - want[1]).abs() > 1 {
+                        snap_far += 1;
+                    }
+                }
+            }
+        }
+        // Counts of the full GPU chain against the CPU's for the same pose: FK and projection
+        // rounding can move a boundary pixel or two.
+        let want = s.cpu.counts(p);
+        for (g, w) in got.counts[i].iter().zip(&want) {
+            let tol = 2 + w.model / 500;
+            assert!(g.and.abs_diff(w.and) <= tol && g.model.abs_diff(w.model) <= tol, "pose {i}: GPU {g:?}, CPU {w:?}");
+        }
+        let cpu_fit = fitness::FitnessKind::Overlap.score(&want, &s.observed.iter().map(|m| m.count() as u32).collect::<Vec<_>>());
+        assert!((got.fitness[i] - cpu_fit).abs() < 2e-3 * v as f64, "pose {i}: {} vs {cpu_fit}", got.fitness[i]);
+    }
+    // f32 forward kinematics over a chain of at most 6 joints, 1 to 2 m from the origin: a few
+    // ulps of 2 m (2.4e-7 each) per joint. 10 um is 30 times below one snap step at the subject
+    // (1/16 px at 4.5 m and f = 267 px is 1 mm).
+    assert!(max_cage < 1e-5, "cage differs by {max_cage} m");
+    assert!(max_refined < 1e-5, "refined vertices differ by {max_refined} m");
+    // GPU division is within 2.5 ulp, not correctly rounded: a snapped coordinate that lands on a
+    // rounding boundary may move by one step (1/16 px), never more.
+    assert_eq!(snap_far, 0, "{snap_far} snapped vertices differ by more than one step");
+    assert!(snap_diff * 1000 <= ps.len() * v * nr, "{snap_diff} snapped vertices differ");
+    assert_no_validation_messages(&ctx);
+}
+
+/// Words of generator `g` of `G` in the GPU's interleaved MT19937 state: the next `n` outputs.
+fn next_outputs(state: &[u32], g: usize, gens: usize, n: usize) -> Vec<u32> {
+    let mut mt: Vec<u32> = (0..624).map(|i| state[i * gens + g]).collect();
+    let mut i = state[624 * gens + g] as usize;
+    (0..n)
+        .map(|_| {
+            let (j, m) = ((i + 1) % 624, (i + 397) % 624);
+            let y = (mt[i] & 0x8000_0000) | (mt[j] & 0x7fff_ffff);
+            let mut v = mt[m] ^ (y >> 1) ^ ((y & 1) * 0x9908_b0df);
+            mt[i] = v;
+            i = j;
+            v ^= v >> 11;
+            v ^= (v << 7) & 0x9d2c_5680;
+            v ^= (v << 15) & 0xefc6_0000;
+            v ^ (v >> 18)
+        })
+        .collect()
+}
+
+#[test]
+fn rng_streams_and_the_initial_swarm_are_bit_exact() {
+    let ctx = context();
+    let cfg = PsoConfig { particles: 12, seed: 5, ..PsoConfig::default() };
+    let s = setup(2, 96, 80, cfg);
+    let mut e = engine(&ctx, &s, cfg.particles, cfg);
+    let st = &STEPS[7];
+    let job = StepJob {
+        frame: 3,
+        step: 7,
+        dofs: st.dofs.clone(),
+        estimate: poses(1, 1)[0],
+        spread: st.dofs.iter().map(|&d| DOFS[d].spread).collect(),
+        x0: cfg.x_later,
+    };
+    let (w, stop_k) = inertia_table(&cfg, job.x0);
+    let mut step = step_params(&cfg, &job);
+    step.stop_k = stop_k;
+    e.set_step(&step, &w);
+    let state = e.init_only().unwrap();
+    let cpu = Swarm::new(&cfg, job.clone());
+    // Particle 0 sits at the estimate; the global best after one evaluation is some particle's start.
+    let d = job.dofs.len();
+    let gbest = &state.gbest[..d];
+    assert!((0..cfg.particles).any(|p| cpu.pos[p * d..(p + 1) * d] == *gbest), "GPU gbest {gbest:?} is no CPU start position");
+    // The state after one draw per stream: the following 700 outputs (past a twist) equal rand_mt's.
+    let gens = cfg.particles * d;
+    let state_words = e.read_rng().unwrap();
+    for g in [0, 1, gens / 2, gens - 1] {
+        let (p, k) = (g / d, g % d);
+        let mut r = rng::stream(cfg.seed, job.frame, job.step, p as u32, k as u32);
+        r.next_u32();
+        let want: Vec<u32> = (0..700).map(|_| r.next_u32()).collect();
+        assert_eq!(next_outputs(&state_words, g, gens, 700), want, "generator {g}");
+    }
+    assert_no_validation_messages(&ctx);
+}
+
+#[test]
+fn one_pso_step_reaches_the_same_best_on_both_backends() {
+    let ctx = context();
+    let cfg = PsoConfig { particles: 16, ..PsoConfig::default() };
+    let s = setup(4, 160, 128, cfg);
+    let mut start = poses(2, 99)[1];
+    // The left upper arm starts off by a few degrees; the step must find it again.
+    let st = &STEPS[3];
+    for &dof in &st.dofs {
+        start[dof] += 0.1;
+    }
+    let job = StepJob { frame: 1, step: 3, dofs: st.dofs.clone(), estimate: start, spread: st.dofs.iter().map(|&d| DOFS[d].spread).collect(), x0: cfg.x_later };
+    let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
+    cpu.load_frame(&s.observed).unwrap();
+    let c = cpu.run_step(job.clone()).unwrap();
+    let ecfg = EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch: 4, readback: false };
+    let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
+    gpu.load_frame(&s.observed).unwrap();
+    let g = gpu.run_step(job.clone()).unwrap();
+    let start_fit = cpu.score(&start).unwrap();
+    let top = 4.0; // four views, each at most 1
+    assert!(c.fitness > start_fit && g.fitness > start_fit, "both improve on the start: {start_fit}, cpu {}, gpu {}", c.fitness, g.fitness);
+    // The GPU's own score of its best agrees with the CPU's score of it.
+    let g_on_cpu = cpu.score(&g.best).unwrap();
+    assert!((g_on_cpu - g.fitness).abs() < 2e-3 * top, "{g_on_cpu} vs {}", g.fitness);
+    // Within 1% of the best possible on the fitness, both.
+    assert!((c.fitness - g.fitness).abs() < 0.01 * top, "cpu {} gpu {}", c.fitness, g.fitness);
+    // The same best, DOF by DOF (on lavapipe the two runs are identical to the bit; elsewhere a
+    // boundary pixel may tip a near tie, so the check allows a small difference).
+    for &dof in &st.dofs {
+        assert!((g.best[dof] - c.best[dof]).abs() < 0.05, "{}: cpu {} gpu {}", DOFS[dof].name, c.best[dof], g.best[dof]);
+    }
+    assert!(g.iterations >= 21, "the schedule runs at least 21 evaluations from x = 2");
+    assert_no_validation_messages(&ctx);
+}
