@@ -15,4 +15,8 @@ pub trait Backend {
     fn run_step(&mut self, job: StepJob) -> Result<StepResult>;
     /// Fitness of one pose against the loaded frame.
     fn score(&mut self, pose: &Pose) -> Result<f64>;
+    /// What the Vulkan validation layers reported since the last call (empty elsewhere).
+    fn validation_messages(&self) -> Vec<String> {
+        Vec::new()
+    }
 }

@@ -131,3 +131,28 @@ fn bad_options_and_runs() {
     let o = run(&["eval", d.path().join("poses.json").to_str().unwrap(), "--capture", cap.to_str().unwrap()]);
     assert_clean_failure(&o, &["poses.json", "not a poses.json"]);
 }
+
+#[test]
+fn unknown_vulkan_device_is_a_clear_error() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let out = d.path().join("run");
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--device", "no-such-gpu"]);
+    assert_clean_failure(&o, &["no Vulkan device named like `no-such-gpu`", "--backend cpu"]);
+    assert!(!out.join("poses.json").exists(), "no output on failure");
+}
+
+#[test]
+fn no_vulkan_driver_is_a_clear_error() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let out = d.path().join("run");
+    let o = bin()
+        .args(["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .env("VK_DRIVER_FILES", d.path().join("none.json"))
+        .env("VK_ICD_FILENAMES", d.path().join("none.json"))
+        .output()
+        .unwrap();
+    assert_clean_failure(&o, &["Vulkan", "--backend cpu"]);
+    assert!(!out.join("poses.json").exists(), "no output on failure");
+}

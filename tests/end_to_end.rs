@@ -4,19 +4,30 @@
 mod common;
 use common::*;
 
+fn track_and_eval(cap: &std::path::Path, run_dir: &std::path::Path, backend: &str) -> serde_json::Value {
+    let o = run(&["track", cap.to_str().unwrap(), "--out", run_dir.to_str().unwrap(), "--backend", backend]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(&["eval", run_dir.to_str().unwrap(), "--capture", cap.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+/// Tracks the same capture on both backends (the Vulkan one under the validation layers): the
+/// GPU must be as accurate as the CPU reference, and both within the bound.
 #[test]
-fn synth_track_eval_within_bound() {
+fn synth_track_eval_within_bound_on_both_backends() {
     let d = tempfile::tempdir().unwrap();
     let cap = d.path().join("cap");
     let run_dir = d.path().join("run");
     let o = run(&["synth", "--out", cap.to_str().unwrap(), "--cameras", "6", "--width", "240", "--height", "192", "--frames", "0..3"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let o = run(&["track", cap.to_str().unwrap(), "--out", run_dir.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let o = run(&["eval", run_dir.to_str().unwrap(), "--capture", cap.to_str().unwrap(), "--json"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let e = track_and_eval(&cap, &run_dir, "vulkan");
+    let cpu = track_and_eval(&cap, &d.path().join("run-cpu"), "cpu");
     let mean = e["mean_cm"].as_f64().unwrap();
+    let cpu_mean = cpu["mean_cm"].as_f64().unwrap();
+    // Measured 3.70 cm on lavapipe and 3.69 cm on the CPU (2026-12-14): the two runs differ only
+    // where a boundary pixel tips a near tie.
+    assert!(mean <= cpu_mean * 1.1 + 0.2, "vulkan {mean} cm, cpu {cpu_mean} cm");
     // Measured 3.7 cm on this capture, worst joint 7.3 cm (low resolution: one pixel is about 2 cm
     // at the subject, and only 3 frames).
     assert!(mean < 5.0, "mean error {mean} cm");

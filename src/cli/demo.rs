@@ -11,6 +11,8 @@ pub struct Args {
     #[arg(long, value_parser = super::parse_range, default_value = "0..10")]
     pub frames: std::ops::Range<usize>,
     #[command(flatten)]
+    pub engine: super::track::EngineArgs,
+    #[command(flatten)]
     pub pso: super::track::PsoArgs,
 }
 
@@ -32,7 +34,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     super::synth::run(synth)?;
     let run = a.out.join("run");
-    super::track::track(&capture, &run, &a.pso, None, None, false)?;
+    super::track::track(&capture, &run, &a.pso, &a.engine, None, None, false)?;
     let (e, _) = super::eval::evaluate_paths(&[run], &capture)?;
     print!("{}", vk_posetrack::eval::report(&e, true));
     Ok(())

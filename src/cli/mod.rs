@@ -11,7 +11,7 @@ use clap::{Parser, Subcommand};
 #[derive(Parser)]
 #[command(name = "vk-posetrack", version = concat!(env!("CARGO_PKG_VERSION"), " (", env!("VK_POSETRACK_COMMIT"), ")"), about = "Markerless multi-view human-body tracking by hierarchical PSO", long_about = None)]
 #[command(
-    after_help = "Examples:\n  vk-posetrack demo\n  vk-posetrack synth --motion builtin --out cap\n  vk-posetrack track cap --out run\n  vk-posetrack eval run --capture cap"
+    after_help = "Examples:\n  vk-posetrack demo\n  vk-posetrack synth --motion builtin --out cap\n  vk-posetrack track cap --out run\n  vk-posetrack track cap --out run-cpu --backend cpu\n  vk-posetrack devices\n  vk-posetrack eval run --capture cap"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -28,8 +28,10 @@ enum Command {
     Eval(eval::Args),
     /// Synthesise a capture, track it and evaluate it, in one go
     Demo(demo::Args),
-    /// Time per stage, per iteration and per frame on a capture
+    /// Time per stage, per iteration and per frame on a capture, CPU and Vulkan in one run
     Bench(bench::Args),
+    /// List the Vulkan devices (the index or a part of the name goes to --device)
+    Devices,
 }
 
 pub fn run() -> anyhow::Result<()> {
@@ -39,6 +41,12 @@ pub fn run() -> anyhow::Result<()> {
         Command::Eval(a) => eval::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Devices => {
+            for d in vk_posetrack::vulkan::list_devices()? {
+                println!("{d}");
+            }
+            Ok(())
+        }
     }
 }
 

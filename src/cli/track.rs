@@ -6,11 +6,59 @@ use vk_posetrack::cpu::fitness::FitnessKind;
 use vk_posetrack::cpu::CpuBackend;
 use vk_posetrack::pso::PsoConfig;
 use vk_posetrack::track::{TrackResult, Tracker};
+use vk_posetrack::backend::Backend;
+use vk_posetrack::camera::Camera;
+use vk_posetrack::vulkan::{ContextOptions, VulkanBackend};
 
-#[derive(Clone, Copy, clap::ValueEnum)]
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum BackendKind {
+    /// Every PSO iteration on a Vulkan device (a GPU, or Mesa's lavapipe on the CPU)
+    Vulkan,
     /// The sequential reference (particles evaluated in parallel)
     Cpu,
+}
+
+/// Which backend and device run the PSO.
+#[derive(clap::Args, Clone)]
+pub struct EngineArgs {
+    #[arg(long, value_enum, default_value = "vulkan")]
+    pub backend: BackendKind,
+    /// Vulkan device: index or part of its name, as `vk-posetrack devices` lists them (default: the
+    /// first discrete GPU, else any GPU, else lavapipe)
+    #[arg(long)]
+    pub device: Option<String>,
+    /// PSO iterations recorded per GPU submission
+    #[arg(long, default_value_t = vk_posetrack::vulkan::backend::DEFAULT_BATCH, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub batch: u32,
+    /// Run the Khronos validation layers and fail if they report anything (also VK_POSETRACK_VALIDATION=1)
+    #[arg(long)]
+    pub validation: bool,
+}
+
+impl EngineArgs {
+    pub fn context_options(&self) -> ContextOptions {
+        let env = std::env::var("VK_POSETRACK_VALIDATION").is_ok_and(|v| v == "1");
+        ContextOptions { device: self.device.clone(), validation: self.validation || env }
+    }
+
+    /// The chosen backend for `model` and `cameras`; the Vulkan device is printed on stderr.
+    pub fn backend(&self, model: &BodyModel, cameras: &[Camera], cfg: PsoConfig) -> anyhow::Result<Box<dyn Backend>> {
+        Ok(match self.backend {
+            BackendKind::Cpu => Box::new(CpuBackend::new(model.clone(), cameras, cfg)),
+            BackendKind::Vulkan => {
+                let b = VulkanBackend::new(&self.context_options(), model, cameras, cfg, self.batch)?;
+                eprintln!("device: {}", b.engine.ctx.info);
+                Box::new(b)
+            }
+        })
+    }
+}
+
+/// Fails if the Vulkan validation layers reported anything during the run.
+pub fn check_validation(backend: &dyn Backend) -> anyhow::Result<()> {
+    let n = backend.validation_messages();
+    anyhow::ensure!(n.is_empty(), "the Vulkan validation layers reported {} messages; the first: {}", n.len(), n[0]);
+    Ok(())
 }
 
 #[derive(clap::Args, Clone)]
@@ -20,8 +68,8 @@ pub struct Args {
     /// Output folder for poses.json (created if missing)
     #[arg(long)]
     pub out: PathBuf,
-    #[arg(long, value_enum, default_value = "cpu")]
-    pub backend: BackendKind,
+    #[command(flatten)]
+    pub engine: EngineArgs,
     #[command(flatten)]
     pub pso: PsoArgs,
     /// Frame range to track, e.g. 0..10 (default: all)
@@ -115,6 +163,7 @@ pub fn track(
     capture_dir: &Path,
     out: &Path,
     pso: &PsoArgs,
+    engine: &EngineArgs,
     frames: Option<std::ops::Range<usize>>,
     body: Option<&Path>,
     force: bool,
@@ -127,14 +176,15 @@ pub fn track(
     let capture = Capture::load(capture_dir, frames)?;
     let dims = body_for(capture_dir, body)?;
     let model = BodyModel::new(dims, pso.levels);
-    let mut backend = CpuBackend::new(model.clone(), &capture.cameras, cfg);
-    let mut tracker = Tracker { backend: &mut backend, skeleton: model.skeleton.clone(), cfg, levels: pso.levels };
+    let mut backend = engine.backend(&model, &capture.cameras, cfg)?;
+    let mut tracker = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg, levels: pso.levels };
     let bar = super::bar(capture.num_frames(), "track");
     let result = tracker.track(&capture, |done, _, r| {
         bar.set_position(done as u64);
         bar.set_message(format!("fitness {:.3}, {} it, {:.2} s", r.fitness, r.iterations, r.seconds));
     })?;
     bar.finish_and_clear();
+    check_validation(backend.as_ref())?;
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
     vk_posetrack::error::write_atomic(&poses_path, &serde_json::to_vec_pretty(&result)?)?;
     let secs: f64 = result.frames.iter().map(|f| f.seconds).sum();
@@ -151,6 +201,5 @@ pub fn track(
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let BackendKind::Cpu = a.backend;
-    track(&a.capture, &a.out, &a.pso, a.frames, a.body.as_deref(), a.force).map(|_| ())
+    track(&a.capture, &a.out, &a.pso, &a.engine, a.frames, a.body.as_deref(), a.force).map(|_| ())
 }

@@ -94,6 +94,10 @@ impl Backend for VulkanBackend {
         Ok(StepResult { best, fitness: state.gbest_fit, iterations: state.iterations })
     }
 
+    fn validation_messages(&self) -> Vec<String> {
+        self.engine.ctx.take_validation_messages()
+    }
+
     fn score(&mut self, pose: &Pose) -> Result<f64> {
         Ok(self.engine.evaluate(std::slice::from_ref(pose))?.fitness[0])
     }

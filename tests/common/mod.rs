@@ -4,8 +4,11 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// The real binary, with the Vulkan validation layers on: a run they report anything in fails.
 pub fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_vk-posetrack"))
+    let mut c = Command::new(env!("CARGO_BIN_EXE_vk-posetrack"));
+    c.env("VK_POSETRACK_VALIDATION", "1");
+    c
 }
 
 /// Runs the binary and returns its output.
