@@ -58,7 +58,7 @@ pub struct CpuBench {
 }
 
 /// Measures the CPU backend on `capture` (its first two frames are used).
-pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usize) -> Result<CpuBench> {
+pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usize, track_frames: usize) -> Result<CpuBench> {
     let mut cpu = CpuBackend::new(model.clone(), &capture.cameras, cfg);
     cpu.load_frame(&capture.silhouettes[0])?;
     let pose: Pose = match &capture.ground_truth {
@@ -142,15 +142,16 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
         crate::cpu::best_update::best_update(&cfg, &mut swarm);
     })
     .as_secs_f64();
-    // Whole frames: track the first two.
-    let two = Capture {
-        silhouettes: capture.silhouettes[..2.min(capture.num_frames())].to_vec(),
-        frame_names: capture.frame_names[..2.min(capture.num_frames())].to_vec(),
-        ..capture.clone()
-    };
-    let mut tracker = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: model.levels };
-    let r = tracker.track(&two, |_, _, _| {})?;
-    let last = r.frames.last().expect("one frame at least");
+    // Whole frames: track the first `track_frames` (none: 0 s reported).
+    let n = track_frames.min(capture.num_frames());
+    let (mut frame_s, mut iterations_per_frame, mut first_frame_s) = (0.0, 0, 0.0);
+    if n > 0 {
+        let few = Capture { silhouettes: capture.silhouettes[..n].to_vec(), frame_names: capture.frame_names[..n].to_vec(), ..capture.clone() };
+        let mut tracker = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: model.levels };
+        let r = tracker.track(&few, |_, _, _| {})?;
+        let last = r.frames.last().expect("one frame at least");
+        (frame_s, iterations_per_frame, first_frame_s) = (last.seconds, last.iterations, r.frames[0].seconds);
+    }
     Ok(CpuBench {
         backend: cpu.name(),
         particles: p,
@@ -161,9 +162,9 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
         triangles: model.triangles.len(),
         stages,
         iteration_s,
-        frame_s: last.seconds,
-        iterations_per_frame: last.iterations,
-        first_frame_s: r.frames[0].seconds,
+        frame_s,
+        iterations_per_frame,
+        first_frame_s,
         pose_views_per_s: (p * v) as f64 / iteration_s,
     })
 }
@@ -201,7 +202,6 @@ pub fn bench_levels(capture: &Capture, pose: &Pose, dims: crate::body::BodyDims,
 pub fn report(b: &CpuBench, levels: &[LevelRow]) -> String {
     use std::fmt::Write;
     let mut s = String::new();
-    let _ = writeln!(s, "vk-posetrack {}", crate::COMMIT);
     let _ = writeln!(
         s,
         "backend {}: {} particles, {} views {}x{}, level {} ({} triangles)",
@@ -220,8 +220,9 @@ pub fn report(b: &CpuBench, levels: &[LevelRow]) -> String {
     }
     let _ = writeln!(s, "(stage times are one thread; the iteration below runs particles on all threads)");
     let _ = writeln!(s, "iteration (wall)   {:>9.2} ms", b.iteration_s * 1e3);
-    let _ =
-        writeln!(s, "frame (wall)       {:>9.2} s   ({} iterations; frame 0: {:.2} s)", b.frame_s, b.iterations_per_frame, b.first_frame_s);
+    if b.iterations_per_frame > 0 {
+        let _ = writeln!(s, "frame (wall)       {:>9.2} s   ({} iterations; frame 0: {:.2} s)", b.frame_s, b.iterations_per_frame, b.first_frame_s);
+    }
     let _ = writeln!(s, "pose-view evaluations per second: {:.0}", b.pose_views_per_s);
     if !levels.is_empty() {
         let _ = writeln!(s, "\nsubdivision level: triangles, silhouette pixels differing from level 4, render all views");
@@ -236,5 +237,199 @@ pub fn report(b: &CpuBench, levels: &[LevelRow]) -> String {
             );
         }
     }
+    s
+}
+
+/// The Vulkan backend's figures on one capture.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct VulkanBench {
+    pub backend: String,
+    pub particles: usize,
+    pub views: usize,
+    /// Device time per stage of one iteration (timestamps, median over the profiled iterations).
+    pub stages: Vec<StageTime>,
+    /// Sum of the stage times: one iteration on the device.
+    pub iteration_device_s: f64,
+    /// Wall time per iteration when whole steps run, per batch size (iterations per submission):
+    /// submission, waits and the tail of stopped iterations included.
+    pub batches: Vec<(u32, f64)>,
+    pub batch: u32,
+    pub frame_s: f64,
+    pub iterations_per_frame: u32,
+    pub first_frame_s: f64,
+    pub pose_views_per_s: f64,
+    pub floor: Floor,
+}
+
+/// What the counted work of one iteration costs at the device's measured rates.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Floor {
+    /// Covered pixels (model silhouette pixels over all particles and views).
+    pub fragments: u64,
+    /// Bytes that must cross device memory (each buffer read or written once).
+    pub bytes: u64,
+    pub dispatches: u32,
+    pub copy_bandwidth_gb_s: f64,
+    /// The cheapest stage's device time: what one dispatch and its barrier cost at least.
+    pub dispatch_s: f64,
+    pub memory_s: f64,
+    pub launch_s: f64,
+}
+
+fn bench_job(capture: &Capture, model: &BodyModel, cfg: &PsoConfig, pose: Pose) -> StepJob {
+    let _ = (capture, model, cfg);
+    StepJob {
+        frame: 1,
+        step: 3,
+        dofs: STEPS[3].dofs.clone(),
+        estimate: pose,
+        spread: STEPS[3].dofs.iter().map(|&d| crate::body::skeleton::DOFS[d].spread).collect(),
+        x0: cfg.x_later,
+    }
+}
+
+/// Measures the Vulkan backend on `capture`: per-stage device times, wall time per iteration for
+/// several batch sizes, whole frames (the first `track_frames`), and the floor.
+pub fn bench_vulkan(
+    capture: &Capture,
+    model: &BodyModel,
+    cfg: PsoConfig,
+    opts: &crate::vulkan::ContextOptions,
+    batch: u32,
+    reps: usize,
+    track_frames: usize,
+) -> Result<VulkanBench> {
+    use crate::vulkan::backend::{inertia_table, max_step_dofs, step_params};
+    use crate::vulkan::{pipelines::ITERATION, Context, EngineConfig, VulkanBackend};
+    let ctx = std::sync::Arc::new(Context::new(opts)?);
+    let ecfg = |batch| EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch, readback: false };
+    let mut gpu = VulkanBackend::with_context(ctx.clone(), model, &capture.cameras, cfg, ecfg(batch))?;
+    gpu.load_frame(&capture.silhouettes[0])?;
+    let pose: Pose = match &capture.ground_truth {
+        Some(gt) => gt.frames[0].pose,
+        None => Tracker { backend: &mut gpu, skeleton: model.skeleton.clone(), cfg, levels: model.levels }
+            .initial_pose(&capture.cameras, &capture.silhouettes[0]),
+    };
+    let job = bench_job(capture, model, &cfg, pose);
+    let (w, stop_k) = inertia_table(&cfg, job.x0);
+    let mut step = step_params(&cfg, &job);
+    step.stop_k = stop_k;
+    // Per-stage device times over `reps` live iterations (a stopped swarm is re-initialised).
+    let e = &mut gpu.engine;
+    e.set_step(&step, &w);
+    e.init_only()?;
+    e.profile_iteration()?; // warm-up: first dispatches compile on some drivers
+    let mut per_stage: Vec<Vec<f64>> = vec![Vec::new(); ITERATION.len()];
+    while per_stage[0].len() < reps.max(3) {
+        let (t, st) = e.profile_iteration()?;
+        for (v, x) in per_stage.iter_mut().zip(t) {
+            v.push(x * 1e-9);
+        }
+        if st.stopped != 0 {
+            e.init_only()?;
+        }
+    }
+    let med = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let stages: Vec<StageTime> = ITERATION.iter().zip(&mut per_stage).map(|(s, v)| StageTime { stage: s.name(), seconds: med(v), per_iteration: 1 }).collect();
+    let iteration_device_s: f64 = stages.iter().map(|s| s.seconds).sum();
+    // Counted work, from the model's silhouettes of the swarm's poses.
+    let fragments: u64 = {
+        let ev = e.evaluate(&vec![pose; cfg.particles])?;
+        ev.counts.iter().flatten().map(|c| c.model as u64).sum()
+    };
+    let d = e.dims;
+    let (p, v) = (d.particles as u64, d.views as u64);
+    let bytes = p * (d.cage as u64 * 16 * 2 + d.refined as u64 * 16 * (1 + v) + v * d.refined as u64 * 8 * 2)
+        + p * v * d.triangles as u64 * 12
+        + p * d.mask_words as u64 * 4;
+    let bw = e.copy_bandwidth(64 << 20)?;
+    let dispatch_s = stages.iter().map(|s| s.seconds).fold(f64::MAX, f64::min);
+    let floor = Floor {
+        fragments,
+        bytes,
+        dispatches: ITERATION.len() as u32,
+        copy_bandwidth_gb_s: bw * 1e-9,
+        dispatch_s,
+        memory_s: bytes as f64 / bw,
+        launch_s: dispatch_s * ITERATION.len() as f64,
+    };
+    // Wall time per iteration of whole steps, per batch size.
+    let mut batches = Vec::new();
+    for b in [1u32, 4, 8, 16, 32] {
+        let mut g = VulkanBackend::with_context(ctx.clone(), model, &capture.cameras, cfg, ecfg(b))?;
+        g.load_frame(&capture.silhouettes[0])?;
+        g.run_step(job.clone())?;
+        let (mut its, t0) = (0u64, Instant::now());
+        for _ in 0..reps.clamp(2, 10) {
+            its += g.run_step(job.clone())?.iterations as u64;
+        }
+        batches.push((b, t0.elapsed().as_secs_f64() / its as f64));
+    }
+    let wall = batches.iter().find(|(b, _)| *b == batch).map(|x| x.1).unwrap_or(iteration_device_s);
+    let (mut frame_s, mut iterations_per_frame, mut first_frame_s) = (0.0, 0, 0.0);
+    let n = track_frames.min(capture.num_frames());
+    if n > 0 {
+        let few = Capture { silhouettes: capture.silhouettes[..n].to_vec(), frame_names: capture.frame_names[..n].to_vec(), ..capture.clone() };
+        let mut tracker = Tracker { backend: &mut gpu, skeleton: model.skeleton.clone(), cfg, levels: model.levels };
+        let r = tracker.track(&few, |_, _, _| {})?;
+        let last = r.frames.last().expect("one frame at least");
+        (frame_s, iterations_per_frame, first_frame_s) = (last.seconds, last.iterations, r.frames[0].seconds);
+    }
+    let msgs = ctx.take_validation_messages();
+    if !msgs.is_empty() {
+        return Err(crate::Error::Usage(format!("the validation layers reported {} messages; the first: {}", msgs.len(), msgs[0])));
+    }
+    Ok(VulkanBench {
+        backend: gpu.name(),
+        particles: cfg.particles,
+        views: capture.cameras.len(),
+        stages,
+        iteration_device_s,
+        batches,
+        batch,
+        frame_s,
+        iterations_per_frame,
+        first_frame_s,
+        pose_views_per_s: (cfg.particles * capture.cameras.len()) as f64 / wall,
+        floor,
+    })
+}
+
+/// The Vulkan table as text.
+pub fn report_vulkan(b: &VulkanBench) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(s, "backend {}: {} particles, {} views", b.backend, b.particles, b.views);
+    let _ = writeln!(s, "{:<18} {:>14}", "stage", "device time");
+    for st in &b.stages {
+        let _ = writeln!(s, "{:<18} {:>11.1} us", st.stage, st.seconds * 1e6);
+    }
+    let _ = writeln!(s, "iteration (device) {:>11.1} us", b.iteration_device_s * 1e6);
+    for (batch, t) in &b.batches {
+        let _ = writeln!(s, "iteration (wall, {batch:>2} per submit) {:>9.1} us", t * 1e6);
+    }
+    if b.iterations_per_frame > 0 {
+        let _ = writeln!(
+            s,
+            "frame (wall)       {:>9.4} s   ({} iterations, {} per submit; frame 0: {:.4} s)",
+            b.frame_s, b.iterations_per_frame, b.batch, b.first_frame_s
+        );
+    }
+    let _ = writeln!(s, "pose-view evaluations per second: {:.0}", b.pose_views_per_s);
+    let f = &b.floor;
+    let _ = writeln!(
+        s,
+        "floor per iteration: {} fragments, {:.1} MB at {:.0} GB/s = {:.1} us; {} dispatches at >= {:.1} us = {:.1} us",
+        f.fragments,
+        f.bytes as f64 * 1e-6,
+        f.copy_bandwidth_gb_s,
+        f.memory_s * 1e6,
+        f.dispatches,
+        f.dispatch_s * 1e6,
+        f.launch_s * 1e6
+    );
     s
 }

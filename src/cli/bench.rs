@@ -4,10 +4,22 @@ use vk_posetrack::capture::Capture;
 
 #[derive(clap::Args, Clone)]
 pub struct Args {
-    /// The capture to measure on (its first two frames)
+    /// The capture to measure on (its first frames)
     pub capture: PathBuf,
     #[command(flatten)]
     pub pso: super::track::PsoArgs,
+    /// Vulkan device (index or part of the name)
+    #[arg(long)]
+    pub device: Option<String>,
+    /// PSO iterations per GPU submission for the frame timing
+    #[arg(long, default_value_t = vk_posetrack::vulkan::backend::DEFAULT_BATCH)]
+    pub batch: u32,
+    /// Backends to measure, in one run
+    #[arg(long, value_delimiter = ',', default_value = "cpu,vulkan")]
+    pub backends: Vec<super::track::BackendKind>,
+    /// Frames tracked for the per-frame time (0: skip)
+    #[arg(long, default_value_t = 2)]
+    pub track_frames: usize,
     /// Repetitions per timed stage (the median is reported)
     #[arg(long, default_value_t = 20)]
     pub reps: usize,
@@ -20,11 +32,25 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    use super::track::BackendKind;
     let cfg = a.pso.config()?;
     let capture = Capture::load(&a.capture, None)?;
     let dims = super::track::body_for(&a.capture, None)?;
     let model = BodyModel::new(dims, a.pso.levels);
-    let b = vk_posetrack::bench::bench_cpu(&capture, &model, cfg, a.reps)?;
+    let cpu = if a.backends.contains(&BackendKind::Cpu) {
+        Some(vk_posetrack::bench::bench_cpu(&capture, &model, cfg, a.reps, a.track_frames)?)
+    } else {
+        None
+    };
+    let gpu = if a.backends.contains(&BackendKind::Vulkan) {
+        let opts = vk_posetrack::vulkan::ContextOptions {
+            device: a.device.clone(),
+            validation: std::env::var("VK_POSETRACK_VALIDATION").is_ok_and(|v| v == "1"),
+        };
+        Some(vk_posetrack::bench::bench_vulkan(&capture, &model, cfg, &opts, a.batch, a.reps, a.track_frames)?)
+    } else {
+        None
+    };
     let pose = capture.ground_truth.as_ref().map(|g| g.frames[0].pose);
     let levels = match (a.levels_table, pose) {
         (true, Some(p)) => vk_posetrack::bench::bench_levels(&capture, &p, dims, a.reps.min(5)),
@@ -32,9 +58,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         _ => Vec::new(),
     };
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&serde_json::json!({ "cpu": b, "levels": levels }))?);
+        println!("{}", serde_json::to_string_pretty(&serde_json::json!({ "commit": vk_posetrack::COMMIT, "cpu": cpu, "vulkan": gpu, "levels": levels }))?);
     } else {
-        print!("{}", vk_posetrack::bench::report(&b, &levels));
+        println!("vk-posetrack {}", vk_posetrack::COMMIT);
+        if let Some(c) = &cpu {
+            print!("{}", vk_posetrack::bench::report(c, &levels));
+        }
+        if let Some(g) = &gpu {
+            print!("{}", vk_posetrack::bench::report_vulkan(g));
+        }
+        if let (Some(c), Some(g)) = (&cpu, &gpu) {
+            println!("vulkan / cpu, pose-view evaluations per second: {:.2}", g.pose_views_per_s / c.pose_views_per_s);
+        }
     }
     Ok(())
 }

@@ -709,6 +709,32 @@ impl Engine {
         })
     }
 
+    /// Device-to-device copy bandwidth, bytes per second (read plus write), timed with timestamps
+    /// over a copy of `bytes`: the memory rate the benchmark's floor uses.
+    pub fn copy_bandwidth(&self, bytes: u64) -> GpuResult<f64> {
+        let a = Buffer::new(&self.mem, "bandwidth src", bytes, Place::Device)?;
+        let b = Buffer::new(&self.mem, "bandwidth dst", bytes, Place::Device)?;
+        let mut best = f64::MAX;
+        for _ in 0..5 {
+            self.one_off(|cb| {
+                // SAFETY: recording, outside a render pass; queries 0 and 1 are reset first.
+                unsafe {
+                    self.ctx.device.cmd_reset_query_pool(cb, self.queries, 0, 2);
+                    self.ctx.device.cmd_write_timestamp(cb, vk::PipelineStageFlags::TOP_OF_PIPE, self.queries, 0);
+                }
+                self.copy(cb, &a, &b, bytes);
+                // SAFETY: as above.
+                unsafe { self.ctx.device.cmd_write_timestamp(cb, vk::PipelineStageFlags::BOTTOM_OF_PIPE, self.queries, 1) };
+            })?;
+            let mut t = [0u64; 2];
+            // SAFETY: both queries were written by the finished submission.
+            unsafe { self.ctx.device.get_query_pool_results(self.queries, 0, &mut t, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT) }
+                .map_err(vk_err("vkGetQueryPoolResults"))?;
+            best = best.min(t[1].saturating_sub(t[0]) as f64 * self.ctx.timestamp_period() * 1e-9);
+        }
+        Ok(2.0 * bytes as f64 / best.max(1e-12))
+    }
+
     /// The random-number state (tests): `rng[i * G + g]` is word `i` of generator `g` of `G`,
     /// `rng[624 * G + g]` its index.
     pub fn read_rng(&self) -> GpuResult<Vec<u32>> {
