@@ -13,8 +13,7 @@ cap=/tmp/cap10
 for p in 10 100 1000; do
   frames=3
   [ "$p" = 1000 ] && frames=2
-  "$bin" bench "$cap" --backends vulkan --particles "$p" --reps 30 --track-frames "$frames" --json >"$out/bench_p$p.json" 2>"$out/bench_p$p.err"
-  "$bin" bench "$cap" --backends vulkan --particles "$p" --reps 30 --track-frames 0 | tee "$out/bench_p$p.txt"
+  "$bin" bench "$cap" --backends vulkan --particles "$p" --reps 30 --track-frames "$frames" 2>&1 | tee "$out/bench_p$p.txt"
 done
 "$bin" track "$cap" --out /tmp/run_gpu --force 2>&1 | tail -2 | tee "$out/track.txt"
 "$bin" eval /tmp/run_gpu --capture "$cap" | tee "$out/eval.txt" | tail -25
