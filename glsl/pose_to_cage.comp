@@ -28,41 +28,48 @@ mat3 euler(float a, float b, float g) {
     return rz * rx * ry;
 }
 
+shared mat3 local_rot[NUM_JOINTS];
+shared float pose[MAX_DOFS];
+
 void main() {
     if (swarm_stopped()) return;
     uint p = gl_WorkGroupID.x;
-    if (gl_LocalInvocationID.x == 0u) {
-        float pose[MAX_DOFS];
-        for (uint i = 0u; i < MAX_DOFS; i++) pose[i] = step.estimate[i];
-        uint D = step.n_dofs;
-        for (uint k = 0u; k < D; k++) pose[step.dof_index[k]] = pos[p * D + k];
-        // Euler angles per joint from the DOF table.
-        vec3 abg[NUM_JOINTS];
-        for (uint j = 0u; j < NUM_JOINTS; j++) abg[j] = vec3(0.0);
-        vec3 root = vec3(0.0);
+    uint lid = gl_LocalInvocationID.x;
+    // The particle's full pose: the estimate with the step's DOFs replaced.
+    if (lid < MAX_DOFS) pose[lid] = step.estimate[lid];
+    // The estimate is in place before the step's DOFs overwrite part of it.
+    barrier();
+    uint D = step.n_dofs;
+    if (lid < D) pose[step.dof_index[lid]] = pos[p * D + lid];
+    // The pose is complete before the joints read it.
+    barrier();
+    // Each joint's local rotation in parallel: F E(alpha, beta, gamma) F^T.
+    if (lid < NUM_JOINTS) {
+        vec3 abg = vec3(0.0);
         for (uint i = 0u; i < MAX_DOFS; i++) {
             uint prm = params.dof_param[i];
-            if (prm >= PARAM_TRANSLATE_X) root[prm - PARAM_TRANSLATE_X] = pose[i];
-            else abg[params.dof_joint[i]][prm - PARAM_ALPHA] = pose[i];
+            if (prm < PARAM_TRANSLATE_X && params.dof_joint[i] == lid) abg[prm - PARAM_ALPHA] = pose[i];
         }
-        for (uint j = 0u; j < NUM_JOINTS; j++) {
-            mat3 f = dof_frame(j);
-            mat3 local = f * euler(abg[j].x, abg[j].y, abg[j].z) * transpose(f);
-            if (j == 0u) {
-                g_rot[0] = local;
-                g_pos[0] = root;
-            } else {
-                uint par = params.joint_parent[j];
-                vec3 off = vec3(params.joint_offset[3u * j], params.joint_offset[3u * j + 1u], params.joint_offset[3u * j + 2u]);
-                g_rot[j] = g_rot[par] * local;
-                g_pos[j] = g_rot[par] * off + g_pos[par];
-            }
+        mat3 f = dof_frame(lid);
+        local_rot[lid] = f * euler(abg.x, abg.y, abg.z) * transpose(f);
+    }
+    // All local rotations are in before the chain from the root composes them.
+    barrier();
+    if (lid == 0u) {
+        g_rot[0] = local_rot[0];
+        g_pos[0] = vec3(pose[0], pose[1], pose[2]);
+        // Parents come before children in the joint numbering.
+        for (uint j = 1u; j < NUM_JOINTS; j++) {
+            uint par = params.joint_parent[j];
+            vec3 off = vec3(params.joint_offset[3u * j], params.joint_offset[3u * j + 1u], params.joint_offset[3u * j + 2u]);
+            g_rot[j] = g_rot[par] * local_rot[j];
+            g_pos[j] = g_rot[par] * off + g_pos[par];
         }
     }
     // The joint transforms written by invocation 0 are read by all.
     barrier();
     uint n = params.n_cage;
-    for (uint v = gl_LocalInvocationID.x; v < n; v += WG_SIZE) {
+    for (uint v = lid; v < n; v += WG_SIZE) {
         uint j = cage_joint[v];
         cage[p * n + v] = vec4(g_rot[j] * cage_local[v].xyz + g_pos[j], 0.0);
     }

@@ -9,14 +9,14 @@
 // The rule is the CPU's, so the pixels are identical: fixed-point vertices, integer edge
 // functions in 64 bits, pixel centres at +0.5, a top-left fill rule, back faces culled.
 #include "common.glsl"
-layout(local_size_x = WG_SIZE) in;
+layout(local_size_x = RASTER_WG_SIZE) in;
 
 #define ONE int64_t(1 << SUBPIXEL_BITS)
 #define HALF int64_t(1 << (SUBPIXEL_BITS - 1))
 
 shared uint band_mask[RASTER_BAND_WORDS];
-shared uint red_and[WG_SIZE];
-shared uint red_model[WG_SIZE];
+shared uint red_and[RASTER_WG_SIZE];
+shared uint red_model[RASTER_WG_SIZE];
 
 // Edge a -> b on pixel-centre row py: E(px) = c + s * px, inside when E >= m (0 on top-left edges).
 void edge_on_row(i64vec2 a, i64vec2 b, int64_t py, out int64_t c, out int64_t s, out int64_t m) {
@@ -39,6 +39,9 @@ void raster_triangle(uint t, uint sbase, int W, int row0, int row1, uint wpr) {
     ivec2 s1 = snapped[sbase + triangles[3u * t + 1u]];
     ivec2 s2 = snapped[sbase + triangles[3u * t + 2u]];
     if (s0.x == UNPROJECTED || s1.x == UNPROJECTED || s2.x == UNPROJECTED) return;
+    // Triangles wholly above or below the band need no setup (the same rows test as below, cheap).
+    int band_lo = row0 << SUBPIXEL_BITS, band_hi = (row1 + 1) << SUBPIXEL_BITS;
+    if (max(max(s0.y, s1.y), s2.y) < band_lo - int(ONE) || min(min(s0.y, s1.y), s2.y) > band_hi + int(ONE)) return;
     i64vec2 a = i64vec2(s0), b = i64vec2(s1), c = i64vec2(s2);
     int64_t area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
     // Front faces have negative area in y-down pixels; reorder them to positive area.
@@ -90,17 +93,17 @@ void main() {
     if (rows.y < row0 || rows.x > row1) return;
     uint wpr = cam.words_per_row;
     uint words = uint(row1 - row0 + 1) * wpr;
-    for (uint i = lid; i < words; i += WG_SIZE) band_mask[i] = 0u;
+    for (uint i = lid; i < words; i += RASTER_WG_SIZE) band_mask[i] = 0u;
     // The band is clear before any triangle sets bits in it.
     barrier();
     uint sbase = pv * params.n_refined;
-    for (uint t = lid; t < params.n_triangles; t += WG_SIZE) raster_triangle(t, sbase, int(cam.width), row0, row1, wpr);
+    for (uint t = lid; t < params.n_triangles; t += RASTER_WG_SIZE) raster_triangle(t, sbase, int(cam.width), row0, row1, wpr);
     // Every triangle's bits are in before the band is counted.
     barrier();
     uint n_and = 0u, n_model = 0u;
     uint obase = cam.mask_offset + uint(row0) * wpr;
     uint mbase = p * params.mask_words + obase;
-    for (uint i = lid; i < words; i += WG_SIZE) {
+    for (uint i = lid; i < words; i += RASTER_WG_SIZE) {
         uint m = band_mask[i];
         n_and += bitCount(m & observed[obase + i]);
         n_model += bitCount(m);
@@ -110,7 +113,7 @@ void main() {
     red_model[lid] = n_model;
     // Partial counts are in shared memory before the tree reduction reads them.
     barrier();
-    for (uint s = WG_SIZE / 2u; s > 0u; s >>= 1) {
+    for (uint s = RASTER_WG_SIZE / 2u; s > 0u; s >>= 1) {
         if (lid < s) {
             red_and[lid] += red_and[lid + s];
             red_model[lid] += red_model[lid + s];

@@ -290,12 +290,14 @@ fn bench_job(capture: &Capture, model: &BodyModel, cfg: &PsoConfig, pose: Pose) 
 
 /// Measures the Vulkan backend on `capture`: per-stage device times, wall time per iteration for
 /// several batch sizes, whole frames (the first `track_frames`), and the floor.
+#[allow(clippy::too_many_arguments)]
 pub fn bench_vulkan(
     capture: &Capture,
     model: &BodyModel,
     cfg: PsoConfig,
     opts: &crate::vulkan::ContextOptions,
     batch: u32,
+    batch_sizes: &[u32],
     reps: usize,
     track_frames: usize,
 ) -> Result<VulkanBench> {
@@ -358,7 +360,7 @@ pub fn bench_vulkan(
     };
     // Wall time per iteration of whole steps, per batch size.
     let mut batches = Vec::new();
-    for b in [1u32, 4, 8, 16, 32] {
+    for &b in batch_sizes {
         let mut g = VulkanBackend::with_context(ctx.clone(), model, &capture.cameras, cfg, ecfg(b))?;
         g.load_frame(&capture.silhouettes[0])?;
         g.run_step(job.clone())?;

@@ -17,6 +17,9 @@ pub struct Args {
     /// Backends to measure, in one run
     #[arg(long, value_delimiter = ',', default_value = "cpu,vulkan")]
     pub backends: Vec<super::track::BackendKind>,
+    /// Batch sizes (iterations per submission) whose wall time per iteration is measured
+    #[arg(long, value_delimiter = ',', default_value = "1,4,8,16,32")]
+    pub batches: Vec<u32>,
     /// Frames tracked for the per-frame time (0: skip)
     #[arg(long, default_value_t = 2)]
     pub track_frames: usize,
@@ -47,7 +50,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             device: a.device.clone(),
             validation: std::env::var("VK_POSETRACK_VALIDATION").is_ok_and(|v| v == "1"),
         };
-        Some(vk_posetrack::bench::bench_vulkan(&capture, &model, cfg, &opts, a.batch, a.reps, a.track_frames)?)
+        Some(vk_posetrack::bench::bench_vulkan(&capture, &model, cfg, &opts, a.batch, &a.batches, a.reps, a.track_frames)?)
     } else {
         None
     };

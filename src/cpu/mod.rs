@@ -1,5 +1,5 @@
 //! The CPU backend: the sequential reference of every GPU stage, under the same names
-//! (`position_update`, `pose_to_cage`, `subdivide`, `raster`, `fitness`, `best_update`).
+//! (`swarm_init`, `position_update`, `pose_to_cage`, `subdivide`, `raster`, `fitness`, `best_update`).
 //! Particles are evaluated in parallel with rayon; every stage is deterministic, so the result
 //! does not depend on the number of threads.
 
@@ -9,6 +9,7 @@ pub mod pose_to_cage;
 pub mod position_update;
 pub mod raster;
 pub mod subdivide;
+pub mod swarm_init;
 
 use crate::backend::Backend;
 use crate::body::{BodyModel, Pose};

@@ -1,9 +1,8 @@
 //! The state of one swarm during one hierarchical step. The backends advance it with their
 //! `position_update` and `best_update` stages; on the GPU the same fields live in one buffer.
 
-use super::rng;
 use super::PsoConfig;
-use crate::body::skeleton::{Pose, DOFS};
+use crate::body::skeleton::Pose;
 use rand_mt::Mt19937GenRand32;
 
 /// What a step optimises and where it starts.
@@ -51,37 +50,9 @@ pub struct Swarm {
 }
 
 impl Swarm {
-    /// Scatters the particles: particle 0 at the estimate, every other one uniformly within the
-    /// spread around it (clamped to the bounds), all at rest. Fitnesses are unknown until evaluated.
+    /// Scatters the particles (the CPU twin of the GPU's `swarm_init`: [`crate::cpu::swarm_init`]).
     pub fn new(cfg: &PsoConfig, job: StepJob) -> Swarm {
-        let (n, d) = (cfg.particles, job.dofs.len());
-        let mut rngs = Vec::with_capacity(n * d);
-        let mut pos = Vec::with_capacity(n * d);
-        for p in 0..n {
-            for (k, &dof) in job.dofs.iter().enumerate() {
-                let mut r = rng::stream(cfg.seed, job.frame, job.step, p as u32, k as u32);
-                let u = rng::unit(&mut r);
-                let centre = job.estimate[dof];
-                let x = if p == 0 { centre } else { centre + (2.0 * u - 1.0) * job.spread[k] };
-                pos.push(x.clamp(DOFS[dof].lo, DOFS[dof].hi));
-                rngs.push(r);
-            }
-        }
-        Swarm {
-            particles: n,
-            vel: vec![0.0; n * d],
-            fit: vec![f64::NEG_INFINITY; n],
-            pbest: pos.clone(),
-            pbest_fit: vec![f64::NEG_INFINITY; n],
-            gbest: pos[..d].to_vec(),
-            gbest_fit: f64::NEG_INFINITY,
-            x: job.x0,
-            iterations: 0,
-            stopped: false,
-            pos,
-            rngs,
-            job,
-        }
+        crate::cpu::swarm_init::swarm_init(cfg, job)
     }
 
     pub fn num_dofs(&self) -> usize {

@@ -42,6 +42,9 @@ pub const JOINT_FRAME_FLOATS: usize = 9 * NUM_JOINTS;
 /// Invocations per workgroup of the per-element stages (swarm_init, position_update, subdivide,
 /// fitness) and of the per-particle or per-view ones (pose_to_cage, raster_project, raster).
 pub const WG_SIZE: u32 = 64;
+/// Invocations of a raster workgroup (one band of one view of one particle): the triangles are
+/// shared out among them.
+pub const RASTER_WG_SIZE: u32 = 256;
 /// Invocations of the single best_update workgroup (it reduces over all particles).
 pub const BEST_WG_SIZE: u32 = 256;
 /// Shared-memory words of one raster band: a band of rows of one (particle, view) bitmask is
@@ -201,6 +204,7 @@ pub fn glsl_header() -> String {
         ("JOINT_FRAME_FLOATS", JOINT_FRAME_FLOATS as i64),
         ("WG_SIZE", WG_SIZE as i64),
         ("BEST_WG_SIZE", BEST_WG_SIZE as i64),
+        ("RASTER_WG_SIZE", RASTER_WG_SIZE as i64),
         ("RASTER_BAND_WORDS", RASTER_BAND_WORDS as i64),
         ("SUBPIXEL_BITS", SUBPIXEL_BITS as i64),
         ("MT_WORDS", MT_WORDS as i64),
