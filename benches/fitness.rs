@@ -1,44 +1,76 @@
-//! Criterion benches of the CPU backend: fitness throughput (one pose scored in every view) and
-//! PSO iteration latency, on an in-memory synthetic capture at the paper's settings.
+//! Criterion benches of both backends: fitness throughput (a swarm scored in every view) and PSO
+//! step latency, on an in-memory synthetic capture at the paper's settings (10 views, 720x576).
+//! The Vulkan group runs on the default device (`vk-posetrack devices`); it is skipped, with a
+//! note, where there is none.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use vk_posetrack::backend::Backend;
-use vk_posetrack::body::{BodyDims, BodyModel, DEFAULT_LEVELS};
+use vk_posetrack::body::{BodyDims, BodyModel, Pose, DEFAULT_LEVELS};
+use vk_posetrack::camera::Camera;
 use vk_posetrack::cpu::CpuBackend;
 use vk_posetrack::pso::swarm::StepJob;
 use vk_posetrack::pso::{PsoConfig, STEPS};
+use vk_posetrack::silhouette::Bitmask;
 use vk_posetrack::synth::{motion_poses, studio_rig, SynthConfig};
+use vk_posetrack::vulkan::{ContextOptions, VulkanBackend};
 
-fn setup(views: usize) -> (CpuBackend, vk_posetrack::body::Pose) {
+struct Setup {
+    model: BodyModel,
+    cams: Vec<Camera>,
+    observed: Vec<Bitmask>,
+    pose: Pose,
+}
+
+fn setup(views: usize) -> Setup {
     let pose = motion_poses(&SynthConfig { frames: Some(0..1), ..SynthConfig::default() }).unwrap()[0];
     let cams = studio_rig(views, 720, 576);
     let dims = BodyDims::default();
     let observed = CpuBackend::new(BodyModel::new(dims, DEFAULT_LEVELS + 1), &cams, PsoConfig::default()).render(&pose);
-    let mut cpu = CpuBackend::new(BodyModel::new(dims, DEFAULT_LEVELS), &cams, PsoConfig::default());
-    cpu.load_frame(&observed).unwrap();
-    (cpu, pose)
+    Setup { model: BodyModel::new(dims, DEFAULT_LEVELS), cams, observed, pose }
 }
 
-fn fitness_throughput(c: &mut Criterion) {
-    let (cpu, pose) = setup(10);
-    let mut g = c.benchmark_group("fitness");
-    g.throughput(Throughput::Elements(10 * 10));
-    let poses = vec![pose; 10];
-    g.bench_function("10 particles x 10 views 720x576", |b| b.iter(|| cpu.evaluate(&poses)));
-    g.finish();
-}
-
-fn iteration_latency(c: &mut Criterion) {
-    let (mut cpu, pose) = setup(10);
-    let mut g = c.benchmark_group("step");
-    g.sample_size(10);
+fn job(pose: Pose) -> StepJob {
     let dofs = STEPS[3].dofs.clone();
-    let spread = dofs.iter().map(|&d| vk_posetrack::body::skeleton::DOFS[d].spread).collect::<Vec<_>>();
-    g.bench_function("left upper arm step, 10 particles, 10 views", |b| {
-        b.iter(|| cpu.run_step(StepJob { frame: 1, step: 3, dofs: dofs.clone(), estimate: pose, spread: spread.clone(), x0: 2.0 }).unwrap())
-    });
+    let spread = dofs.iter().map(|&d| vk_posetrack::body::skeleton::DOFS[d].spread).collect();
+    StepJob { frame: 1, step: 3, dofs, estimate: pose, spread, x0: 2.0 }
+}
+
+fn cpu_benches(c: &mut Criterion) {
+    let s = setup(10);
+    let mut cpu = CpuBackend::new(s.model.clone(), &s.cams, PsoConfig::default());
+    cpu.load_frame(&s.observed).unwrap();
+    let mut g = c.benchmark_group("cpu");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(10 * 10));
+    let poses = vec![s.pose; 10];
+    g.bench_function("fitness: 10 poses x 10 views 720x576", |b| b.iter(|| cpu.evaluate(&poses)));
+    g.throughput(Throughput::Elements(1));
+    g.bench_function("step: left upper arm, 10 particles", |b| b.iter(|| cpu.run_step(job(s.pose)).unwrap()));
     g.finish();
 }
 
-criterion_group!(benches, fitness_throughput, iteration_latency);
+fn vulkan_benches(c: &mut Criterion) {
+    let s = setup(10);
+    let mut g = c.benchmark_group("vulkan");
+    g.sample_size(10);
+    for particles in [10, 100] {
+        let cfg = PsoConfig { particles, ..PsoConfig::default() };
+        let mut gpu = match VulkanBackend::new(&ContextOptions::default(), &s.model, &s.cams, cfg, 8) {
+            Ok(g) => g,
+            Err(e) => {
+                eprintln!("vulkan benches skipped: {e}");
+                return;
+            }
+        };
+        gpu.load_frame(&s.observed).unwrap();
+        let poses = vec![s.pose; particles];
+        g.throughput(Throughput::Elements(particles as u64 * 10));
+        g.bench_function(format!("fitness: {particles} poses x 10 views 720x576"), |b| b.iter(|| gpu.engine.evaluate(&poses).unwrap()));
+        g.throughput(Throughput::Elements(1));
+        g.bench_function(format!("step: left upper arm, {particles} particles"), |b| b.iter(|| gpu.run_step(job(s.pose)).unwrap()));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, cpu_benches, vulkan_benches);
 criterion_main!(benches);

@@ -34,6 +34,34 @@ ivec2 centres(int64_t a, int64_t b, int n) {
     return ivec2(int(max(lo, int64_t(0))), int(min(hi, int64_t(n - 1))));
 }
 
+// Sets the bits of one row's pixels xs.x..=xs.y whose edge values e (stepping by st per pixel)
+// pass all three tests; one atomicOr per 32-pixel word (for 32- and 64-bit edge values).
+#define FILL_ROW(e0, e1, e2, st0, st1, st2, m0, m1, m2)                          \
+    {                                                                                 \
+        uint row_base = uint(py - row0) * wpr;                                        \
+        int px = xs.x;                                                                \
+        while (px <= xs.y) {                                                          \
+            int word = px >> 5;                                                       \
+            int end = min(xs.y, word * 32 + 31);                                      \
+            uint bits = 0u;                                                           \
+            for (; px <= end; px++) {                                                 \
+                if (e0 >= m0 && e1 >= m1 && e2 >= m2) bits |= 1u << uint(px & 31);    \
+                e0 += st0;                                                            \
+                e1 += st1;                                                            \
+                e2 += st2;                                                            \
+            }                                                                         \
+            if (bits != 0u) atomicOr(band_mask[row_base + uint(word)], bits);         \
+        }                                                                             \
+    }
+
+// Edge a -> b in 32 bits, for vertices relative to the triangle's box corner (see below).
+void edge_on_row32(ivec2 a, ivec2 b, int sy, int sx, out int c, out int s, out int m) {
+    c = (b.x - a.x) * (sy - a.y) - (b.y - a.y) * (sx - a.x);
+    s = -(b.y - a.y) * int(ONE);
+    int dx = b.x - a.x, dy = b.y - a.y;
+    m = (dy < 0 || (dy == 0 && dx > 0)) ? 0 : 1;
+}
+
 void raster_triangle(uint t, uint sbase, int W, int row0, int row1, uint wpr) {
     ivec2 s0 = snapped[sbase + triangles[3u * t]];
     ivec2 s1 = snapped[sbase + triangles[3u * t + 1u]];
@@ -47,10 +75,27 @@ void raster_triangle(uint t, uint sbase, int W, int row0, int row1, uint wpr) {
     // Front faces have negative area in y-down pixels; reorder them to positive area.
     if (area >= 0) return;
     i64vec2 t0 = a, t1 = c, t2 = b;
-    ivec2 xs = centres(min(min(t0.x, t1.x), t2.x), max(max(t0.x, t1.x), t2.x), W);
-    ivec2 ys = centres(min(min(t0.y, t1.y), t2.y), max(max(t0.y, t1.y), t2.y), 1 << 30);
+    i64vec2 lo = min(min(t0, t1), t2), hi = max(max(t0, t1), t2);
+    ivec2 xs = centres(lo.x, hi.x, W);
+    ivec2 ys = centres(lo.y, hi.y, 1 << 30);
     int y_lo = max(ys.x, row0), y_hi = min(ys.y, row1);
     if (xs.x > xs.y || y_lo > y_hi) return;
+    if (hi.x - lo.x < 16384 && hi.y - lo.y < 16384) {
+        // Under 1024 px: edge functions depend only on coordinate differences, so relative to
+        // the box corner they take the same values, and these stay under 2^30 in 32 bits.
+        ivec2 o = ivec2(lo);
+        ivec2 r0 = ivec2(t0) - o, r1 = ivec2(t1) - o, r2 = ivec2(t2) - o;
+        int sx = xs.x * int(ONE) + int(HALF) - o.x;
+        for (int py = y_lo; py <= y_hi; py++) {
+            int sy = py * int(ONE) + int(HALF) - o.y;
+            int e0, st0, m0, e1, st1, m1, e2, st2, m2;
+            edge_on_row32(r1, r2, sy, sx, e0, st0, m0);
+            edge_on_row32(r2, r0, sy, sx, e1, st1, m1);
+            edge_on_row32(r0, r1, sy, sx, e2, st2, m2);
+            FILL_ROW(e0, e1, e2, st0, st1, st2, m0, m1, m2)
+        }
+        return;
+    }
     for (int py = y_lo; py <= y_hi; py++) {
         int64_t c0, st0, m0, c1, st1, m1, c2, st2, m2;
         edge_on_row(t1, t2, int64_t(py), c0, st0, m0);
@@ -58,20 +103,7 @@ void raster_triangle(uint t, uint sbase, int W, int row0, int row1, uint wpr) {
         edge_on_row(t0, t1, int64_t(py), c2, st2, m2);
         int64_t px0 = int64_t(xs.x);
         int64_t e0 = c0 + st0 * px0, e1 = c1 + st1 * px0, e2 = c2 + st2 * px0;
-        uint row_base = uint(py - row0) * wpr;
-        int px = xs.x;
-        while (px <= xs.y) {
-            int word = px >> 5;
-            int end = min(xs.y, word * 32 + 31);
-            uint bits = 0u;
-            for (; px <= end; px++) {
-                if (e0 >= m0 && e1 >= m1 && e2 >= m2) bits |= 1u << uint(px & 31);
-                e0 += st0;
-                e1 += st1;
-                e2 += st2;
-            }
-            if (bits != 0u) atomicOr(band_mask[row_base + uint(word)], bits);
-        }
+        FILL_ROW(e0, e1, e2, st0, st1, st2, m0, m1, m2)
     }
 }
 

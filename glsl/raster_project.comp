@@ -60,16 +60,17 @@ void main() {
     uint n = params.n_refined;
     uint src = p * n;
     uint dst = (p * params.n_views + v) * n;
+    // Each invocation keeps its own box; four shared atomics per invocation, not per vertex.
+    ivec4 mine = ivec4(2147483647, 2147483647, -2147483647, -2147483647);
     for (uint r = lid; r < n; r += WG_SIZE) {
         ivec2 s = project_snap(c, refined[src + r].xyz);
         snapped[dst + r] = s;
-        if (s.x != UNPROJECTED) {
-            atomicMin(bb[0], s.x);
-            atomicMin(bb[1], s.y);
-            atomicMax(bb[2], s.x);
-            atomicMax(bb[3], s.y);
-        }
+        if (s.x != UNPROJECTED) mine = ivec4(min(mine.xy, s), max(mine.zw, s));
     }
+    atomicMin(bb[0], mine.x);
+    atomicMin(bb[1], mine.y);
+    atomicMax(bb[2], mine.z);
+    atomicMax(bb[3], mine.w);
     // All vertices are in the box before it is written out.
     barrier();
     if (lid == 0u) bbox[p * params.n_views + v] = ivec4(bb[0], bb[1], bb[2], bb[3]);

@@ -94,6 +94,26 @@ fn raster_is_bit_exact_on_the_same_snapped_vertices() {
     let differ = masks.iter().zip(&want_masks).filter(|(a, b)| a != b).count();
     assert_eq!(differ, 0, "{differ} of {} mask words differ", masks.len());
     assert!(want_counts.iter().all(|c| c.model > 200), "the poses cover pixels in every view: {want_counts:?}");
+
+    // The same vertices blown up 150 times about the image centre: triangles of thousands of
+    // pixels, which take the 64-bit path, clipped to the image.
+    let (cx, cy) = (100 * 16, 80 * 16);
+    let big: Vec<[i32; 2]> =
+        all.iter().map(|v| if v[0] == i32::MIN { *v } else { [cx + (v[0] - cx) * 150, cy + (v[1] - cy) * 150] }).collect();
+    let nr = s.model.num_refined_vertices();
+    let (mut want_counts, mut want_masks) = (Vec::new(), Vec::new());
+    for (i, chunk) in big.chunks(nr).enumerate() {
+        let obs = &s.observed[i % s.observed.len()];
+        let snapped: Vec<raster::Snapped> = chunk.iter().map(|v| (v[0] != i32::MIN).then_some(*v)).collect();
+        let mut m = Bitmask::new(obs.width, obs.height);
+        raster::raster_snapped(&snapped, &s.model.triangles, &mut m);
+        want_counts.push(fitness::fitness_counts(&m, obs));
+        want_masks.extend_from_slice(&m.words);
+    }
+    let (counts, masks) = e.raster_snapped(&big).unwrap();
+    assert_eq!(counts, want_counts);
+    assert_eq!(masks.unwrap(), want_masks);
+    assert!(want_counts.iter().any(|c| c.model > 10_000), "big triangles cover most of a view: {want_counts:?}");
     assert_no_validation_messages(&ctx);
 }
 
