@@ -182,8 +182,8 @@ fn params(model: &BodyModel, pso: &PsoConfig, d: &Dims, write_masks: bool) -> Pa
     p.near = NEAR;
     p.guard_px = GUARD_PX;
     let sk = &model.skeleton;
-    for j in 0..abi::NUM_JOINTS {
-        p.joint_parent[j] = if PARENT[j] == usize::MAX { 0 } else { PARENT[j] as u32 };
+    for (j, &parent) in PARENT.iter().enumerate() {
+        p.joint_parent[j] = if parent == usize::MAX { 0 } else { parent as u32 };
         p.joint_offset[3 * j..3 * j + 3].copy_from_slice(&sk.offsets[j].to_array());
         p.joint_frame[9 * j..9 * j + 9].copy_from_slice(&sk.frames[j].to_cols_array());
     }
