@@ -14,7 +14,9 @@ layout(local_size_x = RASTER_WG_SIZE) in;
 #define ONE int64_t(1 << SUBPIXEL_BITS)
 #define HALF int64_t(1 << (SUBPIXEL_BITS - 1))
 
-shared uint band_mask[RASTER_BAND_WORDS];
+// The band's size is set at pipeline creation from the device's shared-memory limit.
+layout(constant_id = RASTER_BAND_WORDS_ID) const uint BAND_WORDS = RASTER_BAND_WORDS;
+shared uint band_mask[BAND_WORDS];
 shared uint red_and[RASTER_WG_SIZE];
 shared uint red_model[RASTER_WG_SIZE];
 

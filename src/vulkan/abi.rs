@@ -48,9 +48,14 @@ pub const RASTER_WG_SIZE: u32 = 256;
 /// Invocations of the single best_update workgroup (it reduces over all particles).
 pub const BEST_WG_SIZE: u32 = 256;
 /// Shared-memory words of one raster band: a band of rows of one (particle, view) bitmask is
-/// rasterised and counted in shared memory. 15 KiB, so that it and the reduction scratch fit the
-/// 16 KiB every Vulkan device has.
-pub const RASTER_BAND_WORDS: u32 = 3840;
+/// rasterised and counted in shared memory. The size is a specialization constant (id
+/// `RASTER_BAND_WORDS_ID`) set from the device's shared-memory limit, at most `RASTER_BAND_WORDS_MAX`;
+/// the default in the shader fits the 16 KiB every Vulkan device has.
+pub const RASTER_BAND_WORDS: u32 = 3584;
+pub const RASTER_BAND_WORDS_MAX: u32 = 16384;
+pub const RASTER_BAND_WORDS_ID: u32 = 0;
+/// Shared memory of a raster workgroup besides the band: the two reduction arrays.
+pub const RASTER_SHARED_EXTRA_BYTES: u32 = 2 * 4 * RASTER_WG_SIZE;
 /// Fractional bits of snapped vertices; the CPU rasteriser's constant, checked equal in a test.
 pub const SUBPIXEL_BITS: u32 = 4;
 /// A snapped vertex that could not be projected.
@@ -206,6 +211,7 @@ pub fn glsl_header() -> String {
         ("BEST_WG_SIZE", BEST_WG_SIZE as i64),
         ("RASTER_WG_SIZE", RASTER_WG_SIZE as i64),
         ("RASTER_BAND_WORDS", RASTER_BAND_WORDS as i64),
+        ("RASTER_BAND_WORDS_ID", RASTER_BAND_WORDS_ID as i64),
         ("SUBPIXEL_BITS", SUBPIXEL_BITS as i64),
         ("MT_WORDS", MT_WORDS as i64),
         ("FITNESS_OVERLAP", FITNESS_OVERLAP as i64),

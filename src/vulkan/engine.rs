@@ -46,6 +46,7 @@ pub struct Dims {
     pub refined: u32,
     pub triangles: u32,
     pub mask_words: u32,
+    pub band_words: u32,
     pub band_rows: u32,
     pub bands: u32,
     pub max_step_dofs: u32,
@@ -280,9 +281,14 @@ impl Engine {
         }
         let max_wpr = cameras.iter().map(|c| c.width.div_ceil(32)).max().expect("non-empty");
         let max_h = cameras.iter().map(|c| c.height).max().expect("non-empty");
-        let band_rows = (abi::RASTER_BAND_WORDS / max_wpr).min(max_h);
+        // The largest band the device's shared memory holds: fewer bands, fewer passes over the
+        // triangles.
+        let band_words = ((limits.max_compute_shared_memory_size.saturating_sub(abi::RASTER_SHARED_EXTRA_BYTES)) / 4)
+            .min(abi::RASTER_BAND_WORDS_MAX)
+            .max(abi::RASTER_BAND_WORDS.min(limits.max_compute_shared_memory_size / 4));
+        let band_rows = (band_words / max_wpr).min(max_h);
         if band_rows == 0 {
-            return Err(GpuError::Unsupported(format!("images {} pixels wide do not fit one raster band ({} words)", max_wpr * 32, abi::RASTER_BAND_WORDS)).into());
+            return Err(GpuError::Unsupported(format!("images {} pixels wide do not fit one raster band ({band_words} words)", max_wpr * 32)).into());
         }
         let dims = Dims {
             particles: cfg.particles as u32,
@@ -291,6 +297,7 @@ impl Engine {
             refined: model.num_refined_vertices() as u32,
             triangles: model.triangles.len() as u32,
             mask_words: words,
+            band_words,
             band_rows,
             bands: max_h.div_ceil(band_rows),
             max_step_dofs: cfg.max_step_dofs as u32,
@@ -344,7 +351,7 @@ impl Engine {
             observed_up: up("observed upload", bytes_of::<u32>(words as usize))?,
             debug,
         };
-        let pipes = Pipelines::new(ctx.clone())?;
+        let pipes = Pipelines::new(ctx.clone(), band_words)?;
         let cams: Vec<CameraGpu> = cameras.iter().zip(&offsets).map(|(c, &o)| camera_gpu(c, o)).collect();
         let mut e = Engine {
             cmd_pool: vk::CommandPool::null(),

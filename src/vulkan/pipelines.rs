@@ -47,7 +47,8 @@ pub struct Pipelines {
 }
 
 impl Pipelines {
-    pub fn new(ctx: Arc<Context>) -> GpuResult<Pipelines> {
+    /// `band_words`: the raster stage's shared-memory band (`abi::RASTER_BAND_WORDS_ID`).
+    pub fn new(ctx: Arc<Context>, band_words: u32) -> GpuResult<Pipelines> {
         let device = &ctx.device;
         let bindings: Vec<_> = BINDINGS
             .iter()
@@ -85,12 +86,18 @@ impl Pipelines {
                     }
                 }
             }
+            let entries = [vk::SpecializationMapEntry { constant_id: super::abi::RASTER_BAND_WORDS_ID, offset: 0, size: 4 }];
+            let data = band_words.to_ne_bytes();
+            let raster_spec = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
             let infos: Vec<_> = modules
                 .iter()
-                .map(|&m| {
-                    vk::ComputePipelineCreateInfo::default()
-                        .stage(vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(m).name(c"main"))
-                        .layout(p.layout)
+                .zip(Stage::ALL)
+                .map(|(&m, &s)| {
+                    let mut stage = vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(m).name(c"main");
+                    if s == Stage::Raster {
+                        stage = stage.specialization_info(&raster_spec);
+                    }
+                    vk::ComputePipelineCreateInfo::default().stage(stage).layout(p.layout)
                 })
                 .collect();
             let made = device.create_compute_pipelines(vk::PipelineCache::null(), &infos, None);
