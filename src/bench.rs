@@ -360,7 +360,7 @@ pub fn bench_vulkan(
     };
     // Wall time per iteration of whole steps, per batch size.
     let mut batches = Vec::new();
-    for &b in batch_sizes {
+    for &b in batch_sizes.iter().filter(|&&b| b > 0) {
         let mut g = VulkanBackend::with_context(ctx.clone(), model, &capture.cameras, cfg, ecfg(b))?;
         g.load_frame(&capture.silhouettes[0])?;
         g.run_step(job.clone())?;

@@ -17,7 +17,7 @@ pub struct Args {
     /// Backends to measure, in one run
     #[arg(long, value_delimiter = ',', default_value = "cpu,vulkan")]
     pub backends: Vec<super::track::BackendKind>,
-    /// Batch sizes (iterations per submission) whose wall time per iteration is measured
+    /// Batch sizes (iterations per submission) whose wall time per iteration is measured (0: none)
     #[arg(long, value_delimiter = ',', default_value = "1,4,8,16,32")]
     pub batches: Vec<u32>,
     /// Frames tracked for the per-frame time (0: skip)
