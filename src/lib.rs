@@ -4,12 +4,14 @@
 //! Open a capture and track it:
 //!
 //! ```no_run
-//! use vk_posetrack::{body::{BodyDims, BodyModel}, capture::Capture, cpu::CpuBackend, pso::PsoConfig, track::Tracker};
+//! use vk_posetrack::{body::{BodyDims, BodyModel}, capture::Capture, pso::PsoConfig, track::Tracker};
+//! use vk_posetrack::vulkan::{ContextOptions, VulkanBackend};
 //!
 //! let capture = Capture::load("cap".as_ref(), None)?;
 //! let cfg = PsoConfig::default(); // the paper's settings and fitness
 //! let model = BodyModel::new(BodyDims::default(), vk_posetrack::body::DEFAULT_LEVELS);
-//! let mut backend = CpuBackend::new(model.clone(), &capture.cameras, cfg);
+//! // The default device (first discrete GPU, else lavapipe); `cpu::CpuBackend::new(..)` is the CPU reference.
+//! let mut backend = VulkanBackend::new(&ContextOptions::default(), &model, &capture.cameras, cfg, 8)?;
 //! let mut tracker = Tracker { backend: &mut backend, skeleton: model.skeleton.clone(), cfg, levels: model.levels };
 //! let result = tracker.track(&capture, |done, total, _| eprintln!("{done}/{total}"))?;
 //! println!("frame 0 left wrist at {:?} m", result.frames[0].joints[8]);

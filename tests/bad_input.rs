@@ -156,3 +156,15 @@ fn no_vulkan_driver_is_a_clear_error() {
     assert_clean_failure(&o, &["Vulkan", "--backend cpu"]);
     assert!(!out.join("poses.json").exists(), "no output on failure");
 }
+
+#[test]
+fn a_swarm_beyond_the_device_limits_is_a_clear_error() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let out = d.path().join("run");
+    // Every Vulkan device dispatches at most 65,535 workgroups along y and z (the spec's minimum
+    // is also what lavapipe and NVIDIA give); one raster workgroup row per particle.
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--particles", "70000"]);
+    assert_clean_failure(&o, &["70000 particles", "workgroups"]);
+    assert!(!out.join("poses.json").exists(), "no output on failure");
+}
