@@ -197,7 +197,7 @@ fn next_outputs(state: &[u32], g: usize, gens: usize, n: usize) -> Vec<u32> {
 }
 
 #[test]
-fn rng_streams_and_the_initial_swarm_are_bit_exact() {
+fn rng_streams_initial_swarm_and_position_update_are_bit_exact() {
     let ctx = context();
     let cfg = PsoConfig { particles: 12, seed: 5, ..PsoConfig::default() };
     let s = setup(2, 96, 80, cfg);
@@ -221,6 +221,11 @@ fn rng_streams_and_the_initial_swarm_are_bit_exact() {
     let d = job.dofs.len();
     let gbest = &state.gbest[..d];
     assert!((0..cfg.particles).any(|p| cpu.pos[p * d..(p + 1) * d] == *gbest), "GPU gbest {gbest:?} is no CPU start position");
+    // swarm_init placed every particle exactly where the CPU twin does.
+    let [pos, vel, pbest] = e.read_swarm(d).unwrap();
+    assert_eq!(pos, cpu.pos, "initial positions");
+    assert!(vel.iter().all(|&v| v == 0.0) && pbest == pos);
+
     // The state after one draw per stream: the following 700 outputs (past a twist) equal rand_mt's.
     let gens = cfg.particles * d;
     let state_words = e.read_rng().unwrap();
@@ -231,6 +236,20 @@ fn rng_streams_and_the_initial_swarm_are_bit_exact() {
         let want: Vec<u32> = (0..700).map(|_| r.next_u32()).collect();
         assert_eq!(next_outputs(&state_words, g, gens, 700), want, "generator {g}");
     }
+
+    // position_update on the same inputs: the CPU twin, given the GPU's swarm after init (bests,
+    // inertia counter), moves every particle to the same bits.
+    let mut twin = cpu.clone();
+    twin.pbest = pbest;
+    twin.gbest = gbest.to_vec();
+    // The first evaluation always improves on nothing, so x is still x0. The CPU streams have
+    // made swarm_init's one draw, as the GPU's have.
+    assert_eq!(state.k, 0);
+    vk_posetrack::cpu::position_update::position_update(&cfg, &mut twin);
+    e.profile_iteration().unwrap();
+    let [pos1, vel1, _] = e.read_swarm(d).unwrap();
+    assert_eq!(pos1, twin.pos, "positions after one position_update");
+    assert_eq!(vel1, twin.vel, "velocities after one position_update");
     assert_no_validation_messages(&ctx);
 }
 

@@ -742,6 +742,26 @@ impl Engine {
         Ok(2.0 * bytes as f64 / best.max(1e-12))
     }
 
+    /// Positions, velocities and personal bests of the swarm (tests): `particles * dofs` each,
+    /// particle-major, for a step of `dofs` DOFs.
+    pub fn read_swarm(&self, dofs: usize) -> GpuResult<[Vec<f32>; 3]> {
+        let n = self.dims.particles as usize * dofs;
+        let size = bytes_of::<f32>(n);
+        let rbs = [
+            Buffer::new(&self.mem, "pos readback", size, Place::Readback)?,
+            Buffer::new(&self.mem, "vel readback", size, Place::Readback)?,
+            Buffer::new(&self.mem, "pbest readback", size, Place::Readback)?,
+        ];
+        self.one_off(|cb| {
+            for (src, dst) in [&self.bufs.pos, &self.bufs.vel, &self.bufs.pbest].into_iter().zip(&rbs) {
+                self.copy(cb, src, dst, size);
+            }
+            // The copies are done before the host reads them.
+            barrier(&self.ctx, cb, TRANSFER_W, HOST_R);
+        })?;
+        Ok(rbs.map(|b| b.read(n)))
+    }
+
     /// The random-number state (tests): `rng[i * G + g]` is word `i` of generator `g` of `G`,
     /// `rng[624 * G + g]` its index.
     pub fn read_rng(&self) -> GpuResult<Vec<u32>> {
