@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The GPU figures of BENCHMARKS.md in one device call (see DEVELOPERS.md / README "Benchmarks"):
-#   bash .dev/vk-run bash benches/gpu.sh .dev/vk-posetrack
-# Makes the paper's capture (10 views, 720x576), then benches the Vulkan backend at 10, 100 and
-# 1,000 particles and tracks the capture for accuracy. Writes everything under $OUT (or /tmp/out).
+# The GPU figures of BENCHMARKS.md in one device call:
+#   bash .dev/vk-run bash benches/gpu.sh .dev/vk-posetrack      (with .gl and .dev carried)
+# Makes the paper's capture (10 views, 720x576), benches both backends at 10, 100 and 1,000
+# particles (the CPU one on the device machine's cores, for a same-machine ratio), tracks the
+# capture for accuracy, and tracks two frames under the validation layers. Output under $OUT.
 set -uo pipefail
 bin=${1:?usage: gpu.sh BINARY}
 out=${OUT:-/tmp/out}
@@ -10,10 +11,12 @@ mkdir -p "$out"
 cap=/tmp/cap10
 "$bin" devices | tee "$out/devices.txt"
 [ -d "$cap" ] || "$bin" synth --out "$cap" --cameras 10 --width 720 --height 576 --frames 0..8 >/dev/null
-for p in 10 100 1000; do
-  frames=3
-  [ "$p" = 1000 ] && frames=2
-  "$bin" bench "$cap" --backends vulkan --particles "$p" --reps 30 --track-frames "$frames" 2>&1 | tee "$out/bench_p$p.txt"
-done
+"$bin" bench "$cap" --particles 10 --reps 30 --track-frames 3 2>&1 | tee "$out/bench_p10.txt"
+"$bin" bench "$cap" --particles 100 --reps 30 --track-frames 2 --batches 1,8,32 2>&1 | tee "$out/bench_p100.txt"
+"$bin" bench "$cap" --backends vulkan --particles 1000 --reps 20 --track-frames 2 --batches 8 2>&1 | tee "$out/bench_p1000.txt"
+"$bin" bench "$cap" --backends cpu --particles 1000 --reps 3 --track-frames 0 2>&1 | tee "$out/bench_p1000_cpu.txt"
 "$bin" track "$cap" --out /tmp/run_gpu --force 2>&1 | tail -2 | tee "$out/track.txt"
-"$bin" eval /tmp/run_gpu --capture "$cap" | tee "$out/eval.txt" | tail -25
+"$bin" eval /tmp/run_gpu --capture "$cap" | tee "$out/eval.txt" | tail -4
+layer=/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json
+[ -f "$layer" ] || for f in .gl/vulkan-validationlayers_*.deb; do dpkg -x "$f" /; done
+"$bin" track "$cap" --out /tmp/run_val --frames 0..2 --validation --force 2>&1 | tail -3 | tee "$out/validation.txt"
