@@ -14,7 +14,7 @@ pub struct Args {
     /// PSO iterations per GPU submission for the frame timing
     #[arg(long, default_value_t = vk_posetrack::vulkan::backend::DEFAULT_BATCH)]
     pub batch: u32,
-    /// Backends to measure, in one run
+    /// Backends to measure, in one run (cpu, vulkan)
     #[arg(long, value_delimiter = ',', default_value = "cpu,vulkan")]
     pub backends: Vec<super::track::BackendKind>,
     /// Batch sizes (iterations per submission) whose wall time per iteration is measured (0: none)

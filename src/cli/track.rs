@@ -16,13 +16,17 @@ pub enum BackendKind {
     Vulkan,
     /// The sequential reference (particles evaluated in parallel)
     Cpu,
+    /// Vulkan on a GPU; the CPU backend where the only Vulkan device is a CPU (lavapipe is slower
+    /// than the CPU backend) or there is none
+    Auto,
 }
 
 /// Which backend and device run the PSO.
 #[derive(clap::Args, Clone)]
 pub struct EngineArgs {
-    #[arg(long, value_enum, default_value = "vulkan")]
-    pub backend: BackendKind,
+    /// vulkan, cpu or auto [default: vulkan; demo: auto]
+    #[arg(long, value_enum)]
+    pub backend: Option<BackendKind>,
     /// Vulkan device: index or part of its name, as `vk-posetrack devices` lists them (default: the
     /// first discrete GPU, else any GPU, else lavapipe)
     #[arg(long)]
@@ -41,10 +45,22 @@ impl EngineArgs {
         ContextOptions { device: self.device.clone(), validation: self.validation || env }
     }
 
-    /// The chosen backend for `model` and `cameras`; the Vulkan device is printed on stderr.
-    pub fn backend(&self, model: &BodyModel, cameras: &[Camera], cfg: PsoConfig) -> anyhow::Result<Box<dyn Backend>> {
-        Ok(match self.backend {
-            BackendKind::Cpu => Box::new(CpuBackend::new(model.clone(), cameras, cfg)),
+    /// The chosen backend for `model` and `cameras` (`default` where `--backend` is not given);
+    /// the Vulkan device is printed on stderr.
+    pub fn backend(&self, default: BackendKind, model: &BodyModel, cameras: &[Camera], cfg: PsoConfig) -> anyhow::Result<Box<dyn Backend>> {
+        let kind = self.backend.unwrap_or(default);
+        let kind = match kind {
+            BackendKind::Auto => match vk_posetrack::vulkan::list_devices() {
+                Ok(d) if d.iter().any(|d| d.unsuitable.is_none() && d.kind != "CPU") => BackendKind::Vulkan,
+                _ => {
+                    eprintln!("no Vulkan GPU: using the CPU backend (faster than a CPU Vulkan device; --backend vulkan forces Vulkan)");
+                    BackendKind::Cpu
+                }
+            },
+            k => k,
+        };
+        Ok(match kind {
+            BackendKind::Cpu | BackendKind::Auto => Box::new(CpuBackend::new(model.clone(), cameras, cfg)),
             BackendKind::Vulkan => {
                 let b = VulkanBackend::new(&self.context_options(), model, cameras, cfg, self.batch)?;
                 eprintln!("device: {}", b.engine.ctx.info);
@@ -164,6 +180,7 @@ pub fn track(
     out: &Path,
     pso: &PsoArgs,
     engine: &EngineArgs,
+    default_backend: BackendKind,
     frames: Option<std::ops::Range<usize>>,
     body: Option<&Path>,
     force: bool,
@@ -176,7 +193,7 @@ pub fn track(
     let capture = Capture::load(capture_dir, frames)?;
     let dims = body_for(capture_dir, body)?;
     let model = BodyModel::new(dims, pso.levels);
-    let mut backend = engine.backend(&model, &capture.cameras, cfg)?;
+    let mut backend = engine.backend(default_backend, &model, &capture.cameras, cfg)?;
     let mut tracker = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg, levels: pso.levels };
     let bar = super::bar(capture.num_frames(), "track");
     let result = tracker.track(&capture, |done, _, r| {
@@ -201,5 +218,5 @@ pub fn track(
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    track(&a.capture, &a.out, &a.pso, &a.engine, a.frames, a.body.as_deref(), a.force).map(|_| ())
+    track(&a.capture, &a.out, &a.pso, &a.engine, BackendKind::Vulkan, a.frames, a.body.as_deref(), a.force).map(|_| ())
 }
