@@ -34,7 +34,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     super::synth::run(synth)?;
     let run = a.out.join("run");
-    super::track::track(&capture, &run, &a.pso, &a.engine, super::track::BackendKind::Auto, None, None, false)?;
+    let mut engine = a.engine.clone();
+    engine.backend.get_or_insert(super::track::BackendKind::Auto);
+    super::track::track(&capture, &run, &a.pso, &engine, None, None, false)?;
     let (e, _) = super::eval::evaluate_paths(&[run], &capture)?;
     print!("{}", vk_posetrack::eval::report(&e, true));
     Ok(())

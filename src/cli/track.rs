@@ -180,7 +180,6 @@ pub fn track(
     out: &Path,
     pso: &PsoArgs,
     engine: &EngineArgs,
-    default_backend: BackendKind,
     frames: Option<std::ops::Range<usize>>,
     body: Option<&Path>,
     force: bool,
@@ -193,7 +192,7 @@ pub fn track(
     let capture = Capture::load(capture_dir, frames)?;
     let dims = body_for(capture_dir, body)?;
     let model = BodyModel::new(dims, pso.levels);
-    let mut backend = engine.backend(default_backend, &model, &capture.cameras, cfg)?;
+    let mut backend = engine.backend(BackendKind::Vulkan, &model, &capture.cameras, cfg)?;
     let mut tracker = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg, levels: pso.levels };
     let bar = super::bar(capture.num_frames(), "track");
     let result = tracker.track(&capture, |done, _, r| {
@@ -218,5 +217,5 @@ pub fn track(
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    track(&a.capture, &a.out, &a.pso, &a.engine, BackendKind::Vulkan, a.frames, a.body.as_deref(), a.force).map(|_| ())
+    track(&a.capture, &a.out, &a.pso, &a.engine, a.frames, a.body.as_deref(), a.force).map(|_| ())
 }
