@@ -231,7 +231,9 @@ impl Context {
             let du = ash::ext::debug_utils::Instance::new(&entry, instance);
             let info = vk::DebugUtilsMessengerCreateInfoEXT::default()
                 .message_severity(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR)
-                .message_type(vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION | vk::DebugUtilsMessageTypeFlagsEXT::GENERAL)
+                // Validation findings only: the loader's general notices (other drivers' manifests, say) are
+                // not about this program.
+                .message_type(vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION)
                 .pfn_user_callback(Some(on_message))
                 .user_data(&*messages as *const Messages as *mut c_void);
             // SAFETY: `messages` is boxed and lives in the Context, which destroys the messenger first.
