@@ -34,5 +34,6 @@ pub const COMMIT: &str = env!("VK_POSETRACK_COMMIT");
 pub mod bench;
 pub mod capture;
 pub mod eval;
+pub mod export;
 pub mod synth;
 pub mod track;
