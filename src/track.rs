@@ -41,6 +41,16 @@ pub struct TrackResult {
     pub joint_names: Vec<String>,
     pub dof_names: Vec<String>,
     pub frames: Vec<FrameResult>,
+    /// Frames per second of the capture (its ground truth's, else 25 unless `track --fps`).
+    #[serde(default = "default_fps")]
+    pub fps: f64,
+    /// The body the tracker used (what BVH export needs for the bone lengths).
+    #[serde(default)]
+    pub body: Option<crate::body::BodyDims>,
+}
+
+fn default_fps() -> f64 {
+    25.0
 }
 
 impl TrackResult {
@@ -148,6 +158,8 @@ impl Tracker<'_> {
             joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
             dof_names: DOFS.iter().map(|d| d.name.to_string()).collect(),
             frames,
+            fps: capture.ground_truth.as_ref().map_or(default_fps(), |g| g.fps),
+            body: Some(self.skeleton.dims),
         })
     }
 }

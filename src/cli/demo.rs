@@ -36,7 +36,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let run = a.out.join("run");
     let mut engine = a.engine.clone();
     engine.backend.get_or_insert(super::track::BackendKind::Auto);
-    super::track::track(&capture, &run, &a.pso, &engine, None, None, false)?;
+    super::track::track(&capture, &run, &a.pso, &engine, Default::default())?;
     let (e, _) = super::eval::evaluate_paths(&[run], &capture)?;
     print!("{}", vk_posetrack::eval::report(&e, true));
     Ok(())

@@ -3,6 +3,7 @@
 mod bench;
 mod demo;
 mod eval;
+mod export;
 mod synth;
 mod track;
 
@@ -30,6 +31,8 @@ enum Command {
     Demo(demo::Args),
     /// Time per stage, per iteration and per frame on a capture, CPU and Vulkan in one run
     Bench(bench::Args),
+    /// Write a run's motion as BVH, CSV and TRC (track does this too)
+    Export(export::Args),
     /// List the Vulkan devices (the index or a part of the name goes to --device)
     Devices,
 }
@@ -41,6 +44,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Eval(a) => eval::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Export(a) => export::run(a),
         Command::Devices => {
             for d in vk_posetrack::vulkan::list_devices()? {
                 println!("{d}");

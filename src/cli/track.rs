@@ -94,7 +94,10 @@ pub struct Args {
     /// Body file of the subject (default: the capture's body.toml if present, else the adult default)
     #[arg(long)]
     pub body: Option<PathBuf>,
-    /// Replace an existing poses.json in --out
+    /// Frame rate written to the BVH and TRC (default: the capture's ground truth's, else 25)
+    #[arg(long)]
+    pub fps: Option<f64>,
+    /// Replace an existing poses.json (and motion.bvh, joints.csv, joints.trc) in --out
     #[arg(long)]
     pub force: bool,
 }
@@ -175,18 +178,27 @@ pub fn body_for(capture: &Path, body: Option<&Path>) -> anyhow::Result<BodyDims>
 }
 
 /// Tracks `capture` and writes `out/poses.json`; returns the result.
-pub fn track(
-    capture_dir: &Path,
-    out: &Path,
-    pso: &PsoArgs,
-    engine: &EngineArgs,
-    frames: Option<std::ops::Range<usize>>,
-    body: Option<&Path>,
-    force: bool,
-) -> anyhow::Result<TrackResult> {
+/// What `track` does besides the PSO: which frames, the body, the frame rate of the exports,
+/// and whether existing outputs may be replaced.
+#[derive(Default)]
+pub struct RunOptions<'a> {
+    pub frames: Option<std::ops::Range<usize>>,
+    pub fps: Option<f64>,
+    pub body: Option<&'a Path>,
+    pub force: bool,
+}
+
+pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, engine: &EngineArgs, opts: RunOptions) -> anyhow::Result<TrackResult> {
+    let RunOptions { frames, fps, body, force } = opts;
+    if let Some(f) = fps {
+        anyhow::ensure!(f.is_finite() && f > 0.0, "--fps {f}: must be a positive number");
+    }
     let poses_path = out.join("poses.json");
-    if poses_path.exists() && !force {
-        anyhow::bail!("{}: already exists (pass --force to replace it)", poses_path.display());
+    for name in std::iter::once("poses.json").chain(vk_posetrack::export::FILES) {
+        let p = out.join(name);
+        if p.exists() && !force {
+            anyhow::bail!("{}: already exists (pass --force to replace it)", p.display());
+        }
     }
     let cfg = pso.config()?;
     let capture = Capture::load(capture_dir, frames)?;
@@ -202,10 +214,15 @@ pub fn track(
     bar.finish_and_clear();
     check_validation(backend.as_ref())?;
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
+    let mut result = result;
+    if let Some(fps) = fps {
+        result.fps = fps;
+    }
     vk_posetrack::error::write_atomic(&poses_path, &serde_json::to_vec_pretty(&result)?)?;
+    vk_posetrack::export::write_all(&result, out)?;
     let secs: f64 = result.frames.iter().map(|f| f.seconds).sum();
     println!(
-        "tracked {} frames of {} on {}: {:.2} s/frame, {:.0} iterations/frame -> {}",
+        "tracked {} frames of {} on {}: {:.2} s/frame, {:.0} iterations/frame -> {} (and motion.bvh, joints.csv, joints.trc)",
         result.frames.len(),
         capture_dir.display(),
         result.backend,
@@ -217,5 +234,6 @@ pub fn track(
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    track(&a.capture, &a.out, &a.pso, &a.engine, a.frames, a.body.as_deref(), a.force).map(|_| ())
+    let opts = RunOptions { frames: a.frames, fps: a.fps, body: a.body.as_deref(), force: a.force };
+    track(&a.capture, &a.out, &a.pso, &a.engine, opts).map(|_| ())
 }
