@@ -1,0 +1,78 @@
+//! `track` writes BVH, CSV and TRC beside poses.json; each reads back to the tracked joints.
+
+mod common;
+use common::*;
+use vk_posetrack::export::y_up;
+use vk_posetrack::synth::bvh::Bvh;
+use vk_posetrack::track::TrackResult;
+
+fn numbers(line: &str, sep: char) -> Vec<f64> {
+    line.split(sep).filter(|s| !s.is_empty()).map(|s| s.parse().unwrap()).collect()
+}
+
+#[test]
+fn bvh_csv_and_trc_round_trip() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let out = d.path().join("run");
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--fps", "30"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r = TrackResult::load(&out.join("poses.json")).unwrap();
+    assert_eq!(r.fps, 30.0);
+    let n = r.frames.len();
+    assert_eq!(n, 2);
+
+    // BVH: the parser's forward kinematics gives the tracked joints back (Y up, centimetres).
+    let bvh = Bvh::load(&out.join("motion.bvh")).unwrap();
+    assert_eq!(bvh.frames.len(), n);
+    assert!((bvh.frame_time - 1.0 / 30.0).abs() < 1e-6);
+    for (f, fr) in r.frames.iter().enumerate() {
+        let (got, _) = bvh.positions(f);
+        for (g, j) in got.iter().zip(&fr.joints) {
+            let want = y_up(glam::Vec3::from_array(*j)).as_dvec3() * 100.0;
+            assert!((*g - want).length() < 1e-2, "frame {f}: {g} vs {want} cm");
+        }
+    }
+
+    // CSV: a header naming every joint's axes, then one row per frame in metres (Z up).
+    let csv = std::fs::read_to_string(out.join("joints.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 2 + 3 * r.joint_names.len());
+    assert_eq!(header[2], format!("{}_x", r.joint_names[0]));
+    for (line, fr) in lines.zip(&r.frames) {
+        let v: Vec<f64> = line.split(',').skip(1).map(|s| s.parse().unwrap()).collect();
+        for (k, j) in fr.joints.iter().enumerate() {
+            for a in 0..3 {
+                assert!((v[1 + 3 * k + a] - j[a] as f64).abs() < 1e-5);
+            }
+        }
+    }
+
+    // TRC: OpenSim's header, then rows of frame, time and X Y Z per marker (Y up, metres).
+    let trc = std::fs::read_to_string(out.join("joints.trc")).unwrap();
+    let lines: Vec<&str> = trc.lines().collect();
+    assert!(lines[0].starts_with("PathFileType\t4\t(X/Y/Z)\tjoints.trc"));
+    let meta = numbers(&lines[2].replace("\tm\t", "\t"), '\t');
+    assert_eq!(meta[2] as usize, n);
+    assert_eq!(meta[3] as usize, r.joint_names.len());
+    assert!(lines[3].contains(&r.joint_names[8]));
+    for (k, fr) in r.frames.iter().enumerate() {
+        let v = numbers(lines[6 + k], '\t');
+        assert_eq!(v[0] as usize, k + 1);
+        for (m, j) in fr.joints.iter().enumerate() {
+            let p = y_up(glam::Vec3::from_array(*j));
+            for a in 0..3 {
+                assert!((v[2 + 3 * m + a] - p[a] as f64).abs() < 1e-5);
+            }
+        }
+    }
+
+    // export rewrites them from poses.json, refusing to replace without --force.
+    let o = run(&["export", out.to_str().unwrap()]);
+    assert_clean_failure(&o, &["motion.bvh", "already exists"]);
+    let before = std::fs::read_to_string(out.join("motion.bvh")).unwrap();
+    let o = run(&["export", out.to_str().unwrap(), "--force"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(out.join("motion.bvh")).unwrap(), before);
+}
