@@ -158,6 +158,8 @@ mod tests {
             joint_names: vec![],
             dof_names: vec![],
             frames,
+            fps: 25.0,
+            body: None,
         }
     }
 
