@@ -9,7 +9,9 @@
 // The rule is the CPU's, so the pixels are identical: fixed-point vertices, integer edge
 // functions in 64 bits, pixel centres at +0.5, a top-left fill rule, back faces culled.
 #include "common.glsl"
-layout(local_size_x = RASTER_WG_SIZE) in;
+// The workgroup size is a specialization constant (EngineConfig::raster_wg).
+layout(local_size_x_id = RASTER_WG_ID) in;
+layout(constant_id = RASTER_WG_ID) const uint RASTER_WG = RASTER_WG_SIZE;
 
 #define ONE int64_t(1 << SUBPIXEL_BITS)
 #define HALF int64_t(1 << (SUBPIXEL_BITS - 1))
@@ -17,8 +19,8 @@ layout(local_size_x = RASTER_WG_SIZE) in;
 // The band's size is set at pipeline creation from the device's shared-memory limit.
 layout(constant_id = RASTER_BAND_WORDS_ID) const uint BAND_WORDS = RASTER_BAND_WORDS;
 shared uint band_mask[BAND_WORDS];
-shared uint red_and[RASTER_WG_SIZE];
-shared uint red_model[RASTER_WG_SIZE];
+shared uint red_and[RASTER_WG];
+shared uint red_model[RASTER_WG];
 
 // Edge a -> b on pixel-centre row py: E(px) = c + s * px, inside when E >= m (0 on top-left edges).
 void edge_on_row(i64vec2 a, i64vec2 b, int64_t py, out int64_t c, out int64_t s, out int64_t m) {
@@ -127,17 +129,17 @@ void main() {
     if (rows.y < row0 || rows.x > row1) return;
     uint wpr = cam.words_per_row;
     uint words = uint(row1 - row0 + 1) * wpr;
-    for (uint i = lid; i < words; i += RASTER_WG_SIZE) band_mask[i] = 0u;
+    for (uint i = lid; i < words; i += RASTER_WG) band_mask[i] = 0u;
     // The band is clear before any triangle sets bits in it.
     barrier();
     uint sbase = pv * params.n_refined;
-    for (uint t = lid; t < params.n_triangles; t += RASTER_WG_SIZE) raster_triangle(t, sbase, int(cam.width), row0, row1, wpr);
+    for (uint t = lid; t < params.n_triangles; t += RASTER_WG) raster_triangle(t, sbase, int(cam.width), row0, row1, wpr);
     // Every triangle's bits are in before the band is counted.
     barrier();
     uint n_and = 0u, n_model = 0u;
     uint obase = cam.mask_offset + uint(row0) * wpr;
     uint mbase = p * params.mask_words + obase;
-    for (uint i = lid; i < words; i += RASTER_WG_SIZE) {
+    for (uint i = lid; i < words; i += RASTER_WG) {
         uint m = band_mask[i];
         n_and += bitCount(m & observed[obase + i]);
         n_model += bitCount(m);
@@ -147,7 +149,7 @@ void main() {
     red_model[lid] = n_model;
     // Partial counts are in shared memory before the tree reduction reads them.
     barrier();
-    for (uint s = RASTER_WG_SIZE / 2u; s > 0u; s >>= 1) {
+    for (uint s = RASTER_WG / 2u; s > 0u; s >>= 1) {
         if (lid < s) {
             red_and[lid] += red_and[lid + s];
             red_model[lid] += red_model[lid + s];

@@ -58,8 +58,10 @@ fn setup(views: usize, w: u32, h: u32, cfg: PsoConfig) -> Setup {
     Setup { model, cpu, observed, cameras }
 }
 
-fn engine(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoConfig) -> Engine {
-    let ecfg = EngineConfig { particles, max_step_dofs: max_step_dofs(), batch: 4, readback: true };
+/// An engine with host copies of its intermediate buffers; `raster_wg` varies between tests so
+/// that the specialised workgroup sizes are all exercised.
+fn engine(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoConfig, raster_wg: u32) -> Engine {
+    let ecfg = EngineConfig { particles, max_step_dofs: max_step_dofs(), batch: 4, raster_wg, readback: true };
     let mut e = Engine::new(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     e.load_frame(&s.observed).unwrap();
     e
@@ -71,7 +73,7 @@ fn raster_is_bit_exact_on_the_same_snapped_vertices() {
     let cfg = PsoConfig::default();
     let s = setup(3, 200, 160, cfg);
     let ps = poses(6, 7);
-    let mut e = engine(&ctx, &s, ps.len(), cfg);
+    let mut e = engine(&ctx, &s, ps.len(), cfg, 1024);
     let (mut cage, mut refined, mut snapped) = (Vec::new(), Vec::new(), Vec::new());
     let mut all = Vec::new();
     let mut want_masks = Vec::new();
@@ -123,7 +125,7 @@ fn fk_subdivision_projection_and_counts_match_the_cpu() {
     let cfg = PsoConfig::default();
     let s = setup(4, 240, 192, cfg);
     let ps = poses(8, 3);
-    let mut e = engine(&ctx, &s, ps.len(), cfg);
+    let mut e = engine(&ctx, &s, ps.len(), cfg, 64);
     let got = e.evaluate(&ps).unwrap();
     let im = e.intermediates().unwrap();
     let (nc, nr, v) = (s.model.cage.local.len(), s.model.num_refined_vertices(), s.cameras.len());
@@ -201,7 +203,7 @@ fn rng_streams_initial_swarm_and_position_update_are_bit_exact() {
     let ctx = context();
     let cfg = PsoConfig { particles: 12, seed: 5, ..PsoConfig::default() };
     let s = setup(2, 96, 80, cfg);
-    let mut e = engine(&ctx, &s, cfg.particles, cfg);
+    let mut e = engine(&ctx, &s, cfg.particles, cfg, 256);
     let st = &STEPS[7];
     let job = StepJob {
         frame: 3,
@@ -268,7 +270,7 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
     let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
     cpu.load_frame(&s.observed).unwrap();
     let c = cpu.run_step(job.clone()).unwrap();
-    let ecfg = EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch: 4, readback: false };
+    let ecfg = EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch: 4, raster_wg: 512, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let g = gpu.run_step(job.clone()).unwrap();

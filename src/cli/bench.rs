@@ -20,6 +20,9 @@ pub struct Args {
     /// Batch sizes (iterations per submission) whose wall time per iteration is measured (0: none)
     #[arg(long, value_delimiter = ',', default_value = "1,4,8,16,32")]
     pub batches: Vec<u32>,
+    /// Invocations per raster workgroup (a power of two)
+    #[arg(long, default_value_t = vk_posetrack::vulkan::abi::RASTER_WG_SIZE)]
+    pub raster_wg: u32,
     /// Frames tracked for the per-frame time (0: skip)
     #[arg(long, default_value_t = 2)]
     pub track_frames: usize,
@@ -50,7 +53,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             device: a.device.clone(),
             validation: std::env::var("VK_POSETRACK_VALIDATION").is_ok_and(|v| v == "1"),
         };
-        Some(vk_posetrack::bench::bench_vulkan(&capture, &model, cfg, &opts, a.batch, &a.batches, a.reps, a.track_frames)?)
+        Some(vk_posetrack::bench::bench_vulkan(&capture, &model, cfg, &opts, a.batch, &a.batches, a.raster_wg, a.reps, a.track_frames)?)
     } else {
         None
     };

@@ -43,8 +43,10 @@ pub const JOINT_FRAME_FLOATS: usize = 9 * NUM_JOINTS;
 /// fitness) and of the per-particle or per-view ones (pose_to_cage, raster_project, raster).
 pub const WG_SIZE: u32 = 64;
 /// Invocations of a raster workgroup (one band of one view of one particle): the triangles are
-/// shared out among them.
+/// shared out among them. A specialization constant (id `RASTER_WG_ID`, a power of two); this is
+/// the default (BENCHMARKS.md, "Raster workgroup size").
 pub const RASTER_WG_SIZE: u32 = 256;
+pub const RASTER_WG_ID: u32 = 1;
 /// Invocations of the single best_update workgroup (it reduces over all particles).
 pub const BEST_WG_SIZE: u32 = 256;
 /// Shared-memory words of one raster band: a band of rows of one (particle, view) bitmask is
@@ -54,8 +56,11 @@ pub const BEST_WG_SIZE: u32 = 256;
 pub const RASTER_BAND_WORDS: u32 = 3584;
 pub const RASTER_BAND_WORDS_MAX: u32 = 16384;
 pub const RASTER_BAND_WORDS_ID: u32 = 0;
-/// Shared memory of a raster workgroup besides the band: the two reduction arrays.
-pub const RASTER_SHARED_EXTRA_BYTES: u32 = 2 * 4 * RASTER_WG_SIZE;
+/// Shared memory of a raster workgroup of `wg` invocations besides the band: the two reduction
+/// arrays.
+pub const fn raster_shared_extra_bytes(wg: u32) -> u32 {
+    2 * 4 * wg
+}
 /// Fractional bits of snapped vertices; the CPU rasteriser's constant, checked equal in a test.
 pub const SUBPIXEL_BITS: u32 = 4;
 /// A snapped vertex that could not be projected.
@@ -210,6 +215,7 @@ pub fn glsl_header() -> String {
         ("WG_SIZE", WG_SIZE as i64),
         ("BEST_WG_SIZE", BEST_WG_SIZE as i64),
         ("RASTER_WG_SIZE", RASTER_WG_SIZE as i64),
+        ("RASTER_WG_ID", RASTER_WG_ID as i64),
         ("RASTER_BAND_WORDS", RASTER_BAND_WORDS as i64),
         ("RASTER_BAND_WORDS_ID", RASTER_BAND_WORDS_ID as i64),
         ("SUBPIXEL_BITS", SUBPIXEL_BITS as i64),

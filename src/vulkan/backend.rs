@@ -1,6 +1,6 @@
 //! `VulkanBackend`: the tracker's `Backend` on the GPU engine.
 
-use super::abi::{Step, MAX_DOFS};
+use super::abi::{Step, MAX_DOFS, RASTER_WG_SIZE};
 use super::context::{Context, ContextOptions};
 use super::engine::{Engine, EngineConfig};
 use crate::backend::Backend;
@@ -55,7 +55,7 @@ pub fn step_params(cfg: &PsoConfig, job: &StepJob) -> Step {
 impl VulkanBackend {
     pub fn new(opts: &ContextOptions, model: &BodyModel, cameras: &[Camera], cfg: PsoConfig, batch: u32) -> Result<VulkanBackend> {
         let ctx = Arc::new(Context::new(opts)?);
-        Self::with_context(ctx, model, cameras, cfg, EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch, readback: false })
+        Self::with_context(ctx, model, cameras, cfg, EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch, raster_wg: RASTER_WG_SIZE, readback: false })
     }
 
     pub fn with_context(ctx: Arc<Context>, model: &BodyModel, cameras: &[Camera], cfg: PsoConfig, ecfg: EngineConfig) -> Result<VulkanBackend> {

@@ -32,6 +32,8 @@ pub struct EngineConfig {
     pub max_step_dofs: usize,
     /// PSO iterations recorded per submission.
     pub batch: u32,
+    /// Invocations per raster workgroup (a power of two, 32 to the device's limit).
+    pub raster_wg: u32,
     /// Keep host copies of the cage, refined vertices, snapped vertices and model bitmasks after
     /// `evaluate` (tests, rendering).
     pub readback: bool,
@@ -283,7 +285,14 @@ impl Engine {
         let max_h = cameras.iter().map(|c| c.height).max().expect("non-empty");
         // The largest band the device's shared memory holds: fewer bands, fewer passes over the
         // triangles.
-        let band_words = ((limits.max_compute_shared_memory_size.saturating_sub(abi::RASTER_SHARED_EXTRA_BYTES)) / 4)
+        let wg = cfg.raster_wg;
+        if !wg.is_power_of_two() || wg < 32 || wg > limits.max_compute_work_group_invocations.min(limits.max_compute_work_group_size[0]) {
+            return Err(crate::Error::Usage(format!(
+                "raster workgroup of {wg}: needs a power of two from 32 to {}",
+                limits.max_compute_work_group_invocations.min(limits.max_compute_work_group_size[0])
+            )));
+        }
+        let band_words = ((limits.max_compute_shared_memory_size.saturating_sub(abi::raster_shared_extra_bytes(wg))) / 4)
             .min(abi::RASTER_BAND_WORDS_MAX)
             .max(abi::RASTER_BAND_WORDS.min(limits.max_compute_shared_memory_size / 4));
         let band_rows = (band_words / max_wpr).min(max_h);
@@ -351,7 +360,7 @@ impl Engine {
             observed_up: up("observed upload", bytes_of::<u32>(words as usize))?,
             debug,
         };
-        let pipes = Pipelines::new(ctx.clone(), band_words)?;
+        let pipes = Pipelines::new(ctx.clone(), band_words, wg)?;
         let cams: Vec<CameraGpu> = cameras.iter().zip(&offsets).map(|(c, &o)| camera_gpu(c, o)).collect();
         let mut e = Engine {
             cmd_pool: vk::CommandPool::null(),
