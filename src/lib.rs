@@ -11,7 +11,7 @@
 //! let cfg = PsoConfig::default(); // the paper's settings and fitness
 //! let model = BodyModel::new(BodyDims::default(), vk_posetrack::body::DEFAULT_LEVELS);
 //! // The default device (first discrete GPU, else lavapipe); `cpu::CpuBackend::new(..)` is the CPU reference.
-//! let mut backend = VulkanBackend::new(&ContextOptions::default(), &model, &capture.cameras, cfg, 8)?;
+//! let mut backend = VulkanBackend::new(&ContextOptions::default(), &model, &capture.cameras, cfg, vk_posetrack::vulkan::backend::DEFAULT_BATCH)?;
 //! let mut tracker = Tracker { backend: &mut backend, skeleton: model.skeleton.clone(), cfg, levels: model.levels };
 //! let result = tracker.track(&capture, |done, total, _| eprintln!("{done}/{total}"))?;
 //! println!("frame 0 left wrist at {:?} m", result.frames[0].joints[8]);

@@ -12,8 +12,8 @@ use crate::silhouette::Bitmask;
 use crate::{Error, Result};
 use std::sync::Arc;
 
-/// PSO iterations per submission by default (BENCHMARKS.md, "Iterations per submission").
-pub const DEFAULT_BATCH: u32 = 8;
+/// PSO iterations per submission by default (BENCHMARKS.md, "NVIDIA H100", iterations per submission).
+pub const DEFAULT_BATCH: u32 = 32;
 
 pub struct VulkanBackend {
     pub engine: Engine,
