@@ -1,7 +1,7 @@
 #version 450
 // pose_to_cage: forward kinematics of one particle's pose and rigid skinning of the cage
-// (CPU twin: `cpu::pose_to_cage`). One workgroup per particle: invocation 0 walks the 21 joints
-// (parents come first), then all invocations place the cage vertices.
+// (CPU twin: `cpu::pose_to_cage`). One workgroup per particle: the joints' local rotations in
+// parallel, the chain from the root level by level, then all invocations place the cage vertices.
 #include "common.glsl"
 #include "trig.glsl"
 layout(local_size_x = WG_SIZE) in;
@@ -55,18 +55,27 @@ void main() {
     }
     // All local rotations are in before the chain from the root composes them.
     barrier();
+    // The chain level by level (a joint's depth below the root): the joints of one level in
+    // parallel, each from its parent of the level before. Five levels, not twenty serial steps.
+    uint depth = 0u;
+    if (lid < NUM_JOINTS) {
+        for (uint j = lid; j != 0u; j = params.joint_parent[j]) depth++;
+    }
     if (lid == 0u) {
         g_rot[0] = local_rot[0];
         g_pos[0] = vec3(pose[0], pose[1], pose[2]);
-        // Parents come before children in the joint numbering.
-        for (uint j = 1u; j < NUM_JOINTS; j++) {
-            uint par = params.joint_parent[j];
-            vec3 off = vec3(params.joint_offset[3u * j], params.joint_offset[3u * j + 1u], params.joint_offset[3u * j + 2u]);
-            g_rot[j] = g_rot[par] * local_rot[j];
-            g_pos[j] = g_rot[par] * off + g_pos[par];
+    }
+    for (uint level = 1u; level <= MAX_JOINT_DEPTH; level++) {
+        // The level above is complete before this level reads it.
+        barrier();
+        if (lid < NUM_JOINTS && depth == level) {
+            uint par = params.joint_parent[lid];
+            vec3 off = vec3(params.joint_offset[3u * lid], params.joint_offset[3u * lid + 1u], params.joint_offset[3u * lid + 2u]);
+            g_rot[lid] = g_rot[par] * local_rot[lid];
+            g_pos[lid] = g_rot[par] * off + g_pos[par];
         }
     }
-    // The joint transforms written by invocation 0 are read by all.
+    // Every joint's transform is in before the cage vertices read them.
     barrier();
     uint n = params.n_cage;
     for (uint v = lid; v < n; v += WG_SIZE) {

@@ -4,7 +4,7 @@
 // box of the snapped vertices, so that raster skips the bands the silhouette cannot reach.
 // One workgroup per (view, particle). `precise` keeps the CPU's order of operations.
 #include "common.glsl"
-layout(local_size_x = WG_SIZE) in;
+layout(local_size_x = PROJECT_WG_SIZE) in;
 
 shared int bb[4];
 
@@ -62,7 +62,7 @@ void main() {
     uint dst = (p * params.n_views + v) * n;
     // Each invocation keeps its own box; four shared atomics per invocation, not per vertex.
     ivec4 mine = ivec4(2147483647, 2147483647, -2147483647, -2147483647);
-    for (uint r = lid; r < n; r += WG_SIZE) {
+    for (uint r = lid; r < n; r += PROJECT_WG_SIZE) {
         ivec2 s = project_snap(c, refined[src + r].xyz);
         snapped[dst + r] = s;
         if (s.x != UNPROJECTED) mine = ivec4(min(mine.xy, s), max(mine.zw, s));

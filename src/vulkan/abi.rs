@@ -34,6 +34,8 @@ macro_rules! glsl_field {
 pub const MAX_DOFS: usize = 32;
 /// Joints of the skeleton.
 pub const NUM_JOINTS: usize = 21;
+/// The most joints between a joint and the root (pelvis, torso, clavicle, shoulder, elbow, wrist).
+pub const MAX_JOINT_DEPTH: usize = 5;
 /// 3 floats per joint offset.
 pub const JOINT_OFFSET_FLOATS: usize = 3 * NUM_JOINTS;
 /// 9 floats (a column-major 3x3) per joint DOF frame.
@@ -47,6 +49,8 @@ pub const WG_SIZE: u32 = 64;
 /// the default (BENCHMARKS.md, "Raster workgroup size").
 pub const RASTER_WG_SIZE: u32 = 256;
 pub const RASTER_WG_ID: u32 = 1;
+/// Invocations of a raster_project workgroup (one view of one particle's refined vertices).
+pub const PROJECT_WG_SIZE: u32 = 256;
 /// Invocations of the single best_update workgroup (it reduces over all particles).
 pub const BEST_WG_SIZE: u32 = 256;
 /// Shared-memory words of one raster band: a band of rows of one (particle, view) bitmask is
@@ -210,10 +214,12 @@ pub fn glsl_header() -> String {
     for (name, v) in [
         ("MAX_DOFS", MAX_DOFS as i64),
         ("NUM_JOINTS", NUM_JOINTS as i64),
+        ("MAX_JOINT_DEPTH", MAX_JOINT_DEPTH as i64),
         ("JOINT_OFFSET_FLOATS", JOINT_OFFSET_FLOATS as i64),
         ("JOINT_FRAME_FLOATS", JOINT_FRAME_FLOATS as i64),
         ("WG_SIZE", WG_SIZE as i64),
         ("BEST_WG_SIZE", BEST_WG_SIZE as i64),
+        ("PROJECT_WG_SIZE", PROJECT_WG_SIZE as i64),
         ("RASTER_WG_SIZE", RASTER_WG_SIZE as i64),
         ("RASTER_WG_ID", RASTER_WG_ID as i64),
         ("RASTER_BAND_WORDS", RASTER_BAND_WORDS as i64),

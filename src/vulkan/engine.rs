@@ -862,3 +862,22 @@ impl Drop for Engine {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::abi::MAX_JOINT_DEPTH;
+    use crate::body::skeleton::{NUM_JOINTS, PARENT};
+
+    #[test]
+    fn the_shaders_joint_depth_is_the_skeletons() {
+        let depth = |mut j: usize| {
+            let mut d = 0;
+            while j != 0 {
+                j = PARENT[j];
+                d += 1;
+            }
+            d
+        };
+        assert_eq!((0..NUM_JOINTS).map(depth).max(), Some(MAX_JOINT_DEPTH));
+    }
+}
