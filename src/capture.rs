@@ -73,13 +73,73 @@ fn list_frames(dir: &Path) -> Result<Vec<(String, PathBuf)>> {
     Ok(out)
 }
 
+/// Units of the calibration's translations.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Units {
+    /// Metres (Pose2Sim, anipose)
+    #[default]
+    M,
+    /// Millimetres (FreeMoCap)
+    Mm,
+}
+
+impl std::str::FromStr for Units {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "m" => Ok(Units::M),
+            "mm" => Ok(Units::Mm),
+            _ => Err(format!("unknown units `{s}` (choose m or mm)")),
+        }
+    }
+}
+
+/// Which part of a capture to load.
+#[derive(Debug, Clone, Default)]
+pub struct LoadOptions {
+    /// Only this range of frame indices.
+    pub frames: Option<std::ops::Range<usize>>,
+    /// Only these cameras (by name, in this order); all when `None`.
+    pub cameras: Option<Vec<String>>,
+    pub units: Units,
+}
+
 impl Capture {
     /// Loads and checks a capture directory. With `frames`, only that range of frame indices.
     pub fn load(dir: &Path, frames: Option<std::ops::Range<usize>>) -> Result<Capture> {
+        Capture::load_with(dir, &LoadOptions { frames, ..LoadOptions::default() })
+    }
+
+    /// Loads and checks a capture directory: a frame range, a subset of the cameras, the units of
+    /// the calibration.
+    pub fn load_with(dir: &Path, opts: &LoadOptions) -> Result<Capture> {
+        let frames = opts.frames.clone();
         if !dir.is_dir() {
             return Err(Error::invalid(dir, "not a capture directory"));
         }
-        let cameras = calibration::load(&dir.join("calibration.toml"))?;
+        let calib = dir.join("calibration.toml");
+        let mut cameras = calibration::load(&calib)?;
+        if opts.units == Units::Mm {
+            for c in &mut cameras {
+                c.translation = c.translation.map(|t| t / 1000.0);
+            }
+        }
+        if let Some(want) = &opts.cameras {
+            let mut picked = Vec::with_capacity(want.len());
+            for name in want {
+                match cameras.iter().find(|c| &c.name == name) {
+                    Some(c) => picked.push(c.clone()),
+                    None => {
+                        let have: Vec<&str> = cameras.iter().map(|c| c.name.as_str()).collect();
+                        return Err(Error::invalid(&calib, format!("no camera `{name}` (it has {})", have.join(", "))));
+                    }
+                }
+            }
+            if picked.is_empty() {
+                return Err(Error::Usage("--cameras: name at least one camera".into()));
+            }
+            cameras = picked;
+        }
         let sil = dir.join("silhouettes");
         let mut names: Option<(PathBuf, Vec<String>)> = None;
         let mut per_cam = Vec::new();

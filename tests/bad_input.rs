@@ -168,3 +168,17 @@ fn a_swarm_beyond_the_device_limits_is_a_clear_error() {
     assert_clean_failure(&o, &["70000 particles", "workgroups"]);
     assert!(!out.join("poses.json").exists(), "no output on failure");
 }
+
+#[test]
+fn camera_subsets_by_name() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let out = d.path().join("run");
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--cameras", "cam_01,cam_09"]);
+    assert_clean_failure(&o, &["calibration.toml", "no camera `cam_09`", "cam_01, cam_02, cam_03"]);
+    assert!(!out.join("poses.json").exists(), "no output on failure");
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--cameras", "cam_01,cam_03", "--backend", "cpu", "--frames", "0..1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--units", "km", "--force"]);
+    assert_clean_failure(&o, &["unknown units `km`"]);
+}

@@ -94,6 +94,12 @@ pub struct Args {
     /// Body file of the subject (default: the capture's body.toml if present, else the adult default)
     #[arg(long)]
     pub body: Option<PathBuf>,
+    /// Only these cameras of calibration.toml, by name (e.g. cam_01,cam_03)
+    #[arg(long, value_delimiter = ',')]
+    pub cameras: Option<Vec<String>>,
+    /// Units of the calibration's translations: m (Pose2Sim, anipose) or mm (FreeMoCap)
+    #[arg(long, default_value = "m")]
+    pub units: vk_posetrack::capture::Units,
     /// Frame rate written to the BVH and TRC (default: the capture's ground truth's, else 25)
     #[arg(long)]
     pub fps: Option<f64>,
@@ -183,13 +189,15 @@ pub fn body_for(capture: &Path, body: Option<&Path>) -> anyhow::Result<BodyDims>
 #[derive(Default)]
 pub struct RunOptions<'a> {
     pub frames: Option<std::ops::Range<usize>>,
+    pub cameras: Option<Vec<String>>,
+    pub units: vk_posetrack::capture::Units,
     pub fps: Option<f64>,
     pub body: Option<&'a Path>,
     pub force: bool,
 }
 
 pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, engine: &EngineArgs, opts: RunOptions) -> anyhow::Result<TrackResult> {
-    let RunOptions { frames, fps, body, force } = opts;
+    let RunOptions { frames, cameras, units, fps, body, force } = opts;
     if let Some(f) = fps {
         anyhow::ensure!(f.is_finite() && f > 0.0, "--fps {f}: must be a positive number");
     }
@@ -201,7 +209,7 @@ pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, engine: &EngineArgs,
         }
     }
     let cfg = pso.config()?;
-    let capture = Capture::load(capture_dir, frames)?;
+    let capture = Capture::load_with(capture_dir, &vk_posetrack::capture::LoadOptions { frames, cameras, units })?;
     let dims = body_for(capture_dir, body)?;
     let model = BodyModel::new(dims, pso.levels);
     let mut backend = engine.backend(BackendKind::Vulkan, &model, &capture.cameras, cfg)?;
@@ -234,6 +242,6 @@ pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, engine: &EngineArgs,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let opts = RunOptions { frames: a.frames, fps: a.fps, body: a.body.as_deref(), force: a.force };
+    let opts = RunOptions { frames: a.frames, cameras: a.cameras, units: a.units, fps: a.fps, body: a.body.as_deref(), force: a.force };
     track(&a.capture, &a.out, &a.pso, &a.engine, opts).map(|_| ())
 }
