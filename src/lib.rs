@@ -35,5 +35,6 @@ pub mod bench;
 pub mod capture;
 pub mod eval;
 pub mod export;
+pub mod overlay;
 pub mod synth;
 pub mod track;

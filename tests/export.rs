@@ -76,3 +76,29 @@ fn bvh_csv_and_trc_round_trip() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(std::fs::read_to_string(out.join("motion.bvh")).unwrap(), before);
 }
+
+#[test]
+fn overlays_show_silhouettes_and_skeleton() {
+    use vk_posetrack::overlay::{BONE, OBSERVED, OVERLAP, SPILL};
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let out = d.path().join("run");
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--overlays"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r = TrackResult::load(&out.join("poses.json")).unwrap();
+    for cam in ["cam_01", "cam_02", "cam_03"] {
+        for f in &r.frames {
+            let img = image::open(out.join("overlays").join(cam).join(format!("{}.png", f.frame))).unwrap().to_rgb8();
+            assert_eq!((img.width(), img.height()), (96, 80));
+            let count = |c| img.pixels().filter(|p| **p == c).count();
+            let (overlap, spill, missed, bone) = (count(OVERLAP), count(SPILL), count(OBSERVED), count(BONE));
+            // A fit: the model covers more of the silhouette than it misses and spills together
+            // (at 96x80 a pixel is 4 cm at the subject, so boundaries are coarse).
+            assert!(overlap > 80 && overlap > spill + missed, "{cam} {}: overlap {overlap}, spill {spill}, missed {missed}", f.frame);
+            assert!(bone > 20, "{cam} {}: skeleton drawn ({bone} px)", f.frame);
+        }
+    }
+    // A second run without --force leaves the overlays alone.
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--overlays"]);
+    assert_clean_failure(&o, &["already exists"]);
+}

@@ -100,6 +100,10 @@ pub struct Args {
     /// Units of the calibration's translations: m (Pose2Sim, anipose) or mm (FreeMoCap)
     #[arg(long, default_value = "m")]
     pub units: vk_posetrack::capture::Units,
+    /// Also write overlays/<camera>/<frame>.png: the observed silhouette, the model's over it and
+    /// the skeleton (as the paper's Fig. 1)
+    #[arg(long)]
+    pub overlays: bool,
     /// Frame rate written to the BVH and TRC (default: the capture's ground truth's, else 25)
     #[arg(long)]
     pub fps: Option<f64>,
@@ -194,10 +198,11 @@ pub struct RunOptions<'a> {
     pub fps: Option<f64>,
     pub body: Option<&'a Path>,
     pub force: bool,
+    pub overlays: bool,
 }
 
 pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, engine: &EngineArgs, opts: RunOptions) -> anyhow::Result<TrackResult> {
-    let RunOptions { frames, cameras, units, fps, body, force } = opts;
+    let RunOptions { frames, cameras, units, fps, body, force, overlays } = opts;
     if let Some(f) = fps {
         anyhow::ensure!(f.is_finite() && f > 0.0, "--fps {f}: must be a positive number");
     }
@@ -207,6 +212,9 @@ pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, engine: &EngineArgs,
         if p.exists() && !force {
             anyhow::bail!("{}: already exists (pass --force to replace it)", p.display());
         }
+    }
+    if overlays && out.join("overlays").exists() && !force {
+        anyhow::bail!("{}: already exists (pass --force to replace it)", out.join("overlays").display());
     }
     let cfg = pso.config()?;
     let capture = Capture::load_with(capture_dir, &vk_posetrack::capture::LoadOptions { frames, cameras, units })?;
@@ -228,6 +236,9 @@ pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, engine: &EngineArgs,
     }
     vk_posetrack::error::write_atomic(&poses_path, &serde_json::to_vec_pretty(&result)?)?;
     vk_posetrack::export::write_all(&result, out)?;
+    if overlays {
+        write_overlays(&capture, &model, cfg, &result, &out.join("overlays"))?;
+    }
     let secs: f64 = result.frames.iter().map(|f| f.seconds).sum();
     println!(
         "tracked {} frames of {} on {}: {:.2} s/frame, {:.0} iterations/frame -> {} (and motion.bvh, joints.csv, joints.trc)",
@@ -241,7 +252,31 @@ pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, engine: &EngineArgs,
     Ok(result)
 }
 
+/// overlays/<camera>/<frame>.png for every tracked frame (the model rendered on the CPU).
+fn write_overlays(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &TrackResult, dir: &Path) -> anyhow::Result<()> {
+    let cpu = CpuBackend::new(model.clone(), &capture.cameras, cfg);
+    for (f, fr) in r.frames.iter().enumerate() {
+        let masks = cpu.render(&fr.pose);
+        let joints: Vec<glam::Vec3> = fr.joints.iter().map(|j| glam::Vec3::from_array(*j)).collect();
+        for ((cam, obs), m) in capture.cameras.iter().zip(&capture.silhouettes[f]).zip(&masks) {
+            let cdir = dir.join(&cam.name);
+            std::fs::create_dir_all(&cdir).with_context(|| format!("{}: cannot create", cdir.display()))?;
+            let img = vk_posetrack::overlay::overlay(cam, obs, m, &joints);
+            vk_posetrack::error::write_atomic(&cdir.join(format!("{}.png", fr.frame)), &vk_posetrack::overlay::png_bytes(&img))?;
+        }
+    }
+    Ok(())
+}
+
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let opts = RunOptions { frames: a.frames, cameras: a.cameras, units: a.units, fps: a.fps, body: a.body.as_deref(), force: a.force };
+    let opts = RunOptions {
+        frames: a.frames,
+        cameras: a.cameras,
+        units: a.units,
+        fps: a.fps,
+        body: a.body.as_deref(),
+        force: a.force,
+        overlays: a.overlays,
+    };
     track(&a.capture, &a.out, &a.pso, &a.engine, opts).map(|_| ())
 }
