@@ -237,3 +237,50 @@ mod tests {
         assert_eq!(stems, ["9", "10", "frame_100"]);
     }
 }
+
+/// Signs that a calibration is not what the tracker expects, as sentences for the user: the
+/// cameras spread over more than 100 m or less than 20 cm (translations in the wrong units), or a
+/// camera that looks away from the rig's centre (a world-to-camera transform given inverted).
+pub fn calibration_warnings(cams: &[Camera]) -> Vec<String> {
+    let mut out = Vec::new();
+    if cams.len() < 2 {
+        return out;
+    }
+    let centres: Vec<glam::DVec3> = cams.iter().map(|c| c.centre()).collect();
+    let mid = centres.iter().copied().sum::<glam::DVec3>() / centres.len() as f64;
+    let spread = centres.iter().map(|c| (*c - mid).length()).sum::<f64>() / centres.len() as f64;
+    if spread > 100.0 {
+        out.push(format!("the cameras are {spread:.0} m from their centre on average: are the translations in millimetres (--units mm)?"));
+    } else if spread < 0.2 {
+        out.push(format!("the cameras are {:.1} mm from their centre on average: are the translations in metres (--units m)?", spread * 1000.0));
+    }
+    for (c, centre) in cams.iter().zip(&centres) {
+        let forward = c.rotation_matrix().transpose() * glam::DVec3::Z;
+        if forward.dot(mid - *centre) <= 0.0 {
+            out.push(format!("camera `{}` looks away from the rig's centre: is its rotation or translation inverted?", c.name));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod calibration_tests {
+    use super::*;
+
+    #[test]
+    fn warnings_for_units_and_cameras_that_look_away() {
+        let rig = crate::synth::studio_rig(6, 240, 192);
+        assert!(calibration_warnings(&rig).is_empty());
+        let mm: Vec<Camera> = rig.iter().map(|c| Camera { translation: c.translation.map(|t| t * 1000.0), ..c.clone() }).collect();
+        let w = calibration_warnings(&mm);
+        assert!(w.len() == 1 && w[0].contains("--units mm"), "{w:?}");
+        let mut turned = rig.clone();
+        // Turn camera 2 half round its own vertical axis: it now faces outwards.
+        let r = glam::DMat3::from_rotation_y(std::f64::consts::PI) * turned[2].rotation_matrix();
+        let centre = turned[2].centre();
+        turned[2].rotation = crate::camera::matrix_to_rodrigues(r);
+        turned[2].translation = (-(r * centre)).into();
+        let w = calibration_warnings(&turned);
+        assert!(w.len() == 1 && w[0].contains("cam_03"), "{w:?}");
+    }
+}

@@ -181,4 +181,8 @@ fn camera_subsets_by_name() {
     assert!(o.status.success(), "{}", stderr(&o));
     let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--units", "km", "--force"]);
     assert_clean_failure(&o, &["unknown units `km`"]);
+    // A metre calibration read as millimetres puts the cameras millimetres apart: warned.
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--units", "mm", "--force", "--backend", "cpu", "--frames", "0..1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("calibration.toml: the cameras are") && stderr(&o).contains("(--units m)?"), "{}", stderr(&o));
 }

@@ -218,6 +218,9 @@ pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, engine: &EngineArgs,
     }
     let cfg = pso.config()?;
     let capture = Capture::load_with(capture_dir, &vk_posetrack::capture::LoadOptions { frames, cameras, units })?;
+    for w in vk_posetrack::capture::calibration_warnings(&capture.cameras) {
+        eprintln!("warning: {}: {w}", capture_dir.join("calibration.toml").display());
+    }
     let dims = body_for(capture_dir, body)?;
     let model = BodyModel::new(dims, pso.levels);
     let mut backend = engine.backend(BackendKind::Vulkan, &model, &capture.cameras, cfg)?;
