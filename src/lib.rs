@@ -35,6 +35,7 @@ pub mod bench;
 pub mod capture;
 pub mod eval;
 pub mod export;
+pub mod fit;
 pub mod overlay;
 pub mod synth;
 pub mod track;

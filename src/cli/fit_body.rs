@@ -1,0 +1,46 @@
+use std::path::PathBuf;
+use vk_posetrack::body::BodyModel;
+use vk_posetrack::capture::Capture;
+
+#[derive(clap::Args, Clone)]
+pub struct Args {
+    /// The capture whose subject to measure
+    pub capture: PathBuf,
+    /// Where to write the fitted body file (track reads it with --body, or as CAPTURE/body.toml)
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Frames to fit on
+    #[arg(long, value_parser = super::parse_range, default_value = "0..1")]
+    pub frames: std::ops::Range<usize>,
+    /// Body file to scale (default: the adult default)
+    #[arg(long)]
+    pub body: Option<PathBuf>,
+    #[command(flatten)]
+    pub engine: super::track::EngineArgs,
+    #[command(flatten)]
+    pub pso: super::track::PsoArgs,
+    /// Replace an existing --out
+    #[arg(long)]
+    pub force: bool,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    anyhow::ensure!(a.force || !a.out.exists(), "{}: already exists (pass --force to replace it)", a.out.display());
+    let cfg = a.pso.config()?;
+    let capture = Capture::load(&a.capture, Some(a.frames.clone()))?;
+    let base = match &a.body {
+        Some(b) => vk_posetrack::body::BodyDims::load(b)?,
+        None => vk_posetrack::body::BodyDims::default(),
+    };
+    let cams = capture.cameras.clone();
+    let engine = a.engine.clone();
+    let (dims, table) = vk_posetrack::fit::fit_height(&capture, base, a.pso.levels, cfg, |m: &BodyModel| {
+        engine.backend(super::track::BackendKind::Vulkan, m, &cams, cfg).map_err(|e| vk_posetrack::Error::Usage(format!("{e:#}")))
+    })?;
+    for s in &table {
+        println!("height {:.2} m: IoU {:.4}", s.height, s.iou);
+    }
+    vk_posetrack::error::write_atomic(&a.out, dims.to_toml_string().as_bytes())?;
+    println!("fitted height {:.2} m -> {}", dims.height(), a.out.display());
+    Ok(())
+}

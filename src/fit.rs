@@ -1,0 +1,86 @@
+//! The subject's size: a global scale (standing height) of the body model fitted to the first
+//! frames' silhouettes. Each candidate height tracks those frames; the height whose tracked poses
+//! explain the silhouettes best, by IoU (the paper's overlap cannot be used: a larger body always
+//! covers more of the silhouette), wins. A coarse sweep, then a finer one around the best.
+
+use crate::backend::Backend;
+use crate::body::{BodyDims, BodyModel};
+use crate::capture::Capture;
+use crate::cpu::fitness::FitnessKind;
+use crate::cpu::CpuBackend;
+use crate::pso::PsoConfig;
+use crate::track::Tracker;
+use crate::Result;
+
+/// One candidate: its height and the mean IoU per view over the fitted frames.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct HeightScore {
+    pub height: f32,
+    pub iou: f64,
+}
+
+/// Tracks `capture` (its frames as loaded; one or a few are enough) with the body `base` scaled
+/// to each candidate height, on the backend `make` builds for each model, and returns the best
+/// body and every candidate's score (coarse 1.40 to 2.10 m by 5 cm, then 1 cm steps around the
+/// best).
+pub fn fit_height(
+    capture: &Capture,
+    base: BodyDims,
+    levels: u32,
+    cfg: PsoConfig,
+    mut make: impl FnMut(&BodyModel) -> Result<Box<dyn Backend>>,
+) -> Result<(BodyDims, Vec<HeightScore>)> {
+    let z: Vec<Vec<u32>> = capture.silhouettes.iter().map(|f| f.iter().map(|m| m.count() as u32).collect()).collect();
+    let views = capture.cameras.len() as f64;
+    let mut score = |h: f32| -> Result<HeightScore> {
+        let dims = base.scaled_to(h);
+        let model = BodyModel::new(dims, levels);
+        let mut backend = make(&model)?;
+        let mut t = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg, levels };
+        let r = t.track(capture, |_, _, _| {})?;
+        let mut cpu = CpuBackend::new(model, &capture.cameras, cfg);
+        let mut iou = 0.0;
+        for (f, fr) in r.frames.iter().enumerate() {
+            cpu.load_frame(&capture.silhouettes[f])?;
+            iou += FitnessKind::Iou.score(&cpu.counts(&fr.pose), &z[f]) / views;
+        }
+        Ok(HeightScore { height: h, iou: iou / r.frames.len() as f64 })
+    };
+    let mut table = Vec::new();
+    for i in 0..=14 {
+        table.push(score(1.40 + 0.05 * i as f32)?);
+    }
+    let coarse = *table.iter().max_by(|a, b| a.iou.total_cmp(&b.iou)).expect("candidates");
+    for d in [-4, -3, -2, -1, 1, 2, 3, 4] {
+        table.push(score(coarse.height + 0.01 * d as f32)?);
+    }
+    table.sort_by(|a, b| a.height.total_cmp(&b.height));
+    let best = *table.iter().max_by(|a, b| a.iou.total_cmp(&b.iou)).expect("candidates");
+    Ok((base.scaled_to(best.height), table))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::studio_rig;
+
+    #[test]
+    fn finds_the_height_of_a_shorter_subject() {
+        let truth = BodyDims::default().scaled_to(1.62);
+        let cams = studio_rig(4, 160, 128);
+        let mut pose = crate::body::skeleton::t_pose(&truth);
+        pose[12] = 1.2; // arms down a little
+        pose[18] = 1.2;
+        let observed = CpuBackend::new(BodyModel::new(truth, 2), &cams, PsoConfig::default()).render(&pose);
+        let capture = Capture {
+            dir: "synthetic".into(),
+            cameras: cams.clone(),
+            frame_names: vec!["0".into()],
+            silhouettes: vec![observed],
+            ground_truth: None,
+        };
+        let cfg = PsoConfig { passes: 1, first_passes: 1, ..PsoConfig::default() };
+        let (fit, table) = fit_height(&capture, BodyDims::default(), 1, cfg, |m| Ok(Box::new(CpuBackend::new(m.clone(), &cams, cfg)))).unwrap();
+        assert!((fit.height() - 1.62).abs() <= 0.04, "fitted {} m; table {table:?}", fit.height());
+    }
+}
