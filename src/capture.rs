@@ -117,8 +117,21 @@ impl Capture {
         if !dir.is_dir() {
             return Err(Error::invalid(dir, "not a capture directory"));
         }
-        let calib = dir.join("calibration.toml");
-        let mut cameras = calibration::load(&calib)?;
+        let mut calib = dir.join("calibration.toml");
+        let mut cameras = if !calib.exists() && dir.join("intri.yml").exists() {
+            // EasyMocap's calibration has no image sizes: the silhouettes give them.
+            calib = dir.join("intri.yml");
+            crate::camera::easymocap::load(dir, |name| {
+                let cdir = dir.join("silhouettes").join(name);
+                let first = list_frames(&cdir)?
+                    .into_iter()
+                    .next()
+                    .ok_or_else(|| Error::invalid(&cdir, "no silhouette PNGs (needed for the image size EasyMocap's calibration lacks)"))?;
+                image::image_dimensions(&first.1).map_err(|e| Error::invalid(&first.1, format!("cannot read the image size: {e}")))
+            })?
+        } else {
+            calibration::load(&calib)?
+        };
         if opts.units == Units::Mm {
             for c in &mut cameras {
                 c.translation = c.translation.map(|t| t / 1000.0);

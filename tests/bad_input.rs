@@ -186,3 +186,21 @@ fn camera_subsets_by_name() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("calibration.toml: the cameras are") && stderr(&o).contains("(--units m)?"), "{}", stderr(&o));
 }
+
+#[test]
+fn easymocap_calibration_instead_of_calibration_toml() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let cams = vk_posetrack::camera::calibration::load(&cap.join("calibration.toml")).unwrap();
+    let (intri, extri) = vk_posetrack::camera::easymocap::to_yaml(&cams);
+    std::fs::write(cap.join("intri.yml"), intri).unwrap();
+    std::fs::write(cap.join("extri.yml"), &extri).unwrap();
+    std::fs::remove_file(cap.join("calibration.toml")).unwrap();
+    let out = d.path().join("run");
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--frames", "0..1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A camera missing from extri.yml is named.
+    std::fs::write(cap.join("extri.yml"), extri.replace("T_cam_02", "T_cam_99")).unwrap();
+    let o = run(&["track", cap.to_str().unwrap(), "--out", d.path().join("run2").to_str().unwrap(), "--backend", "cpu"]);
+    assert_clean_failure(&o, &["extri.yml", "missing `T_cam_02` for camera `cam_02`"]);
+}

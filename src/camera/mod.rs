@@ -1,6 +1,7 @@
 //! Pinhole cameras with OpenCV distortion, and the calibration file that lists them.
 
 pub mod calibration;
+pub mod easymocap;
 
 use glam::{Mat3, Vec2, Vec3};
 
