@@ -55,13 +55,14 @@ fn vulkan_benches(c: &mut Criterion) {
     g.sample_size(10);
     for particles in [10, 100] {
         let cfg = PsoConfig { particles, ..PsoConfig::default() };
-        let mut gpu = match VulkanBackend::new(&ContextOptions::default(), &s.model, &s.cams, cfg, vk_posetrack::vulkan::backend::DEFAULT_BATCH) {
-            Ok(g) => g,
-            Err(e) => {
-                eprintln!("vulkan benches skipped: {e}");
-                return;
-            }
-        };
+        let mut gpu =
+            match VulkanBackend::new(&ContextOptions::default(), &s.model, &s.cams, cfg, vk_posetrack::vulkan::backend::DEFAULT_BATCH) {
+                Ok(g) => g,
+                Err(e) => {
+                    eprintln!("vulkan benches skipped: {e}");
+                    return;
+                }
+            };
         gpu.load_frame(&s.observed).unwrap();
         let poses = vec![s.pose; particles];
         g.throughput(Throughput::Elements(particles as u64 * 10));

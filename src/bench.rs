@@ -146,7 +146,8 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
     let n = track_frames.min(capture.num_frames());
     let (mut frame_s, mut iterations_per_frame, mut first_frame_s) = (0.0, 0, 0.0);
     if n > 0 {
-        let few = Capture { silhouettes: capture.silhouettes[..n].to_vec(), frame_names: capture.frame_names[..n].to_vec(), ..capture.clone() };
+        let few =
+            Capture { silhouettes: capture.silhouettes[..n].to_vec(), frame_names: capture.frame_names[..n].to_vec(), ..capture.clone() };
         let mut tracker = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: model.levels };
         let r = tracker.track(&few, |_, _, _| {})?;
         let last = r.frames.last().expect("one frame at least");
@@ -221,7 +222,11 @@ pub fn report(b: &CpuBench, levels: &[LevelRow]) -> String {
     let _ = writeln!(s, "(stage times are one thread; the iteration below runs particles on all threads)");
     let _ = writeln!(s, "iteration (wall)   {:>9.2} ms", b.iteration_s * 1e3);
     if b.iterations_per_frame > 0 {
-        let _ = writeln!(s, "frame (wall)       {:>9.2} s   ({} iterations; frame 0: {:.2} s)", b.frame_s, b.iterations_per_frame, b.first_frame_s);
+        let _ = writeln!(
+            s,
+            "frame (wall)       {:>9.2} s   ({} iterations; frame 0: {:.2} s)",
+            b.frame_s, b.iterations_per_frame, b.first_frame_s
+        );
     }
     let _ = writeln!(s, "pose-view evaluations per second: {:.0}", b.pose_views_per_s);
     if !levels.is_empty() {
@@ -337,7 +342,8 @@ pub fn bench_vulkan(
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
-    let stages: Vec<StageTime> = ITERATION.iter().zip(&mut per_stage).map(|(s, v)| StageTime { stage: s.name(), seconds: med(v), per_iteration: 1 }).collect();
+    let stages: Vec<StageTime> =
+        ITERATION.iter().zip(&mut per_stage).map(|(s, v)| StageTime { stage: s.name(), seconds: med(v), per_iteration: 1 }).collect();
     let iteration_device_s: f64 = stages.iter().map(|s| s.seconds).sum();
     // Counted work, from the model's silhouettes of the swarm's poses.
     let fragments: u64 = {
@@ -376,7 +382,8 @@ pub fn bench_vulkan(
     let (mut frame_s, mut iterations_per_frame, mut first_frame_s) = (0.0, 0, 0.0);
     let n = track_frames.min(capture.num_frames());
     if n > 0 {
-        let few = Capture { silhouettes: capture.silhouettes[..n].to_vec(), frame_names: capture.frame_names[..n].to_vec(), ..capture.clone() };
+        let few =
+            Capture { silhouettes: capture.silhouettes[..n].to_vec(), frame_names: capture.frame_names[..n].to_vec(), ..capture.clone() };
         let mut tracker = Tracker { backend: &mut gpu, skeleton: model.skeleton.clone(), cfg, levels: model.levels };
         let r = tracker.track(&few, |_, _, _| {})?;
         let last = r.frames.last().expect("one frame at least");

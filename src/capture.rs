@@ -265,7 +265,10 @@ pub fn calibration_warnings(cams: &[Camera]) -> Vec<String> {
     if spread > 100.0 {
         out.push(format!("the cameras are {spread:.0} m from their centre on average: are the translations in millimetres (--units mm)?"));
     } else if spread < 0.2 {
-        out.push(format!("the cameras are {:.1} mm from their centre on average: are the translations in metres (--units m)?", spread * 1000.0));
+        out.push(format!(
+            "the cameras are {:.1} mm from their centre on average: are the translations in metres (--units m)?",
+            spread * 1000.0
+        ));
     }
     for (c, centre) in cams.iter().zip(&centres) {
         let forward = c.rotation_matrix().transpose() * glam::DVec3::Z;

@@ -80,7 +80,8 @@ mod tests {
             ground_truth: None,
         };
         let cfg = PsoConfig { passes: 1, first_passes: 1, ..PsoConfig::default() };
-        let (fit, table) = fit_height(&capture, BodyDims::default(), 1, cfg, |m| Ok(Box::new(CpuBackend::new(m.clone(), &cams, cfg)))).unwrap();
+        let (fit, table) =
+            fit_height(&capture, BodyDims::default(), 1, cfg, |m| Ok(Box::new(CpuBackend::new(m.clone(), &cams, cfg)))).unwrap();
         assert!((fit.height() - 1.62).abs() <= 0.04, "fitted {} m; table {table:?}", fit.height());
     }
 }

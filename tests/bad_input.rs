@@ -177,12 +177,35 @@ fn camera_subsets_by_name() {
     let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--cameras", "cam_01,cam_09"]);
     assert_clean_failure(&o, &["calibration.toml", "no camera `cam_09`", "cam_01, cam_02, cam_03"]);
     assert!(!out.join("poses.json").exists(), "no output on failure");
-    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--cameras", "cam_01,cam_03", "--backend", "cpu", "--frames", "0..1"]);
+    let o = run(&[
+        "track",
+        cap.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--cameras",
+        "cam_01,cam_03",
+        "--backend",
+        "cpu",
+        "--frames",
+        "0..1",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--units", "km", "--force"]);
     assert_clean_failure(&o, &["unknown units `km`"]);
     // A metre calibration read as millimetres puts the cameras millimetres apart: warned.
-    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--units", "mm", "--force", "--backend", "cpu", "--frames", "0..1"]);
+    let o = run(&[
+        "track",
+        cap.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--units",
+        "mm",
+        "--force",
+        "--backend",
+        "cpu",
+        "--frames",
+        "0..1",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("calibration.toml: the cameras are") && stderr(&o).contains("(--units m)?"), "{}", stderr(&o));
 }

@@ -266,7 +266,14 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
     for &dof in &st.dofs {
         start[dof] += 0.1;
     }
-    let job = StepJob { frame: 1, step: 3, dofs: st.dofs.clone(), estimate: start, spread: st.dofs.iter().map(|&d| DOFS[d].spread).collect(), x0: cfg.x_later };
+    let job = StepJob {
+        frame: 1,
+        step: 3,
+        dofs: st.dofs.clone(),
+        estimate: start,
+        spread: st.dofs.iter().map(|&d| DOFS[d].spread).collect(),
+        x0: cfg.x_later,
+    };
     let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
     cpu.load_frame(&s.observed).unwrap();
     let c = cpu.run_step(job.clone()).unwrap();

@@ -148,7 +148,12 @@ fn write_matrix(s: &mut String, key: &str, rows: usize, cols: usize, v: &[f64]) 
     let vals: Vec<String> = v.iter().map(|x| format!("{x:e}")).collect();
     // OpenCV breaks long data over lines; so does this.
     let (a, b) = vals.split_at(vals.len() / 2);
-    let _ = writeln!(s, "{key}: !!opencv-matrix\n   rows: {rows}\n   cols: {cols}\n   dt: d\n   data: [ {},\n       {} ]", a.join(", "), b.join(", "));
+    let _ = writeln!(
+        s,
+        "{key}: !!opencv-matrix\n   rows: {rows}\n   cols: {cols}\n   dt: d\n   data: [ {},\n       {} ]",
+        a.join(", "),
+        b.join(", ")
+    );
 }
 
 /// `intri.yml` and `extri.yml` for `cams`, as EasyMocap writes them (rotations as Rodrigues

@@ -64,7 +64,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         _ => Vec::new(),
     };
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&serde_json::json!({ "commit": vk_posetrack::COMMIT, "cpu": cpu, "vulkan": gpu, "levels": levels }))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &serde_json::json!({ "commit": vk_posetrack::COMMIT, "cpu": cpu, "vulkan": gpu, "levels": levels })
+            )?
+        );
     } else {
         println!("vk-posetrack {}", vk_posetrack::COMMIT);
         if let Some(c) = &cpu {

@@ -14,7 +14,11 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let (dir, path) = if a.run.is_dir() { (a.run.clone(), a.run.join("poses.json")) } else { (a.run.parent().unwrap_or(".".as_ref()).to_path_buf(), a.run.clone()) };
+    let (dir, path) = if a.run.is_dir() {
+        (a.run.clone(), a.run.join("poses.json"))
+    } else {
+        (a.run.parent().unwrap_or(".".as_ref()).to_path_buf(), a.run.clone())
+    };
     let mut r = TrackResult::load(&path)?;
     if let Some(f) = a.fps {
         anyhow::ensure!(f.is_finite() && f > 0.0, "--fps {f}: must be a positive number");

@@ -1,13 +1,13 @@
 use anyhow::Context;
 use std::path::{Path, PathBuf};
+use vk_posetrack::backend::Backend;
 use vk_posetrack::body::{BodyDims, BodyModel, DEFAULT_LEVELS};
+use vk_posetrack::camera::Camera;
 use vk_posetrack::capture::Capture;
 use vk_posetrack::cpu::fitness::FitnessKind;
 use vk_posetrack::cpu::CpuBackend;
 use vk_posetrack::pso::PsoConfig;
 use vk_posetrack::track::{TrackResult, Tracker};
-use vk_posetrack::backend::Backend;
-use vk_posetrack::camera::Camera;
 use vk_posetrack::vulkan::{ContextOptions, VulkanBackend};
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

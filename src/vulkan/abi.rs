@@ -22,12 +22,24 @@ macro_rules! gpu_struct {
 }
 
 macro_rules! glsl_field {
-    ($f:ident, u32) => { concat!("uint ", stringify!($f)) };
-    ($f:ident, i32) => { concat!("int ", stringify!($f)) };
-    ($f:ident, f32) => { concat!("float ", stringify!($f)) };
-    ($f:ident, f64) => { concat!("double ", stringify!($f)) };
-    ($f:ident, [u32; $n:ident]) => { concat!("uint ", stringify!($f), "[", stringify!($n), "]") };
-    ($f:ident, [f32; $n:ident]) => { concat!("float ", stringify!($f), "[", stringify!($n), "]") };
+    ($f:ident, u32) => {
+        concat!("uint ", stringify!($f))
+    };
+    ($f:ident, i32) => {
+        concat!("int ", stringify!($f))
+    };
+    ($f:ident, f32) => {
+        concat!("float ", stringify!($f))
+    };
+    ($f:ident, f64) => {
+        concat!("double ", stringify!($f))
+    };
+    ($f:ident, [u32; $n:ident]) => {
+        concat!("uint ", stringify!($f), "[", stringify!($n), "]")
+    };
+    ($f:ident, [f32; $n:ident]) => {
+        concat!("float ", stringify!($f), "[", stringify!($n), "]")
+    };
 }
 
 /// DOFs of the pose vector (the paper's 32).

@@ -55,10 +55,22 @@ pub fn step_params(cfg: &PsoConfig, job: &StepJob) -> Step {
 impl VulkanBackend {
     pub fn new(opts: &ContextOptions, model: &BodyModel, cameras: &[Camera], cfg: PsoConfig, batch: u32) -> Result<VulkanBackend> {
         let ctx = Arc::new(Context::new(opts)?);
-        Self::with_context(ctx, model, cameras, cfg, EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch, raster_wg: RASTER_WG_SIZE, readback: false })
+        Self::with_context(
+            ctx,
+            model,
+            cameras,
+            cfg,
+            EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch, raster_wg: RASTER_WG_SIZE, readback: false },
+        )
     }
 
-    pub fn with_context(ctx: Arc<Context>, model: &BodyModel, cameras: &[Camera], cfg: PsoConfig, ecfg: EngineConfig) -> Result<VulkanBackend> {
+    pub fn with_context(
+        ctx: Arc<Context>,
+        model: &BodyModel,
+        cameras: &[Camera],
+        cfg: PsoConfig,
+        ecfg: EngineConfig,
+    ) -> Result<VulkanBackend> {
         Ok(VulkanBackend { engine: Engine::new(ctx, model, cameras, cfg, ecfg)?, cfg })
     }
 }

@@ -38,7 +38,11 @@ pub struct DeviceInfo {
 
 impl std::fmt::Display for DeviceInfo {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}: {} ({}, Vulkan {}, driver {}, {} MiB device-local)", self.index, self.name, self.kind, self.api_version, self.driver, self.device_local_mib)?;
+        write!(
+            f,
+            "{}: {} ({}, Vulkan {}, driver {}, {} MiB device-local)",
+            self.index, self.name, self.kind, self.api_version, self.driver, self.device_local_mib
+        )?;
         if let Some(why) = &self.unsuitable {
             write!(f, " -- unusable: {why}")?;
         }
@@ -111,13 +115,16 @@ fn create_instance(entry: &ash::Entry, validation: bool) -> GpuResult<ash::Insta
     }
     let sync = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
     let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&sync);
-    let mut info = vk::InstanceCreateInfo::default().application_info(&app).enabled_layer_names(&layers).enabled_extension_names(&extensions);
+    let mut info =
+        vk::InstanceCreateInfo::default().application_info(&app).enabled_layer_names(&layers).enabled_extension_names(&extensions);
     if validation {
         info = info.push_next(&mut features);
     }
     // SAFETY: the create info and everything it points to live until the call returns.
     unsafe { entry.create_instance(&info, None) }.map_err(|e| match e {
-        vk::Result::ERROR_INCOMPATIBLE_DRIVER => GpuError::NoDevice("no Vulkan driver is installed (vkCreateInstance: incompatible driver)".into()),
+        vk::Result::ERROR_INCOMPATIBLE_DRIVER => {
+            GpuError::NoDevice("no Vulkan driver is installed (vkCreateInstance: incompatible driver)".into())
+        }
         e => vk_err("vkCreateInstance")(e),
     })
 }
@@ -247,10 +254,9 @@ impl Context {
         let physical = physicals[index];
         // SAFETY: `physical` belongs to this instance.
         let families = unsafe { instance.get_physical_device_queue_family_properties(physical) };
-        let queue_family = families
-            .iter()
-            .position(|f| f.queue_flags.contains(vk::QueueFlags::COMPUTE))
-            .expect("describe() checked for a compute queue") as u32;
+        let queue_family =
+            families.iter().position(|f| f.queue_flags.contains(vk::QueueFlags::COMPUTE)).expect("describe() checked for a compute queue")
+                as u32;
         if families[queue_family as usize].timestamp_valid_bits == 0 {
             eprintln!("note: this device's compute queue has no timestamps; stage times will read 0");
         }

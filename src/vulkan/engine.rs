@@ -240,18 +240,27 @@ fn camera_gpu(c: &Camera, mask_offset: u32) -> CameraGpu {
 }
 
 /// Memory barrier helper: every use below says why it is there.
-fn barrier(ctx: &Context, cb: vk::CommandBuffer, src: (vk::PipelineStageFlags, vk::AccessFlags), dst: (vk::PipelineStageFlags, vk::AccessFlags)) {
+fn barrier(
+    ctx: &Context,
+    cb: vk::CommandBuffer,
+    src: (vk::PipelineStageFlags, vk::AccessFlags),
+    dst: (vk::PipelineStageFlags, vk::AccessFlags),
+) {
     let mb = [vk::MemoryBarrier::default().src_access_mask(src.1).dst_access_mask(dst.1)];
     // SAFETY: `cb` is in the recording state.
     unsafe { ctx.device.cmd_pipeline_barrier(cb, src.0, dst.0, vk::DependencyFlags::empty(), &mb, &[], &[]) };
 }
 
 const COMPUTE_W: (vk::PipelineStageFlags, vk::AccessFlags) = (vk::PipelineStageFlags::COMPUTE_SHADER, vk::AccessFlags::SHADER_WRITE);
-const COMPUTE_RW: (vk::PipelineStageFlags, vk::AccessFlags) =
-    (vk::PipelineStageFlags::COMPUTE_SHADER, vk::AccessFlags::from_raw(vk::AccessFlags::SHADER_READ.as_raw() | vk::AccessFlags::SHADER_WRITE.as_raw()));
+const COMPUTE_RW: (vk::PipelineStageFlags, vk::AccessFlags) = (
+    vk::PipelineStageFlags::COMPUTE_SHADER,
+    vk::AccessFlags::from_raw(vk::AccessFlags::SHADER_READ.as_raw() | vk::AccessFlags::SHADER_WRITE.as_raw()),
+);
 const TRANSFER_W: (vk::PipelineStageFlags, vk::AccessFlags) = (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_WRITE);
-const TRANSFER_RW: (vk::PipelineStageFlags, vk::AccessFlags) =
-    (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::from_raw(vk::AccessFlags::TRANSFER_READ.as_raw() | vk::AccessFlags::TRANSFER_WRITE.as_raw()));
+const TRANSFER_RW: (vk::PipelineStageFlags, vk::AccessFlags) = (
+    vk::PipelineStageFlags::TRANSFER,
+    vk::AccessFlags::from_raw(vk::AccessFlags::TRANSFER_READ.as_raw() | vk::AccessFlags::TRANSFER_WRITE.as_raw()),
+);
 const HOST_R: (vk::PipelineStageFlags, vk::AccessFlags) = (vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ);
 const ANY: (vk::PipelineStageFlags, vk::AccessFlags) = (
     vk::PipelineStageFlags::from_raw(vk::PipelineStageFlags::COMPUTE_SHADER.as_raw() | vk::PipelineStageFlags::TRANSFER.as_raw()),
@@ -273,7 +282,12 @@ impl Engine {
         let limits = ctx.info.limits;
         let max_groups = limits.max_compute_work_group_count;
         if cfg.particles as u64 > max_groups[2].min(max_groups[1]) as u64 {
-            return Err(GpuError::Unsupported(format!("{} particles: this device dispatches at most {} workgroups along y and z", cfg.particles, max_groups[1].min(max_groups[2]))).into());
+            return Err(GpuError::Unsupported(format!(
+                "{} particles: this device dispatches at most {} workgroups along y and z",
+                cfg.particles,
+                max_groups[1].min(max_groups[2])
+            ))
+            .into());
         }
         let mut offsets = Vec::with_capacity(cameras.len());
         let mut words = 0u32;
@@ -297,7 +311,11 @@ impl Engine {
             .max(abi::RASTER_BAND_WORDS.min(limits.max_compute_shared_memory_size / 4));
         let band_rows = (band_words / max_wpr).min(max_h);
         if band_rows == 0 {
-            return Err(GpuError::Unsupported(format!("images {} pixels wide do not fit one raster band ({band_words} words)", max_wpr * 32)).into());
+            return Err(GpuError::Unsupported(format!(
+                "images {} pixels wide do not fit one raster band ({band_words} words)",
+                max_wpr * 32
+            ))
+            .into());
         }
         let dims = Dims {
             particles: cfg.particles as u32,
@@ -400,28 +418,43 @@ impl Engine {
                 )
                 .map_err(vk_err("vkCreateCommandPool"))?;
             let sizes = [vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: n }];
-            self.desc_pool =
-                d.create_descriptor_pool(&vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes), None).map_err(vk_err("vkCreateDescriptorPool"))?;
+            self.desc_pool = d
+                .create_descriptor_pool(&vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes), None)
+                .map_err(vk_err("vkCreateDescriptorPool"))?;
             let layouts = [self.pipes.set_layout];
             self.set = d
                 .allocate_descriptor_sets(&vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.desc_pool).set_layouts(&layouts))
                 .map_err(vk_err("vkAllocateDescriptorSets"))?[0];
-            let infos: Vec<[vk::DescriptorBufferInfo; 1]> =
-                abi::BINDINGS.iter().map(|b| [vk::DescriptorBufferInfo { buffer: self.bufs.by_binding(b.binding).raw, offset: 0, range: vk::WHOLE_SIZE }]).collect();
+            let infos: Vec<[vk::DescriptorBufferInfo; 1]> = abi::BINDINGS
+                .iter()
+                .map(|b| [vk::DescriptorBufferInfo { buffer: self.bufs.by_binding(b.binding).raw, offset: 0, range: vk::WHOLE_SIZE }])
+                .collect();
             let writes: Vec<_> = abi::BINDINGS
                 .iter()
                 .zip(&infos)
                 .map(|(b, info)| {
-                    vk::WriteDescriptorSet::default().dst_set(self.set).dst_binding(b.binding).descriptor_type(vk::DescriptorType::STORAGE_BUFFER).buffer_info(info)
+                    vk::WriteDescriptorSet::default()
+                        .dst_set(self.set)
+                        .dst_binding(b.binding)
+                        .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                        .buffer_info(info)
                 })
                 .collect();
             d.update_descriptor_sets(&writes, &[]);
             self.fence = d.create_fence(&vk::FenceCreateInfo::default(), None).map_err(vk_err("vkCreateFence"))?;
             self.queries = d
-                .create_query_pool(&vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(ITERATION.len() as u32 + 1), None)
+                .create_query_pool(
+                    &vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(ITERATION.len() as u32 + 1),
+                    None,
+                )
                 .map_err(vk_err("vkCreateQueryPool"))?;
             let cbs = d
-                .allocate_command_buffers(&vk::CommandBufferAllocateInfo::default().command_pool(self.cmd_pool).level(vk::CommandBufferLevel::PRIMARY).command_buffer_count(4))
+                .allocate_command_buffers(
+                    &vk::CommandBufferAllocateInfo::default()
+                        .command_pool(self.cmd_pool)
+                        .level(vk::CommandBufferLevel::PRIMARY)
+                        .command_buffer_count(4),
+                )
                 .map_err(vk_err("vkAllocateCommandBuffers"))?;
             [self.init_cb, self.iter_cb, self.profile_cb, self.eval_cb] = [cbs[0], cbs[1], cbs[2], cbs[3]];
         }
@@ -434,7 +467,12 @@ impl Engine {
         // SAFETY: the pool belongs to this device; the buffer is freed after the wait.
         unsafe {
             let cb = d
-                .allocate_command_buffers(&vk::CommandBufferAllocateInfo::default().command_pool(self.cmd_pool).level(vk::CommandBufferLevel::PRIMARY).command_buffer_count(1))
+                .allocate_command_buffers(
+                    &vk::CommandBufferAllocateInfo::default()
+                        .command_pool(self.cmd_pool)
+                        .level(vk::CommandBufferLevel::PRIMARY)
+                        .command_buffer_count(1),
+                )
                 .map_err(vk_err("vkAllocateCommandBuffers"))?[0];
             let r = (|| {
                 d.begin_command_buffer(cb, &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT))
@@ -501,7 +539,10 @@ impl Engine {
         let mut words = Vec::with_capacity(self.dims.mask_words as usize);
         for (i, (m, c)) in observed.iter().zip(&mut self.cameras).enumerate() {
             if (m.width, m.height) != (c.width, c.height) || m.stride != c.words_per_row {
-                return Err(crate::Error::Usage(format!("silhouette {i} is {}x{}, its camera {}x{}", m.width, m.height, c.width, c.height)));
+                return Err(crate::Error::Usage(format!(
+                    "silhouette {i} is {}x{}, its camera {}x{}",
+                    m.width, m.height, c.width, c.height
+                )));
             }
             c.z = m.count() as u32;
             words.extend_from_slice(&m.words);
@@ -680,8 +721,10 @@ impl Engine {
         self.submit(&[self.profile_cb])?;
         let mut ticks = [0u64; ITERATION.len() + 1];
         // SAFETY: all queries were written by the finished submission.
-        unsafe { self.ctx.device.get_query_pool_results(self.queries, 0, &mut ticks, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT) }
-            .map_err(vk_err("vkGetQueryPoolResults"))?;
+        unsafe {
+            self.ctx.device.get_query_pool_results(self.queries, 0, &mut ticks, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT)
+        }
+        .map_err(vk_err("vkGetQueryPoolResults"))?;
         let period = self.ctx.timestamp_period();
         let mut out = [0.0; ITERATION.len()];
         for (i, o) in out.iter_mut().enumerate() {
@@ -721,7 +764,9 @@ impl Engine {
         let v = self.dims.views as usize;
         Ok(Evaluated {
             fitness: fit[..poses.len()].to_vec(),
-            counts: (0..poses.len()).map(|i| counts[i * v..(i + 1) * v].iter().map(|c| Counts { and: c[0], model: c[1] }).collect()).collect(),
+            counts: (0..poses.len())
+                .map(|i| counts[i * v..(i + 1) * v].iter().map(|c| Counts { and: c[0], model: c[1] }).collect())
+                .collect(),
         })
     }
 
@@ -744,8 +789,10 @@ impl Engine {
             })?;
             let mut t = [0u64; 2];
             // SAFETY: both queries were written by the finished submission.
-            unsafe { self.ctx.device.get_query_pool_results(self.queries, 0, &mut t, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT) }
-                .map_err(vk_err("vkGetQueryPoolResults"))?;
+            unsafe {
+                self.ctx.device.get_query_pool_results(self.queries, 0, &mut t, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT)
+            }
+            .map_err(vk_err("vkGetQueryPoolResults"))?;
             best = best.min(t[1].saturating_sub(t[0]) as f64 * self.ctx.timestamp_period() * 1e-9);
         }
         Ok(2.0 * bytes as f64 / best.max(1e-12))
@@ -807,7 +854,9 @@ impl Engine {
         let boxes: Vec<[i32; 4]> = snapped
             .chunks(nr)
             .map(|vs| {
-                vs.iter().filter(|s| s[0] != abi::UNPROJECTED).fold([i32::MAX, i32::MAX, -i32::MAX, -i32::MAX], |b, s| [b[0].min(s[0]), b[1].min(s[1]), b[2].max(s[0]), b[3].max(s[1])])
+                vs.iter().filter(|s| s[0] != abi::UNPROJECTED).fold([i32::MAX, i32::MAX, -i32::MAX, -i32::MAX], |b, s| {
+                    [b[0].min(s[0]), b[1].min(s[1]), b[2].max(s[0]), b[3].max(s[1])]
+                })
             })
             .collect();
         self.upload(&self.bufs.snapped, snapped)?;

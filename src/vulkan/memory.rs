@@ -86,7 +86,8 @@ impl Buffer {
             Place::Upload => MemoryLocation::CpuToGpu,
             Place::Readback => MemoryLocation::GpuToCpu,
         };
-        let desc = AllocationCreateDesc { name, requirements, location, linear: true, allocation_scheme: AllocationScheme::GpuAllocatorManaged };
+        let desc =
+            AllocationCreateDesc { name, requirements, location, linear: true, allocation_scheme: AllocationScheme::GpuAllocatorManaged };
         let allocated = mem.allocator.lock().expect("allocator lock").allocate(&desc);
         let allocation = match allocated {
             Ok(a) => a,
@@ -112,7 +113,8 @@ impl Buffer {
     pub fn write<T: bytemuck::Pod>(&mut self, data: &[T]) {
         let bytes: &[u8] = bytemuck::cast_slice(data);
         let name = self.name;
-        let dst = self.allocation.as_mut().and_then(|a| a.mapped_slice_mut()).unwrap_or_else(|| panic!("buffer `{name}` is not host-visible"));
+        let dst =
+            self.allocation.as_mut().and_then(|a| a.mapped_slice_mut()).unwrap_or_else(|| panic!("buffer `{name}` is not host-visible"));
         dst[..bytes.len()].copy_from_slice(bytes);
     }
 

@@ -63,10 +63,18 @@ impl Pipelines {
             .collect();
         let limit = ctx.info.limits.max_per_stage_descriptor_storage_buffers as usize;
         if bindings.len() > limit {
-            return Err(super::GpuError::Unsupported(format!("the engine binds {} storage buffers; this device allows {limit}", bindings.len())));
+            return Err(super::GpuError::Unsupported(format!(
+                "the engine binds {} storage buffers; this device allows {limit}",
+                bindings.len()
+            )));
         }
         // Handles are collected into `p` as they are made, so that Drop cleans up after a failure.
-        let mut p = Pipelines { set_layout: vk::DescriptorSetLayout::null(), layout: vk::PipelineLayout::null(), pipelines: Vec::new(), ctx: ctx.clone() };
+        let mut p = Pipelines {
+            set_layout: vk::DescriptorSetLayout::null(),
+            layout: vk::PipelineLayout::null(),
+            pipelines: Vec::new(),
+            ctx: ctx.clone(),
+        };
         // SAFETY: valid device; the create infos live until each call returns.
         unsafe {
             p.set_layout = device
@@ -97,7 +105,8 @@ impl Pipelines {
                 .iter()
                 .zip(Stage::ALL)
                 .map(|(&m, &s)| {
-                    let mut stage = vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(m).name(c"main");
+                    let mut stage =
+                        vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(m).name(c"main");
                     if s == Stage::Raster {
                         stage = stage.specialization_info(&raster_spec);
                     }
