@@ -74,14 +74,7 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
     raster::project(&cam, &refined, &mut snapped);
     raster::raster_snapped(&snapped, &model.triangles, &mut mask);
     let (p, v) = (cfg.particles, capture.cameras.len());
-    let job = StepJob {
-        frame: 1,
-        step: 3,
-        dofs: STEPS[3].dofs.clone(),
-        estimate: pose,
-        spread: STEPS[3].dofs.iter().map(|&d| crate::body::skeleton::DOFS[d].spread).collect(),
-        x0: cfg.x_later,
-    };
+    let job = bench_job(&cfg, pose);
     let mut swarm = Swarm::new(&cfg, job.clone());
     let obs = &capture.silhouettes[0][0];
     let mut stages = vec![
@@ -142,17 +135,7 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
         crate::cpu::best_update::best_update(&cfg, &mut swarm);
     })
     .as_secs_f64();
-    // Whole frames: track the first `track_frames` (none: 0 s reported).
-    let n = track_frames.min(capture.num_frames());
-    let (mut frame_s, mut iterations_per_frame, mut first_frame_s) = (0.0, 0, 0.0);
-    if n > 0 {
-        let few =
-            Capture { silhouettes: capture.silhouettes[..n].to_vec(), frame_names: capture.frame_names[..n].to_vec(), ..capture.clone() };
-        let mut tracker = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: model.levels };
-        let r = tracker.track(&few, |_, _, _| {})?;
-        let last = r.frames.last().expect("one frame at least");
-        (frame_s, iterations_per_frame, first_frame_s) = (last.seconds, last.iterations, r.frames[0].seconds);
-    }
+    let (frame_s, iterations_per_frame, first_frame_s) = time_frames(&mut cpu, capture, model, cfg, track_frames)?;
     Ok(CpuBench {
         backend: cpu.name(),
         particles: p,
@@ -282,8 +265,22 @@ pub struct Floor {
     pub launch_s: f64,
 }
 
-fn bench_job(capture: &Capture, model: &BodyModel, cfg: &PsoConfig, pose: Pose) -> StepJob {
-    let _ = (capture, model, cfg);
+/// Tracks the first `n` frames of `capture`: seconds and iterations of the last one, seconds of
+/// frame 0 (its wider search). `n = 0` tracks nothing and reports zeros.
+fn time_frames(backend: &mut dyn Backend, capture: &Capture, model: &BodyModel, cfg: PsoConfig, n: usize) -> Result<(f64, u32, f64)> {
+    let n = n.min(capture.num_frames());
+    if n == 0 {
+        return Ok((0.0, 0, 0.0));
+    }
+    let few = Capture { silhouettes: capture.silhouettes[..n].to_vec(), frame_names: capture.frame_names[..n].to_vec(), ..capture.clone() };
+    let mut tracker = Tracker { backend, skeleton: model.skeleton.clone(), cfg, levels: model.levels };
+    let r = tracker.track(&few, |_, _, _| {})?;
+    let last = r.frames.last().expect("one frame at least");
+    Ok((last.seconds, last.iterations, r.frames[0].seconds))
+}
+
+/// The step both backends are timed on: the left upper arm (4 DOFs) on a later frame.
+fn bench_job(cfg: &PsoConfig, pose: Pose) -> StepJob {
     StepJob {
         frame: 1,
         step: 3,
@@ -319,7 +316,7 @@ pub fn bench_vulkan(
         None => Tracker { backend: &mut gpu, skeleton: model.skeleton.clone(), cfg, levels: model.levels }
             .initial_pose(&capture.cameras, &capture.silhouettes[0]),
     };
-    let job = bench_job(capture, model, &cfg, pose);
+    let job = bench_job(&cfg, pose);
     let (w, stop_k) = inertia_table(&cfg, job.x0);
     let mut step = step_params(&cfg, &job);
     step.stop_k = stop_k;
@@ -379,16 +376,7 @@ pub fn bench_vulkan(
         batches.push((b, t0.elapsed().as_secs_f64() / its as f64));
     }
     let wall = batches.iter().find(|(b, _)| *b == batch).map(|x| x.1).unwrap_or(iteration_device_s);
-    let (mut frame_s, mut iterations_per_frame, mut first_frame_s) = (0.0, 0, 0.0);
-    let n = track_frames.min(capture.num_frames());
-    if n > 0 {
-        let few =
-            Capture { silhouettes: capture.silhouettes[..n].to_vec(), frame_names: capture.frame_names[..n].to_vec(), ..capture.clone() };
-        let mut tracker = Tracker { backend: &mut gpu, skeleton: model.skeleton.clone(), cfg, levels: model.levels };
-        let r = tracker.track(&few, |_, _, _| {})?;
-        let last = r.frames.last().expect("one frame at least");
-        (frame_s, iterations_per_frame, first_frame_s) = (last.seconds, last.iterations, r.frames[0].seconds);
-    }
+    let (frame_s, iterations_per_frame, first_frame_s) = time_frames(&mut gpu, capture, model, cfg, track_frames)?;
     let msgs = ctx.take_validation_messages();
     if !msgs.is_empty() {
         return Err(crate::Error::Usage(format!("the validation layers reported {} messages; the first: {}", msgs.len(), msgs[0])));
@@ -430,7 +418,8 @@ pub fn report_vulkan(b: &VulkanBench) -> String {
             b.frame_s, b.iterations_per_frame, b.batch, b.first_frame_s
         );
     }
-    let _ = writeln!(s, "pose-view evaluations per second: {:.0}", b.pose_views_per_s);
+    let basis = if b.batches.iter().any(|(n, _)| *n == b.batch) { "wall" } else { "device time: no batch measured" };
+    let _ = writeln!(s, "pose-view evaluations per second: {:.0} ({basis})", b.pose_views_per_s);
     let f = &b.floor;
     let _ = writeln!(
         s,
