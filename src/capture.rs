@@ -1,11 +1,15 @@
-//! A capture on disk: `calibration.toml`, `silhouettes/<camera>/<frame>.png`, and for synthetic
-//! captures `ground_truth.json`. Loading checks everything before anything is tracked, so that a
-//! bad capture fails at once with the file and the fault named.
+//! A capture on disk: `calibration.toml` (or EasyMocap's `intri.yml` and `extri.yml`), and either
+//! `silhouettes/<camera>/<frame>.png` masks or `images/<camera>/<frame>.(png|jpg)` with background
+//! plates `background/<camera>/*.(png|jpg)`, which are segmented on loading; for synthetic captures
+//! also `ground_truth.json`. Loading checks everything before anything is tracked, so that a bad
+//! capture fails at once with the file and the fault named.
 
 use crate::body::skeleton::{Pose, JOINT_NAMES};
 use crate::camera::{calibration, Camera};
 use crate::error::{read_text, Error, Result};
+use crate::segment::{BackgroundModel, SegmentConfig};
 use crate::silhouette::Bitmask;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -45,12 +49,63 @@ pub struct Capture {
     pub frame_names: Vec<String>,
     /// `silhouettes[frame][camera]`.
     pub silhouettes: Vec<Vec<Bitmask>>,
+    /// Where the silhouettes came from: [`Source::Masks`] or [`Source::Images`].
+    pub source: Source,
+    /// `images[frame][camera]`: the camera images, where the capture has them for every frame
+    /// (for overlays on the pictures).
+    pub images: Option<Vec<Vec<PathBuf>>>,
     pub ground_truth: Option<GroundTruth>,
+}
+
+/// The capture's folders of per-camera frames.
+pub const SILHOUETTES: &str = "silhouettes";
+pub const IMAGES: &str = "images";
+pub const BACKGROUND: &str = "background";
+
+/// One kind of per-camera file: its folder, the extensions it may have, and what it is, for errors.
+struct FileKind {
+    folder: &'static str,
+    exts: &'static [&'static str],
+    what: &'static str,
+}
+
+const MASK_FILES: FileKind = FileKind { folder: SILHOUETTES, exts: &["png"], what: "silhouettes must be PNG masks named <frame>.png" };
+const IMAGE_FILES: FileKind = FileKind {
+    folder: IMAGES,
+    exts: &["png", "jpg", "jpeg"],
+    what: "camera images must be PNG or JPEG files named <frame>.png or <frame>.jpg",
+};
+const PLATE_FILES: FileKind =
+    FileKind { folder: BACKGROUND, exts: &["png", "jpg", "jpeg"], what: "background plates must be PNG or JPEG files" };
+
+/// Where a capture's silhouettes come from.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Source {
+    /// `silhouettes/` if the capture has it, else `images/` and `background/`.
+    #[default]
+    Auto,
+    /// The masks in `silhouettes/`.
+    Masks,
+    /// The images in `images/`, segmented against the plates in `background/`.
+    Images,
+}
+
+impl std::str::FromStr for Source {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "auto" => Ok(Source::Auto),
+            "masks" => Ok(Source::Masks),
+            "images" => Ok(Source::Images),
+            _ => Err(format!("unknown silhouette source `{s}` (choose auto, masks or images)")),
+        }
+    }
 }
 
 /// The frames of one camera's folder: `(stem, path)` sorted by the number in the stem (so that
 /// `10.png` follows `9.png`), then by name.
-fn list_frames(dir: &Path) -> Result<Vec<(String, PathBuf)>> {
+fn list_frames(dir: &Path, kind: &FileKind) -> Result<Vec<(String, PathBuf)>> {
     let rd = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
     let mut out = Vec::new();
     for entry in rd {
@@ -59,8 +114,9 @@ fn list_frames(dir: &Path) -> Result<Vec<(String, PathBuf)>> {
         if name.starts_with('.') {
             continue;
         }
-        if !path.is_file() || path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()) != Some("png".into()) {
-            return Err(Error::invalid(&path, "not a PNG file (silhouettes must be PNG masks named <frame>.png)"));
+        let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).unwrap_or_default();
+        if !path.is_file() || !kind.exts.contains(&ext.as_str()) {
+            return Err(Error::invalid(&path, format!("unexpected file ({})", kind.what)));
         }
         let stem = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
         out.push((stem, path));
@@ -71,6 +127,68 @@ fn list_frames(dir: &Path) -> Result<Vec<(String, PathBuf)>> {
     };
     out.sort_by_key(|(s, _)| key(s));
     Ok(out)
+}
+
+/// The frames under `root/<camera>/` for every camera, checked to agree from camera to camera:
+/// the frame names, and per camera the files in frame order.
+fn frame_table(root: &Path, cameras: &[Camera], kind: &FileKind) -> Result<(Vec<String>, Vec<Vec<PathBuf>>)> {
+    let mut names: Option<(PathBuf, Vec<String>)> = None;
+    let mut per_cam = Vec::new();
+    for cam in cameras {
+        let cdir = root.join(&cam.name);
+        if !cdir.is_dir() {
+            return Err(Error::invalid(&cdir, format!("missing: camera `{}` of the calibration has no {} folder", cam.name, kind.folder)));
+        }
+        let list = list_frames(&cdir, kind)?;
+        if list.is_empty() {
+            return Err(Error::invalid(&cdir, format!("empty ({})", kind.what)));
+        }
+        let stems: Vec<String> = list.iter().map(|(s, _)| s.clone()).collect();
+        match &names {
+            None => names = Some((cdir.clone(), stems)),
+            Some((first_dir, first)) => {
+                if first.len() != stems.len() {
+                    return Err(Error::invalid(&cdir, format!("{} frames, but {} has {}", stems.len(), first_dir.display(), first.len())));
+                }
+                if let Some((a, b)) = first.iter().zip(&stems).find(|(a, b)| a != b) {
+                    return Err(Error::invalid(&cdir, format!("frame `{b}` where {} has `{a}`", first_dir.display())));
+                }
+            }
+        }
+        per_cam.push(list.into_iter().map(|(_, p)| p).collect());
+    }
+    let (_, names) = names.ok_or_else(|| Error::Usage("no cameras".into()))?;
+    Ok((names, per_cam))
+}
+
+/// Checks that an image read from `path` has its camera's size.
+fn check_size(path: &Path, (w, h): (u32, u32), cam: &Camera) -> Result<()> {
+    if (w, h) != (cam.width, cam.height) {
+        return Err(Error::invalid(
+            path,
+            format!("image is {w}x{h}, but the calibration gives camera `{}` size {}x{}", cam.name, cam.width, cam.height),
+        ));
+    }
+    Ok(())
+}
+
+/// The background model of one camera, from its plates in `background/<camera>/`.
+fn background_model(dir: &Path, cam: &Camera) -> Result<BackgroundModel> {
+    let pdir = dir.join(BACKGROUND).join(&cam.name);
+    if !pdir.is_dir() {
+        return Err(Error::invalid(
+            &pdir,
+            format!("missing: camera `{}` has images but no background plates (background/{}/*.png or *.jpg)", cam.name, cam.name),
+        ));
+    }
+    let list = list_frames(&pdir, &PLATE_FILES)?;
+    let mut plates = Vec::with_capacity(list.len());
+    for (_, p) in &list {
+        let img = crate::segment::load_rgb(p)?;
+        check_size(p, img.dimensions(), cam)?;
+        plates.push(img);
+    }
+    BackgroundModel::from_plates(&plates, &pdir)
 }
 
 /// Units of the calibration's translations.
@@ -102,6 +220,9 @@ pub struct LoadOptions {
     /// Only these cameras (by name, in this order); all when `None`.
     pub cameras: Option<Vec<String>>,
     pub units: Units,
+    pub source: Source,
+    /// Thresholds of the segmentation, where the silhouettes come from images.
+    pub segment: SegmentConfig,
 }
 
 impl Capture {
@@ -119,14 +240,14 @@ impl Capture {
         }
         let mut calib = dir.join("calibration.toml");
         let mut cameras = if !calib.exists() && dir.join("intri.yml").exists() {
-            // EasyMocap's calibration has no image sizes: the silhouettes give them.
+            // EasyMocap's calibration has no image sizes: the silhouettes or images give them.
             calib = dir.join("intri.yml");
+            let kind = if dir.join(SILHOUETTES).is_dir() { &MASK_FILES } else { &IMAGE_FILES };
             crate::camera::easymocap::load(dir, |name| {
-                let cdir = dir.join("silhouettes").join(name);
-                let first = list_frames(&cdir)?
-                    .into_iter()
-                    .next()
-                    .ok_or_else(|| Error::invalid(&cdir, "no silhouette PNGs (needed for the image size EasyMocap's calibration lacks)"))?;
+                let cdir = dir.join(kind.folder).join(name);
+                let first = list_frames(&cdir, kind)?.into_iter().next().ok_or_else(|| {
+                    Error::invalid(&cdir, format!("no {} (needed for the image size EasyMocap's calibration lacks)", kind.folder))
+                })?;
                 image::image_dimensions(&first.1).map_err(|e| Error::invalid(&first.1, format!("cannot read the image size: {e}")))
             })?
         } else {
@@ -153,36 +274,14 @@ impl Capture {
             }
             cameras = picked;
         }
-        let sil = dir.join("silhouettes");
-        let mut names: Option<(PathBuf, Vec<String>)> = None;
-        let mut per_cam = Vec::new();
-        for cam in &cameras {
-            let cdir = sil.join(&cam.name);
-            if !cdir.is_dir() {
-                return Err(Error::invalid(&cdir, format!("missing: camera `{}` of calibration.toml has no silhouettes", cam.name)));
-            }
-            let list = list_frames(&cdir)?;
-            if list.is_empty() {
-                return Err(Error::invalid(&cdir, "no silhouette PNGs"));
-            }
-            let stems: Vec<String> = list.iter().map(|(s, _)| s.clone()).collect();
-            match &names {
-                None => names = Some((cdir.clone(), stems)),
-                Some((first_dir, first)) => {
-                    if first.len() != stems.len() {
-                        return Err(Error::invalid(
-                            &cdir,
-                            format!("{} frames, but {} has {}", stems.len(), first_dir.display(), first.len()),
-                        ));
-                    }
-                    if let Some((a, b)) = first.iter().zip(&stems).find(|(a, b)| a != b) {
-                        return Err(Error::invalid(&cdir, format!("frame `{b}` where {} has `{a}`", first_dir.display())));
-                    }
-                }
-            }
-            per_cam.push(list);
-        }
-        let (_, all_names) = names.expect("at least one camera");
+        let source = match opts.source {
+            Source::Auto if dir.join(SILHOUETTES).is_dir() => Source::Masks,
+            Source::Auto if dir.join(IMAGES).is_dir() => Source::Images,
+            Source::Auto => return Err(Error::invalid(dir, "neither silhouettes/ (masks) nor images/ (with background/ plates)")),
+            s => s,
+        };
+        let table = |kind: &FileKind| frame_table(&dir.join(kind.folder), &cameras, kind);
+        let (all_names, files) = table(if source == Source::Masks { &MASK_FILES } else { &IMAGE_FILES })?;
         let range = frames.unwrap_or(0..all_names.len());
         if range.start >= range.end || range.end > all_names.len() {
             return Err(Error::Usage(format!(
@@ -192,31 +291,50 @@ impl Capture {
                 all_names.len()
             )));
         }
+        let backgrounds = if source == Source::Images {
+            opts.segment.validate().map_err(Error::Usage)?;
+            cameras.par_iter().map(|c| background_model(dir, c)).collect::<Result<Vec<_>>>()?
+        } else {
+            Vec::new()
+        };
         let mut silhouettes = Vec::with_capacity(range.len());
         for f in range.clone() {
-            let mut views = Vec::with_capacity(cameras.len());
-            for (cam, list) in cameras.iter().zip(&per_cam) {
-                let path = &list[f].1;
-                let m = Bitmask::load_png(path)?;
-                if (m.width, m.height) != (cam.width, cam.height) {
-                    return Err(Error::invalid(
-                        path,
-                        format!(
-                            "image is {}x{}, but calibration.toml gives camera `{}` size {}x{}",
-                            m.width, m.height, cam.name, cam.width, cam.height
-                        ),
-                    ));
-                }
-                if m.count() == 0 {
-                    return Err(Error::invalid(
-                        path,
-                        "empty silhouette (no foreground pixel): the fitness needs the subject in every view",
-                    ));
-                }
-                views.push(m);
-            }
+            let views = cameras
+                .par_iter()
+                .enumerate()
+                .map(|(v, cam)| {
+                    let path = &files[v][f];
+                    let m = if source == Source::Masks {
+                        let m = Bitmask::load_png(path)?;
+                        check_size(path, (m.width, m.height), cam)?;
+                        m
+                    } else {
+                        let img = crate::segment::load_rgb(path)?;
+                        check_size(path, img.dimensions(), cam)?;
+                        let m = crate::segment::segment(&backgrounds[v], &img, &opts.segment);
+                        if m.count() == 0 {
+                            return Err(Error::invalid(
+                                path,
+                                "segmentation found no foreground: the subject matches the background plates (check them, or lower --seg-threshold)",
+                            ));
+                        }
+                        m
+                    };
+                    if m.count() == 0 {
+                        return Err(Error::invalid(path, "empty silhouette (no foreground pixel): the fitness needs the subject in every view"));
+                    }
+                    Ok(m)
+                })
+                .collect::<Result<Vec<_>>>()?;
             silhouettes.push(views);
         }
+        // The images, for pictures of the result, wherever they cover the same frames.
+        let images = match source {
+            Source::Images => Some(files),
+            _ if dir.join(IMAGES).is_dir() => table(&IMAGE_FILES).ok().filter(|(names, _)| *names == all_names).map(|(_, f)| f),
+            _ => None,
+        }
+        .map(|per_cam| range.clone().map(|f| per_cam.iter().map(|c| c[f].clone()).collect()).collect());
         let gt_path = dir.join("ground_truth.json");
         let ground_truth = if gt_path.exists() {
             let mut gt = GroundTruth::load(&gt_path)?;
@@ -228,7 +346,7 @@ impl Capture {
         } else {
             None
         };
-        Ok(Capture { dir: dir.to_path_buf(), cameras, frame_names: all_names[range].to_vec(), silhouettes, ground_truth })
+        Ok(Capture { dir: dir.to_path_buf(), cameras, frame_names: all_names[range].to_vec(), silhouettes, source, images, ground_truth })
     }
 
     pub fn num_frames(&self) -> usize {
@@ -246,7 +364,7 @@ mod tests {
         for n in ["10.png", "9.png", "frame_100.png", ".DS_Store"] {
             std::fs::write(d.path().join(n), b"").unwrap();
         }
-        let stems: Vec<String> = list_frames(d.path()).unwrap().into_iter().map(|(s, _)| s).collect();
+        let stems: Vec<String> = list_frames(d.path(), &MASK_FILES).unwrap().into_iter().map(|(s, _)| s).collect();
         assert_eq!(stems, ["9", "10", "frame_100"]);
     }
 }

@@ -77,6 +77,8 @@ mod tests {
             cameras: cams.clone(),
             frame_names: vec!["0".into()],
             silhouettes: vec![observed],
+            source: crate::capture::Source::Masks,
+            images: None,
             ground_truth: None,
         };
         let cfg = PsoConfig { passes: 1, first_passes: 1, ..PsoConfig::default() };

@@ -37,5 +37,6 @@ pub mod eval;
 pub mod export;
 pub mod fit;
 pub mod overlay;
+pub mod segment;
 pub mod synth;
 pub mod track;

@@ -31,6 +31,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         body: None,
         levels: None,
         seed: a.pso.seed,
+        images: false,
     };
     super::synth::run(synth)?;
     let run = a.out.join("run");

@@ -1,10 +1,12 @@
 //! Subcommands of the binary. Each one is a thin layer over the library.
 
 mod bench;
+mod capture_args;
 mod demo;
 mod eval;
 mod export;
 mod fit_body;
+mod segment;
 mod synth;
 mod track;
 
@@ -13,7 +15,7 @@ use clap::{Parser, Subcommand};
 #[derive(Parser)]
 #[command(name = "vk-posetrack", version = concat!(env!("CARGO_PKG_VERSION"), " (", env!("VK_POSETRACK_COMMIT"), ")"), about = "Markerless multi-view human-body tracking by hierarchical PSO", long_about = None)]
 #[command(
-    after_help = "Examples:\n  vk-posetrack demo\n  vk-posetrack synth --motion builtin --out cap\n  vk-posetrack track cap --out run\n  vk-posetrack track cap --out run-cpu --backend cpu\n  vk-posetrack track cap --out run2 --cameras cam_01,cam_03,cam_05 --overlays\n  vk-posetrack eval run --capture cap\n  vk-posetrack export run --fps 30 --force\n  vk-posetrack fit-body cap --out cap/body.toml\n  vk-posetrack bench cap --particles 100\n  vk-posetrack devices"
+    after_help = "Examples:\n  vk-posetrack demo\n  vk-posetrack synth --motion builtin --out cap --images\n  vk-posetrack segment cap --out cap-masks\n  vk-posetrack track cap --out run-img --silhouettes images\n  vk-posetrack track cap --out run\n  vk-posetrack track cap --out run-cpu --backend cpu\n  vk-posetrack track cap --out run2 --cameras cam_01,cam_03,cam_05 --overlays\n  vk-posetrack eval run --capture cap\n  vk-posetrack export run --fps 30 --force\n  vk-posetrack fit-body cap --out cap/body.toml\n  vk-posetrack bench cap --particles 100\n  vk-posetrack devices"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -32,6 +34,8 @@ enum Command {
     Demo(demo::Args),
     /// Time per stage, per iteration and per frame on a capture, CPU and Vulkan in one run
     Bench(bench::Args),
+    /// Segment a capture's images against its background plates and write the masks
+    Segment(segment::Args),
     /// Fit the subject's height to the first frames' silhouettes and write a body file
     FitBody(fit_body::Args),
     /// Write a run's motion as BVH, CSV and TRC (track does this too)
@@ -49,6 +53,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Bench(a) => bench::run(a),
         Command::Export(a) => export::run(a),
         Command::FitBody(a) => fit_body::run(a),
+        Command::Segment(a) => segment::run(a),
         Command::Devices => {
             for d in vk_posetrack::vulkan::list_devices()? {
                 println!("{d}");

@@ -29,6 +29,10 @@ pub struct Args {
     pub levels: Option<u32>,
     #[arg(long, default_value_t = 1)]
     pub seed: u32,
+    /// Also write camera images (images/, JPEG) over a textured studio, with a lighting change
+    /// and sensor noise, and 3 background plates per camera (background/)
+    #[arg(long)]
+    pub images: bool,
 }
 
 /// The studio rig: the paper's 10 cameras at 720x576 by default.
@@ -53,6 +57,7 @@ impl Args {
             frames: self.frames.clone(),
             noise: self.noise,
             seed: self.seed,
+            images: self.images,
             ..SynthConfig::default()
         };
         if let Some(b) = &self.body {

@@ -94,14 +94,11 @@ pub struct Args {
     /// Body file of the subject (default: the capture's body.toml if present, else the adult default)
     #[arg(long)]
     pub body: Option<PathBuf>,
-    /// Only these cameras of calibration.toml, by name (e.g. cam_01,cam_03)
-    #[arg(long, value_delimiter = ',')]
-    pub cameras: Option<Vec<String>>,
-    /// Units of the calibration's translations: m (Pose2Sim, anipose) or mm (FreeMoCap)
-    #[arg(long, default_value = "m")]
-    pub units: vk_posetrack::capture::Units,
-    /// Also write overlays/<camera>/<frame>.png: the observed silhouette, the model's over it and
-    /// the skeleton (as the paper's Fig. 1)
+    #[command(flatten)]
+    pub capture_args: super::capture_args::CaptureArgs,
+    /// Also write overlays/<camera>/<frame>.png: the model's silhouette and the skeleton over the
+    /// camera image (or over the observed silhouette where the capture has no images), as the
+    /// paper's Fig. 1
     #[arg(long)]
     pub overlays: bool,
     /// Frame rate written to the BVH and TRC (default: the capture's ground truth's, else 25)
@@ -192,9 +189,7 @@ pub fn body_for(capture: &Path, body: Option<&Path>) -> anyhow::Result<BodyDims>
 /// and whether existing outputs may be replaced.
 #[derive(Default)]
 pub struct RunOptions<'a> {
-    pub frames: Option<std::ops::Range<usize>>,
-    pub cameras: Option<Vec<String>>,
-    pub units: vk_posetrack::capture::Units,
+    pub load: vk_posetrack::capture::LoadOptions,
     pub fps: Option<f64>,
     pub body: Option<&'a Path>,
     pub force: bool,
@@ -202,7 +197,7 @@ pub struct RunOptions<'a> {
 }
 
 pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, engine: &EngineArgs, opts: RunOptions) -> anyhow::Result<TrackResult> {
-    let RunOptions { frames, cameras, units, fps, body, force, overlays } = opts;
+    let RunOptions { load, fps, body, force, overlays } = opts;
     if let Some(f) = fps {
         anyhow::ensure!(f.is_finite() && f > 0.0, "--fps {f}: must be a positive number");
     }
@@ -217,7 +212,7 @@ pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, engine: &EngineArgs,
         anyhow::bail!("{}: already exists (pass --force to replace it)", out.join("overlays").display());
     }
     let cfg = pso.config()?;
-    let capture = Capture::load_with(capture_dir, &vk_posetrack::capture::LoadOptions { frames, cameras, units })?;
+    let capture = Capture::load_with(capture_dir, &load)?;
     for w in vk_posetrack::capture::calibration_warnings(&capture.cameras) {
         eprintln!("warning: {}: {w}", capture_dir.join("calibration.toml").display());
     }
@@ -272,14 +267,7 @@ fn write_overlays(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &Trac
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let opts = RunOptions {
-        frames: a.frames,
-        cameras: a.cameras,
-        units: a.units,
-        fps: a.fps,
-        body: a.body.as_deref(),
-        force: a.force,
-        overlays: a.overlays,
-    };
+    let opts =
+        RunOptions { load: a.capture_args.options(a.frames), fps: a.fps, body: a.body.as_deref(), force: a.force, overlays: a.overlays };
     track(&a.capture, &a.out, &a.pso, &a.engine, opts).map(|_| ())
 }

@@ -3,6 +3,7 @@
 //! than the tracker uses, plus optional silhouette noise, and the ground truth.
 
 pub mod bvh;
+pub mod images;
 pub mod noise;
 pub mod retarget;
 
@@ -58,6 +59,9 @@ pub struct SynthConfig {
     pub levels: u32,
     pub body: BodyDims,
     pub seed: u32,
+    /// Also write camera images (`images/<camera>/<frame>.jpg`) and background plates
+    /// (`background/<camera>/plate_<k>.jpg`), see [`images`].
+    pub images: bool,
 }
 
 impl Default for SynthConfig {
@@ -73,6 +77,7 @@ impl Default for SynthConfig {
             levels: DEFAULT_LEVELS + 1,
             body: BodyDims::default(),
             seed: 1,
+            images: false,
         }
     }
 }
@@ -143,26 +148,48 @@ pub fn write_capture(cfg: &SynthConfig, out: &Path, mut progress: impl FnMut(usi
 
 fn write_into(cfg: &SynthConfig, poses: &[Pose], cams: &[Camera], dir: &Path, progress: &mut impl FnMut(usize, usize)) -> Result<()> {
     let mkdir = |p: &Path| std::fs::create_dir_all(p).map_err(|e| Error::io(p, e));
+    let write = |p: &Path, bytes: &[u8]| std::fs::write(p, bytes).map_err(|e| Error::io(p, e));
     mkdir(dir)?;
     calibration::save(&dir.join("calibration.toml"), cams)?;
     let model = BodyModel::new(cfg.body, cfg.levels);
     let skel = model.skeleton.clone();
     let render = CpuBackend::new(model, cams, PsoConfig::default());
-    for c in cams {
+    let studios: Vec<Vec<[f32; 3]>> =
+        if cfg.images { (0..cams.len()).map(|v| images::studio(v, cfg.width, cfg.height)).collect() } else { vec![] };
+    for (v, c) in cams.iter().enumerate() {
         mkdir(&dir.join("silhouettes").join(&c.name))?;
+        if cfg.images {
+            mkdir(&dir.join("images").join(&c.name))?;
+            let pdir = dir.join("background").join(&c.name);
+            mkdir(&pdir)?;
+            for k in 0..images::PLATES {
+                let img = images::plate(
+                    &studios[v],
+                    cfg.width,
+                    cfg.height,
+                    crate::pso::rng::stream_seed(cfg.seed, u32::MAX, 1001, v as u32, k as u32),
+                );
+                write(&pdir.join(format!("plate_{k}.jpg")), &images::jpeg_bytes(&img))?;
+            }
+        }
     }
     let mut truth = GroundTruth { fps: cfg.fps, joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(), frames: Vec::new() };
     for (f, pose) in poses.iter().enumerate() {
         let name = format!("{f:06}");
+        let joints = skel.joints(pose);
         for (v, (mut mask, cam)) in render.render(pose).into_iter().zip(cams).enumerate() {
+            if cfg.images {
+                let seed = crate::pso::rng::stream_seed(cfg.seed, f as u32, 1001, v as u32, 0);
+                let img = images::render(&studios[v], cam, &mask, &joints, images::Light::at(f), seed);
+                write(&dir.join("images").join(&cam.name).join(format!("{name}.jpg")), &images::jpeg_bytes(&img))?;
+            }
             noise::boundary_noise(&mut mask, cfg.noise, crate::pso::rng::stream_seed(cfg.seed, f as u32, 1000, v as u32, 0));
             if mask.count() == 0 {
                 return Err(Error::Usage(format!("frame {f}: the subject is outside camera {}; choose other frames", cam.name)));
             }
-            let path = dir.join("silhouettes").join(&cam.name).join(format!("{name}.png"));
-            std::fs::write(&path, mask.to_png_bytes()).map_err(|e| Error::io(&path, e))?;
+            write(&dir.join("silhouettes").join(&cam.name).join(format!("{name}.png")), &mask.to_png_bytes())?;
         }
-        truth.frames.push(TruthFrame { frame: name, pose: *pose, joints: skel.joints(pose).iter().map(|j| j.to_array()).collect() });
+        truth.frames.push(TruthFrame { frame: name, pose: *pose, joints: joints.iter().map(|j| j.to_array()).collect() });
         progress(f + 1, poses.len());
     }
     let gt = serde_json::to_vec_pretty(&truth).expect("ground truth serialises");

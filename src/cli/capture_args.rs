@@ -1,0 +1,72 @@
+//! The options that say how to read a capture, shared by every subcommand that loads one.
+
+use vk_posetrack::capture::{LoadOptions, Source, Units};
+use vk_posetrack::segment::SegmentConfig;
+
+#[derive(clap::Args, Clone)]
+pub struct CaptureArgs {
+    #[command(flatten)]
+    pub cams: CameraArgs,
+    /// Silhouettes from: masks (silhouettes/), images (images/, segmented against the plates in
+    /// background/), or auto (the masks where the capture has them)
+    #[arg(long, default_value = "auto")]
+    pub silhouettes: Source,
+    #[command(flatten)]
+    pub seg: SegmentArgs,
+}
+
+/// Which cameras, and the units of their calibration.
+#[derive(clap::Args, Clone)]
+pub struct CameraArgs {
+    /// Only these cameras of the calibration, by name (e.g. cam_01,cam_03)
+    #[arg(long, value_delimiter = ',')]
+    pub cameras: Option<Vec<String>>,
+    /// Units of the calibration's translations: m (Pose2Sim, anipose) or mm (FreeMoCap)
+    #[arg(long, default_value = "m")]
+    pub units: Units,
+}
+
+/// Thresholds of the background subtraction (see `vk-posetrack segment`).
+#[derive(clap::Args, Clone)]
+pub struct SegmentArgs {
+    /// Foreground: colour distance to the lit background above this (RGB, 8-bit units)
+    #[arg(long, default_value_t = SegmentConfig::default().threshold)]
+    pub seg_threshold: f32,
+    /// ... and above this many of the pixel's plate-to-plate spreads
+    #[arg(long, default_value_t = SegmentConfig::default().sigmas)]
+    pub seg_sigmas: f32,
+    /// Radius (px) of the opening that removes specks
+    #[arg(long, default_value_t = SegmentConfig::default().open)]
+    pub seg_open: u32,
+    /// Radius (px) of the closing that fills small holes
+    #[arg(long, default_value_t = SegmentConfig::default().close)]
+    pub seg_close: u32,
+    /// Drop blobs smaller than this share of the largest (0..1)
+    #[arg(long, default_value_t = SegmentConfig::default().min_component)]
+    pub seg_min_component: f32,
+}
+
+impl SegmentArgs {
+    pub fn config(&self) -> SegmentConfig {
+        SegmentConfig {
+            threshold: self.seg_threshold,
+            sigmas: self.seg_sigmas,
+            open: self.seg_open,
+            close: self.seg_close,
+            min_component: self.seg_min_component,
+        }
+    }
+}
+
+impl CaptureArgs {
+    /// The load options for `frames` of the capture.
+    pub fn options(&self, frames: Option<std::ops::Range<usize>>) -> LoadOptions {
+        LoadOptions {
+            frames,
+            cameras: self.cams.cameras.clone(),
+            units: self.cams.units,
+            source: self.silhouettes,
+            segment: self.seg.config(),
+        }
+    }
+}

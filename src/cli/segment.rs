@@ -1,0 +1,50 @@
+use std::path::PathBuf;
+use vk_posetrack::capture::{Capture, LoadOptions, Source};
+
+#[derive(clap::Args, Clone)]
+pub struct Args {
+    /// The capture: a calibration, images/<camera>/<frame>.(png|jpg) and background/<camera>/ plates
+    pub capture: PathBuf,
+    /// Folder for the masks, <camera>/<frame>.png [default: CAPTURE/silhouettes, which later runs
+    /// then read instead of segmenting again]
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Frame range, e.g. 0..10 (default: all)
+    #[arg(long, value_parser = super::parse_range)]
+    pub frames: Option<std::ops::Range<usize>>,
+    #[command(flatten)]
+    pub cams: super::capture_args::CameraArgs,
+    #[command(flatten)]
+    pub seg: super::capture_args::SegmentArgs,
+    /// Replace the masks of an earlier `segment` (masks it did not write are never replaced)
+    #[arg(long)]
+    pub force: bool,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let out = a.out.clone().unwrap_or_else(|| a.capture.join(vk_posetrack::capture::SILHOUETTES));
+    let seg = a.seg.config();
+    let opts = LoadOptions {
+        frames: a.frames.clone(),
+        cameras: a.cams.cameras.clone(),
+        units: a.cams.units,
+        source: Source::Images,
+        segment: seg,
+    };
+    let start = std::time::Instant::now();
+    let capture = Capture::load_with(&a.capture, &opts)?;
+    let secs = start.elapsed().as_secs_f64();
+    let settings = toml::to_string(&seg)?;
+    let n = vk_posetrack::segment::write::write_masks(&capture, &out, a.force, &settings)?;
+    let mean: f64 = capture.silhouettes.iter().flatten().map(|m| m.count() as f64 / (m.width * m.height) as f64).sum::<f64>() / n as f64;
+    println!(
+        "segmented {} frames x {} cameras in {:.2} s ({:.1} ms per image, loading included); foreground {:.1} % of the pixels on average -> {}",
+        capture.num_frames(),
+        capture.cameras.len(),
+        secs,
+        secs * 1000.0 / n as f64,
+        mean * 100.0,
+        out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,74 @@
+//! Connected components (8-neighbour) of a mask, and the filter that keeps the large ones: the
+//! subject, and a limb that segmentation cut off from it, but not blobs of noise.
+
+use crate::silhouette::Bitmask;
+
+/// Component label per pixel (0 = background, labels from 1) and each label's area.
+pub fn label(m: &Bitmask) -> (Vec<u32>, Vec<u64>) {
+    let (w, h) = (m.width as usize, m.height as usize);
+    let mut labels = vec![0u32; w * h];
+    let mut areas = vec![0u64]; // label 0
+    let mut stack = Vec::new();
+    for start in 0..w * h {
+        if labels[start] != 0 || !m.get((start % w) as u32, (start / w) as u32) {
+            continue;
+        }
+        let l = areas.len() as u32;
+        let mut area = 0;
+        labels[start] = l;
+        stack.push(start);
+        while let Some(i) = stack.pop() {
+            area += 1;
+            let (x, y) = ((i % w) as i64, (i / w) as i64);
+            for (dx, dy) in [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
+                let (nx, ny) = (x + dx, y + dy);
+                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                    continue;
+                }
+                let j = ny as usize * w + nx as usize;
+                if labels[j] == 0 && m.get(nx as u32, ny as u32) {
+                    labels[j] = l;
+                    stack.push(j);
+                }
+            }
+        }
+        areas.push(area);
+    }
+    (labels, areas)
+}
+
+/// The components whose area is at least `share` of the largest one's.
+pub fn keep_large(m: &Bitmask, share: f32) -> Bitmask {
+    let (labels, areas) = label(m);
+    let largest = areas.iter().copied().max().unwrap_or(0);
+    let keep: Vec<bool> = areas.iter().enumerate().map(|(l, &a)| l > 0 && a as f64 >= share as f64 * largest as f64).collect();
+    let mut out = Bitmask::new(m.width, m.height);
+    for (i, &l) in labels.iter().enumerate() {
+        if keep[l as usize] {
+            out.set(i as u32 % m.width, i as u32 / m.width);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn diagonal_pixels_join_and_small_blobs_go() {
+        let mut m = Bitmask::new(20, 10);
+        for y in 0..5 {
+            m.set_span(y, 0, 5); // 25 px
+        }
+        m.set(5, 5); // touches the block's corner: same component
+        m.set_span(8, 10, 13); // 3 px: a separate blob
+        m.set_span(9, 17, 20); // 3 px
+        let (_, areas) = label(&m);
+        assert_eq!(areas[1..], [26, 3, 3]);
+        let kept = keep_large(&m, 0.2);
+        assert_eq!(kept.count(), 26);
+        assert!(kept.get(5, 5) && !kept.get(10, 8));
+        assert_eq!(keep_large(&m, 0.0), m);
+    }
+}

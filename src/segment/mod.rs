@@ -1,0 +1,155 @@
+//! Silhouettes from camera images by background subtraction: a per-pixel colour model learnt from
+//! empty-studio plates ([`background`]), a colour distance after compensating a global change of
+//! lighting, then morphology ([`morph`]) and the largest connected components ([`components`]).
+//!
+//! It runs on the CPU, one view per thread: decoding the images costs more than segmenting them
+//! (BENCHMARKS.md, "Segmentation"), so a GPU pass would save little of a frame's load time.
+
+pub mod background;
+pub mod components;
+pub mod morph;
+pub mod write;
+
+pub use background::BackgroundModel;
+
+use crate::error::{Error, Result};
+use crate::silhouette::Bitmask;
+use image::RgbImage;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The thresholds of [`segment`], all tunable from the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SegmentConfig {
+    /// A pixel is foreground when its colour is further than this from the lit background
+    /// (Euclidean RGB distance, 0..441 on 8-bit channels) ...
+    pub threshold: f32,
+    /// ... and further than this many of the pixel's own plate-to-plate spreads (flicker, monitors).
+    pub sigmas: f32,
+    /// Radius (px) of the opening that removes specks of noise.
+    pub open: u32,
+    /// Radius (px) of the closing that fills small holes where the subject matches the background.
+    pub close: u32,
+    /// Connected components smaller than this share of the largest are dropped (0 keeps all, 1
+    /// keeps only the largest).
+    pub min_component: f32,
+}
+
+impl Default for SegmentConfig {
+    fn default() -> Self {
+        SegmentConfig { threshold: 28.0, sigmas: 4.0, open: 1, close: 2, min_component: 0.1 }
+    }
+}
+
+impl SegmentConfig {
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.threshold.is_finite() && self.threshold > 0.0) {
+            return Err(format!("segmentation threshold {} must be a positive number", self.threshold));
+        }
+        if !(self.sigmas.is_finite() && self.sigmas >= 0.0) {
+            return Err(format!("segmentation sigmas {} must be zero or more", self.sigmas));
+        }
+        if self.open > 16 || self.close > 16 {
+            return Err(format!("morphology radii {} and {} must be at most 16 px", self.open, self.close));
+        }
+        if !(0.0..=1.0).contains(&self.min_component) {
+            return Err(format!("min component share {} must be within 0..1", self.min_component));
+        }
+        Ok(())
+    }
+}
+
+/// The global gain of the lighting in `img` against the background: the median over pixels of
+/// the gain that maps the background's colour onto the image's. The subject covers well under
+/// half of a studio frame, so the median is the background's.
+pub fn lighting_gain(bg: &BackgroundModel, img: &RgbImage) -> f32 {
+    let mut ratios: Vec<f32> = Vec::with_capacity(bg.mean.len() / 16 + 1);
+    // Every 4th pixel of every 4th row: plenty for a median, a 16th of the work.
+    for y in (0..bg.height).step_by(4) {
+        for x in (0..bg.width).step_by(4) {
+            let m = bg.mean[(y * bg.width + x) as usize];
+            let mm = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];
+            if mm < 100.0 {
+                continue; // too dark to say anything about the gain
+            }
+            let p = img.get_pixel(x, y).0;
+            ratios.push((p[0] as f32 * m[0] + p[1] as f32 * m[1] + p[2] as f32 * m[2]) / mm);
+        }
+    }
+    if ratios.is_empty() {
+        return 1.0;
+    }
+    let mid = ratios.len() / 2;
+    *ratios.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1
+}
+
+/// The raw foreground: pixels whose colour differs from the background lit by [`lighting_gain`].
+pub fn difference(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig) -> Bitmask {
+    let g = lighting_gain(bg, img);
+    let mut out = Bitmask::new(bg.width, bg.height);
+    for y in 0..bg.height {
+        for x in 0..bg.width {
+            let i = (y * bg.width + x) as usize;
+            let (m, p) = (bg.mean[i], img.get_pixel(x, y).0);
+            let d2: f32 = (0..3).map(|c| (p[c] as f32 - g * m[c]).powi(2)).sum();
+            let t = cfg.threshold.max(cfg.sigmas * g * bg.spread[i]);
+            if d2 > t * t {
+                out.set(x, y);
+            }
+        }
+    }
+    out
+}
+
+/// The silhouette of one image: [`difference`], opened, closed, and cut to its large components.
+pub fn segment(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig) -> Bitmask {
+    let raw = difference(bg, img, cfg);
+    let cleaned = morph::close(&morph::open(&raw, cfg.open), cfg.close);
+    components::keep_large(&cleaned, cfg.min_component)
+}
+
+/// Reads a camera image or plate (PNG or JPEG, any pixel format) as 8-bit RGB, naming the file on
+/// failure.
+pub fn load_rgb(path: &Path) -> Result<RgbImage> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let format = image::guess_format(&bytes).map_err(|_| Error::invalid(path, "not a PNG or JPEG image"))?;
+    if !matches!(format, image::ImageFormat::Png | image::ImageFormat::Jpeg) {
+        return Err(Error::invalid(path, format!("a {format:?} image; images and plates must be PNG or JPEG")));
+    }
+    let img = image::load_from_memory_with_format(&bytes, format).map_err(|e| Error::invalid(path, format!("unreadable image: {e}")))?;
+    Ok(img.to_rgb8())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn flat(w: u32, h: u32, c: [u8; 3]) -> RgbImage {
+        RgbImage::from_pixel(w, h, image::Rgb(c))
+    }
+
+    #[test]
+    fn a_dimmed_frame_is_background_and_a_square_is_found() {
+        let plate = flat(64, 48, [120, 140, 100]);
+        let bg = BackgroundModel::from_plates(&[plate], Path::new("p")).unwrap();
+        // The lights dim by 20 %: without the gain every pixel would be 30+ units off.
+        let mut img = flat(64, 48, [96, 112, 80]);
+        for y in 10..30 {
+            for x in 20..40 {
+                img.put_pixel(x, y, image::Rgb([200, 40, 40]));
+            }
+        }
+        img.put_pixel(2, 2, image::Rgb([255, 255, 255])); // one speck
+        assert!((lighting_gain(&bg, &img) - 0.8).abs() < 0.01);
+        let m = segment(&bg, &img, &SegmentConfig::default());
+        assert_eq!(m.count(), 400);
+        assert!(m.get(20, 10) && m.get(39, 29) && !m.get(2, 2) && !m.get(19, 10));
+    }
+
+    #[test]
+    fn config_bounds() {
+        assert!(SegmentConfig::default().validate().is_ok());
+        assert!(SegmentConfig { threshold: f32::NAN, ..Default::default() }.validate().is_err());
+        assert!(SegmentConfig { min_component: 2.0, ..Default::default() }.validate().is_err());
+    }
+}

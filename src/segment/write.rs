@@ -1,0 +1,62 @@
+//! Writing segmented silhouettes as a capture's masks, so that a user can inspect (and touch up)
+//! them, and later runs read them instead of segmenting again.
+
+use crate::capture::Capture;
+use crate::error::{Error, Result};
+use std::path::Path;
+
+/// The file that marks a folder of masks as written by [`write_masks`]: only such a folder may be
+/// replaced; masks made by anyone else never are.
+pub const MARKER: &str = ".vk-posetrack-segment";
+
+/// Writes `out/<camera>/<frame>.png` for every silhouette of `capture`. The masks go into a
+/// temporary sibling folder that is renamed into place at the end, so a failure leaves nothing
+/// half-written. An existing `out` is replaced only with `replace` and only if it carries the
+/// [`MARKER`]. Returns the number of masks written.
+pub fn write_masks(capture: &Capture, out: &Path, replace: bool, settings: &str) -> Result<usize> {
+    if out.exists() {
+        if !out.join(MARKER).is_file() {
+            return Err(Error::invalid(
+                out,
+                "already exists and was not written by `segment`; it is never replaced (choose another --out)",
+            ));
+        }
+        if !replace {
+            return Err(Error::invalid(out, "already exists (an earlier `segment`; pass --force to replace it)"));
+        }
+    }
+    let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
+    let name = out.file_name().unwrap_or_default().to_string_lossy().into_owned();
+    let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));
+    let written = write_into(capture, &tmp, settings);
+    let result = written.and_then(|n| {
+        let old = parent.join(format!(".{name}.old-{}", std::process::id()));
+        if out.exists() {
+            std::fs::rename(out, &old).map_err(|e| Error::io(out, e))?;
+        }
+        std::fs::rename(&tmp, out).map_err(|e| Error::io(out, e))?;
+        let _ = std::fs::remove_dir_all(&old);
+        Ok(n)
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    result
+}
+
+fn write_into(capture: &Capture, dir: &Path, settings: &str) -> Result<usize> {
+    let mut n = 0;
+    for (v, cam) in capture.cameras.iter().enumerate() {
+        let cdir = dir.join(&cam.name);
+        std::fs::create_dir_all(&cdir).map_err(|e| Error::io(&cdir, e))?;
+        for (f, name) in capture.frame_names.iter().enumerate() {
+            let p = cdir.join(format!("{name}.png"));
+            std::fs::write(&p, capture.silhouettes[f][v].to_png_bytes()).map_err(|e| Error::io(&p, e))?;
+            n += 1;
+        }
+    }
+    let marker = dir.join(MARKER);
+    std::fs::write(&marker, settings).map_err(|e| Error::io(&marker, e))?;
+    Ok(n)
+}
