@@ -37,6 +37,7 @@ pub mod eval;
 pub mod export;
 pub mod fit;
 pub mod overlay;
+pub mod plot;
 pub mod segment;
 pub mod synth;
 pub mod track;

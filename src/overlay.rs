@@ -1,6 +1,7 @@
-//! Pictures of a tracked frame, as the paper's Fig. 1: per camera, the observed silhouette in grey,
-//! the model's silhouette over it (green where it overlaps, red where it spills outside), and the
-//! estimated skeleton projected in yellow.
+//! Pictures of a tracked frame, as the paper's Fig. 1: per camera, the camera image (or, for a
+//! capture of masks, the observed silhouette in grey), the model's silhouette over it (green where
+//! it overlaps the observed silhouette, red where it spills outside), and the estimated skeleton
+//! projected in yellow.
 
 use crate::body::skeleton::PARENT;
 use crate::camera::Camera;
@@ -25,19 +26,24 @@ fn line(img: &mut RgbImage, a: glam::Vec2, b: glam::Vec2, c: Rgb<u8>) {
 }
 
 /// One camera's overlay of a frame: `model` is the model's silhouette of the estimate in this
-/// view, `joints` the estimate's joints in metres.
-pub fn overlay(cam: &Camera, observed: &Bitmask, model: &Bitmask, joints: &[Vec3]) -> RgbImage {
-    let mut img = RgbImage::new(observed.width, observed.height);
+/// view, `joints` the estimate's joints in metres, `picture` the camera image if there is one (the
+/// model's silhouette is then blended over it at half strength).
+pub fn overlay(cam: &Camera, observed: &Bitmask, model: &Bitmask, joints: &[Vec3], picture: Option<&RgbImage>) -> RgbImage {
+    let mut img = picture.cloned().unwrap_or_else(|| RgbImage::new(observed.width, observed.height));
     for y in 0..observed.height {
         for x in 0..observed.width {
             let (o, m) = (observed.get(x, y), model.get(x, y));
             let c = match (o, m) {
                 (true, true) => OVERLAP,
                 (false, true) => SPILL,
-                (true, false) => OBSERVED,
-                (false, false) => continue,
+                (true, false) if picture.is_none() => OBSERVED,
+                _ => continue,
             };
-            img.put_pixel(x, y, c);
+            let p = img.get_pixel_mut(x, y);
+            *p = match picture {
+                Some(_) => Rgb(std::array::from_fn(|i| ((p.0[i] as u16 + c.0[i] as u16) / 2) as u8)),
+                None => c,
+            };
         }
     }
     let pr = cam.projector();

@@ -14,6 +14,12 @@ pub struct Args {
     /// Print one JSON object instead of tables
     #[arg(long)]
     pub json: bool,
+    /// Also draw error_per_joint.png and error_per_frame.png into this folder (as the paper's Fig. 3)
+    #[arg(long)]
+    pub plots: Option<PathBuf>,
+    /// Replace existing plots in --plots
+    #[arg(long)]
+    pub force: bool,
 }
 
 pub fn evaluate_paths(runs: &[PathBuf], capture: &Path) -> anyhow::Result<(Evaluation, bool)> {
@@ -35,6 +41,12 @@ pub fn evaluate_paths(runs: &[PathBuf], capture: &Path) -> anyhow::Result<(Evalu
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let (e, has_truth) = evaluate_paths(&a.runs, &a.capture)?;
+    if let Some(dir) = &a.plots {
+        anyhow::ensure!(has_truth, "--plots: {} has no ground_truth.json, so there is no error to plot", a.capture.display());
+        for p in vk_posetrack::plot::write_plots(&e, dir, a.force)? {
+            eprintln!("wrote {}", p.display());
+        }
+    }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&e)?);
     } else {

@@ -250,16 +250,21 @@ pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, engine: &EngineArgs,
     Ok(result)
 }
 
-/// overlays/<camera>/<frame>.png for every tracked frame (the model rendered on the CPU).
+/// overlays/<camera>/<frame>.png for every tracked frame (the model rendered on the CPU), over the
+/// camera images where the capture has them.
 fn write_overlays(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &TrackResult, dir: &Path) -> anyhow::Result<()> {
     let cpu = CpuBackend::new(model.clone(), &capture.cameras, cfg);
     for (f, fr) in r.frames.iter().enumerate() {
         let masks = cpu.render(&fr.pose);
         let joints: Vec<glam::Vec3> = fr.joints.iter().map(|j| glam::Vec3::from_array(*j)).collect();
-        for ((cam, obs), m) in capture.cameras.iter().zip(&capture.silhouettes[f]).zip(&masks) {
+        for (v, (cam, obs)) in capture.cameras.iter().zip(&capture.silhouettes[f]).enumerate() {
             let cdir = dir.join(&cam.name);
             std::fs::create_dir_all(&cdir).with_context(|| format!("{}: cannot create", cdir.display()))?;
-            let img = vk_posetrack::overlay::overlay(cam, obs, m, &joints);
+            let picture = match &capture.images {
+                Some(paths) => Some(vk_posetrack::segment::load_rgb(&paths[f][v])?),
+                None => None,
+            };
+            let img = vk_posetrack::overlay::overlay(cam, obs, &masks[v], &joints, picture.as_ref());
             vk_posetrack::error::write_atomic(&cdir.join(format!("{}.png", fr.frame)), &vk_posetrack::overlay::png_bytes(&img))?;
         }
     }
