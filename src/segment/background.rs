@@ -27,8 +27,8 @@ impl BackgroundModel {
         let mut mean = vec![[0.0f32; 3]; (w * h) as usize];
         for p in plates {
             for (m, px) in mean.iter_mut().zip(p.pixels()) {
-                for c in 0..3 {
-                    m[c] += px.0[c] as f32 / n;
+                for (m, &c) in m.iter_mut().zip(&px.0) {
+                    *m += c as f32 / n;
                 }
             }
         }
