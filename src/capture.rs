@@ -69,14 +69,18 @@ struct FileKind {
     what: &'static str,
 }
 
-const MASK_FILES: FileKind = FileKind { folder: SILHOUETTES, exts: &["png"], what: "silhouettes must be PNG masks named <frame>.png" };
+const MASK_FILES: FileKind =
+    FileKind { folder: SILHOUETTES, exts: &["png"], what: "not a PNG file (silhouettes must be PNG masks named <frame>.png)" };
 const IMAGE_FILES: FileKind = FileKind {
     folder: IMAGES,
     exts: &["png", "jpg", "jpeg"],
-    what: "camera images must be PNG or JPEG files named <frame>.png or <frame>.jpg",
+    what: "not a PNG or JPEG file (camera images must be named <frame>.png or <frame>.jpg)",
 };
-const PLATE_FILES: FileKind =
-    FileKind { folder: BACKGROUND, exts: &["png", "jpg", "jpeg"], what: "background plates must be PNG or JPEG files" };
+const PLATE_FILES: FileKind = FileKind {
+    folder: BACKGROUND,
+    exts: &["png", "jpg", "jpeg"],
+    what: "not a PNG or JPEG file (background plates must be PNG or JPEG images)",
+};
 
 /// Where a capture's silhouettes come from.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -116,7 +120,7 @@ fn list_frames(dir: &Path, kind: &FileKind) -> Result<Vec<(String, PathBuf)>> {
         }
         let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).unwrap_or_default();
         if !path.is_file() || !kind.exts.contains(&ext.as_str()) {
-            return Err(Error::invalid(&path, format!("unexpected file ({})", kind.what)));
+            return Err(Error::invalid(&path, kind.what));
         }
         let stem = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
         out.push((stem, path));
@@ -141,7 +145,7 @@ fn frame_table(root: &Path, cameras: &[Camera], kind: &FileKind) -> Result<(Vec<
         }
         let list = list_frames(&cdir, kind)?;
         if list.is_empty() {
-            return Err(Error::invalid(&cdir, format!("empty ({})", kind.what)));
+            return Err(Error::invalid(&cdir, format!("no files in this {} folder", kind.folder)));
         }
         let stems: Vec<String> = list.iter().map(|(s, _)| s.clone()).collect();
         match &names {

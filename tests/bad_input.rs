@@ -227,3 +227,92 @@ fn easymocap_calibration_instead_of_calibration_toml() {
     let o = run(&["track", cap.to_str().unwrap(), "--out", d.path().join("run2").to_str().unwrap(), "--backend", "cpu"]);
     assert_clean_failure(&o, &["extri.yml", "missing `T_cam_02` for camera `cam_02`"]);
 }
+
+/// Tracks `cap` from its images into a fresh folder and checks the failure left nothing behind.
+fn track_images_fails(cap: &Path, needles: &[&str]) {
+    let out = cap.parent().unwrap().join(format!("{}-run", cap.file_name().unwrap().to_string_lossy()));
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--silhouettes", "images", "--backend", "cpu"]);
+    assert_clean_failure(&o, needles);
+    assert!(!out.join("poses.json").exists(), "partial output written");
+}
+
+#[test]
+fn unreadable_images_and_bad_plates() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = image_capture(d.path(), "c");
+    let good = std::fs::read(cap.join("images/cam_01/000000.jpg")).unwrap();
+    std::fs::write(cap.join("images/cam_01/000000.jpg"), b"not an image at all").unwrap();
+    track_images_fails(&cap, &["images/cam_01/000000.jpg", "not a PNG or JPEG image"]);
+    std::fs::write(cap.join("images/cam_01/000000.jpg"), &good[..good.len() / 3]).unwrap();
+    track_images_fails(&cap, &["images/cam_01/000000.jpg", "unreadable image"]);
+    std::fs::write(cap.join("images/cam_01/000000.jpg"), &good).unwrap();
+    std::fs::write(cap.join("images/cam_02/notes.txt"), b"hello").unwrap();
+    track_images_fails(&cap, &["images/cam_02/notes.txt", "not a PNG or JPEG file"]);
+    std::fs::remove_file(cap.join("images/cam_02/notes.txt")).unwrap();
+
+    // A plate of another size than the camera's.
+    let small = image::RgbImage::new(50, 40);
+    small.save(cap.join("background/cam_02/plate_9.png")).unwrap();
+    track_images_fails(&cap, &["background/cam_02/plate_9.png", "50x40", "240x192"]);
+    std::fs::remove_file(cap.join("background/cam_02/plate_9.png")).unwrap();
+    // A camera without plates.
+    std::fs::remove_dir_all(cap.join("background/cam_03")).unwrap();
+    track_images_fails(&cap, &["background/cam_03", "no background plates"]);
+    // segment says the same, and writes nothing.
+    let out = d.path().join("masks");
+    let o = run(&["segment", cap.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_clean_failure(&o, &["background/cam_03", "no background plates"]);
+    assert!(!out.exists());
+}
+
+#[test]
+fn images_without_a_subject_and_bad_thresholds() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = image_capture(d.path(), "c");
+    // The first plate as the frame: nothing differs from the background.
+    std::fs::copy(cap.join("background/cam_01/plate_0.jpg"), cap.join("images/cam_01/000001.jpg")).unwrap();
+    track_images_fails(&cap, &["images/cam_01/000001.jpg", "segmentation found no foreground"]);
+    let o = run(&["segment", cap.to_str().unwrap(), "--out", d.path().join("m").to_str().unwrap(), "--seg-min-component", "3"]);
+    assert_clean_failure(&o, &["min component share 3 must be within 0..1"]);
+    // Neither masks nor images.
+    std::fs::remove_dir_all(cap.join("silhouettes")).unwrap();
+    std::fs::remove_dir_all(cap.join("images")).unwrap();
+    track_fails(&cap, &["neither silhouettes/ (masks) nor images/"]);
+}
+
+#[test]
+fn calibration_with_nan_a_singular_matrix_or_millimetres_read_as_metres() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "c");
+    let p = cap.join("calibration.toml");
+    let text = std::fs::read_to_string(&p).unwrap();
+    let cams = vk_posetrack::camera::calibration::parse(&text, &p).unwrap();
+    // The second camera's translation becomes NaN (TOML's `nan`).
+    let mut seen = 0;
+    let nan: Vec<String> = text
+        .lines()
+        .map(|l| {
+            seen += l.starts_with("translation") as u32;
+            if l.starts_with("translation") && seen == 2 {
+                "translation = [nan, 0.0, 4.0]".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    std::fs::write(&p, nan.join("\n")).unwrap();
+    track_fails(&cap, &["calibration.toml", "camera [cam_02]", "`translation` must be 3 numbers"]);
+    // A camera matrix with fx = 0 (singular) is refused.
+    let fx = cams[0].matrix[0][0];
+    std::fs::write(&p, text.replacen(&format!("[{fx:?}, "), "[0.0, ", 1)).unwrap();
+    track_fails(&cap, &["calibration.toml", "camera [cam_01]", "fx, fy > 0"]);
+    // Millimetres read as metres: the rig is kilometres wide and the subject would be a giant.
+    let mm: Vec<_> =
+        cams.iter().map(|c| vk_posetrack::camera::Camera { translation: c.translation.map(|x| x * 1000.0), ..c.clone() }).collect();
+    vk_posetrack::camera::calibration::save(&p, &mm).unwrap();
+    let out = d.path().join("run");
+    let o =
+        run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--frames", "0..1", "--particles", "2"]);
+    assert!(stderr(&o).contains("calibration.toml: the cameras are") && stderr(&o).contains("(--units mm)?"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"));
+}

@@ -122,8 +122,12 @@ pub fn load(dir: &Path, mut size_of: impl FnMut(&str) -> Result<(u32, u32)>) -> 
         } else {
             let m = get(&extri, &ep, format!("Rot_{name}"), 9)?;
             let rot = glam::DMat3::from_cols_array(&[m[0], m[3], m[6], m[1], m[4], m[7], m[2], m[5], m[8]]);
-            if (rot.determinant() - 1.0).abs() > 1e-3 {
-                return Err(Error::invalid(&ep, format!("`Rot_{name}` is not a rotation (determinant {:.3})", rot.determinant())));
+            let off = (rot.transpose() * rot - glam::DMat3::IDENTITY).to_cols_array().iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            if !(off < 1e-3 && rot.determinant() > 0.0) {
+                return Err(Error::invalid(
+                    &ep,
+                    format!("`Rot_{name}` is not a rotation (singular or not orthonormal: determinant {:.3})", rot.determinant()),
+                ));
             }
             super::matrix_to_rodrigues(rot)
         };
@@ -204,6 +208,13 @@ mod tests {
             let (a, b) = (c.projector().project(p).unwrap(), want.projector().project(p).unwrap());
             assert!((a - b).length() < 1e-3, "{}: {a} vs {b}", c.name);
         }
+        // A singular "rotation" (a row of zeros) is refused, naming the matrix.
+        let singular = extri.replacen(&format!("data: [ {}", vals[..3].join(", ")), "data: [ 0e0, 0e0, 0e0", 1);
+        assert_ne!(singular, extri);
+        std::fs::write(d.path().join("extri.yml"), &singular).unwrap();
+        let e = load(d.path(), |_| Ok((240, 192))).unwrap_err().to_string();
+        assert!(e.contains("extri.yml") && e.contains("`Rot_cam_01` is not a rotation") && e.contains("determinant 0.000"), "{e}");
+        std::fs::write(d.path().join("extri.yml"), &extri).unwrap();
         // A matrix of the wrong size is named, with its file and line.
         std::fs::write(d.path().join("intri.yml"), intri.replacen("   rows: 3\n   cols: 3", "   rows: 3\n   cols: 4", 1)).unwrap();
         let e = load(d.path(), |_| Ok((240, 192))).unwrap_err().to_string();

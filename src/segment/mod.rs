@@ -116,6 +116,13 @@ pub fn load_rgb(path: &Path) -> Result<RgbImage> {
     if !matches!(format, image::ImageFormat::Png | image::ImageFormat::Jpeg) {
         return Err(Error::invalid(path, format!("a {format:?} image; images and plates must be PNG or JPEG")));
     }
+    // The JPEG decoder fills a cut-off file with grey rather than fail, so check for the
+    // end-of-image marker (after any padding) first.
+    if format == image::ImageFormat::Jpeg
+        && !bytes.iter().rposition(|&b| b != 0).is_some_and(|i| i >= 1 && bytes[i - 1..=i] == [0xFF, 0xD9])
+    {
+        return Err(Error::invalid(path, "unreadable image: a truncated JPEG (no end-of-image marker)"));
+    }
     let img = image::load_from_memory_with_format(&bytes, format).map_err(|e| Error::invalid(path, format!("unreadable image: {e}")))?;
     Ok(img.to_rgb8())
 }

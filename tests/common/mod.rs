@@ -28,6 +28,28 @@ pub fn small_capture(dir: &Path, name: &str) -> PathBuf {
     out
 }
 
+/// A capture of 3 cameras at 240x192, 2 frames, with camera images and background plates as well
+/// as masks.
+pub fn image_capture(dir: &Path, name: &str) -> PathBuf {
+    let out = dir.join(name);
+    let o = run(&[
+        "synth",
+        "--out",
+        out.to_str().unwrap(),
+        "--cameras",
+        "3",
+        "--width",
+        "240",
+        "--height",
+        "192",
+        "--frames",
+        "0..2",
+        "--images",
+    ]);
+    assert!(o.status.success(), "synth failed: {}", stderr(&o));
+    out
+}
+
 /// Asserts a clean failure: non-zero exit, no panic, and every `needle` in the message.
 pub fn assert_clean_failure(o: &Output, needles: &[&str]) {
     let e = stderr(o);
