@@ -176,8 +176,8 @@ fn check_size(path: &Path, (w, h): (u32, u32), cam: &Camera) -> Result<()> {
     Ok(())
 }
 
-/// The background model of one camera, from its plates in `background/<camera>/`.
-fn background_model(dir: &Path, cam: &Camera) -> Result<BackgroundModel> {
+/// The background model of one camera, from its plates in `background/<camera>/` of capture `dir`.
+pub fn background_model(dir: &Path, cam: &Camera) -> Result<BackgroundModel> {
     let pdir = dir.join(BACKGROUND).join(&cam.name);
     if !pdir.is_dir() {
         return Err(Error::invalid(

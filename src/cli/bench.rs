@@ -41,6 +41,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     use super::track::BackendKind;
     let cfg = a.pso.config()?;
     let capture = Capture::load(&a.capture, None)?;
+    let seg = vk_posetrack::bench::bench_segment(&capture, &vk_posetrack::segment::SegmentConfig::default(), a.reps)?;
     let dims = super::track::body_for(&a.capture, None)?;
     let model = BodyModel::new(dims, a.pso.levels);
     let cpu = if a.backends.contains(&BackendKind::Cpu) {
@@ -67,7 +68,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         println!(
             "{}",
             serde_json::to_string_pretty(
-                &serde_json::json!({ "commit": vk_posetrack::COMMIT, "cpu": cpu, "vulkan": gpu, "levels": levels })
+                &serde_json::json!({ "commit": vk_posetrack::COMMIT, "cpu": cpu, "vulkan": gpu, "levels": levels, "segment": seg })
             )?
         );
     } else {
@@ -77,6 +78,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         if let Some(g) = &gpu {
             print!("{}", vk_posetrack::bench::report_vulkan(g));
+        }
+        if let Some(s) = &seg {
+            print!("{}", vk_posetrack::bench::report_segment(s));
         }
         if let (Some(c), Some(g)) = (&cpu, &gpu) {
             println!("vulkan / cpu, pose-view evaluations per second: {:.2}", g.pose_views_per_s / c.pose_views_per_s);

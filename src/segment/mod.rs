@@ -2,8 +2,10 @@
 //! empty-studio plates ([`background`]), a colour distance after compensating a global change of
 //! lighting, then morphology ([`morph`]) and the largest connected components ([`components`]).
 //!
-//! It runs on the CPU, one view per thread: decoding the images costs more than segmenting them
-//! (BENCHMARKS.md, "Segmentation"), so a GPU pass would save little of a frame's load time.
+//! It runs on the CPU, one view per thread. On a 720x576 image it costs about twice the image's
+//! decoding, some 10 ms on one core (BENCHMARKS.md, "Segmentation"), so a frame of 10 views is a
+//! few ms on a GPU machine's 16 cores against about 100 ms of tracking: a GPU pass would save
+//! little, and the images would still be decoded on the CPU.
 
 pub mod background;
 pub mod components;
@@ -87,14 +89,15 @@ pub fn lighting_gain(bg: &BackgroundModel, img: &RgbImage) -> f32 {
 pub fn difference(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig) -> Bitmask {
     let g = lighting_gain(bg, img);
     let mut out = Bitmask::new(bg.width, bg.height);
-    for y in 0..bg.height {
-        for x in 0..bg.width {
-            let i = (y * bg.width + x) as usize;
-            let (m, p) = (bg.mean[i], img.get_pixel(x, y).0);
-            let d2: f32 = (0..3).map(|c| (p[c] as f32 - g * m[c]).powi(2)).sum();
-            let t = cfg.threshold.max(cfg.sigmas * g * bg.spread[i]);
-            if d2 > t * t {
-                out.set(x, y);
+    let w = bg.width as usize;
+    let rows = img.as_raw().chunks_exact(3 * w).zip(bg.mean.chunks_exact(w)).zip(bg.spread.chunks_exact(w));
+    for (y, ((px, mean), spread)) in rows.enumerate() {
+        let words = &mut out.words[y * out.stride as usize..(y + 1) * out.stride as usize];
+        for (x, ((p, m), &sd)) in px.chunks_exact(3).zip(mean).zip(spread).enumerate() {
+            let d = [p[0] as f32 - g * m[0], p[1] as f32 - g * m[1], p[2] as f32 - g * m[2]];
+            let t = cfg.threshold.max(cfg.sigmas * g * sd);
+            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > t * t {
+                words[x / 32] |= 1 << (x % 32);
             }
         }
     }

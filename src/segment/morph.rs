@@ -1,47 +1,47 @@
 //! Binary morphology with a square structuring element, separable into a pass along rows and one
-//! along columns, each a sliding count over a window. Pixels outside the image are ignored (not
-//! counted as background), so a subject cut by the image border is not eaten from the border.
+//! along columns, both on the packed words (32 pixels at a time). Pixels outside the image are
+//! ignored (not counted as background), so a subject cut by the image border is not eaten from the
+//! border.
 
 use crate::silhouette::Bitmask;
 
-/// One separable pass: a pixel is set when the count of set pixels in its window (clipped to the
-/// image) is at least 1 (`all = false`, dilation) or equals the window's size (`all`, erosion).
-fn pass(src: &[u8], w: usize, h: usize, r: usize, horizontal: bool, all: bool) -> Vec<u8> {
-    let mut out = vec![0u8; src.len()];
-    let (len, lines) = if horizontal { (w, h) } else { (h, w) };
-    let at = |line: usize, i: usize| if horizontal { line * w + i } else { i * w + line };
-    for line in 0..lines {
-        let mut count = 0usize;
-        // Window [i - r, i + r]: add the entering pixel, drop the leaving one.
-        for i in 0..r.min(len) {
-            count += src[at(line, i)] as usize;
-        }
-        for i in 0..len {
-            if i + r < len {
-                count += src[at(line, i + r)] as usize;
-            }
-            if i > r {
-                count -= src[at(line, i - r - 1)] as usize;
-            }
-            let size = (i + r).min(len - 1) + 1 - i.saturating_sub(r);
-            out[at(line, i)] = if all { (count == size) as u8 } else { (count > 0) as u8 };
-        }
-    }
-    out
-}
-
+/// Erosion (`all`: every pixel of the window set) or dilation (any pixel set) with radius `r`.
 fn apply(m: &Bitmask, r: u32, all: bool) -> Bitmask {
     if r == 0 {
         return m.clone();
     }
-    let (w, h) = (m.width as usize, m.height as usize);
-    let px: Vec<u8> = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).map(|(x, y)| m.get(x as u32, y as u32) as u8).collect();
-    let rows = pass(&px, w, h, r as usize, true, all);
-    let both = pass(&rows, w, h, r as usize, false, all);
+    assert!(r < 32, "radius below a word's width");
+    let (stride, height) = (m.stride as usize, m.height as usize);
+    // Outside the image a pixel is neutral: set for the AND of erosion, clear for the OR of dilation.
+    let neutral = if all { !0u32 } else { 0 };
+    let last = if m.width % 32 == 0 { !0u32 } else { (1u32 << (m.width % 32)) - 1 };
+    let op = |a: u32, b: u32| if all { a & b } else { a | b };
+    let mut rows = vec![0u32; m.words.len()];
+    for y in 0..height {
+        let row = &m.words[y * stride..(y + 1) * stride];
+        let word = |i: isize| -> u32 {
+            match i {
+                i if i < 0 || i >= stride as isize => neutral,
+                i if i == stride as isize - 1 => (row[i as usize] & last) | (neutral & !last),
+                i => row[i as usize],
+            }
+        };
+        for i in 0..stride as isize {
+            let mut acc = word(i);
+            for s in 1..=r {
+                // Bit x of a word is pixel x: `>> s` brings pixel x + s to x, `<< s` pixel x - s.
+                acc = op(acc, (word(i) >> s) | (word(i + 1) << (32 - s)));
+                acc = op(acc, (word(i) << s) | (word(i - 1) >> (32 - s)));
+            }
+            rows[y * stride + i as usize] = acc;
+        }
+    }
     let mut out = Bitmask::new(m.width, m.height);
-    for (i, &v) in both.iter().enumerate() {
-        if v != 0 {
-            out.set((i % w) as u32, (i / w) as u32);
+    for y in 0..height {
+        let (y0, y1) = (y.saturating_sub(r as usize), (y + r as usize).min(height - 1));
+        for i in 0..stride {
+            let v = (y0..=y1).fold(neutral, |acc, yy| op(acc, rows[yy * stride + i]));
+            out.words[y * stride + i] = if i == stride - 1 { v & last } else { v };
         }
     }
     out
@@ -91,17 +91,20 @@ mod tests {
     #[test]
     fn matches_the_definition() {
         let mut rng = rand_mt::Mt19937GenRand32::new(7);
-        let mut m = Bitmask::new(37, 23);
-        for y in 0..23 {
-            for x in 0..37 {
-                if rng.next_u32() % 3 != 0 {
-                    m.set(x, y);
+        // Widths within one word, across words, and a whole number of words.
+        for (w, h) in [(37, 23), (70, 19), (64, 9), (5, 4)] {
+            let mut m = Bitmask::new(w, h);
+            for y in 0..h {
+                for x in 0..w {
+                    if rng.next_u32() % 3 != 0 {
+                        m.set(x, y);
+                    }
                 }
             }
-        }
-        for r in [1, 2, 4] {
-            assert_eq!(erode(&m, r), naive(&m, r as i64, true), "erode {r}");
-            assert_eq!(dilate(&m, r), naive(&m, r as i64, false), "dilate {r}");
+            for r in [1, 2, 4, 16] {
+                assert_eq!(erode(&m, r), naive(&m, r as i64, true), "erode {r}, {w}x{h}");
+                assert_eq!(dilate(&m, r), naive(&m, r as i64, false), "dilate {r}, {w}x{h}");
+            }
         }
     }
 
