@@ -1,8 +1,9 @@
 use std::path::PathBuf;
+use vk_posetrack::capture::{LoadOptions, Source};
 
 #[derive(clap::Args, Clone)]
 pub struct Args {
-    /// Folder for the capture (OUT/capture) and the run (OUT/run); must not exist
+    /// Folder for the capture (OUT/capture), the run (OUT/run, with overlays) and the plots (OUT/plots); must not exist
     #[arg(long, default_value = "demo")]
     pub out: PathBuf,
     #[command(flatten)]
@@ -14,6 +15,9 @@ pub struct Args {
     pub engine: super::track::EngineArgs,
     #[command(flatten)]
     pub pso: super::track::PsoArgs,
+    /// Track the rendered masks instead of segmenting the camera images
+    #[arg(long)]
+    pub masks: bool,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
@@ -31,14 +35,22 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         body: None,
         levels: None,
         seed: a.pso.seed,
-        images: false,
+        images: true,
     };
     super::synth::run(synth)?;
     let run = a.out.join("run");
     let mut engine = a.engine.clone();
     engine.backend.get_or_insert(super::track::BackendKind::Auto);
-    super::track::track(&capture, &run, &a.pso, &engine, Default::default())?;
-    let (e, _) = super::eval::evaluate_paths(&[run], &capture)?;
+    let source = if a.masks { Source::Masks } else { Source::Images };
+    let opts = super::track::RunOptions { load: LoadOptions { source, ..LoadOptions::default() }, overlays: true, ..Default::default() };
+    super::track::track(&capture, &run, &a.pso, &engine, opts)?;
+    let (e, _) = super::eval::evaluate_paths(&[run.clone()], &capture)?;
     print!("{}", vk_posetrack::eval::report(&e, true));
+    let plots = vk_posetrack::plot::write_plots(&e, &a.out.join("plots"), false)?;
+    println!(
+        "pictures: {} (model and skeleton over each camera image), {}",
+        run.join("overlays").display(),
+        plots.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+    );
     Ok(())
 }

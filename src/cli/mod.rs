@@ -30,7 +30,7 @@ enum Command {
     Track(track::Args),
     /// Error per joint and per frame of one or more runs against a capture's ground truth
     Eval(eval::Args),
-    /// Synthesise a capture, track it and evaluate it, in one go
+    /// Synthesise a capture (camera images and plates), segment and track it, evaluate it, draw it
     Demo(demo::Args),
     /// Time per stage, per iteration and per frame on a capture, CPU and Vulkan in one run
     Bench(bench::Args),
