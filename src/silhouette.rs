@@ -64,6 +64,17 @@ impl Bitmask {
         self.words.iter().zip(&other.words).map(|(a, b)| (a & b).count_ones() as u64).sum()
     }
 
+    /// Intersection over union with another mask of the same size (1 for two empty masks).
+    pub fn iou(&self, other: &Bitmask) -> f64 {
+        let both = self.and_count(other);
+        let either = self.count() + other.count() - both;
+        if either == 0 {
+            1.0
+        } else {
+            both as f64 / either as f64
+        }
+    }
+
     /// Centroid of the set pixels (pixel centres), or `None` if empty.
     pub fn centroid(&self) -> Option<(f64, f64)> {
         let (mut sx, mut sy, mut n) = (0.0, 0.0, 0u64);
@@ -144,6 +155,11 @@ mod tests {
             assert_eq!(a, b, "{x0}..{x1}");
             assert_eq!(a.count(), (x1 - x0) as u64);
         }
+        // Pixels 0..10 against 5..20 of a row: 5 shared of 20.
+        let (mut a, mut b) = (Bitmask::new(70, 3), Bitmask::new(70, 3));
+        a.set_span(0, 0, 10);
+        b.set_span(0, 5, 20);
+        assert_eq!(a.iou(&b), 0.25);
     }
 
     #[test]

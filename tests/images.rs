@@ -69,6 +69,7 @@ fn segment_writes_masks_and_never_replaces_the_users() {
     let out = d.path().join("masks");
     let o = run(&["segment", c, "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("IoU with"), "the agreement with the capture's masks is reported");
     let mask = image::open(out.join("cam_02/000001.png")).unwrap().to_luma8();
     assert_eq!(mask.dimensions(), (240, 192));
     // The segmented mask agrees with the rendered one (itself roughened by a pixel of boundary

@@ -35,6 +35,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let capture = Capture::load_with(&a.capture, &opts)?;
     let secs = start.elapsed().as_secs_f64();
     let settings = toml::to_string(&seg)?;
+    // Against the capture's own masks, where it has them (a synthetic capture's rendered ones, or
+    // hand-made ones): how well the segmentation agrees.
+    let reference = a.capture.join(vk_posetrack::capture::SILHOUETTES);
+    let agreement = if reference.is_dir() && reference != out {
+        let masks = Capture::load_with(&a.capture, &LoadOptions { source: Source::Masks, ..opts.clone() })?;
+        let ious: Vec<f64> = capture.silhouettes.iter().flatten().zip(masks.silhouettes.iter().flatten()).map(|(s, m)| s.iou(m)).collect();
+        let min = ious.iter().copied().fold(1.0, f64::min);
+        Some(format!("IoU with {}: mean {:.3}, worst {:.3}", reference.display(), ious.iter().sum::<f64>() / ious.len() as f64, min))
+    } else {
+        None
+    };
     let n = vk_posetrack::segment::write::write_masks(&capture, &out, a.force, &settings)?;
     let mean: f64 = capture.silhouettes.iter().flatten().map(|m| m.count() as f64 / (m.width * m.height) as f64).sum::<f64>() / n as f64;
     println!(
@@ -46,5 +57,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         mean * 100.0,
         out.display()
     );
+    if let Some(line) = agreement {
+        println!("{line}");
+    }
     Ok(())
 }
