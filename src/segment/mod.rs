@@ -2,10 +2,10 @@
 //! empty-studio plates ([`background`]), a colour distance after compensating a global change of
 //! lighting, then morphology ([`morph`]) and the largest connected components ([`components`]).
 //!
-//! It runs on the CPU, one view per thread. On a 720x576 image it costs about twice the image's
-//! decoding, some 10 ms on one core (BENCHMARKS.md, "Segmentation"), so a frame of 10 views is a
-//! few ms on a GPU machine's 16 cores against about 100 ms of tracking: a GPU pass would save
-//! little, and the images would still be decoded on the CPU.
+//! It runs on the CPU, one view per thread. On a 720x576 image it costs about 1.4 times the
+//! image's decoding, some 4 ms on one core (BENCHMARKS.md, "Silhouettes from images"), so a frame
+//! of 10 views is a few ms on a GPU machine's 16 cores against about 100 ms of tracking: a GPU pass
+//! would save little, and the images would still be decoded on the CPU.
 
 pub mod background;
 pub mod components;
