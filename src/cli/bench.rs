@@ -7,6 +7,8 @@ pub struct Args {
     /// The capture to measure on (its first frames)
     pub capture: PathBuf,
     #[command(flatten)]
+    pub capture_args: super::capture_args::CaptureArgs,
+    #[command(flatten)]
     pub pso: super::track::PsoArgs,
     /// Vulkan device (index or part of the name)
     #[arg(long)]
@@ -40,7 +42,7 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<()> {
     use super::track::BackendKind;
     let cfg = a.pso.config()?;
-    let capture = Capture::load(&a.capture, None)?;
+    let capture = Capture::load_with(&a.capture, &a.capture_args.options(None))?;
     let seg = vk_posetrack::bench::bench_segment(&capture, &vk_posetrack::segment::SegmentConfig::default(), a.reps)?;
     let dims = super::track::body_for(&a.capture, None)?;
     let model = BodyModel::new(dims, a.pso.levels);

@@ -18,6 +18,8 @@ pub struct Args {
     #[command(flatten)]
     pub engine: super::track::EngineArgs,
     #[command(flatten)]
+    pub capture_args: super::capture_args::CaptureArgs,
+    #[command(flatten)]
     pub pso: super::track::PsoArgs,
     /// Replace an existing --out
     #[arg(long)]
@@ -27,7 +29,7 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<()> {
     anyhow::ensure!(a.force || !a.out.exists(), "{}: already exists (pass --force to replace it)", a.out.display());
     let cfg = a.pso.config()?;
-    let capture = Capture::load(&a.capture, Some(a.frames.clone()))?;
+    let capture = Capture::load_with(&a.capture, &a.capture_args.options(Some(a.frames.clone())))?;
     let base = match &a.body {
         Some(b) => vk_posetrack::body::BodyDims::load(b)?,
         None => vk_posetrack::body::BodyDims::default(),
