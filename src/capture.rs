@@ -229,6 +229,76 @@ pub struct LoadOptions {
     pub segment: SegmentConfig,
 }
 
+/// The cameras of a capture's calibration (`calibration.toml`, else EasyMocap's files), in the
+/// units and subset that `opts` asks for.
+fn load_cameras(dir: &Path, opts: &LoadOptions) -> Result<Vec<Camera>> {
+    let mut calib = dir.join("calibration.toml");
+    let mut cameras = if !calib.exists() && dir.join("intri.yml").exists() {
+        // EasyMocap's calibration has no image sizes: the silhouettes or images give them.
+        calib = dir.join("intri.yml");
+        let kind = if dir.join(SILHOUETTES).is_dir() { &MASK_FILES } else { &IMAGE_FILES };
+        crate::camera::easymocap::load(dir, |name| {
+            let cdir = dir.join(kind.folder).join(name);
+            let first = list_frames(&cdir, kind)?.into_iter().next().ok_or_else(|| {
+                Error::invalid(&cdir, format!("no {} (needed for the image size EasyMocap's calibration lacks)", kind.folder))
+            })?;
+            image::image_dimensions(&first.1).map_err(|e| Error::invalid(&first.1, format!("cannot read the image size: {e}")))
+        })?
+    } else {
+        calibration::load(&calib)?
+    };
+    if opts.units == Units::Mm {
+        for c in &mut cameras {
+            c.translation = c.translation.map(|t| t / 1000.0);
+        }
+    }
+    if let Some(want) = &opts.cameras {
+        let mut picked = Vec::with_capacity(want.len());
+        for name in want {
+            match cameras.iter().find(|c| &c.name == name) {
+                Some(c) => picked.push(c.clone()),
+                None => {
+                    let have: Vec<&str> = cameras.iter().map(|c| c.name.as_str()).collect();
+                    return Err(Error::invalid(&calib, format!("no camera `{name}` (it has {})", have.join(", "))));
+                }
+            }
+        }
+        if picked.is_empty() {
+            return Err(Error::Usage("--cameras: name at least one camera".into()));
+        }
+        cameras = picked;
+    }
+    Ok(cameras)
+}
+
+/// One view's silhouette: the mask at `path`, or with a background model `bg` the image at `path`
+/// segmented against it.
+fn load_view(path: &Path, cam: &Camera, bg: Option<&BackgroundModel>, cfg: &SegmentConfig) -> Result<Bitmask> {
+    let m = match bg {
+        None => {
+            let m = Bitmask::load_png(path)?;
+            check_size(path, (m.width, m.height), cam)?;
+            m
+        }
+        Some(bg) => {
+            let img = crate::segment::load_rgb(path)?;
+            check_size(path, img.dimensions(), cam)?;
+            let m = crate::segment::segment(bg, &img, cfg);
+            if m.count() == 0 {
+                return Err(Error::invalid(
+                    path,
+                    "segmentation found no foreground: the subject matches the background plates (check them, or lower --seg-threshold)",
+                ));
+            }
+            m
+        }
+    };
+    if m.count() == 0 {
+        return Err(Error::invalid(path, "empty silhouette (no foreground pixel): the fitness needs the subject in every view"));
+    }
+    Ok(m)
+}
+
 impl Capture {
     /// Loads and checks a capture directory. With `frames`, only that range of frame indices.
     pub fn load(dir: &Path, frames: Option<std::ops::Range<usize>>) -> Result<Capture> {
@@ -242,42 +312,7 @@ impl Capture {
         if !dir.is_dir() {
             return Err(Error::invalid(dir, "not a capture directory"));
         }
-        let mut calib = dir.join("calibration.toml");
-        let mut cameras = if !calib.exists() && dir.join("intri.yml").exists() {
-            // EasyMocap's calibration has no image sizes: the silhouettes or images give them.
-            calib = dir.join("intri.yml");
-            let kind = if dir.join(SILHOUETTES).is_dir() { &MASK_FILES } else { &IMAGE_FILES };
-            crate::camera::easymocap::load(dir, |name| {
-                let cdir = dir.join(kind.folder).join(name);
-                let first = list_frames(&cdir, kind)?.into_iter().next().ok_or_else(|| {
-                    Error::invalid(&cdir, format!("no {} (needed for the image size EasyMocap's calibration lacks)", kind.folder))
-                })?;
-                image::image_dimensions(&first.1).map_err(|e| Error::invalid(&first.1, format!("cannot read the image size: {e}")))
-            })?
-        } else {
-            calibration::load(&calib)?
-        };
-        if opts.units == Units::Mm {
-            for c in &mut cameras {
-                c.translation = c.translation.map(|t| t / 1000.0);
-            }
-        }
-        if let Some(want) = &opts.cameras {
-            let mut picked = Vec::with_capacity(want.len());
-            for name in want {
-                match cameras.iter().find(|c| &c.name == name) {
-                    Some(c) => picked.push(c.clone()),
-                    None => {
-                        let have: Vec<&str> = cameras.iter().map(|c| c.name.as_str()).collect();
-                        return Err(Error::invalid(&calib, format!("no camera `{name}` (it has {})", have.join(", "))));
-                    }
-                }
-            }
-            if picked.is_empty() {
-                return Err(Error::Usage("--cameras: name at least one camera".into()));
-            }
-            cameras = picked;
-        }
+        let cameras = load_cameras(dir, opts)?;
         let source = match opts.source {
             Source::Auto if dir.join(SILHOUETTES).is_dir() => Source::Masks,
             Source::Auto if dir.join(IMAGES).is_dir() => Source::Images,
@@ -306,29 +341,7 @@ impl Capture {
             let views = cameras
                 .par_iter()
                 .enumerate()
-                .map(|(v, cam)| {
-                    let path = &files[v][f];
-                    let m = if source == Source::Masks {
-                        let m = Bitmask::load_png(path)?;
-                        check_size(path, (m.width, m.height), cam)?;
-                        m
-                    } else {
-                        let img = crate::segment::load_rgb(path)?;
-                        check_size(path, img.dimensions(), cam)?;
-                        let m = crate::segment::segment(&backgrounds[v], &img, &opts.segment);
-                        if m.count() == 0 {
-                            return Err(Error::invalid(
-                                path,
-                                "segmentation found no foreground: the subject matches the background plates (check them, or lower --seg-threshold)",
-                            ));
-                        }
-                        m
-                    };
-                    if m.count() == 0 {
-                        return Err(Error::invalid(path, "empty silhouette (no foreground pixel): the fitness needs the subject in every view"));
-                    }
-                    Ok(m)
-                })
+                .map(|(v, cam)| load_view(&files[v][f], cam, backgrounds.get(v), &opts.segment))
                 .collect::<Result<Vec<_>>>()?;
             silhouettes.push(views);
         }

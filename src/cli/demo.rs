@@ -44,7 +44,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let source = if a.masks { Source::Masks } else { Source::Images };
     let opts = super::track::RunOptions { load: LoadOptions { source, ..LoadOptions::default() }, overlays: true, ..Default::default() };
     super::track::track(&capture, &run, &a.pso, &engine, opts)?;
-    let (e, _) = super::eval::evaluate_paths(&[run.clone()], &capture)?;
+    let (e, _) = super::eval::evaluate_paths(std::slice::from_ref(&run), &capture)?;
     print!("{}", vk_posetrack::eval::report(&e, true));
     let plots = vk_posetrack::plot::write_plots(&e, &a.out.join("plots"), false)?;
     println!(
