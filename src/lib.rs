@@ -1,7 +1,8 @@
 //! vk-posetrack: markerless multi-view articulated human-body tracking by hierarchical particle
 //! swarm optimisation over a subdivision-surface body model (Mussi, Ivekovic, Cagnoni 2010).
 //!
-//! Open a capture and track it:
+//! Open a capture and track it (a capture of masks, or of camera images and background plates,
+//! which loading segments: see [`segment`] and [`capture::LoadOptions`]):
 //!
 //! ```no_run
 //! use vk_posetrack::{body::{BodyDims, BodyModel}, capture::Capture, pso::PsoConfig, track::Tracker};
@@ -17,6 +18,9 @@
 //! println!("frame 0 left wrist at {:?} m", result.frames[0].joints[8]);
 //! # Ok::<(), vk_posetrack::Error>(())
 //! ```
+//!
+//! Then [`export::write_all`] writes the run as BVH, CSV and TRC, [`eval::evaluate`] scores it
+//! against a ground truth, [`plot::write_plots`] and [`overlay::overlay`] draw it.
 
 pub mod backend;
 pub mod body;
