@@ -414,9 +414,92 @@ pub fn calibration_warnings(cams: &[Camera]) -> Vec<String> {
     out
 }
 
+/// Signs that the silhouettes and the calibration disagree, from the first frame: the subject's
+/// centre triangulated from the views lies behind a camera, projects off its image, or lands
+/// outside that camera's silhouette (its bounding box grown by a quarter each way). Where leaving
+/// out one camera makes all the others agree, only that camera is named (its calibration, or its
+/// folder of frames, is likely another camera's); otherwise every camera that disagrees is.
+pub fn silhouette_warnings(capture: &Capture) -> Vec<String> {
+    let Some(views) = capture.silhouettes.first() else { return Vec::new() };
+    let all: Vec<usize> = (0..views.len()).collect();
+    let problems = disagreements(&capture.cameras, views, &all, &all);
+    if problems.is_empty() {
+        return problems;
+    }
+    let suspects: Vec<usize> = (0..views.len())
+        .filter(|&c| {
+            let others: Vec<usize> = all.iter().copied().filter(|&o| o != c).collect();
+            others.len() >= 2 && disagreements(&capture.cameras, views, &others, &others).is_empty()
+        })
+        .collect();
+    match suspects[..] {
+        [c] => {
+            let others: Vec<usize> = all.iter().copied().filter(|&o| o != c).collect();
+            disagreements(&capture.cameras, views, &others, &[c])
+        }
+        _ => problems,
+    }
+}
+
+/// How the centre triangulated from cameras `from` disagrees with each camera of `check`.
+fn disagreements(cams: &[Camera], views: &[Bitmask], from: &[usize], check: &[usize]) -> Vec<String> {
+    let (c, v): (Vec<Camera>, Vec<Bitmask>) = from.iter().map(|&i| (cams[i].clone(), views[i].clone())).unzip();
+    let Some(centre) = crate::track::triangulate_centre(&c, &v) else { return Vec::new() };
+    let mut out = Vec::new();
+    for &i in check {
+        let (cam, m) = (&cams[i], &views[i]);
+        let said = |what: String| format!("camera `{}`: the subject, triangulated from the other views, {what}", cam.name);
+        let (w, h) = (cam.width as f32, cam.height as f32);
+        match cam.projector().project(centre.as_vec3()) {
+            None => out.push(said("lies behind it".into())),
+            Some(p) if p.x < 0.0 || p.y < 0.0 || p.x > w || p.y > h => {
+                out.push(said(format!("projects off its image (at {:.0}, {:.0})", p.x, p.y)))
+            }
+            Some(p) => {
+                let (x0, y0, x1, y1) = m.bounding_box().expect("silhouettes are checked to be non-empty");
+                let (mx, my) = (0.25 * (x1 - x0) as f32, 0.25 * (y1 - y0) as f32);
+                if p.x < x0 as f32 - mx || p.x > x1 as f32 + mx || p.y < y0 as f32 - my || p.y > y1 as f32 + my {
+                    out.push(said(format!(
+                        "projects outside its silhouette (at {:.0}, {:.0}): is its calibration, or its folder of frames, another camera's?",
+                        p.x, p.y
+                    )));
+                }
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod calibration_tests {
     use super::*;
+
+    #[test]
+    fn silhouettes_that_disagree_with_the_calibration_are_named() {
+        let cams = crate::synth::studio_rig(6, 240, 192);
+        let dims = crate::body::BodyDims::default();
+        let mut pose = crate::body::skeleton::t_pose(&dims);
+        // Off the rig's centre, so that each camera sees the subject somewhere else in its image.
+        pose[0] = 1.0;
+        pose[1] = 0.8;
+        let cpu = crate::cpu::CpuBackend::new(crate::body::BodyModel::new(dims, 1), &cams, crate::pso::PsoConfig::default());
+        let views = cpu.render(&pose);
+        let mut capture = Capture {
+            dir: "synthetic".into(),
+            cameras: cams,
+            frame_names: vec!["0".into()],
+            silhouettes: vec![views],
+            source: Source::Masks,
+            images: None,
+            ground_truth: None,
+        };
+        assert!(silhouette_warnings(&capture).is_empty(), "{:?}", silhouette_warnings(&capture));
+        // Camera 2's folder holds camera 5's frames (and the reverse).
+        capture.silhouettes[0].swap(1, 4);
+        let w = silhouette_warnings(&capture);
+        assert!(w.iter().any(|x| x.contains("cam_02")) && w.iter().any(|x| x.contains("cam_05")), "{w:?}");
+        assert!(w.iter().all(|x| x.contains("cam_02") || x.contains("cam_05")), "{w:?}");
+    }
 
     #[test]
     fn warnings_for_units_and_cameras_that_look_away() {

@@ -75,6 +75,22 @@ impl Bitmask {
         }
     }
 
+    /// The smallest box `(x0, y0, x1, y1)` (inclusive) holding every set pixel, or `None` if empty.
+    pub fn bounding_box(&self) -> Option<(u32, u32, u32, u32)> {
+        let mut b: Option<(u32, u32, u32, u32)> = None;
+        for y in 0..self.height {
+            let row = &self.words[(y * self.stride) as usize..((y + 1) * self.stride) as usize];
+            let (Some(first), Some(last)) = (row.iter().position(|&w| w != 0), row.iter().rposition(|&w| w != 0)) else { continue };
+            let x0 = first as u32 * 32 + row[first].trailing_zeros();
+            let x1 = last as u32 * 32 + 31 - row[last].leading_zeros();
+            b = Some(match b {
+                None => (x0, y, x1, y),
+                Some((a0, b0, a1, _)) => (a0.min(x0), b0, a1.max(x1), y),
+            });
+        }
+        b
+    }
+
     /// Centroid of the set pixels (pixel centres), or `None` if empty.
     pub fn centroid(&self) -> Option<(f64, f64)> {
         let (mut sx, mut sy, mut n) = (0.0, 0.0, 0u64);
@@ -160,6 +176,9 @@ mod tests {
         a.set_span(0, 0, 10);
         b.set_span(0, 5, 20);
         assert_eq!(a.iou(&b), 0.25);
+        b.set(66, 2);
+        assert_eq!(b.bounding_box(), Some((5, 0, 66, 2)));
+        assert_eq!(Bitmask::new(3, 3).bounding_box(), None);
     }
 
     #[test]

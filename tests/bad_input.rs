@@ -316,3 +316,20 @@ fn calibration_with_nan_a_singular_matrix_or_millimetres_read_as_metres() {
     assert!(stderr(&o).contains("calibration.toml: the cameras are") && stderr(&o).contains("(--units mm)?"), "{}", stderr(&o));
     assert!(!stderr(&o).contains("panicked"));
 }
+
+#[test]
+fn a_camera_whose_calibration_misses_the_subject_is_warned_about() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "c");
+    let p = cap.join("calibration.toml");
+    let mut cams = vk_posetrack::camera::calibration::load(&p).unwrap();
+    // Camera 2's translation 3 m off sideways: the subject now projects beside its image.
+    cams[1].translation[0] += 3.0;
+    vk_posetrack::camera::calibration::save(&p, &cams).unwrap();
+    let out = d.path().join("run");
+    let o =
+        run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--frames", "0..1", "--particles", "2"]);
+    let e = stderr(&o);
+    assert!(e.contains("warning:") && e.contains("camera `cam_02`: the subject, triangulated from the other views, projects"), "{e}");
+    assert!(!e.contains("cam_01`") && !e.contains("cam_03`"), "only the bad camera is named: {e}");
+}

@@ -216,6 +216,9 @@ pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, engine: &EngineArgs,
     for w in vk_posetrack::capture::calibration_warnings(&capture.cameras) {
         eprintln!("warning: {}: {w}", capture_dir.join("calibration.toml").display());
     }
+    for w in vk_posetrack::capture::silhouette_warnings(&capture) {
+        eprintln!("warning: {}: {w}", capture_dir.display());
+    }
     let dims = body_for(capture_dir, body)?;
     let model = BodyModel::new(dims, pso.levels);
     let mut backend = engine.backend(BackendKind::Vulkan, &model, &capture.cameras, cfg)?;
