@@ -12,6 +12,23 @@ use crate::pso::PsoConfig;
 use crate::track::Tracker;
 use crate::Result;
 
+/// The coarse sweep's range of standing heights (m).
+pub const HEIGHTS: std::ops::RangeInclusive<f32> = 1.40..=2.10;
+
+/// A sentence for the user where the fitted height sits at an end of the sweep: the subject is
+/// then likely outside it, or the calibration's scale is wrong (millimetres read as metres make
+/// the rig a thousand times too large, and any body too small).
+pub fn height_warning(height: f32) -> Option<String> {
+    (height <= HEIGHTS.start() + 0.045 || height >= HEIGHTS.end() - 0.045).then(|| {
+        format!(
+            "the fitted height {height:.2} m is at an end of the {:.2} to {:.2} m sweep: a child or a very tall subject, \
+             or a calibration in the wrong units (--units mm)?",
+            HEIGHTS.start(),
+            HEIGHTS.end()
+        )
+    })
+}
+
 /// One candidate: its height and the mean IoU per view over the fitted frames.
 #[derive(Debug, Clone, Copy, serde::Serialize)]
 pub struct HeightScore {
@@ -48,7 +65,7 @@ pub fn fit_height(
     };
     let mut table = Vec::new();
     for i in 0..=14 {
-        table.push(score(1.40 + 0.05 * i as f32)?);
+        table.push(score(HEIGHTS.start() + 0.05 * i as f32)?);
     }
     let coarse = *table.iter().max_by(|a, b| a.iou.total_cmp(&b.iou)).expect("candidates");
     for d in [-4, -3, -2, -1, 1, 2, 3, 4] {
@@ -85,5 +102,7 @@ mod tests {
         let (fit, table) =
             fit_height(&capture, BodyDims::default(), 1, cfg, |m| Ok(Box::new(CpuBackend::new(m.clone(), &cams, cfg)))).unwrap();
         assert!((fit.height() - 1.62).abs() <= 0.04, "fitted {} m; table {table:?}", fit.height());
+        assert!(height_warning(fit.height()).is_none());
+        assert!(height_warning(2.10).unwrap().contains("--units mm") && height_warning(1.43).is_some());
     }
 }

@@ -44,5 +44,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     vk_posetrack::error::write_atomic(&a.out, dims.to_toml_string().as_bytes())?;
     println!("fitted height {:.2} m -> {}", dims.height(), a.out.display());
+    if let Some(w) = vk_posetrack::fit::height_warning(dims.height()) {
+        eprintln!("warning: {w}");
+    }
     Ok(())
 }
