@@ -47,21 +47,8 @@ pub fn fit_height(
     cfg: PsoConfig,
     mut make: impl FnMut(&BodyModel) -> Result<Box<dyn Backend>>,
 ) -> Result<(BodyDims, Vec<HeightScore>)> {
-    let z: Vec<Vec<u32>> = capture.silhouettes.iter().map(|f| f.iter().map(|m| m.count() as u32).collect()).collect();
-    let views = capture.cameras.len() as f64;
     let mut score = |h: f32| -> Result<HeightScore> {
-        let dims = base.scaled_to(h);
-        let model = BodyModel::new(dims, levels);
-        let mut backend = make(&model)?;
-        let mut t = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg, levels };
-        let r = t.track(capture, |_, _, _| {})?;
-        let mut cpu = CpuBackend::new(model, &capture.cameras, cfg);
-        let mut iou = 0.0;
-        for (f, fr) in r.frames.iter().enumerate() {
-            cpu.load_frame(&capture.silhouettes[f])?;
-            iou += FitnessKind::Iou.score(&cpu.counts(&fr.pose), &z[f]) / views;
-        }
-        Ok(HeightScore { height: h, iou: iou / r.frames.len() as f64 })
+        Ok(HeightScore { height: h, iou: tracked_iou(capture, base.scaled_to(h), levels, cfg, &mut make)? })
     };
     let mut table = Vec::new();
     for i in 0..=14 {
@@ -74,6 +61,69 @@ pub fn fit_height(
     table.sort_by(|a, b| a.height.total_cmp(&b.height));
     let best = *table.iter().max_by(|a, b| a.iou.total_cmp(&b.iou)).expect("candidates");
     Ok((base.scaled_to(best.height), table))
+}
+
+/// Tracks `capture` with the body `dims` and returns the mean IoU per view of the tracked poses.
+fn tracked_iou(
+    capture: &Capture,
+    dims: BodyDims,
+    levels: u32,
+    cfg: PsoConfig,
+    make: &mut impl FnMut(&BodyModel) -> Result<Box<dyn Backend>>,
+) -> Result<f64> {
+    let model = BodyModel::new(dims, levels);
+    let mut backend = make(&model)?;
+    let mut t = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg, levels };
+    let r = t.track(capture, |_, _, _| {})?;
+    let mut cpu = CpuBackend::new(model, &capture.cameras, cfg);
+    let views = capture.cameras.len() as f64;
+    let mut iou = 0.0;
+    for (f, fr) in r.frames.iter().enumerate() {
+        cpu.load_frame(&capture.silhouettes[f])?;
+        let z: Vec<u32> = capture.silhouettes[f].iter().map(|m| m.count() as u32).collect();
+        iou += FitnessKind::Iou.score(&cpu.counts(&fr.pose), &z) / views;
+    }
+    Ok(iou / r.frames.len() as f64)
+}
+
+/// The limb groups that [`fit_limbs`] scales, and the body-file fields of each.
+pub const LIMB_GROUPS: [(&str, &[&str]); 2] = [("legs", &["thigh", "shank"]), ("arms", &["upper_arm", "forearm", "hand"])];
+/// The scales tried for each group.
+pub const LIMB_SCALES: [f32; 7] = [0.88, 0.92, 0.96, 1.0, 1.04, 1.08, 1.12];
+
+/// One candidate of [`fit_limbs`].
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct LimbScore {
+    pub group: &'static str,
+    pub scale: f32,
+    pub iou: f64,
+}
+
+/// Per-limb lengths after the height: each group of [`LIMB_GROUPS`] in turn is scaled by each of
+/// [`LIMB_SCALES`] (the others kept at their best so far), and the scale whose tracked poses give
+/// the best IoU is kept.
+pub fn fit_limbs(
+    capture: &Capture,
+    base: BodyDims,
+    levels: u32,
+    cfg: PsoConfig,
+    mut make: impl FnMut(&BodyModel) -> Result<Box<dyn Backend>>,
+) -> Result<(BodyDims, Vec<LimbScore>)> {
+    let mut dims = base;
+    let mut table = Vec::new();
+    for (group, fields) in LIMB_GROUPS {
+        let mut best: Option<LimbScore> = None;
+        for scale in LIMB_SCALES {
+            let iou = tracked_iou(capture, dims.with_scaled(fields, scale), levels, cfg, &mut make)?;
+            let s = LimbScore { group, scale, iou };
+            table.push(s);
+            if best.is_none_or(|b| iou > b.iou) {
+                best = Some(s);
+            }
+        }
+        dims = dims.with_scaled(fields, best.expect("scales").scale);
+    }
+    Ok((dims, table))
 }
 
 #[cfg(test)]
@@ -104,5 +154,33 @@ mod tests {
         assert!((fit.height() - 1.62).abs() <= 0.04, "fitted {} m; table {table:?}", fit.height());
         assert!(height_warning(fit.height()).is_none());
         assert!(height_warning(2.10).unwrap().contains("--units mm") && height_warning(1.43).is_some());
+    }
+
+    #[test]
+    fn fits_limb_lengths_both_ways() {
+        // (arms, legs) of the synthetic subject, against the default body.
+        for (arms, legs) in [(1.08, 0.92), (0.92, 1.04)] {
+            let base = BodyDims::default();
+            let truth = base.with_scaled(&["upper_arm", "forearm", "hand"], arms).with_scaled(&["thigh", "shank"], legs);
+            let cams = studio_rig(6, 240, 192);
+            let mut pose = crate::body::skeleton::t_pose(&truth);
+            pose[12] = 0.6; // arms lowered a little
+            pose[18] = 0.6;
+            let observed = CpuBackend::new(BodyModel::new(truth, 2), &cams, PsoConfig::default()).render(&pose);
+            let capture = Capture {
+                dir: "synthetic".into(),
+                cameras: cams.clone(),
+                frame_names: vec!["0".into()],
+                silhouettes: vec![observed],
+                source: crate::capture::Source::Masks,
+                images: None,
+                ground_truth: None,
+            };
+            let cfg = PsoConfig { passes: 1, first_passes: 1, ..PsoConfig::default() };
+            let (fit, table) = fit_limbs(&capture, base, 1, cfg, |m| Ok(Box::new(CpuBackend::new(m.clone(), &cams, cfg)))).unwrap();
+            // Within one step of the scale grid.
+            let (a, l) = (fit.forearm / base.forearm, fit.thigh / base.thigh);
+            assert!((a - arms).abs() <= 0.041 && (l - legs).abs() <= 0.041, "arms {a} for {arms}, legs {l} for {legs}; {table:?}");
+        }
     }
 }

@@ -109,6 +109,19 @@ impl BodyDims {
         v.try_into().expect("BodyDims deserialises")
     }
 
+    /// These dimensions with the named fields multiplied by `s` (unknown names are ignored).
+    pub fn with_scaled(&self, fields: &[&str], s: f32) -> BodyDims {
+        let mut v = toml::Value::try_from(self).expect("BodyDims serialises");
+        if let toml::Value::Table(t) = &mut v {
+            for (k, x) in t.iter_mut() {
+                if let (true, toml::Value::Float(f)) = (fields.contains(&k.as_str()), x) {
+                    *f *= s as f64;
+                }
+            }
+        }
+        v.try_into().expect("BodyDims deserialises")
+    }
+
     /// Parses a body file (see the module docs). `path` is only used in error messages.
     pub fn from_toml_str(text: &str, path: &Path) -> Result<BodyDims> {
         let file: BodyFile = toml::from_str(text).map_err(|e| Error::invalid(path, format!("not a body file: {}", e.message())))?;

@@ -21,6 +21,9 @@ pub struct Args {
     pub capture_args: super::capture_args::CaptureArgs,
     #[command(flatten)]
     pub pso: super::track::PsoArgs,
+    /// Then fit the legs' and the arms' lengths too (each scaled 0.88 to 1.12 in 4 % steps)
+    #[arg(long)]
+    pub limbs: bool,
     /// Replace an existing --out
     #[arg(long)]
     pub force: bool,
@@ -36,11 +39,20 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     let cams = capture.cameras.clone();
     let engine = a.engine.clone();
-    let (dims, table) = vk_posetrack::fit::fit_height(&capture, base, a.pso.levels, cfg, |m: &BodyModel| {
+    let make = |m: &BodyModel| {
         engine.backend(super::track::BackendKind::Vulkan, m, &cams, cfg).map_err(|e| vk_posetrack::Error::Usage(format!("{e:#}")))
-    })?;
+    };
+    let (mut dims, table) = vk_posetrack::fit::fit_height(&capture, base, a.pso.levels, cfg, make)?;
     for s in &table {
         println!("height {:.2} m: IoU {:.4}", s.height, s.iou);
+    }
+    if a.limbs {
+        let (limbs, table) = vk_posetrack::fit::fit_limbs(&capture, dims, a.pso.levels, cfg, make)?;
+        for s in &table {
+            println!("{} x {:.2}: IoU {:.4}", s.group, s.scale, s.iou);
+        }
+        println!("legs x {:.2}, arms x {:.2} of the fitted height's body", limbs.thigh / dims.thigh, limbs.forearm / dims.forearm);
+        dims = limbs;
     }
     vk_posetrack::error::write_atomic(&a.out, dims.to_toml_string().as_bytes())?;
     println!("fitted height {:.2} m -> {}", dims.height(), a.out.display());
