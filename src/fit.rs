@@ -117,7 +117,7 @@ pub fn fit_limbs(
             let iou = tracked_iou(capture, dims.with_scaled(fields, scale), levels, cfg, &mut make)?;
             let s = LimbScore { group, scale, iou };
             table.push(s);
-            if best.is_none_or(|b| iou > b.iou) {
+            if best.map_or(true, |b| iou > b.iou) {
                 best = Some(s);
             }
         }
