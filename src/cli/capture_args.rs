@@ -44,6 +44,9 @@ pub struct SegmentArgs {
     /// Drop blobs smaller than this share of the largest (0..1)
     #[arg(long, default_value_t = SegmentConfig::default().min_component)]
     pub seg_min_component: f32,
+    /// Call a pixel shadow when it is the background dimmed down to this brightness (1: no shadows)
+    #[arg(long, default_value_t = SegmentConfig::default().shadow)]
+    pub seg_shadow: f32,
 }
 
 impl SegmentArgs {
@@ -54,6 +57,7 @@ impl SegmentArgs {
             open: self.seg_open,
             close: self.seg_close,
             min_component: self.seg_min_component,
+            shadow: self.seg_shadow,
         }
     }
 }

@@ -35,11 +35,14 @@ pub struct SegmentConfig {
     /// Connected components smaller than this share of the largest are dropped (0 keeps all, 1
     /// keeps only the largest).
     pub min_component: f32,
+    /// A pixel darker than the lit background by a factor down to this, with the background's
+    /// colour otherwise (within `threshold`), is shadow, not subject (1 turns the rule off).
+    pub shadow: f32,
 }
 
 impl Default for SegmentConfig {
     fn default() -> Self {
-        SegmentConfig { threshold: 28.0, sigmas: 4.0, open: 1, close: 2, min_component: 0.1 }
+        SegmentConfig { threshold: 28.0, sigmas: 4.0, open: 1, close: 2, min_component: 0.1, shadow: 0.5 }
     }
 }
 
@@ -56,6 +59,9 @@ impl SegmentConfig {
         }
         if !(0.0..=1.0).contains(&self.min_component) {
             return Err(format!("min component share {} must be within 0..1", self.min_component));
+        }
+        if !(0.0..=1.0).contains(&self.shadow) {
+            return Err(format!("shadow brightness {} must be within 0..1", self.shadow));
         }
         Ok(())
     }
@@ -85,7 +91,9 @@ pub fn lighting_gain(bg: &BackgroundModel, img: &RgbImage) -> f32 {
     *ratios.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1
 }
 
-/// The raw foreground: pixels whose colour differs from the background lit by [`lighting_gain`].
+/// The raw foreground: pixels whose colour differs from the background lit by [`lighting_gain`],
+/// except shadows: pixels that are the lit background dimmed by a factor between
+/// `cfg.shadow` and 1 (brightness and colour distortion as in Horprasert et al. 1999).
 pub fn difference(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig) -> Bitmask {
     let g = lighting_gain(bg, img);
     let mut out = Bitmask::new(bg.width, bg.height);
@@ -94,14 +102,27 @@ pub fn difference(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig) -> 
     for (y, ((px, mean), spread)) in rows.enumerate() {
         let words = &mut out.words[y * out.stride as usize..(y + 1) * out.stride as usize];
         for (x, ((p, m), &sd)) in px.chunks_exact(3).zip(mean).zip(spread).enumerate() {
-            let d = [p[0] as f32 - g * m[0], p[1] as f32 - g * m[1], p[2] as f32 - g * m[2]];
+            let p = [p[0] as f32, p[1] as f32, p[2] as f32];
+            let lit = [g * m[0], g * m[1], g * m[2]];
             let t = cfg.threshold.max(cfg.sigmas * g * sd);
-            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > t * t {
-                words[x / 32] |= 1 << (x % 32);
+            if dist2(p, lit, 1.0) <= t * t {
+                continue;
             }
+            // The dimming that best explains the pixel, and what is left once it is taken out.
+            let ll = dist2(lit, [0.0; 3], 1.0);
+            let alpha = if ll > 0.0 { (p[0] * lit[0] + p[1] * lit[1] + p[2] * lit[2]) / ll } else { 1.0 };
+            if alpha >= cfg.shadow && alpha < 1.0 && dist2(p, lit, alpha) <= t * t {
+                continue;
+            }
+            words[x / 32] |= 1 << (x % 32);
         }
     }
     out
+}
+
+/// Squared distance of `p` from `q` scaled by `s`.
+fn dist2(p: [f32; 3], q: [f32; 3], s: f32) -> f32 {
+    (0..3).map(|c| (p[c] - s * q[c]).powi(2)).sum()
 }
 
 /// The silhouette of one image: [`difference`], opened, closed, and cut to its large components.
@@ -150,10 +171,19 @@ mod tests {
             }
         }
         img.put_pixel(2, 2, image::Rgb([255, 255, 255])); // one speck
+                                                          // A shadow: the background at 60 % of the frame's light, beside the square.
+        for y in 36..42 {
+            for x in 10..50 {
+                img.put_pixel(x, y, image::Rgb([58, 67, 48]));
+            }
+        }
         assert!((lighting_gain(&bg, &img) - 0.8).abs() < 0.01);
         let m = segment(&bg, &img, &SegmentConfig::default());
         assert_eq!(m.count(), 400);
         assert!(m.get(20, 10) && m.get(39, 29) && !m.get(2, 2) && !m.get(19, 10));
+        // Without the shadow rule the shadow is foreground.
+        let no_rule = segment(&bg, &img, &SegmentConfig { shadow: 1.0, ..Default::default() });
+        assert_eq!(no_rule.count(), 400 + 240);
     }
 
     #[test]
@@ -161,5 +191,6 @@ mod tests {
         assert!(SegmentConfig::default().validate().is_ok());
         assert!(SegmentConfig { threshold: f32::NAN, ..Default::default() }.validate().is_err());
         assert!(SegmentConfig { min_component: 2.0, ..Default::default() }.validate().is_err());
+        assert!(SegmentConfig { shadow: -0.1, ..Default::default() }.validate().is_err());
     }
 }

@@ -1,8 +1,9 @@
 //! Camera images for synthetic captures, so that segmentation is tested on pictures rather than on
 //! the generator's masks: a textured studio per camera (a mottled wall and a tiled floor), the
 //! subject in a shirt, trousers and skin (coloured by the nearest bone), a lighting change from
-//! frame to frame (a global gain and a left-to-right tilt), and sensor noise. Plates are the same
-//! studio, empty, at the reference lighting, each with its own noise.
+//! frame to frame (a global gain and a left-to-right tilt), the subject's soft shadow on the floor,
+//! and sensor noise. Plates are the same studio, empty, at the reference lighting, each with its
+//! own noise.
 
 use crate::body::skeleton::PARENT;
 use crate::camera::Camera;
@@ -15,6 +16,8 @@ use rand_mt::Mt19937GenRand32;
 pub const SENSOR_NOISE: f32 = 3.0;
 /// Plates written per camera.
 pub const PLATES: usize = 3;
+/// How much the shadow under the subject darkens the floor at its centre.
+pub const SHADOW: f32 = 0.45;
 
 /// The lighting of one frame: `gain` scales every pixel, `tilt` is the extra gain from the
 /// image's left edge to its right edge.
@@ -113,38 +116,58 @@ fn to_u8(c: f32) -> u8 {
     c.round().clamp(0.0, 255.0) as u8
 }
 
-/// The studio `bg` under `light` with sensor noise drawn from `seed`, and `subject`'s colour where
-/// it gives one.
-fn compose(bg: &[[f32; 3]], w: u32, h: u32, light: Light, seed: u32, subject: impl Fn(u32, u32) -> Option<[f32; 3]>) -> RgbImage {
+/// The studio `bg` under `light` with sensor noise drawn from `seed`; `colour` gives each pixel's
+/// colour before the light from the studio's.
+fn compose(bg: &[[f32; 3]], w: u32, h: u32, light: Light, seed: u32, colour: impl Fn(u32, u32, [f32; 3]) -> [f32; 3]) -> RgbImage {
     let mut rng = Mt19937GenRand32::new(seed);
     RgbImage::from_fn(w, h, |x, y| {
-        let base = subject(x, y).unwrap_or(bg[(y * w + x) as usize]);
+        let base = colour(x, y, bg[(y * w + x) as usize]);
         let g = light.at_x(x, w);
         image::Rgb(std::array::from_fn(|c| to_u8(base[c] * g + SENSOR_NOISE * gauss(&mut rng))))
     })
 }
 
-/// One camera image: the subject (`mask`, its exact silhouette, and `joints` in metres) in the
-/// studio `bg`, under `light`, with sensor noise drawn from `seed`.
+/// How much light reaches the floor seen through pixel `(u, v)`: a soft ellipse of shadow (1 m by
+/// 0.7 m) on the floor around `feet`, darkest ([`SHADOW`]) in its middle.
+fn floor_light(cam: &Camera, feet: Vec3, u: f64, v: f64) -> f32 {
+    let k = cam.matrix;
+    let y = (v - k[1][2]) / k[1][1];
+    let x = (u - k[0][2] - k[0][1] * y) / k[0][0];
+    let d = cam.rotation_matrix().transpose() * glam::DVec3::new(x, y, 1.0);
+    let c = cam.centre();
+    if d.z >= 0.0 {
+        return 1.0; // the ray never meets the floor
+    }
+    let p = c + d * (-c.z / d.z);
+    let q = (((p.x - feet.x as f64) / 0.5).powi(2) + ((p.y - feet.y as f64) / 0.35).powi(2)).sqrt() as f32;
+    let edge = ((q - 0.5) / 0.5).clamp(0.0, 1.0);
+    1.0 - SHADOW * (1.0 - edge * edge * (3.0 - 2.0 * edge))
+}
+
+/// One camera image: the subject (`mask`, its exact silhouette, and `joints` in metres) and its
+/// shadow in the studio `bg`, under `light`, with sensor noise drawn from `seed`.
 pub fn render(bg: &[[f32; 3]], cam: &Camera, mask: &Bitmask, joints: &[Vec3], light: Light, seed: u32) -> RgbImage {
     let pr = cam.projector();
     let px: Vec<Option<Vec2>> = joints.iter().map(|&j| pr.project(j)).collect();
     let bones: Vec<(usize, Vec2, Vec2)> =
         PARENT.iter().enumerate().skip(1).filter_map(|(j, &p)| Some((j, px[p]?, px[j]?))).filter(|(_, a, b)| a != b).collect();
-    compose(bg, mask.width, mask.height, light, seed, |x, y| {
+    // Between the ankles, on the floor.
+    let feet = (joints[16] + joints[20]) * 0.5;
+    compose(bg, mask.width, mask.height, light, seed, |x, y, studio| {
         if !mask.get(x, y) || bones.is_empty() {
-            return None;
+            let l = floor_light(cam, feet, x as f64 + 0.5, y as f64 + 0.5);
+            return studio.map(|c| c * l);
         }
         let c = clothing(Vec2::new(x as f32 + 0.5, y as f32 + 0.5), &bones);
         // Folds and weave: a fine noise of +-12 %.
         let k = 0.88 + 0.24 * value_noise(x as f32, y as f32, 3.0, seed ^ 0x5bd1);
-        Some([c[0] * k, c[1] * k, c[2] * k])
+        c.map(|c| c * k)
     })
 }
 
 /// One plate: the empty studio at the reference lighting, with its own noise.
 pub fn plate(bg: &[[f32; 3]], width: u32, height: u32, seed: u32) -> RgbImage {
-    compose(bg, width, height, Light::REFERENCE, seed, |_, _| None)
+    compose(bg, width, height, Light::REFERENCE, seed, |_, _, studio| studio)
 }
 
 /// JPEG bytes of an image, at the quality of a studio camera's stream.
