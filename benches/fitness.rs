@@ -1,7 +1,7 @@
 //! Criterion benches of both backends: fitness throughput (a swarm scored in every view) and PSO
 //! step latency, on an in-memory synthetic capture at the paper's settings (10 views, 720x576).
 //! The Vulkan group runs on the default device (`vk-posetrack devices`); it is skipped, with a
-//! note, where there is none.
+//! note, where there is none. The segment group times silhouettes from one synthetic camera image.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use vk_posetrack::backend::Backend;
@@ -73,5 +73,21 @@ fn vulkan_benches(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, cpu_benches, vulkan_benches);
+fn segment_benches(c: &mut Criterion) {
+    use vk_posetrack::segment::{segment, BackgroundModel, SegmentConfig};
+    use vk_posetrack::synth::images;
+    let s = setup(1);
+    let studio = images::studio(0, 720, 576);
+    let plates: Vec<_> = (0..images::PLATES as u32).map(|k| images::plate(&studio, 720, 576, k)).collect();
+    let bg = BackgroundModel::from_plates(&plates, "plates".as_ref()).unwrap();
+    let joints = s.model.skeleton.joints(&s.pose);
+    let img = images::render(&studio, &s.cams[0], &s.observed[0], &joints, images::Light::at(5), 9);
+    let mut g = c.benchmark_group("segment");
+    g.sample_size(20);
+    g.throughput(Throughput::Elements(1));
+    g.bench_function("one 720x576 image", |b| b.iter(|| segment(&bg, &img, &SegmentConfig::default())));
+    g.finish();
+}
+
+criterion_group!(benches, cpu_benches, vulkan_benches, segment_benches);
 criterion_main!(benches);
