@@ -1,0 +1,271 @@
+//! A capture on disk: `calibration.toml` (or EasyMocap's `intri.yml` and `extri.yml`), and either
+//! `silhouettes/<camera>/<frame>.png` masks or `images/<camera>/<frame>.(png|jpg)` with background
+//! plates `background/<camera>/*.(png|jpg)`, which are segmented on loading; for synthetic captures
+//! also `ground_truth.json`. Loading checks everything before anything is tracked, so that a bad
+//! capture fails at once with the file and the fault named.
+
+use crate::body::skeleton::{Pose, JOINT_NAMES};
+use crate::camera::{calibration, Camera};
+use crate::error::{read_text, Error, Result};
+use crate::segment::{BackgroundModel, SegmentConfig};
+use crate::silhouette::Bitmask;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+mod files;
+mod warnings;
+
+pub use files::background_model;
+use files::{check_size, frame_table, list_frames, FileKind, IMAGE_FILES, MASK_FILES};
+pub use warnings::{calibration_warnings, silhouette_warnings};
+
+/// Ground truth of a synthetic capture.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct GroundTruth {
+    pub fps: f64,
+    pub joint_names: Vec<String>,
+    pub frames: Vec<TruthFrame>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct TruthFrame {
+    pub frame: String,
+    pub pose: Pose,
+    /// Joint positions in metres, in `joint_names` order.
+    pub joints: Vec<[f32; 3]>,
+}
+
+impl GroundTruth {
+    pub fn load(path: &Path) -> Result<GroundTruth> {
+        let gt: GroundTruth =
+            serde_json::from_str(&read_text(path)?).map_err(|e| Error::invalid(path, format!("not a ground-truth file: {e}")))?;
+        if gt.joint_names.len() != JOINT_NAMES.len() || gt.frames.iter().any(|f| f.joints.len() != JOINT_NAMES.len()) {
+            return Err(Error::invalid(path, format!("expected {} joints per frame", JOINT_NAMES.len())));
+        }
+        Ok(gt)
+    }
+}
+
+/// A loaded capture.
+#[derive(Debug, Clone)]
+pub struct Capture {
+    pub dir: PathBuf,
+    pub cameras: Vec<Camera>,
+    /// Frame names (file stems), in time order.
+    pub frame_names: Vec<String>,
+    /// `silhouettes[frame][camera]`.
+    pub silhouettes: Vec<Vec<Bitmask>>,
+    /// Where the silhouettes came from: [`Source::Masks`] or [`Source::Images`].
+    pub source: Source,
+    /// `images[frame][camera]`: the camera images, where the capture has them for every frame
+    /// (for overlays on the pictures).
+    pub images: Option<Vec<Vec<PathBuf>>>,
+    pub ground_truth: Option<GroundTruth>,
+}
+
+/// The capture's folders of per-camera frames.
+pub const SILHOUETTES: &str = "silhouettes";
+pub const IMAGES: &str = "images";
+pub const BACKGROUND: &str = "background";
+
+/// Where a capture's silhouettes come from.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Source {
+    /// `silhouettes/` if the capture has it, else `images/` and `background/`.
+    #[default]
+    Auto,
+    /// The masks in `silhouettes/`.
+    Masks,
+    /// The images in `images/`, segmented against the plates in `background/`.
+    Images,
+}
+
+impl std::str::FromStr for Source {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "auto" => Ok(Source::Auto),
+            "masks" => Ok(Source::Masks),
+            "images" => Ok(Source::Images),
+            _ => Err(format!("unknown silhouette source `{s}` (choose auto, masks or images)")),
+        }
+    }
+}
+
+/// Units of the calibration's translations.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Units {
+    /// Metres (Pose2Sim, anipose)
+    #[default]
+    M,
+    /// Millimetres (FreeMoCap)
+    Mm,
+}
+
+impl std::str::FromStr for Units {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "m" => Ok(Units::M),
+            "mm" => Ok(Units::Mm),
+            _ => Err(format!("unknown units `{s}` (choose m or mm)")),
+        }
+    }
+}
+
+/// Which part of a capture to load.
+#[derive(Debug, Clone, Default)]
+pub struct LoadOptions {
+    /// Only this range of frame indices.
+    pub frames: Option<std::ops::Range<usize>>,
+    /// Only these cameras (by name, in this order); all when `None`.
+    pub cameras: Option<Vec<String>>,
+    pub units: Units,
+    pub source: Source,
+    /// Thresholds of the segmentation, where the silhouettes come from images.
+    pub segment: SegmentConfig,
+}
+
+/// The cameras of a capture's calibration (`calibration.toml`, else EasyMocap's files), in the
+/// units and subset that `opts` asks for.
+fn load_cameras(dir: &Path, opts: &LoadOptions) -> Result<Vec<Camera>> {
+    let mut calib = dir.join("calibration.toml");
+    let mut cameras = if !calib.exists() && dir.join("intri.yml").exists() {
+        // EasyMocap's calibration has no image sizes: the silhouettes or images give them.
+        calib = dir.join("intri.yml");
+        let kind = if dir.join(SILHOUETTES).is_dir() { &MASK_FILES } else { &IMAGE_FILES };
+        crate::camera::easymocap::load(dir, |name| {
+            let cdir = dir.join(kind.folder).join(name);
+            let first = list_frames(&cdir, kind)?.into_iter().next().ok_or_else(|| {
+                Error::invalid(&cdir, format!("no {} (needed for the image size EasyMocap's calibration lacks)", kind.folder))
+            })?;
+            image::image_dimensions(&first.1).map_err(|e| Error::invalid(&first.1, format!("cannot read the image size: {e}")))
+        })?
+    } else {
+        calibration::load(&calib)?
+    };
+    if opts.units == Units::Mm {
+        for c in &mut cameras {
+            c.translation = c.translation.map(|t| t / 1000.0);
+        }
+    }
+    if let Some(want) = &opts.cameras {
+        let mut picked = Vec::with_capacity(want.len());
+        for name in want {
+            match cameras.iter().find(|c| &c.name == name) {
+                Some(c) => picked.push(c.clone()),
+                None => {
+                    let have: Vec<&str> = cameras.iter().map(|c| c.name.as_str()).collect();
+                    return Err(Error::invalid(&calib, format!("no camera `{name}` (it has {})", have.join(", "))));
+                }
+            }
+        }
+        if picked.is_empty() {
+            return Err(Error::Usage("--cameras: name at least one camera".into()));
+        }
+        cameras = picked;
+    }
+    Ok(cameras)
+}
+
+/// One view's silhouette: the mask at `path`, or with a background model `bg` the image at `path`
+/// segmented against it.
+fn load_view(path: &Path, cam: &Camera, bg: Option<&BackgroundModel>, cfg: &SegmentConfig) -> Result<Bitmask> {
+    let m = match bg {
+        None => {
+            let m = Bitmask::load_png(path)?;
+            check_size(path, (m.width, m.height), cam)?;
+            m
+        }
+        Some(bg) => {
+            let img = crate::segment::load_rgb(path)?;
+            check_size(path, img.dimensions(), cam)?;
+            let m = crate::segment::segment(bg, &img, cfg);
+            if m.count() == 0 {
+                return Err(Error::invalid(
+                    path,
+                    "segmentation found no foreground: the subject matches the background plates (check them, or lower --seg-threshold)",
+                ));
+            }
+            m
+        }
+    };
+    if m.count() == 0 {
+        return Err(Error::invalid(path, "empty silhouette (no foreground pixel): the fitness needs the subject in every view"));
+    }
+    Ok(m)
+}
+
+impl Capture {
+    /// Loads and checks a capture directory. With `frames`, only that range of frame indices.
+    pub fn load(dir: &Path, frames: Option<std::ops::Range<usize>>) -> Result<Capture> {
+        Capture::load_with(dir, &LoadOptions { frames, ..LoadOptions::default() })
+    }
+
+    /// Loads and checks a capture directory: a frame range, a subset of the cameras, the units of
+    /// the calibration.
+    pub fn load_with(dir: &Path, opts: &LoadOptions) -> Result<Capture> {
+        let frames = opts.frames.clone();
+        if !dir.is_dir() {
+            return Err(Error::invalid(dir, "not a capture directory"));
+        }
+        let cameras = load_cameras(dir, opts)?;
+        let source = match opts.source {
+            Source::Auto if dir.join(SILHOUETTES).is_dir() => Source::Masks,
+            Source::Auto if dir.join(IMAGES).is_dir() => Source::Images,
+            Source::Auto => return Err(Error::invalid(dir, "neither silhouettes/ (masks) nor images/ (with background/ plates)")),
+            s => s,
+        };
+        let table = |kind: &FileKind| frame_table(&dir.join(kind.folder), &cameras, kind);
+        let (all_names, files) = table(if source == Source::Masks { &MASK_FILES } else { &IMAGE_FILES })?;
+        let range = frames.unwrap_or(0..all_names.len());
+        if range.start >= range.end || range.end > all_names.len() {
+            return Err(Error::Usage(format!(
+                "frame range {}..{} is outside the capture's {} frames",
+                range.start,
+                range.end,
+                all_names.len()
+            )));
+        }
+        let backgrounds = if source == Source::Images {
+            opts.segment.validate().map_err(Error::Usage)?;
+            cameras.par_iter().map(|c| background_model(dir, c)).collect::<Result<Vec<_>>>()?
+        } else {
+            Vec::new()
+        };
+        let mut silhouettes = Vec::with_capacity(range.len());
+        for f in range.clone() {
+            let views = cameras
+                .par_iter()
+                .enumerate()
+                .map(|(v, cam)| load_view(&files[v][f], cam, backgrounds.get(v), &opts.segment))
+                .collect::<Result<Vec<_>>>()?;
+            silhouettes.push(views);
+        }
+        // The images, for pictures of the result, wherever they cover the same frames.
+        let images = match source {
+            Source::Images => Some(files),
+            _ if dir.join(IMAGES).is_dir() => table(&IMAGE_FILES).ok().filter(|(names, _)| *names == all_names).map(|(_, f)| f),
+            _ => None,
+        }
+        .map(|per_cam| range.clone().map(|f| per_cam.iter().map(|c| c[f].clone()).collect()).collect());
+        let gt_path = dir.join("ground_truth.json");
+        let ground_truth = if gt_path.exists() {
+            let mut gt = GroundTruth::load(&gt_path)?;
+            if gt.frames.len() != all_names.len() {
+                return Err(Error::invalid(&gt_path, format!("{} frames, but the silhouettes have {}", gt.frames.len(), all_names.len())));
+            }
+            gt.frames = gt.frames[range.clone()].to_vec();
+            Some(gt)
+        } else {
+            None
+        };
+        Ok(Capture { dir: dir.to_path_buf(), cameras, frame_names: all_names[range].to_vec(), silhouettes, source, images, ground_truth })
+    }
+
+    pub fn num_frames(&self) -> usize {
+        self.silhouettes.len()
+    }
+}

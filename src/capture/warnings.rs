@@ -1,0 +1,139 @@
+//! Checks of a loaded capture that warn rather than fail: a calibration in the wrong units or
+//! with a camera facing away, and silhouettes that disagree with the calibration.
+
+use super::Capture;
+use crate::camera::Camera;
+use crate::silhouette::Bitmask;
+
+/// Signs that a calibration is not what the tracker expects, as sentences for the user: the
+/// cameras spread over more than 100 m or less than 20 cm (translations in the wrong units), or a
+/// camera that looks away from the rig's centre (a world-to-camera transform given inverted).
+pub fn calibration_warnings(cams: &[Camera]) -> Vec<String> {
+    let mut out = Vec::new();
+    if cams.len() < 2 {
+        return out;
+    }
+    let centres: Vec<glam::DVec3> = cams.iter().map(|c| c.centre()).collect();
+    let mid = centres.iter().copied().sum::<glam::DVec3>() / centres.len() as f64;
+    let spread = centres.iter().map(|c| (*c - mid).length()).sum::<f64>() / centres.len() as f64;
+    if spread > 100.0 {
+        out.push(format!("the cameras are {spread:.0} m from their centre on average: are the translations in millimetres (--units mm)?"));
+    } else if spread < 0.2 {
+        out.push(format!(
+            "the cameras are {:.1} mm from their centre on average: are the translations in metres (--units m)?",
+            spread * 1000.0
+        ));
+    }
+    for (c, centre) in cams.iter().zip(&centres) {
+        let forward = c.rotation_matrix().transpose() * glam::DVec3::Z;
+        if forward.dot(mid - *centre) <= 0.0 {
+            out.push(format!("camera `{}` looks away from the rig's centre: is its rotation or translation inverted?", c.name));
+        }
+    }
+    out
+}
+
+/// Signs that the silhouettes and the calibration disagree, from the first frame: the subject's
+/// centre triangulated from the views lies behind a camera, projects off its image, or lands
+/// outside that camera's silhouette (its bounding box grown by a quarter each way). Where leaving
+/// out one camera makes all the others agree, only that camera is named (its calibration, or its
+/// folder of frames, is likely another camera's); otherwise every camera that disagrees is.
+pub fn silhouette_warnings(capture: &Capture) -> Vec<String> {
+    let Some(views) = capture.silhouettes.first() else { return Vec::new() };
+    let all: Vec<usize> = (0..views.len()).collect();
+    let problems = disagreements(&capture.cameras, views, &all, &all);
+    if problems.is_empty() {
+        return problems;
+    }
+    let suspects: Vec<usize> = (0..views.len())
+        .filter(|&c| {
+            let others: Vec<usize> = all.iter().copied().filter(|&o| o != c).collect();
+            others.len() >= 2 && disagreements(&capture.cameras, views, &others, &others).is_empty()
+        })
+        .collect();
+    match suspects[..] {
+        [c] => {
+            let others: Vec<usize> = all.iter().copied().filter(|&o| o != c).collect();
+            disagreements(&capture.cameras, views, &others, &[c])
+        }
+        _ => problems,
+    }
+}
+
+/// How the centre triangulated from cameras `from` disagrees with each camera of `check`.
+fn disagreements(cams: &[Camera], views: &[Bitmask], from: &[usize], check: &[usize]) -> Vec<String> {
+    let (c, v): (Vec<Camera>, Vec<Bitmask>) = from.iter().map(|&i| (cams[i].clone(), views[i].clone())).unzip();
+    let Some(centre) = crate::track::triangulate_centre(&c, &v) else { return Vec::new() };
+    let mut out = Vec::new();
+    for &i in check {
+        let (cam, m) = (&cams[i], &views[i]);
+        let said = |what: String| format!("camera `{}`: the subject, triangulated from the other views, {what}", cam.name);
+        let (w, h) = (cam.width as f32, cam.height as f32);
+        match cam.projector().project(centre.as_vec3()) {
+            None => out.push(said("lies behind it".into())),
+            Some(p) if p.x < 0.0 || p.y < 0.0 || p.x > w || p.y > h => {
+                out.push(said(format!("projects off its image (at {:.0}, {:.0})", p.x, p.y)))
+            }
+            Some(p) => {
+                let (x0, y0, x1, y1) = m.bounding_box().expect("silhouettes are checked to be non-empty");
+                let (mx, my) = (0.25 * (x1 - x0) as f32, 0.25 * (y1 - y0) as f32);
+                if p.x < x0 as f32 - mx || p.x > x1 as f32 + mx || p.y < y0 as f32 - my || p.y > y1 as f32 + my {
+                    out.push(said(format!(
+                        "projects outside its silhouette (at {:.0}, {:.0}): is its calibration, or its folder of frames, another camera's?",
+                        p.x, p.y
+                    )));
+                }
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod calibration_tests {
+    use super::*;
+
+    #[test]
+    fn silhouettes_that_disagree_with_the_calibration_are_named() {
+        let cams = crate::synth::studio_rig(6, 240, 192);
+        let dims = crate::body::BodyDims::default();
+        let mut pose = crate::body::skeleton::t_pose(&dims);
+        // Off the rig's centre, so that each camera sees the subject somewhere else in its image.
+        pose[0] = 1.0;
+        pose[1] = 0.8;
+        let cpu = crate::cpu::CpuBackend::new(crate::body::BodyModel::new(dims, 1), &cams, crate::pso::PsoConfig::default());
+        let views = cpu.render(&pose);
+        let mut capture = Capture {
+            dir: "synthetic".into(),
+            cameras: cams,
+            frame_names: vec!["0".into()],
+            silhouettes: vec![views],
+            source: crate::capture::Source::Masks,
+            images: None,
+            ground_truth: None,
+        };
+        assert!(silhouette_warnings(&capture).is_empty(), "{:?}", silhouette_warnings(&capture));
+        // Camera 2's folder holds camera 5's frames (and the reverse).
+        capture.silhouettes[0].swap(1, 4);
+        let w = silhouette_warnings(&capture);
+        assert!(w.iter().any(|x| x.contains("cam_02")) && w.iter().any(|x| x.contains("cam_05")), "{w:?}");
+        assert!(w.iter().all(|x| x.contains("cam_02") || x.contains("cam_05")), "{w:?}");
+    }
+
+    #[test]
+    fn warnings_for_units_and_cameras_that_look_away() {
+        let rig = crate::synth::studio_rig(6, 240, 192);
+        assert!(calibration_warnings(&rig).is_empty());
+        let mm: Vec<Camera> = rig.iter().map(|c| Camera { translation: c.translation.map(|t| t * 1000.0), ..c.clone() }).collect();
+        let w = calibration_warnings(&mm);
+        assert!(w.len() == 1 && w[0].contains("--units mm"), "{w:?}");
+        let mut turned = rig.clone();
+        // Turn camera 2 half round its own vertical axis: it now faces outwards.
+        let r = glam::DMat3::from_rotation_y(std::f64::consts::PI) * turned[2].rotation_matrix();
+        let centre = turned[2].centre();
+        turned[2].rotation = crate::camera::matrix_to_rodrigues(r);
+        turned[2].translation = (-(r * centre)).into();
+        let w = calibration_warnings(&turned);
+        assert!(w.len() == 1 && w[0].contains("cam_03"), "{w:?}");
+    }
+}
