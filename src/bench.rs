@@ -454,7 +454,7 @@ pub struct SegmentBench {
 
 /// Measures segmentation on the first camera's first image, where the capture has images.
 pub fn bench_segment(capture: &Capture, cfg: &crate::segment::SegmentConfig, reps: usize) -> Result<Option<SegmentBench>> {
-    use crate::segment::{components, difference, load_rgb, morph};
+    use crate::segment::{clean, components, difference, load_rgb};
     let Some(images) = &capture.images else { return Ok(None) };
     let (cam, path) = (&capture.cameras[0], &images[0][0]);
     let secs = |d: Duration| d.as_secs_f64();
@@ -465,8 +465,8 @@ pub fn bench_segment(capture: &Capture, cfg: &crate::segment::SegmentConfig, rep
     let decode_s = secs(median(reps, || drop(load_rgb(path))));
     let raw = difference(&bg, &img, cfg);
     let difference_s = secs(median(reps, || drop(difference(&bg, &img, cfg))));
-    let cleaned = morph::close(&morph::open(&raw, cfg.open), cfg.close);
-    let morphology_s = secs(median(reps, || drop(morph::close(&morph::open(&raw, cfg.open), cfg.close))));
+    let cleaned = clean(&raw, cfg);
+    let morphology_s = secs(median(reps, || drop(clean(&raw, cfg))));
     let components_s = secs(median(reps, || drop(components::keep_large(&cleaned, cfg.min_component))));
     Ok(Some(SegmentBench { width: cam.width, height: cam.height, decode_s, difference_s, morphology_s, components_s, background_s }))
 }

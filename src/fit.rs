@@ -139,15 +139,7 @@ mod tests {
         pose[12] = 1.2; // arms down a little
         pose[18] = 1.2;
         let observed = CpuBackend::new(BodyModel::new(truth, 2), &cams, PsoConfig::default()).render(&pose);
-        let capture = Capture {
-            dir: "synthetic".into(),
-            cameras: cams.clone(),
-            frame_names: vec!["0".into()],
-            silhouettes: vec![observed],
-            source: crate::capture::Source::Masks,
-            images: None,
-            ground_truth: None,
-        };
+        let capture = Capture::from_masks(cams.clone(), vec![observed]);
         let cfg = PsoConfig { passes: 1, first_passes: 1, ..PsoConfig::default() };
         let (fit, table) =
             fit_height(&capture, BodyDims::default(), 1, cfg, |m| Ok(Box::new(CpuBackend::new(m.clone(), &cams, cfg)))).unwrap();
@@ -161,21 +153,14 @@ mod tests {
         // (arms, legs) of the synthetic subject, against the default body.
         for (arms, legs) in [(1.08, 0.92), (0.92, 1.04)] {
             let base = BodyDims::default();
-            let truth = base.with_scaled(&["upper_arm", "forearm", "hand"], arms).with_scaled(&["thigh", "shank"], legs);
+            let [(_, leg_fields), (_, arm_fields)] = LIMB_GROUPS;
+            let truth = base.with_scaled(arm_fields, arms).with_scaled(leg_fields, legs);
             let cams = studio_rig(6, 240, 192);
             let mut pose = crate::body::skeleton::t_pose(&truth);
             pose[12] = 0.6; // arms lowered a little
             pose[18] = 0.6;
             let observed = CpuBackend::new(BodyModel::new(truth, 2), &cams, PsoConfig::default()).render(&pose);
-            let capture = Capture {
-                dir: "synthetic".into(),
-                cameras: cams.clone(),
-                frame_names: vec!["0".into()],
-                silhouettes: vec![observed],
-                source: crate::capture::Source::Masks,
-                images: None,
-                ground_truth: None,
-            };
+            let capture = Capture::from_masks(cams.clone(), vec![observed]);
             let cfg = PsoConfig { passes: 1, first_passes: 1, ..PsoConfig::default() };
             let (fit, table) = fit_limbs(&capture, base, 1, cfg, |m| Ok(Box::new(CpuBackend::new(m.clone(), &cams, cfg)))).unwrap();
             // Within one step of the scale grid.

@@ -70,8 +70,7 @@ pub const IMAGES: &str = "images";
 pub const BACKGROUND: &str = "background";
 
 /// Where a capture's silhouettes come from.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Source {
     /// `silhouettes/` if the capture has it, else `images/` and `background/`.
     #[default]
@@ -173,32 +172,40 @@ fn load_cameras(dir: &Path, opts: &LoadOptions) -> Result<Vec<Camera>> {
 /// One view's silhouette: the mask at `path`, or with a background model `bg` the image at `path`
 /// segmented against it.
 fn load_view(path: &Path, cam: &Camera, bg: Option<&BackgroundModel>, cfg: &SegmentConfig) -> Result<Bitmask> {
-    let m = match bg {
+    let (m, empty) = match bg {
         None => {
             let m = Bitmask::load_png(path)?;
             check_size(path, (m.width, m.height), cam)?;
-            m
+            (m, "empty silhouette (no foreground pixel): the fitness needs the subject in every view")
         }
         Some(bg) => {
             let img = crate::segment::load_rgb(path)?;
             check_size(path, img.dimensions(), cam)?;
             let m = crate::segment::segment(bg, &img, cfg);
-            if m.count() == 0 {
-                return Err(Error::invalid(
-                    path,
-                    "segmentation found no foreground: the subject matches the background plates (check them, or lower --seg-threshold)",
-                ));
-            }
-            m
+            (m, "segmentation found no foreground: the subject matches the background plates (check them, or lower --seg-threshold)")
         }
     };
     if m.count() == 0 {
-        return Err(Error::invalid(path, "empty silhouette (no foreground pixel): the fitness needs the subject in every view"));
+        return Err(Error::invalid(path, empty));
     }
     Ok(m)
 }
 
 impl Capture {
+    /// A capture held in memory: `silhouettes[frame][camera]` for `cameras`, frames named by
+    /// their index, no ground truth (for programs that segment or render their own masks).
+    pub fn from_masks(cameras: Vec<Camera>, silhouettes: Vec<Vec<Bitmask>>) -> Capture {
+        Capture {
+            dir: PathBuf::from("in memory"),
+            cameras,
+            frame_names: (0..silhouettes.len()).map(|f| f.to_string()).collect(),
+            silhouettes,
+            source: Source::Masks,
+            images: None,
+            ground_truth: None,
+        }
+    }
+
     /// Loads and checks a capture directory. With `frames`, only that range of frame indices.
     pub fn load(dir: &Path, frames: Option<std::ops::Range<usize>>) -> Result<Capture> {
         Capture::load_with(dir, &LoadOptions { frames, ..LoadOptions::default() })

@@ -103,15 +103,7 @@ mod calibration_tests {
         pose[1] = 0.8;
         let cpu = crate::cpu::CpuBackend::new(crate::body::BodyModel::new(dims, 1), &cams, crate::pso::PsoConfig::default());
         let views = cpu.render(&pose);
-        let mut capture = Capture {
-            dir: "synthetic".into(),
-            cameras: cams,
-            frame_names: vec!["0".into()],
-            silhouettes: vec![views],
-            source: crate::capture::Source::Masks,
-            images: None,
-            ground_truth: None,
-        };
+        let mut capture = Capture::from_masks(cams, vec![views]);
         assert!(silhouette_warnings(&capture).is_empty(), "{:?}", silhouette_warnings(&capture));
         // Camera 2's folder holds camera 5's frames (and the reverse).
         capture.silhouettes[0].swap(1, 4);

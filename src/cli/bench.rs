@@ -43,7 +43,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     use super::track::BackendKind;
     let cfg = a.pso.config()?;
     let capture = Capture::load_with(&a.capture, &a.capture_args.options(None))?;
-    let seg = vk_posetrack::bench::bench_segment(&capture, &vk_posetrack::segment::SegmentConfig::default(), a.reps)?;
+    let seg = vk_posetrack::bench::bench_segment(&capture, &a.capture_args.seg.config(), a.reps)?;
     let dims = super::track::body_for(&a.capture, None)?;
     let model = BodyModel::new(dims, a.pso.levels);
     let cpu = if a.backends.contains(&BackendKind::Cpu) {

@@ -17,11 +17,11 @@ pub use background::BackgroundModel;
 use crate::error::{Error, Result};
 use crate::silhouette::Bitmask;
 use image::RgbImage;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::path::Path;
 
 /// The thresholds of [`segment`], all tunable from the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SegmentConfig {
     /// A pixel is foreground when its colour is further than this from the lit background
     /// (Euclidean RGB distance, 0..441 on 8-bit channels) ...
@@ -125,11 +125,14 @@ fn dist2(p: [f32; 3], q: [f32; 3], s: f32) -> f32 {
     (0..3).map(|c| (p[c] - s * q[c]).powi(2)).sum()
 }
 
-/// The silhouette of one image: [`difference`], opened, closed, and cut to its large components.
+/// The morphology of [`segment`]: an opening against specks, then a closing against holes.
+pub fn clean(raw: &Bitmask, cfg: &SegmentConfig) -> Bitmask {
+    morph::close(&morph::open(raw, cfg.open), cfg.close)
+}
+
+/// The silhouette of one image: [`difference`], [`clean`]ed, and cut to its large components.
 pub fn segment(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig) -> Bitmask {
-    let raw = difference(bg, img, cfg);
-    let cleaned = morph::close(&morph::open(&raw, cfg.open), cfg.close);
-    components::keep_large(&cleaned, cfg.min_component)
+    components::keep_large(&clean(&difference(bg, img, cfg), cfg), cfg.min_component)
 }
 
 /// Reads a camera image or plate (PNG or JPEG, any pixel format) as 8-bit RGB, naming the file on

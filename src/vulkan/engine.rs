@@ -300,11 +300,9 @@ impl Engine {
         // The largest band the device's shared memory holds: fewer bands, fewer passes over the
         // triangles.
         let wg = cfg.raster_wg;
-        if !wg.is_power_of_two() || wg < 32 || wg > limits.max_compute_work_group_invocations.min(limits.max_compute_work_group_size[0]) {
-            return Err(crate::Error::Usage(format!(
-                "raster workgroup of {wg}: needs a power of two from 32 to {}",
-                limits.max_compute_work_group_invocations.min(limits.max_compute_work_group_size[0])
-            )));
+        let wg_max = limits.max_compute_work_group_invocations.min(limits.max_compute_work_group_size[0]);
+        if !wg.is_power_of_two() || wg < 32 || wg > wg_max {
+            return Err(crate::Error::Usage(format!("raster workgroup of {wg}: needs a power of two from 32 to {wg_max}")));
         }
         let band_words = ((limits.max_compute_shared_memory_size.saturating_sub(abi::raster_shared_extra_bytes(wg))) / 4)
             .min(abi::RASTER_BAND_WORDS_MAX)
