@@ -15,8 +15,12 @@ void main() {
     mt_seed(g, G, stream_seed(step.seed, step.frame, step.step, p, k));
     float u = mt_unit(g, G);
     uint dof = step.dof_index[k];
-    float centre = step.estimate[dof];
-    precise float x = p == 0u ? centre : centre + (2.0 * u - 1.0) * step.spread[k];
+    // Two starts: particles before alt_from around the estimate, the others around alt; the first
+    // particle of each group exactly at its centre.
+    bool second = p >= step.alt_from;
+    float centre = second ? step.alt[dof] : step.estimate[dof];
+    bool exact = p == 0u || p == step.alt_from;
+    precise float x = exact ? centre : centre + (2.0 * u - 1.0) * step.spread[k];
     x = clamp(x, params.dof_lo[dof], params.dof_hi[dof]);
     pos[g] = x;
     vel[g] = 0.0;

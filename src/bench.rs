@@ -288,6 +288,7 @@ fn bench_job(cfg: &PsoConfig, pose: Pose) -> StepJob {
         estimate: pose,
         spread: STEPS[3].dofs.iter().map(|&d| crate::body::skeleton::DOFS[d].spread).collect(),
         x0: cfg.x_later,
+        alt: None,
     }
 }
 

@@ -43,5 +43,6 @@ pub mod fit;
 pub mod overlay;
 pub mod plot;
 pub mod segment;
+pub mod suite;
 pub mod synth;
 pub mod track;

@@ -26,6 +26,9 @@ pub struct FrameResult {
     /// PSO iterations over the 11 steps (swarm evaluations, initial ones included).
     pub iterations: u32,
     pub seconds: f64,
+    /// Whether the recovery search replaced the first fit (see [`PsoConfig::recover_drop`]).
+    #[serde(default)]
+    pub recovered: bool,
 }
 
 /// The content of `poses.json`.
@@ -102,22 +105,23 @@ impl Tracker<'_> {
         p
     }
 
-    /// Tracks one frame from `start` through the 11 steps.
-    pub fn track_frame(&mut self, index: u32, start: Pose, first: bool) -> Result<(Pose, u32)> {
-        let mut estimate = start;
+    /// Tracks one frame through the 11 steps, `search` saying where and how widely the first pass
+    /// looks; later passes refine around the estimate as on a later frame.
+    pub fn track_frame(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32)> {
+        let mut estimate = search.start;
         let mut iterations = 0;
-        let passes = if first { self.cfg.first_passes } else { self.cfg.passes };
-        for (k, step) in STEPS.iter().cycle().take(STEPS.len() * passes as usize).enumerate() {
-            // Later passes refine: they search around the estimate as on a later frame.
-            let first = first && k < STEPS.len();
-            let spread = step.dofs.iter().map(|&d| if first { first_frame_spread(d) } else { DOFS[d].spread }).collect();
+        for (k, step) in STEPS.iter().cycle().take(STEPS.len() * search.passes as usize).enumerate() {
+            let first = k < STEPS.len();
+            let spread = step.dofs.iter().map(|&d| if first { search.spread[d] } else { DOFS[d].spread }).collect();
             let job = StepJob {
                 frame: index,
-                step: k as u32,
+                // Recovery searches draw other random numbers than the first try at the frame.
+                step: k as u32 + search.stream_offset,
                 dofs: step.dofs.clone(),
                 estimate,
                 spread,
-                x0: if first { self.cfg.x_first } else { self.cfg.x_later },
+                x0: if first { search.x0 } else { self.cfg.x_later },
+                alt: if first { search.alt } else { None },
             };
             let r = self.backend.run_step(job)?;
             estimate = r.best;
@@ -126,18 +130,117 @@ impl Tracker<'_> {
         Ok((estimate, iterations))
     }
 
+    /// [`Tracker::track_frame`] and the fitness of its result.
+    fn fit(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32, f64)> {
+        let (pose, iterations) = self.track_frame(index, search)?;
+        Ok((pose, iterations, self.backend.score(&pose)?))
+    }
+
+    /// The first frame: the first pass of `search` from `cfg.first_starts` headings (the T-pose
+    /// turned by equal steps about the vertical, each with its own random streams), the best fit
+    /// of them refined by the remaining passes. One start alone often settles facing the wrong way
+    /// or upright when the subject lies, bends or crouches (BENCHMARKS.md, "Accuracy suite").
+    pub fn initialise(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32, f64)> {
+        let beta = crate::body::skeleton::dof_index("torso_beta").expect("torso_beta is a DOF");
+        let starts = self.cfg.first_starts.max(1);
+        let mut best: Option<(Pose, f64)> = None;
+        let mut iterations = 0;
+        for k in 0..starts {
+            let mut start = search.start;
+            start[beta] += k as f32 * std::f32::consts::TAU / starts as f32;
+            let one = FrameSearch { start, passes: 1, stream_offset: search.stream_offset + 2000 * k, ..*search };
+            let (p, it, f) = self.fit(index, &one)?;
+            iterations += it;
+            if best.as_ref().map_or(true, |b| f > b.1) {
+                best = Some((p, f));
+            }
+        }
+        let (mut pose, mut fitness) = best.expect("at least one start");
+        if search.passes > 1 {
+            // The remaining passes refine around the best start, as on a later frame.
+            let refine = FrameSearch {
+                start: pose,
+                spread: std::array::from_fn(|d| DOFS[d].spread),
+                x0: self.cfg.x_later,
+                alt: None,
+                passes: search.passes - 1,
+                stream_offset: search.stream_offset + 1,
+            };
+            let (p, it, f) = self.fit(index, &refine)?;
+            iterations += it;
+            (pose, fitness) = (p, f);
+        }
+        Ok((pose, iterations, fitness))
+    }
+
+    /// The first frame's search: from the T-pose at the silhouettes' centre, every rotation over
+    /// its whole range.
+    pub fn initial_search(&self, cams: &[Camera], views: &[Bitmask]) -> FrameSearch {
+        FrameSearch {
+            start: self.initial_pose(cams, views),
+            spread: std::array::from_fn(first_frame_spread),
+            x0: self.cfg.x_first,
+            alt: None,
+            passes: self.cfg.first_passes,
+            stream_offset: 0,
+        }
+    }
+
+    /// A later frame's search, from the last two estimates (`before` is `None` on frame 1): around
+    /// the last pose, with a second start at the constant-velocity prediction (`cfg.predict`) and
+    /// spreads widened to the last frame's motion (`cfg.motion_spread`).
+    pub fn follow_search(&self, last: &Pose, before: Option<&Pose>) -> FrameSearch {
+        let motion: Pose = match before {
+            Some(b) => std::array::from_fn(|d| last[d] - b[d]),
+            None => [0.0; DOFS.len()],
+        };
+        let spread = std::array::from_fn(|d| {
+            let s = DOFS[d].spread.max(self.cfg.motion_spread * motion[d].abs());
+            s.min(first_frame_spread(d).max(DOFS[d].spread))
+        });
+        let predicted: Pose = std::array::from_fn(|d| (last[d] + motion[d]).clamp(DOFS[d].lo, DOFS[d].hi));
+        FrameSearch {
+            start: *last,
+            spread,
+            x0: self.cfg.x_later,
+            alt: (self.cfg.predict && before.is_some()).then_some(predicted),
+            passes: self.cfg.passes,
+            stream_offset: 0,
+        }
+    }
+
     /// Tracks every frame of `capture`; `progress(done, total, last)` after each frame.
     pub fn track(&mut self, capture: &Capture, mut progress: impl FnMut(usize, usize, &FrameResult)) -> Result<TrackResult> {
         let mut frames: Vec<FrameResult> = Vec::with_capacity(capture.num_frames());
+        let views_n = capture.cameras.len().max(1) as f64;
         for (f, views) in capture.silhouettes.iter().enumerate() {
             let t0 = std::time::Instant::now();
             self.backend.load_frame(views)?;
-            let (start, first) = match frames.as_slice() {
-                [] => (self.initial_pose(&capture.cameras, views), true),
-                [.., b] => (b.pose, false),
+            let search = match frames.as_slice() {
+                [] => self.initial_search(&capture.cameras, views),
+                [.., b, l] => self.follow_search(&l.pose, Some(&b.pose)),
+                [.., l] => self.follow_search(&l.pose, None),
             };
-            let (pose, iterations) = self.track_frame(f as u32, start, first)?;
-            let fitness = self.backend.score(&pose)?;
+            let (mut pose, mut iterations, mut fitness) =
+                if frames.is_empty() { self.initialise(f as u32, &search)? } else { self.fit(f as u32, &search)? };
+            let mut recovered = false;
+            if let Some(reference) = recovery_reference(&frames, self.cfg.recover_drop, views_n) {
+                if fitness / views_n < reference - self.cfg.recover_drop as f64 {
+                    let wide = FrameSearch {
+                        spread: std::array::from_fn(|d| {
+                            (search.spread[d] * crate::pso::RECOVERY_SPREAD).min(first_frame_spread(d).max(search.spread[d]))
+                        }),
+                        x0: self.cfg.x_first,
+                        stream_offset: 1000,
+                        ..search
+                    };
+                    let (p2, it2, f2) = self.fit(f as u32, &wide)?;
+                    iterations += it2;
+                    if f2 > fitness {
+                        (pose, fitness, recovered) = (p2, f2, true);
+                    }
+                }
+            }
             let r = FrameResult {
                 frame: capture.frame_names[f].clone(),
                 pose,
@@ -145,6 +248,7 @@ impl Tracker<'_> {
                 fitness,
                 iterations,
                 seconds: t0.elapsed().as_secs_f64(),
+                recovered,
             };
             progress(f + 1, capture.num_frames(), &r);
             frames.push(r);
@@ -162,6 +266,36 @@ impl Tracker<'_> {
             body: Some(self.skeleton.dims),
         })
     }
+}
+
+/// Where and how widely one frame's first pass searches.
+#[derive(Debug, Clone, Copy)]
+pub struct FrameSearch {
+    /// The estimate the swarm starts around (particle 0 exactly there).
+    pub start: Pose,
+    /// Per DOF (all 32), the half-width of the first pass's scatter and its velocity limit.
+    pub spread: Pose,
+    /// Initial `x` of the first pass's inertia schedule.
+    pub x0: f32,
+    /// A second start for half the swarm (see [`StepJob::alt`]).
+    pub alt: Option<Pose>,
+    pub passes: u32,
+    /// Added to the step number that seeds the random streams.
+    pub stream_offset: u32,
+}
+
+/// Frames whose fitness per view the recovery test compares a new frame with.
+const RECOVERY_WINDOW: usize = 10;
+
+/// The fitness per view a new frame is expected to reach: the median over the last frames; `None`
+/// when recovery is off or there is no earlier frame.
+fn recovery_reference(frames: &[FrameResult], drop: f32, views: f64) -> Option<f64> {
+    if drop <= 0.0 || frames.is_empty() {
+        return None;
+    }
+    let mut q: Vec<f64> = frames.iter().rev().take(RECOVERY_WINDOW).map(|f| f.fitness / views).collect();
+    q.sort_by(f64::total_cmp);
+    Some(q[q.len() / 2])
 }
 
 #[cfg(test)]

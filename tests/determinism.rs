@@ -29,6 +29,7 @@ fn job(truth: &vk_posetrack::body::Pose, step: usize) -> StepJob {
         estimate: start,
         spread: STEPS[step].dofs.iter().map(|&d| DOFS[d].spread).collect(),
         x0: 2.0,
+        alt: None,
     }
 }
 

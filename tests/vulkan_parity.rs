@@ -212,6 +212,8 @@ fn rng_streams_initial_swarm_and_position_update_are_bit_exact() {
         estimate: poses(1, 1)[0],
         spread: st.dofs.iter().map(|&d| DOFS[d].spread).collect(),
         x0: cfg.x_later,
+        // A second start, so that both groups of the swarm are compared.
+        alt: Some(poses(2, 3)[1]),
     };
     let (w, stop_k) = inertia_table(&cfg, job.x0);
     let mut step = step_params(&cfg, &job);
@@ -226,6 +228,9 @@ fn rng_streams_initial_swarm_and_position_update_are_bit_exact() {
     // swarm_init placed every particle exactly where the CPU twin does.
     let [pos, vel, pbest] = e.read_swarm(d).unwrap();
     assert_eq!(pos, cpu.pos, "initial positions");
+    let (a, alt) = (job.alt_from(cfg.particles), job.alt.unwrap());
+    let at_alt: Vec<f32> = job.dofs.iter().map(|&k| alt[k]).collect();
+    assert_eq!(pos[a * d..(a + 1) * d], at_alt[..], "the second group's first particle sits at the second start");
     assert!(vel.iter().all(|&v| v == 0.0) && pbest == pos);
 
     // The state after one draw per stream: the following 700 outputs (past a twist) equal rand_mt's.
@@ -273,6 +278,7 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
         estimate: start,
         spread: st.dofs.iter().map(|&d| DOFS[d].spread).collect(),
         x0: cfg.x_later,
+        alt: None,
     };
     let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
     cpu.load_frame(&s.observed).unwrap();

@@ -9,7 +9,7 @@ pub struct Args {
     #[command(flatten)]
     pub capture_args: super::capture_args::CaptureArgs,
     #[command(flatten)]
-    pub pso: super::track::PsoArgs,
+    pub pso: super::pso_args::PsoArgs,
     /// Vulkan device (index or part of the name)
     #[arg(long)]
     pub device: Option<String>,
@@ -45,7 +45,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let capture = Capture::load_with(&a.capture, &a.capture_args.options(None))?;
     let seg = vk_posetrack::bench::bench_segment(&capture, &a.capture_args.seg.config(), a.reps)?;
     let dims = super::track::body_for(&a.capture, None)?;
-    let model = BodyModel::new(dims, a.pso.levels);
+    let model = BodyModel::new(dims, a.pso.levels());
     let cpu = if a.backends.contains(&BackendKind::Cpu) {
         Some(vk_posetrack::bench::bench_cpu(&capture, &model, cfg, a.reps, a.track_frames)?)
     } else {

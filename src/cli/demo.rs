@@ -14,7 +14,7 @@ pub struct Args {
     #[command(flatten)]
     pub engine: super::track::EngineArgs,
     #[command(flatten)]
-    pub pso: super::track::PsoArgs,
+    pub pso: super::pso_args::PsoArgs,
     /// Track the rendered masks instead of segmenting the camera images
     #[arg(long)]
     pub masks: bool,
@@ -34,7 +34,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         noise: 0.2,
         body: None,
         levels: None,
-        seed: a.pso.seed,
+        seed: a.pso.seed(),
         images: true,
     };
     super::synth::run(synth)?;

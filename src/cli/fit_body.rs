@@ -20,7 +20,7 @@ pub struct Args {
     #[command(flatten)]
     pub capture_args: super::capture_args::CaptureArgs,
     #[command(flatten)]
-    pub pso: super::track::PsoArgs,
+    pub pso: super::pso_args::PsoArgs,
     /// Then fit the legs' and the arms' lengths too (each scaled 0.88 to 1.12 in 4 % steps)
     #[arg(long)]
     pub limbs: bool,
@@ -42,12 +42,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let make = |m: &BodyModel| {
         engine.backend(super::track::BackendKind::Vulkan, m, &cams, cfg).map_err(|e| vk_posetrack::Error::Usage(format!("{e:#}")))
     };
-    let (mut dims, table) = vk_posetrack::fit::fit_height(&capture, base, a.pso.levels, cfg, make)?;
+    let (mut dims, table) = vk_posetrack::fit::fit_height(&capture, base, a.pso.levels(), cfg, make)?;
     for s in &table {
         println!("height {:.2} m: IoU {:.4}", s.height, s.iou);
     }
     if a.limbs {
-        let (limbs, table) = vk_posetrack::fit::fit_limbs(&capture, dims, a.pso.levels, cfg, make)?;
+        let (limbs, table) = vk_posetrack::fit::fit_limbs(&capture, dims, a.pso.levels(), cfg, make)?;
         for s in &table {
             println!("{} x {:.2}: IoU {:.4}", s.group, s.scale, s.iou);
         }

@@ -4,8 +4,10 @@ mod bench;
 mod capture_args;
 mod demo;
 mod eval;
+mod eval_suite;
 mod export;
 mod fit_body;
+mod pso_args;
 mod segment;
 mod synth;
 mod track;
@@ -30,6 +32,8 @@ enum Command {
     Track(track::Args),
     /// Error per joint and per frame of one or more runs against a capture's ground truth
     Eval(eval::Args),
+    /// The accuracy suite: film every clip of a folder, track it, one table of errors per clip
+    EvalSuite(eval_suite::Args),
     /// Synthesise a capture (camera images and plates), segment and track it, evaluate it, draw it
     Demo(demo::Args),
     /// Time per stage, per iteration and per frame on a capture, CPU and Vulkan in one run
@@ -49,6 +53,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Synth(a) => synth::run(a),
         Command::Track(a) => track::run(a),
         Command::Eval(a) => eval::run(a),
+        Command::EvalSuite(a) => eval_suite::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Export(a) => export::run(a),

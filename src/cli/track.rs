@@ -1,10 +1,9 @@
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use vk_posetrack::backend::Backend;
-use vk_posetrack::body::{BodyDims, BodyModel, DEFAULT_LEVELS};
+use vk_posetrack::body::{BodyDims, BodyModel};
 use vk_posetrack::camera::Camera;
 use vk_posetrack::capture::Capture;
-use vk_posetrack::cpu::fitness::FitnessKind;
 use vk_posetrack::cpu::CpuBackend;
 use vk_posetrack::pso::PsoConfig;
 use vk_posetrack::track::{TrackResult, Tracker};
@@ -87,7 +86,7 @@ pub struct Args {
     #[command(flatten)]
     pub engine: EngineArgs,
     #[command(flatten)]
-    pub pso: PsoArgs,
+    pub pso: super::pso_args::PsoArgs,
     /// Frame range to track, e.g. 0..10 (default: all)
     #[arg(long, value_parser = super::parse_range)]
     pub frames: Option<std::ops::Range<usize>>,
@@ -107,71 +106,6 @@ pub struct Args {
     /// Replace an existing poses.json (and motion.bvh, joints.csv, joints.trc) in --out
     #[arg(long)]
     pub force: bool,
-}
-
-#[derive(clap::Args, Clone)]
-pub struct PsoArgs {
-    #[arg(long, default_value_t = 10)]
-    pub particles: usize,
-    #[arg(long, default_value_t = 1)]
-    pub seed: u32,
-    /// overlap (the paper's Eq. 5), dice or iou
-    #[arg(long, default_value = "overlap")]
-    pub fitness: FitnessKind,
-    /// Subdivision levels of the body model
-    #[arg(long, default_value_t = DEFAULT_LEVELS)]
-    pub levels: u32,
-    #[arg(long, default_value_t = 2.0)]
-    pub c1: f32,
-    #[arg(long, default_value_t = 2.0)]
-    pub c2: f32,
-    /// Initial x of w = 2/e^x on the first frame
-    #[arg(long, default_value_t = 1.0)]
-    pub x_first: f32,
-    /// Initial x on later frames
-    #[arg(long, default_value_t = 2.0)]
-    pub x_later: f32,
-    /// Added to x per iteration without improvement
-    #[arg(long, default_value_t = 0.05)]
-    pub x_step: f32,
-    /// A step stops when w falls below this
-    #[arg(long, default_value_t = 0.1)]
-    pub w_stop: f32,
-    /// The 2 of w = 2/e^x
-    #[arg(long, default_value_t = 2.0)]
-    pub w_scale: f32,
-    /// Safety limit on iterations per step (the paper has none)
-    #[arg(long, default_value_t = 1000)]
-    pub max_iterations: u32,
-    /// Passes of the 11-step hierarchy on the first frame
-    #[arg(long, default_value_t = 2)]
-    pub first_passes: u32,
-    /// Passes of the 11-step hierarchy on every later frame (the paper makes 1)
-    #[arg(long, default_value_t = 2)]
-    pub passes: u32,
-}
-
-impl PsoArgs {
-    pub fn config(&self) -> anyhow::Result<PsoConfig> {
-        let c = PsoConfig {
-            particles: self.particles,
-            seed: self.seed,
-            fitness: self.fitness,
-            c1: self.c1,
-            c2: self.c2,
-            x_first: self.x_first,
-            x_later: self.x_later,
-            x_step: self.x_step,
-            w_stop: self.w_stop,
-            first_passes: self.first_passes,
-            w_scale: self.w_scale,
-            max_iterations: self.max_iterations,
-            passes: self.passes,
-        };
-        c.validate().map_err(anyhow::Error::msg)?;
-        anyhow::ensure!(self.levels <= 4, "--levels {}: at most 4", self.levels);
-        Ok(c)
-    }
 }
 
 /// The body of a capture: `--body`, else the capture's own body.toml, else the default.
@@ -196,7 +130,7 @@ pub struct RunOptions<'a> {
     pub overlays: bool,
 }
 
-pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, engine: &EngineArgs, opts: RunOptions) -> anyhow::Result<TrackResult> {
+pub fn track(capture_dir: &Path, out: &Path, pso: &super::pso_args::PsoArgs, engine: &EngineArgs, opts: RunOptions) -> anyhow::Result<TrackResult> {
     let RunOptions { load, fps, body, force, overlays } = opts;
     if let Some(f) = fps {
         anyhow::ensure!(f.is_finite() && f > 0.0, "--fps {f}: must be a positive number");
@@ -220,9 +154,9 @@ pub fn track(capture_dir: &Path, out: &Path, pso: &PsoArgs, engine: &EngineArgs,
         eprintln!("warning: {}: {w}", capture_dir.display());
     }
     let dims = body_for(capture_dir, body)?;
-    let model = BodyModel::new(dims, pso.levels);
+    let model = BodyModel::new(dims, pso.levels());
     let mut backend = engine.backend(BackendKind::Vulkan, &model, &capture.cameras, cfg)?;
-    let mut tracker = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg, levels: pso.levels };
+    let mut tracker = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg, levels: pso.levels() };
     let bar = super::bar(capture.num_frames(), "track");
     let result = tracker.track(&capture, |done, _, r| {
         bar.set_position(done as u64);

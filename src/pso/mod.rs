@@ -35,7 +35,70 @@ pub struct PsoConfig {
     /// the estimate as on a later frame.
     pub first_passes: u32,
     pub passes: u32,
+    /// Later frames: the second half of the swarm starts around a constant-velocity prediction
+    /// (the last pose plus the last frame's motion), the first half around the last pose, so the
+    /// swarm itself chooses between them. Off in files written before it existed.
+    #[serde(default)]
+    pub predict: bool,
+    /// Later frames: each DOF's search spread in the first pass is at least this many times its
+    /// motion over the last frame (capped at the first frame's spread); 0 keeps the fixed spreads.
+    #[serde(default)]
+    pub motion_spread: f32,
+    /// Recovery: a frame whose fitness per view falls more than this below the median of the last
+    /// frames' is searched again, wider (as on the first frame's inertia schedule, spreads times
+    /// [`RECOVERY_SPREAD`]), and the better of the two fits is kept; 0 turns it off.
+    #[serde(default)]
+    pub recover_drop: f32,
+    /// First frame: independent first passes from this many headings, the best one refined.
+    #[serde(default = "one")]
+    pub first_starts: u32,
 }
+
+fn one() -> u32 {
+    1
+}
+
+/// Named settings: the default, a faster one for real time and a thorough one. Each was chosen on
+/// the whole accuracy suite (BENCHMARKS.md, "Accuracy suite"), never on one clip.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Preset {
+    #[default]
+    Default,
+    Realtime,
+    Accurate,
+}
+
+impl Preset {
+    pub const ALL: [Preset; 3] = [Preset::Default, Preset::Realtime, Preset::Accurate];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Default => "default",
+            Preset::Realtime => "realtime",
+            Preset::Accurate => "accurate",
+        }
+    }
+
+    /// The preset's settings.
+    pub fn config(self) -> PsoConfig {
+        let d = PsoConfig::default();
+        match self {
+            Preset::Default => d,
+            Preset::Realtime => PsoConfig { passes: 1, ..d },
+            Preset::Accurate => PsoConfig { particles: 40, ..d },
+        }
+    }
+}
+
+impl std::str::FromStr for Preset {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Preset::ALL.into_iter().find(|p| p.name() == s).ok_or_else(|| format!("unknown preset `{s}` (choose default, realtime or accurate)"))
+    }
+}
+
+/// How much wider than its usual spread a recovery search looks, per DOF.
+pub const RECOVERY_SPREAD: f32 = 3.0;
 
 impl Default for PsoConfig {
     fn default() -> Self {
@@ -53,6 +116,10 @@ impl Default for PsoConfig {
             seed: 1,
             first_passes: 2,
             passes: 2,
+            predict: false,
+            motion_spread: 0.0,
+            recover_drop: 0.0,
+            first_starts: 1,
         }
     }
 }
@@ -75,6 +142,13 @@ impl PsoConfig {
         }
         if !(1..=10).contains(&self.passes) || !(1..=10).contains(&self.first_passes) {
             return Err(format!("passes = {}, first_passes = {}: need 1 to 10", self.passes, self.first_passes));
+        }
+        if !(1..=64).contains(&self.first_starts) {
+            return Err(format!("first_starts = {}: need 1 to 64", self.first_starts));
+        }
+        let ok = self.motion_spread >= 0.0 && self.motion_spread <= 100.0 && self.recover_drop >= 0.0 && self.recover_drop <= 1.0;
+        if !ok {
+            return Err("motion_spread must be 0 to 100, recover_drop 0 to 1".into());
         }
         let ok = self.c1 >= 0.0 && self.c2 >= 0.0;
         if !ok {

@@ -19,6 +19,21 @@ pub struct StepJob {
     pub spread: Vec<f32>,
     /// Initial `x` of the inertia schedule.
     pub x0: f32,
+    /// A second start (a predicted pose): the later half of the swarm scatters around its values
+    /// of the step's DOFs instead of the estimate's. `None`: the whole swarm around the estimate.
+    pub alt: Option<Pose>,
+}
+
+impl StepJob {
+    /// The first particle that starts around [`StepJob::alt`]: half the swarm (rounded up) stays
+    /// at the estimate, so particle 0 keeps the last pose; `particles` when there is no second start.
+    pub fn alt_from(&self, particles: usize) -> usize {
+        if self.alt.is_some() && particles >= 2 {
+            particles.div_ceil(2)
+        } else {
+            particles
+        }
+    }
 }
 
 /// The best a step found.

@@ -10,7 +10,7 @@ pub mod retarget;
 use crate::body::skeleton::{Pose, JOINT_NAMES};
 use crate::body::{BodyDims, BodyModel, DEFAULT_LEVELS};
 use crate::camera::{calibration, Camera};
-use crate::capture::{GroundTruth, TruthFrame};
+use crate::capture::{Capture, GroundTruth, TruthFrame};
 use crate::cpu::CpuBackend;
 use crate::error::{Error, Result};
 use crate::pso::PsoConfig;
@@ -33,6 +33,13 @@ impl Motion {
             Motion::Builtin
         } else {
             Motion::File(PathBuf::from(s))
+        }
+    }
+    /// The clip's name for reports: `builtin walk` or the file's path.
+    pub fn describe(&self) -> String {
+        match self {
+            Motion::Builtin => "builtin walk".into(),
+            Motion::File(p) => p.display().to_string(),
         }
     }
     fn load(&self) -> Result<(bvh::Bvh, PathBuf)> {
@@ -146,6 +153,49 @@ pub fn write_capture(cfg: &SynthConfig, out: &Path, mut progress: impl FnMut(usi
     }
 }
 
+/// What a camera of the synthetic rig observes of frame `f` in view `v`: the rendered mask with
+/// boundary noise (seeded per frame and view, so a capture filmed in memory and one written to disk
+/// are the same). A subject outside the view is an error.
+fn observe(cfg: &SynthConfig, f: usize, v: usize, cam: &Camera, mask: &mut crate::silhouette::Bitmask) -> Result<()> {
+    noise::boundary_noise(mask, cfg.noise, crate::pso::rng::stream_seed(cfg.seed, f as u32, 1000, v as u32, 0));
+    if mask.count() == 0 {
+        return Err(Error::Usage(format!("frame {f}: the subject is outside camera {}; choose other frames", cam.name)));
+    }
+    Ok(())
+}
+
+/// A synthetic capture of masks held in memory, without images: the same silhouettes and ground
+/// truth that [`write_capture`] writes (for the accuracy suite, which films every clip it tracks).
+pub fn film(cfg: &SynthConfig) -> Result<Capture> {
+    use rayon::prelude::*;
+    let (poses, _) = motion(cfg)?;
+    let cams = studio_rig(cfg.cameras, cfg.width, cfg.height);
+    let model = BodyModel::new(cfg.body, cfg.levels);
+    let skel = model.skeleton.clone();
+    let render = CpuBackend::new(model, &cams, PsoConfig::default());
+    let silhouettes = poses
+        .par_iter()
+        .enumerate()
+        .map(|(f, pose)| {
+            let mut views = render.render(pose);
+            for (v, (mask, cam)) in views.iter_mut().zip(&cams).enumerate() {
+                observe(cfg, f, v, cam, mask)?;
+            }
+            Ok(views)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let mut capture = Capture::from_masks(cams, silhouettes);
+    capture.frame_names = (0..poses.len()).map(|f| format!("{f:06}")).collect();
+    let frames = poses
+        .iter()
+        .zip(&capture.frame_names)
+        .map(|(pose, name)| TruthFrame { frame: name.clone(), pose: *pose, joints: skel.joints(pose).iter().map(|j| j.to_array()).collect() })
+        .collect();
+    capture.ground_truth = Some(GroundTruth { fps: cfg.fps, joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(), frames });
+    capture.dir = PathBuf::from(format!("{} (filmed in memory)", cfg.motion.describe()));
+    Ok(capture)
+}
+
 fn write_into(cfg: &SynthConfig, poses: &[Pose], cams: &[Camera], dir: &Path, progress: &mut impl FnMut(usize, usize)) -> Result<()> {
     let mkdir = |p: &Path| std::fs::create_dir_all(p).map_err(|e| Error::io(p, e));
     let write = |p: &Path, bytes: &[u8]| std::fs::write(p, bytes).map_err(|e| Error::io(p, e));
@@ -183,10 +233,7 @@ fn write_into(cfg: &SynthConfig, poses: &[Pose], cams: &[Camera], dir: &Path, pr
                 let img = images::render(&studios[v], cam, &mask, &joints, images::Light::at(f), seed);
                 write(&dir.join("images").join(&cam.name).join(format!("{name}.jpg")), &images::jpeg_bytes(&img))?;
             }
-            noise::boundary_noise(&mut mask, cfg.noise, crate::pso::rng::stream_seed(cfg.seed, f as u32, 1000, v as u32, 0));
-            if mask.count() == 0 {
-                return Err(Error::Usage(format!("frame {f}: the subject is outside camera {}; choose other frames", cam.name)));
-            }
+            observe(cfg, f, v, cam, &mut mask)?;
             write(&dir.join("silhouettes").join(&cam.name).join(format!("{name}.png")), &mask.to_png_bytes())?;
         }
         truth.frames.push(TruthFrame { frame: name, pose: *pose, joints: joints.iter().map(|j| j.to_array()).collect() });

@@ -134,10 +134,13 @@ gpu_struct! {
         n_dofs: u32,
         /// The swarm stops once the inertia counter reaches this (w(x0 + k x_step) < w_stop first).
         stop_k: u32,
-        pad: u32,
+        /// Particles from this index on start around `alt` instead of `estimate` (`n_particles`
+        /// when the step has one start; see `pso::swarm::StepJob::alt_from`).
+        alt_from: u32,
         dof_index: [u32; MAX_DOFS],
         spread: [f32; MAX_DOFS],
         estimate: [f32; MAX_DOFS],
+        alt: [f32; MAX_DOFS],
     }
 }
 

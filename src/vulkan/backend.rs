@@ -49,6 +49,8 @@ pub fn step_params(cfg: &PsoConfig, job: &StepJob) -> Step {
         s.spread[k] = sp;
     }
     s.estimate = job.estimate;
+    s.alt_from = job.alt_from(cfg.particles) as u32;
+    s.alt = job.alt.unwrap_or(job.estimate);
     s
 }
 

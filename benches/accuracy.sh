@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# The accuracy suite over every clip, for several settings, in one call (on a GPU, or the CPU backend
+# with --backend cpu in FLAGS):
+#   bash benches/accuracy.sh BINARY MOTIONS FORM [VARIANTS...]
+#   bash .dev/vk-run bash benches/accuracy.sh .dev/vk-posetrack .dev/motions full default paper
+# FORM: full | quick | small. Each VARIANT is a name from the table below. Every table goes into
+# $OUT/accuracy.md, every suite.json and every clip's poses into $OUT/suites.tar.gz.
+set -uo pipefail
+bin=${1:?usage: accuracy.sh BINARY MOTIONS FORM [VARIANTS...]}
+motions=${2:?motions folder}
+form=${3:?full, quick or small}
+shift 3
+out=${OUT:-/tmp/out}
+mkdir -p "$out"
+declare -A flags=(
+  [default]=""
+  [paper]="--fitness overlap --passes 1 --first-passes 1 --first-starts 1 --predict false --motion-spread 0 --recover-drop 0"
+  [old-default]="--fitness overlap --first-starts 1 --predict false --motion-spread 0 --recover-drop 0"
+  [overlap]="--fitness overlap"
+  [dice]="--fitness dice"
+  [iou]="--fitness iou"
+  [no-predict]="--predict false"
+  [no-motion-spread]="--motion-spread 0"
+  [no-recover]="--recover-drop 0"
+  [one-start]="--first-starts 1"
+  [p30]="--particles 30"
+  [p100]="--particles 100"
+  [p300]="--particles 300"
+  [realtime]="--preset realtime"
+  [accurate]="--preset accurate"
+  [seed2]="--seed 2"
+)
+variants=("${@:-default}")
+for v in "${variants[@]}"; do
+  [ -n "${flags[$v]+x}" ] || { echo "unknown variant $v" >&2; exit 2; }
+done
+work=$(mktemp -d)
+for v in "${variants[@]}"; do
+  echo "== $v: ${flags[$v]}" | tee -a "$out/accuracy.md"
+  start=$(date +%s)
+  # shellcheck disable=SC2086
+  "$bin" eval-suite "$motions" --form "$form" --out "$work/$v" ${flags[$v]} 2>"$work/$v.log" | tee -a "$out/accuracy.md"
+  echo "($v: $(( $(date +%s) - start )) s wall)" | tee -a "$out/accuracy.md"
+  tail -3 "$work/$v.log" | grep -i "error\|warning" >>"$out/accuracy.md"
+done
+tar czf "$out/suites.tar.gz" -C "$work" .

@@ -1,0 +1,66 @@
+//! `eval-suite`: the accuracy suite (`vk_posetrack::suite`) over a folder of motion clips.
+
+use super::track::{BackendKind, EngineArgs};
+use anyhow::Context;
+use std::path::PathBuf;
+use vk_posetrack::suite::{self, Form};
+
+#[derive(clap::Args, Clone)]
+pub struct Args {
+    /// A folder of BVH motion clips (for example ../shared/data/motions)
+    pub motions: PathBuf,
+    /// full: every frame at the paper's rig (10 views, 720x576); quick: each clip's hardest 16
+    /// frames at 360x288; small: 4 frames at 6 views of 240x192 (CI)
+    #[arg(long, default_value = "quick")]
+    pub form: Form,
+    /// Also write every clip's poses (<clip>.poses.json), suite.json and suite.md into this folder
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Replace files of an earlier suite in --out
+    #[arg(long)]
+    pub force: bool,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
+    pub pso: super::pso_args::PsoArgs,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let cfg = a.pso.config()?;
+    let clips = suite::clips(&a.motions)?;
+    // Checked before the hours of tracking, not after.
+    if let Some(out) = &a.out {
+        let names = clips.iter().filter_map(|p| p.file_stem()).map(|s| format!("{}.poses.json", s.to_string_lossy()));
+        for n in names.chain(["suite.json".to_string(), "suite.md".to_string()]) {
+            let p = out.join(n);
+            anyhow::ensure!(a.force || !p.exists(), "{}: already exists (pass --force to replace it)", p.display());
+        }
+        std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
+    }
+    let engine = a.engine.clone();
+    let make = |model: &vk_posetrack::body::BodyModel, cams: &[vk_posetrack::camera::Camera]| {
+        engine.backend(BackendKind::Auto, model, cams, cfg).map_err(|e| vk_posetrack::Error::Usage(format!("{e:#}")))
+    };
+    eprintln!("{}", suite::TABLE_HEADER);
+    let mut write_err = None;
+    let report = suite::run(&a.motions, a.form, cfg, a.pso.levels(), make, |r, run| {
+        eprintln!("{}", suite::table_row(r));
+        if let Some(out) = &a.out {
+            let p = out.join(format!("{}.poses.json", r.clip));
+            let bytes = serde_json::to_vec_pretty(run).expect("poses serialise");
+            if let Err(e) = vk_posetrack::error::write_atomic(&p, &bytes) {
+                write_err.get_or_insert(e);
+            }
+        }
+    })?;
+    if let Some(e) = write_err {
+        return Err(e.into());
+    }
+    let table = suite::table(&report);
+    println!("{table}");
+    if let Some(out) = &a.out {
+        vk_posetrack::error::write_atomic(&out.join("suite.json"), &serde_json::to_vec_pretty(&report)?)?;
+        vk_posetrack::error::write_atomic(&out.join("suite.md"), table.as_bytes())?;
+    }
+    Ok(())
+}

@@ -1,0 +1,90 @@
+//! The PSO flags shared by track, bench, fit-body, demo and eval-suite. Every flag is optional:
+//! unset, it takes the value of `--preset` (the library's [`Preset`]), so no default is restated here.
+
+use vk_posetrack::body::DEFAULT_LEVELS;
+use vk_posetrack::cpu::fitness::FitnessKind;
+use vk_posetrack::pso::{Preset, PsoConfig};
+
+#[derive(clap::Args, Clone, Default)]
+pub struct PsoArgs {
+    /// Settings to start from: default, realtime (fewer evaluations per frame) or accurate (more);
+    /// the flags below override single values
+    #[arg(long, default_value = "default")]
+    pub preset: Preset,
+    #[arg(long)]
+    pub particles: Option<usize>,
+    #[arg(long)]
+    pub seed: Option<u32>,
+    /// overlap (the paper's Eq. 5), dice or iou
+    #[arg(long)]
+    pub fitness: Option<FitnessKind>,
+    /// Subdivision levels of the body model [default: 1]
+    #[arg(long)]
+    pub levels: Option<u32>,
+    #[arg(long)]
+    pub c1: Option<f32>,
+    #[arg(long)]
+    pub c2: Option<f32>,
+    /// Initial x of w = 2/e^x on the first frame
+    #[arg(long)]
+    pub x_first: Option<f32>,
+    /// Initial x on later frames
+    #[arg(long)]
+    pub x_later: Option<f32>,
+    /// Added to x per iteration without improvement
+    #[arg(long)]
+    pub x_step: Option<f32>,
+    /// A step stops when w falls below this
+    #[arg(long)]
+    pub w_stop: Option<f32>,
+    /// The 2 of w = 2/e^x
+    #[arg(long)]
+    pub w_scale: Option<f32>,
+    /// Safety limit on iterations per step (the paper has none)
+    #[arg(long)]
+    pub max_iterations: Option<u32>,
+    /// Passes of the 11-step hierarchy on the first frame
+    #[arg(long)]
+    pub first_passes: Option<u32>,
+    /// Passes of the 11-step hierarchy on every later frame (the paper makes 1)
+    #[arg(long)]
+    pub passes: Option<u32>,
+    /// Half the swarm starts at a constant-velocity prediction (true or false)
+    #[arg(long)]
+    pub predict: Option<bool>,
+    /// Each DOF's spread is at least this many times its last frame's motion (0: fixed spreads)
+    #[arg(long)]
+    pub motion_spread: Option<f32>,
+    /// Search a frame again, wider, when its fitness per view drops this much below the recent
+    /// median (0: never)
+    #[arg(long)]
+    pub recover_drop: Option<f32>,
+    /// First frame: search from this many headings and keep the best
+    #[arg(long)]
+    pub first_starts: Option<u32>,
+}
+
+impl PsoArgs {
+    /// The preset with the given flags applied, checked.
+    pub fn config(&self) -> anyhow::Result<PsoConfig> {
+        let mut c = self.preset.config();
+        macro_rules! set {
+            ($($f:ident),*) => { $(if let Some(v) = self.$f { c.$f = v; })* };
+        }
+        set!(particles, seed, fitness, c1, c2, x_first, x_later, x_step, w_stop, w_scale, max_iterations, first_passes, passes);
+        set!(predict, motion_spread, recover_drop, first_starts);
+        c.validate().map_err(anyhow::Error::msg)?;
+        anyhow::ensure!(self.levels() <= 4, "--levels {}: at most 4", self.levels());
+        Ok(c)
+    }
+
+    /// Subdivision levels of the tracker's body model.
+    pub fn levels(&self) -> u32 {
+        self.levels.unwrap_or(DEFAULT_LEVELS)
+    }
+
+    /// The seed (the preset's where `--seed` is not given).
+    pub fn seed(&self) -> u32 {
+        self.seed.unwrap_or(self.preset.config().seed)
+    }
+}

@@ -1,0 +1,341 @@
+//! The accuracy suite: films every motion clip of a folder at a synthetic rig, tracks each with the
+//! given settings and reports, per clip, what a user of a motion-capture tool asks of it: the mean
+//! error over the paper's Table 3 joints, the worst joint, the worst frame, how many frames were
+//! lost (over 10 cm) and how fast the tracker found the subject again, the first frame's error and
+//! the seconds per frame; and the suite's mean over the clips.
+//!
+//! Three forms, one code path: [`Form::Full`] is the paper's rig (10 views, 720x576, 25 fps, every
+//! frame of every clip); [`Form::Quick`] tracks each clip's hardest stretch (the window of
+//! [`QUICK_FRAMES`] frames where the joints move most) at half the resolution, within minutes on
+//! two cores; [`Form::Small`] is a few frames at a low resolution, for CI.
+
+use crate::backend::Backend;
+use crate::body::skeleton::{JOINT_NAMES, TABLE3_JOINTS};
+use crate::body::{BodyDims, BodyModel};
+use crate::capture::Capture;
+use crate::error::{Error, Result};
+use crate::pso::PsoConfig;
+use crate::synth::{Motion, SynthConfig};
+use crate::track::{TrackResult, Tracker};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// Frames of each clip's hardest stretch in the quick form.
+pub const QUICK_FRAMES: usize = 16;
+/// Frames of each clip's hardest stretch in the small form.
+pub const SMALL_FRAMES: usize = 4;
+/// A frame whose mean error is above this is lost...
+pub const LOST_CM: f64 = 10.0;
+/// ...and found again once the error is back under this.
+pub const FOUND_CM: f64 = 5.0;
+
+/// How much of every clip the suite films, and at which rig.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Form {
+    Full,
+    Quick,
+    Small,
+}
+
+impl Form {
+    pub const ALL: [Form; 3] = [Form::Full, Form::Quick, Form::Small];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Form::Full => "full",
+            Form::Quick => "quick",
+            Form::Small => "small",
+        }
+    }
+
+    /// Cameras, width and height of the rig.
+    pub fn rig(self) -> (usize, u32, u32) {
+        match self {
+            Form::Full => (10, 720, 576),
+            Form::Quick => (10, 360, 288),
+            Form::Small => (6, 240, 192),
+        }
+    }
+
+    /// Frames tracked per clip (`None`: all of them).
+    pub fn frames(self) -> Option<usize> {
+        match self {
+            Form::Full => None,
+            Form::Quick => Some(QUICK_FRAMES),
+            Form::Small => Some(SMALL_FRAMES),
+        }
+    }
+}
+
+impl std::str::FromStr for Form {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        Form::ALL.into_iter().find(|f| f.name() == s).ok_or_else(|| format!("unknown form `{s}` (choose full, quick or small)"))
+    }
+}
+
+/// One clip's result.
+#[derive(Debug, Clone, Serialize)]
+pub struct ClipReport {
+    /// The clip's file name without `.bvh`.
+    pub clip: String,
+    /// The frames tracked, of the clip resampled to 25 fps.
+    pub first_frame: usize,
+    pub frames: usize,
+    /// Mean over the 16 Table 3 joints and all frames, cm.
+    pub mean_cm: f64,
+    /// The Table 3 joint with the largest mean error, and that mean.
+    pub worst_joint: String,
+    pub worst_joint_cm: f64,
+    /// The largest per-frame mean error, cm.
+    pub worst_frame_cm: f64,
+    /// Frames whose mean error is above [`LOST_CM`].
+    pub frames_lost: usize,
+    /// The longest time, in frames, from a lost frame until the error is back under [`FOUND_CM`]
+    /// (0 when no frame was lost); `None` when the clip ends before that.
+    pub frames_to_recover: Option<usize>,
+    pub frame0_cm: f64,
+    pub last_frame_cm: f64,
+    /// Frames where the recovery search replaced the first fit.
+    pub recovered: usize,
+    pub seconds_per_frame: f64,
+    pub iterations_per_frame: f64,
+    /// Per-frame mean error, cm.
+    pub per_frame_cm: Vec<f64>,
+}
+
+/// The whole suite's result.
+#[derive(Debug, Clone, Serialize)]
+pub struct SuiteReport {
+    pub form: Form,
+    pub cameras: usize,
+    pub width: u32,
+    pub height: u32,
+    pub backend: String,
+    pub commit: String,
+    pub pso: PsoConfig,
+    pub levels: u32,
+    pub clips: Vec<ClipReport>,
+    /// Mean of the clips' means, cm.
+    pub mean_cm: f64,
+    pub seconds_per_frame: f64,
+}
+
+/// The `.bvh` files of `dir`, sorted by name.
+pub fn clips(dir: &Path) -> Result<Vec<PathBuf>> {
+    let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+    let mut v: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x.eq_ignore_ascii_case("bvh")) && p.is_file())
+        .collect();
+    v.sort();
+    if v.is_empty() {
+        return Err(Error::invalid(dir, "holds no .bvh motion clips"));
+    }
+    Ok(v)
+}
+
+/// The start of the window of `len` frames over which the joints move most (summed distance
+/// between consecutive frames): the clip's hardest stretch for a tracker that follows motion.
+pub fn hardest_window(joints: &[Vec<glam::Vec3>], len: usize) -> usize {
+    if joints.len() <= len {
+        return 0;
+    }
+    let step: Vec<f32> = joints.windows(2).map(|w| w[0].iter().zip(&w[1]).map(|(a, b)| a.distance(*b)).sum()).collect();
+    // Window [s, s + len) holds the steps s .. s + len - 1.
+    (0..=joints.len() - len).max_by(|&a, &b| window_sum(&step, a, len).total_cmp(&window_sum(&step, b, len)).then(b.cmp(&a))).unwrap_or(0)
+}
+
+fn window_sum(step: &[f32], start: usize, len: usize) -> f32 {
+    step[start..start + len - 1].iter().sum()
+}
+
+/// The synthetic capture of one clip in `form`: the whole clip, or its hardest stretch.
+pub fn film_clip(path: &Path, form: Form, body: BodyDims) -> Result<(Capture, usize)> {
+    let (cameras, width, height) = form.rig();
+    let mut cfg = SynthConfig { motion: Motion::File(path.to_path_buf()), cameras, width, height, body, ..SynthConfig::default() };
+    let start = match form.frames() {
+        None => 0,
+        Some(len) => {
+            let poses = crate::synth::motion_poses(&cfg)?;
+            let skel = crate::body::Skeleton::new(body);
+            let joints: Vec<Vec<glam::Vec3>> = poses.iter().map(|p| skel.joints(p).to_vec()).collect();
+            let s = hardest_window(&joints, len);
+            cfg.frames = Some(s..(s + len).min(poses.len()));
+            s
+        }
+    };
+    Ok((crate::synth::film(&cfg)?, start))
+}
+
+/// Evaluates one tracked clip.
+pub fn clip_report(clip: &str, first_frame: usize, capture: &Capture, run: &TrackResult) -> Result<ClipReport> {
+    let gt = capture.ground_truth.as_ref().ok_or_else(|| Error::Usage(format!("{clip}: no ground truth")))?;
+    let e = crate::eval::evaluate(&[(clip.to_string(), run.clone())], Some(gt))?;
+    let (worst_joint, worst_joint_cm) = TABLE3_JOINTS
+        .iter()
+        .map(|&j| (JOINT_NAMES[j], e.joints[JOINT_NAMES[j]].mean_cm))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("16 joints");
+    let n = run.frames.len().max(1) as f64;
+    Ok(ClipReport {
+        clip: clip.to_string(),
+        first_frame,
+        frames: run.frames.len(),
+        mean_cm: e.mean_cm,
+        worst_joint: worst_joint.to_string(),
+        worst_joint_cm,
+        worst_frame_cm: e.frames.iter().copied().fold(0.0, f64::max),
+        frames_lost: e.frames.iter().filter(|&&c| c > LOST_CM).count(),
+        frames_to_recover: frames_to_recover(&e.frames),
+        frame0_cm: e.frames.first().copied().unwrap_or(f64::NAN),
+        last_frame_cm: e.frames.last().copied().unwrap_or(f64::NAN),
+        recovered: run.frames.iter().filter(|f| f.recovered).count(),
+        seconds_per_frame: run.frames.iter().map(|f| f.seconds).sum::<f64>() / n,
+        iterations_per_frame: run.frames.iter().map(|f| f.iterations as f64).sum::<f64>() / n,
+        per_frame_cm: e.frames,
+    })
+}
+
+/// The longest stretch from a frame above [`LOST_CM`] to the next frame under [`FOUND_CM`]; `None`
+/// when the error never comes back under it before the end.
+pub fn frames_to_recover(per_frame: &[f64]) -> Option<usize> {
+    let mut longest = 0;
+    let mut lost_at = None;
+    for (f, &c) in per_frame.iter().enumerate() {
+        match lost_at {
+            None if c > LOST_CM => lost_at = Some(f),
+            Some(l) if c < FOUND_CM => {
+                longest = longest.max(f - l);
+                lost_at = None;
+            }
+            _ => {}
+        }
+    }
+    if lost_at.is_some() {
+        None
+    } else {
+        Some(longest)
+    }
+}
+
+/// Runs the suite on every clip of `dir`: `backend` is made once (every clip is filmed by the same
+/// rig), `done(report)` is called after each clip.
+pub fn run(
+    dir: &Path,
+    form: Form,
+    cfg: PsoConfig,
+    levels: u32,
+    make_backend: impl FnOnce(&BodyModel, &[crate::camera::Camera]) -> Result<Box<dyn Backend>>,
+    mut done: impl FnMut(&ClipReport, &TrackResult),
+) -> Result<SuiteReport> {
+    let paths = clips(dir)?;
+    let body = BodyDims::default();
+    let model = BodyModel::new(body, levels);
+    let (cameras, width, height) = form.rig();
+    let mut backend = make_backend(&model, &crate::synth::studio_rig(cameras, width, height))?;
+    let mut reports = Vec::new();
+    for path in &paths {
+        let clip = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let (capture, start) = film_clip(path, form, body)?;
+        let mut tracker = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg, levels };
+        let run = tracker.track(&capture, |_, _, _| {})?;
+        let r = clip_report(&clip, start, &capture, &run)?;
+        done(&r, &run);
+        reports.push(r);
+    }
+    let msgs = backend.validation_messages();
+    if let Some(m) = msgs.first() {
+        return Err(Error::Usage(format!("the Vulkan validation layers reported {} messages; the first: {m}", msgs.len())));
+    }
+    let k = reports.len() as f64;
+    let frames: usize = reports.iter().map(|r| r.frames).sum();
+    Ok(SuiteReport {
+        form,
+        cameras,
+        width,
+        height,
+        backend: backend.name(),
+        commit: crate::COMMIT.to_string(),
+        pso: cfg,
+        levels,
+        mean_cm: reports.iter().map(|r| r.mean_cm).sum::<f64>() / k,
+        seconds_per_frame: reports.iter().map(|r| r.seconds_per_frame * r.frames as f64).sum::<f64>() / frames.max(1) as f64,
+        clips: reports,
+    })
+}
+
+/// The header of [`table`]'s rows.
+pub const TABLE_HEADER: &str = "| clip | frames | mean cm | worst joint (mean cm) | worst frame cm | frames > 10 cm | frames to recover | frame 0 cm | last frame cm | re-searched | s/frame |\n|---|---|---|---|---|---|---|---|---|---|---|";
+
+/// One clip as a row of the Markdown table.
+pub fn table_row(r: &ClipReport) -> String {
+    let recover = r.frames_to_recover.map_or("**lost at the end**".to_string(), |n| n.to_string());
+    format!(
+        "| {} | {}..{} | {:.2} | {} {:.1} | {:.1} | {} | {} | {:.1} | {:.1} | {} | {:.2} |",
+        r.clip,
+        r.first_frame,
+        r.first_frame + r.frames,
+        r.mean_cm,
+        r.worst_joint,
+        r.worst_joint_cm,
+        r.worst_frame_cm,
+        r.frames_lost,
+        recover,
+        r.frame0_cm,
+        r.last_frame_cm,
+        r.recovered,
+        r.seconds_per_frame
+    )
+}
+
+/// The suite as a Markdown table, with its settings and the suite's mean.
+pub fn table(s: &SuiteReport) -> String {
+    let mut out = format!(
+        "suite ({} form: {} views, {}x{}, 25 fps) on {}, commit {}; {} particles, {} fitness, passes {}/{}, predict {}, motion spread {}, recover drop {}\n\n{TABLE_HEADER}\n",
+        s.form.name(),
+        s.cameras,
+        s.width,
+        s.height,
+        s.backend,
+        s.commit,
+        s.pso.particles,
+        s.pso.fitness.name(),
+        s.pso.first_passes,
+        s.pso.passes,
+        s.pso.predict,
+        s.pso.motion_spread,
+        s.pso.recover_drop
+    );
+    for r in &s.clips {
+        out.push_str(&table_row(r));
+        out.push('\n');
+    }
+    out.push_str(&format!("| **suite mean** | {} clips | **{:.2}** | | | | | | | | {:.2} |\n", s.clips.len(), s.mean_cm, s.seconds_per_frame));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    #[test]
+    fn the_hardest_window_is_where_the_joints_move_most() {
+        // One joint, still, then fast over frames 5..8, then still.
+        let xs = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 2.0, 3.0, 3.0, 3.0, 3.0];
+        let joints: Vec<Vec<Vec3>> = xs.iter().map(|&x| vec![Vec3::new(x, 0.0, 0.0)]).collect();
+        // Windows of 4 frames: [5, 9) holds the three moving steps; [4, 8) and [6, 10) only two.
+        assert_eq!(hardest_window(&joints, 4), 5);
+        assert_eq!(hardest_window(&joints, 20), 0, "a clip shorter than the window is taken whole");
+    }
+
+    #[test]
+    fn recovery_counts_frames_from_lost_to_found() {
+        assert_eq!(frames_to_recover(&[1.0, 2.0, 3.0]), Some(0));
+        // Lost at frame 1, 8 cm at frame 2 is not yet found, found at frame 4.
+        assert_eq!(frames_to_recover(&[1.0, 12.0, 8.0, 11.0, 4.0, 20.0, 3.0]), Some(3));
+        assert_eq!(frames_to_recover(&[1.0, 12.0, 4.0, 11.0, 6.0]), None, "ends lost");
+    }
+}
