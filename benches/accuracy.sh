@@ -3,7 +3,8 @@
 # with --backend cpu in FLAGS):
 #   bash benches/accuracy.sh BINARY MOTIONS FORM [VARIANTS...]
 #   bash .dev/vk-run bash benches/accuracy.sh .dev/vk-posetrack .dev/motions full default paper
-# FORM: full | quick | small. Each VARIANT is a name from the table below. Every table goes into
+# FORM: full | quick | small. Each VARIANT is a name from the table below, or NAME:FLAGS (the flags
+# of eval-suite, for example "dice8:--fitness dice --first-starts 8"). Every table goes into
 # $OUT/accuracy.md, every suite.json and every clip's poses into $OUT/suites.tar.gz.
 set -uo pipefail
 bin=${1:?usage: accuracy.sh BINARY MOTIONS FORM [VARIANTS...]}
@@ -30,9 +31,14 @@ declare -A flags=(
   [accurate]="--preset accurate"
   [seed2]="--seed 2"
 )
-variants=("${@:-default}")
-for v in "${variants[@]}"; do
+variants=()
+for v in "${@:-default}"; do
+  if [[ $v == *:* ]]; then
+    flags[${v%%:*}]=${v#*:}
+    v=${v%%:*}
+  fi
   [ -n "${flags[$v]+x}" ] || { echo "unknown variant $v" >&2; exit 2; }
+  variants+=("$v")
 done
 work=$(mktemp -d)
 for v in "${variants[@]}"; do

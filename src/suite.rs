@@ -240,7 +240,14 @@ pub fn run(
         let clip = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         let (capture, start) = film_clip(path, form, body)?;
         let mut tracker = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg, levels };
-        let run = tracker.track(&capture, |_, _, _| {})?;
+        // A stretch from the middle of a clip starts from its first true pose: the quick and
+        // small forms measure following hard motion; only the full form measures finding the
+        // subject on the first frame.
+        let known = match form {
+            Form::Full => None,
+            _ => capture.ground_truth.as_ref().map(|g| g.frames[0].pose),
+        };
+        let run = tracker.track_from(&capture, known, |_, _, _| {})?;
         let r = clip_report(&clip, start, &capture, &run)?;
         done(&r, &run);
         reports.push(r);

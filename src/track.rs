@@ -210,19 +210,34 @@ impl Tracker<'_> {
     }
 
     /// Tracks every frame of `capture`; `progress(done, total, last)` after each frame.
-    pub fn track(&mut self, capture: &Capture, mut progress: impl FnMut(usize, usize, &FrameResult)) -> Result<TrackResult> {
+    pub fn track(&mut self, capture: &Capture, progress: impl FnMut(usize, usize, &FrameResult)) -> Result<TrackResult> {
+        self.track_from(capture, None, progress)
+    }
+
+    /// [`Tracker::track`], with the first frame searched around `known` (as a later frame is
+    /// around the last one) instead of found from nothing: for following the middle of a take
+    /// whose previous pose is known (the accuracy suite's stretches).
+    pub fn track_from(
+        &mut self,
+        capture: &Capture,
+        known: Option<Pose>,
+        mut progress: impl FnMut(usize, usize, &FrameResult),
+    ) -> Result<TrackResult> {
         let mut frames: Vec<FrameResult> = Vec::with_capacity(capture.num_frames());
         let views_n = capture.cameras.len().max(1) as f64;
         for (f, views) in capture.silhouettes.iter().enumerate() {
             let t0 = std::time::Instant::now();
             self.backend.load_frame(views)?;
             let search = match frames.as_slice() {
-                [] => self.initial_search(&capture.cameras, views),
+                [] => match &known {
+                    Some(k) => self.follow_search(k, None),
+                    None => self.initial_search(&capture.cameras, views),
+                },
                 [.., b, l] => self.follow_search(&l.pose, Some(&b.pose)),
                 [.., l] => self.follow_search(&l.pose, None),
             };
             let (mut pose, mut iterations, mut fitness) =
-                if frames.is_empty() { self.initialise(f as u32, &search)? } else { self.fit(f as u32, &search)? };
+                if frames.is_empty() && known.is_none() { self.initialise(f as u32, &search)? } else { self.fit(f as u32, &search)? };
             let mut recovered = false;
             if let Some(reference) = recovery_reference(&frames, self.cfg.recover_drop, views_n) {
                 if fitness / views_n < reference - self.cfg.recover_drop as f64 {
