@@ -147,6 +147,7 @@ mod tests {
                 fitness: 1.0,
                 iterations: 1,
                 seconds: 0.0,
+                recovered: false,
             })
             .collect();
         TrackResult {

@@ -6,8 +6,8 @@
 //!
 //! Three forms, one code path: [`Form::Full`] is the paper's rig (10 views, 720x576, 25 fps, every
 //! frame of every clip); [`Form::Quick`] tracks each clip's hardest stretch (the window of
-//! [`QUICK_FRAMES`] frames where the joints move most) at half the resolution, within minutes on
-//! two cores; [`Form::Small`] is a few frames at a low resolution, for CI.
+//! [`QUICK_FRAMES`] frames where the joints move most) with 6 views of 240x192, about 5 minutes
+//! on two cores; [`Form::Small`] is a few frames at a low resolution, for CI.
 
 use crate::backend::Backend;
 use crate::body::skeleton::{JOINT_NAMES, TABLE3_JOINTS};
@@ -53,7 +53,7 @@ impl Form {
     pub fn rig(self) -> (usize, u32, u32) {
         match self {
             Form::Full => (10, 720, 576),
-            Form::Quick => (10, 360, 288),
+            Form::Quick => (6, 240, 192),
             Form::Small => (6, 240, 192),
         }
     }

@@ -320,6 +320,68 @@ mod tests {
     use crate::cpu::CpuBackend;
     use crate::synth::studio_rig;
 
+    /// A capture of `poses` seen by a small rig, in memory, with the ground truth's joints.
+    fn capture_of(poses: &[Pose], d: BodyDims, cams: &[Camera]) -> (Capture, Vec<[glam::Vec3; 21]>) {
+        let render = CpuBackend::new(BodyModel::new(d, 2), cams, PsoConfig::default());
+        let views = poses.iter().map(|p| render.render(p)).collect();
+        let skel = Skeleton::new(d);
+        (Capture::from_masks(cams.to_vec(), views), poses.iter().map(|p| skel.joints(p)).collect())
+    }
+
+    fn error_cm(r: &FrameResult, truth: &[glam::Vec3; 21]) -> f32 {
+        let e: f32 = crate::body::skeleton::TABLE3_JOINTS.iter().map(|&j| glam::Vec3::from_array(r.joints[j]).distance(truth[j])).sum();
+        100.0 * e / 16.0
+    }
+
+    /// A sudden jump between two frames (the right arm swung up by 100 degrees and the elbow bent,
+    /// beyond one frame's search) is noticed by the fitness drop and searched again, wider.
+    #[test]
+    fn a_frame_that_fits_much_worse_than_the_last_is_searched_again() {
+        let d = BodyDims::default();
+        let mut a = t_pose(&d);
+        let (sg, el) = (crate::body::skeleton::dof_index("r_shoulder_gamma").unwrap(), crate::body::skeleton::dof_index("r_elbow_gamma").unwrap());
+        a[sg] = 1.3;
+        let mut b = a;
+        b[sg] = 1.3 - 100f32.to_radians();
+        b[el] = 1.5;
+        let cams = studio_rig(6, 240, 192);
+        let (capture, truth) = capture_of(&[a, a, b], d, &cams);
+        let run = |recover_drop: f32| {
+            let cfg = PsoConfig { fitness: crate::cpu::fitness::FitnessKind::Dice, recover_drop, ..PsoConfig::default() };
+            let model = BodyModel::new(d, 1);
+            let mut cpu = CpuBackend::new(model.clone(), &cams, cfg);
+            let mut t = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: 1 };
+            t.track_from(&capture, Some(a), |_, _, _| {}).unwrap()
+        };
+        let (off, on) = (run(0.0), run(0.02));
+        assert!(!off.frames.iter().any(|f| f.recovered));
+        assert!(!on.frames[1].recovered, "a frame as good as the last is not searched again");
+        assert!(on.frames[2].recovered, "fitness {} after {}", off.frames[2].fitness, off.frames[1].fitness);
+        assert!(on.frames[2].fitness > off.frames[2].fitness);
+        let (e_off, e_on) = (error_cm(&off.frames[2], &truth[2]), error_cm(&on.frames[2], &truth[2]));
+        assert!(e_on < e_off, "recovered {e_on} cm, not recovered {e_off} cm");
+    }
+
+    #[test]
+    fn a_later_frame_starts_half_the_swarm_at_the_prediction_and_searches_as_far_as_it_moved() {
+        let d = BodyDims::default();
+        let cams = studio_rig(2, 64, 48);
+        let cfg = PsoConfig { predict: true, motion_spread: 1.5, ..PsoConfig::default() };
+        let model = BodyModel::new(d, 0);
+        let mut cpu = CpuBackend::new(model.clone(), &cams, cfg);
+        let t = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: 0 };
+        let before = t_pose(&d);
+        let mut last = before;
+        last[3] += 0.5; // torso_alpha moved by 0.5 rad in one frame
+        let s = t.follow_search(&last, Some(&before));
+        assert_eq!(s.start, last);
+        let alt = s.alt.expect("a prediction");
+        assert!((alt[3] - (last[3] + 0.5)).abs() < 1e-6 && alt[4] == last[4]);
+        assert!((s.spread[3] - 0.75).abs() < 1e-6, "1.5 times the motion");
+        assert_eq!(s.spread[4], DOFS[4].spread, "a DOF that did not move keeps its spread");
+        assert!(t.follow_search(&last, None).alt.is_none(), "no prediction from one frame");
+    }
+
     #[test]
     fn silhouette_centroids_triangulate_near_the_pelvis() {
         let d = BodyDims::default();

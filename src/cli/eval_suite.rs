@@ -10,7 +10,7 @@ pub struct Args {
     /// A folder of BVH motion clips (for example ../shared/data/motions)
     pub motions: PathBuf,
     /// full: every frame at the paper's rig (10 views, 720x576); quick: each clip's hardest 16
-    /// frames at 360x288; small: 4 frames at 6 views of 240x192 (CI)
+    /// frames at 6 views of 240x192; small: 4 of those frames (CI)
     #[arg(long, default_value = "quick")]
     pub form: Form,
     /// Also write every clip's poses (<clip>.poses.json), suite.json and suite.md into this folder

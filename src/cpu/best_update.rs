@@ -50,6 +50,7 @@ mod tests {
             estimate: t_pose(&BodyDims::default()),
             spread: vec![0.1, 0.1],
             x0: cfg.x_later,
+            alt: None,
         };
         Swarm::new(cfg, job)
     }

@@ -98,7 +98,7 @@ impl std::str::FromStr for Preset {
 }
 
 /// How much wider than its usual spread a recovery search looks, per DOF.
-pub const RECOVERY_SPREAD: f32 = 3.0;
+pub const RECOVERY_SPREAD: f32 = 5.0;
 
 impl Default for PsoConfig {
     fn default() -> Self {

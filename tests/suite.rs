@@ -1,0 +1,42 @@
+//! The accuracy suite in its small form, through the real binary: four clips of real motion (walk,
+//! jump, spin, roll; tests/data/motions), each clip's hardest 4 frames at 6 views of 240x192, the
+//! default settings on the CPU backend. The bounds hold the tracker to what it measured, with room
+//! for noise; a tracker that loses a clip fails.
+
+mod common;
+use common::*;
+
+#[test]
+fn small_suite_within_bounds_at_the_defaults() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("suite");
+    let motions = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/motions");
+    let o = run(&["eval-suite", motions, "--form", "small", "--backend", "cpu", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("| **suite mean** | 4 clips |"), "{table}");
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("suite.json")).unwrap()).unwrap();
+    let clips = s["clips"].as_array().unwrap();
+    assert_eq!(clips.len(), 4);
+    for c in clips {
+        let name = c["clip"].as_str().unwrap();
+        assert_eq!(c["frames"], 4, "{name}");
+        // Every clip followed: no frame lost, none worse than 8 cm, each clip's mean under 5 cm.
+        assert_eq!(c["frames_lost"], 0, "{name}: {c}");
+        assert!(c["worst_frame_cm"].as_f64().unwrap() < 8.0, "{name}: {c}");
+        assert!(c["mean_cm"].as_f64().unwrap() < 5.0, "{name}: {c}");
+        assert!(out.join(format!("{name}.poses.json")).is_file());
+    }
+    let mean = s["mean_cm"].as_f64().unwrap();
+    assert!(mean < 4.0, "suite mean {mean} cm");
+    // The suite does not overwrite its own earlier output without --force.
+    let o = run(&["eval-suite", motions, "--form", "small", "--backend", "cpu", "--out", out.to_str().unwrap()]);
+    assert_clean_failure(&o, &["already exists"]);
+}
+
+#[test]
+fn suite_refuses_a_folder_without_clips() {
+    let d = tempfile::tempdir().unwrap();
+    let o = run(&["eval-suite", d.path().to_str().unwrap(), "--form", "small", "--backend", "cpu"]);
+    assert_clean_failure(&o, &["no .bvh"]);
+}
