@@ -109,6 +109,8 @@ pub struct ClipReport {
 #[derive(Debug, Clone, Serialize)]
 pub struct SuiteReport {
     pub form: Form,
+    /// Whether stretches started from nothing rather than from their first true pose.
+    pub cold: bool,
     pub cameras: usize,
     pub width: u32,
     pub height: u32,
@@ -221,10 +223,12 @@ pub fn frames_to_recover(per_frame: &[f64]) -> Option<usize> {
 }
 
 /// Runs the suite on every clip of `dir`: `backend` is made once (every clip is filmed by the same
-/// rig), `done(report)` is called after each clip.
+/// rig), `done(report)` is called after each clip. `cold`: every stretch starts from nothing (the
+/// automatic initialisation), as the full form always does.
 pub fn run(
     dir: &Path,
     form: Form,
+    cold: bool,
     cfg: PsoConfig,
     levels: u32,
     make_backend: impl FnOnce(&BodyModel, &[crate::camera::Camera]) -> Result<Box<dyn Backend>>,
@@ -243,8 +247,8 @@ pub fn run(
         // A stretch from the middle of a clip starts from its first true pose: the quick and
         // small forms measure following hard motion; only the full form measures finding the
         // subject on the first frame.
-        let known = match form {
-            Form::Full => None,
+        let known = match (form, cold) {
+            (Form::Full, _) | (_, true) => None,
             _ => capture.ground_truth.as_ref().map(|g| g.frames[0].pose),
         };
         let run = tracker.track_from(&capture, known, |_, _, _| {})?;
@@ -260,6 +264,7 @@ pub fn run(
     let frames: usize = reports.iter().map(|r| r.frames).sum();
     Ok(SuiteReport {
         form,
+        cold: cold || form == Form::Full,
         cameras,
         width,
         height,
@@ -300,8 +305,9 @@ pub fn table_row(r: &ClipReport) -> String {
 /// The suite as a Markdown table, with its settings and the suite's mean.
 pub fn table(s: &SuiteReport) -> String {
     let mut out = format!(
-        "suite ({} form: {} views, {}x{}, 25 fps) on {}, commit {}; {} particles, {} fitness, passes {}/{}, predict {}, motion spread {}, recover drop {}\n\n{TABLE_HEADER}\n",
+        "suite ({} form{}: {} views, {}x{}, 25 fps) on {}, commit {}; {} particles, {} fitness, passes {}/{}, predict {}, motion spread {}, recover drop {}, first starts {}\n\n{TABLE_HEADER}\n",
         s.form.name(),
+        if s.cold { ", cold starts" } else { ", from the true first pose" },
         s.cameras,
         s.width,
         s.height,
@@ -313,7 +319,8 @@ pub fn table(s: &SuiteReport) -> String {
         s.pso.passes,
         s.pso.predict,
         s.pso.motion_spread,
-        s.pso.recover_drop
+        s.pso.recover_drop,
+        s.pso.first_starts
     );
     for r in &s.clips {
         out.push_str(&table_row(r));

@@ -136,18 +136,24 @@ impl Tracker<'_> {
         Ok((pose, iterations, self.backend.score(&pose)?))
     }
 
-    /// The first frame: the first pass of `search` from `cfg.first_starts` headings (the T-pose
-    /// turned by equal steps about the vertical, each with its own random streams), the best fit
-    /// of them refined by the remaining passes. One start alone often settles facing the wrong way
-    /// or upright when the subject lies, bends or crouches (BENCHMARKS.md, "Accuracy suite").
+    /// The first frame: the first pass of `search` from `cfg.first_starts` starting poses (the
+    /// T-pose upright, leaning forward a quarter turn and back a quarter turn, each turned to
+    /// equally spaced headings; every start with its own random streams), the best fit of them
+    /// refined by the remaining passes. One upright start often settles upright and crouched when
+    /// the subject lies or bends (BENCHMARKS.md, "Accuracy suite").
     pub fn initialise(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32, f64)> {
-        let beta = crate::body::skeleton::dof_index("torso_beta").expect("torso_beta is a DOF");
+        let dof = |n| crate::body::skeleton::dof_index(n).expect("a DOF of the table");
+        let (beta, gamma) = (dof("torso_beta"), dof("torso_gamma"));
         let starts = self.cfg.first_starts.max(1);
+        const LEANS: [f32; 3] = [0.0, -std::f32::consts::FRAC_PI_2, std::f32::consts::FRAC_PI_2];
+        let leans = if starts >= 3 { 3 } else { 1 };
+        let headings = starts.div_ceil(leans);
         let mut best: Option<(Pose, f64)> = None;
         let mut iterations = 0;
         for k in 0..starts {
             let mut start = search.start;
-            start[beta] += k as f32 * std::f32::consts::TAU / starts as f32;
+            start[gamma] = LEANS[(k % leans) as usize];
+            start[beta] += (k / leans) as f32 * std::f32::consts::TAU / headings as f32;
             let one = FrameSearch { start, passes: 1, stream_offset: search.stream_offset + 2000 * k, ..*search };
             let (p, it, f) = self.fit(index, &one)?;
             iterations += it;

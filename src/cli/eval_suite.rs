@@ -13,6 +13,10 @@ pub struct Args {
     /// frames at 6 views of 240x192; small: 4 of those frames (CI)
     #[arg(long, default_value = "quick")]
     pub form: Form,
+    /// Start every stretch from nothing (automatic initialisation) instead of its first true pose
+    /// (the full form always does)
+    #[arg(long)]
+    pub cold: bool,
     /// Also write every clip's poses (<clip>.poses.json), suite.json and suite.md into this folder
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -43,7 +47,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     eprintln!("{}", suite::TABLE_HEADER);
     let mut write_err = None;
-    let report = suite::run(&a.motions, a.form, cfg, a.pso.levels(), make, |r, run| {
+    let report = suite::run(&a.motions, a.form, a.cold, cfg, a.pso.levels(), make, |r, run| {
         eprintln!("{}", suite::table_row(r));
         if let Some(out) = &a.out {
             let p = out.join(format!("{}.poses.json", r.clip));

@@ -10,7 +10,8 @@ pub use swarm::Swarm;
 
 use crate::cpu::fitness::FitnessKind;
 
-/// PSO settings; the defaults are the paper's.
+/// PSO settings. The swarm's constants are the paper's (10 particles, C1 = C2 = 2, w = 2/e^x with
+/// its schedule); the fitness and how a later frame is searched are this project's defaults.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PsoConfig {
     pub particles: usize,
@@ -112,13 +113,16 @@ impl Default for PsoConfig {
             x_step: 0.05,
             w_stop: 0.1,
             max_iterations: 1000,
-            fitness: FitnessKind::Overlap,
+            // Dice, the prediction, the motion-scaled spreads and recovery: chosen together on the
+            // whole quick suite (6.02 cm against 6.99 cm for the paper's overlap without them;
+            // BENCHMARKS.md, "Accuracy suite").
+            fitness: FitnessKind::Dice,
             seed: 1,
             first_passes: 2,
             passes: 2,
-            predict: false,
-            motion_spread: 0.0,
-            recover_drop: 0.0,
+            predict: true,
+            motion_spread: 1.5,
+            recover_drop: 0.05,
             first_starts: 1,
         }
     }
