@@ -9,7 +9,7 @@
 //! use vk_posetrack::vulkan::{ContextOptions, VulkanBackend};
 //!
 //! let capture = Capture::load("cap".as_ref(), None)?;
-//! let cfg = PsoConfig::default(); // the paper's swarm; Dice fitness, prediction and recovery
+//! let cfg = PsoConfig::default(); // the paper's swarm; IoU fitness, prediction and recovery
 //! let model = BodyModel::new(BodyDims::default(), vk_posetrack::body::DEFAULT_LEVELS);
 //! // The default device (first discrete GPU, else lavapipe); `cpu::CpuBackend::new(..)` is the CPU reference.
 //! let mut backend = VulkanBackend::new(&ContextOptions::default(), &model, &capture.cameras, cfg, vk_posetrack::vulkan::backend::DEFAULT_BATCH)?;

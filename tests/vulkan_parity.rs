@@ -164,7 +164,7 @@ fn fk_subdivision_projection_and_counts_match_the_cpu() {
             let tol = 2 + w.model / 500;
             assert!(g.and.abs_diff(w.and) <= tol && g.model.abs_diff(w.model) <= tol, "pose {i}: GPU {g:?}, CPU {w:?}");
         }
-        let cpu_fit = fitness::FitnessKind::Overlap.score(&want, &s.observed.iter().map(|m| m.count() as u32).collect::<Vec<_>>());
+        let cpu_fit = cfg.fitness.score(&want, &s.observed.iter().map(|m| m.count() as u32).collect::<Vec<_>>());
         assert!((got.fitness[i] - cpu_fit).abs() < 2e-3 * v as f64, "pose {i}: {} vs {cpu_fit}", got.fitness[i]);
     }
     // f32 forward kinematics over a chain of at most 6 joints, 1 to 2 m from the origin: a few

@@ -85,8 +85,10 @@ impl Preset {
         let d = PsoConfig::default();
         match self {
             Preset::Default => d,
+            // One pass of the hierarchy on later frames: about half the evaluations per frame.
             Preset::Realtime => PsoConfig { passes: 1, ..d },
-            Preset::Accurate => PsoConfig { particles: 40, ..d },
+            // Three times the swarm: three times the evaluations, for offline work.
+            Preset::Accurate => PsoConfig { particles: 30, ..d },
         }
     }
 }
@@ -113,10 +115,10 @@ impl Default for PsoConfig {
             x_step: 0.05,
             w_stop: 0.1,
             max_iterations: 1000,
-            // Dice, the prediction, the motion-scaled spreads and recovery: chosen together on the
-            // whole quick suite (6.02 cm against 6.99 cm for the paper's overlap without them;
+            // IoU, the prediction, spreads of 1.5 times the last motion and recovery: chosen on the
+            // whole quick suite (5.55 cm against 6.99 cm for the paper's overlap without them;
             // BENCHMARKS.md, "Accuracy suite").
-            fitness: FitnessKind::Dice,
+            fitness: FitnessKind::Iou,
             seed: 1,
             first_passes: 2,
             passes: 2,
