@@ -59,7 +59,8 @@ pub struct PsoArgs {
     /// median (0: never)
     #[arg(long)]
     pub recover_drop: Option<f32>,
-    /// First frame: search from this many headings and keep the best
+    /// First frame: search from this many starting poses (upright, leaning forward and back, at
+    /// several headings) and keep the best
     #[arg(long)]
     pub first_starts: Option<u32>,
 }

@@ -50,7 +50,8 @@ pub struct PsoConfig {
     /// [`RECOVERY_SPREAD`]), and the better of the two fits is kept; 0 turns it off.
     #[serde(default)]
     pub recover_drop: f32,
-    /// First frame: independent first passes from this many headings, the best one refined.
+    /// First frame: independent first passes from this many starting poses (see
+    /// [`crate::track::Tracker::initialise`]), the best one refined.
     #[serde(default = "one")]
     pub first_starts: u32,
 }
