@@ -17,7 +17,7 @@ use clap::{Parser, Subcommand};
 #[derive(Parser)]
 #[command(name = "vk-posetrack", version = concat!(env!("CARGO_PKG_VERSION"), " (", env!("VK_POSETRACK_COMMIT"), ")"), about = "Markerless multi-view human-body tracking by hierarchical PSO", long_about = None)]
 #[command(
-    after_help = "Examples:\n  vk-posetrack demo\n  vk-posetrack synth --motion builtin --out cap --images\n  vk-posetrack segment cap --out cap-masks\n  vk-posetrack track cap --out run-img --silhouettes images\n  vk-posetrack track cap --out run\n  vk-posetrack track cap --out run-cpu --backend cpu\n  vk-posetrack track cap --out run2 --cameras cam_01,cam_03,cam_05 --overlays\n  vk-posetrack eval run --capture cap\n  vk-posetrack export run --fps 30 --force\n  vk-posetrack fit-body cap --out cap/body.toml\n  vk-posetrack bench cap --particles 100\n  vk-posetrack devices"
+    after_help = "Examples:\n  vk-posetrack demo\n  vk-posetrack synth --motion builtin --out cap --images\n  vk-posetrack segment cap --out cap-masks\n  vk-posetrack track cap --out run-img --silhouettes images\n  vk-posetrack track cap --out run\n  vk-posetrack track cap --out run-cpu --backend cpu\n  vk-posetrack track cap --out run2 --cameras cam_01,cam_03,cam_05 --overlays\n  vk-posetrack eval run --capture cap\n  vk-posetrack export run --fps 30 --force\n  vk-posetrack fit-body cap --out cap/body.toml\n  vk-posetrack eval-suite ../shared/data/motions --form quick\n  vk-posetrack bench cap --particles 100\n  vk-posetrack devices"
 )]
 struct Cli {
     #[command(subcommand)]
