@@ -326,7 +326,12 @@ pub fn table(s: &SuiteReport) -> String {
         out.push_str(&table_row(r));
         out.push('\n');
     }
-    out.push_str(&format!("| **suite mean** | {} clips | **{:.2}** | | | | | | | | {:.2} |\n", s.clips.len(), s.mean_cm, s.seconds_per_frame));
+    out.push_str(&format!(
+        "| **suite mean** | {} clips | **{:.2}** | | | | | | | | {:.2} |\n",
+        s.clips.len(),
+        s.mean_cm,
+        s.seconds_per_frame
+    ));
     out
 }
 

@@ -345,7 +345,8 @@ mod tests {
     fn a_frame_that_fits_much_worse_than_the_last_is_searched_again() {
         let d = BodyDims::default();
         let mut a = t_pose(&d);
-        let (sg, el) = (crate::body::skeleton::dof_index("r_shoulder_gamma").unwrap(), crate::body::skeleton::dof_index("r_elbow_gamma").unwrap());
+        let (sg, el) =
+            (crate::body::skeleton::dof_index("r_shoulder_gamma").unwrap(), crate::body::skeleton::dof_index("r_elbow_gamma").unwrap());
         a[sg] = 1.3;
         let mut b = a;
         b[sg] = 1.3 - 100f32.to_radians();

@@ -130,7 +130,13 @@ pub struct RunOptions<'a> {
     pub overlays: bool,
 }
 
-pub fn track(capture_dir: &Path, out: &Path, pso: &super::pso_args::PsoArgs, engine: &EngineArgs, opts: RunOptions) -> anyhow::Result<TrackResult> {
+pub fn track(
+    capture_dir: &Path,
+    out: &Path,
+    pso: &super::pso_args::PsoArgs,
+    engine: &EngineArgs,
+    opts: RunOptions,
+) -> anyhow::Result<TrackResult> {
     let RunOptions { load, fps, body, force, overlays } = opts;
     if let Some(f) = fps {
         anyhow::ensure!(f.is_finite() && f > 0.0, "--fps {f}: must be a positive number");

@@ -97,7 +97,10 @@ impl Preset {
 impl std::str::FromStr for Preset {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        Preset::ALL.into_iter().find(|p| p.name() == s).ok_or_else(|| format!("unknown preset `{s}` (choose default, realtime or accurate)"))
+        Preset::ALL
+            .into_iter()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| format!("unknown preset `{s}` (choose default, realtime or accurate)"))
     }
 }
 

@@ -189,7 +189,11 @@ pub fn film(cfg: &SynthConfig) -> Result<Capture> {
     let frames = poses
         .iter()
         .zip(&capture.frame_names)
-        .map(|(pose, name)| TruthFrame { frame: name.clone(), pose: *pose, joints: skel.joints(pose).iter().map(|j| j.to_array()).collect() })
+        .map(|(pose, name)| TruthFrame {
+            frame: name.clone(),
+            pose: *pose,
+            joints: skel.joints(pose).iter().map(|j| j.to_array()).collect(),
+        })
         .collect();
     capture.ground_truth = Some(GroundTruth { fps: cfg.fps, joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(), frames });
     capture.dir = PathBuf::from(format!("{} (filmed in memory)", cfg.motion.describe()));
