@@ -6,7 +6,7 @@
 //!
 //! Three forms, one code path: [`Form::Full`] is the paper's rig (10 views, 720x576, 25 fps, every
 //! frame of every clip); [`Form::Quick`] tracks each clip's hardest stretch (the window of
-//! [`QUICK_FRAMES`] frames where the joints move most) with 6 views of 240x192, about 5 minutes
+//! [`QUICK_FRAMES`] frames where the joints move most) with 6 views of 240x192, 5 to 8 minutes
 //! on two cores; [`Form::Small`] is a few frames at a low resolution, for CI.
 
 use crate::backend::Backend;

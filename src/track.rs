@@ -152,7 +152,7 @@ impl Tracker<'_> {
         let mut iterations = 0;
         for k in 0..starts {
             let mut start = search.start;
-            start[gamma] = LEANS[(k % leans) as usize];
+            start[gamma] += LEANS[(k % leans) as usize];
             start[beta] += (k / leans) as f32 * std::f32::consts::TAU / headings as f32;
             let one = FrameSearch { start, passes: 1, stream_offset: search.stream_offset + 2000 * k, ..*search };
             let (p, it, f) = self.fit(index, &one)?;
@@ -170,7 +170,9 @@ impl Tracker<'_> {
                 x0: self.cfg.x_later,
                 alt: None,
                 passes: search.passes - 1,
-                stream_offset: search.stream_offset + 1,
+                // Numbered after the first pass's steps, as in `track_frame`, so that no step of
+                // the refinement reuses a random stream of the first pass.
+                stream_offset: search.stream_offset + STEPS.len() as u32,
             };
             let (p, it, f) = self.fit(index, &refine)?;
             iterations += it;
