@@ -5,7 +5,8 @@
 #   bash .dev/vk-run bash benches/accuracy.sh .dev/vk-posetrack .dev/motions full default paper
 # FORM: full | quick | small. Each VARIANT is a name from the table below, or NAME:FLAGS (the flags
 # of eval-suite, for example "dice8:--fitness dice --first-starts 8"). Every table goes into
-# $OUT/accuracy.md, every suite.json and every clip's poses into $OUT/suites.tar.gz.
+# $OUT/accuracy.md, every suite.json and every clip's poses into $OUT/suites.tar.gz. LIMIT_S, if
+# set, cuts each variant off after that many seconds (its table is then missing, and says so).
 set -uo pipefail
 bin=${1:?usage: accuracy.sh BINARY MOTIONS FORM [VARIANTS...]}
 motions=${2:?motions folder}
@@ -45,7 +46,9 @@ for v in "${variants[@]}"; do
   echo "== $v: ${flags[$v]}" | tee -a "$out/accuracy.md"
   start=$(date +%s)
   # shellcheck disable=SC2086
-  "$bin" eval-suite "$motions" --form "$form" --out "$work/$v" ${flags[$v]} 2>"$work/$v.log" | tee -a "$out/accuracy.md"
+  ${LIMIT_S:+timeout "$LIMIT_S"} "$bin" eval-suite "$motions" --form "$form" --out "$work/$v" ${flags[$v]} 2>"$work/$v.log" | tee -a "$out/accuracy.md"
+  rc=${PIPESTATUS[0]}
+  [ "$rc" = 124 ] && echo "($v: cut off after ${LIMIT_S} s, no table)" | tee -a "$out/accuracy.md"
   echo "($v: $(( $(date +%s) - start )) s wall)" | tee -a "$out/accuracy.md"
   tail -3 "$work/$v.log" | grep -i "error\|warning" >>"$out/accuracy.md"
 done
