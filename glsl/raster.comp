@@ -1,10 +1,14 @@
 #version 450
 // raster: the atomic-counting silhouette rasteriser fused with the per-view counts (CPU twins:
 // `cpu::raster::raster_snapped` and `cpu::fitness::fitness_counts`). One workgroup per (band of
-// rows, view, particle): the band's bits of the model bitmask are set in shared memory with
-// atomicOr, one word per run of up to 32 pixels, then ANDed with the observed bitmask and
-// counted; the counts are added to the (particle, view) totals. No bitmask goes to global memory
-// unless `write_masks` asks for it (tests, rendering).
+// rows, view, particle). A band is cut from the silhouette's box (raster_project's bounding box
+// of the snapped vertices), not from the image: no model pixel lies outside the box, so only the
+// box's words are cleared, filled and counted, and a band holds as many of the box's rows as
+// shared memory takes (a person seen whole fits one band; the grid's other bands return at once).
+// The band's bits of the model bitmask are set in shared memory with atomicOr, one word per run
+// of up to 32 pixels, then ANDed with the observed bitmask and counted; the counts are added to
+// the (particle, view) totals. No bitmask goes to global memory unless `write_masks` asks for it
+// (tests, rendering).
 //
 // The rule is the CPU's, so the pixels are identical: fixed-point vertices, integer edge
 // functions in 64 bits, pixel centres at +0.5, a top-left fill rule, back faces culled.
@@ -19,8 +23,8 @@ layout(constant_id = RASTER_WG_ID) const uint RASTER_WG = RASTER_WG_SIZE;
 // The band's size is set at pipeline creation from the device's shared-memory limit.
 layout(constant_id = RASTER_BAND_WORDS_ID) const uint BAND_WORDS = RASTER_BAND_WORDS;
 shared uint band_mask[BAND_WORDS];
-shared uint red_and[RASTER_WG];
-shared uint red_model[RASTER_WG];
+// The band's two counts: (model AND observed, model).
+shared uint band_counts[2];
 
 // Edge a -> b on pixel-centre row py: E(px) = c + s * px, inside when E >= m (0 on top-left edges).
 void edge_on_row(i64vec2 a, i64vec2 b, int64_t py, out int64_t c, out int64_t s, out int64_t m) {
@@ -42,7 +46,7 @@ ivec2 centres(int64_t a, int64_t b, int n) {
 // pass all three tests; one atomicOr per 32-pixel word (for 32- and 64-bit edge values).
 #define FILL_ROW(e0, e1, e2, st0, st1, st2, m0, m1, m2)                          \
     {                                                                                 \
-        uint row_base = uint(py - row0) * wpr;                                        \
+        uint row_base = uint(py - row0) * bw;                                         \
         int px = xs.x;                                                                \
         while (px <= xs.y) {                                                          \
             int word = px >> 5;                                                       \
@@ -54,8 +58,47 @@ ivec2 centres(int64_t a, int64_t b, int n) {
                 e1 += st1;                                                            \
                 e2 += st2;                                                            \
             }                                                                         \
-            if (bits != 0u) atomicOr(band_mask[row_base + uint(word)], bits);         \
+            if (bits != 0u) atomicOr(band_mask[row_base + uint(word) - word0], bits); \
         }                                                                             \
+    }
+
+// Triangles over 1024 pixels across (the 64-bit path) are filled a span at a time (SPAN_ROW),
+// others pixel by pixel (FILL_ROW): on lavapipe the three divisions per row cost more than the
+// pixel tests of a small triangle (measured: raster 35 ms against 53 ms per iteration on the
+// paper's capture with spans from 32 pixels up), and code on both sides of a branch runs for every
+// SIMD lane. Both apply the same rule and set the same pixels (as `cpu::raster::raster_snapped`
+// does with its SCAN_WIDTH). Spans also keep the loop count per invocation low on large
+// triangles: llvmpipe ends an invocation's loops after 65,535 iterations in all
+// (LP_MAX_TGSI_LOOP_ITERATIONS), silently, and a pixel loop over close-up silhouettes reached it.
+// floor(a / b) for b > 0 (GLSL's division truncates towards zero).
+int floor_div(int a, int b) {
+    int q = a / b;
+    return (q * b > a) ? q - 1 : q;
+}
+int64_t floor_div(int64_t a, int64_t b) {
+    int64_t q = a / b;
+    return (q * b > a) ? q - int64_t(1) : q;
+}
+
+// Narrows the row's span lo..=hi (pixels from xs.x) to where edge value v (at xs.x, stepping by s
+// per pixel) is at least m; the offsets are clamped so that they fit an int.
+#define SPAN_EDGE(T, v, s, m)                                                                   \
+    if (s > T(0)) lo = max(lo, xs.x + int(clamp(floor_div(m - v + s - T(1), s), T(-1), T(xs.y - xs.x + 1)))); \
+    else if (s < T(0)) hi = min(hi, xs.x + int(clamp(floor_div(v - m, -s), T(-1), T(xs.y - xs.x + 1)))); \
+    else if (v < m) hi = lo - 1;
+
+// Sets the bits of one row's covered span, whole words at a time.
+#define SPAN_ROW(T, e0, e1, e2, st0, st1, st2, m0, m1, m2)                                     \
+    {                                                                                           \
+        int lo = xs.x, hi = xs.y;                                                               \
+        SPAN_EDGE(T, e0, st0, m0)                                                               \
+        SPAN_EDGE(T, e1, st1, m1)                                                               \
+        SPAN_EDGE(T, e2, st2, m2)                                                               \
+        uint row_base = uint(py - row0) * bw;                                                   \
+        for (int w = lo >> 5; lo <= hi && w <= (hi >> 5); w++) {                                \
+            uint a = uint(max(lo, w * 32) & 31), b = uint(min(hi, w * 32 + 31) & 31);           \
+            atomicOr(band_mask[row_base + uint(w) - word0], (0xffffffffu << a) & (0xffffffffu >> (31u - b))); \
+        }                                                                                       \
     }
 
 // Edge a -> b in 32 bits, for vertices relative to the triangle's box corner (see below).
@@ -66,7 +109,7 @@ void edge_on_row32(ivec2 a, ivec2 b, int sy, int sx, out int c, out int s, out i
     m = (dy < 0 || (dy == 0 && dx > 0)) ? 0 : 1;
 }
 
-void raster_triangle(uint t, uint sbase, int W, int row0, int row1, uint wpr) {
+void raster_triangle(uint t, uint sbase, int W, int row0, int row1, uint word0, uint bw) {
     ivec2 s0 = snapped[sbase + triangles[3u * t]];
     ivec2 s1 = snapped[sbase + triangles[3u * t + 1u]];
     ivec2 s2 = snapped[sbase + triangles[3u * t + 2u]];
@@ -107,7 +150,7 @@ void raster_triangle(uint t, uint sbase, int W, int row0, int row1, uint wpr) {
         edge_on_row(t0, t1, int64_t(py), c2, st2, m2);
         int64_t px0 = int64_t(xs.x);
         int64_t e0 = c0 + st0 * px0, e1 = c1 + st1 * px0, e2 = c2 + st2 * px0;
-        FILL_ROW(e0, e1, e2, st0, st1, st2, m0, m1, m2)
+        SPAN_ROW(int64_t, e0, e1, e2, st0, st1, st2, m0, m1, m2)
     }
 }
 
@@ -118,47 +161,51 @@ void main() {
     uint p = gl_WorkGroupID.z;
     uint lid = gl_LocalInvocationID.x;
     CameraGpu cam = cameras[v];
-    int H = int(cam.height);
-    int row0 = int(band * params.band_rows);
-    if (row0 >= H) return;
-    int row1 = min(row0 + int(params.band_rows), H) - 1;
+    int W = int(cam.width), H = int(cam.height);
     uint pv = p * params.n_views + v;
     ivec4 box = bbox[pv];
     if (box.x > box.z) return;
+    // The pixels whose centres the box holds: every covered pixel is among them.
+    ivec2 cols = centres(int64_t(box.x), int64_t(box.z), W);
     ivec2 rows = centres(int64_t(box.y), int64_t(box.w), H);
-    if (rows.y < row0 || rows.x > row1) return;
-    uint wpr = cam.words_per_row;
-    uint words = uint(row1 - row0 + 1) * wpr;
+    if (cols.x > cols.y || rows.x > rows.y) return;
+    uint word0 = uint(cols.x) >> 5;
+    uint bw = (uint(cols.y) >> 5) - word0 + 1u;
+    // bw <= the image's words per row <= BAND_WORDS (the engine checks), so at least one row.
+    int band_rows = int(BAND_WORDS / bw);
+    int row0 = rows.x + int(band) * band_rows;
+    if (row0 > rows.y) return;
+    int row1 = min(row0 + band_rows - 1, rows.y);
+    uint words = uint(row1 - row0 + 1) * bw;
     for (uint i = lid; i < words; i += RASTER_WG) band_mask[i] = 0u;
-    // The band is clear before any triangle sets bits in it.
+    if (lid == 0u) {
+        band_counts[0] = 0u;
+        band_counts[1] = 0u;
+    }
+    // The band and its counts are clear before any triangle sets bits in it.
     barrier();
     uint sbase = pv * params.n_refined;
-    for (uint t = lid; t < params.n_triangles; t += RASTER_WG) raster_triangle(t, sbase, int(cam.width), row0, row1, wpr);
+    for (uint t = lid; t < params.n_triangles; t += RASTER_WG) raster_triangle(t, sbase, W, row0, row1, word0, bw);
     // Every triangle's bits are in before the band is counted.
     barrier();
     uint n_and = 0u, n_model = 0u;
-    uint obase = cam.mask_offset + uint(row0) * wpr;
+    uint wpr = cam.words_per_row;
+    uint obase = cam.mask_offset + uint(row0) * wpr + word0;
     uint mbase = p * params.mask_words + obase;
     for (uint i = lid; i < words; i += RASTER_WG) {
+        uint r = i / bw;
+        uint g = r * wpr + (i - r * bw);
         uint m = band_mask[i];
-        n_and += bitCount(m & observed[obase + i]);
+        n_and += bitCount(m & observed[obase + g]);
         n_model += bitCount(m);
-        if (params.write_masks != 0u) masks[mbase + i] = m;
+        if (params.write_masks != 0u) masks[mbase + g] = m;
     }
-    red_and[lid] = n_and;
-    red_model[lid] = n_model;
-    // Partial counts are in shared memory before the tree reduction reads them.
+    if (n_and != 0u) atomicAdd(band_counts[0], n_and);
+    if (n_model != 0u) atomicAdd(band_counts[1], n_model);
+    // Every invocation's counts are in before they go out.
     barrier();
-    for (uint s = RASTER_WG / 2u; s > 0u; s >>= 1) {
-        if (lid < s) {
-            red_and[lid] += red_and[lid + s];
-            red_model[lid] += red_model[lid + s];
-        }
-        // Each level of the tree reads the previous level's sums.
-        barrier();
-    }
     if (lid == 0u) {
-        atomicAdd(counts[pv].x, red_and[0]);
-        atomicAdd(counts[pv].y, red_model[0]);
+        atomicAdd(counts[pv].x, band_counts[0]);
+        atomicAdd(counts[pv].y, band_counts[1]);
     }
 }

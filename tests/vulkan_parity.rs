@@ -99,24 +99,75 @@ fn raster_is_bit_exact_on_the_same_snapped_vertices() {
 
     // The same vertices blown up 150 times about the image centre: triangles of thousands of
     // pixels, which take the 64-bit path, clipped to the image.
-    let (cx, cy) = (100 * 16, 80 * 16);
-    let big: Vec<[i32; 2]> =
-        all.iter().map(|v| if v[0] == i32::MIN { *v } else { [cx + (v[0] - cx) * 150, cy + (v[1] - cy) * 150] }).collect();
-    let nr = s.model.num_refined_vertices();
-    let (mut want_counts, mut want_masks) = (Vec::new(), Vec::new());
-    for (i, chunk) in big.chunks(nr).enumerate() {
-        let obs = &s.observed[i % s.observed.len()];
-        let snapped: Vec<raster::Snapped> = chunk.iter().map(|v| (v[0] != i32::MIN).then_some(*v)).collect();
-        let mut m = Bitmask::new(obs.width, obs.height);
-        raster::raster_snapped(&snapped, &s.model.triangles, &mut m);
-        want_counts.push(fitness::fitness_counts(&m, obs));
-        want_masks.extend_from_slice(&m.words);
-    }
+    let big = blown_up(&all, [100, 80], 150);
+    let (want_counts, want_masks) = cpu_raster(&s, &big);
     let (counts, masks) = e.raster_snapped(&big).unwrap();
     assert_eq!(counts, want_counts);
     assert_eq!(masks.unwrap(), want_masks);
     assert!(want_counts.iter().any(|c| c.model > 10_000), "big triangles cover most of a view: {want_counts:?}");
     assert_no_validation_messages(&ctx);
+}
+
+#[test]
+fn raster_is_bit_exact_when_a_silhouette_spans_several_bands() {
+    // Views of 1024 x 1024 and silhouettes blown up to cover most of them: each box holds more
+    // words than a band, so several bands of the grid share it out.
+    let ctx = context();
+    let cfg = PsoConfig::default();
+    let s = setup(2, 1024, 1024, cfg);
+    let ps = poses(3, 11);
+    let mut e = engine(&ctx, &s, ps.len(), cfg, 256);
+    let (mut cage, mut refined, mut snapped) = (Vec::new(), Vec::new(), Vec::new());
+    let mut all = Vec::new();
+    for p in &ps {
+        pose_to_cage::pose_to_cage(&s.model, p, &mut cage);
+        subdivide::subdivide(&s.model.stencil, &cage, &mut refined);
+        for cam in &s.cpu.cameras {
+            raster::project(cam, &refined, &mut snapped);
+            all.extend(snapped.iter().map(|v| v.unwrap_or([i32::MIN; 2])));
+        }
+    }
+    // Twice as large: boxes of several bands, triangles small enough for lavapipe's loop budget
+    // (glsl/raster.comp, SPAN_ROW).
+    let big = blown_up(&all, [512, 512], 2);
+    let (want_counts, want_masks) = cpu_raster(&s, &big);
+    let box_words = |vs: &[[i32; 2]]| {
+        let (mut lo, mut hi) = ([i32::MAX; 2], [i32::MIN; 2]);
+        for v in vs.iter().filter(|v| v[0] != i32::MIN) {
+            lo = [lo[0].min(v[0]), lo[1].min(v[1])];
+            hi = [hi[0].max(v[0]), hi[1].max(v[1])];
+        }
+        let px = |x: i32| (x / 16).clamp(0, 1023) as u32;
+        ((px(hi[0]) / 32) - (px(lo[0]) / 32) + 1) * (px(hi[1]) - px(lo[1]) + 1)
+    };
+    let most = big.chunks(s.model.num_refined_vertices()).map(box_words).max().unwrap();
+    assert!(most > e.dims.band_words, "a box of {most} words, against bands of {}", e.dims.band_words);
+    let (counts, masks) = e.raster_snapped(&big).unwrap();
+    assert_eq!(counts, want_counts);
+    assert_eq!(masks.unwrap(), want_masks);
+    assert_no_validation_messages(&ctx);
+}
+
+/// Snapped vertices (`i32::MIN` where unprojected) scaled by `k` about pixel `centre`.
+fn blown_up(all: &[[i32; 2]], centre: [i32; 2], k: i32) -> Vec<[i32; 2]> {
+    let (cx, cy) = (centre[0] * 16, centre[1] * 16);
+    all.iter().map(|v| if v[0] == i32::MIN { *v } else { [cx + (v[0] - cx) * k, cy + (v[1] - cy) * k] }).collect()
+}
+
+/// The CPU rasteriser's counts and bitmasks for snapped vertices laid out as `raster_snapped`
+/// takes them (particle, then view, then vertex).
+fn cpu_raster(s: &Setup, all: &[[i32; 2]]) -> (Vec<fitness::Counts>, Vec<u32>) {
+    let nr = s.model.num_refined_vertices();
+    let (mut counts, mut masks) = (Vec::new(), Vec::new());
+    for (i, chunk) in all.chunks(nr).enumerate() {
+        let obs = &s.observed[i % s.observed.len()];
+        let snapped: Vec<raster::Snapped> = chunk.iter().map(|v| (v[0] != i32::MIN).then_some(*v)).collect();
+        let mut m = Bitmask::new(obs.width, obs.height);
+        raster::raster_snapped(&snapped, &s.model.triangles, &mut m);
+        counts.push(fitness::fitness_counts(&m, obs));
+        masks.extend_from_slice(&m.words);
+    }
+    (counts, masks)
 }
 
 #[test]

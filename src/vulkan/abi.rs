@@ -72,10 +72,10 @@ pub const BEST_WG_SIZE: u32 = 256;
 pub const RASTER_BAND_WORDS: u32 = 3584;
 pub const RASTER_BAND_WORDS_MAX: u32 = 16384;
 pub const RASTER_BAND_WORDS_ID: u32 = 0;
-/// Shared memory of a raster workgroup of `wg` invocations besides the band: the two reduction
-/// arrays.
-pub const fn raster_shared_extra_bytes(wg: u32) -> u32 {
-    2 * 4 * wg
+/// Shared memory of a raster workgroup of `wg` invocations besides the band: the band's two
+/// counts (the same for every `wg`).
+pub const fn raster_shared_extra_bytes(_wg: u32) -> u32 {
+    2 * 4
 }
 /// Fractional bits of snapped vertices; the CPU rasteriser's constant, checked equal in a test.
 pub const SUBPIXEL_BITS: u32 = 4;
@@ -101,9 +101,6 @@ gpu_struct! {
         n_cage: u32,
         n_refined: u32,
         n_triangles: u32,
-        /// Rows per raster band, and bands per view (the tallest view's).
-        band_rows: u32,
-        n_bands: u32,
         max_iterations: u32,
         fitness_kind: u32,
         /// Words of all views' bitmasks of one particle (the observed frame's size).

@@ -170,8 +170,6 @@ fn params(model: &BodyModel, pso: &PsoConfig, d: &Dims, write_masks: bool) -> Pa
     p.n_cage = d.cage;
     p.n_refined = d.refined;
     p.n_triangles = d.triangles;
-    p.band_rows = d.band_rows;
-    p.n_bands = d.bands;
     p.max_iterations = pso.max_iterations;
     p.fitness_kind = match pso.fitness {
         FitnessKind::Overlap => abi::FITNESS_OVERLAP,
@@ -307,6 +305,8 @@ impl Engine {
         let band_words = ((limits.max_compute_shared_memory_size.saturating_sub(abi::raster_shared_extra_bytes(wg))) / 4)
             .min(abi::RASTER_BAND_WORDS_MAX)
             .max(abi::RASTER_BAND_WORDS.min(limits.max_compute_shared_memory_size / 4));
+        // A band holds at least this many rows (of a box as wide as the widest image), so this many
+        // bands cover any silhouette's box.
         let band_rows = (band_words / max_wpr).min(max_h);
         if band_rows == 0 {
             return Err(GpuError::Unsupported(format!(
