@@ -20,3 +20,55 @@ pub trait Backend {
         Vec::new()
     }
 }
+
+/// Which backend to open.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Choice {
+    /// Every PSO iteration on a Vulkan device (a GPU, or Mesa's lavapipe on the CPU).
+    Vulkan,
+    /// The sequential reference, particles evaluated in parallel.
+    Cpu,
+    /// Vulkan where there is a GPU (or `device` names one), else the CPU backend: on a machine
+    /// without a GPU the only Vulkan device is lavapipe, which runs the same stages slower than
+    /// the CPU backend (BENCHMARKS.md, "lavapipe against the CPU backend").
+    Auto,
+}
+
+/// A backend and the sentence that says which it is and why (the first line a command prints).
+pub struct Opened {
+    pub backend: Box<dyn Backend>,
+    pub why: String,
+}
+
+/// Opens the backend `choice` asks for: `opts` picks the Vulkan device, `batch` is the Vulkan
+/// engine's iterations per submission.
+pub fn open(
+    choice: Choice,
+    opts: &crate::vulkan::ContextOptions,
+    model: &crate::body::BodyModel,
+    cameras: &[crate::camera::Camera],
+    cfg: crate::pso::PsoConfig,
+    batch: u32,
+) -> Result<Opened> {
+    let (vulkan, reason) = match choice {
+        Choice::Vulkan => (true, "--backend vulkan".to_string()),
+        Choice::Cpu => (false, "--backend cpu".to_string()),
+        Choice::Auto if opts.device.is_some() => (true, "auto: --device names a Vulkan device".to_string()),
+        Choice::Auto => match crate::vulkan::list_devices() {
+            Ok(d) if d.iter().any(|d| d.unsuitable.is_none() && d.kind != "CPU") => (true, "auto: a Vulkan GPU is present".to_string()),
+            Ok(d) if d.iter().any(|d| d.unsuitable.is_none()) => {
+                (false, "auto: the only Vulkan device runs on the CPU (lavapipe), slower than this backend; --backend vulkan forces it".to_string())
+            }
+            Ok(_) => (false, "auto: no usable Vulkan device".to_string()),
+            Err(e) => (false, format!("auto: no Vulkan ({e})")),
+        },
+    };
+    Ok(if vulkan {
+        let b = crate::vulkan::VulkanBackend::new(opts, model, cameras, cfg, batch)?;
+        let why = format!("backend vulkan on {} ({reason})", b.engine.ctx.info);
+        Opened { backend: Box::new(b), why }
+    } else {
+        let why = format!("backend cpu, {} threads ({reason})", rayon::current_num_threads());
+        Opened { backend: Box::new(crate::cpu::CpuBackend::new(model.clone(), cameras, cfg)), why }
+    })
+}

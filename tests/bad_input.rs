@@ -147,14 +147,24 @@ fn no_vulkan_driver_is_a_clear_error() {
     let d = tempfile::tempdir().unwrap();
     let cap = small_capture(d.path(), "cap");
     let out = d.path().join("run");
-    let o = bin()
-        .args(["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap()])
-        .env("VK_DRIVER_FILES", d.path().join("none.json"))
-        .env("VK_ICD_FILENAMES", d.path().join("none.json"))
-        .output()
-        .unwrap();
+    let no_driver = |args: &[&str]| {
+        bin()
+            .args(["track", cap.to_str().unwrap(), "--frames", "0..1", "--particles", "2"])
+            .args(args)
+            .env("VK_DRIVER_FILES", d.path().join("none.json"))
+            .env("VK_ICD_FILENAMES", d.path().join("none.json"))
+            .output()
+            .unwrap()
+    };
+    let o = no_driver(&["--out", out.to_str().unwrap(), "--backend", "vulkan"]);
     assert_clean_failure(&o, &["Vulkan", "--backend cpu"]);
     assert!(!out.join("poses.json").exists(), "no output on failure");
+    // Without --backend the CPU backend takes over, and the first line says so and why.
+    let o = no_driver(&["--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.lines().next().is_some_and(|l| l.starts_with("backend cpu") && l.contains("auto: no")), "{err}");
+    assert!(out.join("poses.json").exists());
 }
 
 #[test]
@@ -164,7 +174,7 @@ fn a_swarm_beyond_the_device_limits_is_a_clear_error() {
     let out = d.path().join("run");
     // Every Vulkan device dispatches at most 65,535 workgroups along y and z (the spec's minimum
     // is also what lavapipe and NVIDIA give); one raster workgroup row per particle.
-    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--particles", "70000"]);
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "vulkan", "--particles", "70000"]);
     assert_clean_failure(&o, &["70000 particles", "workgroups"]);
     assert!(!out.join("poses.json").exists(), "no output on failure");
 }

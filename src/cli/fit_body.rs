@@ -40,7 +40,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let cams = capture.cameras.clone();
     let engine = a.engine.clone();
     let make = |m: &BodyModel| {
-        engine.backend(super::track::BackendKind::Vulkan, m, &cams, cfg).map_err(|e| vk_posetrack::Error::Usage(format!("{e:#}")))
+        engine.backend(super::track::BackendKind::Auto, m, &cams, cfg).map_err(|e| vk_posetrack::Error::Usage(format!("{e:#}")))
     };
     let (mut dims, table) = vk_posetrack::fit::fit_height(&capture, base, a.pso.levels(), cfg, make)?;
     for s in &table {

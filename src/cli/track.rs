@@ -1,13 +1,13 @@
 use anyhow::Context;
 use std::path::{Path, PathBuf};
-use vk_posetrack::backend::Backend;
+use vk_posetrack::backend::{Backend, Choice};
 use vk_posetrack::body::{BodyDims, BodyModel};
 use vk_posetrack::camera::Camera;
 use vk_posetrack::capture::Capture;
 use vk_posetrack::cpu::CpuBackend;
 use vk_posetrack::pso::PsoConfig;
 use vk_posetrack::track::{TrackResult, Tracker};
-use vk_posetrack::vulkan::{ContextOptions, VulkanBackend};
+use vk_posetrack::vulkan::ContextOptions;
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum BackendKind {
@@ -23,7 +23,7 @@ pub enum BackendKind {
 /// Which backend and device run the PSO.
 #[derive(clap::Args, Clone)]
 pub struct EngineArgs {
-    /// vulkan, cpu or auto [default: vulkan; demo: auto]
+    /// vulkan, cpu or auto [default: auto: Vulkan on a GPU, else the CPU backend; bench: both]
     #[arg(long, value_enum)]
     pub backend: Option<BackendKind>,
     /// Vulkan device: index or part of its name, as `vk-posetrack devices` lists them (default: the
@@ -45,27 +45,16 @@ impl EngineArgs {
     }
 
     /// The chosen backend for `model` and `cameras` (`default` where `--backend` is not given);
-    /// the Vulkan device is printed on stderr.
+    /// which it is, and why, is printed on stderr first.
     pub fn backend(&self, default: BackendKind, model: &BodyModel, cameras: &[Camera], cfg: PsoConfig) -> anyhow::Result<Box<dyn Backend>> {
-        let kind = self.backend.unwrap_or(default);
-        let kind = match kind {
-            BackendKind::Auto => match vk_posetrack::vulkan::list_devices() {
-                Ok(d) if d.iter().any(|d| d.unsuitable.is_none() && d.kind != "CPU") => BackendKind::Vulkan,
-                _ => {
-                    eprintln!("no Vulkan GPU: using the CPU backend (faster than a CPU Vulkan device; --backend vulkan forces Vulkan)");
-                    BackendKind::Cpu
-                }
-            },
-            k => k,
+        let choice = match self.backend.unwrap_or(default) {
+            BackendKind::Vulkan => Choice::Vulkan,
+            BackendKind::Cpu => Choice::Cpu,
+            BackendKind::Auto => Choice::Auto,
         };
-        Ok(match kind {
-            BackendKind::Cpu | BackendKind::Auto => Box::new(CpuBackend::new(model.clone(), cameras, cfg)),
-            BackendKind::Vulkan => {
-                let b = VulkanBackend::new(&self.context_options(), model, cameras, cfg, self.batch)?;
-                eprintln!("device: {}", b.engine.ctx.info);
-                Box::new(b)
-            }
-        })
+        let opened = vk_posetrack::backend::open(choice, &self.context_options(), model, cameras, cfg, self.batch)?;
+        eprintln!("{}", opened.why);
+        Ok(opened.backend)
     }
 }
 
@@ -161,7 +150,7 @@ pub fn track(
     }
     let dims = body_for(capture_dir, body)?;
     let model = BodyModel::new(dims, pso.levels());
-    let mut backend = engine.backend(BackendKind::Vulkan, &model, &capture.cameras, cfg)?;
+    let mut backend = engine.backend(BackendKind::Auto, &model, &capture.cameras, cfg)?;
     let mut tracker = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg, levels: pso.levels() };
     let bar = super::bar(capture.num_frames(), "track");
     let result = tracker.track(&capture, |done, _, r| {
