@@ -56,9 +56,10 @@ pub fn open(
         Choice::Auto if opts.device.is_some() => (true, "auto: --device names a Vulkan device".to_string()),
         Choice::Auto => match crate::vulkan::list_devices() {
             Ok(d) if d.iter().any(|d| d.unsuitable.is_none() && d.kind != "CPU") => (true, "auto: a Vulkan GPU is present".to_string()),
-            Ok(d) if d.iter().any(|d| d.unsuitable.is_none()) => {
-                (false, "auto: the only Vulkan device runs on the CPU (lavapipe), slower than this backend; --backend vulkan forces it".to_string())
-            }
+            Ok(d) if d.iter().any(|d| d.unsuitable.is_none()) => (
+                false,
+                "auto: the only Vulkan device runs on the CPU (lavapipe), slower than this backend; --backend vulkan forces it".to_string(),
+            ),
             Ok(_) => (false, "auto: no usable Vulkan device".to_string()),
             Err(e) => (false, format!("auto: no Vulkan ({e})")),
         },

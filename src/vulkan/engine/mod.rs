@@ -1,0 +1,338 @@
+//! The engine: the buffers of one capture and swarm size, and the command buffers that run the
+//! stages. Command buffers are recorded once, at creation: every size is fixed then and every
+//! per-step value lives in a buffer, so a step costs one host write and a few submissions.
+//!
+//! - `init`: upload the step, `swarm_init`, evaluate the swarm, `best_update`.
+//! - `iterate`: `batch` PSO iterations. The stop decision is made on the GPU; once the swarm has
+//!   stopped, the later iterations' dispatches return at once. The host reads the 152-byte state
+//!   after each submission, never inside one.
+//! - `profile`: one iteration with a timestamp after every stage.
+//! - `evaluate`: fitness (and counts) of given poses, for `score` and the parity tests.
+//!
+//! One idea per file: `sizing` (every size and workgroup grid), `buffers` (the buffer table by
+//! binding), `params` (what the shaders read of the model and cameras), `sync` (the named
+//! barriers), `record` (the command buffers), `submit` (submissions and uploads), and `probes`
+//! (test read-backs, feature `probes` only). This file holds the engine's life: creation, the
+//! per-frame and per-step calls, and destruction.
+
+mod buffers;
+mod params;
+#[cfg(feature = "probes")]
+mod probes;
+mod record;
+mod sizing;
+mod submit;
+mod sync;
+
+#[cfg(feature = "probes")]
+pub use probes::Intermediates;
+pub use sizing::{Dims, EngineConfig};
+
+use super::abi::{self, binding, CameraGpu, State, Step, MAX_DOFS};
+use super::context::Context;
+use super::error::{vk_err, GpuResult};
+use super::memory::{Buffer, Memory, Place};
+use super::pipelines::{Pipelines, ITERATION};
+use crate::body::BodyModel;
+use crate::camera::Camera;
+use crate::cpu::fitness::Counts;
+use crate::pso::PsoConfig;
+use crate::silhouette::Bitmask;
+use ash::vk;
+use buffers::Buffers;
+use sizing::bytes_of;
+use std::sync::Arc;
+
+/// What `evaluate` returns: per pose its fitness and per-view counts.
+pub struct Evaluated {
+    pub fitness: Vec<f64>,
+    pub counts: Vec<Vec<Counts>>,
+}
+
+/// Stage timestamps of one profiled iteration, nanoseconds per stage in `ITERATION` order.
+pub type StageNanos = [f64; ITERATION.len()];
+
+/// The buffers of one capture and swarm size, and the command buffers that run the stages.
+///
+/// ## Safety
+/// The engine owns every handle it creates; the command buffers are recorded against its buffers
+/// and descriptor set once and never re-recorded. Submissions are waited for before the host
+/// touches a mapped buffer again, so `&mut self` methods never race the device.
+pub struct Engine {
+    cmd_pool: vk::CommandPool,
+    desc_pool: vk::DescriptorPool,
+    set: vk::DescriptorSet,
+    fence: vk::Fence,
+    queries: vk::QueryPool,
+    init_cb: vk::CommandBuffer,
+    iter_cb: vk::CommandBuffer,
+    profile_cb: vk::CommandBuffer,
+    eval_cb: vk::CommandBuffer,
+    // Dropped after the handles above are destroyed (Drop body runs first), buffers before the
+    // allocator, the allocator before the device.
+    bufs: Buffers,
+    pipes: Pipelines,
+    pub mem: Arc<Memory>,
+    pub ctx: Arc<Context>,
+    pub dims: Dims,
+    pub cfg: EngineConfig,
+    cameras: Vec<CameraGpu>,
+}
+
+impl Engine {
+    /// Allocates everything for `cameras` (sizes, calibration) and `model`, uploads the model, and
+    /// records the command buffers. Fails with a clear message when a device limit is too small.
+    pub fn new(ctx: Arc<Context>, model: &BodyModel, cameras: &[Camera], pso: PsoConfig, cfg: EngineConfig) -> crate::Result<Engine> {
+        let (dims, offsets) = sizing::Dims::new(model, cameras, &pso, &cfg, &ctx.info.limits)?;
+        let mem = Memory::new(ctx.clone())?;
+        let bufs = Buffers::new(&mem, &dims, cfg.readback)?;
+        let pipes = Pipelines::new(ctx.clone(), dims.band_words, cfg.raster_wg)?;
+        let cams: Vec<CameraGpu> = cameras.iter().zip(&offsets).map(|(c, &o)| params::camera_gpu(c, o)).collect();
+        let mut e = Engine {
+            cmd_pool: vk::CommandPool::null(),
+            desc_pool: vk::DescriptorPool::null(),
+            set: vk::DescriptorSet::null(),
+            fence: vk::Fence::null(),
+            queries: vk::QueryPool::null(),
+            init_cb: vk::CommandBuffer::null(),
+            iter_cb: vk::CommandBuffer::null(),
+            profile_cb: vk::CommandBuffer::null(),
+            eval_cb: vk::CommandBuffer::null(),
+            bufs,
+            pipes,
+            mem,
+            ctx,
+            dims,
+            cfg,
+            cameras: cams,
+        };
+        e.create_handles()?;
+        e.upload_model(model, &params::params(model, &pso, &dims, e.cfg.readback))?;
+        e.record_all()?;
+        Ok(e)
+    }
+
+    fn create_handles(&mut self) -> GpuResult<()> {
+        let d = &self.ctx.device;
+        let n = abi::BINDINGS.len() as u32;
+        // SAFETY: valid device; each handle is stored at once so that Drop destroys it.
+        unsafe {
+            self.cmd_pool = d
+                .create_command_pool(
+                    &vk::CommandPoolCreateInfo::default()
+                        .queue_family_index(self.ctx.queue_family)
+                        .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER),
+                    None,
+                )
+                .map_err(vk_err("vkCreateCommandPool"))?;
+            let sizes = [vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: n }];
+            self.desc_pool = d
+                .create_descriptor_pool(&vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes), None)
+                .map_err(vk_err("vkCreateDescriptorPool"))?;
+            let layouts = [self.pipes.set_layout];
+            self.set = d
+                .allocate_descriptor_sets(&vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.desc_pool).set_layouts(&layouts))
+                .map_err(vk_err("vkAllocateDescriptorSets"))?[0];
+            let infos: Vec<[vk::DescriptorBufferInfo; 1]> = abi::BINDINGS
+                .iter()
+                .map(|b| [vk::DescriptorBufferInfo { buffer: self.bufs.get(b.binding).raw, offset: 0, range: vk::WHOLE_SIZE }])
+                .collect();
+            let writes: Vec<_> = abi::BINDINGS
+                .iter()
+                .zip(&infos)
+                .map(|(b, info)| {
+                    vk::WriteDescriptorSet::default()
+                        .dst_set(self.set)
+                        .dst_binding(b.binding)
+                        .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                        .buffer_info(info)
+                })
+                .collect();
+            d.update_descriptor_sets(&writes, &[]);
+            self.fence = d.create_fence(&vk::FenceCreateInfo::default(), None).map_err(vk_err("vkCreateFence"))?;
+            self.queries = d
+                .create_query_pool(
+                    &vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(ITERATION.len() as u32 + 1),
+                    None,
+                )
+                .map_err(vk_err("vkCreateQueryPool"))?;
+            let cbs = d
+                .allocate_command_buffers(
+                    &vk::CommandBufferAllocateInfo::default()
+                        .command_pool(self.cmd_pool)
+                        .level(vk::CommandBufferLevel::PRIMARY)
+                        .command_buffer_count(4),
+                )
+                .map_err(vk_err("vkAllocateCommandBuffers"))?;
+            [self.init_cb, self.iter_cb, self.profile_cb, self.eval_cb] = [cbs[0], cbs[1], cbs[2], cbs[3]];
+        }
+        Ok(())
+    }
+
+    /// Makes `observed` (one bitmask per camera, the calibration's sizes) the frame to fit.
+    pub fn load_frame(&mut self, observed: &[Bitmask]) -> crate::Result<()> {
+        if observed.len() != self.cameras.len() {
+            return Err(crate::Error::Usage(format!("{} silhouettes for {} cameras", observed.len(), self.cameras.len())));
+        }
+        let mut words = Vec::with_capacity(self.dims.mask_words as usize);
+        for (i, (m, c)) in observed.iter().zip(&mut self.cameras).enumerate() {
+            if (m.width, m.height) != (c.width, c.height) || m.stride != c.words_per_row {
+                return Err(crate::Error::Usage(format!(
+                    "silhouette {i} is {}x{}, its camera {}x{}",
+                    m.width, m.height, c.width, c.height
+                )));
+            }
+            c.z = m.count() as u32;
+            words.extend_from_slice(&m.words);
+        }
+        self.bufs.observed_up.write(&words);
+        let size = bytes_of::<u32>(words.len());
+        let (src, dst) = (self.bufs.observed_up.raw, self.bufs.get(binding::OBSERVED).raw);
+        self.one_off(|cb| {
+            // SAFETY: both buffers hold the frame's words.
+            unsafe { self.ctx.device.cmd_copy_buffer(cb, src, dst, &[vk::BufferCopy { src_offset: 0, dst_offset: 0, size }]) };
+        })?;
+        self.upload(self.bufs.get(binding::CAMERAS), &self.cameras)?;
+        Ok(())
+    }
+
+    /// Writes the step's parameters for the next `init` submission.
+    pub fn set_step(&mut self, step: &Step, w_table: &[f32]) {
+        self.bufs.step_up.write(std::slice::from_ref(step));
+        self.bufs.w_up.write(w_table);
+    }
+
+    /// `init`: seeds and scatters the swarm, evaluates it once; then `iterate` until it stops.
+    pub fn run_step(&mut self) -> GpuResult<State> {
+        self.submit(&[self.init_cb, self.iter_cb])?;
+        let mut state = self.state();
+        while state.stopped == 0 {
+            self.submit(&[self.iter_cb])?;
+            state = self.state();
+        }
+        Ok(state)
+    }
+
+    /// Submits `init` only (a fresh, evaluated swarm), for profiling.
+    pub fn init_only(&mut self) -> GpuResult<State> {
+        self.submit(&[self.init_cb])?;
+        Ok(self.state())
+    }
+
+    /// One profiled iteration: per-stage device nanoseconds, and the state after it.
+    pub fn profile_iteration(&mut self) -> GpuResult<(StageNanos, State)> {
+        self.submit(&[self.profile_cb])?;
+        let mut ticks = [0u64; ITERATION.len() + 1];
+        // SAFETY: all queries were written by the finished submission.
+        unsafe {
+            self.ctx.device.get_query_pool_results(self.queries, 0, &mut ticks, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT)
+        }
+        .map_err(vk_err("vkGetQueryPoolResults"))?;
+        let period = self.ctx.timestamp_period();
+        let mut out = [0.0; ITERATION.len()];
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = ticks[i + 1].saturating_sub(ticks[i]) as f64 * period;
+        }
+        Ok((out, self.state()))
+    }
+
+    /// The swarm state as the last submission left it.
+    pub fn state(&self) -> State {
+        self.bufs.state_host.read::<State>(1)[0]
+    }
+
+    /// Fitness and per-view counts of up to `particles` full poses against the loaded frame.
+    pub fn evaluate(&mut self, poses: &[crate::body::Pose]) -> crate::Result<Evaluated> {
+        let p = self.dims.particles as usize;
+        if poses.is_empty() || poses.len() > p {
+            return Err(crate::Error::Usage(format!("evaluate takes 1 to {p} poses, got {}", poses.len())));
+        }
+        let mut step: Step = bytemuck::Zeroable::zeroed();
+        step.n_dofs = MAX_DOFS as u32;
+        step.stop_k = u32::MAX;
+        for (i, d) in step.dof_index.iter_mut().enumerate() {
+            *d = i as u32;
+        }
+        step.estimate = poses[0];
+        // Unused particles repeat the first pose.
+        let flat: Vec<f32> = (0..p).flat_map(|i| *poses.get(i).unwrap_or(&poses[0])).collect();
+        let mut state: State = bytemuck::Zeroable::zeroed();
+        state.stopped = 0;
+        self.bufs.step_up.write(std::slice::from_ref(&step));
+        self.bufs.pose_up.write(&flat);
+        self.bufs.state_host.write(std::slice::from_ref(&state));
+        self.submit(&[self.eval_cb])?;
+        let fit: Vec<f64> = self.bufs.fit_rb.read(p);
+        let counts: Vec<[u32; 2]> = self.bufs.counts_rb.read(p * self.dims.views as usize);
+        let v = self.dims.views as usize;
+        Ok(Evaluated {
+            fitness: fit[..poses.len()].to_vec(),
+            counts: (0..poses.len())
+                .map(|i| counts[i * v..(i + 1) * v].iter().map(|c| Counts { and: c[0], model: c[1] }).collect())
+                .collect(),
+        })
+    }
+
+    /// Device-to-device copy bandwidth, bytes per second (read plus write), timed with timestamps
+    /// over a copy of `bytes`: the memory rate the benchmark's floor uses.
+    pub fn copy_bandwidth(&self, bytes: u64) -> GpuResult<f64> {
+        let a = Buffer::new(&self.mem, "bandwidth src", bytes, Place::Device)?;
+        let b = Buffer::new(&self.mem, "bandwidth dst", bytes, Place::Device)?;
+        let mut best = f64::MAX;
+        for _ in 0..5 {
+            self.one_off(|cb| {
+                // SAFETY: recording, outside a render pass; queries 0 and 1 are reset first.
+                unsafe {
+                    self.ctx.device.cmd_reset_query_pool(cb, self.queries, 0, 2);
+                    self.ctx.device.cmd_write_timestamp(cb, vk::PipelineStageFlags::TOP_OF_PIPE, self.queries, 0);
+                }
+                self.copy(cb, &a, &b, bytes);
+                // SAFETY: as above.
+                unsafe { self.ctx.device.cmd_write_timestamp(cb, vk::PipelineStageFlags::BOTTOM_OF_PIPE, self.queries, 1) };
+            })?;
+            let mut t = [0u64; 2];
+            // SAFETY: both queries were written by the finished submission.
+            unsafe {
+                self.ctx.device.get_query_pool_results(self.queries, 0, &mut t, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT)
+            }
+            .map_err(vk_err("vkGetQueryPoolResults"))?;
+            best = best.min(t[1].saturating_sub(t[0]) as f64 * self.ctx.timestamp_period() * 1e-9);
+        }
+        Ok(2.0 * bytes as f64 / best.max(1e-12))
+    }
+}
+
+impl Drop for Engine {
+    fn drop(&mut self) {
+        let d = &self.ctx.device;
+        // SAFETY: after the wait nothing on the device uses these handles; null handles (a
+        // failed construction) are ignored by Vulkan. Buffers, pipelines and memory drop after
+        // this body, in field order.
+        unsafe {
+            let _ = d.device_wait_idle();
+            d.destroy_query_pool(self.queries, None);
+            d.destroy_fence(self.fence, None);
+            d.destroy_descriptor_pool(self.desc_pool, None);
+            d.destroy_command_pool(self.cmd_pool, None);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::abi::MAX_JOINT_DEPTH;
+    use crate::body::skeleton::{NUM_JOINTS, PARENT};
+
+    #[test]
+    fn the_shaders_joint_depth_is_the_skeletons() {
+        let depth = |mut j: usize| {
+            let mut d = 0;
+            while j != 0 {
+                j = PARENT[j];
+                d += 1;
+            }
+            d
+        };
+        assert_eq!((0..NUM_JOINTS).map(depth).max(), Some(MAX_JOINT_DEPTH));
+    }
+}

@@ -1,0 +1,134 @@
+//! Every size one engine fixes at creation, in one place: buffer lengths, the raster band, and the
+//! workgroup grid of each stage.
+
+use super::super::abi::{self, WG_SIZE};
+use super::super::error::GpuError;
+use super::super::pipelines::Stage;
+use crate::body::BodyModel;
+use crate::camera::Camera;
+use crate::pso::PsoConfig;
+use ash::vk;
+
+/// What the caller chooses: the swarm and how it is run.
+#[derive(Debug, Clone)]
+pub struct EngineConfig {
+    pub particles: usize,
+    /// The most DOFs one step moves (sizes the random-number state).
+    pub max_step_dofs: usize,
+    /// PSO iterations recorded per submission.
+    pub batch: u32,
+    /// Invocations per raster workgroup (a power of two, 32 to the device's limit).
+    pub raster_wg: u32,
+    /// Keep host copies of the cage, refined vertices, snapped vertices and model bitmasks after
+    /// `evaluate` (tests, rendering; read with the `probes` feature).
+    pub readback: bool,
+}
+
+/// Buffer lengths (in elements) and dispatch grids of one engine.
+#[derive(Debug, Clone, Copy)]
+pub struct Dims {
+    pub particles: u32,
+    pub views: u32,
+    pub cage: u32,
+    pub refined: u32,
+    pub triangles: u32,
+    /// Words of all views' bitmasks of one particle (the observed frame's size).
+    pub mask_words: u32,
+    /// Shared-memory words of one raster band (`abi::RASTER_BAND_WORDS_ID`).
+    pub band_words: u32,
+    /// Rows a band holds at least (of a box as wide as the widest image), and so the bands of the
+    /// raster grid that cover any silhouette's box.
+    pub band_rows: u32,
+    pub bands: u32,
+    pub max_step_dofs: u32,
+    /// Entries of the inertia table: one per iteration, plus the first.
+    pub w_table: u32,
+    pub stencil_offsets: u32,
+    pub stencil_entries: u32,
+}
+
+impl Dims {
+    /// The sizes for `model` seen by `cameras`, checked against the device's `limits`; also each
+    /// camera's offset into the frame's bitmask words.
+    pub fn new(
+        model: &BodyModel,
+        cameras: &[Camera],
+        pso: &PsoConfig,
+        cfg: &EngineConfig,
+        limits: &vk::PhysicalDeviceLimits,
+    ) -> crate::Result<(Dims, Vec<u32>)> {
+        if cameras.is_empty() {
+            return Err(crate::Error::Usage("the Vulkan engine needs at least one camera".into()));
+        }
+        let max_groups = limits.max_compute_work_group_count;
+        if cfg.particles as u64 > max_groups[2].min(max_groups[1]) as u64 {
+            return Err(GpuError::Unsupported(format!(
+                "{} particles: this device dispatches at most {} workgroups along y and z",
+                cfg.particles,
+                max_groups[1].min(max_groups[2])
+            ))
+            .into());
+        }
+        let mut offsets = Vec::with_capacity(cameras.len());
+        let mut words = 0u32;
+        for c in cameras {
+            offsets.push(words);
+            words += c.width.div_ceil(32) * c.height;
+        }
+        let max_wpr = cameras.iter().map(|c| c.width.div_ceil(32)).max().expect("non-empty");
+        let max_h = cameras.iter().map(|c| c.height).max().expect("non-empty");
+        let wg = cfg.raster_wg;
+        let wg_max = limits.max_compute_work_group_invocations.min(limits.max_compute_work_group_size[0]);
+        if !wg.is_power_of_two() || wg < 32 || wg > wg_max {
+            return Err(crate::Error::Usage(format!("raster workgroup of {wg}: needs a power of two from 32 to {wg_max}")));
+        }
+        // The largest band the device's shared memory holds: fewer bands, fewer passes over the
+        // triangles.
+        let band_words = ((limits.max_compute_shared_memory_size.saturating_sub(abi::raster_shared_extra_bytes(wg))) / 4)
+            .min(abi::RASTER_BAND_WORDS_MAX)
+            .max(abi::RASTER_BAND_WORDS.min(limits.max_compute_shared_memory_size / 4));
+        let band_rows = (band_words / max_wpr).min(max_h);
+        if band_rows == 0 {
+            return Err(GpuError::Unsupported(format!(
+                "images {} pixels wide do not fit one raster band ({band_words} words)",
+                max_wpr * 32
+            ))
+            .into());
+        }
+        let dims = Dims {
+            particles: cfg.particles as u32,
+            views: cameras.len() as u32,
+            cage: model.cage.local.len() as u32,
+            refined: model.num_refined_vertices() as u32,
+            triangles: model.triangles.len() as u32,
+            mask_words: words,
+            band_words,
+            band_rows,
+            bands: max_h.div_ceil(band_rows),
+            max_step_dofs: cfg.max_step_dofs as u32,
+            w_table: pso.max_iterations + 1,
+            stencil_offsets: model.stencil.offsets.len() as u32,
+            stencil_entries: model.stencil.indices.len() as u32,
+        };
+        Ok((dims, offsets))
+    }
+
+    /// The workgroup grid of stage `s`.
+    pub fn groups(&self, s: Stage) -> [u32; 3] {
+        let per_dof = (self.particles * self.max_step_dofs).div_ceil(WG_SIZE);
+        match s {
+            Stage::SwarmInit | Stage::PositionUpdate => [per_dof, 1, 1],
+            Stage::PoseToCage => [self.particles, 1, 1],
+            Stage::Subdivide => [self.refined.div_ceil(WG_SIZE), self.particles, 1],
+            Stage::RasterProject => [self.views, self.particles, 1],
+            Stage::Raster => [self.bands, self.views, self.particles],
+            Stage::Fitness => [self.particles.div_ceil(WG_SIZE), 1, 1],
+            Stage::BestUpdate => [1, 1, 1],
+        }
+    }
+}
+
+/// Bytes of `n` elements of `T`.
+pub fn bytes_of<T>(n: usize) -> u64 {
+    (n * std::mem::size_of::<T>()) as u64
+}
