@@ -8,12 +8,16 @@ use std::process::Command;
 #[path = "src/vulkan/abi.rs"]
 #[allow(dead_code)]
 mod abi;
+#[path = "src/shared.rs"]
+#[allow(dead_code)]
+mod shared;
 
 fn main() {
     record_commit();
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     std::fs::write(out.join("layout.glsl"), abi::glsl_header()).expect("write layout.glsl");
     println!("cargo:rerun-if-changed=src/vulkan/abi.rs");
+    println!("cargo:rerun-if-changed=src/shared.rs");
     println!("cargo:rerun-if-changed=glsl");
     println!("cargo:rerun-if-env-changed=GLSLC");
     let glslc = std::env::var("GLSLC").unwrap_or_else(|_| "glslc".into());

@@ -5,7 +5,7 @@ use crate::backend::Backend;
 use crate::body::{BodyModel, Pose};
 use crate::capture::Capture;
 use crate::cpu::{fitness, pose_to_cage, position_update, raster, subdivide, CpuBackend};
-use crate::pso::swarm::{StepJob, Swarm};
+use crate::pso::swarm::StepJob;
 use crate::pso::{PsoConfig, STEPS};
 use crate::silhouette::Bitmask;
 use crate::track::Tracker;
@@ -75,7 +75,7 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
     raster::raster_snapped(&snapped, &model.triangles, &mut mask);
     let (p, v) = (cfg.particles, capture.cameras.len());
     let job = bench_job(&cfg, pose);
-    let mut swarm = Swarm::new(&cfg, job.clone());
+    let mut swarm = crate::cpu::swarm_init::swarm_init(&cfg, job.clone());
     let obs = &capture.silhouettes[0][0];
     let mut stages = vec![
         StageTime {

@@ -6,8 +6,8 @@
 use crate::backend::Backend;
 use crate::body::{BodyDims, BodyModel};
 use crate::capture::Capture;
-use crate::cpu::fitness::FitnessKind;
 use crate::cpu::CpuBackend;
+use crate::pso::fitness::FitnessKind;
 use crate::pso::PsoConfig;
 use crate::track::Tracker;
 use crate::Result;

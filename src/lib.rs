@@ -28,6 +28,7 @@ pub mod camera;
 pub mod cpu;
 pub mod error;
 pub mod pso;
+pub mod shared;
 pub mod silhouette;
 pub mod vulkan;
 

@@ -356,7 +356,7 @@ mod tests {
         let cams = studio_rig(6, 240, 192);
         let (capture, truth) = capture_of(&[a, a, b], d, &cams);
         let run = |recover_drop: f32| {
-            let cfg = PsoConfig { fitness: crate::cpu::fitness::FitnessKind::Dice, recover_drop, ..PsoConfig::default() };
+            let cfg = PsoConfig { fitness: crate::pso::fitness::FitnessKind::Dice, recover_drop, ..PsoConfig::default() };
             let model = BodyModel::new(d, 1);
             let mut cpu = CpuBackend::new(model.clone(), &cams, cfg);
             let mut t = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: 1 };

@@ -6,7 +6,7 @@ use vk_posetrack::backend::Backend;
 use vk_posetrack::body::skeleton::{t_pose, DOFS};
 use vk_posetrack::body::{BodyDims, BodyModel, Pose};
 use vk_posetrack::cpu::{fitness, pose_to_cage, raster, subdivide, CpuBackend};
-use vk_posetrack::pso::swarm::{StepJob, Swarm};
+use vk_posetrack::pso::swarm::StepJob;
 use vk_posetrack::pso::{rng, PsoConfig, STEPS};
 use vk_posetrack::silhouette::Bitmask;
 use vk_posetrack::synth::studio_rig;
@@ -156,7 +156,7 @@ fn blown_up(all: &[[i32; 2]], centre: [i32; 2], k: i32) -> Vec<[i32; 2]> {
 
 /// The CPU rasteriser's counts and bitmasks for snapped vertices laid out as `raster_snapped`
 /// takes them (particle, then view, then vertex).
-fn cpu_raster(s: &Setup, all: &[[i32; 2]]) -> (Vec<fitness::Counts>, Vec<u32>) {
+fn cpu_raster(s: &Setup, all: &[[i32; 2]]) -> (Vec<vk_posetrack::pso::fitness::Counts>, Vec<u32>) {
     let nr = s.model.num_refined_vertices();
     let (mut counts, mut masks) = (Vec::new(), Vec::new());
     for (i, chunk) in all.chunks(nr).enumerate() {
@@ -271,7 +271,7 @@ fn rng_streams_initial_swarm_and_position_update_are_bit_exact() {
     step.stop_k = stop_k;
     e.set_step(&step, &w);
     let state = e.init_only().unwrap();
-    let cpu = Swarm::new(&cfg, job.clone());
+    let cpu = vk_posetrack::cpu::swarm_init::swarm_init(&cfg, job.clone());
     // Particle 0 sits at the estimate; the global best after one evaluation is some particle's start.
     let d = job.dofs.len();
     let gbest = &state.gbest[..d];

@@ -12,8 +12,7 @@
 use super::dims::BodyDims;
 use glam::{Mat3, Vec3};
 
-pub const NUM_JOINTS: usize = 21;
-pub const NUM_DOFS: usize = 32;
+pub use crate::shared::{NUM_DOFS, NUM_JOINTS};
 
 /// A pose: the 32 DOF values (metres for the root position, radians for the rest).
 pub type Pose = [f32; NUM_DOFS];

@@ -2,7 +2,7 @@
 //! unset, it takes the value of `--preset` (the library's [`Preset`]), so no default is restated here.
 
 use vk_posetrack::body::DEFAULT_LEVELS;
-use vk_posetrack::cpu::fitness::FitnessKind;
+use vk_posetrack::pso::fitness::FitnessKind;
 use vk_posetrack::pso::{Preset, PsoConfig};
 
 #[derive(clap::Args, Clone, Default)]

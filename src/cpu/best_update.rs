@@ -52,7 +52,7 @@ mod tests {
             x0: cfg.x_later,
             alt: None,
         };
-        Swarm::new(cfg, job)
+        crate::cpu::swarm_init::swarm_init(cfg, job)
     }
 
     #[test]

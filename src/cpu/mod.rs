@@ -14,11 +14,11 @@ pub mod swarm_init;
 use crate::backend::Backend;
 use crate::body::{BodyModel, Pose};
 use crate::camera::{Camera, Projector};
+use crate::pso::fitness::{Counts, FitnessKind};
 use crate::pso::swarm::{StepJob, StepResult, Swarm};
 use crate::pso::PsoConfig;
 use crate::silhouette::Bitmask;
 use crate::{Error, Result};
-use fitness::{Counts, FitnessKind};
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -120,7 +120,7 @@ impl Backend for CpuBackend {
     }
 
     fn run_step(&mut self, job: StepJob) -> Result<StepResult> {
-        let mut swarm = Swarm::new(&self.cfg, job);
+        let mut swarm = swarm_init::swarm_init(&self.cfg, job);
         self.evaluate_swarm(&mut swarm);
         best_update::best_update(&self.cfg, &mut swarm);
         while !swarm.stopped {

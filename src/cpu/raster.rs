@@ -10,13 +10,9 @@ use crate::camera::Projector;
 use crate::silhouette::Bitmask;
 use glam::{Vec2, Vec3};
 
-/// Fractional bits of the fixed-point vertex coordinates.
-pub const SUBPIXEL_BITS: u32 = 4;
+pub use crate::shared::{GUARD_PX, SUBPIXEL_BITS};
 const ONE: i64 = 1 << SUBPIXEL_BITS;
 const HALF: i64 = ONE / 2;
-/// Projected points beyond this many pixels from the origin are treated as not projectable; the
-/// bound keeps every edge-function product far inside `i64` (and the GPU's arithmetic exact).
-pub const GUARD_PX: f32 = 32768.0;
 
 /// A vertex in fixed point, or `None` if it could not be projected (behind the camera or far off).
 pub type Snapped = Option<[i32; 2]>;

@@ -1,6 +1,7 @@
 //! Particle swarm optimisation as the paper runs it: settings, the 11-step hierarchy, and the swarm
 //! state that the backends' stages (`position_update`, ..., `best_update`) advance.
 
+pub mod fitness;
 pub mod hierarchy;
 pub mod rng;
 pub mod swarm;
@@ -8,7 +9,7 @@ pub mod swarm;
 pub use hierarchy::{Step, STEPS};
 pub use swarm::Swarm;
 
-use crate::cpu::fitness::FitnessKind;
+use crate::pso::fitness::FitnessKind;
 
 /// PSO settings. The swarm's constants are the paper's (10 particles, C1 = C2 = 2, w = 2/e^x with
 /// its schedule); the fitness and how a later frame is searched are this project's defaults.

@@ -1,7 +1,6 @@
 //! The state of one swarm during one hierarchical step. The backends advance it with their
 //! `position_update` and `best_update` stages; on the GPU the same fields live in one buffer.
 
-use super::PsoConfig;
 use crate::body::skeleton::Pose;
 use rand_mt::Mt19937GenRand32;
 
@@ -65,11 +64,6 @@ pub struct Swarm {
 }
 
 impl Swarm {
-    /// Scatters the particles (the CPU twin of the GPU's `swarm_init`: [`crate::cpu::swarm_init`]).
-    pub fn new(cfg: &PsoConfig, job: StepJob) -> Swarm {
-        crate::cpu::swarm_init::swarm_init(cfg, job)
-    }
-
     pub fn num_dofs(&self) -> usize {
         self.job.dofs.len()
     }

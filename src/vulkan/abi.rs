@@ -42,12 +42,9 @@ macro_rules! glsl_field {
     };
 }
 
-/// DOFs of the pose vector (the paper's 32).
-pub const MAX_DOFS: usize = 32;
-/// Joints of the skeleton.
-pub const NUM_JOINTS: usize = 21;
-/// The most joints between a joint and the root (pelvis, torso, clavicle, shoulder, elbow, wrist).
-pub const MAX_JOINT_DEPTH: usize = 5;
+pub use crate::shared::{FITNESS_DICE, FITNESS_IOU, FITNESS_OVERLAP, MAX_JOINT_DEPTH, NUM_JOINTS, SUBPIXEL_BITS};
+/// DOFs of the pose vector.
+pub const MAX_DOFS: usize = crate::shared::NUM_DOFS;
 /// 3 floats per joint offset.
 pub const JOINT_OFFSET_FLOATS: usize = 3 * NUM_JOINTS;
 /// 9 floats (a column-major 3x3) per joint DOF frame.
@@ -77,17 +74,10 @@ pub const RASTER_BAND_WORDS_ID: u32 = 0;
 pub const fn raster_shared_extra_bytes(_wg: u32) -> u32 {
     2 * 4
 }
-/// Fractional bits of snapped vertices; the CPU rasteriser's constant, checked equal in a test.
-pub const SUBPIXEL_BITS: u32 = 4;
 /// A snapped vertex that could not be projected.
 pub const UNPROJECTED: i32 = i32::MIN;
 /// MT19937 state words per generator, plus one for its index.
-pub const MT_WORDS: u32 = 625;
-
-/// `fitness_kind` values.
-pub const FITNESS_OVERLAP: u32 = 0;
-pub const FITNESS_DICE: u32 = 1;
-pub const FITNESS_IOU: u32 = 2;
+pub const MT_WORDS: u32 = crate::shared::MT_STATE_WORDS as u32 + 1;
 
 /// `dof_param` values: 0..2 rotate (alpha, beta, gamma), 3..5 translate the root along X, Y, Z.
 pub const PARAM_ALPHA: u32 = 0;

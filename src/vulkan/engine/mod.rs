@@ -35,7 +35,7 @@ use super::memory::{Buffer, Memory, Place};
 use super::pipelines::{Pipelines, ITERATION};
 use crate::body::BodyModel;
 use crate::camera::Camera;
-use crate::cpu::fitness::Counts;
+use crate::pso::fitness::Counts;
 use crate::pso::PsoConfig;
 use crate::silhouette::Bitmask;
 use ash::vk;

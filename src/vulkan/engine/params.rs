@@ -5,7 +5,6 @@ use super::sizing::Dims;
 use crate::body::skeleton::{Param, DOFS, PARENT};
 use crate::body::BodyModel;
 use crate::camera::{Camera, NEAR};
-use crate::cpu::fitness::FitnessKind;
 use crate::cpu::raster::GUARD_PX;
 use crate::pso::PsoConfig;
 
@@ -18,11 +17,7 @@ pub fn params(model: &BodyModel, pso: &PsoConfig, d: &Dims, write_masks: bool) -
     p.n_refined = d.refined;
     p.n_triangles = d.triangles;
     p.max_iterations = pso.max_iterations;
-    p.fitness_kind = match pso.fitness {
-        FitnessKind::Overlap => abi::FITNESS_OVERLAP,
-        FitnessKind::Dice => abi::FITNESS_DICE,
-        FitnessKind::Iou => abi::FITNESS_IOU,
-    };
+    p.fitness_kind = pso.fitness.code();
     p.mask_words = d.mask_words;
     p.write_masks = write_masks as u32;
     p.c1 = pso.c1;

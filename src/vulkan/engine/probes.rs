@@ -8,7 +8,7 @@ use super::super::pipelines::Stage;
 use super::sizing::bytes_of;
 use super::sync::{barrier, COMPUTE_RW, COMPUTE_W, HOST_R, TRANSFER_RW, TRANSFER_W};
 use super::Engine;
-use crate::cpu::fitness::Counts;
+use crate::pso::fitness::Counts;
 use ash::vk;
 
 /// Host copies of the intermediate buffers (`EngineConfig::readback`).
