@@ -7,6 +7,8 @@
 #   track       the capture tracked with the defaults, and its accuracy
 #   images      the same walk filmed as images: segmentation, then tracking from the images
 #   validation  two frames under the Khronos validation layers
+#   compare     the Vulkan bench of an earlier binary (BASE, default .dev/vk-posetrack-base) at
+#               10 and 1,000 particles, for a same-machine ratio against the bench part
 #   quick       the accuracy suite's quick form (MOTIONS, default .dev/motions) at 10, 100 and
 #               300 particles
 #   full        the accuracy suite's full form: the defaults, the old defaults, both presets
@@ -52,6 +54,12 @@ for part in "${parts[@]}"; do
     layer=/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json
     [ -f "$layer" ] || for f in .gl/vulkan-validationlayers_*.deb; do dpkg -x "$f" /; done
     timeout 60 "$bin" track "$cap" --out /tmp/run_val --frames 0..2 --validation --force 2>&1 | tail -3 | tee "$out/validation.txt"
+    ;;
+  compare)
+    capture
+    base=${BASE:-.dev/vk-posetrack-base}
+    timeout 120 "$base" bench "$cap" --backends vulkan --particles 10 --reps 30 --track-frames 3 2>&1 | tee "$out/base_p10.txt"
+    timeout 90 "$base" bench "$cap" --backends vulkan --particles 1000 --reps 20 --track-frames 2 --batches 8 2>&1 | tee "$out/base_p1000.txt"
     ;;
   quick)
     OUT=$out/quick LIMIT_S=${QUICK_S:-70} bash "$here/accuracy.sh" "$bin" "$motions" quick default p100 p300
