@@ -1,19 +1,24 @@
 #version 450
-// best_update: personal bests, the global best, the inertia counter and the stop flag, all on
-// the GPU (CPU twin: `cpu::best_update`, same decisions: strict improvement, lowest index among
-// equal bests). One workgroup for the whole swarm.
+// best_update: personal bests, the global best, the inertia counter and the stop decision, all
+// on the GPU (CPU twin: `cpu::best_update`, same decisions: strict improvement, lowest index
+// among equal bests). One workgroup for the whole swarm. When the step stops it also moves the
+// frame's table on: its best goes into the running estimate, and the next iteration starts the
+// next step (`pso::hierarchy`'s chaining, which the CPU backend does on the host).
 #include "common.glsl"
 layout(local_size_x = BEST_WG_SIZE) in;
 
 shared double s_fit[BEST_WG_SIZE];
 shared uint s_idx[BEST_WG_SIZE];
 shared uint s_improved;
+shared uint s_stop;
 
 void main() {
     if (swarm_stopped()) return;
     uint lid = gl_LocalInvocationID.x;
     uint P = params.n_particles;
-    uint D = step.n_dofs;
+    // The step is read before anything below moves the slot on.
+    uint slot = state.slot;
+    uint D = steps[slot].n_dofs;
     double bf = neg_inf();
     uint bi = 0xffffffffu;
     for (uint p = lid; p < P; p += BEST_WG_SIZE) {
@@ -51,7 +56,8 @@ void main() {
         else state.k += 1u;
         state.iterations += 1u;
         state.best = best;
-        state.stopped = (state.k >= step.stop_k || state.iterations >= params.max_iterations) ? 1u : 0u;
+        state.init_pending = 0u;
+        s_stop = (state.k >= steps[slot].stop_k || state.iterations >= params.max_iterations) ? 1u : 0u;
         s_improved = improved ? best + 1u : 0u;
     }
     // The decision is made before the new global best is copied.
@@ -59,5 +65,15 @@ void main() {
     if (s_improved != 0u) {
         uint best = s_improved - 1u;
         for (uint k = lid; k < D; k += BEST_WG_SIZE) state.gbest[k] = pbest[best * D + k];
+    }
+    if (s_stop == 0u) return;
+    // The global best is complete before the estimate takes it.
+    barrier();
+    for (uint k = lid; k < D; k += BEST_WG_SIZE) state.estimate[steps[slot].dof_index[k]] = state.gbest[k];
+    if (lid == 0u) {
+        state.frame_iterations += state.iterations;
+        state.slot = slot + 1u;
+        if (slot + 1u >= state.n_slots) state.stopped = 1u;
+        else state.init_pending = 1u;
     }
 }

@@ -36,7 +36,7 @@ void main() {
     uint p = gl_WorkGroupID.x;
     uint lid = gl_LocalInvocationID.x;
     // The particle's full pose: the estimate with the step's DOFs replaced.
-    if (lid < MAX_DOFS) pose[lid] = step.estimate[lid];
+    if (lid < MAX_DOFS) pose[lid] = state.estimate[lid];
     // The estimate is in place before the step's DOFs overwrite part of it.
     barrier();
     uint D = step.n_dofs;

@@ -7,13 +7,14 @@
 layout(local_size_x = WG_SIZE) in;
 
 void main() {
-    if (swarm_stopped()) return;
+    // An iteration that starts a step evaluates swarm_init's scatter instead of moving it.
+    if (swarm_stopped() || state.init_pending != 0u) return;
     uint D = step.n_dofs;
     uint G = params.n_particles * D;
     uint i = gl_GlobalInvocationID.x;
     if (i >= G) return;
     uint k = i % D;
-    float w = w_table[state.k];
+    float w = inertia_w(state.k);
     float r1 = mt_unit(i, G);
     float r2 = mt_unit(i, G);
     float x = pos[i];

@@ -13,6 +13,23 @@ pub trait Backend {
     fn load_frame(&mut self, observed: &[Bitmask]) -> Result<()>;
     /// Runs one step's PSO to its stop and returns the global best.
     fn run_step(&mut self, job: StepJob) -> Result<StepResult>;
+    /// Runs `jobs` in order, each from the best of the one before (the first from its own
+    /// estimate; the others' estimates are not read): a frame's steps. Returns the last best and
+    /// the evaluations of all. The Vulkan backend runs the whole table on the device, with no
+    /// read-back between steps; this default runs them one by one.
+    fn run_steps(&mut self, jobs: Vec<StepJob>) -> Result<(Pose, u32)> {
+        let Some(mut estimate) = jobs.first().map(|j| j.estimate) else {
+            return Err(crate::Error::Usage("run_steps needs at least one step".into()));
+        };
+        let mut iterations = 0;
+        for mut job in jobs {
+            job.estimate = estimate;
+            let r = self.run_step(job)?;
+            estimate = r.best;
+            iterations += r.iterations;
+        }
+        Ok((estimate, iterations))
+    }
     /// Fitness of one pose against the loaded frame.
     fn score(&mut self, pose: &Pose) -> Result<f64>;
     /// What the Vulkan validation layers reported since the last call (empty elsewhere).

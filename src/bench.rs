@@ -321,11 +321,12 @@ pub fn bench_vulkan(
     let (w, stop_k) = inertia_table(&cfg, job.x0);
     let mut step = step_params(&cfg, &job);
     step.stop_k = stop_k;
-    // Per-stage device times over `reps` live iterations (a stopped swarm is re-initialised).
+    // Per-stage device times over `reps` live iterations (a stopped swarm is re-initialised; the
+    // iteration that initialises is not counted, so swarm_init's time is its early return).
     let e = &mut gpu.engine;
-    e.set_step(&step, &w);
+    e.set_steps(&[step], &[w], &pose)?;
     e.init_only()?;
-    e.profile_iteration()?; // warm-up: first dispatches compile on some drivers
+    e.profile_iteration()?; // the initialising iteration, and a warm-up: first dispatches compile on some drivers
     let mut per_stage: Vec<Vec<f64>> = vec![Vec::new(); ITERATION.len()];
     while per_stage[0].len() < reps.max(3) {
         let (t, st) = e.profile_iteration()?;
@@ -334,6 +335,7 @@ pub fn bench_vulkan(
         }
         if st.stopped != 0 {
             e.init_only()?;
+            e.profile_iteration()?;
         }
     }
     let med = |v: &mut Vec<f64>| {

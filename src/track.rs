@@ -106,28 +106,30 @@ impl Tracker<'_> {
     }
 
     /// Tracks one frame through the 11 steps, `search` saying where and how widely the first pass
-    /// looks; later passes refine around the estimate as on a later frame.
+    /// looks; later passes refine around the estimate as on a later frame. Each step starts from
+    /// the best of the one before; the backend chains them (the Vulkan one on the device, the
+    /// whole frame at once).
     pub fn track_frame(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32)> {
-        let mut estimate = search.start;
-        let mut iterations = 0;
-        for (k, step) in STEPS.iter().cycle().take(STEPS.len() * search.passes as usize).enumerate() {
-            let first = k < STEPS.len();
-            let spread = step.dofs.iter().map(|&d| if first { search.spread[d] } else { DOFS[d].spread }).collect();
-            let job = StepJob {
-                frame: index,
-                // Recovery searches draw other random numbers than the first try at the frame.
-                step: k as u32 + search.stream_offset,
-                dofs: step.dofs.clone(),
-                estimate,
-                spread,
-                x0: if first { search.x0 } else { self.cfg.x_later },
-                alt: if first { search.alt } else { None },
-            };
-            let r = self.backend.run_step(job)?;
-            estimate = r.best;
-            iterations += r.iterations;
-        }
-        Ok((estimate, iterations))
+        let jobs = STEPS
+            .iter()
+            .cycle()
+            .take(STEPS.len() * search.passes as usize)
+            .enumerate()
+            .map(|(k, step)| {
+                let first = k < STEPS.len();
+                StepJob {
+                    frame: index,
+                    // Recovery searches draw other random numbers than the first try at the frame.
+                    step: k as u32 + search.stream_offset,
+                    dofs: step.dofs.clone(),
+                    estimate: search.start,
+                    spread: step.dofs.iter().map(|&d| if first { search.spread[d] } else { DOFS[d].spread }).collect(),
+                    x0: if first { search.x0 } else { self.cfg.x_later },
+                    alt: if first { search.alt } else { None },
+                }
+            })
+            .collect();
+        self.backend.run_steps(jobs)
     }
 
     /// [`Tracker::track_frame`] and the fitness of its result.

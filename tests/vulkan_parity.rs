@@ -269,8 +269,10 @@ fn rng_streams_initial_swarm_and_position_update_are_bit_exact() {
     let (w, stop_k) = inertia_table(&cfg, job.x0);
     let mut step = step_params(&cfg, &job);
     step.stop_k = stop_k;
-    e.set_step(&step, &w);
-    let state = e.init_only().unwrap();
+    e.set_steps(&[step], &[w], &job.estimate).unwrap();
+    e.init_only().unwrap();
+    // The first iteration of a table initialises its first step: swarm_init, one evaluation.
+    let (_, state) = e.profile_iteration().unwrap();
     let cpu = vk_posetrack::cpu::swarm_init::swarm_init(&cfg, job.clone());
     // Particle 0 sits at the estimate; the global best after one evaluation is some particle's start.
     let d = job.dofs.len();
@@ -352,5 +354,60 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
         assert!((g.best[dof] - c.best[dof]).abs() < 0.05, "{}: cpu {} gpu {}", DOFS[dof].name, c.best[dof], g.best[dof]);
     }
     assert!(g.iterations >= 21, "the schedule runs at least 21 evaluations from x = 2");
+    assert_no_validation_messages(&ctx);
+}
+
+#[test]
+fn a_whole_frame_on_the_device_ends_where_the_cpu_ends() {
+    // Two passes of the 11 steps, chained on the device (each step from the best of the one
+    // before, no read-back between them) against the CPU backend running them one by one.
+    let ctx = context();
+    let cfg = PsoConfig { particles: 8, ..PsoConfig::default() };
+    let s = setup(3, 120, 96, cfg);
+    let mut start = poses(2, 99)[1];
+    for (k, d) in DOFS.iter().enumerate() {
+        start[k] = (start[k] + 0.3 * d.spread).clamp(d.lo, d.hi);
+    }
+    let jobs: Vec<StepJob> = STEPS
+        .iter()
+        .cycle()
+        .take(2 * STEPS.len())
+        .enumerate()
+        .map(|(k, st)| StepJob {
+            frame: 2,
+            step: k as u32,
+            dofs: st.dofs.clone(),
+            estimate: start,
+            spread: st.dofs.iter().map(|&d| DOFS[d].spread).collect(),
+            x0: if k < STEPS.len() { cfg.x_first } else { cfg.x_later },
+            alt: (k < STEPS.len()).then(|| poses(3, 5)[2]),
+        })
+        .collect();
+    let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
+    cpu.load_frame(&s.observed).unwrap();
+    let (c, c_iter) = cpu.run_steps(jobs.clone()).unwrap();
+    // A batch of 4 iterations per submission: steps start and end inside submissions.
+    let ecfg = EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch: 4, raster_wg: 256, readback: false };
+    let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
+    gpu.load_frame(&s.observed).unwrap();
+    let (g, g_iter) = gpu.run_steps(jobs.clone()).unwrap();
+    assert!(c_iter >= 22 * 21, "every step runs its schedule: {c_iter} evaluations");
+    // On lavapipe the two are identical to the bit (779 evaluations each, 2026-12-16); a GPU may
+    // tip a near tie on a boundary pixel, so there the check leaves a little room.
+    if gpu.engine.ctx.info.kind == "CPU" {
+        assert_eq!((g, g_iter), (c, c_iter), "lavapipe follows the CPU to the bit");
+    }
+    let worst = (0..DOFS.len()).map(|k| (g[k] - c[k]).abs()).fold(0.0f32, f32::max);
+    assert!(worst < 0.05, "largest DOF difference {worst}: cpu {c:?} gpu {g:?}");
+    assert!(g_iter.abs_diff(c_iter) * 20 <= c_iter, "evaluations: cpu {c_iter}, gpu {g_iter}");
+    let (fc, fg) = (cpu.score(&c).unwrap(), cpu.score(&g).unwrap());
+    assert!(
+        fc > cpu.score(&start).unwrap() && (fc - fg).abs() < 0.01 * 3.0,
+        "fitness: start {}, cpu {fc}, gpu {fg}",
+        cpu.score(&start).unwrap()
+    );
+    // The same table twice: the device's table state starts afresh each time.
+    let (g2, g2_iter) = gpu.run_steps(jobs).unwrap();
+    assert_eq!((g2, g2_iter), (g, g_iter));
     assert_no_validation_messages(&ctx);
 }

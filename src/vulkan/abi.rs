@@ -74,6 +74,8 @@ pub const RASTER_BAND_WORDS_ID: u32 = 0;
 pub const fn raster_shared_extra_bytes(_wg: u32) -> u32 {
     2 * 4
 }
+/// Steps of one table (one submission's frame); a longer frame is run as several tables.
+pub const MAX_FRAME_STEPS: usize = 64;
 /// A snapped vertex that could not be projected.
 pub const UNPROJECTED: i32 = i32::MIN;
 /// MT19937 state words per generator, plus one for its index.
@@ -113,10 +115,13 @@ gpu_struct! {
 }
 
 gpu_struct! {
-    /// One hierarchical step: which DOFs move, where the swarm starts, when it stops.
+    /// One hierarchical step: which DOFs move, where the swarm starts, when it stops. A frame's
+    /// steps are a table (`steps`, up to `MAX_FRAME_STEPS`), run in order on the device; the
+    /// shaders read the current one as `step` (`steps[state.slot]`).
     Step {
         frame: u32,
-        step: u32,
+        /// The step's number within its frame, for its random streams (`pso::rng::stream`).
+        index: u32,
         seed: u32,
         n_dofs: u32,
         /// The swarm stops once the inertia counter reaches this (w(x0 + k x_step) < w_stop first).
@@ -126,22 +131,35 @@ gpu_struct! {
         alt_from: u32,
         dof_index: [u32; MAX_DOFS],
         spread: [f32; MAX_DOFS],
-        estimate: [f32; MAX_DOFS],
         alt: [f32; MAX_DOFS],
     }
 }
 
 gpu_struct! {
-    /// The swarm's shared state, written by swarm_init and best_update; read back once per step.
+    /// The swarm's shared state, written by swarm_init and best_update; read back once per
+    /// submission. It also runs the frame's table of steps: when a step stops, best_update writes
+    /// its best into `estimate`, moves `slot` on and asks the next iteration to initialise the
+    /// next step; after the last one `stopped` ends every later dispatch.
     State {
         gbest_fit: f64,
         /// Iterations without improvement of the global best (x = x0 + k x_step).
         k: u32,
+        /// Evaluations of the current step's swarm, the initial one included.
         iterations: u32,
+        /// 1: the table's last step has stopped; every stage returns at once.
         stopped: u32,
         /// Index of the particle that holds the global best.
         best: u32,
+        /// The step of the table being run, and the table's length.
+        slot: u32,
+        n_slots: u32,
+        /// 1: the next iteration initialises step `slot` (swarm_init runs, position_update not).
+        init_pending: u32,
+        /// Evaluations of all finished steps of the table.
+        frame_iterations: u32,
         gbest: [f32; MAX_DOFS],
+        /// The running estimate: the table's start, each finished step's DOFs replaced by its best.
+        estimate: [f32; MAX_DOFS],
     }
 }
 
@@ -185,9 +203,9 @@ macro_rules! bindings {
 
 bindings! {
     PARAMS = 0: "params" "Params" false,
-    STEP = 1: "step" "Step" false,
+    STEPS = 1: "steps" "Step" true,
     STATE = 2: "state" "State" false,
-    W_TABLE = 3: "w_table" "float" true,
+    W_TABLES = 3: "w_tables" "float" true,
     POS = 4: "pos" "float" true,
     VEL = 5: "vel" "float" true,
     PBEST = 6: "pbest" "float" true,

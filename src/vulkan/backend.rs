@@ -1,6 +1,6 @@
 //! `VulkanBackend`: the tracker's `Backend` on the GPU engine.
 
-use super::abi::{Step, MAX_DOFS, RASTER_WG_SIZE};
+use super::abi::{State, Step, MAX_DOFS, MAX_FRAME_STEPS, RASTER_WG_SIZE};
 use super::context::{Context, ContextOptions};
 use super::engine::{Engine, EngineConfig};
 use crate::backend::Backend;
@@ -41,20 +41,38 @@ pub fn inertia_table(cfg: &PsoConfig, x0: f32) -> (Vec<f32>, u32) {
 pub fn step_params(cfg: &PsoConfig, job: &StepJob) -> Step {
     let mut s: Step = bytemuck::Zeroable::zeroed();
     s.frame = job.frame;
-    s.step = job.step;
+    s.index = job.step;
     s.seed = cfg.seed;
     s.n_dofs = job.dofs.len() as u32;
     for (k, (&d, &sp)) in job.dofs.iter().zip(&job.spread).enumerate() {
         s.dof_index[k] = d as u32;
         s.spread[k] = sp;
     }
-    s.estimate = job.estimate;
     s.alt_from = job.alt_from(cfg.particles) as u32;
     s.alt = job.alt.unwrap_or(job.estimate);
     s
 }
 
 impl VulkanBackend {
+    /// Runs `jobs` (at most `MAX_FRAME_STEPS`) as one table on the device, from `start`.
+    fn run_table(&mut self, jobs: &[StepJob], start: &Pose) -> Result<State> {
+        let mut steps = Vec::with_capacity(jobs.len());
+        let mut rows = Vec::with_capacity(jobs.len());
+        for job in jobs {
+            let d = job.dofs.len();
+            if d == 0 || d > self.engine.cfg.max_step_dofs || d > MAX_DOFS || job.spread.len() != d {
+                return Err(Error::Usage(format!("a step of {d} DOFs: the engine was made for 1 to {}", self.engine.cfg.max_step_dofs)));
+            }
+            let (w, stop_k) = inertia_table(&self.cfg, job.x0);
+            let mut step = step_params(&self.cfg, job);
+            step.stop_k = stop_k;
+            steps.push(step);
+            rows.push(w);
+        }
+        self.engine.set_steps(&steps, &rows, start)?;
+        Ok(self.engine.run_steps()?)
+    }
+
     pub fn new(opts: &ContextOptions, model: &BodyModel, cameras: &[Camera], cfg: PsoConfig, batch: u32) -> Result<VulkanBackend> {
         let ctx = Arc::new(Context::new(opts)?);
         Self::with_context(
@@ -92,20 +110,23 @@ impl Backend for VulkanBackend {
     }
 
     fn run_step(&mut self, job: StepJob) -> Result<StepResult> {
-        let d = job.dofs.len();
-        if d == 0 || d > self.engine.cfg.max_step_dofs || d > MAX_DOFS || job.spread.len() != d {
-            return Err(Error::Usage(format!("a step of {d} DOFs: the engine was made for 1 to {}", self.engine.cfg.max_step_dofs)));
+        let start = job.estimate;
+        let state = self.run_table(std::slice::from_ref(&job), &start)?;
+        Ok(StepResult { best: state.estimate, fitness: state.gbest_fit, iterations: state.frame_iterations })
+    }
+
+    fn run_steps(&mut self, jobs: Vec<StepJob>) -> Result<(Pose, u32)> {
+        let Some(mut estimate) = jobs.first().map(|j| j.estimate) else {
+            return Err(Error::Usage("run_steps needs at least one step".into()));
+        };
+        let mut iterations = 0;
+        // A frame of more steps than one table holds (many passes) runs as several tables.
+        for table in jobs.chunks(MAX_FRAME_STEPS) {
+            let state = self.run_table(table, &estimate)?;
+            estimate = state.estimate;
+            iterations += state.frame_iterations;
         }
-        let (w, stop_k) = inertia_table(&self.cfg, job.x0);
-        let mut step = step_params(&self.cfg, &job);
-        step.stop_k = stop_k;
-        self.engine.set_step(&step, &w);
-        let state = self.engine.run_step()?;
-        let mut best = job.estimate;
-        for (k, &dof) in job.dofs.iter().enumerate() {
-            best[dof] = state.gbest[k];
-        }
-        Ok(StepResult { best, fitness: state.gbest_fit, iterations: state.iterations })
+        Ok((estimate, iterations))
     }
 
     fn validation_messages(&self) -> Vec<String> {

@@ -35,9 +35,18 @@ stages! {
     BestUpdate => "best_update",
 }
 
-/// The stages of one PSO iteration, in order.
-pub const ITERATION: [Stage; 7] =
-    [Stage::PositionUpdate, Stage::PoseToCage, Stage::Subdivide, Stage::RasterProject, Stage::Raster, Stage::Fitness, Stage::BestUpdate];
+/// The stages of one PSO iteration, in order. swarm_init works only in the iteration that starts
+/// a step of the frame's table, position_update in every other one.
+pub const ITERATION: [Stage; 8] = [
+    Stage::SwarmInit,
+    Stage::PositionUpdate,
+    Stage::PoseToCage,
+    Stage::Subdivide,
+    Stage::RasterProject,
+    Stage::Raster,
+    Stage::Fitness,
+    Stage::BestUpdate,
+];
 
 pub struct Pipelines {
     pub set_layout: vk::DescriptorSetLayout,

@@ -3,7 +3,7 @@
 //! (`device_bytes`). The host-visible buffers are what the host writes before a submission and
 //! reads after it.
 
-use super::super::abi::{binding, CameraGpu, Params, State, Step, BINDINGS, MAX_DOFS, MT_WORDS};
+use super::super::abi::{binding, CameraGpu, Params, State, Step, BINDINGS, MAX_DOFS, MAX_FRAME_STEPS, MT_WORDS};
 use super::super::error::GpuResult;
 use super::super::memory::{Buffer, Memory, Place};
 use super::sizing::{bytes_of, Dims};
@@ -29,9 +29,9 @@ fn device_bytes(b: u32, d: &Dims, readback: bool) -> u64 {
     let (nr, nc) = (d.refined as usize, d.cage as usize);
     match b {
         binding::PARAMS => bytes_of::<Params>(1),
-        binding::STEP => bytes_of::<Step>(1),
+        binding::STEPS => bytes_of::<Step>(MAX_FRAME_STEPS),
         binding::STATE => bytes_of::<State>(1),
-        binding::W_TABLE => bytes_of::<f32>(d.w_table as usize),
+        binding::W_TABLES => bytes_of::<f32>(MAX_FRAME_STEPS * d.w_table as usize),
         binding::POS | binding::VEL | binding::PBEST => bytes_of::<f32>(p * MAX_DOFS),
         binding::FIT | binding::PBEST_FIT => bytes_of::<f64>(p),
         binding::RNG => bytes_of::<u32>(p * d.max_step_dofs as usize * MT_WORDS as usize),
@@ -80,8 +80,8 @@ impl Buffers {
             None
         };
         Ok(Buffers {
-            step_up: up("step upload", device_bytes(binding::STEP, d, readback))?,
-            w_up: up("w_table upload", device_bytes(binding::W_TABLE, d, readback))?,
+            step_up: up("steps upload", device_bytes(binding::STEPS, d, readback))?,
+            w_up: up("w_tables upload", device_bytes(binding::W_TABLES, d, readback))?,
             state_host: rb("state readback", device_bytes(binding::STATE, d, readback))?,
             pose_up: up("pose upload", device_bytes(binding::POS, d, readback))?,
             fit_rb: rb("fitness readback", device_bytes(binding::FIT, d, readback))?,

@@ -2,10 +2,13 @@
 //! stages. Command buffers are recorded once, at creation: every size is fixed then and every
 //! per-step value lives in a buffer, so a step costs one host write and a few submissions.
 //!
-//! - `init`: upload the step, `swarm_init`, evaluate the swarm, `best_update`.
-//! - `iterate`: `batch` PSO iterations. The stop decision is made on the GPU; once the swarm has
-//!   stopped, the later iterations' dispatches return at once. The host reads the 152-byte state
-//!   after each submission, never inside one.
+//! - `init`: upload a table of steps (a whole frame's, up to `abi::MAX_FRAME_STEPS`), their
+//!   inertia rows and the starting state.
+//! - `iterate`: `batch` PSO iterations. Every decision is made on the GPU: when a step stops,
+//!   best_update puts its best into the running estimate and the next iteration initialises the
+//!   next step; once the last step has stopped, the later iterations' dispatches return at once.
+//!   The host reads the state after each submission, never inside one, and a frame costs as many
+//!   submissions as its iterations fill batches.
 //! - `profile`: one iteration with a timestamp after every stage.
 //! - `evaluate`: fitness (and counts) of given poses, for `score` and the parity tests.
 //!
@@ -28,7 +31,7 @@ mod sync;
 pub use probes::Intermediates;
 pub use sizing::{Dims, EngineConfig};
 
-use super::abi::{self, binding, CameraGpu, State, Step, MAX_DOFS};
+use super::abi::{self, binding, CameraGpu, State, Step, MAX_DOFS, MAX_FRAME_STEPS};
 use super::context::Context;
 use super::error::{vk_err, GpuResult};
 use super::memory::{Buffer, Memory, Place};
@@ -196,14 +199,35 @@ impl Engine {
         Ok(())
     }
 
-    /// Writes the step's parameters for the next `init` submission.
-    pub fn set_step(&mut self, step: &Step, w_table: &[f32]) {
-        self.bufs.step_up.write(std::slice::from_ref(step));
-        self.bufs.w_up.write(w_table);
+    /// Writes a table of steps for the next `init` submission: `steps[i]` runs with the inertia
+    /// row `w_tables[i]` (at most `dims.w_table` entries), the first from `start`, each later one
+    /// from the estimate the ones before it left.
+    pub fn set_steps(&mut self, steps: &[Step], w_tables: &[Vec<f32>], start: &crate::body::Pose) -> crate::Result<()> {
+        let w = self.dims.w_table as usize;
+        if steps.is_empty() || steps.len() > MAX_FRAME_STEPS || w_tables.len() != steps.len() || w_tables.iter().any(|r| r.len() > w) {
+            return Err(crate::Error::Usage(format!(
+                "a table of {} steps and {} inertia rows: the engine runs 1 to {MAX_FRAME_STEPS} steps, rows of up to {w}",
+                steps.len(),
+                w_tables.len()
+            )));
+        }
+        let mut rows = vec![0.0f32; steps.len() * w];
+        for (row, table) in rows.chunks_mut(w).zip(w_tables) {
+            row[..table.len()].copy_from_slice(table);
+        }
+        let mut state: State = bytemuck::Zeroable::zeroed();
+        state.n_slots = steps.len() as u32;
+        state.init_pending = 1;
+        state.estimate = *start;
+        self.bufs.step_up.write(steps);
+        self.bufs.w_up.write(&rows);
+        self.bufs.state_host.write(std::slice::from_ref(&state));
+        Ok(())
     }
 
-    /// `init`: seeds and scatters the swarm, evaluates it once; then `iterate` until it stops.
-    pub fn run_step(&mut self) -> GpuResult<State> {
+    /// `init`, then `iterate` until the table's last step has stopped: one small read per
+    /// submission, none inside one.
+    pub fn run_steps(&mut self) -> GpuResult<State> {
         self.submit(&[self.init_cb, self.iter_cb])?;
         let mut state = self.state();
         while state.stopped == 0 {
@@ -213,7 +237,7 @@ impl Engine {
         Ok(state)
     }
 
-    /// Submits `init` only (a fresh, evaluated swarm), for profiling.
+    /// Submits `init` only (the next iteration initialises the first step), for profiling.
     pub fn init_only(&mut self) -> GpuResult<State> {
         self.submit(&[self.init_cb])?;
         Ok(self.state())
@@ -253,11 +277,10 @@ impl Engine {
         for (i, d) in step.dof_index.iter_mut().enumerate() {
             *d = i as u32;
         }
-        step.estimate = poses[0];
         // Unused particles repeat the first pose.
         let flat: Vec<f32> = (0..p).flat_map(|i| *poses.get(i).unwrap_or(&poses[0])).collect();
         let mut state: State = bytemuck::Zeroable::zeroed();
-        state.stopped = 0;
+        state.estimate = poses[0];
         self.bufs.step_up.write(std::slice::from_ref(&step));
         self.bufs.pose_up.write(&flat);
         self.bufs.state_host.write(std::slice::from_ref(&state));

@@ -67,17 +67,16 @@ impl Engine {
 
     pub(super) fn record_all(&self) -> GpuResult<()> {
         let b = &self.bufs;
-        let eval = &ITERATION[1..];
 
+        // `init`: the table of steps, its inertia rows and the starting state; the first
+        // iteration then initialises the first step (state.init_pending).
         let cb = self.init_cb;
         self.begin(cb)?;
-        self.copy(cb, &b.step_up, b.get(binding::STEP), bytes_of::<Step>(1));
-        self.copy(cb, &b.w_up, b.get(binding::W_TABLE), b.w_up.size);
-        // swarm_init and every later stage read the step and the inertia table just copied.
+        self.copy(cb, &b.step_up, b.get(binding::STEPS), b.step_up.size);
+        self.copy(cb, &b.w_up, b.get(binding::W_TABLES), b.w_up.size);
+        self.copy(cb, &b.state_host, b.get(binding::STATE), bytes_of::<State>(1));
+        // Every stage reads the steps, the inertia table and the state just copied.
         barrier(&self.ctx, cb, TRANSFER_W, COMPUTE_RW);
-        self.record_stages(cb, &[Stage::SwarmInit], false);
-        self.record_stages(cb, eval, false);
-        self.record_state_readback(cb);
         self.end(cb)?;
 
         let cb = self.iter_cb;
@@ -101,7 +100,7 @@ impl Engine {
 
         let cb = self.eval_cb;
         self.begin(cb)?;
-        self.copy(cb, &b.step_up, b.get(binding::STEP), bytes_of::<Step>(1));
+        self.copy(cb, &b.step_up, b.get(binding::STEPS), bytes_of::<Step>(1));
         self.copy(cb, &b.pose_up, b.get(binding::POS), b.pose_up.size);
         self.copy(cb, &b.state_host, b.get(binding::STATE), bytes_of::<State>(1));
         if b.debug.is_some() {

@@ -41,7 +41,7 @@ pub struct Dims {
     pub band_rows: u32,
     pub bands: u32,
     pub max_step_dofs: u32,
-    /// Entries of the inertia table: one per iteration, plus the first.
+    /// Entries of one step's row of the inertia table: one per iteration, plus the first.
     pub w_table: u32,
     pub stencil_offsets: u32,
     pub stencil_entries: u32,
