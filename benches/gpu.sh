@@ -7,6 +7,8 @@
 #   track       the capture tracked with the defaults, and its accuracy
 #   images      the same walk filmed as images: segmentation, then tracking from the images
 #   validation  two frames under the Khronos validation layers
+#   raster      the raster stage's settings: workgroups of 256 and 1,024, spans off, from 16 and
+#               from 32 px, at 10 and 1,000 particles (device times per stage)
 #   compare     the Vulkan bench of an earlier binary (BASE, default .dev/vk-posetrack-base) at
 #               10 and 1,000 particles, for a same-machine ratio against the bench part
 #   quick       the accuracy suite's quick form (MOTIONS, default .dev/motions) at 10, 100 and
@@ -18,7 +20,7 @@
 set -uo pipefail
 bin=${1:?usage: gpu.sh BINARY [PART...]}
 shift
-parts=("${@:-bench track images validation quick full}")
+parts=("${@:-bench track images validation raster quick full}")
 read -r -a parts <<<"${parts[*]}"
 out=${OUT:-/tmp/out}
 motions=${MOTIONS:-.dev/motions}
@@ -54,6 +56,19 @@ for part in "${parts[@]}"; do
     layer=/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json
     [ -f "$layer" ] || for f in .gl/vulkan-validationlayers_*.deb; do dpkg -x "$f" /; done
     timeout 60 "$bin" track "$cap" --out /tmp/run_val --frames 0..2 --validation --force 2>&1 | tail -3 | tee "$out/validation.txt"
+    ;;
+  raster)
+    capture
+    for p in 10 1000; do
+      for wg in 256 1024; do
+        for span in 1073741824 16 32; do
+          frames=1
+          [ "$p" = 1000 ] && frames=0
+          timeout 60 "$bin" bench "$cap" --backends vulkan --particles "$p" --raster-wg "$wg" --span-px "$span" --reps 20 \
+            --track-frames "$frames" --batches 32 2>&1 | tee -a "$out/raster.txt" | grep -E 'backend|^raster |iteration \(device|frame'
+        done
+      done
+    done
     ;;
   compare)
     capture
