@@ -54,7 +54,7 @@ for part in "${parts[@]}"; do
   validation)
     capture
     layer=/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json
-    [ -f "$layer" ] || for f in .gl/vulkan-validationlayers_*.deb; do dpkg -x "$f" /; done
+    [ -f "$layer" ] || { for f in .gl/vulkan-validationlayers_*.deb; do dpkg -x "$f" /; done; ldconfig; }
     timeout 60 "$bin" track "$cap" --out /tmp/run_val --frames 0..2 --validation --force 2>&1 | tail -3 | tee "$out/validation.txt"
     ;;
   raster)
