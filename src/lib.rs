@@ -47,3 +47,4 @@ pub mod segment;
 pub mod suite;
 pub mod synth;
 pub mod track;
+pub mod video;

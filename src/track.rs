@@ -287,7 +287,7 @@ impl Tracker<'_> {
             joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
             dof_names: DOFS.iter().map(|d| d.name.to_string()).collect(),
             frames,
-            fps: capture.ground_truth.as_ref().map_or(default_fps(), |g| g.fps),
+            fps: capture.ground_truth.as_ref().map(|g| g.fps).or(capture.fps).unwrap_or_else(default_fps),
             body: Some(self.skeleton.dims),
         })
     }

@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 mod files;
+mod videos;
 mod warnings;
 
 pub use files::background_model;
@@ -62,12 +63,15 @@ pub struct Capture {
     /// (for overlays on the pictures).
     pub images: Option<Vec<Vec<PathBuf>>>,
     pub ground_truth: Option<GroundTruth>,
+    /// Frames per second where the capture says (its videos'); `None` for folders of frames.
+    pub fps: Option<f64>,
 }
 
 /// The capture's folders of per-camera frames.
 pub const SILHOUETTES: &str = "silhouettes";
 pub const IMAGES: &str = "images";
 pub const BACKGROUND: &str = "background";
+pub const VIDEOS: &str = "videos";
 
 /// Where a capture's silhouettes come from.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -79,6 +83,9 @@ pub enum Source {
     Masks,
     /// The images in `images/`, segmented against the plates in `background/`.
     Images,
+    /// The videos in `videos/`, segmented against the plates in `background/` where there are
+    /// any, else against a background from the videos themselves.
+    Videos,
 }
 
 impl std::str::FromStr for Source {
@@ -88,7 +95,8 @@ impl std::str::FromStr for Source {
             "auto" => Ok(Source::Auto),
             "masks" => Ok(Source::Masks),
             "images" => Ok(Source::Images),
-            _ => Err(format!("unknown silhouette source `{s}` (choose auto, masks or images)")),
+            "videos" => Ok(Source::Videos),
+            _ => Err(format!("unknown silhouette source `{s}` (choose auto, masks, images or videos)")),
         }
     }
 }
@@ -203,6 +211,7 @@ impl Capture {
             source: Source::Masks,
             images: None,
             ground_truth: None,
+            fps: None,
         }
     }
 
@@ -222,9 +231,13 @@ impl Capture {
         let source = match opts.source {
             Source::Auto if dir.join(SILHOUETTES).is_dir() => Source::Masks,
             Source::Auto if dir.join(IMAGES).is_dir() => Source::Images,
-            Source::Auto => return Err(Error::invalid(dir, "neither silhouettes/ (masks) nor images/ (with background/ plates)")),
+            Source::Auto if dir.join(VIDEOS).is_dir() => Source::Videos,
+            Source::Auto => return Err(Error::invalid(dir, "neither silhouettes/ (masks), images/ (with background/ plates) nor videos/")),
             s => s,
         };
+        if source == Source::Videos {
+            return Capture::load_videos(dir, cameras, opts);
+        }
         let table = |kind: &FileKind| frame_table(&dir.join(kind.folder), &cameras, kind);
         let (all_names, files) = table(if source == Source::Masks { &MASK_FILES } else { &IMAGE_FILES })?;
         let range = frames.unwrap_or(0..all_names.len());
@@ -269,7 +282,55 @@ impl Capture {
         } else {
             None
         };
-        Ok(Capture { dir: dir.to_path_buf(), cameras, frame_names: all_names[range].to_vec(), silhouettes, source, images, ground_truth })
+        Ok(Capture {
+            dir: dir.to_path_buf(),
+            cameras,
+            frame_names: all_names[range].to_vec(),
+            silhouettes,
+            source,
+            images,
+            ground_truth,
+            fps: None,
+        })
+    }
+
+    /// [`Capture::load_with`] for `videos/`: every camera's video decoded and segmented (in
+    /// parallel, one decoder per camera); frames are named by their index in the videos.
+    fn load_videos(dir: &Path, cameras: Vec<Camera>, opts: &LoadOptions) -> Result<Capture> {
+        opts.segment.validate().map_err(Error::Usage)?;
+        let vdir = dir.join(VIDEOS);
+        let paths = cameras.iter().map(|c| crate::video::find(&vdir, &c.name)).collect::<Result<Vec<_>>>()?;
+        if let Some(r) = &opts.frames {
+            if r.start >= r.end {
+                return Err(Error::Usage(format!("frame range {}..{} is empty", r.start, r.end)));
+            }
+        }
+        let per_cam = cameras
+            .par_iter()
+            .zip(&paths)
+            .map(|(c, p)| videos::video_masks(dir, p, c, opts.frames.clone(), &opts.segment))
+            .collect::<Result<Vec<_>>>()?;
+        let frames = per_cam[0].frames;
+        if let Some((c, p)) = per_cam.iter().zip(&paths).find(|(c, _)| c.frames != frames) {
+            return Err(Error::invalid(p, format!("{} frames, but {} has {frames}", c.frames, paths[0].display())));
+        }
+        let range = opts.frames.clone().unwrap_or(0..frames);
+        if range.end > frames {
+            return Err(Error::Usage(format!("frame range {}..{} is outside the capture's {frames} frames", range.start, range.end)));
+        }
+        let fps = per_cam[0].fps;
+        let mut per_cam: Vec<_> = per_cam.into_iter().map(|c| c.masks.into_iter()).collect();
+        let silhouettes = range.clone().map(|_| per_cam.iter_mut().map(|m| m.next().expect("one mask per frame")).collect()).collect();
+        Ok(Capture {
+            dir: dir.to_path_buf(),
+            cameras,
+            frame_names: range.map(|f| f.to_string()).collect(),
+            silhouettes,
+            source: Source::Videos,
+            images: None,
+            ground_truth: None,
+            fps: Some(fps),
+        })
     }
 
     pub fn num_frames(&self) -> usize {

@@ -8,7 +8,8 @@ pub struct CaptureArgs {
     #[command(flatten)]
     pub cams: CameraArgs,
     /// Silhouettes from: masks (silhouettes/), images (images/, segmented against the plates in
-    /// background/), or auto (the masks where the capture has them)
+    /// background/), videos (videos/<camera>.mp4, segmented against plates where there are any,
+    /// else against a background from the videos), or auto (the first of these the capture has)
     #[arg(long, default_value = "auto")]
     pub silhouettes: Source,
     #[command(flatten)]

@@ -3,7 +3,8 @@ use vk_posetrack::capture::{Capture, LoadOptions, Source};
 
 #[derive(clap::Args, Clone)]
 pub struct Args {
-    /// The capture: a calibration, images/<camera>/<frame>.(png|jpg) and background/<camera>/ plates
+    /// The capture: a calibration, and images/<camera>/<frame>.(png|jpg) with background/<camera>/
+    /// plates, or videos/<camera>.(mp4|mov|avi|mkv) (with plates, or a background from the videos)
     pub capture: PathBuf,
     /// Folder for the masks, <camera>/<frame>.png [default: CAPTURE/silhouettes, which later runs
     /// then read instead of segmenting again]
@@ -28,7 +29,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         frames: a.frames.clone(),
         cameras: a.cams.cameras.clone(),
         units: a.cams.units,
-        source: Source::Images,
+        source: if a.capture.join(vk_posetrack::capture::IMAGES).is_dir() { Source::Images } else { Source::Videos },
         segment: seg,
     };
     let start = std::time::Instant::now();

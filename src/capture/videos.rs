@@ -1,0 +1,95 @@
+//! Silhouettes from camera videos (`videos/<camera>.<ext>`): each video is decoded twice, streamed
+//! both times. Without plates (`background/<camera>/`) the first pass samples frames evenly across
+//! the whole clip for a background from the recording itself (`BackgroundModel::from_frames`);
+//! the second segments the frames asked for against it. Only the masks stay in memory.
+
+use super::files::{background_model, check_size};
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+use crate::segment::{BackgroundModel, SegmentConfig};
+use crate::silhouette::Bitmask;
+use crate::video::Video;
+use std::ops::Range;
+use std::path::Path;
+
+/// Frames kept for a background from the recording: enough for a median that a subject who
+/// moves through half of them does not shift, few enough to hold (16 frames of 1088x1920 RGB:
+/// 100 MB).
+pub const BACKGROUND_SAMPLES: usize = 16;
+
+/// One camera's masks for the frames in `range` (all when `None`), its frame count and frame rate.
+pub struct VideoMasks {
+    pub masks: Vec<Bitmask>,
+    pub frames: usize,
+    pub fps: f64,
+}
+
+fn open_checked(path: &Path, cam: &Camera) -> Result<Video> {
+    let v = Video::open(path)?;
+    check_size(path, (v.width, v.height), cam)?;
+    Ok(v)
+}
+
+/// The background of `cam` from its video: a median over frames sampled evenly across the clip
+/// (the sampling stride doubles as the clip goes on, so the samples cover all of it in one
+/// streamed pass); also the number of frames.
+pub fn background_from_video(path: &Path, cam: &Camera) -> Result<(BackgroundModel, usize)> {
+    let mut v = open_checked(path, cam)?;
+    let (mut kept, mut stride, mut n) = (Vec::new(), 1usize, 0usize);
+    while let Some(frame) = v.next_frame() {
+        let frame = frame?;
+        if n % stride == 0 {
+            kept.push((n, frame));
+            if kept.len() == 2 * BACKGROUND_SAMPLES {
+                stride *= 2;
+                kept.retain(|(i, _)| i % stride == 0);
+            }
+        }
+        n += 1;
+    }
+    let frames: Vec<_> = kept.into_iter().map(|(_, f)| f).collect();
+    Ok((BackgroundModel::from_frames(&frames, path)?, n))
+}
+
+/// Decodes camera `cam`'s video at `path` and segments the frames in `range` against the plates
+/// in `dir`'s `background/`, or against a background from the video itself when it has none.
+pub fn video_masks(dir: &Path, path: &Path, cam: &Camera, range: Option<Range<usize>>, cfg: &SegmentConfig) -> Result<VideoMasks> {
+    let (bg, total) = if dir.join(super::BACKGROUND).join(&cam.name).is_dir() {
+        (background_model(dir, cam)?, None)
+    } else {
+        let (bg, n) = background_from_video(path, cam)?;
+        (bg, Some(n))
+    };
+    let mut v = open_checked(path, cam)?;
+    let fps = v.fps;
+    let want = range.clone().unwrap_or(0..usize::MAX);
+    let (mut masks, mut n) = (Vec::new(), 0usize);
+    while n < want.end {
+        let Some(frame) = v.next_frame() else { break };
+        let frame = frame?;
+        if n >= want.start {
+            let m = crate::segment::segment(&bg, &frame, cfg);
+            if m.count() == 0 {
+                return Err(Error::invalid(
+                    path,
+                    format!("frame {n}: segmentation found no foreground (the subject matches the background; lower --seg-threshold?)"),
+                ));
+            }
+            masks.push(m);
+        }
+        n += 1;
+    }
+    // The first pass counted every frame; without it, count the rest only when a range was asked for.
+    let frames = match total {
+        Some(t) => t,
+        None if range.is_some() => {
+            while let Some(f) = v.next_frame() {
+                f?;
+                n += 1;
+            }
+            n
+        }
+        None => n,
+    };
+    Ok(VideoMasks { masks, frames, fps })
+}

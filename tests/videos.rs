@@ -1,0 +1,114 @@
+//! Captures as camera videos (`videos/<camera>.mkv`), decoded by ffmpeg: with plates they segment
+//! as their images do; without, against a background from the videos; and every bad video is a
+//! clean, named failure. The videos are made from a synthetic capture's images with ffmpeg's
+//! lossless FFV1 codec, so they hold the images' pixels.
+
+mod common;
+use common::*;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use vk_posetrack::capture::{Capture, LoadOptions, Source};
+
+/// Encodes `images/<camera>/*.jpg` of `from` into `to/videos/<camera>.mkv` at 25 fps, with the
+/// calibration (and the plates when `plates`); `vf` an optional ffmpeg filter (scaling).
+fn videos_from_images(from: &Path, to: &Path, plates: bool, vf: Option<&str>) -> PathBuf {
+    assert!(vk_posetrack::video::ffmpeg_available(), "these tests need ffmpeg (Debian/Ubuntu: apt install ffmpeg; .ci/setup installs it)");
+    std::fs::create_dir_all(to.join("videos")).unwrap();
+    std::fs::copy(from.join("calibration.toml"), to.join("calibration.toml")).unwrap();
+    for cam in ["cam_01", "cam_02", "cam_03"] {
+        let mut c = Command::new("ffmpeg");
+        c.args(["-v", "error", "-y", "-framerate", "25", "-i"]).arg(from.join("images").join(cam).join("%06d.jpg"));
+        if let Some(vf) = vf {
+            c.args(["-vf", vf]);
+        }
+        let o = c.args(["-c:v", "ffv1"]).arg(to.join("videos").join(format!("{cam}.mkv"))).output().unwrap();
+        assert!(o.status.success(), "ffmpeg: {}", String::from_utf8_lossy(&o.stderr));
+        if plates {
+            let (src, dst) = (from.join("background").join(cam), to.join("background").join(cam));
+            std::fs::create_dir_all(&dst).unwrap();
+            for f in std::fs::read_dir(src).unwrap() {
+                let f = f.unwrap().path();
+                std::fs::copy(&f, dst.join(f.file_name().unwrap())).unwrap();
+            }
+        }
+    }
+    to.to_path_buf()
+}
+
+fn synth_images(dir: &Path, name: &str, args: &[&str]) -> PathBuf {
+    let out = dir.join(name);
+    let mut all = vec!["synth", "--out", out.to_str().unwrap(), "--cameras", "3", "--width", "240", "--height", "192", "--images"];
+    all.extend_from_slice(args);
+    let o = run(&all);
+    assert!(o.status.success(), "synth failed: {}", stderr(&o));
+    out
+}
+
+fn mean_iou(a: &Capture, b: &Capture) -> (f64, f64) {
+    let ious: Vec<f64> = a.silhouettes.iter().flatten().zip(b.silhouettes.iter().flatten()).map(|(x, y)| x.iou(y)).collect();
+    (ious.iter().sum::<f64>() / ious.len() as f64, ious.iter().copied().fold(1.0, f64::min))
+}
+
+#[test]
+fn videos_with_plates_segment_as_their_images_do() {
+    let d = tempfile::tempdir().unwrap();
+    let img = synth_images(d.path(), "img", &["--frames", "0..6"]);
+    let vid = videos_from_images(&img, &d.path().join("vid"), true, None);
+    let opts = |source, frames| LoadOptions { source, frames, ..LoadOptions::default() };
+    let a = Capture::load_with(&img, &opts(Source::Images, Some(2..5))).unwrap();
+    let b = Capture::load_with(&vid, &opts(Source::Auto, Some(2..5))).unwrap();
+    assert_eq!(b.source, Source::Videos);
+    assert_eq!(b.frame_names, ["2", "3", "4"]);
+    assert_eq!(b.fps, Some(25.0), "the videos' own frame rate");
+    // The same pixels through two JPEG decoders (the image crate's and ffmpeg's): the masks
+    // differ at most by a boundary pixel here and there.
+    let (mean, worst) = mean_iou(&a, &b);
+    assert!(worst > 0.97, "IoU of the video masks with the image masks: mean {mean}, worst {worst}");
+}
+
+#[test]
+fn without_plates_the_background_comes_from_the_videos() {
+    let d = tempfile::tempdir().unwrap();
+    // A run: the subject crosses the views, so a median over the clip sees past them (a walk on
+    // the spot, or the broad jump's long crouch, would stand where the background should be).
+    let clip = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/video/deepmimic_run.bvh");
+    let img = synth_images(d.path(), "img", &["--motion", clip.to_str().unwrap()]);
+    let vid = videos_from_images(&img, &d.path().join("vid"), false, None);
+    let masks = Capture::load_with(&img, &LoadOptions { source: Source::Masks, ..LoadOptions::default() }).unwrap();
+    let from_video = Capture::load_with(&vid, &LoadOptions::default()).unwrap();
+    assert_eq!(from_video.num_frames(), masks.num_frames());
+    let (mean, worst) = mean_iou(&masks, &from_video);
+    // Measured mean 0.427, worst 0.089 (2026-12-16): the median of 20 frames holds the runner
+    // wherever he covers a pixel in more than half of them, so the masks lose those parts. Far
+    // from plates (above: above 0.97); the bound holds the method to what it does now.
+    assert!(mean > 0.35, "IoU with the rendered masks: mean {mean}, worst {worst}");
+}
+
+#[test]
+fn bad_videos_are_clean_named_failures() {
+    let d = tempfile::tempdir().unwrap();
+    let img = synth_images(d.path(), "img", &["--frames", "0..6"]);
+    let segment = |cap: &Path| run(&["segment", cap.to_str().unwrap(), "--out", d.path().join("masks").to_str().unwrap()]);
+
+    // Not a video at all.
+    let garbage = videos_from_images(&img, &d.path().join("garbage"), true, None);
+    std::fs::write(garbage.join("videos/cam_02.mkv"), b"this is not a video").unwrap();
+    assert_clean_failure(&segment(&garbage), &["cam_02.mkv", "not a video"]);
+
+    // Cut short: the decoder ends early or fails, and the camera's frames no longer match.
+    let cut = videos_from_images(&img, &d.path().join("cut"), true, None);
+    let f = cut.join("videos/cam_03.mkv");
+    let bytes = std::fs::read(&f).unwrap();
+    std::fs::write(&f, &bytes[..bytes.len() / 2]).unwrap();
+    assert_clean_failure(&segment(&cut), &["cam_03.mkv"]);
+
+    // Another size than the calibration's.
+    let small = videos_from_images(&img, &d.path().join("small"), true, Some("scale=200:160"));
+    assert_clean_failure(&segment(&small), &["cam_01.mkv", "200x160", "240x192"]);
+
+    // A camera without a video.
+    let missing = videos_from_images(&img, &d.path().join("missing"), true, None);
+    std::fs::remove_file(missing.join("videos/cam_01.mkv")).unwrap();
+    assert_clean_failure(&segment(&missing), &["no video for camera `cam_01`"]);
+    assert!(!d.path().join("masks").exists(), "no masks written on failure");
+}
