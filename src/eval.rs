@@ -161,6 +161,7 @@ mod tests {
             frames,
             fps: 25.0,
             body: None,
+            offsets: None,
         }
     }
 

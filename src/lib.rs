@@ -41,6 +41,7 @@ pub mod capture;
 pub mod eval;
 pub mod export;
 pub mod fit;
+pub mod offsets;
 pub mod overlay;
 pub mod plot;
 pub mod segment;

@@ -50,6 +50,10 @@ pub struct TrackResult {
     /// The body the tracker used (what BVH export needs for the bone lengths).
     #[serde(default)]
     pub body: Option<crate::body::BodyDims>,
+    /// The cameras' time offsets the frames were tracked with, where there were any
+    /// (`crate::offsets`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offsets: Option<Vec<crate::offsets::CameraOffset>>,
 }
 
 fn default_fps() -> f64 {
@@ -65,10 +69,16 @@ impl TrackResult {
 /// The least-squares intersection of the rays through each view's silhouette centroid: a robust
 /// first guess of where the subject stands, independent of the pose.
 pub fn triangulate_centre(cams: &[Camera], views: &[Bitmask]) -> Option<DVec3> {
+    let cents: Vec<Option<(f64, f64)>> = views.iter().map(|m| m.centroid()).collect();
+    triangulate_centroids(cams.iter().zip(&cents).map(|(c, &p)| (c, p)))
+}
+
+/// [`triangulate_centre`] from the centroids themselves (pixels; `None` where a view is empty).
+pub fn triangulate_centroids<'a>(views: impl Iterator<Item = (&'a Camera, Option<(f64, f64)>)>) -> Option<DVec3> {
     let (mut a, mut b) = (DMat3::ZERO, DVec3::ZERO);
     let mut n = 0;
-    for (cam, m) in cams.iter().zip(views) {
-        let Some((u, v)) = m.centroid() else { continue };
+    for (cam, centroid) in views {
+        let Some((u, v)) = centroid else { continue };
         let k = cam.matrix;
         // Back-project the (undistorted) pixel: the distortion moves a centroid by a few pixels only.
         let y = (v - k[1][2]) / k[1][1];
@@ -289,6 +299,7 @@ impl Tracker<'_> {
             frames,
             fps: capture.ground_truth.as_ref().map(|g| g.fps).or(capture.fps).unwrap_or_else(default_fps),
             body: Some(self.skeleton.dims),
+            offsets: capture.offsets.clone(),
         })
     }
 }

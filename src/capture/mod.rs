@@ -65,6 +65,8 @@ pub struct Capture {
     pub ground_truth: Option<GroundTruth>,
     /// Frames per second where the capture says (its videos'); `None` for folders of frames.
     pub fps: Option<f64>,
+    /// The cameras' time offsets applied to the frames (`crate::offsets::apply`), if any.
+    pub offsets: Option<Vec<crate::offsets::CameraOffset>>,
 }
 
 /// The capture's folders of per-camera frames.
@@ -212,6 +214,7 @@ impl Capture {
             images: None,
             ground_truth: None,
             fps: None,
+            offsets: None,
         }
     }
 
@@ -291,6 +294,7 @@ impl Capture {
             images,
             ground_truth,
             fps: None,
+            offsets: None,
         })
     }
 
@@ -330,6 +334,7 @@ impl Capture {
             images: None,
             ground_truth: None,
             fps: Some(fps),
+            offsets: None,
         })
     }
 

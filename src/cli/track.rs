@@ -89,9 +89,15 @@ pub struct Args {
     /// paper's Fig. 1
     #[arg(long)]
     pub overlays: bool,
-    /// Frame rate written to the BVH and TRC (default: the capture's ground truth's, else 25)
+    /// Frame rate written to the BVH and TRC (default: the capture's ground truth's, else its
+    /// videos', else 25)
     #[arg(long)]
     pub fps: Option<f64>,
+    /// Camera time offsets in frames: auto (found from the silhouettes), none, or CAMERA=FRAMES,...
+    /// (the frame of that camera that shows the first camera's frame 0; others 0) [default: auto
+    /// for captures from videos, none otherwise]
+    #[arg(long)]
+    pub offsets: Option<vk_posetrack::offsets::OffsetChoice>,
     /// Replace an existing poses.json (and motion.bvh, joints.csv, joints.trc) in --out
     #[arg(long)]
     pub force: bool,
@@ -117,6 +123,7 @@ pub struct RunOptions<'a> {
     pub body: Option<&'a Path>,
     pub force: bool,
     pub overlays: bool,
+    pub offsets: vk_posetrack::offsets::OffsetChoice,
 }
 
 pub fn track(
@@ -126,7 +133,7 @@ pub fn track(
     engine: &EngineArgs,
     opts: RunOptions,
 ) -> anyhow::Result<TrackResult> {
-    let RunOptions { load, fps, body, force, overlays } = opts;
+    let RunOptions { load, fps, body, force, overlays, offsets } = opts;
     if let Some(f) = fps {
         anyhow::ensure!(f.is_finite() && f > 0.0, "--fps {f}: must be a positive number");
     }
@@ -141,7 +148,19 @@ pub fn track(
         anyhow::bail!("{}: already exists (pass --force to replace it)", out.join("overlays").display());
     }
     let cfg = pso.config()?;
-    let capture = Capture::load_with(capture_dir, &load)?;
+    let mut capture = Capture::load_with(capture_dir, &load)?;
+    if let Some(found) = vk_posetrack::offsets::resolve(&capture, &offsets)? {
+        let list: Vec<String> = found
+            .iter()
+            .map(|o| match (o.error_px, o.margin_px) {
+                (Some(e), Some(m)) => format!("{} {:+} ({e:.1} px, next best {m:+.1} px)", o.camera, o.offset),
+                (Some(e), None) => format!("{} {:+} ({e:.1} px)", o.camera, o.offset),
+                _ => format!("{} {:+}", o.camera, o.offset),
+            })
+            .collect();
+        eprintln!("time offsets in frames (against {}): {}", capture.cameras[0].name, list.join(", "));
+        capture = vk_posetrack::offsets::apply(&capture, &found)?;
+    }
     for w in vk_posetrack::capture::calibration_warnings(&capture.cameras) {
         eprintln!("warning: {}: {w}", capture_dir.join("calibration.toml").display());
     }
@@ -204,7 +223,13 @@ fn write_overlays(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &Trac
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let opts =
-        RunOptions { load: a.capture_args.options(a.frames), fps: a.fps, body: a.body.as_deref(), force: a.force, overlays: a.overlays };
+    let opts = RunOptions {
+        load: a.capture_args.options(a.frames),
+        fps: a.fps,
+        body: a.body.as_deref(),
+        force: a.force,
+        overlays: a.overlays,
+        offsets: a.offsets.clone().unwrap_or_default(),
+    };
     track(&a.capture, &a.out, &a.pso, &a.engine, opts).map(|_| ())
 }

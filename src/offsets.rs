@@ -1,0 +1,191 @@
+//! Camera time offsets: cameras started by hand are a few frames apart. Each camera's offset is
+//! found from the silhouettes alone: for a trial shift, the subject's 3-D centre is triangulated
+//! from the other cameras' silhouette centroids (`track::triangulate_centre`) and projected into
+//! this camera, and the shift whose centroids lie nearest those projections over the clip wins.
+//! The offsets are found one camera at a time against the others' current ones, a few rounds, so
+//! that several shifted cameras do not mislead each other. They need the subject to move: a
+//! subject who stands still gives every shift the same score (and the reported margin says so).
+
+use crate::camera::Camera;
+use crate::capture::Capture;
+use crate::error::{Error, Result};
+use crate::silhouette::Bitmask;
+use crate::track::triangulate_centroids;
+use glam::Vec3;
+
+/// What the search found: per camera (capture order) the frame of that camera that shows the
+/// first camera's frame 0, and the mean reprojection distance of its centroids at that offset.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CameraOffset {
+    pub camera: String,
+    pub offset: i32,
+    /// Mean distance in pixels between the camera's centroids and the projected centres (`None`
+    /// where the offset was given, not found).
+    pub error_px: Option<f64>,
+    /// How much worse the next-best offset is, in pixels (near 0: the clip cannot tell; `None`
+    /// for the first camera, the reference).
+    pub margin_px: Option<f64>,
+}
+
+/// The default search range, in frames either way.
+pub const MAX_SHIFT: u32 = 10;
+
+/// Where the offsets come from.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub enum OffsetChoice {
+    /// Found for captures from videos (cameras started by hand); none for folders of frames.
+    #[default]
+    Default,
+    /// Found from the silhouettes.
+    Auto,
+    /// All cameras in step.
+    None,
+    /// Given per camera by name (others 0), as `cam_02=-2,cam_03=1`.
+    Given(Vec<(String, i32)>),
+}
+
+impl std::str::FromStr for OffsetChoice {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "auto" => Ok(OffsetChoice::Auto),
+            "none" => Ok(OffsetChoice::None),
+            _ => s
+                .split(',')
+                .map(|kv| {
+                    let (k, v) = kv.split_once('=').ok_or_else(|| format!("`{kv}`: write CAMERA=FRAMES (or auto, none)"))?;
+                    let v: i32 = v.trim().parse().map_err(|_| format!("`{kv}`: the offset must be a whole number of frames"))?;
+                    if v.unsigned_abs() > 100_000 {
+                        return Err(format!("`{kv}`: an offset of more than 100000 frames"));
+                    }
+                    Ok((k.trim().to_string(), v))
+                })
+                .collect::<std::result::Result<Vec<_>, String>>()
+                .map(OffsetChoice::Given),
+        }
+    }
+}
+
+/// The offsets `choice` asks for on `capture`, `None` where it asks for none. Given names must
+/// be cameras of the capture.
+pub fn resolve(capture: &Capture, choice: &OffsetChoice) -> Result<Option<Vec<CameraOffset>>> {
+    match choice {
+        OffsetChoice::None => Ok(None),
+        OffsetChoice::Default if capture.source != crate::capture::Source::Videos => Ok(None),
+        OffsetChoice::Default | OffsetChoice::Auto => estimate(capture, MAX_SHIFT.min(max_shift_for(capture.num_frames()))).map(Some),
+        OffsetChoice::Given(list) => {
+            for (name, _) in list {
+                if !capture.cameras.iter().any(|c| &c.name == name) {
+                    return Err(Error::Usage(format!("--offsets: no camera `{name}` in the capture")));
+                }
+            }
+            Ok(Some(
+                capture
+                    .cameras
+                    .iter()
+                    .map(|c| CameraOffset {
+                        camera: c.name.clone(),
+                        offset: list.iter().find(|(n, _)| n == &c.name).map_or(0, |(_, o)| *o),
+                        error_px: None,
+                        margin_px: None,
+                    })
+                    .collect(),
+            ))
+        }
+    }
+}
+
+/// The largest search range a clip of `n` frames allows (half the clip in common).
+fn max_shift_for(n: usize) -> u32 {
+    (n.saturating_sub(4) / 4) as u32
+}
+
+/// Mean distance (px) between camera `c`'s centroids at frames `t + offsets[c]` and the centre
+/// triangulated from the other cameras at `t + offsets[k]`, over the common frames; `None` if
+/// fewer than `min_frames` frames can be compared.
+fn score(cams: &[Camera], cents: &[Vec<Option<(f64, f64)>>], offsets: &[i32], c: usize, min_frames: usize) -> Option<f64> {
+    let n = cents[0].len() as i32;
+    let (lo, hi) = (-offsets.iter().copied().min().unwrap_or(0), n - offsets.iter().copied().max().unwrap_or(0));
+    let proj = cams[c].projector();
+    let (mut sum, mut count) = (0.0, 0usize);
+    for t in lo.max(0)..hi.max(0) {
+        let Some(seen) = cents[c][(t + offsets[c]) as usize] else { continue };
+        let others = (0..cams.len()).filter(|&k| k != c).map(|k| (&cams[k], cents[k][(t + offsets[k]) as usize]));
+        let Some(centre) = triangulate_centroids(others) else { continue };
+        let Some(p) = proj.project(Vec3::new(centre.x as f32, centre.y as f32, centre.z as f32)) else { continue };
+        sum += ((p.x as f64 - seen.0).powi(2) + (p.y as f64 - seen.1).powi(2)).sqrt();
+        count += 1;
+    }
+    (count >= min_frames).then(|| sum / count as f64)
+}
+
+/// Finds each camera's offset within `-max_shift..=max_shift` frames of the first camera's.
+pub fn estimate(capture: &Capture, max_shift: u32) -> Result<Vec<CameraOffset>> {
+    let cams = &capture.cameras;
+    if cams.len() < 3 {
+        return Err(Error::Usage(format!("finding time offsets needs at least 3 cameras (the capture has {})", cams.len())));
+    }
+    let n = capture.num_frames();
+    let m = max_shift as i32;
+    // At least half the clip in common at every trial shift.
+    if max_shift == 0 || n < 4 * max_shift as usize + 4 {
+        return Err(Error::Usage(format!(
+            "finding offsets of up to {max_shift} frames needs at least {} frames (the capture has {n})",
+            4 * max_shift + 4
+        )));
+    }
+    let cents: Vec<Vec<Option<(f64, f64)>>> =
+        (0..cams.len()).map(|c| capture.silhouettes.iter().map(|f: &Vec<Bitmask>| f[c].centroid()).collect()).collect();
+    let min_frames = n / 2;
+    let mut offsets = vec![0i32; cams.len()];
+    let mut found: Vec<(Option<f64>, Option<f64>)> = vec![(None, None); cams.len()];
+    for _round in 0..3 {
+        for c in 1..cams.len() {
+            let mut trials: Vec<(f64, i32)> = (-m..=m)
+                .filter_map(|s| {
+                    let mut o = offsets.clone();
+                    o[c] = s;
+                    score(cams, &cents, &o, c, min_frames).map(|e| (e, s))
+                })
+                .collect();
+            trials.sort_by(|a, b| a.0.total_cmp(&b.0));
+            if let Some(&(e, s)) = trials.first() {
+                offsets[c] = s;
+                found[c] = (Some(e), trials.get(1).map(|t| t.0 - e));
+            }
+        }
+    }
+    // The first camera's own fit, at the offsets found.
+    found[0] = (score(cams, &cents, &offsets, 0, min_frames), None);
+    Ok(cams
+        .iter()
+        .zip(offsets.iter().zip(&found))
+        .map(|(cam, (&offset, &(error_px, margin_px)))| CameraOffset { camera: cam.name.clone(), offset, error_px, margin_px })
+        .collect())
+}
+
+/// The capture with camera `c`'s frame `t + offsets[c]` as common frame `t`, over the frames every
+/// camera has; frame names are the first camera's, and the capture records the offsets.
+pub fn apply(capture: &Capture, found: &[CameraOffset]) -> Result<Capture> {
+    if found.len() != capture.cameras.len() || found.iter().zip(&capture.cameras).any(|(o, c)| o.camera != c.name) {
+        return Err(Error::Usage(format!("{} offsets for the capture's {} cameras", found.len(), capture.cameras.len())));
+    }
+    let offsets: Vec<i32> = found.iter().map(|o| o.offset).collect();
+    let n = capture.num_frames() as i32;
+    let lo = -offsets.iter().copied().min().unwrap_or(0).min(0);
+    let hi = n - offsets.iter().copied().max().unwrap_or(0).max(0);
+    if hi - lo < 1 {
+        return Err(Error::Usage(format!("offsets {offsets:?} leave no frame that every camera has ({n} frames)")));
+    }
+    let frames = lo..hi;
+    let mut out = capture.clone();
+    out.silhouettes =
+        frames.clone().map(|t| (0..offsets.len()).map(|c| capture.silhouettes[(t + offsets[c]) as usize][c].clone()).collect()).collect();
+    out.frame_names = frames.clone().map(|t| capture.frame_names[t as usize].clone()).collect();
+    out.images = None;
+    out.offsets = Some(found.to_vec());
+    if let Some(gt) = &mut out.ground_truth {
+        gt.frames = frames.map(|t| gt.frames[t as usize].clone()).collect();
+    }
+    Ok(out)
+}
