@@ -25,7 +25,20 @@ pub struct CameraOffset {
     /// How much worse the next-best offset is, in pixels (near 0: the clip cannot tell; `None`
     /// for the first camera, the reference).
     pub margin_px: Option<f64>,
+    /// Whether the search could tell: the best offset beat the next best by at least
+    /// [`MIN_MARGIN`] of its error. An offset it could not tell is kept at 0.
+    #[serde(default = "yes")]
+    pub decided: bool,
 }
+
+fn yes() -> bool {
+    true
+}
+
+/// The least margin, as a share of the best offset's error, that the search trusts. Measured: 0.8
+/// to 2.4 on a synthetic run (tests/offsets.rs); under 0.02 on the Pose2Sim demo's masks from a
+/// median background, where every shift scores alike (BENCHMARKS.md, "Videos").
+pub const MIN_MARGIN: f64 = 0.1;
 
 /// The default search range, in frames either way.
 pub const MAX_SHIFT: u32 = 10;
@@ -88,6 +101,7 @@ pub fn resolve(capture: &Capture, choice: &OffsetChoice) -> Result<Option<Vec<Ca
                         offset: list.iter().find(|(n, _)| n == &c.name).map_or(0, |(_, o)| *o),
                         error_px: None,
                         margin_px: None,
+                        decided: true,
                     })
                     .collect(),
             ))
@@ -160,7 +174,11 @@ pub fn estimate(capture: &Capture, max_shift: u32) -> Result<Vec<CameraOffset>> 
     Ok(cams
         .iter()
         .zip(offsets.iter().zip(&found))
-        .map(|(cam, (&offset, &(error_px, margin_px)))| CameraOffset { camera: cam.name.clone(), offset, error_px, margin_px })
+        .enumerate()
+        .map(|(c, (cam, (&offset, &(error_px, margin_px))))| {
+            let decided = c == 0 || matches!((error_px, margin_px), (Some(e), Some(m)) if m >= MIN_MARGIN * e);
+            CameraOffset { camera: cam.name.clone(), offset: if decided { offset } else { 0 }, error_px, margin_px, decided }
+        })
         .collect())
 }
 

@@ -27,7 +27,7 @@ fn known_shifts_are_found_and_undone() {
     // The frame of camera c that shows camera 0's frame t is t + start[0] - start[c].
     let offsets: Vec<i32> = found.iter().map(|o| o.offset).collect();
     assert_eq!(offsets, [0, -2, 1, 0], "{found:?}");
-    assert!(found[1..].iter().all(|o| o.margin_px.unwrap() > 0.5), "every shift stands out: {found:?}");
+    assert!(found.iter().all(|o| o.decided), "every shift stands out: {found:?}");
     let fixed = vk_posetrack::offsets::apply(&shifted, &found).unwrap();
     assert_eq!(fixed.offsets.as_deref(), Some(&found[..]));
     // In step again: every camera's frame t is the same moment (camera 0's time t + 2).

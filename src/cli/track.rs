@@ -153,6 +153,7 @@ pub fn track(
         let list: Vec<String> = found
             .iter()
             .map(|o| match (o.error_px, o.margin_px) {
+                (Some(e), Some(m)) if !o.decided => format!("{} +0 (cannot tell: {e:.1} px, next best {m:+.1} px)", o.camera),
                 (Some(e), Some(m)) => format!("{} {:+} ({e:.1} px, next best {m:+.1} px)", o.camera, o.offset),
                 (Some(e), None) => format!("{} {:+} ({e:.1} px)", o.camera, o.offset),
                 _ => format!("{} {:+}", o.camera, o.offset),
