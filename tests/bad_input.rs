@@ -287,7 +287,7 @@ fn images_without_a_subject_and_bad_thresholds() {
     // Neither masks nor images.
     std::fs::remove_dir_all(cap.join("silhouettes")).unwrap();
     std::fs::remove_dir_all(cap.join("images")).unwrap();
-    track_fails(&cap, &["neither silhouettes/ (masks) nor images/"]);
+    track_fails(&cap, &["neither silhouettes/ (masks), images/", "nor videos/"]);
 }
 
 #[test]

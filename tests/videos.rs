@@ -104,7 +104,8 @@ fn bad_videos_are_clean_named_failures() {
 
     // Another size than the calibration's.
     let small = videos_from_images(&img, &d.path().join("small"), true, Some("scale=200:160"));
-    assert_clean_failure(&segment(&small), &["cam_01.mkv", "200x160", "240x192"]);
+    // Every camera is too small; whichever decoder reports first is named.
+    assert_clean_failure(&segment(&small), &["small/videos/cam_0", ".mkv: image is 200x160", "240x192"]);
 
     // A camera without a video.
     let missing = videos_from_images(&img, &d.path().join("missing"), true, None);
