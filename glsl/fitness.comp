@@ -1,7 +1,8 @@
 #version 450
 // fitness: one fitness per particle from its per-view counts (CPU twin: `cpu::fitness`,
 // `FitnessKind::score`), in double like the CPU. One invocation per particle. It also zeroes the
-// counts that raster adds into, ready for the next iteration.
+// counts that raster adds into, ready for the next iteration. A view whose observed silhouette is
+// empty this frame (z = 0) adds nothing.
 #include "common.glsl"
 layout(local_size_x = WG_SIZE) in;
 
@@ -14,6 +15,7 @@ void main() {
         uint pv = p * params.n_views + v;
         uvec2 c = counts[pv];
         counts[pv] = uvec2(0u);
+        if (cameras[v].z == 0u) continue;
         double and_ = double(c.x), m = double(c.y), z = double(cameras[v].z);
         if (params.fitness_kind == FITNESS_OVERLAP) f += and_ / z;
         else if (params.fitness_kind == FITNESS_DICE) f += 2.0LF * and_ / (z + m);

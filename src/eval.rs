@@ -148,6 +148,8 @@ mod tests {
                 iterations: 1,
                 seconds: 0.0,
                 recovered: false,
+                views: 2,
+                carried: false,
             })
             .collect();
         TrackResult {

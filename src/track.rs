@@ -29,7 +29,17 @@ pub struct FrameResult {
     /// Whether the recovery search replaced the first fit (see [`PsoConfig::recover_drop`]).
     #[serde(default)]
     pub recovered: bool,
+    /// Views whose silhouette held the subject in this frame (the others are left out of the
+    /// fitness); 0 in files written before this was recorded.
+    #[serde(default)]
+    pub views: u32,
+    /// Fewer than two views saw the subject: the pose is the previous frame's, not a fit.
+    #[serde(default)]
+    pub carried: bool,
 }
+
+/// Views needed to fit a frame: fewer, and the pose is carried from the frame before.
+pub const MIN_VIEWS: usize = 2;
 
 /// The content of `poses.json`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -244,9 +254,32 @@ impl Tracker<'_> {
         mut progress: impl FnMut(usize, usize, &FrameResult),
     ) -> Result<TrackResult> {
         let mut frames: Vec<FrameResult> = Vec::with_capacity(capture.num_frames());
-        let views_n = capture.cameras.len().max(1) as f64;
         for (f, views) in capture.silhouettes.iter().enumerate() {
             let t0 = std::time::Instant::now();
+            let seen = views.iter().filter(|m| m.count() > 0).count();
+            if seen < MIN_VIEWS {
+                let Some(pose) = frames.last().map(|l| l.pose).or(known) else {
+                    return Err(crate::Error::Usage(format!(
+                        "frame {}: the subject is in {seen} view(s); the first frame needs at least {MIN_VIEWS}",
+                        capture.frame_names[f]
+                    )));
+                };
+                let r = FrameResult {
+                    frame: capture.frame_names[f].clone(),
+                    pose,
+                    joints: self.skeleton.joints(&pose).iter().map(|j| j.to_array()).collect(),
+                    fitness: 0.0,
+                    iterations: 0,
+                    seconds: t0.elapsed().as_secs_f64(),
+                    recovered: false,
+                    views: seen as u32,
+                    carried: true,
+                };
+                progress(f + 1, capture.num_frames(), &r);
+                frames.push(r);
+                continue;
+            }
+            let views_n = seen as f64;
             self.backend.load_frame(views)?;
             let search = match frames.as_slice() {
                 [] => match &known {
@@ -259,7 +292,7 @@ impl Tracker<'_> {
             let (mut pose, mut iterations, mut fitness) =
                 if frames.is_empty() && known.is_none() { self.initialise(f as u32, &search)? } else { self.fit(f as u32, &search)? };
             let mut recovered = false;
-            if let Some(reference) = recovery_reference(&frames, self.cfg.recover_drop, views_n) {
+            if let Some(reference) = recovery_reference(&frames, self.cfg.recover_drop) {
                 if fitness / views_n < reference - self.cfg.recover_drop as f64 {
                     let wide = FrameSearch {
                         spread: std::array::from_fn(|d| {
@@ -284,6 +317,8 @@ impl Tracker<'_> {
                 iterations,
                 seconds: t0.elapsed().as_secs_f64(),
                 recovered,
+                views: seen as u32,
+                carried: false,
             };
             progress(f + 1, capture.num_frames(), &r);
             frames.push(r);
@@ -323,13 +358,14 @@ pub struct FrameSearch {
 /// Frames whose fitness per view the recovery test compares a new frame with.
 const RECOVERY_WINDOW: usize = 10;
 
-/// The fitness per view a new frame is expected to reach: the median over the last frames; `None`
-/// when recovery is off or there is no earlier frame.
-fn recovery_reference(frames: &[FrameResult], drop: f32, views: f64) -> Option<f64> {
-    if drop <= 0.0 || frames.is_empty() {
+/// The fitness per view (of the views that saw the subject) a new frame is expected to reach: the
+/// median over the last fitted frames; `None` when recovery is off or there is no such frame.
+fn recovery_reference(frames: &[FrameResult], drop: f32) -> Option<f64> {
+    let fitted: Vec<&FrameResult> = frames.iter().rev().filter(|f| !f.carried && f.views > 0).take(RECOVERY_WINDOW).collect();
+    if drop <= 0.0 || fitted.is_empty() {
         return None;
     }
-    let mut q: Vec<f64> = frames.iter().rev().take(RECOVERY_WINDOW).map(|f| f.fitness / views).collect();
+    let mut q: Vec<f64> = fitted.iter().map(|f| f.fitness / f.views as f64).collect();
     q.sort_by(f64::total_cmp);
     Some(q[q.len() / 2])
 }

@@ -65,11 +65,40 @@ fn frame_counts_differ() {
 }
 
 #[test]
-fn empty_silhouette() {
+fn empty_silhouettes() {
     let d = tempfile::tempdir().unwrap();
+    let track = |cap: &Path| {
+        let out = cap.parent().unwrap().join(format!("{}-run", cap.file_name().unwrap().to_string_lossy()));
+        let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--particles", "2", "--backend", "cpu", "--force"]);
+        (o, out.join("poses.json"))
+    };
+    // The subject out of one view for a frame: that view is left out of the frame's fitness.
     let cap = small_capture(d.path(), "c");
-    std::fs::write(cap.join("silhouettes/cam_01/000000.png"), png(96, 80, false)).unwrap();
-    track_fails(&cap, &["cam_01/000000.png", "empty silhouette"]);
+    std::fs::write(cap.join("silhouettes/cam_01/000001.png"), png(96, 80, false)).unwrap();
+    let (o, poses) = track(&cap);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("camera `cam_01`: no subject in 1 of 2 frames"), "{}", stderr(&o));
+    let r = vk_posetrack::track::TrackResult::load(&poses).unwrap();
+    let seen: Vec<(u32, bool)> = r.frames.iter().map(|f| (f.views, f.carried)).collect();
+    assert_eq!(seen, [(3, false), (2, false)]);
+    // In one view only: the frame keeps the previous pose, and says so.
+    std::fs::write(cap.join("silhouettes/cam_02/000001.png"), png(96, 80, false)).unwrap();
+    let (o, poses) = track(&cap);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r = vk_posetrack::track::TrackResult::load(&poses).unwrap();
+    assert!(r.frames[1].carried && r.frames[1].views == 1 && r.frames[1].pose == r.frames[0].pose);
+    // ...but the first frame needs two views.
+    let cap = small_capture(d.path(), "c2");
+    for c in ["cam_01", "cam_02"] {
+        std::fs::write(cap.join(format!("silhouettes/{c}/000000.png")), png(96, 80, false)).unwrap();
+    }
+    track_fails(&cap, &["frame 000000", "the subject is in 1 view(s)", "at least 2"]);
+    // A camera that never sees the subject is a fault of the capture.
+    let cap = small_capture(d.path(), "c3");
+    for f in ["000000", "000001"] {
+        std::fs::write(cap.join(format!("silhouettes/cam_03/{f}.png")), png(96, 80, false)).unwrap();
+    }
+    track_fails(&cap, &["silhouettes/cam_03", "every silhouette is empty"]);
 }
 
 #[test]
@@ -279,9 +308,11 @@ fn unreadable_images_and_bad_plates() {
 fn images_without_a_subject_and_bad_thresholds() {
     let d = tempfile::tempdir().unwrap();
     let cap = image_capture(d.path(), "c");
-    // The first plate as the frame: nothing differs from the background.
-    std::fs::copy(cap.join("background/cam_01/plate_0.jpg"), cap.join("images/cam_01/000001.jpg")).unwrap();
-    track_images_fails(&cap, &["images/cam_01/000001.jpg", "segmentation found no foreground"]);
+    // The first plate as every frame of a camera: nothing differs from the background.
+    for f in ["000000", "000001"] {
+        std::fs::copy(cap.join("background/cam_01/plate_0.jpg"), cap.join(format!("images/cam_01/{f}.jpg"))).unwrap();
+    }
+    track_images_fails(&cap, &["images/cam_01", "segmentation found no foreground in any frame"]);
     let o = run(&["segment", cap.to_str().unwrap(), "--out", d.path().join("m").to_str().unwrap(), "--seg-min-component", "3"]);
     assert_clean_failure(&o, &["min component share 3 must be within 0..1"]);
     // Neither masks nor images.

@@ -428,3 +428,27 @@ fn a_whole_frame_on_the_device_ends_where_the_cpu_ends() {
     assert_eq!((g2, g2_iter), (g, g_iter));
     assert_no_validation_messages(&ctx);
 }
+
+#[test]
+fn a_view_without_the_subject_adds_nothing_on_both_backends() {
+    let ctx = context();
+    let cfg = PsoConfig::default();
+    let s = setup(3, 120, 96, cfg);
+    let mut observed = s.observed.clone();
+    observed[1] = Bitmask::new(observed[1].width, observed[1].height);
+    let ps = poses(4, 21);
+    let mut e = engine(&ctx, &s, ps.len(), cfg, 256);
+    e.load_frame(&observed).unwrap();
+    let got = e.evaluate(&ps).unwrap();
+    let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
+    cpu.load_frame(&observed).unwrap();
+    let mut two = CpuBackend::new(s.model.clone(), &[s.cameras[0].clone(), s.cameras[2].clone()], cfg);
+    two.load_frame(&[observed[0].clone(), observed[2].clone()]).unwrap();
+    for (i, p) in ps.iter().enumerate() {
+        let (g, c) = (got.fitness[i], cpu.score(p).unwrap());
+        assert!(g.is_finite() && (g - c).abs() < 2e-3 * 2.0, "pose {i}: gpu {g}, cpu {c}");
+        // The empty view counts for nothing: the same as a rig without it.
+        assert_eq!(c, two.score(p).unwrap(), "pose {i}");
+    }
+    assert_no_validation_messages(&ctx);
+}

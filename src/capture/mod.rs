@@ -180,25 +180,39 @@ fn load_cameras(dir: &Path, opts: &LoadOptions) -> Result<Vec<Camera>> {
 }
 
 /// One view's silhouette: the mask at `path`, or with a background model `bg` the image at `path`
-/// segmented against it.
+/// segmented against it. It may be empty (the subject out of the view); `check_seen` refuses a
+/// camera that never sees the subject.
 fn load_view(path: &Path, cam: &Camera, bg: Option<&BackgroundModel>, cfg: &SegmentConfig) -> Result<Bitmask> {
-    let (m, empty) = match bg {
+    match bg {
         None => {
             let m = Bitmask::load_png(path)?;
             check_size(path, (m.width, m.height), cam)?;
-            (m, "empty silhouette (no foreground pixel): the fitness needs the subject in every view")
+            Ok(m)
         }
         Some(bg) => {
             let img = crate::segment::load_rgb(path)?;
             check_size(path, img.dimensions(), cam)?;
-            let m = crate::segment::segment(bg, &img, cfg);
-            (m, "segmentation found no foreground: the subject matches the background plates (check them, or lower --seg-threshold)")
+            Ok(crate::segment::segment(bg, &img, cfg))
         }
-    };
-    if m.count() == 0 {
-        return Err(Error::invalid(path, empty));
     }
-    Ok(m)
+}
+
+/// Fails for a camera whose silhouette is empty in every loaded frame, naming `what(camera)`; a
+/// frame or two without the subject is fine (the view is left out of those frames' fitness).
+fn check_seen(cameras: &[Camera], silhouettes: &[Vec<Bitmask>], source: Source, what: impl Fn(usize) -> PathBuf) -> Result<()> {
+    for (c, cam) in cameras.iter().enumerate() {
+        if silhouettes.iter().all(|views| views[c].count() == 0) {
+            let why = match source {
+                Source::Masks => format!("camera `{}`: every silhouette is empty (no foreground pixel): the subject is in no frame of it", cam.name),
+                _ => format!(
+                    "camera `{}`: segmentation found no foreground in any frame: the subject matches the background (check the plates, or lower --seg-threshold)",
+                    cam.name
+                ),
+            };
+            return Err(Error::invalid(&what(c), why));
+        }
+    }
+    Ok(())
 }
 
 impl Capture {
@@ -267,6 +281,8 @@ impl Capture {
                 .collect::<Result<Vec<_>>>()?;
             silhouettes.push(views);
         }
+        let folder = if source == Source::Masks { SILHOUETTES } else { IMAGES };
+        check_seen(&cameras, &silhouettes, source, |c| dir.join(folder).join(&cameras[c].name))?;
         // The images, for pictures of the result, wherever they cover the same frames.
         let images = match source {
             Source::Images => Some(files),
@@ -324,7 +340,9 @@ impl Capture {
         }
         let fps = per_cam[0].fps;
         let mut per_cam: Vec<_> = per_cam.into_iter().map(|c| c.masks.into_iter()).collect();
-        let silhouettes = range.clone().map(|_| per_cam.iter_mut().map(|m| m.next().expect("one mask per frame")).collect()).collect();
+        let silhouettes: Vec<Vec<Bitmask>> =
+            range.clone().map(|_| per_cam.iter_mut().map(|m| m.next().expect("one mask per frame")).collect()).collect();
+        check_seen(&cameras, &silhouettes, Source::Videos, |c| paths[c].clone())?;
         Ok(Capture {
             dir: dir.to_path_buf(),
             cameras,

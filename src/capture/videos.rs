@@ -5,7 +5,7 @@
 
 use super::files::{background_model, check_size};
 use crate::camera::Camera;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::segment::{BackgroundModel, SegmentConfig};
 use crate::silhouette::Bitmask;
 use crate::video::Video;
@@ -68,14 +68,7 @@ pub fn video_masks(dir: &Path, path: &Path, cam: &Camera, range: Option<Range<us
         let Some(frame) = v.next_frame() else { break };
         let frame = frame?;
         if n >= want.start {
-            let m = crate::segment::segment(&bg, &frame, cfg);
-            if m.count() == 0 {
-                return Err(Error::invalid(
-                    path,
-                    format!("frame {n}: segmentation found no foreground (the subject matches the background; lower --seg-threshold?)"),
-                ));
-            }
-            masks.push(m);
+            masks.push(crate::segment::segment(&bg, &frame, cfg));
         }
         n += 1;
     }

@@ -33,12 +33,43 @@ pub fn calibration_warnings(cams: &[Camera]) -> Vec<String> {
     out
 }
 
+/// What the silhouettes say is amiss: views without the subject in some frames, and signs that the
+/// silhouettes and the calibration disagree (`placement_warnings`).
+pub fn silhouette_warnings(capture: &Capture) -> Vec<String> {
+    let mut out = empty_view_warnings(capture);
+    out.extend(placement_warnings(capture));
+    out
+}
+
+/// Per camera, the frames whose silhouette is empty (left out of those frames' fitness), and the
+/// frames fewer than two views see (carried from the frame before).
+fn empty_view_warnings(capture: &Capture) -> Vec<String> {
+    let n = capture.num_frames();
+    let mut out: Vec<String> = capture
+        .cameras
+        .iter()
+        .enumerate()
+        .filter_map(|(c, cam)| {
+            let empty = capture.silhouettes.iter().filter(|v| v[c].count() == 0).count();
+            (empty > 0).then(|| format!("camera `{}`: no subject in {empty} of {n} frames (left out of those frames' fitness)", cam.name))
+        })
+        .collect();
+    let few = capture.silhouettes.iter().filter(|v| v.iter().filter(|m| m.count() > 0).count() < crate::track::MIN_VIEWS).count();
+    if few > 0 {
+        out.push(format!(
+            "{few} of {n} frames are seen by fewer than {} views: they keep the frame before's pose",
+            crate::track::MIN_VIEWS
+        ));
+    }
+    out
+}
+
 /// Signs that the silhouettes and the calibration disagree, from the first frame: the subject's
 /// centre triangulated from the views lies behind a camera, projects off its image, or lands
 /// outside that camera's silhouette (its bounding box grown by a quarter each way). Where leaving
 /// out one camera makes all the others agree, only that camera is named (its calibration, or its
 /// folder of frames, is likely another camera's); otherwise every camera that disagrees is.
-pub fn silhouette_warnings(capture: &Capture) -> Vec<String> {
+fn placement_warnings(capture: &Capture) -> Vec<String> {
     let Some(views) = capture.silhouettes.first() else { return Vec::new() };
     let all: Vec<usize> = (0..views.len()).collect();
     let problems = disagreements(&capture.cameras, views, &all, &all);

@@ -45,9 +45,14 @@ impl FitnessKind {
         FitnessKind::ALL.into_iter().find(|k| k.name() == s)
     }
 
-    /// One view's term; `z` is the observed silhouette's pixel count (never zero: captures with an
-    /// empty silhouette are refused on load).
+    /// One view's term; `z` is the observed silhouette's pixel count. A view whose silhouette is
+    /// empty in this frame (the subject out of it) scores 0 whatever the model does, so it does
+    /// not steer the search.
     pub fn term(self, c: Counts, z: u32) -> f64 {
+        // A view that does not see the subject in this frame is left out of the sum.
+        if z == 0 {
+            return 0.0;
+        }
         let (and, m, z) = (c.and as f64, c.model as f64, z as f64);
         match self {
             FitnessKind::Overlap => and / z,
