@@ -374,3 +374,26 @@ fn a_camera_whose_calibration_misses_the_subject_is_warned_about() {
     assert!(e.contains("warning:") && e.contains("camera `cam_02`: the subject, triangulated from the other views, projects"), "{e}");
     assert!(!e.contains("cam_01`") && !e.contains("cam_03`"), "only the bad camera is named: {e}");
 }
+
+#[test]
+fn camera_names_are_names_not_paths() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let toml = std::fs::read_to_string(cap.join("calibration.toml")).unwrap();
+    // A folder beside the capture that a `../` name would reach.
+    std::fs::create_dir_all(d.path().join("outside")).unwrap();
+    for bad in ["../outside", "/etc", "a/b", "a\\\\b", "..", ".", "", ".hidden"] {
+        std::fs::write(cap.join("calibration.toml"), toml.replacen("name = \"cam_01\"", &format!("name = \"{bad}\""), 1)).unwrap();
+        track_fails(&cap, &["calibration.toml", "camera name"]);
+    }
+    // The same in EasyMocap's names.
+    std::fs::write(cap.join("calibration.toml"), &toml).unwrap();
+    let cams = vk_posetrack::camera::calibration::load(&cap.join("calibration.toml")).unwrap();
+    let (intri, extri) = vk_posetrack::camera::easymocap::to_yaml(&cams);
+    std::fs::remove_file(cap.join("calibration.toml")).unwrap();
+    std::fs::write(cap.join("extri.yml"), &extri).unwrap();
+    std::fs::write(cap.join("intri.yml"), intri.replacen("\"cam_01\"", "\"../outside\"", 1)).unwrap();
+    track_fails(&cap, &["intri.yml", "camera name `../outside`"]);
+    std::fs::write(cap.join("intri.yml"), intri.replacen("\"cam_02\"", "\"cam_01\"", 1)).unwrap();
+    track_fails(&cap, &["intri.yml", "`cam_01` appears twice"]);
+}

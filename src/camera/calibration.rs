@@ -31,6 +31,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Camera>> {
             Some(v) => v.as_str().ok_or_else(|| bad("`name` must be a string".into()))?.to_string(),
             None => key.clone(),
         };
+        super::check_name(&name).map_err(&bad)?;
         let size = numbers(field("size")?).filter(|s| s.len() == 2 && s.iter().all(|&x| x >= 1.0 && x.fract() == 0.0 && x < 1e5));
         let size = size.ok_or_else(|| bad("`size` must be [width, height] in whole pixels".into()))?;
         let rows = field("matrix")?.as_array().filter(|r| r.len() == 3).ok_or_else(|| bad("`matrix` must be 3x3".into()))?;

@@ -101,7 +101,11 @@ pub fn load(dir: &Path, mut size_of: impl FnMut(&str) -> Result<(u32, u32)>) -> 
         return Err(Error::invalid(&ip, "no camera `names`"));
     }
     let mut cams = Vec::with_capacity(intri.names.len());
-    for name in &intri.names {
+    for (i, name) in intri.names.iter().enumerate() {
+        super::check_name(name).map_err(|e| Error::invalid(&ip, e))?;
+        if intri.names[..i].contains(name) {
+            return Err(Error::invalid(&ip, format!("camera name `{name}` appears twice in `names`")));
+        }
         let get = |y: &OpenCvYaml, p: &Path, key: String, n: usize| -> Result<Vec<f64>> {
             match y.matrices.get(&key) {
                 Some(m) if m.data.len() == n => Ok(m.data.clone()),

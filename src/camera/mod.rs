@@ -39,6 +39,26 @@ pub struct Projector {
 }
 
 /// Rotation matrix of a Rodrigues vector (axis times angle).
+/// Checks that a camera name from a calibration file is a plain file-name component: the
+/// capture's folders (`silhouettes/<name>/`, `videos/<name>.mp4`, ...) and the outputs
+/// (`overlays/<name>/`, `segment`'s masks) are built from it, so a name such as `../x` or `/etc`
+/// would read or write outside them. Allowed: letters, digits, `_`, `-`, `.` and spaces, at most
+/// 100 bytes, not `.` or `..`, not starting with `.` or a space.
+pub fn check_name(name: &str) -> std::result::Result<(), String> {
+    let ok_char = |c: char| c.is_alphanumeric() || matches!(c, '_' | '-' | '.' | ' ');
+    if name.is_empty() || name.len() > 100 || name == "." || name == ".." || name.starts_with('.') || name.starts_with(' ') {
+        return Err(format!("camera name `{name}`: must be a plain file name (1 to 100 characters, not starting with `.` or a space)"));
+    }
+    if let Some(c) = name.chars().find(|&c| !ok_char(c)) {
+        return Err(format!(
+            "camera name `{}`: `{}` is not allowed (letters, digits, `_`, `-`, `.` and spaces only: it names folders and files)",
+            name.escape_default(),
+            c.escape_default()
+        ));
+    }
+    Ok(())
+}
+
 pub fn rodrigues_to_matrix(r: [f64; 3]) -> glam::DMat3 {
     let v = glam::DVec3::from(r);
     let angle = v.length();
