@@ -156,6 +156,14 @@ fn bad_options_and_runs() {
     assert_clean_failure(&o, &["unknown fitness `nope`"]);
     let o = run(&["track", cap.to_str().unwrap(), "--out", d.path().join("r").to_str().unwrap(), "--frames", "5..9"]);
     assert_clean_failure(&o, &["outside the capture's 2 frames"]);
+    // Sizes are bounded where they enter.
+    let o = run(&["track", cap.to_str().unwrap(), "--out", d.path().join("r").to_str().unwrap(), "--particles", "100000000"]);
+    assert_clean_failure(&o, &["particles = 100000000", "need 2 to 10000"]);
+    let o = run(&["track", cap.to_str().unwrap(), "--out", d.path().join("r").to_str().unwrap(), "--x-step", "1e-30"]);
+    assert_clean_failure(&o, &["x_step", "need 1e-4 to 100"]);
+    let o = run(&["synth", "--out", d.path().join("s").to_str().unwrap(), "--width", "100000", "--height", "80"]);
+    assert_clean_failure(&o, &["100000x80 pixels", "16 to 8192"]);
+    assert!(!d.path().join("s").exists());
     std::fs::write(d.path().join("poses.json"), "{").unwrap();
     let o = run(&["eval", d.path().join("poses.json").to_str().unwrap(), "--capture", cap.to_str().unwrap()]);
     assert_clean_failure(&o, &["poses.json", "not a poses.json"]);
@@ -201,10 +209,10 @@ fn a_swarm_beyond_the_device_limits_is_a_clear_error() {
     let d = tempfile::tempdir().unwrap();
     let cap = small_capture(d.path(), "cap");
     let out = d.path().join("run");
-    // Every Vulkan device dispatches at most 65,535 workgroups along y and z (the spec's minimum
-    // is also what lavapipe and NVIDIA give); one raster workgroup row per particle.
+    // Every Vulkan device dispatches at most 65,535 workgroups along y and z (one raster
+    // workgroup row per particle); the swarm's own limit (pso::MAX_PARTICLES) comes first.
     let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "vulkan", "--particles", "70000"]);
-    assert_clean_failure(&o, &["70000 particles", "workgroups"]);
+    assert_clean_failure(&o, &["particles = 70000", "need 2 to 10000"]);
     assert!(!out.join("poses.json").exists(), "no output on failure");
 }
 

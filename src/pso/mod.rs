@@ -11,6 +11,13 @@ pub use swarm::Swarm;
 
 use crate::pso::fitness::FitnessKind;
 
+/// The largest swarm: at 10 views of 1,400 refined vertices the GPU holds 8 bytes per particle,
+/// view and vertex for the snapped vertices alone (1.1 GB at this limit).
+pub const MAX_PARTICLES: usize = 10_000;
+/// The most iterations one step may run (the inertia table on the GPU has one entry per iteration
+/// for each of up to 64 steps).
+pub const MAX_ITERATIONS: u32 = 100_000;
+
 /// PSO settings. The swarm's constants are the paper's (10 particles, C1 = C2 = 2, w = 2/e^x with
 /// its schedule); the fitness and how a later frame is searched are this project's defaults.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -142,9 +149,17 @@ impl PsoConfig {
     }
 
     /// Checks the settings; the message names the offending one.
+    /// (Limits: [`MAX_PARTICLES`], [`MAX_ITERATIONS`].)
     pub fn validate(&self) -> Result<(), String> {
-        if self.particles < 2 {
-            return Err(format!("particles = {}: need at least 2", self.particles));
+        if !(2..=MAX_PARTICLES).contains(&self.particles) {
+            return Err(format!("particles = {}: need 2 to {MAX_PARTICLES}", self.particles));
+        }
+        if !(1..=MAX_ITERATIONS).contains(&self.max_iterations) {
+            return Err(format!("max_iterations = {}: need 1 to {MAX_ITERATIONS}", self.max_iterations));
+        }
+        // A step too small to move x in f32 would leave the inertia weight where it is.
+        if !(self.x_step >= 1e-4 && self.x_step <= 100.0) {
+            return Err(format!("x_step = {}: need 1e-4 to 100", self.x_step));
         }
         // Written so that NaN settings fail too.
         let ok = self.x_step > 0.0 && self.w_stop > 0.0 && self.w_scale > self.w_stop;

@@ -83,7 +83,15 @@ impl<'a> Tokens<'a> {
     }
 }
 
-fn parse_joint(t: &mut Tokens, joints: &mut Vec<BvhJoint>, parent: Option<usize>) -> Result<()> {
+/// The deepest joint nesting and the most joints a BVH file may have (a human skeleton has about
+/// 20 to 70 joints, 10 deep).
+pub const MAX_DEPTH: usize = 64;
+pub const MAX_JOINTS: usize = 1000;
+
+fn parse_joint(t: &mut Tokens, joints: &mut Vec<BvhJoint>, parent: Option<usize>, depth: usize) -> Result<()> {
+    if depth > MAX_DEPTH || joints.len() >= MAX_JOINTS {
+        return Err(t.err(format!("joints nested deeper than {MAX_DEPTH} or more than {MAX_JOINTS} of them")));
+    }
     let name = t.next()?.to_string();
     t.expect("{")?;
     t.expect("OFFSET")?;
@@ -116,7 +124,7 @@ fn parse_joint(t: &mut Tokens, joints: &mut Vec<BvhJoint>, parent: Option<usize>
     loop {
         match t.next()? {
             "}" => return Ok(()),
-            s if s.eq_ignore_ascii_case("JOINT") => parse_joint(t, joints, Some(me))?,
+            s if s.eq_ignore_ascii_case("JOINT") => parse_joint(t, joints, Some(me), depth + 1)?,
             s if s.eq_ignore_ascii_case("End") => {
                 t.expect("Site")?;
                 t.expect("{")?;
@@ -138,7 +146,7 @@ impl Bvh {
         t.expect("HIERARCHY")?;
         t.expect("ROOT")?;
         let mut joints = Vec::new();
-        parse_joint(&mut t, &mut joints, None)?;
+        parse_joint(&mut t, &mut joints, None, 0)?;
         t.expect("MOTION")?;
         t.expect("Frames:")?;
         let n = t.number()?;
@@ -148,10 +156,18 @@ impl Bvh {
         t.expect("Frame")?;
         t.expect("Time:")?;
         let frame_time = t.number()?;
-        if frame_time <= 0.0 {
-            return Err(t.err("frame time must be positive"));
+        if !(frame_time > 0.0 && frame_time <= 10.0) {
+            return Err(t.err("frame time must be more than 0 and at most 10 s"));
         }
         let per_frame: usize = joints.iter().map(|j| j.channels.len()).sum();
+        if per_frame == 0 {
+            return Err(t.err("no joint has CHANNELS: there is no motion to read"));
+        }
+        // The count is only believed as far as the file holds values for it.
+        let held = (t.items.len() - t.at) / per_frame;
+        if n > held as f64 {
+            return Err(t.err(format!("Frames: {n}, but the file holds values for {held} frames of {per_frame} channels")));
+        }
         let mut frames = Vec::with_capacity(n as usize);
         for _ in 0..n as usize {
             let mut f = Vec::with_capacity(per_frame);
@@ -229,13 +245,31 @@ mod tests {
     fn errors_name_the_line() {
         for (text, want) in [
             (TINY.replace("OFFSET 0 -10 0", "OFFSET 0 x 0"), "line 8: expected a number, found `x`"),
-            (TINY.replace("Frames: 2", "Frames: 3"), "unexpected end of file"),
+            (TINY.replace("Frames: 2", "Frames: 3"), "holds values for 2 frames"),
+            // Counts are believed only as far as the file holds values for them.
+            (TINY.replace("Frames: 2", "Frames: 1000000000000000000"), "holds values for 2 frames of 9 channels"),
+            (TINY.replace("Frame Time: 0.04", "Frame Time: 1e6"), "at most 10 s"),
+            (
+                TINY.replace(" CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n", "")
+                    .replace("  CHANNELS 3 Zrotation Xrotation Yrotation\n", ""),
+                "no joint has CHANNELS",
+            ),
             (TINY.replace("Zrotation Xrotation Yrotation\n  End", "Zrotation Xrotation Wrotation\n  End"), "unknown channel `Wrotation`"),
             ("not a bvh".to_string(), "line 1: expected `HIERARCHY`"),
         ] {
             let e = Bvh::parse(&text, Path::new("m.bvh")).unwrap_err().to_string();
             assert!(e.starts_with("m.bvh: ") && e.contains(want), "{e}");
         }
+    }
+
+    #[test]
+    fn nesting_is_bounded_not_a_stack_overflow() {
+        let mut text = String::from("HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n");
+        for _ in 0..20_000 {
+            text += "JOINT j\n{\nOFFSET 0 1 0\n";
+        }
+        let e = Bvh::parse(&text, Path::new("deep.bvh")).unwrap_err().to_string();
+        assert!(e.contains("deep.bvh") && e.contains("nested deeper than 64"), "{e}");
     }
 
     #[test]

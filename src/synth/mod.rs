@@ -104,6 +104,28 @@ pub fn studio_rig(n: usize, width: u32, height: u32) -> Vec<Camera> {
         .collect()
 }
 
+/// The largest rig `synth` films: cameras, and pixels a side (a 10-view capture at 8192x8192 is
+/// 80 MB of masks per frame).
+pub const MAX_CAMERAS: usize = 64;
+pub const MAX_SIDE: u32 = 8192;
+/// The longest motion it resamples, in seconds, and the highest frame rate.
+pub const MAX_SECONDS: f64 = 3600.0;
+pub const MAX_FPS: f64 = 1000.0;
+
+/// Checks the sizes of `cfg` against the limits above.
+fn check_limits(cfg: &SynthConfig) -> Result<()> {
+    if cfg.cameras == 0 || cfg.cameras > MAX_CAMERAS {
+        return Err(Error::Usage(format!("--cameras {}: need 1 to {MAX_CAMERAS}", cfg.cameras)));
+    }
+    if !(16..=MAX_SIDE).contains(&cfg.width) || !(16..=MAX_SIDE).contains(&cfg.height) {
+        return Err(Error::Usage(format!("{}x{} pixels: each side must be 16 to {MAX_SIDE}", cfg.width, cfg.height)));
+    }
+    if !(cfg.fps > 0.0 && cfg.fps <= MAX_FPS) {
+        return Err(Error::Usage(format!("--fps {}: need more than 0 and at most {MAX_FPS}", cfg.fps)));
+    }
+    Ok(())
+}
+
 /// The poses of a synthetic capture (retargeted, resampled, cut to the frame range).
 pub fn motion_poses(cfg: &SynthConfig) -> Result<Vec<Pose>> {
     Ok(motion(cfg)?.0)
@@ -111,7 +133,12 @@ pub fn motion_poses(cfg: &SynthConfig) -> Result<Vec<Pose>> {
 
 /// [`motion_poses`], and how many DOF values of the clip had to be clamped into their bounds.
 pub fn motion(cfg: &SynthConfig) -> Result<(Vec<Pose>, usize)> {
+    check_limits(cfg)?;
     let (clip, path) = cfg.motion.load()?;
+    let seconds = clip.frame_time * clip.frames.len() as f64;
+    if seconds > MAX_SECONDS {
+        return Err(Error::invalid(&path, format!("a motion of {seconds:.0} s (Frame Time x Frames): at most {MAX_SECONDS} s")));
+    }
     let skel = crate::body::Skeleton::new(cfg.body);
     let (poses, clamped) = retarget::retarget(&clip, &skel, &path)?;
     let poses = retarget::resample(&poses, 1.0 / clip.frame_time, cfg.fps);
@@ -135,9 +162,7 @@ pub fn write_capture(cfg: &SynthConfig, out: &Path, mut progress: impl FnMut(usi
     if out.exists() {
         return Err(Error::invalid(out, "already exists; synth writes a new capture folder and never overwrites one"));
     }
-    if cfg.cameras == 0 || cfg.width < 16 || cfg.height < 16 {
-        return Err(Error::Usage("need at least one camera and 16x16 pixels".into()));
-    }
+    check_limits(cfg)?;
     let (poses, clamped) = motion(cfg)?;
     let cams = studio_rig(cfg.cameras, cfg.width, cfg.height);
     let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
