@@ -42,6 +42,7 @@ pub mod eval;
 pub mod export;
 pub mod fit;
 pub mod offsets;
+pub mod outdir;
 pub mod overlay;
 pub mod plot;
 pub mod segment;

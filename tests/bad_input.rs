@@ -156,6 +156,21 @@ fn bad_options_and_runs() {
     assert_clean_failure(&o, &["unknown fitness `nope`"]);
     let o = run(&["track", cap.to_str().unwrap(), "--out", d.path().join("r").to_str().unwrap(), "--frames", "5..9"]);
     assert_clean_failure(&o, &["outside the capture's 2 frames"]);
+    // --out is checked before any work: a file in its place, or a folder another run holds.
+    std::fs::write(d.path().join("afile"), "mine").unwrap();
+    let o = run(&["track", cap.to_str().unwrap(), "--out", d.path().join("afile").to_str().unwrap()]);
+    assert_clean_failure(&o, &["afile", "not a folder"]);
+    assert_eq!(std::fs::read_to_string(d.path().join("afile")).unwrap(), "mine");
+    let held = d.path().join("held");
+    std::fs::create_dir(&held).unwrap();
+    std::fs::write(held.join(vk_posetrack::outdir::LOCK), std::process::id().to_string()).unwrap();
+    let o = run(&["track", cap.to_str().unwrap(), "--out", held.to_str().unwrap()]);
+    assert_clean_failure(&o, &["held", "another run", "is writing here"]);
+    assert!(held.join(vk_posetrack::outdir::LOCK).exists(), "the other run's lock is left alone");
+    // A failed run leaves no folder it made.
+    let o = run(&["track", cap.to_str().unwrap(), "--out", d.path().join("new").to_str().unwrap(), "--silhouettes", "images"]);
+    assert!(!o.status.success());
+    assert!(!d.path().join("new").exists(), "{}", stderr(&o));
     // Sizes are bounded where they enter.
     let o = run(&["track", cap.to_str().unwrap(), "--out", d.path().join("r").to_str().unwrap(), "--particles", "100000000"]);
     assert_clean_failure(&o, &["particles = 100000000", "need 2 to 10000"]);

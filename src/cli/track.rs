@@ -148,6 +148,8 @@ pub fn track(
         anyhow::bail!("{}: already exists (pass --force to replace it)", out.join("overlays").display());
     }
     let cfg = pso.config()?;
+    // --out is checked (made, writable, not in use by another run) before any work.
+    let outdir = vk_posetrack::outdir::OutDir::open(out)?;
     let mut capture = Capture::load_with(capture_dir, &load)?;
     if let Some(found) = vk_posetrack::offsets::resolve(&capture, &offsets)? {
         let list: Vec<String> = found
@@ -179,7 +181,6 @@ pub fn track(
     })?;
     bar.finish_and_clear();
     check_validation(backend.as_ref())?;
-    std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
     let mut result = result;
     if let Some(fps) = fps {
         result.fps = fps;
@@ -189,6 +190,7 @@ pub fn track(
     if overlays {
         write_overlays(&capture, &model, cfg, &result, &out.join("overlays"))?;
     }
+    outdir.finish();
     let secs: f64 = result.frames.iter().map(|f| f.seconds).sum();
     println!(
         "tracked {} frames of {} on {}: {:.2} s/frame, {:.0} iterations/frame -> {} (and motion.bvh, joints.csv, joints.trc)",
