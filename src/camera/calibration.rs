@@ -23,6 +23,11 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Camera>> {
     for (key, value) in &doc {
         let Some(t) = value.as_table() else { continue };
         if !t.contains_key("matrix") {
+            // Pose2Sim's `[metadata]` and the like are skipped; a table with a camera's fields
+            // but no matrix is a camera that would silently go missing.
+            if let Some(f) = ["size", "distortions", "rotation", "translation"].iter().find(|f| t.contains_key(**f)) {
+                return Err(Error::invalid(path, format!("camera [{key}]: has `{f}` but no `matrix`")));
+            }
             continue;
         }
         let bad = |what: String| Error::invalid(path, format!("camera [{key}]: {what}"));
@@ -169,6 +174,7 @@ error = 0.0
             ("[cam]\nmatrix = 3\n", "`size`"),
             ("not toml = = 1", "not valid TOML"),
             ("[metadata]\nerror = 0.0\n", "no camera tables"),
+            ("[cam_09]\nname = \"cam_09\"\nsize = [96, 80]\nrotation = [0, 0, 0]\n", "camera [cam_09]: has `size` but no `matrix`"),
             (&POSE2SIM.replace("[ -0.04, 0.02, 0.0, 0.0]", "[1.0, 2.0]"), "`distortions` has 2 values"),
             (&POSE2SIM.replace("[ 0.12, 0.9, 3.6]", "[0.1, nan, 3.0]"), "`translation`"),
             (&POSE2SIM.replace("1203.2, 0.0, 959.5", "0.0, 0.0, 959.5"), "fx, fy > 0"),
