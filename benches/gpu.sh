@@ -6,7 +6,9 @@
 #               720x576; the CPU one on the device machine's cores, for a same-machine ratio)
 #   track       the capture tracked with the defaults, and its accuracy
 #   images      the same walk filmed as images: segmentation, then tracking from the images
-#   validation  two frames under the Khronos validation layers
+#   validation  two frames under the Khronos validation layers (carry the package in .gl:
+#               `cd .gl && apt-get download vulkan-validationlayers`; ../shared/device/prepare
+#               fetches only the loader)
 #   raster      the raster stage's settings: workgroups of 256 and 1,024, spans off, from 16 and
 #               from 32 px, at 10 and 1,000 particles (device times per stage)
 #   compare     the Vulkan bench of an earlier binary (BASE, default .dev/vk-posetrack-base) at
