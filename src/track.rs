@@ -71,8 +71,33 @@ fn default_fps() -> f64 {
 }
 
 impl TrackResult {
+    /// Reads a poses.json and checks what eval and export rely on: at least one frame, a
+    /// positive finite frame rate, finite poses and joints, one joint per name.
     pub fn load(path: &std::path::Path) -> Result<TrackResult> {
-        serde_json::from_str(&crate::error::read_text(path)?).map_err(|e| crate::Error::invalid(path, format!("not a poses.json: {e}")))
+        let r: TrackResult = serde_json::from_str(&crate::error::read_text(path)?)
+            .map_err(|e| crate::Error::invalid(path, format!("not a poses.json: {e}")))?;
+        let bad = |what: String| Err(crate::Error::invalid(path, what));
+        if r.frames.is_empty() {
+            return bad("no frames".into());
+        }
+        if !(r.fps.is_finite() && r.fps > 0.0) {
+            return bad(format!("fps {}: must be positive and finite", r.fps));
+        }
+        for f in &r.frames {
+            if f.joints.len() != r.joint_names.len() || r.joint_names.len() != JOINT_NAMES.len() {
+                return bad(format!(
+                    "frame {}: {} joints for {} names (expected {})",
+                    f.frame,
+                    f.joints.len(),
+                    r.joint_names.len(),
+                    JOINT_NAMES.len()
+                ));
+            }
+            if !f.pose.iter().chain(f.joints.iter().flatten()).all(|x| x.is_finite()) {
+                return bad(format!("frame {}: a pose or joint value that is not a finite number", f.frame));
+            }
+        }
+        Ok(r)
     }
 }
 

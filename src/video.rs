@@ -57,6 +57,9 @@ impl Video {
             .map_err(|e| Error::invalid(path, format!("not a video ffmpeg can read: {}", first_line(&e.to_string()))))?;
         let stream = meta.input_streams.iter().find_map(|s| s.video_data()).ok_or_else(|| Error::invalid(path, "no video stream"))?;
         let (width, height, fps) = (stream.width, stream.height, stream.fps as f64);
+        if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
+            return Err(Error::invalid(path, format!("a frame rate of {fps} frames per second (expected more than 0, at most 1000)")));
+        }
         if width == 0 || height == 0 {
             return Err(Error::invalid(path, format!("a video stream of {width}x{height} pixels")));
         }

@@ -75,6 +75,26 @@ fn bvh_csv_and_trc_round_trip() {
     let o = run(&["export", out.to_str().unwrap(), "--force"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(std::fs::read_to_string(out.join("motion.bvh")).unwrap(), before);
+
+    // A poses.json that parses but holds what eval and export cannot use is refused, by name.
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("poses.json")).unwrap()).unwrap();
+    let bad = d.path().join("bad");
+    std::fs::create_dir(&bad).unwrap();
+    for (edit, want) in
+        [(serde_json::json!({"fps": 0.0}), "fps 0: must be positive and finite"), (serde_json::json!({"frames": []}), "no frames")]
+    {
+        let mut j = json.clone();
+        for (k, v) in edit.as_object().unwrap() {
+            j[k] = v.clone();
+        }
+        std::fs::write(bad.join("poses.json"), serde_json::to_string(&j).unwrap()).unwrap();
+        assert_clean_failure(&run(&["export", bad.to_str().unwrap(), "--force"]), &["bad/poses.json", want]);
+    }
+    let mut j = json.clone();
+    j["frames"][1]["joints"][3][0] = serde_json::json!(1e39);
+    std::fs::write(bad.join("poses.json"), serde_json::to_string(&j).unwrap()).unwrap();
+    assert_clean_failure(&run(&["export", bad.to_str().unwrap(), "--force"]), &["bad/poses.json", "not a finite number"]);
+    assert!(!bad.join("motion.bvh").exists());
 }
 
 #[test]
