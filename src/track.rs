@@ -38,6 +38,9 @@ pub struct FrameResult {
     pub carried: bool,
 }
 
+/// The farthest a joint in a poses.json may lie from the world origin, in metres.
+pub const MAX_JOINT_M: f32 = 10_000.0;
+
 /// Views needed to fit a frame: fewer, and the pose is carried from the frame before.
 pub const MIN_VIEWS: usize = 2;
 
@@ -95,6 +98,10 @@ impl TrackResult {
             }
             if !f.pose.iter().chain(f.joints.iter().flatten()).all(|x| x.is_finite()) {
                 return bad(format!("frame {}: a pose or joint value that is not a finite number", f.frame));
+            }
+            // A joint kilometres away is no tracked person (and would stretch plots and exports).
+            if f.joints.iter().flatten().any(|x| x.abs() > MAX_JOINT_M) {
+                return bad(format!("frame {}: a joint more than {MAX_JOINT_M} m from the origin", f.frame));
             }
         }
         Ok(r)

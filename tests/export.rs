@@ -94,6 +94,10 @@ fn bvh_csv_and_trc_round_trip() {
     j["frames"][1]["joints"][3][0] = serde_json::json!(1e39);
     std::fs::write(bad.join("poses.json"), serde_json::to_string(&j).unwrap()).unwrap();
     assert_clean_failure(&run(&["export", bad.to_str().unwrap(), "--force"]), &["bad/poses.json", "not a finite number"]);
+    j["frames"][1]["joints"][3][0] = serde_json::json!(1e20);
+    std::fs::write(bad.join("poses.json"), serde_json::to_string(&j).unwrap()).unwrap();
+    let o = run(&["eval", bad.to_str().unwrap(), "--capture", cap.to_str().unwrap(), "--plots", d.path().join("plots").to_str().unwrap()]);
+    assert_clean_failure(&o, &["bad/poses.json", "more than 10000 m from the origin"]);
     assert!(!bad.join("motion.bvh").exists());
 }
 
