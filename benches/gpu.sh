@@ -9,8 +9,8 @@
 #   validation  two frames under the Khronos validation layers (carry the package in .gl:
 #               `cd .gl && apt-get download vulkan-validationlayers`; ../shared/device/prepare
 #               fetches only the loader)
-#   raster      the raster stage's settings: workgroups of 256 and 1,024, spans off, from 16 and
-#               from 32 px, at 10 and 1,000 particles (device times per stage)
+#   raster      the raster workgroup size: 256, 512 and 1,024 at 10 and 1,000 particles (device
+#               times per stage)
 #   compare     the Vulkan bench of an earlier binary (BASE, default .dev/vk-posetrack-base) at
 #               10 and 1,000 particles, for a same-machine ratio against the bench part
 #   quick       the accuracy suite's quick form (MOTIONS, default .dev/motions) at 10, 100 and
@@ -62,13 +62,11 @@ for part in "${parts[@]}"; do
   raster)
     capture
     for p in 10 1000; do
-      for wg in 256 1024; do
-        for span in 1073741824 16 32; do
-          frames=1
-          [ "$p" = 1000 ] && frames=0
-          timeout 60 "$bin" bench "$cap" --backends vulkan --particles "$p" --raster-wg "$wg" --span-px "$span" --reps 20 \
-            --track-frames "$frames" --batches 32 2>&1 | tee -a "$out/raster.txt" | grep -E 'backend|^raster |iteration \(device|frame'
-        done
+      for wg in 256 512 1024; do
+        frames=1
+        [ "$p" = 1000 ] && frames=0
+        timeout 60 "$bin" bench "$cap" --backends vulkan --particles "$p" --raster-wg "$wg" --reps 20 \
+          --track-frames "$frames" --batches 32 2>&1 | tee -a "$out/raster.txt" | grep -E 'backend|^raster |iteration \(device|frame'
       done
     done
     ;;

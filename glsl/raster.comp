@@ -62,22 +62,18 @@ ivec2 centres(int64_t a, int64_t b, int n) {
         }                                                                             \
     }
 
-// Triangles at least SPAN_PX pixels wide, and all over 1024 pixels across (the 64-bit path), are
-// filled a span at a time (SPAN_ROW); the others pixel by pixel (FILL_ROW). Both apply the same
-// rule and set the same pixels (as `cpu::raster::raster_snapped` does with its SCAN_WIDTH). The
-// threshold is a specialization constant, so the branch not taken is compiled out: on lavapipe
-// spans from 32 px made raster slower (53 ms against 35 ms per iteration on the paper's capture:
-// llvmpipe scalarises integer division), and it runs with spans only over 1024 px, where they also
-// keep it within its loop budget: llvmpipe silently ends an invocation's loops after 65,535
-// iterations in all (LP_MAX_TGSI_LOOP_ITERATIONS), which a pixel loop over close-up silhouettes
-// reached. On a GPU a warp's pixel loop lasts as long as its largest triangle, which spans cut.
-layout(constant_id = RASTER_SPAN_PX_ID) const int SPAN_PX = RASTER_SPAN_PX;
+// Triangles over 1024 pixels across (the 64-bit path) are filled a span at a time (SPAN_ROW),
+// others pixel by pixel (FILL_ROW): on lavapipe the three divisions per row cost more than the
+// pixel tests of a small triangle (measured: raster 35 ms against 53 ms per iteration on the
+// paper's capture with spans from 32 pixels up), and code on both sides of a branch runs for every
+// SIMD lane. Both apply the same rule and set the same pixels (as `cpu::raster::raster_snapped`
+// does with its SCAN_WIDTH). Spans also keep the loop count per invocation low on large
+// triangles: llvmpipe ends an invocation's loops after 65,535 iterations in all
+// (LP_MAX_TGSI_LOOP_ITERATIONS), silently, and a pixel loop over close-up silhouettes reached it.
+// (A span branch for smaller triangles, gated by a specialization constant and left off, still
+// cost lavapipe 37 %: raster 51.5 ms against 37.9 ms; llvmpipe does not compile it out.)
 
 // floor(a / b) for b > 0 (GLSL's division truncates towards zero).
-int floor_div(int a, int b) {
-    int q = a / b;
-    return (q * b > a) ? q - 1 : q;
-}
 int64_t floor_div(int64_t a, int64_t b) {
     int64_t q = a / b;
     return (q * b > a) ? q - int64_t(1) : q;
@@ -142,8 +138,7 @@ void raster_triangle(uint t, uint sbase, int W, int row0, int row1, uint word0, 
             edge_on_row32(r1, r2, sy, sx, e0, st0, m0);
             edge_on_row32(r2, r0, sy, sx, e1, st1, m1);
             edge_on_row32(r0, r1, sy, sx, e2, st2, m2);
-            if (xs.y - xs.x + 1 >= SPAN_PX) SPAN_ROW(int, e0, e1, e2, st0, st1, st2, m0, m1, m2)
-            else FILL_ROW(e0, e1, e2, st0, st1, st2, m0, m1, m2)
+            FILL_ROW(e0, e1, e2, st0, st1, st2, m0, m1, m2)
         }
         return;
     }

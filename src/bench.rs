@@ -235,7 +235,6 @@ pub struct VulkanBench {
     pub particles: usize,
     pub views: usize,
     pub raster_wg: u32,
-    pub span_px: u32,
     /// Device time per stage of one iteration (timestamps, median over the profiled iterations).
     pub stages: Vec<StageTime>,
     /// Sum of the stage times: one iteration on the device.
@@ -304,15 +303,13 @@ pub fn bench_vulkan(
     batch: u32,
     batch_sizes: &[u32],
     raster_wg: u32,
-    span_px: u32,
     reps: usize,
     track_frames: usize,
 ) -> Result<VulkanBench> {
     use crate::vulkan::backend::{inertia_table, max_step_dofs, step_params};
     use crate::vulkan::{pipelines::ITERATION, Context, EngineConfig, VulkanBackend};
     let ctx = std::sync::Arc::new(Context::new(opts)?);
-    let ecfg =
-        |batch| EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch, raster_wg, span_px, readback: false };
+    let ecfg = |batch| EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch, raster_wg, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), model, &capture.cameras, cfg, ecfg(batch))?;
     gpu.load_frame(&capture.silhouettes[0])?;
     let pose: Pose = match &capture.ground_truth {
@@ -392,7 +389,6 @@ pub fn bench_vulkan(
         particles: cfg.particles,
         views: capture.cameras.len(),
         raster_wg,
-        span_px,
         stages,
         iteration_device_s,
         batches,
@@ -409,12 +405,7 @@ pub fn bench_vulkan(
 pub fn report_vulkan(b: &VulkanBench) -> String {
     use std::fmt::Write;
     let mut s = String::new();
-    let spans = if b.span_px >= crate::vulkan::abi::RASTER_SPAN_PX { "over 1024 px".to_string() } else { format!("from {} px", b.span_px) };
-    let _ = writeln!(
-        s,
-        "backend {}: {} particles, {} views, raster workgroups of {}, spans {spans}",
-        b.backend, b.particles, b.views, b.raster_wg
-    );
+    let _ = writeln!(s, "backend {}: {} particles, {} views, raster workgroups of {}", b.backend, b.particles, b.views, b.raster_wg);
     let _ = writeln!(s, "{:<18} {:>14}", "stage", "device time");
     for st in &b.stages {
         let _ = writeln!(s, "{:<18} {:>11.1} us", st.stage, st.seconds * 1e6);

@@ -61,12 +61,7 @@ fn setup(views: usize, w: u32, h: u32, cfg: PsoConfig) -> Setup {
 /// An engine with host copies of its intermediate buffers; `raster_wg` varies between tests so
 /// that the specialised workgroup sizes are all exercised.
 fn engine(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoConfig, raster_wg: u32) -> Engine {
-    engine_spans(ctx, s, particles, cfg, raster_wg, vk_posetrack::vulkan::abi::RASTER_SPAN_PX)
-}
-
-/// The same, filling triangles from `span_px` pixels wide by spans.
-fn engine_spans(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoConfig, raster_wg: u32, span_px: u32) -> Engine {
-    let ecfg = EngineConfig { particles, max_step_dofs: max_step_dofs(), batch: 4, raster_wg, span_px, readback: true };
+    let ecfg = EngineConfig { particles, max_step_dofs: max_step_dofs(), batch: 4, raster_wg, readback: true };
     let mut e = Engine::new(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     e.load_frame(&s.observed).unwrap();
     e
@@ -78,8 +73,7 @@ fn raster_is_bit_exact_on_the_same_snapped_vertices() {
     let cfg = PsoConfig::default();
     let s = setup(3, 200, 160, cfg);
     let ps = poses(6, 7);
-    // Spans from 16 px wide: both fills (span and pixel by pixel) against the CPU's.
-    let mut e = engine_spans(&ctx, &s, ps.len(), cfg, 1024, 16);
+    let mut e = engine(&ctx, &s, ps.len(), cfg, 1024);
     let (mut cage, mut refined, mut snapped) = (Vec::new(), Vec::new(), Vec::new());
     let mut all = Vec::new();
     let mut want_masks = Vec::new();
@@ -122,6 +116,7 @@ fn raster_is_bit_exact_when_a_silhouette_spans_several_bands() {
     let cfg = PsoConfig::default();
     let s = setup(2, 1024, 1024, cfg);
     let ps = poses(3, 11);
+    let mut e = engine(&ctx, &s, ps.len(), cfg, 256);
     let (mut cage, mut refined, mut snapped) = (Vec::new(), Vec::new(), Vec::new());
     let mut all = Vec::new();
     for p in &ps {
@@ -146,14 +141,10 @@ fn raster_is_bit_exact_when_a_silhouette_spans_several_bands() {
         ((px(hi[0]) / 32) - (px(lo[0]) / 32) + 1) * (px(hi[1]) - px(lo[1]) + 1)
     };
     let most = big.chunks(s.model.num_refined_vertices()).map(box_words).max().unwrap();
-    // Pixel by pixel below 1024 px, and spans from 8 px.
-    for span_px in [vk_posetrack::vulkan::abi::RASTER_SPAN_PX, 8] {
-        let mut e = engine_spans(&ctx, &s, ps.len(), cfg, 256, span_px);
-        assert!(most > e.dims.band_words, "a box of {most} words, against bands of {}", e.dims.band_words);
-        let (counts, masks) = e.raster_snapped(&big).unwrap();
-        assert_eq!(counts, want_counts, "spans from {span_px} px");
-        assert_eq!(masks.unwrap(), want_masks, "spans from {span_px} px");
-    }
+    assert!(most > e.dims.band_words, "a box of {most} words, against bands of {}", e.dims.band_words);
+    let (counts, masks) = e.raster_snapped(&big).unwrap();
+    assert_eq!(counts, want_counts);
+    assert_eq!(masks.unwrap(), want_masks);
     assert_no_validation_messages(&ctx);
 }
 
@@ -345,8 +336,7 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
     let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
     cpu.load_frame(&s.observed).unwrap();
     let c = cpu.run_step(job.clone()).unwrap();
-    let ecfg =
-        EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch: 4, raster_wg: 512, span_px: 16, readback: false };
+    let ecfg = EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch: 4, raster_wg: 512, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let g = gpu.run_step(job.clone()).unwrap();
@@ -397,14 +387,7 @@ fn a_whole_frame_on_the_device_ends_where_the_cpu_ends() {
     cpu.load_frame(&s.observed).unwrap();
     let (c, c_iter) = cpu.run_steps(jobs.clone()).unwrap();
     // A batch of 4 iterations per submission: steps start and end inside submissions.
-    let ecfg = EngineConfig {
-        particles: cfg.particles,
-        max_step_dofs: max_step_dofs(),
-        batch: 4,
-        raster_wg: 256,
-        span_px: vk_posetrack::vulkan::abi::RASTER_SPAN_PX,
-        readback: false,
-    };
+    let ecfg = EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch: 4, raster_wg: 256, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let (g, g_iter) = gpu.run_steps(jobs.clone()).unwrap();

@@ -25,9 +25,6 @@ pub struct Args {
     /// Invocations per raster workgroup (a power of two)
     #[arg(long, default_value_t = vk_posetrack::vulkan::abi::RASTER_WG_SIZE)]
     pub raster_wg: u32,
-    /// Fill triangles at least this many pixels wide a span per row (default: only over 1024 px)
-    #[arg(long, default_value_t = vk_posetrack::vulkan::abi::RASTER_SPAN_PX, value_parser = clap::value_parser!(u32).range(1..=(1 << 30)))]
-    pub span_px: u32,
     /// Frames tracked for the per-frame time (0: skip)
     #[arg(long, default_value_t = 2)]
     pub track_frames: usize,
@@ -59,18 +56,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             device: a.device.clone(),
             validation: std::env::var("VK_POSETRACK_VALIDATION").is_ok_and(|v| v == "1"),
         };
-        Some(vk_posetrack::bench::bench_vulkan(
-            &capture,
-            &model,
-            cfg,
-            &opts,
-            a.batch,
-            &a.batches,
-            a.raster_wg,
-            a.span_px,
-            a.reps,
-            a.track_frames,
-        )?)
+        Some(vk_posetrack::bench::bench_vulkan(&capture, &model, cfg, &opts, a.batch, &a.batches, a.raster_wg, a.reps, a.track_frames)?)
     } else {
         None
     };

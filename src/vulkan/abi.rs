@@ -58,11 +58,6 @@ pub const WG_SIZE: u32 = 64;
 /// the default (BENCHMARKS.md, "Raster workgroup size").
 pub const RASTER_WG_SIZE: u32 = 256;
 pub const RASTER_WG_ID: u32 = 1;
-/// Triangles at least this many pixels wide are filled a span (whole words) per row, narrower
-/// ones pixel by pixel; triangles over 1024 pixels always by spans. A specialization constant (id
-/// `RASTER_SPAN_PX_ID`, `EngineConfig::span_px`); this default turns spans off below 1024 px.
-pub const RASTER_SPAN_PX: u32 = 1 << 30;
-pub const RASTER_SPAN_PX_ID: u32 = 2;
 /// Invocations of a raster_project workgroup (one view of one particle's refined vertices).
 pub const PROJECT_WG_SIZE: u32 = 256;
 /// Invocations of the single best_update workgroup (it reduces over all particles).
@@ -247,8 +242,6 @@ pub fn glsl_header() -> String {
         ("PROJECT_WG_SIZE", PROJECT_WG_SIZE as i64),
         ("RASTER_WG_SIZE", RASTER_WG_SIZE as i64),
         ("RASTER_WG_ID", RASTER_WG_ID as i64),
-        ("RASTER_SPAN_PX", RASTER_SPAN_PX as i64),
-        ("RASTER_SPAN_PX_ID", RASTER_SPAN_PX_ID as i64),
         ("RASTER_BAND_WORDS", RASTER_BAND_WORDS as i64),
         ("RASTER_BAND_WORDS_ID", RASTER_BAND_WORDS_ID as i64),
         ("SUBPIXEL_BITS", SUBPIXEL_BITS as i64),

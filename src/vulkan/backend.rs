@@ -1,6 +1,6 @@
 //! `VulkanBackend`: the tracker's `Backend` on the GPU engine.
 
-use super::abi::{State, Step, MAX_DOFS, MAX_FRAME_STEPS, RASTER_SPAN_PX, RASTER_WG_SIZE};
+use super::abi::{State, Step, MAX_DOFS, MAX_FRAME_STEPS, RASTER_WG_SIZE};
 use super::context::{Context, ContextOptions};
 use super::engine::{Engine, EngineConfig};
 use crate::backend::Backend;
@@ -80,14 +80,7 @@ impl VulkanBackend {
             model,
             cameras,
             cfg,
-            EngineConfig {
-                particles: cfg.particles,
-                max_step_dofs: max_step_dofs(),
-                batch,
-                raster_wg: RASTER_WG_SIZE,
-                span_px: RASTER_SPAN_PX,
-                readback: false,
-            },
+            EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch, raster_wg: RASTER_WG_SIZE, readback: false },
         )
     }
 

@@ -56,10 +56,9 @@ pub struct Pipelines {
 }
 
 impl Pipelines {
-    /// `band_words`, `raster_wg` and `span_px`: the raster stage's shared-memory band, workgroup
-    /// size and span threshold (`abi::RASTER_BAND_WORDS_ID`, `abi::RASTER_WG_ID`,
-    /// `abi::RASTER_SPAN_PX_ID`).
-    pub fn new(ctx: Arc<Context>, band_words: u32, raster_wg: u32, span_px: u32) -> GpuResult<Pipelines> {
+    /// `band_words` and `raster_wg`: the raster stage's shared-memory band and workgroup size
+    /// (`abi::RASTER_BAND_WORDS_ID`, `abi::RASTER_WG_ID`).
+    pub fn new(ctx: Arc<Context>, band_words: u32, raster_wg: u32) -> GpuResult<Pipelines> {
         let device = &ctx.device;
         let bindings: Vec<_> = BINDINGS
             .iter()
@@ -108,9 +107,8 @@ impl Pipelines {
             let entries = [
                 vk::SpecializationMapEntry { constant_id: super::abi::RASTER_BAND_WORDS_ID, offset: 0, size: 4 },
                 vk::SpecializationMapEntry { constant_id: super::abi::RASTER_WG_ID, offset: 4, size: 4 },
-                vk::SpecializationMapEntry { constant_id: super::abi::RASTER_SPAN_PX_ID, offset: 8, size: 4 },
             ];
-            let data: Vec<u8> = [band_words, raster_wg, span_px].iter().flat_map(|v| v.to_ne_bytes()).collect();
+            let data: Vec<u8> = [band_words, raster_wg].iter().flat_map(|v| v.to_ne_bytes()).collect();
             let raster_spec = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
             let infos: Vec<_> = modules
                 .iter()

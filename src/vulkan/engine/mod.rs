@@ -89,7 +89,7 @@ impl Engine {
         let (dims, offsets) = sizing::Dims::new(model, cameras, &pso, &cfg, &ctx.info.limits)?;
         let mem = Memory::new(ctx.clone())?;
         let bufs = Buffers::new(&mem, &dims, cfg.readback)?;
-        let pipes = Pipelines::new(ctx.clone(), dims.band_words, cfg.raster_wg, cfg.span_px.clamp(1, abi::RASTER_SPAN_PX))?;
+        let pipes = Pipelines::new(ctx.clone(), dims.band_words, cfg.raster_wg)?;
         let cams: Vec<CameraGpu> = cameras.iter().zip(&offsets).map(|(c, &o)| params::camera_gpu(c, o)).collect();
         let mut e = Engine {
             cmd_pool: vk::CommandPool::null(),

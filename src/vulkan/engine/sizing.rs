@@ -19,8 +19,6 @@ pub struct EngineConfig {
     pub batch: u32,
     /// Invocations per raster workgroup (a power of two, 32 to the device's limit).
     pub raster_wg: u32,
-    /// Triangles at least this wide (pixels) are filled a span per row (`abi::RASTER_SPAN_PX`).
-    pub span_px: u32,
     /// Keep host copies of the cage, refined vertices, snapped vertices and model bitmasks after
     /// `evaluate` (tests, rendering; read with the `probes` feature).
     pub readback: bool,
