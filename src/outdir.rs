@@ -26,6 +26,38 @@ fn alive(pid: u32) -> bool {
     !Path::new("/proc/self").exists() || Path::new(&format!("/proc/{pid}")).exists()
 }
 
+/// Creates `lock` holding this process's id; a lock left by a process that no longer runs is
+/// taken over.
+fn take_lock(path: &Path, lock: &Path) -> Result<()> {
+    use std::io::Write;
+    for _ in 0..2 {
+        match std::fs::OpenOptions::new().write(true).create_new(true).open(lock) {
+            Ok(mut f) => {
+                return f.write_all(std::process::id().to_string().as_bytes()).map_err(|e| {
+                    let _ = std::fs::remove_file(lock);
+                    Error::io(lock, e)
+                });
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                match std::fs::read_to_string(lock).ok().and_then(|s| s.trim().parse::<u32>().ok()) {
+                    Some(p) if alive(p) => {
+                        return Err(Error::invalid(
+                            path,
+                            format!("another run (process {p}) is writing here; wait for it, or choose another --out"),
+                        ))
+                    }
+                    _ => {
+                        eprintln!("warning: {}: a stale lock from a run that ended early; taking it over", lock.display());
+                        let _ = std::fs::remove_file(lock);
+                    }
+                }
+            }
+            Err(e) => return Err(Error::invalid(path, format!("cannot write in --out: {e}"))),
+        }
+    }
+    Err(Error::invalid(path, "cannot take the output folder's lock"))
+}
+
 impl OutDir {
     /// Creates `path` if missing, checks it can be written, and takes its lock.
     pub fn open(path: &Path) -> Result<OutDir> {
@@ -35,39 +67,15 @@ impl OutDir {
         }
         std::fs::create_dir_all(path).map_err(|e| Error::io(path, e))?;
         let lock = path.join(LOCK);
-        let mut guard = OutDir { path: path.to_path_buf(), created, lock: lock.clone(), finished: false };
-        for _ in 0..2 {
-            match std::fs::OpenOptions::new().write(true).create_new(true).open(&lock) {
-                Ok(mut f) => {
-                    use std::io::Write;
-                    f.write_all(std::process::id().to_string().as_bytes()).map_err(|e| Error::io(&lock, e))?;
-                    return Ok(guard);
+        match take_lock(path, &lock) {
+            Ok(()) => Ok(OutDir { path: path.to_path_buf(), created, lock, finished: false }),
+            Err(e) => {
+                if created {
+                    let _ = std::fs::remove_dir(path);
                 }
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    let pid = std::fs::read_to_string(&lock).ok().and_then(|s| s.trim().parse::<u32>().ok());
-                    match pid {
-                        Some(p) if alive(p) => {
-                            // Not ours: leave it.
-                            guard.lock = PathBuf::new();
-                            return Err(Error::invalid(
-                                path,
-                                format!("another run (process {p}) is writing here; wait for it, or choose another --out"),
-                            ));
-                        }
-                        _ => {
-                            eprintln!("warning: {}: a stale lock from a run that ended early; taking it over", lock.display());
-                            let _ = std::fs::remove_file(&lock);
-                        }
-                    }
-                }
-                Err(e) => {
-                    guard.lock = PathBuf::new();
-                    return Err(Error::invalid(path, format!("cannot write in --out: {e}")));
-                }
+                Err(e)
             }
         }
-        guard.lock = PathBuf::new();
-        Err(Error::invalid(path, "cannot take the output folder's lock"))
     }
 
     /// Every output is in place: release the lock and keep the folder.
@@ -78,9 +86,7 @@ impl OutDir {
 
 impl Drop for OutDir {
     fn drop(&mut self) {
-        if !self.lock.as_os_str().is_empty() {
-            let _ = std::fs::remove_file(&self.lock);
-        }
+        let _ = std::fs::remove_file(&self.lock);
         // A failed run that made the folder leaves nothing behind (remove_dir fails if anything
         // was written into it, which is then kept).
         if !self.finished && self.created {

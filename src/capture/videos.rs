@@ -12,9 +12,9 @@ use crate::video::Video;
 use std::ops::Range;
 use std::path::Path;
 
-/// Frames kept for a background from the recording: enough for a median that a subject who
-/// moves through half of them does not shift, few enough to hold (16 frames of 1088x1920 RGB:
-/// 100 MB).
+/// Frames kept for a background from the recording, at least (the sampling keeps 16 to 31, and
+/// holds at most 32 at once: 200 MB of 1088x1920 RGB): enough for a median that a subject who
+/// moves through fewer than half of them does not shift.
 pub const BACKGROUND_SAMPLES: usize = 16;
 
 /// One camera's masks for the frames in `range` (all when `None`), its frame count and frame rate.
