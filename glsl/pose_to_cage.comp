@@ -62,7 +62,10 @@ void main() {
         for (uint j = lid; j != 0u; j = params.joint_parent[j]) depth++;
     }
     if (lid == 0u) {
-        g_rot[0] = local_rot[0];
+        // The root turned by the step's basis (`body::basis`).
+        mat3 basis = mat3(step.basis[0], step.basis[1], step.basis[2], step.basis[3], step.basis[4], step.basis[5],
+                          step.basis[6], step.basis[7], step.basis[8]);
+        g_rot[0] = basis * local_rot[0];
         g_pos[0] = vec3(pose[0], pose[1], pose[2]);
     }
     for (uint level = 1u; level <= MAX_JOINT_DEPTH; level++) {

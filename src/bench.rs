@@ -69,7 +69,7 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
     let cam = capture.cameras[0].projector();
     let (w, h) = (capture.cameras[0].width, capture.cameras[0].height);
     let (mut cage, mut refined, mut snapped, mut mask) = (Vec::new(), Vec::new(), Vec::new(), Bitmask::new(w, h));
-    pose_to_cage::pose_to_cage(model, &pose, &mut cage);
+    pose_to_cage::pose_to_cage(model, &pose, glam::Mat3::IDENTITY, &mut cage);
     subdivide::subdivide(&model.stencil, &cage, &mut refined);
     raster::project(&cam, &refined, &mut snapped);
     raster::raster_snapped(&snapped, &model.triangles, &mut mask);
@@ -85,7 +85,7 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
         },
         StageTime {
             stage: "pose_to_cage",
-            seconds: median(reps, || pose_to_cage::pose_to_cage(model, &pose, &mut cage)).as_secs_f64(),
+            seconds: median(reps, || pose_to_cage::pose_to_cage(model, &pose, glam::Mat3::IDENTITY, &mut cage)).as_secs_f64(),
             per_iteration: p,
         },
         StageTime {
@@ -289,6 +289,7 @@ fn bench_job(cfg: &PsoConfig, pose: Pose) -> StepJob {
         spread: STEPS[3].dofs.iter().map(|&d| crate::body::skeleton::DOFS[d].spread).collect(),
         x0: cfg.x_later,
         alt: None,
+        basis: glam::Mat3::IDENTITY,
     }
 }
 

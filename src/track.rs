@@ -3,6 +3,7 @@
 //! from the previous frame's estimate.
 
 use crate::backend::Backend;
+use crate::body::basis::Basis;
 use crate::body::skeleton::{t_pose, Pose, DOFS, JOINT_NAMES};
 use crate::body::Skeleton;
 use crate::camera::Camera;
@@ -160,7 +161,7 @@ impl Tracker<'_> {
     /// Tracks one frame through the 11 steps, `search` saying where and how widely the first pass
     /// looks; later passes refine around the estimate as on a later frame. Each step starts from
     /// the best of the one before; the backend chains them (the Vulkan one on the device, the
-    /// whole frame at once).
+    /// whole frame at once). The pose comes back in absolute angles.
     pub fn track_frame(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32)> {
         let jobs = STEPS
             .iter()
@@ -178,10 +179,12 @@ impl Tracker<'_> {
                     spread: step.dofs.iter().map(|&d| if first { search.spread[d] } else { DOFS[d].spread }).collect(),
                     x0: if first { search.x0 } else { self.cfg.x_later },
                     alt: if first { search.alt } else { None },
+                    basis: search.basis.rot,
                 }
             })
             .collect();
-        self.backend.run_steps(jobs)
+        let (pose, iterations) = self.backend.run_steps(jobs)?;
+        Ok((search.basis.absolute(&pose), iterations))
     }
 
     /// [`Tracker::track_frame`] and the fitness of its result.
@@ -218,8 +221,10 @@ impl Tracker<'_> {
         let (mut pose, mut fitness) = best.expect("at least one start");
         if search.passes > 1 {
             // The remaining passes refine around the best start, as on a later frame.
+            let basis = self.basis_at(&pose);
             let refine = FrameSearch {
-                start: pose,
+                start: basis.rebase(&pose),
+                basis,
                 spread: std::array::from_fn(|d| DOFS[d].spread),
                 x0: self.cfg.x_later,
                 alt: None,
@@ -245,13 +250,28 @@ impl Tracker<'_> {
             alt: None,
             passes: self.cfg.first_passes,
             stream_offset: 0,
+            basis: Basis::IDENTITY,
+        }
+    }
+
+    /// The basis a search around `pose` turns the trunk from: `pose`'s own trunk
+    /// ([`PsoConfig::rebase`]), or none.
+    fn basis_at(&self, pose: &Pose) -> Basis {
+        if self.cfg.rebase {
+            Basis::at(pose)
+        } else {
+            Basis::IDENTITY
         }
     }
 
     /// A later frame's search, from the last two estimates (`before` is `None` on frame 1): around
     /// the last pose, with a second start at the constant-velocity prediction (`cfg.predict`) and
-    /// spreads widened to the last frame's motion (`cfg.motion_spread`).
+    /// spreads widened to the last frame's motion (`cfg.motion_spread`), the trunk as a turn from
+    /// the last pose's (`cfg.rebase`).
     pub fn follow_search(&self, last: &Pose, before: Option<&Pose>) -> FrameSearch {
+        let basis = self.basis_at(last);
+        let last = &basis.rebase(last);
+        let before = before.map(|b| basis.rebase(b));
         let motion: Pose = match before {
             Some(b) => std::array::from_fn(|d| last[d] - b[d]),
             None => [0.0; DOFS.len()],
@@ -268,6 +288,7 @@ impl Tracker<'_> {
             alt: (self.cfg.predict && before.is_some()).then_some(predicted),
             passes: self.cfg.passes,
             stream_offset: 0,
+            basis,
         }
     }
 
@@ -385,6 +406,9 @@ pub struct FrameSearch {
     pub passes: u32,
     /// Added to the step number that seeds the random streams.
     pub stream_offset: u32,
+    /// The root's orientation during the search: `start` and `alt` hold the trunk's angles as a
+    /// turn from it.
+    pub basis: Basis,
 }
 
 /// Frames whose fitness per view the recovery test compares a new frame with.
@@ -456,20 +480,28 @@ mod tests {
     fn a_later_frame_starts_half_the_swarm_at_the_prediction_and_searches_as_far_as_it_moved() {
         let d = BodyDims::default();
         let cams = studio_rig(2, 64, 48);
-        let cfg = PsoConfig { predict: true, motion_spread: 1.5, ..PsoConfig::default() };
         let model = BodyModel::new(d, 0);
-        let mut cpu = CpuBackend::new(model.clone(), &cams, cfg);
-        let t = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: 0 };
         let before = t_pose(&d);
         let mut last = before;
         last[3] += 0.5; // torso_alpha moved by 0.5 rad in one frame
-        let s = t.follow_search(&last, Some(&before));
-        assert_eq!(s.start, last);
-        let alt = s.alt.expect("a prediction");
-        assert!((alt[3] - (last[3] + 0.5)).abs() < 1e-6 && alt[4] == last[4]);
-        assert!((s.spread[3] - 0.75).abs() < 1e-6, "1.5 times the motion");
-        assert_eq!(s.spread[4], DOFS[4].spread, "a DOF that did not move keeps its spread");
-        assert!(t.follow_search(&last, None).alt.is_none(), "no prediction from one frame");
+        last[10] += 0.2; // and a shoulder by 0.2
+        for rebase in [false, true] {
+            let cfg = PsoConfig { predict: true, motion_spread: 1.5, rebase, ..PsoConfig::default() };
+            let mut cpu = CpuBackend::new(model.clone(), &cams, cfg);
+            let t = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: 0 };
+            let s = t.follow_search(&last, Some(&before));
+            // Rebased, the trunk starts at the zero turn from the last pose's and moved by the
+            // same 0.5 rad about the same axis (a lean from upright is the same in both).
+            let trunk = if rebase { 0.0 } else { last[3] };
+            assert!((s.start[3] - trunk).abs() < 1e-6 && s.start[10] == last[10], "rebase {rebase}: {:?}", &s.start[3..6]);
+            let alt = s.alt.expect("a prediction");
+            assert!((alt[3] - (trunk + 0.5)).abs() < 1e-5 && alt[4].abs() < 1e-6, "rebase {rebase}: {:?}", &alt[3..6]);
+            assert!((alt[10] - (last[10] + 0.2)).abs() < 1e-6);
+            assert!((s.spread[3] - 0.75).abs() < 1e-5, "1.5 times the motion");
+            assert_eq!(s.spread[4], DOFS[4].spread, "a DOF that did not move keeps its spread");
+            assert_eq!(s.basis == Basis::IDENTITY, !rebase);
+            assert!(t.follow_search(&last, None).alt.is_none(), "no prediction from one frame");
+        }
     }
 
     #[test]

@@ -30,6 +30,7 @@ fn job(truth: &vk_posetrack::body::Pose, step: usize) -> StepJob {
         spread: STEPS[step].dofs.iter().map(|&d| DOFS[d].spread).collect(),
         x0: 2.0,
         alt: None,
+        basis: glam::Mat3::IDENTITY,
     }
 }
 

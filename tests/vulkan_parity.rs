@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 use vk_posetrack::backend::Backend;
+use vk_posetrack::body::basis::Basis;
 use vk_posetrack::body::skeleton::{t_pose, DOFS};
 use vk_posetrack::body::{BodyDims, BodyModel, Pose};
 use vk_posetrack::cpu::{fitness, pose_to_cage, raster, subdivide, CpuBackend};
@@ -79,7 +80,7 @@ fn raster_is_bit_exact_on_the_same_snapped_vertices() {
     let mut want_masks = Vec::new();
     let mut want_counts = Vec::new();
     for p in &ps {
-        pose_to_cage::pose_to_cage(&s.model, p, &mut cage);
+        pose_to_cage::pose_to_cage(&s.model, p, glam::Mat3::IDENTITY, &mut cage);
         subdivide::subdivide(&s.model.stencil, &cage, &mut refined);
         for (cam, obs) in s.cpu.cameras.iter().zip(&s.observed) {
             raster::project(cam, &refined, &mut snapped);
@@ -120,7 +121,7 @@ fn raster_is_bit_exact_when_a_silhouette_spans_several_bands() {
     let (mut cage, mut refined, mut snapped) = (Vec::new(), Vec::new(), Vec::new());
     let mut all = Vec::new();
     for p in &ps {
-        pose_to_cage::pose_to_cage(&s.model, p, &mut cage);
+        pose_to_cage::pose_to_cage(&s.model, p, glam::Mat3::IDENTITY, &mut cage);
         subdivide::subdivide(&s.model.stencil, &cage, &mut refined);
         for cam in &s.cpu.cameras {
             raster::project(cam, &refined, &mut snapped);
@@ -183,7 +184,7 @@ fn fk_subdivision_projection_and_counts_match_the_cpu() {
     let (mut cage, mut refined, mut snapped) = (Vec::new(), Vec::new(), Vec::new());
     let (mut max_cage, mut max_refined, mut snap_diff, mut snap_far) = (0f32, 0f32, 0usize, 0usize);
     for (i, p) in ps.iter().enumerate() {
-        pose_to_cage::pose_to_cage(&s.model, p, &mut cage);
+        pose_to_cage::pose_to_cage(&s.model, p, glam::Mat3::IDENTITY, &mut cage);
         subdivide::subdivide(&s.model.stencil, &cage, &mut refined);
         for (k, c) in cage.iter().enumerate() {
             let g = im.cage[i * nc + k];
@@ -265,6 +266,7 @@ fn rng_streams_initial_swarm_and_position_update_are_bit_exact() {
         x0: cfg.x_later,
         // A second start, so that both groups of the swarm are compared.
         alt: Some(poses(2, 3)[1]),
+        basis: glam::Mat3::IDENTITY,
     };
     let (w, stop_k) = inertia_table(&cfg, job.x0);
     let mut step = step_params(&cfg, &job);
@@ -332,6 +334,7 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
         spread: st.dofs.iter().map(|&d| DOFS[d].spread).collect(),
         x0: cfg.x_later,
         alt: None,
+        basis: glam::Mat3::IDENTITY,
     };
     let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
     cpu.load_frame(&s.observed).unwrap();
@@ -368,6 +371,11 @@ fn a_whole_frame_on_the_device_ends_where_the_cpu_ends() {
     for (k, d) in DOFS.iter().enumerate() {
         start[k] = (start[k] + 0.3 * d.spread).clamp(d.lo, d.hi);
     }
+    // The trunk searched as a turn from another pose's (`body::basis`), so that both backends
+    // turn the root by the same basis.
+    let basis = Basis::at(&poses(3, 5)[1]);
+    assert_ne!(basis, Basis::IDENTITY);
+    let start = basis.rebase(&start);
     let jobs: Vec<StepJob> = STEPS
         .iter()
         .cycle()
@@ -380,7 +388,8 @@ fn a_whole_frame_on_the_device_ends_where_the_cpu_ends() {
             estimate: start,
             spread: st.dofs.iter().map(|&d| DOFS[d].spread).collect(),
             x0: if k < STEPS.len() { cfg.x_first } else { cfg.x_later },
-            alt: (k < STEPS.len()).then(|| poses(3, 5)[2]),
+            alt: (k < STEPS.len()).then(|| basis.rebase(&poses(3, 5)[2])),
+            basis: basis.rot,
         })
         .collect();
     let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);

@@ -1,6 +1,7 @@
 //! The body model: skeleton (joints, DOFs, forward kinematics), body dimensions, and the skin (a
 //! quad cage refined by Catmull-Clark subdivision into a fixed stencil table).
 
+pub mod basis;
 pub mod cage;
 pub mod dims;
 pub mod skeleton;

@@ -264,9 +264,15 @@ impl Skeleton {
 
     /// Forward kinematics: every joint's world transform for `pose`.
     pub fn forward(&self, pose: &Pose) -> [Transform; NUM_JOINTS] {
+        self.forward_in(pose, Mat3::IDENTITY)
+    }
+
+    /// Forward kinematics with the root turned by `basis` (see [`super::basis`]): the trunk's
+    /// angles then turn from it.
+    pub fn forward_in(&self, pose: &Pose, basis: Mat3) -> [Transform; NUM_JOINTS] {
         let local = self.local_rotations(pose);
         let mut g = [Transform::IDENTITY; NUM_JOINTS];
-        g[0] = Transform { rot: local[0], pos: Vec3::new(pose[0], pose[1], pose[2]) };
+        g[0] = Transform { rot: basis * local[0], pos: Vec3::new(pose[0], pose[1], pose[2]) };
         // Parents come before children in the paper's numbering.
         for j in 1..NUM_JOINTS {
             let p = g[PARENT[j]];

@@ -63,6 +63,10 @@ pub struct PsoArgs {
     /// several headings) and keep the best
     #[arg(long)]
     pub first_starts: Option<u32>,
+    /// Later frames search the trunk as a turn from the last frame's, not in absolute angles
+    /// (true or false)
+    #[arg(long)]
+    pub rebase: Option<bool>,
 }
 
 impl PsoArgs {
@@ -73,7 +77,7 @@ impl PsoArgs {
             ($($f:ident),*) => { $(if let Some(v) = self.$f { c.$f = v; })* };
         }
         set!(particles, seed, fitness, c1, c2, x_first, x_later, x_step, w_stop, w_scale, max_iterations, first_passes, passes);
-        set!(predict, motion_spread, recover_drop, first_starts);
+        set!(predict, motion_spread, recover_drop, first_starts, rebase);
         c.validate().map_err(anyhow::Error::msg)?;
         anyhow::ensure!(self.levels() <= 4, "--levels {}: at most 4", self.levels());
         Ok(c)

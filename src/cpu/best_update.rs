@@ -51,6 +51,7 @@ mod tests {
             spread: vec![0.1, 0.1],
             x0: cfg.x_later,
             alt: None,
+            basis: glam::Mat3::IDENTITY,
         };
         crate::cpu::swarm_init::swarm_init(cfg, job)
     }

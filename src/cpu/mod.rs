@@ -19,7 +19,7 @@ use crate::pso::swarm::{StepJob, StepResult, Swarm};
 use crate::pso::PsoConfig;
 use crate::silhouette::Bitmask;
 use crate::{Error, Result};
-use glam::Vec3;
+use glam::{Mat3, Vec3};
 use rayon::prelude::*;
 
 /// Per-thread buffers for one particle's evaluation.
@@ -53,14 +53,15 @@ impl CpuBackend {
         }
     }
 
-    /// `pose_to_cage` then `subdivide`: the refined surface of `pose` in `s.refined`.
-    fn surface(&self, pose: &Pose, s: &mut Scratch) {
-        pose_to_cage::pose_to_cage(&self.model, pose, &mut s.cage);
+    /// `pose_to_cage` then `subdivide`: the refined surface of `pose` (the root turned by
+    /// `basis`) in `s.refined`.
+    fn surface(&self, pose: &Pose, basis: Mat3, s: &mut Scratch) {
+        pose_to_cage::pose_to_cage(&self.model, pose, basis, &mut s.cage);
         subdivide::subdivide(&self.model.stencil, &s.cage, &mut s.refined);
     }
 
-    fn counts_with(&self, pose: &Pose, s: &mut Scratch) -> Vec<Counts> {
-        self.surface(pose, s);
+    fn counts_with(&self, pose: &Pose, basis: Mat3, s: &mut Scratch) -> Vec<Counts> {
+        self.surface(pose, basis, s);
         let mut out = Vec::with_capacity(self.cameras.len());
         for ((cam, obs), &(w, h)) in self.cameras.iter().zip(&self.observed).zip(&self.sizes) {
             let mask = s.mask.get_or_insert_with(|| Bitmask::new(w, h));
@@ -75,19 +76,24 @@ impl CpuBackend {
 
     /// Per-view counts of one pose against the loaded frame.
     pub fn counts(&self, pose: &Pose) -> Vec<Counts> {
-        self.counts_with(pose, &mut Scratch::default())
+        self.counts_with(pose, Mat3::IDENTITY, &mut Scratch::default())
     }
 
-    /// Fitness of each pose against the loaded frame.
+    /// Fitness of each pose (absolute angles) against the loaded frame.
     pub fn evaluate(&self, poses: &[Pose]) -> Vec<f64> {
+        self.evaluate_in(poses, Mat3::IDENTITY)
+    }
+
+    /// Fitness of each pose against the loaded frame, the root turned by `basis`.
+    pub fn evaluate_in(&self, poses: &[Pose], basis: Mat3) -> Vec<f64> {
         let kind: FitnessKind = self.cfg.fitness;
-        poses.par_iter().map_init(Scratch::default, |s, p| kind.score(&self.counts_with(p, s), &self.z)).collect()
+        poses.par_iter().map_init(Scratch::default, |s, p| kind.score(&self.counts_with(p, basis, s), &self.z)).collect()
     }
 
     /// The model's silhouette of `pose` in every view.
     pub fn render(&self, pose: &Pose) -> Vec<Bitmask> {
         let mut s = Scratch::default();
-        self.surface(pose, &mut s);
+        self.surface(pose, Mat3::IDENTITY, &mut s);
         self.cameras
             .iter()
             .zip(&self.sizes)
@@ -101,7 +107,7 @@ impl CpuBackend {
 
     fn evaluate_swarm(&self, swarm: &mut Swarm) {
         let poses: Vec<Pose> = (0..swarm.particles).map(|p| swarm.pose(p)).collect();
-        swarm.fit = self.evaluate(&poses);
+        swarm.fit = self.evaluate_in(&poses, swarm.job.basis);
     }
 }
 

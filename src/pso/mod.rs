@@ -62,6 +62,11 @@ pub struct PsoConfig {
     /// [`crate::track::Tracker::initialise`]), the best one refined.
     #[serde(default = "one")]
     pub first_starts: u32,
+    /// Later frames search the trunk as a turn from the last frame's (`body::basis`) instead of
+    /// in absolute angles, which are singular for a trunk lying on its side and stop at a half
+    /// turn of forward lean. Off in files written before it existed.
+    #[serde(default)]
+    pub rebase: bool,
 }
 
 fn one() -> u32 {
@@ -138,6 +143,7 @@ impl Default for PsoConfig {
             motion_spread: 1.5,
             recover_drop: 0.05,
             first_starts: 1,
+            rebase: true,
         }
     }
 }

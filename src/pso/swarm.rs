@@ -2,6 +2,7 @@
 //! `position_update` and `best_update` stages; on the GPU the same fields live in one buffer.
 
 use crate::body::skeleton::Pose;
+use glam::Mat3;
 use rand_mt::Mt19937GenRand32;
 
 /// What a step optimises and where it starts.
@@ -21,6 +22,9 @@ pub struct StepJob {
     /// A second start (a predicted pose): the later half of the swarm scatters around its values
     /// of the step's DOFs instead of the estimate's. `None`: the whole swarm around the estimate.
     pub alt: Option<Pose>,
+    /// The root's orientation during the step: the poses' trunk angles are a turn from it
+    /// (`body::basis`; identity: absolute angles). The steps of one frame share it.
+    pub basis: Mat3,
 }
 
 impl StepJob {

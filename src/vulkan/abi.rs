@@ -49,6 +49,8 @@ pub const MAX_DOFS: usize = crate::shared::NUM_DOFS;
 pub const JOINT_OFFSET_FLOATS: usize = 3 * NUM_JOINTS;
 /// 9 floats (a column-major 3x3) per joint DOF frame.
 pub const JOINT_FRAME_FLOATS: usize = 9 * NUM_JOINTS;
+/// 9 floats (a column-major 3x3): a step's root basis.
+pub const BASIS_FLOATS: usize = 9;
 
 /// Invocations per workgroup of the per-element stages (swarm_init, position_update, subdivide,
 /// fitness) and of the per-particle or per-view ones (pose_to_cage, raster_project, raster).
@@ -132,6 +134,8 @@ gpu_struct! {
         dof_index: [u32; MAX_DOFS],
         spread: [f32; MAX_DOFS],
         alt: [f32; MAX_DOFS],
+        /// The root's orientation, column-major (`pso::swarm::StepJob::basis`).
+        basis: [f32; BASIS_FLOATS],
     }
 }
 
@@ -237,6 +241,7 @@ pub fn glsl_header() -> String {
         ("MAX_JOINT_DEPTH", MAX_JOINT_DEPTH as i64),
         ("JOINT_OFFSET_FLOATS", JOINT_OFFSET_FLOATS as i64),
         ("JOINT_FRAME_FLOATS", JOINT_FRAME_FLOATS as i64),
+        ("BASIS_FLOATS", BASIS_FLOATS as i64),
         ("WG_SIZE", WG_SIZE as i64),
         ("BEST_WG_SIZE", BEST_WG_SIZE as i64),
         ("PROJECT_WG_SIZE", PROJECT_WG_SIZE as i64),

@@ -274,6 +274,8 @@ impl Engine {
         let mut step: Step = bytemuck::Zeroable::zeroed();
         step.n_dofs = MAX_DOFS as u32;
         step.stop_k = u32::MAX;
+        // Absolute angles: the root unturned.
+        step.basis = glam::Mat3::IDENTITY.to_cols_array();
         for (i, d) in step.dof_index.iter_mut().enumerate() {
             *d = i as u32;
         }
