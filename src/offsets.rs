@@ -133,6 +133,21 @@ fn score(cams: &[Camera], cents: &[Vec<Option<(f64, f64)>>], offsets: &[i32], c:
     (count >= min_frames).then(|| sum / count as f64)
 }
 
+/// One line for the user: each camera's offset and how sure the search was.
+pub fn describe(capture: &Capture, found: &[CameraOffset]) -> String {
+    let list: Vec<String> = found
+        .iter()
+        .map(|o| match (o.error_px, o.margin_px) {
+            (Some(e), Some(m)) if !o.decided => format!("{} +0 (cannot tell: {e:.1} px, next best {m:+.1} px)", o.camera),
+            (Some(e), Some(m)) => format!("{} {:+} ({e:.1} px, next best {m:+.1} px)", o.camera, o.offset),
+            (Some(e), None) => format!("{} {:+} ({e:.1} px)", o.camera, o.offset),
+            _ => format!("{} {:+}", o.camera, o.offset),
+        })
+        .collect();
+    let first = capture.cameras.first().map_or("", |c| c.name.as_str());
+    format!("time offsets in frames (against {first}): {}", list.join(", "))
+}
+
 /// Finds each camera's offset within `-max_shift..=max_shift` frames of the first camera's.
 pub fn estimate(capture: &Capture, max_shift: u32) -> Result<Vec<CameraOffset>> {
     let cams = &capture.cameras;

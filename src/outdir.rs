@@ -1,18 +1,32 @@
 //! An output folder held by one run: checked before any work (it can be created and written
 //! to), locked against a second writer, and removed again if the run fails having made it and
-//! written nothing.
+//! written nothing. Its outputs are one set, written once: they are written into a staging folder
+//! and moved into place together, so that a kill leaves the old complete set or the new one.
 //!
 //! ## Use
-//! `OutDir::open` at the start of a command, `finish` once every output is in place; dropping an
-//! unfinished `OutDir` removes the lock and, if the run created the folder and it is still empty,
-//! the folder. The lock is a file holding the writer's process id: a lock whose process no longer
-//! runs (a killed run) is taken over, with a warning.
+//! `OutDir::open` at the start of a command; the outputs into [`OutDir::staging`]; then
+//! [`OutDir::commit`]. Dropping an uncommitted `OutDir` removes the lock, the staging folder and,
+//! if the run created the folder and it is still empty, the folder. The lock is a file holding the
+//! writer's process id: a lock whose process no longer runs (a killed run) is taken over, with a
+//! warning.
+//!
+//! ## The commit
+//! Once every output is in the staging folder, a marker file says the set is complete; then each
+//! output is renamed into place (an output folder such as `overlays/` first moves the old one
+//! aside). A kill before the marker leaves the old set, and the next `open` removes the staging
+//! folder; a kill after it leaves a complete new set in staging, and the next `open` finishes
+//! moving it into place. Either way the folder ends with one whole set.
 
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 
 /// The lock file's name inside the output folder.
 pub const LOCK: &str = ".vk-posetrack.lock";
+/// The staging folder inside the output folder, and its completeness marker.
+pub const STAGING: &str = ".vk-posetrack.staging";
+const COMPLETE: &str = ".complete";
+/// Where output folders of the old set wait while the new set moves in.
+const TRASH: &str = ".vk-posetrack.trash";
 
 pub struct OutDir {
     pub path: PathBuf,
@@ -68,7 +82,11 @@ impl OutDir {
         std::fs::create_dir_all(path).map_err(|e| Error::io(path, e))?;
         let lock = path.join(LOCK);
         match take_lock(path, &lock) {
-            Ok(()) => Ok(OutDir { path: path.to_path_buf(), created, lock, finished: false }),
+            Ok(()) => {
+                let out = OutDir { path: path.to_path_buf(), created, lock, finished: false };
+                out.recover()?;
+                Ok(out)
+            }
             Err(e) => {
                 if created {
                     let _ = std::fs::remove_dir(path);
@@ -78,7 +96,68 @@ impl OutDir {
         }
     }
 
-    /// Every output is in place: release the lock and keep the folder.
+    /// Finishes or undoes what an interrupted commit left (see the module docs).
+    fn recover(&self) -> Result<()> {
+        let staging = self.path.join(STAGING);
+        if staging.join(COMPLETE).exists() {
+            eprintln!("warning: {}: finishing the output set an interrupted run had completed", self.path.display());
+            self.move_in()?;
+        } else if staging.exists() {
+            std::fs::remove_dir_all(&staging).map_err(|e| Error::io(&staging, e))?;
+        }
+        let trash = self.path.join(TRASH);
+        if trash.exists() {
+            std::fs::remove_dir_all(&trash).map_err(|e| Error::io(&trash, e))?;
+        }
+        Ok(())
+    }
+
+    /// A fresh, empty staging folder for the outputs.
+    pub fn staging(&self) -> Result<PathBuf> {
+        let staging = self.path.join(STAGING);
+        if staging.exists() {
+            std::fs::remove_dir_all(&staging).map_err(|e| Error::io(&staging, e))?;
+        }
+        std::fs::create_dir(&staging).map_err(|e| Error::io(&staging, e))?;
+        Ok(staging)
+    }
+
+    /// Moves the staging folder's outputs into place as one set and releases the folder.
+    pub fn commit(mut self) -> Result<()> {
+        let marker = self.path.join(STAGING).join(COMPLETE);
+        crate::error::write_atomic(&marker, b"")?;
+        self.move_in()?;
+        self.finished = true;
+        Ok(())
+    }
+
+    /// Every entry of a complete staging folder renamed into place; then staging and trash go.
+    fn move_in(&self) -> Result<()> {
+        let staging = self.path.join(STAGING);
+        let trash = self.path.join(TRASH);
+        let entries = std::fs::read_dir(&staging).map_err(|e| Error::io(&staging, e))?;
+        for e in entries {
+            let e = e.map_err(|e| Error::io(&staging, e))?;
+            let name = e.file_name();
+            if name == COMPLETE {
+                continue;
+            }
+            let dest = self.path.join(&name);
+            if dest.is_dir() {
+                // A folder cannot be renamed over a full one: the old one moves aside first.
+                std::fs::create_dir_all(&trash).map_err(|e| Error::io(&trash, e))?;
+                std::fs::rename(&dest, trash.join(&name)).map_err(|e| Error::io(&dest, e))?;
+            }
+            std::fs::rename(e.path(), &dest).map_err(|e| Error::io(&dest, e))?;
+        }
+        std::fs::remove_dir_all(&staging).map_err(|e| Error::io(&staging, e))?;
+        if trash.exists() {
+            std::fs::remove_dir_all(&trash).map_err(|e| Error::io(&trash, e))?;
+        }
+        Ok(())
+    }
+
+    /// Nothing more to write: release the lock and keep the folder.
     pub fn finish(mut self) {
         self.finished = true;
     }
@@ -86,6 +165,10 @@ impl OutDir {
 
 impl Drop for OutDir {
     fn drop(&mut self) {
+        if !self.finished {
+            // An uncommitted set is not the folder's: the old one stays as it was.
+            let _ = std::fs::remove_dir_all(self.path.join(STAGING));
+        }
         let _ = std::fs::remove_file(&self.lock);
         // A failed run that made the folder leaves nothing behind (remove_dir fails if anything
         // was written into it, which is then kept).
@@ -118,5 +201,49 @@ mod tests {
         let f = d.path().join("file");
         std::fs::write(&f, "x").unwrap();
         assert!(OutDir::open(&f).err().unwrap().to_string().contains("not a folder"));
+    }
+
+    fn set(dir: &Path, tag: &str) {
+        std::fs::write(dir.join("poses.json"), tag).unwrap();
+        std::fs::create_dir_all(dir.join("overlays")).unwrap();
+        std::fs::write(dir.join("overlays/a.png"), tag).unwrap();
+    }
+
+    fn tags(dir: &Path) -> (String, String) {
+        (std::fs::read_to_string(dir.join("poses.json")).unwrap(), std::fs::read_to_string(dir.join("overlays/a.png")).unwrap())
+    }
+
+    #[test]
+    fn a_set_replaces_the_old_one_whole_and_an_interrupted_one_never_mixes_in() {
+        let d = tempfile::tempdir().unwrap();
+        let out = d.path().join("run");
+        std::fs::create_dir(&out).unwrap();
+        std::fs::write(out.join("mine.txt"), "the user's").unwrap();
+        set(&out, "old");
+        // Killed before the set was complete: the next open throws the staging away.
+        let a = OutDir::open(&out).unwrap();
+        set(&a.staging().unwrap(), "half");
+        std::mem::forget(a); // as a kill: no drop
+        std::fs::remove_file(out.join(LOCK)).unwrap();
+        let b = OutDir::open(&out).unwrap();
+        assert_eq!(tags(&out), ("old".into(), "old".into()));
+        assert!(!out.join(STAGING).exists());
+        // Committed: the new set in place, nothing of the old left, the user's file untouched.
+        set(&b.staging().unwrap(), "new");
+        b.commit().unwrap();
+        assert_eq!(tags(&out), ("new".into(), "new".into()));
+        assert!(!out.join(STAGING).exists() && !out.join(TRASH).exists() && !out.join(LOCK).exists());
+        assert_eq!(std::fs::read_to_string(out.join("mine.txt")).unwrap(), "the user's");
+        // Killed after the marker, half moved in: the next open finishes the move.
+        let c = OutDir::open(&out).unwrap();
+        let st = c.staging().unwrap();
+        set(&st, "newer");
+        std::fs::write(st.join(COMPLETE), "").unwrap();
+        std::fs::rename(st.join("poses.json"), out.join("poses.json")).unwrap();
+        std::mem::forget(c);
+        std::fs::remove_file(out.join(LOCK)).unwrap();
+        OutDir::open(&out).unwrap().finish();
+        assert_eq!(tags(&out), ("newer".into(), "newer".into()));
+        assert!(!out.join(STAGING).exists() && !out.join(TRASH).exists());
     }
 }

@@ -306,8 +306,30 @@ impl Tracker<'_> {
         known: Option<Pose>,
         mut progress: impl FnMut(usize, usize, &FrameResult),
     ) -> Result<TrackResult> {
-        let mut frames: Vec<FrameResult> = Vec::with_capacity(capture.num_frames());
-        for (f, views) in capture.silhouettes.iter().enumerate() {
+        self.track_resumed(capture, known, Vec::new(), |d, t, r| {
+            progress(d, t, r);
+            Ok(())
+        })
+    }
+
+    /// [`Tracker::track_from`], continuing after `done`, the first frames of an earlier run of
+    /// the same capture with the same settings (an interrupted run's checkpoint). The poses are
+    /// those of an uninterrupted run: a frame's search depends only on the frames before it and
+    /// its own random streams. `progress` may fail (a checkpoint that cannot be written), which
+    /// ends the run.
+    pub fn track_resumed(
+        &mut self,
+        capture: &Capture,
+        known: Option<Pose>,
+        done: Vec<FrameResult>,
+        mut progress: impl FnMut(usize, usize, &FrameResult) -> Result<()>,
+    ) -> Result<TrackResult> {
+        if done.len() > capture.num_frames() {
+            return Err(crate::Error::Usage(format!("{} frames done of a capture of {}", done.len(), capture.num_frames())));
+        }
+        let mut frames = done;
+        frames.reserve(capture.num_frames() - frames.len());
+        for (f, views) in capture.silhouettes.iter().enumerate().skip(frames.len()) {
             let t0 = std::time::Instant::now();
             let seen = views.iter().filter(|m| m.count() > 0).count();
             if seen < MIN_VIEWS {
@@ -328,7 +350,7 @@ impl Tracker<'_> {
                     views: seen as u32,
                     carried: true,
                 };
-                progress(f + 1, capture.num_frames(), &r);
+                progress(f + 1, capture.num_frames(), &r)?;
                 frames.push(r);
                 continue;
             }
@@ -373,7 +395,7 @@ impl Tracker<'_> {
                 views: seen as u32,
                 carried: false,
             };
-            progress(f + 1, capture.num_frames(), &r);
+            progress(f + 1, capture.num_frames(), &r)?;
             frames.push(r);
         }
         Ok(TrackResult {

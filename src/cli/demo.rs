@@ -42,7 +42,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut engine = a.engine.clone();
     engine.backend.get_or_insert(super::track::BackendKind::Auto);
     let source = if a.masks { Source::Masks } else { Source::Images };
-    let opts = super::track::RunOptions { load: LoadOptions { source, ..LoadOptions::default() }, overlays: true, ..Default::default() };
+    let opts =
+        vk_posetrack::take::TakeOptions { load: LoadOptions { source, ..LoadOptions::default() }, overlays: true, ..Default::default() };
     super::track::track(&capture, &run, &a.pso, &engine, opts)?;
     let (e, _) = super::eval::evaluate_paths(std::slice::from_ref(&run), &capture)?;
     print!("{}", vk_posetrack::eval::report(&e, true));

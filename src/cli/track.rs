@@ -1,12 +1,10 @@
-use anyhow::Context;
 use std::path::{Path, PathBuf};
 use vk_posetrack::backend::{Backend, Choice};
 use vk_posetrack::body::{BodyDims, BodyModel};
 use vk_posetrack::camera::Camera;
-use vk_posetrack::capture::Capture;
-use vk_posetrack::cpu::CpuBackend;
 use vk_posetrack::pso::PsoConfig;
-use vk_posetrack::track::{TrackResult, Tracker};
+use vk_posetrack::take::{BackendSpec, Events, TakeOptions, TakeReport};
+use vk_posetrack::track::FrameResult;
 use vk_posetrack::vulkan::ContextOptions;
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -47,22 +45,23 @@ impl EngineArgs {
     /// The chosen backend for `model` and `cameras` (`default` where `--backend` is not given);
     /// which it is, and why, is printed on stderr first.
     pub fn backend(&self, default: BackendKind, model: &BodyModel, cameras: &[Camera], cfg: PsoConfig) -> anyhow::Result<Box<dyn Backend>> {
-        let choice = match self.backend.unwrap_or(default) {
-            BackendKind::Vulkan => Choice::Vulkan,
-            BackendKind::Cpu => Choice::Cpu,
-            BackendKind::Auto => Choice::Auto,
-        };
-        let opened = vk_posetrack::backend::open(choice, &self.context_options(), model, cameras, cfg, self.batch)?;
+        let opened = vk_posetrack::backend::open(self.choice(default), &self.context_options(), model, cameras, cfg, self.batch)?;
         eprintln!("{}", opened.why);
         Ok(opened.backend)
     }
-}
 
-/// Fails if the Vulkan validation layers reported anything during the run.
-pub fn check_validation(backend: &dyn Backend) -> anyhow::Result<()> {
-    let n = backend.validation_messages();
-    anyhow::ensure!(n.is_empty(), "the Vulkan validation layers reported {} messages; the first: {}", n.len(), n[0]);
-    Ok(())
+    /// The backend the flags ask for (`default` where `--backend` is not given), for the library.
+    pub fn spec(&self, default: BackendKind) -> BackendSpec {
+        BackendSpec { choice: self.choice(default), context: self.context_options(), batch: self.batch }
+    }
+
+    fn choice(&self, default: BackendKind) -> Choice {
+        match self.backend.unwrap_or(default) {
+            BackendKind::Vulkan => Choice::Vulkan,
+            BackendKind::Cpu => Choice::Cpu,
+            BackendKind::Auto => Choice::Auto,
+        }
+    }
 }
 
 #[derive(clap::Args, Clone)]
@@ -98,141 +97,102 @@ pub struct Args {
     /// for captures from videos, none otherwise]
     #[arg(long)]
     pub offsets: Option<vk_posetrack::offsets::OffsetChoice>,
-    /// Replace an existing poses.json (and motion.bvh, joints.csv, joints.trc) in --out
+    /// Replace an existing poses.json (and motion.bvh, joints.csv, joints.trc) in --out, or start
+    /// an interrupted run there again
     #[arg(long)]
     pub force: bool,
+    /// Go on with the interrupted run in --out from its last finished frame (same capture and
+    /// settings); the poses are those of an uninterrupted run
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// The body of a capture: `--body`, else the capture's own body.toml, else the default.
 pub fn body_for(capture: &Path, body: Option<&Path>) -> anyhow::Result<BodyDims> {
-    let own = capture.join("body.toml");
-    Ok(match body {
-        Some(b) => BodyDims::load(b)?,
-        None if own.is_file() => BodyDims::load(&own)?,
-        None => BodyDims::default(),
-    })
+    Ok(vk_posetrack::take::body_for(capture, body)?)
 }
 
-/// Tracks `capture` and writes `out/poses.json`; returns the result.
-/// What `track` does besides the PSO: which frames, the body, the frame rate of the exports,
-/// and whether existing outputs may be replaced.
-#[derive(Default)]
-pub struct RunOptions<'a> {
-    pub load: vk_posetrack::capture::LoadOptions,
-    pub fps: Option<f64>,
-    pub body: Option<&'a Path>,
-    pub force: bool,
-    pub overlays: bool,
-    pub offsets: vk_posetrack::offsets::OffsetChoice,
+/// The progress bar and the messages of a take on the terminal.
+pub struct Terminal {
+    bar: Option<indicatif::ProgressBar>,
+    what: String,
 }
 
+impl Terminal {
+    pub fn new(what: &str) -> Terminal {
+        Terminal { bar: None, what: what.to_string() }
+    }
+}
+
+impl Events for Terminal {
+    fn message(&mut self, line: &str) {
+        match &self.bar {
+            // Above the bar; a hidden bar (no terminal) prints nothing, so then plainly.
+            Some(b) if !b.is_hidden() => b.println(line),
+            _ => eprintln!("{line}"),
+        }
+    }
+    fn start(&mut self, total: usize, resumed: usize) {
+        let b = super::bar(total, &self.what);
+        b.set_position(resumed as u64);
+        self.bar = Some(b);
+        if resumed > 0 {
+            self.message(&format!("resuming after frame {resumed} of {total}"));
+        }
+    }
+    fn frame(&mut self, done: usize, _total: usize, r: &FrameResult) {
+        if let Some(b) = &self.bar {
+            b.set_position(done as u64);
+            b.set_message(format!("fitness {:.3}, {} it, {:.2} s", r.fitness, r.iterations, r.seconds));
+        }
+    }
+}
+
+impl Drop for Terminal {
+    fn drop(&mut self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+/// Tracks `capture_dir` into `out` with the flags' settings (`opts.cfg` and the backend are set
+/// from `pso` and `engine`) and prints the summary line.
 pub fn track(
     capture_dir: &Path,
     out: &Path,
     pso: &super::pso_args::PsoArgs,
     engine: &EngineArgs,
-    opts: RunOptions,
-) -> anyhow::Result<TrackResult> {
-    let RunOptions { load, fps, body, force, overlays, offsets } = opts;
-    if let Some(f) = fps {
-        anyhow::ensure!(f.is_finite() && f > 0.0, "--fps {f}: must be a positive number");
-    }
-    let poses_path = out.join("poses.json");
-    for name in std::iter::once("poses.json").chain(vk_posetrack::export::FILES) {
-        let p = out.join(name);
-        if p.exists() && !force {
-            anyhow::bail!("{}: already exists (pass --force to replace it)", p.display());
-        }
-    }
-    if overlays && out.join("overlays").exists() && !force {
-        anyhow::bail!("{}: already exists (pass --force to replace it)", out.join("overlays").display());
-    }
-    let cfg = pso.config()?;
-    // --out is checked (made, writable, not in use by another run) before any work.
-    let outdir = vk_posetrack::outdir::OutDir::open(out)?;
-    let mut capture = Capture::load_with(capture_dir, &load)?;
-    if let Some(found) = vk_posetrack::offsets::resolve(&capture, &offsets)? {
-        let list: Vec<String> = found
-            .iter()
-            .map(|o| match (o.error_px, o.margin_px) {
-                (Some(e), Some(m)) if !o.decided => format!("{} +0 (cannot tell: {e:.1} px, next best {m:+.1} px)", o.camera),
-                (Some(e), Some(m)) => format!("{} {:+} ({e:.1} px, next best {m:+.1} px)", o.camera, o.offset),
-                (Some(e), None) => format!("{} {:+} ({e:.1} px)", o.camera, o.offset),
-                _ => format!("{} {:+}", o.camera, o.offset),
-            })
-            .collect();
-        eprintln!("time offsets in frames (against {}): {}", capture.cameras[0].name, list.join(", "));
-        capture = vk_posetrack::offsets::apply(&capture, &found)?;
-    }
-    for w in vk_posetrack::capture::calibration_warnings(&capture.cameras) {
-        eprintln!("warning: {}: {w}", capture_dir.join("calibration.toml").display());
-    }
-    for w in vk_posetrack::capture::silhouette_warnings(&capture) {
-        eprintln!("warning: {}: {w}", capture_dir.display());
-    }
-    let dims = body_for(capture_dir, body)?;
-    let model = BodyModel::new(dims, pso.levels());
-    let mut backend = engine.backend(BackendKind::Auto, &model, &capture.cameras, cfg)?;
-    let mut tracker = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg, levels: pso.levels() };
-    let bar = super::bar(capture.num_frames(), "track");
-    let result = tracker.track(&capture, |done, _, r| {
-        bar.set_position(done as u64);
-        bar.set_message(format!("fitness {:.3}, {} it, {:.2} s", r.fitness, r.iterations, r.seconds));
-    })?;
-    bar.finish_and_clear();
-    check_validation(backend.as_ref())?;
-    let mut result = result;
-    if let Some(fps) = fps {
-        result.fps = fps;
-    }
-    vk_posetrack::error::write_atomic(&poses_path, &serde_json::to_vec_pretty(&result)?)?;
-    vk_posetrack::export::write_all(&result, out)?;
-    if overlays {
-        write_overlays(&capture, &model, cfg, &result, &out.join("overlays"))?;
-    }
-    outdir.finish();
-    let secs: f64 = result.frames.iter().map(|f| f.seconds).sum();
+    mut opts: TakeOptions,
+) -> anyhow::Result<TakeReport> {
+    opts.cfg = pso.config()?;
+    opts.levels = pso.levels();
+    opts.backend = engine.spec(BackendKind::Auto);
+    let report = vk_posetrack::take::track_take(capture_dir, out, &opts, &mut Terminal::new("track"))?;
+    let r = &report.result;
+    let secs: f64 = r.frames.iter().map(|f| f.seconds).sum();
     println!(
         "tracked {} frames of {} on {}: {:.2} s/frame, {:.0} iterations/frame -> {} (and motion.bvh, joints.csv, joints.trc)",
-        result.frames.len(),
+        r.frames.len(),
         capture_dir.display(),
-        result.backend,
-        secs / result.frames.len() as f64,
-        result.frames.iter().map(|f| f.iterations as f64).sum::<f64>() / result.frames.len() as f64,
-        poses_path.display()
+        r.backend,
+        secs / r.frames.len().max(1) as f64,
+        r.frames.iter().map(|f| f.iterations as f64).sum::<f64>() / r.frames.len().max(1) as f64,
+        out.join("poses.json").display()
     );
-    Ok(result)
-}
-
-/// overlays/<camera>/<frame>.png for every tracked frame (the model rendered on the CPU), over the
-/// camera images where the capture has them.
-fn write_overlays(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &TrackResult, dir: &Path) -> anyhow::Result<()> {
-    let cpu = CpuBackend::new(model.clone(), &capture.cameras, cfg);
-    for (f, fr) in r.frames.iter().enumerate() {
-        let masks = cpu.render(&fr.pose);
-        let joints: Vec<glam::Vec3> = fr.joints.iter().map(|j| glam::Vec3::from_array(*j)).collect();
-        for (v, (cam, obs)) in capture.cameras.iter().zip(&capture.silhouettes[f]).enumerate() {
-            let cdir = dir.join(&cam.name);
-            std::fs::create_dir_all(&cdir).with_context(|| format!("{}: cannot create", cdir.display()))?;
-            let picture = match &capture.images {
-                Some(paths) => Some(vk_posetrack::segment::load_rgb(&paths[f][v])?),
-                None => None,
-            };
-            let img = vk_posetrack::overlay::overlay(cam, obs, &masks[v], &joints, picture.as_ref());
-            vk_posetrack::error::write_atomic(&cdir.join(format!("{}.png", fr.frame)), &vk_posetrack::overlay::png_bytes(&img))?;
-        }
-    }
-    Ok(())
+    Ok(report)
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let opts = RunOptions {
+    let opts = TakeOptions {
         load: a.capture_args.options(a.frames),
         fps: a.fps,
-        body: a.body.as_deref(),
+        body: a.body.clone(),
         force: a.force,
+        resume: a.resume,
         overlays: a.overlays,
         offsets: a.offsets.clone().unwrap_or_default(),
+        ..TakeOptions::default()
     };
     track(&a.capture, &a.out, &a.pso, &a.engine, opts).map(|_| ())
 }

@@ -1,0 +1,260 @@
+//! One take, start to finish: load the capture, track it, write the output set. `track`, `batch`
+//! and an embedding program all call [`track_take`].
+//!
+//! The output folder holds one set (`poses.json`, the exports of [`crate::export::FILES`], and
+//! `overlays/` when asked for), written into a staging folder and moved into place together
+//! ([`crate::outdir`]). Finished frames go to a checkpoint as they complete
+//! ([`crate::checkpoint`]); [`TakeOptions::resume`] goes on from an interrupted run's last one.
+
+use crate::backend::{Backend, Choice};
+use crate::body::{BodyDims, BodyModel};
+use crate::capture::{Capture, LoadOptions};
+use crate::checkpoint::Checkpoint;
+use crate::cpu::CpuBackend;
+use crate::error::{Error, Result};
+use crate::offsets::OffsetChoice;
+use crate::outdir::OutDir;
+use crate::pso::PsoConfig;
+use crate::track::{FrameResult, TrackResult, Tracker};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Which backend runs the PSO, and how the Vulkan one is set up.
+#[derive(Debug, Clone)]
+pub struct BackendSpec {
+    pub choice: Choice,
+    pub context: crate::vulkan::ContextOptions,
+    /// PSO iterations per GPU submission.
+    pub batch: u32,
+}
+
+impl Default for BackendSpec {
+    fn default() -> Self {
+        BackendSpec { choice: Choice::Auto, context: Default::default(), batch: crate::vulkan::backend::DEFAULT_BATCH }
+    }
+}
+
+/// Everything a take's run depends on besides the capture and the output folder.
+#[derive(Debug, Clone)]
+pub struct TakeOptions {
+    pub load: LoadOptions,
+    pub offsets: OffsetChoice,
+    pub cfg: PsoConfig,
+    /// Subdivision levels of the body model.
+    pub levels: u32,
+    /// Body file (default: the capture's `body.toml` if present, else the adult default).
+    pub body: Option<PathBuf>,
+    /// Frame rate written to the exports (default: the capture's).
+    pub fps: Option<f64>,
+    pub overlays: bool,
+    /// Replace an existing output set (and start an interrupted run again).
+    pub force: bool,
+    /// Go on from an interrupted run's checkpoint.
+    pub resume: bool,
+    pub backend: BackendSpec,
+}
+
+impl Default for TakeOptions {
+    fn default() -> Self {
+        TakeOptions {
+            load: LoadOptions::default(),
+            offsets: OffsetChoice::default(),
+            cfg: PsoConfig::default(),
+            levels: crate::body::DEFAULT_LEVELS,
+            body: None,
+            fps: None,
+            overlays: false,
+            force: false,
+            resume: false,
+            backend: BackendSpec::default(),
+        }
+    }
+}
+
+/// What a run tells its caller as it goes (all optional).
+pub trait Events {
+    /// A line for the user: which backend and why, time offsets, warnings.
+    fn message(&mut self, _line: &str) {}
+    /// Tracking starts: `total` frames, the first `resumed` of them from a checkpoint.
+    fn start(&mut self, _total: usize, _resumed: usize) {}
+    /// Frame `done` of `total` is finished.
+    fn frame(&mut self, _done: usize, _total: usize, _r: &FrameResult) {}
+}
+
+/// No events wanted.
+impl Events for () {}
+
+/// A finished take.
+pub struct TakeReport {
+    pub result: TrackResult,
+    /// Frames taken from an interrupted run's checkpoint.
+    pub resumed: usize,
+    /// Seconds spent loading the capture (segmenting and decoding included), tracking, and
+    /// writing the outputs.
+    pub load_s: f64,
+    pub track_s: f64,
+    pub write_s: f64,
+}
+
+/// The outputs' names in the folder, the ones that exist for this run's options.
+fn output_names(overlays: bool) -> Vec<&'static str> {
+    let mut v = vec!["poses.json"];
+    v.extend(crate::export::FILES);
+    if overlays {
+        v.push("overlays");
+    }
+    v
+}
+
+/// Whether `out` holds a complete output set of a finished run (`batch` skips such takes).
+pub fn is_complete(out: &Path) -> bool {
+    out.join("poses.json").is_file()
+        && crate::export::FILES.iter().all(|f| out.join(f).is_file())
+        && !Checkpoint::exists(out)
+        && !out.join(crate::outdir::STAGING).exists()
+}
+
+/// The body of a capture: `body`, else the capture's own body.toml, else the default.
+pub fn body_for(capture: &Path, body: Option<&Path>) -> Result<BodyDims> {
+    let own = capture.join("body.toml");
+    Ok(match body {
+        Some(b) => BodyDims::load(b)?,
+        None if own.is_file() => BodyDims::load(&own)?,
+        None => BodyDims::default(),
+    })
+}
+
+/// What the poses of a run depend on, as the checkpoint's fingerprint: a resumed run must have
+/// the same.
+fn fingerprint(capture_dir: &Path, opts: &TakeOptions, dims: &BodyDims) -> String {
+    let dir = capture_dir.canonicalize().unwrap_or_else(|_| capture_dir.to_path_buf());
+    format!(
+        "capture {}; frames {:?}; cameras {:?}; units {:?}; source {:?}; segment {:?}; offsets {:?}; pso {:?}; levels {}; body {:?}",
+        dir.display(),
+        opts.load.frames,
+        opts.load.cameras,
+        opts.load.units,
+        opts.load.source,
+        opts.load.segment,
+        opts.offsets,
+        opts.cfg,
+        opts.levels,
+        dims
+    )
+}
+
+/// Fails if the Vulkan validation layers reported anything during the run.
+pub fn check_validation(backend: &dyn Backend) -> Result<()> {
+    let n = backend.validation_messages();
+    match n.first() {
+        None => Ok(()),
+        Some(first) => Err(Error::Usage(format!("the Vulkan validation layers reported {} messages; the first: {first}", n.len()))),
+    }
+}
+
+/// Tracks the capture in `capture_dir` and writes its output set into `out`.
+pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &mut dyn Events) -> Result<TakeReport> {
+    if let Some(f) = opts.fps {
+        if !(f.is_finite() && f > 0.0) {
+            return Err(Error::Usage(format!("fps {f}: must be a positive number")));
+        }
+    }
+    opts.cfg.validate().map_err(Error::Usage)?;
+    if opts.resume && opts.force {
+        return Err(Error::Usage("--resume goes on with an interrupted run, --force starts again: give one".into()));
+    }
+    let interrupted = Checkpoint::exists(out);
+    if opts.resume && !interrupted {
+        return Err(Error::invalid(out, "no interrupted run to resume here (no checkpoint)"));
+    }
+    if interrupted && !opts.resume && !opts.force {
+        return Err(Error::invalid(out, "holds an interrupted run: pass --resume to go on with it, or --force to start again"));
+    }
+    if !opts.resume && !opts.force {
+        for name in output_names(opts.overlays) {
+            let p = out.join(name);
+            if p.exists() {
+                return Err(Error::invalid(&p, "already exists (pass --force to replace it)"));
+            }
+        }
+    }
+    // --out is checked (made, writable, not in use by another run) before any work.
+    let outdir = OutDir::open(out)?;
+    let t_load = Instant::now();
+    let dims = body_for(capture_dir, opts.body.as_deref())?;
+    let settings = fingerprint(capture_dir, opts, &dims);
+    let mut capture = Capture::load_with(capture_dir, &opts.load)?;
+    if let Some(found) = crate::offsets::resolve(&capture, &opts.offsets)? {
+        events.message(&crate::offsets::describe(&capture, &found));
+        capture = crate::offsets::apply(&capture, &found)?;
+    }
+    for w in crate::capture::calibration_warnings(&capture.cameras) {
+        events.message(&format!("warning: {}: {w}", capture_dir.join("calibration.toml").display()));
+    }
+    for w in crate::capture::silhouette_warnings(&capture) {
+        events.message(&format!("warning: {}: {w}", capture_dir.display()));
+    }
+    let load_s = t_load.elapsed().as_secs_f64();
+    let done = if opts.resume { Checkpoint::load(out, &settings, capture.num_frames())? } else { Vec::new() };
+    for (f, name) in done.iter().zip(&capture.frame_names) {
+        if &f.frame != name {
+            let what = format!("frame {} of the checkpoint is not the capture's {name}", f.frame);
+            return Err(Error::invalid(out.join(crate::checkpoint::FILE), what));
+        }
+    }
+    let resumed = done.len();
+
+    let t_track = Instant::now();
+    let model = BodyModel::new(dims, opts.levels);
+    let opened = crate::backend::open(opts.backend.choice, &opts.backend.context, &model, &capture.cameras, opts.cfg, opts.backend.batch)?;
+    events.message(&opened.why);
+    let mut backend = opened.backend;
+    // Made once tracking can start, so that a run that fails before leaves no checkpoint.
+    let mut checkpoint = Checkpoint::create(out, &settings, &done)?;
+    let mut tracker = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg: opts.cfg, levels: opts.levels };
+    events.start(capture.num_frames(), resumed);
+    let mut result = tracker.track_resumed(&capture, None, done, |d, t, r| {
+        checkpoint.append(r)?;
+        events.frame(d, t, r);
+        Ok(())
+    })?;
+    check_validation(backend.as_ref())?;
+    let track_s = t_track.elapsed().as_secs_f64();
+
+    let t_write = Instant::now();
+    if let Some(fps) = opts.fps {
+        result.fps = fps;
+    }
+    let staging = outdir.staging()?;
+    let json = serde_json::to_vec_pretty(&result).map_err(|e| Error::Usage(format!("poses.json: {e}")))?;
+    crate::error::write_atomic(&staging.join("poses.json"), &json)?;
+    crate::export::write_all(&result, &staging)?;
+    if opts.overlays {
+        write_overlays(&capture, &model, opts.cfg, &result, &staging.join("overlays"))?;
+    }
+    outdir.commit()?;
+    checkpoint.remove()?;
+    let write_s = t_write.elapsed().as_secs_f64();
+    Ok(TakeReport { result, resumed, load_s, track_s, write_s })
+}
+
+/// overlays/<camera>/<frame>.png for every tracked frame (the model rendered on the CPU), over the
+/// camera images where the capture has them.
+fn write_overlays(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &TrackResult, dir: &Path) -> Result<()> {
+    let cpu = CpuBackend::new(model.clone(), &capture.cameras, cfg);
+    for (f, fr) in r.frames.iter().enumerate() {
+        let masks = cpu.render(&fr.pose);
+        let joints: Vec<glam::Vec3> = fr.joints.iter().map(|j| glam::Vec3::from_array(*j)).collect();
+        for (v, (cam, obs)) in capture.cameras.iter().zip(&capture.silhouettes[f]).enumerate() {
+            let cdir = dir.join(&cam.name);
+            std::fs::create_dir_all(&cdir).map_err(|e| Error::io(&cdir, e))?;
+            let picture = match &capture.images {
+                Some(paths) => Some(crate::segment::load_rgb(&paths[f][v])?),
+                None => None,
+            };
+            let img = crate::overlay::overlay(cam, obs, &masks[v], &joints, picture.as_ref());
+            crate::error::write_atomic(&cdir.join(format!("{}.png", fr.frame)), &crate::overlay::png_bytes(&img))?;
+        }
+    }
+    Ok(())
+}
