@@ -36,6 +36,7 @@ pub use error::{Error, Result};
 
 /// The commit this library was built from (`git describe`), or `unknown`.
 pub const COMMIT: &str = env!("VK_POSETRACK_COMMIT");
+pub mod batch;
 pub mod bench;
 pub mod capture;
 pub mod checkpoint;

@@ -103,6 +103,17 @@ impl std::str::FromStr for Source {
     }
 }
 
+/// Parses a frame range `A..B` (end exclusive).
+pub fn parse_range(s: &str) -> Result<std::ops::Range<usize>, String> {
+    let (a, b) = s.split_once("..").ok_or_else(|| format!("`{s}`: expected a range like 0..10"))?;
+    let a: usize = a.trim().parse().map_err(|_| format!("`{s}`: bad start"))?;
+    let b: usize = b.trim().parse().map_err(|_| format!("`{s}`: bad end"))?;
+    if a >= b {
+        return Err(format!("`{s}`: empty range"));
+    }
+    Ok(a..b)
+}
+
 /// Units of the calibration's translations.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Units {

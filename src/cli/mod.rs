@@ -1,5 +1,6 @@
 //! Subcommands of the binary. Each one is a thin layer over the library.
 
+mod batch;
 mod bench;
 mod capture_args;
 mod demo;
@@ -17,7 +18,7 @@ use clap::{Parser, Subcommand};
 #[derive(Parser)]
 #[command(name = "vk-posetrack", version = concat!(env!("CARGO_PKG_VERSION"), " (", env!("VK_POSETRACK_COMMIT"), ")"), about = "Markerless multi-view human-body tracking by hierarchical PSO", long_about = None)]
 #[command(
-    after_help = "Examples:\n  vk-posetrack demo\n  vk-posetrack synth --motion builtin --out cap --images\n  vk-posetrack segment cap --out cap-masks\n  vk-posetrack track cap --out run-img --silhouettes images\n  vk-posetrack track cap --out run\n  vk-posetrack track cap --out run-cpu --backend cpu\n  vk-posetrack track cap --out run2 --cameras cam_01,cam_03,cam_05 --overlays\n  vk-posetrack eval run --capture cap\n  vk-posetrack export run --fps 30 --force\n  vk-posetrack fit-body cap --out cap/body.toml\n  vk-posetrack eval-suite ../shared/data/motions --form quick\n  vk-posetrack bench cap --particles 100\n  vk-posetrack devices"
+    after_help = "Examples:\n  vk-posetrack demo\n  vk-posetrack synth --motion builtin --out cap --images\n  vk-posetrack segment cap --out cap-masks\n  vk-posetrack track cap --out run-img --silhouettes images\n  vk-posetrack track cap --out run\n  vk-posetrack batch takes.toml --out runs --workers 2\n  vk-posetrack track cap --out run-cpu --backend cpu\n  vk-posetrack track cap --out run2 --cameras cam_01,cam_03,cam_05 --overlays\n  vk-posetrack eval run --capture cap\n  vk-posetrack export run --fps 30 --force\n  vk-posetrack fit-body cap --out cap/body.toml\n  vk-posetrack eval-suite ../shared/data/motions --form quick\n  vk-posetrack bench cap --particles 100\n  vk-posetrack devices"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -30,6 +31,9 @@ enum Command {
     Synth(synth::Args),
     /// Track a capture and write poses.json
     Track(track::Args),
+    /// Track the takes of a manifest, one folder each: several workers, shards for a scheduler;
+    /// finished takes are skipped, interrupted ones resumed
+    Batch(batch::Args),
     /// Error per joint and per frame of one or more runs against a capture's ground truth
     Eval(eval::Args),
     /// The accuracy suite: film every clip of a folder, track it, one table of errors per clip
@@ -52,6 +56,7 @@ pub fn run() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Synth(a) => synth::run(a),
         Command::Track(a) => track::run(a),
+        Command::Batch(a) => batch::run(a),
         Command::Eval(a) => eval::run(a),
         Command::EvalSuite(a) => eval_suite::run(a),
         Command::Demo(a) => demo::run(a),
@@ -70,13 +75,7 @@ pub fn run() -> anyhow::Result<()> {
 
 /// Parses a frame range `A..B` (end exclusive).
 pub fn parse_range(s: &str) -> Result<std::ops::Range<usize>, String> {
-    let (a, b) = s.split_once("..").ok_or_else(|| format!("`{s}`: expected a range like 0..10"))?;
-    let a: usize = a.trim().parse().map_err(|_| format!("`{s}`: bad start"))?;
-    let b: usize = b.trim().parse().map_err(|_| format!("`{s}`: bad end"))?;
-    if a >= b {
-        return Err(format!("`{s}`: empty range"));
-    }
-    Ok(a..b)
+    vk_posetrack::capture::parse_range(s)
 }
 
 /// A progress bar on stderr (hidden when stderr is not a terminal).

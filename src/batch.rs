@@ -1,0 +1,370 @@
+//! Many takes: a manifest of takes tracked into one folder each, by several workers (one per GPU,
+//! or several on the CPU backend) and in shards for a scheduler. Each take is one
+//! [`take::track_take`] call, so its outputs are a `track` run's; a take whose outputs are complete
+//! is skipped and an interrupted one resumes from its checkpoint, so a batch run again after a
+//! failure finishes the work without redoing any.
+//!
+//! The manifest is TOML, one `[[take]]` table per take:
+//!
+//! ```toml
+//! [[take]]
+//! name = "walk01"              # DIR/walk01/; a plain file name, unique in the manifest
+//! capture = "takes/walk01"     # relative to the manifest, or absolute
+//! frames = "0..100"            # and any of: cameras, units, body, fps, offsets, particles, seed
+//! ```
+
+use crate::backend::Choice;
+use crate::error::{Error, Result};
+use crate::take::{self, BackendSpec, Events, TakeOptions};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The most takes one manifest may list.
+pub const MAX_TAKES: usize = 100_000;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ManifestFile {
+    take: Vec<TakeEntry>,
+}
+
+/// One `[[take]]` table: its name, its capture and `track`'s options by their long names.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TakeEntry {
+    name: String,
+    capture: PathBuf,
+    cameras: Option<Vec<String>>,
+    units: Option<String>,
+    frames: Option<String>,
+    body: Option<PathBuf>,
+    fps: Option<f64>,
+    offsets: Option<String>,
+    particles: Option<usize>,
+    seed: Option<u32>,
+}
+
+/// A take as the batch runs it.
+#[derive(Debug, Clone)]
+pub struct Take {
+    pub name: String,
+    pub capture: PathBuf,
+    pub opts: TakeOptions,
+}
+
+/// Reads a manifest: every take's options are `base` (the command line's) with the take's own
+/// on top. Everything is checked before any work: unknown keys, names, duplicates, a capture
+/// that is not a folder, option values.
+pub fn load_manifest(path: &Path, base: &TakeOptions) -> Result<Vec<Take>> {
+    let text = crate::error::read_text(path)?;
+    let file: ManifestFile = toml::from_str(&text).map_err(|e| Error::invalid(path, e.to_string()))?;
+    let here = path.parent().unwrap_or(Path::new("."));
+    if file.take.is_empty() || file.take.len() > MAX_TAKES {
+        return Err(Error::invalid(path, format!("{} takes: a manifest lists 1 to {MAX_TAKES}", file.take.len())));
+    }
+    let mut seen = std::collections::HashSet::new();
+    let mut takes = Vec::with_capacity(file.take.len());
+    for e in file.take {
+        let bad = |what: String| Error::invalid(path, format!("take `{}`: {what}", e.name.escape_default()));
+        crate::camera::check_name(&e.name).map_err(|m| bad(m.replacen("camera name", "name", 1)))?;
+        if !seen.insert(e.name.clone()) {
+            return Err(bad("listed twice".into()));
+        }
+        let capture = here.join(&e.capture);
+        if !capture.is_dir() {
+            return Err(bad(format!("capture {}: not a folder", capture.display())));
+        }
+        let mut opts = base.clone();
+        if let Some(c) = &e.cameras {
+            opts.load.cameras = Some(c.clone());
+        }
+        if let Some(u) = &e.units {
+            opts.load.units = u.parse().map_err(bad)?;
+        }
+        if let Some(f) = &e.frames {
+            opts.load.frames = Some(crate::capture::parse_range(f).map_err(|m| bad(format!("frames {m}")))?);
+        }
+        if let Some(b) = &e.body {
+            opts.body = Some(here.join(b));
+        }
+        if let Some(f) = e.fps {
+            if !(f.is_finite() && f > 0.0 && f <= 1000.0) {
+                return Err(bad(format!("fps {f}: need more than 0, at most 1000")));
+            }
+            opts.fps = Some(f);
+        }
+        if let Some(o) = &e.offsets {
+            opts.offsets = o.parse().map_err(|m| bad(format!("offsets {m}")))?;
+        }
+        if let Some(p) = e.particles {
+            opts.cfg.particles = p;
+        }
+        if let Some(s) = e.seed {
+            opts.cfg.seed = s;
+        }
+        opts.cfg.validate().map_err(bad)?;
+        takes.push(Take { name: e.name, capture, opts });
+    }
+    Ok(takes)
+}
+
+/// One shard of a batch split for a scheduler: every `count`-th take from `index`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        let bad = || format!("`{s}`: write I/N, 0 <= I < N (for example 0/4)");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        Shard::new(index, count).ok_or_else(bad)
+    }
+}
+
+impl Shard {
+    pub fn new(index: usize, count: usize) -> Option<Shard> {
+        (count >= 1 && count <= MAX_TAKES && index < count).then_some(Shard { index, count })
+    }
+
+    /// The shard a scheduler's environment gives: Slurm's job array (`SLURM_ARRAY_TASK_ID` from
+    /// `SLURM_ARRAY_TASK_MIN`, `SLURM_ARRAY_TASK_COUNT` tasks), or a Kubernetes indexed job
+    /// (`JOB_COMPLETION_INDEX`, with `shards` given since Kubernetes does not say how many).
+    pub fn from_env(var: impl Fn(&str) -> Option<String>, shards: Option<usize>) -> Result<Option<Shard>> {
+        let num = |name: &str| -> Result<Option<usize>> {
+            match var(name) {
+                None => Ok(None),
+                Some(v) => v.trim().parse().map(Some).map_err(|_| Error::Usage(format!("{name}={v}: not a whole number"))),
+            }
+        };
+        if let (Some(id), Some(count)) = (num("SLURM_ARRAY_TASK_ID")?, num("SLURM_ARRAY_TASK_COUNT")?) {
+            let min = num("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+            let index =
+                id.checked_sub(min).ok_or_else(|| Error::Usage(format!("SLURM_ARRAY_TASK_ID {id} below SLURM_ARRAY_TASK_MIN {min}")))?;
+            return Shard::new(index, count).map(Some).ok_or_else(|| {
+                Error::Usage(format!(
+                    "Slurm array task {index} of {count}: need an array of consecutive ids (--array=0-{})",
+                    count.max(1) - 1
+                ))
+            });
+        }
+        match (num("JOB_COMPLETION_INDEX")?, shards) {
+            (Some(i), Some(n)) => {
+                Shard::new(i, n).map(Some).ok_or_else(|| Error::Usage(format!("JOB_COMPLETION_INDEX {i} with --shards {n}")))
+            }
+            (Some(_), None) => Err(Error::Usage("JOB_COMPLETION_INDEX is set: give --shards N (the job's completions)".into())),
+            _ => Ok(None),
+        }
+    }
+
+    fn has(&self, take: usize) -> bool {
+        take % self.count == self.index
+    }
+}
+
+/// How one take of the batch ended.
+#[derive(Debug, Clone, Serialize)]
+pub struct Outcome {
+    pub take: String,
+    /// `tracked`, `resumed`, `skipped` (its outputs were complete) or `failed`.
+    pub status: &'static str,
+    pub frames: usize,
+    pub seconds_per_frame: f64,
+    pub mean_fitness: f64,
+    /// Seconds loading the capture, tracking, writing the outputs.
+    pub load_s: f64,
+    pub track_s: f64,
+    pub write_s: f64,
+    pub error: Option<String>,
+}
+
+impl Outcome {
+    fn empty(take: &str, status: &'static str) -> Outcome {
+        Outcome {
+            take: take.into(),
+            status,
+            frames: 0,
+            seconds_per_frame: 0.0,
+            mean_fitness: 0.0,
+            load_s: 0.0,
+            track_s: 0.0,
+            write_s: 0.0,
+            error: None,
+        }
+    }
+}
+
+/// A take's messages, on stderr, prefixed with its name.
+struct Prefixed<'a>(&'a str);
+
+impl Events for Prefixed<'_> {
+    fn message(&mut self, line: &str) {
+        eprintln!("[{}] {line}", self.0);
+    }
+}
+
+/// Runs one take into `dir/<name>/`: skipped when complete, resumed when interrupted, else
+/// tracked afresh (over whatever an earlier failure left).
+pub fn run_take(take: &Take, dir: &Path, backend: &BackendSpec) -> Outcome {
+    let out = dir.join(&take.name);
+    if take::is_complete(&out) {
+        return Outcome::empty(&take.name, "skipped");
+    }
+    let resume = crate::checkpoint::Checkpoint::exists(&out);
+    let opts = TakeOptions { resume, force: !resume, backend: backend.clone(), ..take.opts.clone() };
+    match take::track_take(&take.capture, &out, &opts, &mut Prefixed(&take.name)) {
+        Ok(r) => {
+            let n = r.result.frames.len();
+            Outcome {
+                take: take.name.clone(),
+                status: if resume { "resumed" } else { "tracked" },
+                frames: n,
+                seconds_per_frame: (r.load_s + r.track_s + r.write_s) / n.max(1) as f64,
+                mean_fitness: r.result.frames.iter().map(|f| f.fitness).sum::<f64>() / n.max(1) as f64,
+                load_s: r.load_s,
+                track_s: r.track_s,
+                write_s: r.write_s,
+                ..Outcome::empty(&take.name, "tracked")
+            }
+        }
+        Err(e) => Outcome { error: Some(e.to_string()), ..Outcome::empty(&take.name, "failed") },
+    }
+}
+
+/// The workers of a batch: one backend each (`devices`: one per Vulkan device index; else
+/// `workers` copies of `base`).
+pub fn worker_backends(base: &BackendSpec, devices: Option<&[usize]>, workers: usize) -> Result<Vec<BackendSpec>> {
+    match devices {
+        Some(d) => {
+            if base.choice == Choice::Cpu {
+                return Err(Error::Usage("--devices picks Vulkan devices; the CPU backend takes --workers".into()));
+            }
+            if d.is_empty() {
+                return Err(Error::Usage("--devices: no usable Vulkan device".into()));
+            }
+            Ok(d.iter()
+                .map(|i| {
+                    let mut s = base.clone();
+                    s.choice = Choice::Vulkan;
+                    s.context.device = Some(i.to_string());
+                    s
+                })
+                .collect())
+        }
+        None if (1..=256).contains(&workers) => Ok(vec![base.clone(); workers]),
+        None => Err(Error::Usage(format!("--workers {workers}: need 1 to 256"))),
+    }
+}
+
+/// Runs the takes of `shard` (all without one) into `dir`, each worker taking the next take from
+/// a queue; `done` is told of each take as it ends. Returns the outcomes in manifest order. The
+/// outputs do not depend on the number of workers: a take's poses depend only on its own
+/// capture, settings and seed.
+pub fn run_batch(
+    takes: &[Take],
+    dir: &Path,
+    workers: &[BackendSpec],
+    shard: Option<Shard>,
+    done: &(dyn Fn(&Outcome) + Sync),
+) -> Result<Vec<Outcome>> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let queue: Mutex<std::collections::VecDeque<usize>> =
+        Mutex::new((0..takes.len()).filter(|&i| shard.map_or(true, |s| s.has(i))).collect());
+    let results: Mutex<Vec<(usize, Outcome)>> = Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for spec in workers {
+            s.spawn(|| loop {
+                let next = queue.lock().expect("no worker panics holding the queue").pop_front();
+                let Some(i) = next else { break };
+                let o = run_take(&takes[i], dir, spec);
+                done(&o);
+                results.lock().expect("no worker panics holding the results").push((i, o));
+            });
+        }
+    });
+    let mut r = results.into_inner().expect("the workers are done");
+    r.sort_by_key(|(i, _)| *i);
+    Ok(r.into_iter().map(|(_, o)| o).collect())
+}
+
+/// The summary's file in the batch folder: `batch.json`, or one per shard (two shards never write
+/// the same file).
+pub fn summary_path(dir: &Path, shard: Option<Shard>) -> PathBuf {
+    match shard {
+        Some(s) => dir.join(format!("batch-shard-{}-of-{}.json", s.index, s.count)),
+        None => dir.join("batch.json"),
+    }
+}
+
+/// The summary as a Markdown table.
+pub fn table(outcomes: &[Outcome]) -> String {
+    let mut s = String::from(
+        "| take | status | frames | s/frame | mean fitness | load s | track s | write s |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for o in outcomes {
+        s += &format!(
+            "| {} | {} | {} | {:.3} | {:.4} | {:.1} | {:.1} | {:.1} |\n",
+            o.take, o.status, o.frames, o.seconds_per_frame, o.mean_fitness, o.load_s, o.track_s, o.write_s
+        );
+        if let Some(e) = &o.error {
+            s += &format!("|   {} | error: {} | | | | | | |\n", o.take, e.replace('|', "/"));
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn env<'a>(vars: &'a [(&'a str, &'a str)]) -> impl Fn(&str) -> Option<String> + 'a {
+        move |k| vars.iter().find(|(n, _)| *n == k).map(|(_, v)| v.to_string())
+    }
+
+    #[test]
+    fn shards_from_the_flag_and_from_schedulers() {
+        assert_eq!("1/3".parse::<Shard>(), Ok(Shard { index: 1, count: 3 }));
+        for bad in ["3/3", "1", "a/2", "0/0"] {
+            assert!(bad.parse::<Shard>().is_err(), "{bad}");
+        }
+        let slurm = [("SLURM_ARRAY_TASK_ID", "5"), ("SLURM_ARRAY_TASK_MIN", "4"), ("SLURM_ARRAY_TASK_COUNT", "3")];
+        assert_eq!(Shard::from_env(env(&slurm), None).unwrap(), Some(Shard { index: 1, count: 3 }));
+        let k8s = [("JOB_COMPLETION_INDEX", "2")];
+        assert_eq!(Shard::from_env(env(&k8s), Some(4)).unwrap(), Some(Shard { index: 2, count: 4 }));
+        assert!(Shard::from_env(env(&k8s), None).is_err());
+        assert_eq!(Shard::from_env(env(&[]), None).unwrap(), None);
+        // Every take is in exactly one shard.
+        let shards: Vec<Shard> = (0..3).map(|i| Shard::new(i, 3).unwrap()).collect();
+        for t in 0..10 {
+            assert_eq!(shards.iter().filter(|s| s.has(t)).count(), 1);
+        }
+    }
+
+    #[test]
+    fn a_bad_manifest_is_refused_before_any_work() {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::create_dir(d.path().join("cap")).unwrap();
+        let m = d.path().join("takes.toml");
+        let check = |text: &str, needle: &str| {
+            std::fs::write(&m, text).unwrap();
+            let e = load_manifest(&m, &TakeOptions::default()).err().map(|e| e.to_string()).unwrap_or_default();
+            assert!(e.contains("takes.toml") && e.contains(needle), "`{needle}` not in: {e}");
+        };
+        check("[[take]]\nname = \"a\"\ncapture = \"cap\"\nparticle = 3\n", "unknown field `particle`");
+        check("[[take]]\nname = \"a\"\ncapture = \"nope\"\n", "not a folder");
+        check("[[take]]\nname = \"a\"\ncapture = \"cap\"\n[[take]]\nname = \"a\"\ncapture = \"cap\"\n", "listed twice");
+        check("[[take]]\nname = \"../x\"\ncapture = \"cap\"\n", "plain file name");
+        check("[[take]]\nname = \"a\"\ncapture = \"cap\"\nparticles = 1\n", "particles");
+        check("[[take]]\nname = \"a\"\ncapture = \"cap\"\nframes = \"5..2\"\n", "frames");
+        check("take = []\n", "0 takes");
+        std::fs::write(&m, "[[take]]\nname = \"a\"\ncapture = \"cap\"\nseed = 7\nframes = \"0..3\"\n").unwrap();
+        let base = TakeOptions { cfg: crate::pso::PsoConfig { particles: 20, ..Default::default() }, ..Default::default() };
+        let t = load_manifest(&m, &base).unwrap();
+        assert_eq!((t[0].opts.cfg.seed, t[0].opts.cfg.particles, t[0].opts.load.frames.clone()), (7, 20, Some(0..3)));
+        assert_eq!(t[0].capture, d.path().join("cap"));
+    }
+}

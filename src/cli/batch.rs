@@ -1,0 +1,76 @@
+use std::path::PathBuf;
+use vk_posetrack::batch::{self, Shard};
+use vk_posetrack::take::TakeOptions;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The manifest: TOML, one [[take]] table per take (name, capture, and track's options by
+    /// their long names: cameras, units, frames, body, fps, offsets, particles, seed)
+    pub manifest: PathBuf,
+    /// The batch folder: one folder per take (track's outputs) and the summary, batch.json
+    #[arg(long)]
+    pub out: PathBuf,
+    /// One worker per Vulkan device: all (every GPU) or indices as `devices` lists them (0,2)
+    #[arg(long)]
+    pub devices: Option<String>,
+    /// Workers sharing the machine (CPU backend, or one device)
+    #[arg(long, default_value_t = 1)]
+    pub workers: usize,
+    /// Only every N-th take from I (I/N); default: from SLURM_ARRAY_TASK_ID and
+    /// SLURM_ARRAY_TASK_COUNT, or JOB_COMPLETION_INDEX with --shards, where set
+    #[arg(long)]
+    pub shard: Option<Shard>,
+    /// Shards of a Kubernetes indexed job (its completions), with JOB_COMPLETION_INDEX
+    #[arg(long)]
+    pub shards: Option<usize>,
+    #[command(flatten)]
+    pub engine: super::track::EngineArgs,
+    #[command(flatten)]
+    pub pso: super::pso_args::PsoArgs,
+    #[command(flatten)]
+    pub capture_args: super::capture_args::CaptureArgs,
+    /// Also write each take's overlays
+    #[arg(long)]
+    pub overlays: bool,
+}
+
+/// The device indices `--devices` names: every usable GPU for `all`.
+fn device_list(s: &str) -> anyhow::Result<Vec<usize>> {
+    if s == "all" {
+        let d = vk_posetrack::vulkan::list_devices()?;
+        return Ok(d.iter().filter(|d| d.unsuitable.is_none() && d.kind != "CPU").map(|d| d.index).collect());
+    }
+    s.split(',').map(|i| i.trim().parse().map_err(|_| anyhow::anyhow!("--devices `{s}`: all, or indices such as 0,2"))).collect()
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let base = TakeOptions {
+        load: a.capture_args.options(None),
+        cfg: a.pso.config()?,
+        levels: a.pso.levels(),
+        overlays: a.overlays,
+        backend: a.engine.spec(super::track::BackendKind::Auto),
+        ..TakeOptions::default()
+    };
+    let takes = batch::load_manifest(&a.manifest, &base)?;
+    let shard = match a.shard {
+        Some(s) => Some(s),
+        None => Shard::from_env(|k| std::env::var(k).ok(), a.shards)?,
+    };
+    let devices = a.devices.as_deref().map(device_list).transpose()?;
+    let workers = batch::worker_backends(&base.backend, devices.as_deref(), a.workers)?;
+    if let Some(s) = shard {
+        eprintln!("shard {} of {}: every {}-th take from take {}", s.index, s.count, s.count, s.index);
+    }
+    let outcomes = batch::run_batch(&takes, &a.out, &workers, shard, &|o| match &o.error {
+        Some(e) => eprintln!("[{}] failed: {e}", o.take),
+        None => eprintln!("[{}] {}: {} frames", o.take, o.status, o.frames),
+    })?;
+    print!("{}", batch::table(&outcomes));
+    let summary = serde_json::json!({ "commit": vk_posetrack::COMMIT, "shard": shard, "takes": outcomes });
+    let path = batch::summary_path(&a.out, shard);
+    vk_posetrack::error::write_atomic(&path, &serde_json::to_vec_pretty(&summary)?)?;
+    let failed = outcomes.iter().filter(|o| o.error.is_some()).count();
+    anyhow::ensure!(failed == 0, "{failed} of {} takes failed (above; summary in {})", outcomes.len(), path.display());
+    Ok(())
+}
