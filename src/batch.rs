@@ -131,9 +131,11 @@ impl Shard {
         (count >= 1 && count <= MAX_TAKES && index < count).then_some(Shard { index, count })
     }
 
-    /// The shard a scheduler's environment gives: Slurm's job array (`SLURM_ARRAY_TASK_ID` from
-    /// `SLURM_ARRAY_TASK_MIN`, `SLURM_ARRAY_TASK_COUNT` tasks), or a Kubernetes indexed job
-    /// (`JOB_COMPLETION_INDEX`, with `shards` given since Kubernetes does not say how many).
+    /// The shard a scheduler's environment gives: Slurm's job array task `SLURM_ARRAY_TASK_ID` of
+    /// `shards` (default: the array's `SLURM_ARRAY_TASK_COUNT`, if it runs ids 0 to count - 1), or
+    /// task `JOB_COMPLETION_INDEX` of a Kubernetes indexed job of `shards` (which Kubernetes does
+    /// not tell). A task submitted again alone (`--array=1`) needs `shards`: its array is then
+    /// one task long.
     pub fn from_env(var: impl Fn(&str) -> Option<String>, shards: Option<usize>) -> Result<Option<Shard>> {
         let num = |name: &str| -> Result<Option<usize>> {
             match var(name) {
@@ -141,21 +143,26 @@ impl Shard {
                 Some(v) => v.trim().parse().map(Some).map_err(|_| Error::Usage(format!("{name}={v}: not a whole number"))),
             }
         };
-        if let (Some(id), Some(count)) = (num("SLURM_ARRAY_TASK_ID")?, num("SLURM_ARRAY_TASK_COUNT")?) {
-            let min = num("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
-            let index =
-                id.checked_sub(min).ok_or_else(|| Error::Usage(format!("SLURM_ARRAY_TASK_ID {id} below SLURM_ARRAY_TASK_MIN {min}")))?;
-            return Shard::new(index, count).map(Some).ok_or_else(|| {
-                Error::Usage(format!(
-                    "Slurm array task {index} of {count}: need an array of consecutive ids (--array=0-{})",
-                    count.max(1) - 1
-                ))
-            });
+        let task = |index: usize, count: usize, what: &str| {
+            Shard::new(index, count)
+                .map(Some)
+                .ok_or_else(|| Error::Usage(format!("{what} {index} of {count} shards: need 0 <= index < shards")))
+        };
+        if let Some(id) = num("SLURM_ARRAY_TASK_ID")? {
+            if let Some(n) = shards {
+                return task(id, n, "Slurm array task");
+            }
+            let (count, min, max) = (num("SLURM_ARRAY_TASK_COUNT")?, num("SLURM_ARRAY_TASK_MIN")?, num("SLURM_ARRAY_TASK_MAX")?);
+            return match (count, min, max) {
+                (Some(c), Some(0) | None, m) if m.map_or(true, |m| m + 1 == c) => task(id, c, "Slurm array task"),
+                _ => Err(Error::Usage(
+                    "this Slurm array does not run ids 0 to count - 1 (a task submitted again?): give --shards N, the whole array's size"
+                        .into(),
+                )),
+            };
         }
         match (num("JOB_COMPLETION_INDEX")?, shards) {
-            (Some(i), Some(n)) => {
-                Shard::new(i, n).map(Some).ok_or_else(|| Error::Usage(format!("JOB_COMPLETION_INDEX {i} with --shards {n}")))
-            }
+            (Some(i), Some(n)) => task(i, n, "JOB_COMPLETION_INDEX"),
             (Some(_), None) => Err(Error::Usage("JOB_COMPLETION_INDEX is set: give --shards N (the job's completions)".into())),
             _ => Ok(None),
         }
@@ -331,8 +338,14 @@ mod tests {
         for bad in ["3/3", "1", "a/2", "0/0"] {
             assert!(bad.parse::<Shard>().is_err(), "{bad}");
         }
-        let slurm = [("SLURM_ARRAY_TASK_ID", "5"), ("SLURM_ARRAY_TASK_MIN", "4"), ("SLURM_ARRAY_TASK_COUNT", "3")];
+        let slurm =
+            [("SLURM_ARRAY_TASK_ID", "1"), ("SLURM_ARRAY_TASK_MIN", "0"), ("SLURM_ARRAY_TASK_MAX", "2"), ("SLURM_ARRAY_TASK_COUNT", "3")];
         assert_eq!(Shard::from_env(env(&slurm), None).unwrap(), Some(Shard { index: 1, count: 3 }));
+        // Task 1 submitted again on its own: its array says 1 of 1, so --shards is needed.
+        let again =
+            [("SLURM_ARRAY_TASK_ID", "1"), ("SLURM_ARRAY_TASK_MIN", "1"), ("SLURM_ARRAY_TASK_MAX", "1"), ("SLURM_ARRAY_TASK_COUNT", "1")];
+        assert!(Shard::from_env(env(&again), None).err().unwrap().to_string().contains("--shards"));
+        assert_eq!(Shard::from_env(env(&again), Some(3)).unwrap(), Some(Shard { index: 1, count: 3 }));
         let k8s = [("JOB_COMPLETION_INDEX", "2")];
         assert_eq!(Shard::from_env(env(&k8s), Some(4)).unwrap(), Some(Shard { index: 2, count: 4 }));
         assert!(Shard::from_env(env(&k8s), None).is_err());

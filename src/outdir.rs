@@ -35,32 +35,61 @@ pub struct OutDir {
     finished: bool,
 }
 
+/// A lock from another machine (a shared file system) is taken to be stale once neither it nor
+/// the run's checkpoint has changed for this long: a run appends a frame well within it.
+pub const STALE_REMOTE_S: u64 = 600;
+
 /// Whether process `pid` still runs (Linux: /proc; elsewhere a lock is never taken to be stale).
 fn alive(pid: u32) -> bool {
     !Path::new("/proc/self").exists() || Path::new(&format!("/proc/{pid}")).exists()
 }
 
-/// Creates `lock` holding this process's id; a lock left by a process that no longer runs is
-/// taken over.
+/// This machine's name, as the lock records it.
+fn host() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname").map(|h| h.trim().to_string()).unwrap_or_default()
+}
+
+/// Seconds since `path` last changed (`None` if it does not exist).
+fn age_s(path: &Path) -> Option<u64> {
+    let m = std::fs::metadata(path).and_then(|m| m.modified()).ok()?;
+    Some(m.elapsed().map_or(0, |d| d.as_secs()))
+}
+
+/// Who holds a lock whose content is `text` ("PID HOST"), if that run still goes on.
+fn holder(text: &str, dir: &Path, lock: &Path) -> Option<String> {
+    let mut parts = text.split_whitespace();
+    let pid: u32 = parts.next()?.parse().ok()?;
+    let their = parts.next().unwrap_or("");
+    if their.is_empty() || their == host() {
+        return alive(pid).then(|| format!("process {pid}"));
+    }
+    // Another machine's process cannot be asked: a run that made no progress for a while is gone.
+    let quiet = [lock.to_path_buf(), dir.join(crate::checkpoint::FILE)].iter().filter_map(|p| age_s(p)).min().unwrap_or(u64::MAX);
+    (quiet < STALE_REMOTE_S).then(|| format!("process {pid} on {their}, active {quiet} s ago"))
+}
+
+/// Creates `lock` holding this process's id and machine; a lock left by a run that no longer
+/// goes on is taken over.
 fn take_lock(path: &Path, lock: &Path) -> Result<()> {
     use std::io::Write;
     for _ in 0..2 {
         match std::fs::OpenOptions::new().write(true).create_new(true).open(lock) {
             Ok(mut f) => {
-                return f.write_all(std::process::id().to_string().as_bytes()).map_err(|e| {
+                return f.write_all(format!("{} {}", std::process::id(), host()).as_bytes()).map_err(|e| {
                     let _ = std::fs::remove_file(lock);
                     Error::io(lock, e)
                 });
             }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                match std::fs::read_to_string(lock).ok().and_then(|s| s.trim().parse::<u32>().ok()) {
-                    Some(p) if alive(p) => {
+                let text = std::fs::read_to_string(lock).unwrap_or_default();
+                match holder(&text, path, lock) {
+                    Some(who) => {
                         return Err(Error::invalid(
                             path,
-                            format!("another run (process {p}) is writing here; wait for it, or choose another --out"),
+                            format!("another run ({who}) is writing here; wait for it, or choose another --out"),
                         ))
                     }
-                    _ => {
+                    None => {
                         eprintln!("warning: {}: a stale lock from a run that ended early; taking it over", lock.display());
                         let _ = std::fs::remove_file(lock);
                     }
@@ -197,6 +226,13 @@ mod tests {
         let b = OutDir::open(&out).unwrap();
         b.finish();
         assert!(out.is_dir() && !out.join(LOCK).exists());
+        // Another machine's lock: live while the run makes progress, stale after.
+        std::fs::write(out.join(LOCK), "1 some-other-host").unwrap();
+        let e = OutDir::open(&out).err().unwrap().to_string();
+        assert!(e.contains("on some-other-host"), "{e}");
+        let old = std::time::SystemTime::now() - std::time::Duration::from_secs(STALE_REMOTE_S + 60);
+        std::fs::File::options().write(true).open(out.join(LOCK)).unwrap().set_modified(old).unwrap();
+        OutDir::open(&out).unwrap().finish();
         // A file where the folder should be.
         let f = d.path().join("file");
         std::fs::write(&f, "x").unwrap();

@@ -16,11 +16,13 @@ pub struct Args {
     /// Workers sharing the machine (CPU backend, or one device)
     #[arg(long, default_value_t = 1)]
     pub workers: usize,
-    /// Only every N-th take from I (I/N); default: from SLURM_ARRAY_TASK_ID and
-    /// SLURM_ARRAY_TASK_COUNT, or JOB_COMPLETION_INDEX with --shards, where set
+    /// Only every N-th take from I (I/N); default: from SLURM_ARRAY_TASK_ID (of --shards, else
+    /// of the array's size) or JOB_COMPLETION_INDEX (of --shards), where set
     #[arg(long)]
     pub shard: Option<Shard>,
-    /// Shards of a Kubernetes indexed job (its completions), with JOB_COMPLETION_INDEX
+    /// How many shards the batch is split into, for a scheduler's task index: the Slurm array's
+    /// whole size (needed when a task is submitted again on its own), or a Kubernetes indexed
+    /// job's completions
     #[arg(long)]
     pub shards: Option<usize>,
     #[command(flatten)]
