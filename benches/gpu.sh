@@ -16,6 +16,7 @@
 #   quick       the accuracy suite's quick form (MOTIONS, default .dev/motions) at 10, 100 and
 #               300 particles
 #   full        the accuracy suite's full form: the defaults, the old defaults, both presets
+#   batch       takes per hour: benches/batch.sh on every GPU (--devices all)
 # Each part is cut off after its share of a 10-minute call (QUICK_S and FULL_S per suite variant),
 # so that what finished comes back; name fewer parts to give each more.
 # Output under $OUT.
@@ -81,6 +82,9 @@ for part in "${parts[@]}"; do
     ;;
   full)
     OUT=$out/full LIMIT_S=${FULL_S:-90} bash "$here/accuracy.sh" "$bin" "$motions" full default old-default realtime accurate
+    ;;
+  batch)
+    timeout 120 bash "$here/batch.sh" "$bin" /tmp/batch "devices:--devices all" 2>&1 | tee "$out/batch.txt"
     ;;
   *) echo "unknown part $part" >&2 ;;
   esac
