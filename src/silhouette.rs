@@ -125,6 +125,11 @@ impl Bitmask {
     /// Reads a PNG mask (any pixel format; a pixel is foreground if any channel but alpha is nonzero).
     pub fn load_png(path: &Path) -> Result<Bitmask> {
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        Self::from_png_bytes(&bytes, path)
+    }
+
+    /// [`Bitmask::load_png`] of a file's bytes; `path` names it in errors.
+    pub fn from_png_bytes(bytes: &[u8], path: &Path) -> Result<Bitmask> {
         if !bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
             return Err(Error::invalid(path, "not a PNG file"));
         }

@@ -78,8 +78,12 @@ impl TrackResult {
     /// Reads a poses.json and checks what eval and export rely on: at least one frame, a
     /// positive finite frame rate, finite poses and joints, one joint per name.
     pub fn load(path: &std::path::Path) -> Result<TrackResult> {
-        let r: TrackResult = serde_json::from_str(&crate::error::read_text(path)?)
-            .map_err(|e| crate::Error::invalid(path, format!("not a poses.json: {e}")))?;
+        Self::parse(&crate::error::read_text(path)?, path)
+    }
+
+    /// [`TrackResult::load`] of a file's text; `path` names it in errors.
+    pub fn parse(text: &str, path: &std::path::Path) -> Result<TrackResult> {
+        let r: TrackResult = serde_json::from_str(text).map_err(|e| crate::Error::invalid(path, format!("not a poses.json: {e}")))?;
         let bad = |what: String| Err(crate::Error::invalid(path, what));
         if r.frames.is_empty() {
             return bad("no frames".into());

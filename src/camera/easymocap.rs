@@ -93,10 +93,19 @@ pub fn parse_opencv_yaml(text: &str, path: &Path) -> Result<OpenCvYaml> {
 }
 
 /// Loads `intri.yml` and `extri.yml` from `dir`; `size_of(name)` gives each camera's image size.
-pub fn load(dir: &Path, mut size_of: impl FnMut(&str) -> Result<(u32, u32)>) -> Result<Vec<Camera>> {
+pub fn load(dir: &Path, size_of: impl FnMut(&str) -> Result<(u32, u32)>) -> Result<Vec<Camera>> {
     let (ip, ep) = (dir.join("intri.yml"), dir.join("extri.yml"));
-    let intri = parse_opencv_yaml(&read_text(&ip)?, &ip)?;
-    let extri = parse_opencv_yaml(&read_text(&ep)?, &ep)?;
+    from_texts((&read_text(&ip)?, &ip), (&read_text(&ep)?, &ep), size_of)
+}
+
+/// [`load`] of the two files' texts, each with the path that names it in errors.
+pub fn from_texts(
+    (intri_text, ip): (&str, &Path),
+    (extri_text, ep): (&str, &Path),
+    mut size_of: impl FnMut(&str) -> Result<(u32, u32)>,
+) -> Result<Vec<Camera>> {
+    let intri = parse_opencv_yaml(intri_text, ip)?;
+    let extri = parse_opencv_yaml(extri_text, ep)?;
     if intri.names.is_empty() {
         return Err(Error::invalid(&ip, "no camera `names`"));
     }
