@@ -164,6 +164,7 @@ mod tests {
             fps: 25.0,
             body: None,
             offsets: None,
+            world: crate::track::World::default(),
         }
     }
 

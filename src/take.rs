@@ -52,6 +52,8 @@ pub struct TakeOptions {
     /// Go on from an interrupted run's checkpoint.
     pub resume: bool,
     pub backend: BackendSpec,
+    /// The TRC's marker names and order.
+    pub markers: crate::export::MarkerSet,
 }
 
 impl Default for TakeOptions {
@@ -67,6 +69,7 @@ impl Default for TakeOptions {
             force: false,
             resume: false,
             backend: BackendSpec::default(),
+            markers: Default::default(),
         }
     }
 }
@@ -228,7 +231,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     let staging = outdir.staging()?;
     let json = serde_json::to_vec_pretty(&result).map_err(|e| Error::Usage(format!("poses.json: {e}")))?;
     crate::error::write_atomic(&staging.join("poses.json"), &json)?;
-    crate::export::write_all(&result, &staging)?;
+    crate::export::write_all(&result, &staging, opts.markers)?;
     if opts.overlays {
         write_overlays(&capture, &model, opts.cfg, &result, &staging.join("overlays"))?;
     }

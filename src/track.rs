@@ -68,6 +68,24 @@ pub struct TrackResult {
     /// (`crate::offsets`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub offsets: Option<Vec<crate::offsets::CameraOffset>>,
+    /// The units and the up axis of the root positions and joints: the tracker's world (metres,
+    /// Z up, X forward, Y left).
+    #[serde(default)]
+    pub world: World,
+}
+
+/// How a file's coordinates are to be read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct World {
+    pub units: String,
+    pub up: String,
+    pub forward: String,
+}
+
+impl Default for World {
+    fn default() -> Self {
+        World { units: "m".into(), up: "+Z".into(), forward: "+X".into() }
+    }
 }
 
 fn default_fps() -> f64 {
@@ -414,6 +432,7 @@ impl Tracker<'_> {
             fps: capture.ground_truth.as_ref().map(|g| g.fps).or(capture.fps).unwrap_or_else(default_fps),
             body: Some(self.skeleton.dims),
             offsets: capture.offsets.clone(),
+            world: World::default(),
         })
     }
 }

@@ -68,6 +68,22 @@ fn bvh_csv_and_trc_round_trip() {
         }
     }
 
+    // The DOF angles as OpenSim's .mot: its header, then time and the 32 values (degrees, metres).
+    let mot = std::fs::read_to_string(out.join("angles.mot")).unwrap();
+    let lines: Vec<&str> = mot.lines().collect();
+    assert_eq!(&lines[..6], ["angles.mot", "version=1", &format!("nRows={n}"), "nColumns=33", "inDegrees=yes", "endheader"]);
+    assert!(lines[6].starts_with("time\troot_x\troot_y\troot_z\ttorso_alpha"));
+    for (k, fr) in r.frames.iter().enumerate() {
+        let v = numbers(lines[7 + k], '\t');
+        assert!((v[0] - k as f64 / 30.0).abs() < 1e-6);
+        assert!((v[1] - fr.pose[0] as f64).abs() < 1e-5 && (v[4] - (fr.pose[3] as f64).to_degrees()).abs() < 1e-4);
+    }
+    // joints.json says every file's units and axes; poses.json its world.
+    let desc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("joints.json")).unwrap()).unwrap();
+    assert_eq!((desc["joints.csv"]["units"].as_str(), desc["joints.csv"]["up"].as_str()), (Some("m"), Some("+Z")));
+    assert_eq!((desc["joints.trc"]["up"].as_str(), desc["motion.bvh"]["units"].as_str()), (Some("+Y"), Some("cm")));
+    assert_eq!((r.world.units.as_str(), r.world.up.as_str()), ("m", "+Z"));
+
     // export rewrites them from poses.json, refusing to replace without --force.
     let o = run(&["export", out.to_str().unwrap()]);
     assert_clean_failure(&o, &["motion.bvh", "already exists"]);
@@ -75,6 +91,42 @@ fn bvh_csv_and_trc_round_trip() {
     let o = run(&["export", out.to_str().unwrap(), "--force"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(std::fs::read_to_string(out.join("motion.bvh")).unwrap(), before);
+
+    // Pose2Sim's HALPE_26 markers: its names in its order, the mid-hip between our hips, the
+    // markers we cannot give (feet, nose) left out and named in joints.json.
+    let o = run(&["export", out.to_str().unwrap(), "--force", "--markers", "halpe26"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let trc = std::fs::read_to_string(out.join("joints.trc")).unwrap();
+    let lines: Vec<&str> = trc.lines().collect();
+    let names: Vec<&str> = lines[3].split('\t').skip(2).filter(|s| !s.is_empty()).collect();
+    let want = [
+        "Hip",
+        "RHip",
+        "RKnee",
+        "RAnkle",
+        "LHip",
+        "LKnee",
+        "LAnkle",
+        "Neck",
+        "Head",
+        "RShoulder",
+        "RElbow",
+        "RWrist",
+        "LShoulder",
+        "LElbow",
+        "LWrist",
+    ];
+    assert_eq!(names, want);
+    let v = numbers(lines[6], '\t');
+    let j = |name: &str| y_up(glam::Vec3::from_array(r.frames[0].joints[r.joint_names.iter().position(|n| n == name).unwrap()]));
+    let mid = (j("l_hip") + j("r_hip")) / 2.0;
+    for a in 0..3 {
+        assert!((v[2 + a] - mid[a] as f64).abs() < 1e-5, "Hip is the hips' midpoint");
+        assert!((v[2 + 3 * 8 + a] - j("head_top")[a] as f64).abs() < 1e-5, "Head is the top of the head");
+    }
+    let desc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("joints.json")).unwrap()).unwrap();
+    assert_eq!(desc["joints.trc"]["marker_set"], "halpe26");
+    assert!(desc["joints.trc"]["not_given"].as_array().unwrap().iter().any(|m| m == "LHeel"));
 
     // A poses.json that parses but holds what eval and export cannot use is refused, by name.
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("poses.json")).unwrap()).unwrap();

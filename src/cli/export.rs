@@ -8,7 +8,11 @@ pub struct Args {
     /// Frame rate of the BVH and TRC (default: the one poses.json records)
     #[arg(long)]
     pub fps: Option<f64>,
-    /// Replace existing motion.bvh, joints.csv and joints.trc
+    /// Marker names and order of joints.trc: native (our joints), halpe26 or body25 (Pose2Sim's
+    /// OpenSim models)
+    #[arg(long, default_value = "native")]
+    pub markers: vk_posetrack::export::MarkerSet,
+    /// Replace existing exports (motion.bvh, joints.csv, joints.trc, angles.mot, joints.json)
     #[arg(long)]
     pub force: bool,
 }
@@ -31,7 +35,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let p = dir.join(name);
         anyhow::ensure!(a.force || !p.exists(), "{}: already exists (pass --force to replace it)", p.display());
     }
-    vk_posetrack::export::write_all(&r, &dir)?;
+    vk_posetrack::export::write_all(&r, &dir, a.markers)?;
     println!("wrote {} frames at {} fps to {}: {}", r.frames.len(), r.fps, dir.display(), vk_posetrack::export::FILES.join(", "));
     Ok(())
 }

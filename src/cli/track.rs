@@ -101,6 +101,10 @@ pub struct Args {
     /// an interrupted run there again
     #[arg(long)]
     pub force: bool,
+    /// Marker names and order of joints.trc: native (our joints), halpe26 or body25 (Pose2Sim's
+    /// OpenSim models)
+    #[arg(long, default_value = "native")]
+    pub markers: vk_posetrack::export::MarkerSet,
     /// Go on with the interrupted run in --out from its last finished frame (same capture and
     /// settings); the poses are those of an uninterrupted run
     #[arg(long)]
@@ -190,6 +194,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         body: a.body.clone(),
         force: a.force,
         resume: a.resume,
+        markers: a.markers,
         overlays: a.overlays,
         offsets: a.offsets.clone().unwrap_or_default(),
         ..TakeOptions::default()

@@ -1,10 +1,15 @@
 //! Tracked motion in the formats other tools read: BVH (Blender, MotionBuilder), CSV of the 3-D
-//! joints, and TRC (OpenSim). BVH and TRC are Y up, as those tools expect; the CSV keeps the
-//! tracker's own frame (Z up, metres).
+//! joints, TRC (OpenSim, Pose2Sim) under a chosen marker set, and the DOF angles as OpenSim's
+//! `.mot`. BVH and TRC are Y up, as those tools expect; the CSV and the `.mot` keep the tracker's
+//! own frame (Z up, metres). `joints.json` says so for every file: units, axes, markers.
 
 pub mod bvh;
 pub mod csv;
+pub mod markers;
+pub mod mot;
 pub mod trc;
+
+pub use markers::MarkerSet;
 
 use glam::{Mat3, Vec3};
 
@@ -18,15 +23,35 @@ pub fn y_up(p: Vec3) -> Vec3 {
 }
 
 /// The files `track` and `export` write beside `poses.json`.
-pub const FILES: [&str; 3] = ["motion.bvh", "joints.csv", "joints.trc"];
+pub const FILES: [&str; 5] = ["motion.bvh", "joints.csv", "joints.trc", "angles.mot", "joints.json"];
 
-/// Writes the three exports of `r` into `dir` (each through a temporary file and a rename).
-pub fn write_all(r: &crate::track::TrackResult, dir: &std::path::Path) -> crate::Result<()> {
+/// Writes the exports of `r` into `dir` (each through a temporary file and a rename), the TRC
+/// with the markers of `set`.
+pub fn write_all(r: &crate::track::TrackResult, dir: &std::path::Path, set: MarkerSet) -> crate::Result<()> {
     let dims = r.body.unwrap_or_default();
     let skel = crate::body::Skeleton::new(dims);
     let poses: Vec<_> = r.frames.iter().map(|f| f.pose).collect();
     let write = |name: &str, text: String| crate::error::write_atomic(&dir.join(name), text.as_bytes());
     write(FILES[0], bvh::to_bvh(&skel, &poses, r.fps))?;
     write(FILES[1], csv::to_csv(r, r.fps))?;
-    write(FILES[2], trc::to_trc(r, r.fps, FILES[2]))
+    write(FILES[2], trc::to_trc(r, r.fps, FILES[2], set))?;
+    write(FILES[3], mot::to_mot(r, r.fps, FILES[3]))?;
+    write(FILES[4], describe(r, set))
+}
+
+/// `joints.json`: the units and axes of every export, the joints that are one point, the TRC's
+/// markers and the ones its set has that the tracker cannot give.
+pub fn describe(r: &crate::track::TrackResult, set: MarkerSet) -> String {
+    let markers: Vec<&str> = set.markers().iter().map(|(n, _)| *n).collect();
+    let v = serde_json::json!({
+        "fps": r.fps,
+        "frames": r.frames.len(),
+        "world": { "units": "m", "up": "+Z", "forward": "+X", "left": "+Y", "note": "the tracker's world: poses.json, joints.csv, angles.mot" },
+        "joints.csv": { "units": "m", "up": "+Z", "columns": "frame, time_s, then <joint>_x, <joint>_y, <joint>_z per joint", "joints": r.joint_names },
+        "same_point": [["torso", "root"]],
+        "joints.trc": { "units": "m", "up": "+Y", "axes": "X = world Y (left), Y = world Z (up), Z = world X (forward)", "marker_set": set.name(), "markers": markers, "not_given": set.missing() },
+        "motion.bvh": { "units": "cm", "up": "+Y", "rotations": "ZXY Euler angles in degrees" },
+        "angles.mot": { "rotations": "degrees", "translations": "m (root_x, root_y, root_z, the world's axes)", "columns": "time, then the 32 DOFs of poses.json's dof_names" },
+    });
+    serde_json::to_string_pretty(&v).expect("a JSON value serialises")
 }

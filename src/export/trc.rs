@@ -1,17 +1,19 @@
-//! TRC (OpenSim's marker file) of the tracked joints: each joint a marker, metres, Y up.
+//! TRC (OpenSim's marker file) of the tracked joints: the markers of a [`MarkerSet`], metres, Y up.
 
+use super::markers::{position, MarkerSet};
 use super::y_up;
 use crate::track::TrackResult;
 use std::fmt::Write;
 
-pub fn to_trc(r: &TrackResult, fps: f64, file_name: &str) -> String {
+pub fn to_trc(r: &TrackResult, fps: f64, file_name: &str, set: MarkerSet) -> String {
+    let markers = set.markers();
     let n = r.frames.len();
-    let m = r.joint_names.len();
+    let m = markers.len();
     let mut s = format!("PathFileType\t4\t(X/Y/Z)\t{file_name}\n");
     s += "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
     let _ = writeln!(s, "{fps:.2}\t{fps:.2}\t{n}\t{m}\tm\t{fps:.2}\t1\t{n}");
     s += "Frame#\tTime";
-    for name in &r.joint_names {
+    for (name, _) in &markers {
         let _ = write!(s, "\t{name}\t\t");
     }
     s += "\n\t";
@@ -21,8 +23,8 @@ pub fn to_trc(r: &TrackResult, fps: f64, file_name: &str) -> String {
     s += "\n\n";
     for (i, f) in r.frames.iter().enumerate() {
         let _ = write!(s, "{}\t{:.6}", i + 1, i as f64 / fps);
-        for j in &f.joints {
-            let p = y_up(glam::Vec3::from_array(*j));
+        for (_, src) in &markers {
+            let p = y_up(position(*src, &f.joints));
             let _ = write!(s, "\t{:.6}\t{:.6}\t{:.6}", p.x, p.y, p.z);
         }
         s.push('\n');

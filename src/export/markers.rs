@@ -1,0 +1,140 @@
+//! Marker sets: the TRC's markers under the names and in the order of a keypoint set that
+//! Pose2Sim's OpenSim models use, so that its scaling and inverse kinematics find them.
+//!
+//! Orders are those Pose2Sim writes its TRC in (the pre-order of its skeleton trees, `skeletons.py`
+//! of perfanalytics/pose2sim). A marker is one of our joints, or the midpoint of two where the
+//! keypoint is defined as one (the mid-hip). Keypoints of the face and the feet have no joint in
+//! our skeleton, and none is made up: those markers are left out and [`MarkerSet::missing`] names
+//! them.
+
+use crate::body::skeleton::JOINT_NAMES;
+
+/// Where a marker's position comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    Joint(usize),
+    /// The midpoint of two joints.
+    Mid(usize, usize),
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum MarkerSet {
+    /// The tracker's own 21 joints under their own names.
+    #[default]
+    Native,
+    /// AlphaPose's HALPE_26, Pose2Sim's default (`Model_Pose2Sim_Halpe26.osim`).
+    Halpe26,
+    /// OpenPose's BODY_25.
+    Body25,
+}
+
+// Our joints by index (body::skeleton::JOINT_NAMES).
+const NECK: usize = 2;
+const HEAD_TOP: usize = 4;
+const L: [usize; 6] = [6, 7, 8, 14, 15, 16]; // shoulder, elbow, wrist, hip, knee, ankle
+const R: [usize; 6] = [10, 11, 12, 18, 19, 20];
+
+impl MarkerSet {
+    pub const ALL: [MarkerSet; 3] = [MarkerSet::Native, MarkerSet::Halpe26, MarkerSet::Body25];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            MarkerSet::Native => "native",
+            MarkerSet::Halpe26 => "halpe26",
+            MarkerSet::Body25 => "body25",
+        }
+    }
+
+    /// The markers written, in the set's order, with where each comes from.
+    pub fn markers(self) -> Vec<(&'static str, Source)> {
+        use Source::{Joint, Mid};
+        let legs_arms = |hip: (&'static str, Source)| {
+            vec![
+                hip,
+                ("RHip", Joint(R[3])),
+                ("RKnee", Joint(R[4])),
+                ("RAnkle", Joint(R[5])),
+                ("LHip", Joint(L[3])),
+                ("LKnee", Joint(L[4])),
+                ("LAnkle", Joint(L[5])),
+            ]
+        };
+        let arms = [
+            ("RShoulder", Joint(R[0])),
+            ("RElbow", Joint(R[1])),
+            ("RWrist", Joint(R[2])),
+            ("LShoulder", Joint(L[0])),
+            ("LElbow", Joint(L[1])),
+            ("LWrist", Joint(L[2])),
+        ];
+        match self {
+            MarkerSet::Native => JOINT_NAMES.iter().enumerate().map(|(j, n)| (*n, Joint(j))).collect(),
+            MarkerSet::Halpe26 => {
+                let mut v = legs_arms(("Hip", Mid(L[3], R[3])));
+                // HALPE's Head is the top of the head.
+                v.extend([("Neck", Joint(NECK)), ("Head", Joint(HEAD_TOP))]);
+                v.extend(arms);
+                v
+            }
+            MarkerSet::Body25 => {
+                let mut v = legs_arms(("CHip", Mid(L[3], R[3])));
+                v.push(("Neck", Joint(NECK)));
+                v.extend(arms);
+                v
+            }
+        }
+    }
+
+    /// The set's markers that the tracker cannot give: no face, no feet in its skeleton.
+    pub fn missing(self) -> &'static [&'static str] {
+        const FEET: [&str; 6] = ["RBigToe", "RSmallToe", "RHeel", "LBigToe", "LSmallToe", "LHeel"];
+        match self {
+            MarkerSet::Native => &[],
+            MarkerSet::Halpe26 | MarkerSet::Body25 => &[FEET[0], FEET[1], FEET[2], FEET[3], FEET[4], FEET[5], "Nose"],
+        }
+    }
+}
+
+impl std::str::FromStr for MarkerSet {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        MarkerSet::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| format!("unknown marker set `{s}` (choose native, halpe26 or body25)"))
+    }
+}
+
+/// A marker's position in a frame's joints (metres, the tracker's world).
+pub fn position(src: Source, joints: &[[f32; 3]]) -> glam::Vec3 {
+    match src {
+        Source::Joint(j) => glam::Vec3::from_array(joints[j]),
+        Source::Mid(a, b) => (glam::Vec3::from_array(joints[a]) + glam::Vec3::from_array(joints[b])) / 2.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_sets_name_their_joints_and_none_twice() {
+        assert_eq!((JOINT_NAMES[NECK], JOINT_NAMES[HEAD_TOP]), ("neck", "head_top"));
+        let names = ["shoulder", "elbow", "wrist", "hip", "knee", "ankle"];
+        for k in 0..6 {
+            assert_eq!((JOINT_NAMES[L[k]], JOINT_NAMES[R[k]]), (&*format!("l_{}", names[k]), &*format!("r_{}", names[k])));
+        }
+        for set in MarkerSet::ALL {
+            let m = set.markers();
+            let mut n: Vec<&str> = m.iter().map(|(n, _)| *n).chain(set.missing().iter().copied()).collect();
+            let count = n.len();
+            n.sort();
+            n.dedup();
+            assert_eq!(n.len(), count, "{set:?}: a marker named twice");
+        }
+        // HALPE_26 as Pose2Sim writes it: 22 markers, of which 7 (feet, nose) we cannot give.
+        assert_eq!(MarkerSet::Halpe26.markers().len() + MarkerSet::Halpe26.missing().len(), 22);
+        assert_eq!(MarkerSet::Body25.markers().len() + MarkerSet::Body25.missing().len(), 21);
+        assert_eq!("halpe26".parse::<MarkerSet>(), Ok(MarkerSet::Halpe26));
+    }
+}
