@@ -124,6 +124,22 @@ fn bvh_csv_and_trc_round_trip() {
         assert!((v[2 + a] - mid[a] as f64).abs() < 1e-5, "Hip is the hips' midpoint");
         assert!((v[2 + 3 * 8 + a] - j("head_top")[a] as f64).abs() < 1e-5, "Head is the top of the head");
     }
+    // The C3D reads back (through c3dio) with the same markers, rate, units and values.
+    let c3d = c3dio::C3d::load_path(out.join("joints.c3d")).unwrap();
+    assert_eq!(c3d.points.labels.iter().map(|l| l.trim()).collect::<Vec<_>>(), want);
+    assert!((c3d.points.frame_rate - 30.0).abs() < 1e-4, "{}", c3d.points.frame_rate);
+    assert_eq!(c3d.points.units[0], 'm');
+    assert_eq!(c3d.points.rows(), n);
+    for a in 0..3 {
+        assert!(
+            (c3d.points[(0, 0)].point[a] - mid[a]).abs() < 1e-5,
+            "C3D Hip: {:?} vs {mid} (scale {}, {:?})",
+            c3d.points[(0, 0)].point,
+            c3d.points.scale_factor,
+            c3d.points[(1, 0)].point
+        );
+        assert!((c3d.points[(0, 8)].point[a] as f64 - v[2 + 3 * 8 + a]).abs() < 1e-5, "C3D Head as the TRC's");
+    }
     let desc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("joints.json")).unwrap()).unwrap();
     assert_eq!(desc["joints.trc"]["marker_set"], "halpe26");
     assert!(desc["joints.trc"]["not_given"].as_array().unwrap().iter().any(|m| m == "LHeel"));

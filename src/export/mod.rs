@@ -4,6 +4,7 @@
 //! own frame (Z up, metres). `joints.json` says so for every file: units, axes, markers.
 
 pub mod bvh;
+pub mod c3d;
 pub mod csv;
 pub mod markers;
 pub mod mot;
@@ -23,7 +24,7 @@ pub fn y_up(p: Vec3) -> Vec3 {
 }
 
 /// The files `track` and `export` write beside `poses.json`.
-pub const FILES: [&str; 5] = ["motion.bvh", "joints.csv", "joints.trc", "angles.mot", "joints.json"];
+pub const FILES: [&str; 6] = ["motion.bvh", "joints.csv", "joints.trc", "joints.c3d", "angles.mot", "joints.json"];
 
 /// Writes the exports of `r` into `dir` (each through a temporary file and a rename), the TRC
 /// with the markers of `set`.
@@ -35,8 +36,9 @@ pub fn write_all(r: &crate::track::TrackResult, dir: &std::path::Path, set: Mark
     write(FILES[0], bvh::to_bvh(&skel, &poses, r.fps))?;
     write(FILES[1], csv::to_csv(r, r.fps))?;
     write(FILES[2], trc::to_trc(r, r.fps, FILES[2], set))?;
-    write(FILES[3], mot::to_mot(r, r.fps, FILES[3]))?;
-    write(FILES[4], describe(r, set))
+    c3d::write_c3d(r, r.fps, set, &dir.join(FILES[3]))?;
+    write(FILES[4], mot::to_mot(r, r.fps, FILES[4]))?;
+    write(FILES[5], describe(r, set))
 }
 
 /// `joints.json`: the units and axes of every export, the joints that are one point, the TRC's
@@ -50,6 +52,7 @@ pub fn describe(r: &crate::track::TrackResult, set: MarkerSet) -> String {
         "joints.csv": { "units": "m", "up": "+Z", "columns": "frame, time_s, then <joint>_x, <joint>_y, <joint>_z per joint", "joints": r.joint_names },
         "same_point": [["torso", "root"]],
         "joints.trc": { "units": "m", "up": "+Y", "axes": "X = world Y (left), Y = world Z (up), Z = world X (forward)", "marker_set": set.name(), "markers": markers, "not_given": set.missing() },
+        "joints.c3d": { "units": "m", "up": "+Y", "axes": "as joints.trc", "markers": "as joints.trc" },
         "motion.bvh": { "units": "cm", "up": "+Y", "rotations": "ZXY Euler angles in degrees" },
         "angles.mot": { "rotations": "degrees", "translations": "m (root_x, root_y, root_z, the world's axes)", "columns": "time, then the 32 DOFs of poses.json's dof_names" },
     });
