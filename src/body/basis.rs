@@ -8,7 +8,7 @@
 //! search can give the root (which has no rotation DOFs of its own) a fixed orientation, the
 //! *basis*, and read the trunk's angles as a turn from it: with the basis at the last frame's
 //! trunk the search starts at angles (0, 0, 0), far from every singular direction and bound. The
-//! result is turned back into absolute angles ([`absolute`]) for everything outside the search.
+//! result is turned back into absolute angles ([`Basis::absolute`]) for everything outside the search.
 
 use super::skeleton::{dof_frame, euler, euler_angles, Pose};
 use glam::Mat3;
