@@ -222,6 +222,9 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
         Ok(())
     })?;
     check_validation(backend.as_ref())?;
+    for w in unexplained_views(&capture, &model, opts.cfg, &result) {
+        events.message(&format!("warning: {}: {w}", capture_dir.display()));
+    }
     let track_s = t_track.elapsed().as_secs_f64();
 
     let t_write = Instant::now();
@@ -239,6 +242,55 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     checkpoint.remove()?;
     let write_s = t_write.elapsed().as_secs_f64();
     Ok(TakeReport { result, resumed, load_s, track_s, write_s })
+}
+
+/// Frames the view check renders (spread over the take): a bound on its cost for long takes.
+const VIEW_CHECK_FRAMES: usize = 50;
+
+/// Cameras whose silhouettes the tracked model never overlaps: a view the fit could not use
+/// (its calibration is wrong, or it is another camera's), which the fitness alone does not tell
+/// as long as the other views fit. Checked on up to [`VIEW_CHECK_FRAMES`] fitted frames, the model
+/// rendered on the CPU.
+pub fn unexplained_views(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &TrackResult) -> Vec<String> {
+    let fitted: Vec<usize> = (0..r.frames.len()).filter(|&f| !r.frames[f].carried).collect();
+    if fitted.is_empty() {
+        return Vec::new();
+    }
+    let step = fitted.len().div_ceil(VIEW_CHECK_FRAMES);
+    let sample: Vec<usize> = fitted.iter().copied().step_by(step).collect();
+    let cpu = CpuBackend::new(model.clone(), &capture.cameras, cfg);
+    let mut overlap = vec![0u64; capture.cameras.len()];
+    let mut seen = vec![0usize; capture.cameras.len()];
+    for &f in &sample {
+        for (v, m) in cpu.render(&r.frames[f].pose).iter().enumerate() {
+            let obs = &capture.silhouettes[f][v];
+            if obs.count() > 0 {
+                seen[v] += 1;
+                overlap[v] += m.and_count(obs);
+            }
+        }
+    }
+    let lost: Vec<usize> = (0..capture.cameras.len()).filter(|&v| seen[v] > 0 && overlap[v] == 0).collect();
+    if lost.len() == seen.iter().filter(|&&n| n > 0).count() {
+        return vec![format!(
+            "the tracked model overlaps no camera's silhouette ({} frames checked): the tracker never found the subject \
+             (check the calibration's units and the silhouettes)",
+            sample.len()
+        )];
+    }
+    capture
+        .cameras
+        .iter()
+        .enumerate()
+        .filter(|&(v, _)| lost.contains(&v))
+        .map(|(v, c)| {
+            format!(
+                "camera `{}`: the tracked model never overlaps its silhouette ({} frames checked); its calibration looks wrong \
+                 (leave it out with --cameras, or check it)",
+                c.name, seen[v]
+            )
+        })
+        .collect()
 }
 
 /// overlays/<camera>/<frame>.png for every tracked frame (the model rendered on the CPU), over the

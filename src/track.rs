@@ -139,25 +139,55 @@ pub fn triangulate_centre(cams: &[Camera], views: &[Bitmask]) -> Option<DVec3> {
 }
 
 /// [`triangulate_centre`] from the centroids themselves (pixels; `None` where a view is empty).
+/// With three rays or more, one that misses the others by far (a camera whose calibration is
+/// wrong) is left out: the point is then the one of the rest, if they meet more than ten times
+/// closer.
 pub fn triangulate_centroids<'a>(views: impl Iterator<Item = (&'a Camera, Option<(f64, f64)>)>) -> Option<DVec3> {
+    let rays: Vec<(DVec3, DVec3)> = views
+        .filter_map(|(cam, centroid)| {
+            let (u, v) = centroid?;
+            let k = cam.matrix;
+            // Back-project the (undistorted) pixel: the distortion moves a centroid by a few pixels only.
+            let y = (v - k[1][2]) / k[1][1];
+            let x = (u - k[0][2] - k[0][1] * y) / k[0][0];
+            let d = (cam.rotation_matrix().transpose() * DVec3::new(x, y, 1.0)).normalize();
+            (d.is_finite() && cam.centre().is_finite()).then(|| (cam.centre(), d))
+        })
+        .collect();
+    let all = nearest_point(&rays)?;
+    if rays.len() < 3 {
+        return Some(all);
+    }
+    let cost = |p: DVec3, rays: &[(DVec3, DVec3)]| {
+        rays.iter().map(|&(c, d)| ((p - c) - d * d.dot(p - c)).length_squared()).sum::<f64>() / rays.len() as f64
+    };
+    let full = cost(all, &rays);
+    // A ray that misses by less than 5 cm is no outlier.
+    if full < 0.05 * 0.05 {
+        return Some(all);
+    }
+    let best = (0..rays.len())
+        .filter_map(|k| {
+            let rest: Vec<(DVec3, DVec3)> = rays.iter().enumerate().filter(|&(i, _)| i != k).map(|(_, r)| *r).collect();
+            nearest_point(&rest).map(|p| (p, cost(p, &rest)))
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    match best {
+        Some((p, c)) if c * 10.0 < full => Some(p),
+        _ => Some(all),
+    }
+}
+
+/// The point nearest to all rays `(origin, unit direction)` in least squares, if they fix one.
+fn nearest_point(rays: &[(DVec3, DVec3)]) -> Option<DVec3> {
     let (mut a, mut b) = (DMat3::ZERO, DVec3::ZERO);
-    let mut n = 0;
-    for (cam, centroid) in views {
-        let Some((u, v)) = centroid else { continue };
-        let k = cam.matrix;
-        // Back-project the (undistorted) pixel: the distortion moves a centroid by a few pixels only.
-        let y = (v - k[1][2]) / k[1][1];
-        let x = (u - k[0][2] - k[0][1] * y) / k[0][0];
-        let r = cam.rotation_matrix();
-        let d = (r.transpose() * DVec3::new(x, y, 1.0)).normalize();
-        let c = cam.centre();
+    for &(c, d) in rays {
         // Sum of (I - d d^T) over rays, and of (I - d d^T) c.
         let p = DMat3::IDENTITY - DMat3::from_cols(d * d.x, d * d.y, d * d.z);
         a += p;
         b += p * c;
-        n += 1;
     }
-    (n >= 2 && a.determinant().abs() > 1e-9).then(|| a.inverse() * b)
+    (rays.len() >= 2 && a.determinant().abs() > 1e-9).then(|| a.inverse() * b)
 }
 
 /// Runs the tracker over a capture.
@@ -547,6 +577,21 @@ mod tests {
             assert_eq!(s.basis == Basis::IDENTITY, !rebase);
             assert!(t.follow_search(&last, None).alt.is_none(), "no prediction from one frame");
         }
+    }
+
+    /// One camera's centroid far off (its calibration wrong): the centre comes from the others.
+    #[test]
+    fn a_ray_that_misses_the_others_is_left_out() {
+        let d = BodyDims::default();
+        let mut pose = t_pose(&d);
+        pose[0] = 0.3;
+        let cams = studio_rig(4, 240, 192);
+        let views = CpuBackend::new(BodyModel::new(d, 1), &cams, PsoConfig::default()).render(&pose);
+        let mut cents: Vec<Option<(f64, f64)>> = views.iter().map(|m| m.centroid()).collect();
+        let good = triangulate_centroids(cams.iter().zip(&cents).map(|(c, &p)| (c, p))).unwrap();
+        cents[2] = Some((5.0, 5.0)); // the image's corner
+        let with_bad = triangulate_centroids(cams.iter().zip(&cents).map(|(c, &p)| (c, p))).unwrap();
+        assert!((with_bad - good).length() < 0.02, "{with_bad} vs {good}");
     }
 
     #[test]

@@ -420,3 +420,22 @@ fn camera_names_are_names_not_paths() {
     std::fs::write(cap.join("intri.yml"), intri.replacen("\"cam_02\"", "\"cam_01\"", 1)).unwrap();
     track_fails(&cap, &["intri.yml", "`cam_01` appears twice"]);
 }
+
+/// A camera whose calibration is useless (a skew of 1e5: the garbage that counted as
+/// success) is named after the run: the tracked model never overlaps its silhouettes.
+#[test]
+fn a_view_the_model_never_overlaps_is_named() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "c");
+    let path = cap.join("calibration.toml");
+    let mut doc: toml::Table = std::fs::read_to_string(&path).unwrap().parse().unwrap();
+    let key = doc.iter().find(|(_, t)| t.get("name").and_then(|n| n.as_str()) == Some("cam_02")).map(|(k, _)| k.clone()).unwrap();
+    doc.get_mut(&key).unwrap()["matrix"].as_array_mut().unwrap()[0].as_array_mut().unwrap()[1] = toml::Value::Float(1e5);
+    std::fs::write(&path, toml::to_string(&doc).unwrap()).unwrap();
+    let out = d.path().join("run");
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--particles", "2", "--backend", "cpu"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("camera `cam_02`: the tracked model never overlaps its silhouette"), "{e}");
+    assert!(!e.contains("camera `cam_01`: the tracked") && !e.contains("camera `cam_03`: the tracked"), "{e}");
+}
