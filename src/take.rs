@@ -245,7 +245,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
 }
 
 /// Frames the view check renders (spread over the take): a bound on its cost for long takes.
-const VIEW_CHECK_FRAMES: usize = 50;
+pub const VIEW_CHECK_FRAMES: usize = 50;
 
 /// Cameras whose silhouettes the tracked model never overlaps: a view the fit could not use
 /// (its calibration is wrong, or it is another camera's), which the fitness alone does not tell
