@@ -58,7 +58,7 @@ pub struct Take {
 /// that is not a folder, option values.
 pub fn load_manifest(path: &Path, base: &TakeOptions) -> Result<Vec<Take>> {
     let text = crate::error::read_text(path)?;
-    let file: ManifestFile = toml::from_str(&text).map_err(|e| Error::invalid(path, e.to_string()))?;
+    let file: ManifestFile = toml::from_str(&text).map_err(|e| Error::invalid(path, crate::error::toml_error(&text, &e)))?;
     let here = path.parent().unwrap_or(Path::new("."));
     if file.take.is_empty() || file.take.len() > MAX_TAKES {
         return Err(Error::invalid(path, format!("{} takes: a manifest lists 1 to {MAX_TAKES}", file.take.len())));

@@ -35,6 +35,20 @@ impl Error {
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
+/// A TOML parse error of `text` as one line: where (line and column, 1-based) and what.
+pub fn toml_error(text: &str, e: &toml::de::Error) -> String {
+    let what = e.message().trim().to_string();
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            format!("line {line}, column {column}: {what}")
+        }
+        None => what,
+    }
+}
+
 /// Reads a whole file as text, naming the file on failure.
 pub fn read_text(path: &Path) -> Result<String> {
     std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
@@ -51,4 +65,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         let _ = std::fs::remove_file(&tmp);
         Error::io(path, e)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn toml_errors_say_where() {
+        let text = "a = 1\nb = [1, 2\nc = 3\n";
+        let e = toml::from_str::<toml::Table>(text).unwrap_err();
+        let m = super::toml_error(text, &e);
+        assert!(m.starts_with("line 2, column ") || m.starts_with("line 3, column "), "{m}");
+    }
 }

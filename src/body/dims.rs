@@ -124,7 +124,8 @@ impl BodyDims {
 
     /// Parses a body file (see the module docs). `path` is only used in error messages.
     pub fn from_toml_str(text: &str, path: &Path) -> Result<BodyDims> {
-        let file: BodyFile = toml::from_str(text).map_err(|e| Error::invalid(path, format!("not a body file: {}", e.message())))?;
+        let file: BodyFile =
+            toml::from_str(text).map_err(|e| Error::invalid(path, format!("not a body file: {}", crate::error::toml_error(text, &e))))?;
         let base = match file.height {
             Some(h) if !(1.0..=2.5).contains(&h) => return Err(Error::invalid(path, format!("height = {h} m is outside 1.0..2.5 m"))),
             Some(h) => BodyDims::default().scaled_to(h),

@@ -18,7 +18,8 @@ fn numbers(v: &Value) -> Option<Vec<f64>> {
 
 /// Parses the text of a calibration file; `path` names it in errors.
 pub fn parse(text: &str, path: &Path) -> Result<Vec<Camera>> {
-    let doc: toml::Table = toml::from_str(text).map_err(|e| Error::invalid(path, format!("not valid TOML: {}", e.message().trim())))?;
+    let doc: toml::Table =
+        toml::from_str(text).map_err(|e| Error::invalid(path, format!("not valid TOML: {}", crate::error::toml_error(text, &e))))?;
     let mut cams: Vec<Camera> = Vec::new();
     for (key, value) in &doc {
         let Some(t) = value.as_table() else { continue };
