@@ -124,3 +124,26 @@ fn one_failing_take_is_reported_and_the_others_finish() {
     assert!(out.join("a/poses.json").is_file() && out.join("c/poses.json").is_file());
     assert!(!out.join("b").exists(), "a take that failed before tracking leaves nothing");
 }
+
+/// `--devices` gives each Vulkan device a worker of its own; on a machine with lavapipe alone,
+/// device 0 runs the takes and they come out as a serial Vulkan batch's.
+#[test]
+fn a_worker_per_vulkan_device_gives_the_serial_outputs() {
+    let d = tempfile::tempdir().unwrap();
+    let m = manifest(d.path());
+    let flags = ["--particles", "4", "--passes", "1", "--first-passes", "1", "--backend", "vulkan"];
+    let go = |out: &Path, extra: &[&str]| {
+        let o = run(&[&["batch", m.to_str().unwrap(), "--out", out.to_str().unwrap()][..], &flags, extra].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    let (serial, devices) = (d.path().join("serial"), d.path().join("devices"));
+    go(&serial, &[]);
+    go(&devices, &["--devices", "0"]);
+    for t in ["a", "b", "c"] {
+        assert_eq!(outputs(&devices.join(t)), outputs(&serial.join(t)), "take {t}");
+        let backend = std::fs::read_to_string(devices.join(t).join("poses.json")).unwrap();
+        assert!(backend.contains("\"backend\": \"vulkan"), "take {t} ran on Vulkan");
+    }
+    let o = run(&["batch", m.to_str().unwrap(), "--out", d.path().join("x").to_str().unwrap(), "--backend", "cpu", "--devices", "0"]);
+    assert_clean_failure(&o, &["--devices", "--workers"]);
+}
