@@ -60,11 +60,12 @@ pub struct CpuBench {
 /// Measures the CPU backend on `capture` (its first two frames are used).
 pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usize, track_frames: usize) -> Result<CpuBench> {
     let mut cpu = CpuBackend::new(model.clone(), &capture.cameras, cfg);
-    cpu.load_frame(&capture.silhouettes[0])?;
+    let first = capture.views(0)?;
+    cpu.load_frame(&first)?;
     let pose: Pose = match &capture.ground_truth {
         Some(gt) => gt.frames[0].pose,
         None => Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: model.levels }
-            .initial_pose(&capture.cameras, &capture.silhouettes[0]),
+            .initial_pose(&capture.cameras, &first),
     };
     let cam = capture.cameras[0].projector();
     let (w, h) = (capture.cameras[0].width, capture.cameras[0].height);
@@ -76,7 +77,7 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
     let (p, v) = (cfg.particles, capture.cameras.len());
     let job = bench_job(&cfg, pose);
     let mut swarm = crate::cpu::swarm_init::swarm_init(&cfg, job.clone());
-    let obs = &capture.silhouettes[0][0];
+    let obs = &first[0];
     let mut stages = vec![
         StageTime {
             stage: "position_update",
@@ -272,7 +273,11 @@ fn time_frames(backend: &mut dyn Backend, capture: &Capture, model: &BodyModel, 
     if n == 0 {
         return Ok((0.0, 0, 0.0));
     }
-    let few = Capture { silhouettes: capture.silhouettes[..n].to_vec(), frame_names: capture.frame_names[..n].to_vec(), ..capture.clone() };
+    let few = Capture {
+        silhouettes: capture.silhouettes.reindexed(|k, _| k, n, capture.cameras.len()),
+        frame_names: capture.frame_names[..n].to_vec(),
+        ..capture.clone()
+    };
     let mut tracker = Tracker { backend, skeleton: model.skeleton.clone(), cfg, levels: model.levels };
     let r = tracker.track(&few, |_, _, _| {})?;
     let last = r.frames.last().expect("one frame at least");
@@ -312,11 +317,12 @@ pub fn bench_vulkan(
     let ctx = std::sync::Arc::new(Context::new(opts)?);
     let ecfg = |batch| EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch, raster_wg, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), model, &capture.cameras, cfg, ecfg(batch))?;
-    gpu.load_frame(&capture.silhouettes[0])?;
+    let first = capture.views(0)?;
+    gpu.load_frame(&first)?;
     let pose: Pose = match &capture.ground_truth {
         Some(gt) => gt.frames[0].pose,
         None => Tracker { backend: &mut gpu, skeleton: model.skeleton.clone(), cfg, levels: model.levels }
-            .initial_pose(&capture.cameras, &capture.silhouettes[0]),
+            .initial_pose(&capture.cameras, &first),
     };
     let job = bench_job(&cfg, pose);
     let (w, stop_k) = inertia_table(&cfg, job.x0);
@@ -371,7 +377,7 @@ pub fn bench_vulkan(
     let mut batches = Vec::new();
     for &b in batch_sizes.iter().filter(|&&b| b > 0) {
         let mut g = VulkanBackend::with_context(ctx.clone(), model, &capture.cameras, cfg, ecfg(b))?;
-        g.load_frame(&capture.silhouettes[0])?;
+        g.load_frame(&first)?;
         g.run_step(job.clone())?;
         let (mut its, t0) = (0u64, Instant::now());
         for _ in 0..reps.clamp(2, 10) {

@@ -79,8 +79,8 @@ fn tracked_iou(
     let views = capture.cameras.len() as f64;
     let mut iou = 0.0;
     for (f, fr) in r.frames.iter().enumerate() {
-        cpu.load_frame(&capture.silhouettes[f])?;
-        let z: Vec<u32> = capture.silhouettes[f].iter().map(|m| m.count() as u32).collect();
+        cpu.load_frame(&capture.views(f)?)?;
+        let z: Vec<u32> = capture.silhouettes.counts(f).iter().map(|&c| c as u32).collect();
         iou += FitnessKind::Iou.score(&cpu.counts(&fr.pose), &z) / views;
     }
     Ok(iou / r.frames.len() as f64)

@@ -9,7 +9,6 @@
 use crate::camera::Camera;
 use crate::capture::Capture;
 use crate::error::{Error, Result};
-use crate::silhouette::Bitmask;
 use crate::track::triangulate_centroids;
 use glam::Vec3;
 
@@ -163,8 +162,13 @@ pub fn estimate(capture: &Capture, max_shift: u32) -> Result<Vec<CameraOffset>> 
             4 * max_shift + 4
         )));
     }
-    let cents: Vec<Vec<Option<(f64, f64)>>> =
-        (0..cams.len()).map(|c| capture.silhouettes.iter().map(|f: &Vec<Bitmask>| f[c].centroid()).collect()).collect();
+    // Frame by frame (a capture of mask files is read once here, never held whole).
+    let mut cents: Vec<Vec<Option<(f64, f64)>>> = vec![Vec::with_capacity(n); cams.len()];
+    for f in 0..n {
+        for (c, m) in capture.views(f)?.iter().enumerate() {
+            cents[c].push(m.centroid());
+        }
+    }
     let min_frames = n / 2;
     let mut offsets = vec![0i32; cams.len()];
     let mut found: Vec<(Option<f64>, Option<f64>)> = vec![(None, None); cams.len()];
@@ -212,8 +216,7 @@ pub fn apply(capture: &Capture, found: &[CameraOffset]) -> Result<Capture> {
     }
     let frames = lo..hi;
     let mut out = capture.clone();
-    out.silhouettes =
-        frames.clone().map(|t| (0..offsets.len()).map(|c| capture.silhouettes[(t + offsets[c]) as usize][c].clone()).collect()).collect();
+    out.silhouettes = capture.silhouettes.reindexed(|k, c| (lo + k as i32 + offsets[c]) as usize, frames.len(), offsets.len());
     out.frame_names = frames.clone().map(|t| capture.frame_names[t as usize].clone()).collect();
     out.images = None;
     out.offsets = Some(found.to_vec());

@@ -222,7 +222,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
         Ok(())
     })?;
     check_validation(backend.as_ref())?;
-    for w in unexplained_views(&capture, &model, opts.cfg, &result) {
+    for w in unexplained_views(&capture, &model, opts.cfg, &result)? {
         events.message(&format!("warning: {}: {w}", capture_dir.display()));
     }
     let track_s = t_track.elapsed().as_secs_f64();
@@ -251,10 +251,10 @@ pub const VIEW_CHECK_FRAMES: usize = 50;
 /// (its calibration is wrong, or it is another camera's), which the fitness alone does not tell
 /// as long as the other views fit. Checked on up to [`VIEW_CHECK_FRAMES`] fitted frames, the model
 /// rendered on the CPU.
-pub fn unexplained_views(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &TrackResult) -> Vec<String> {
+pub fn unexplained_views(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &TrackResult) -> Result<Vec<String>> {
     let fitted: Vec<usize> = (0..r.frames.len()).filter(|&f| !r.frames[f].carried).collect();
     if fitted.is_empty() {
-        return Vec::new();
+        return Ok(Vec::new());
     }
     let step = fitted.len().div_ceil(VIEW_CHECK_FRAMES);
     let sample: Vec<usize> = fitted.iter().copied().step_by(step).collect();
@@ -262,8 +262,9 @@ pub fn unexplained_views(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r
     let mut overlap = vec![0u64; capture.cameras.len()];
     let mut seen = vec![0usize; capture.cameras.len()];
     for &f in &sample {
+        let views = capture.views(f)?;
         for (v, m) in cpu.render(&r.frames[f].pose).iter().enumerate() {
-            let obs = &capture.silhouettes[f][v];
+            let obs = &views[v];
             if obs.count() > 0 {
                 seen[v] += 1;
                 overlap[v] += m.and_count(obs);
@@ -272,13 +273,13 @@ pub fn unexplained_views(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r
     }
     let lost: Vec<usize> = (0..capture.cameras.len()).filter(|&v| seen[v] > 0 && overlap[v] == 0).collect();
     if lost.len() == seen.iter().filter(|&&n| n > 0).count() {
-        return vec![format!(
+        return Ok(vec![format!(
             "the tracked model overlaps no camera's silhouette ({} frames checked): the tracker never found the subject \
              (check the calibration's units and the silhouettes)",
             sample.len()
-        )];
+        )]);
     }
-    capture
+    Ok(capture
         .cameras
         .iter()
         .enumerate()
@@ -290,7 +291,7 @@ pub fn unexplained_views(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r
                 c.name, seen[v]
             )
         })
-        .collect()
+        .collect())
 }
 
 /// overlays/<camera>/<frame>.png for every tracked frame (the model rendered on the CPU), over the
@@ -300,7 +301,8 @@ fn write_overlays(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &Trac
     for (f, fr) in r.frames.iter().enumerate() {
         let masks = cpu.render(&fr.pose);
         let joints: Vec<glam::Vec3> = fr.joints.iter().map(|j| glam::Vec3::from_array(*j)).collect();
-        for (v, (cam, obs)) in capture.cameras.iter().zip(&capture.silhouettes[f]).enumerate() {
+        let views = capture.views(f)?;
+        for (v, (cam, obs)) in capture.cameras.iter().zip(views.iter()).enumerate() {
             let cdir = dir.join(&cam.name);
             std::fs::create_dir_all(&cdir).map_err(|e| Error::io(&cdir, e))?;
             let picture = match &capture.images {

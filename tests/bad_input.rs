@@ -439,3 +439,19 @@ fn a_view_the_model_never_overlaps_is_named() {
     assert!(e.contains("camera `cam_02`: the tracked model never overlaps its silhouette"), "{e}");
     assert!(!e.contains("camera `cam_01`: the tracked") && !e.contains("camera `cam_03`: the tracked"), "{e}");
 }
+
+/// A capture of masks is read frame by frame (its masks are not held in memory), and a mask that
+/// goes missing after the load is an error that names it, not a panic.
+#[test]
+fn masks_are_read_frame_by_frame() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "c");
+    let capture = vk_posetrack::capture::Capture::load(&cap, None).unwrap();
+    assert!(capture.silhouettes.in_memory().is_none(), "held as files");
+    let want = vk_posetrack::silhouette::Bitmask::load_png(&cap.join("silhouettes/cam_02/000001.png")).unwrap();
+    assert_eq!(capture.views(1).unwrap()[1].words, want.words);
+    assert_eq!(capture.silhouettes.counts(1)[1], want.count());
+    std::fs::remove_file(cap.join("silhouettes/cam_02/000001.png")).unwrap();
+    let e = capture.views(1).err().unwrap().to_string();
+    assert!(e.contains("cam_02/000001.png"), "{e}");
+}

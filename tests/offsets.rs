@@ -20,7 +20,7 @@ fn known_shifts_are_found_and_undone() {
     let start = [2usize, 4, 1, 2];
     let len = n - 4;
     let mut shifted = truth.clone();
-    shifted.silhouettes = (0..len).map(|f| (0..4).map(|c| truth.silhouettes[f + start[c]][c].clone()).collect()).collect();
+    shifted.silhouettes = truth.silhouettes.reindexed(|f, c| f + start[c], len, 4);
     shifted.frame_names = truth.frame_names[..len].to_vec();
     shifted.ground_truth = None;
     let found = vk_posetrack::offsets::estimate(&shifted, 3).unwrap();
@@ -32,9 +32,9 @@ fn known_shifts_are_found_and_undone() {
     assert_eq!(fixed.offsets.as_deref(), Some(&found[..]));
     // In step again: every camera's frame t is the same moment (camera 0's time t + 2).
     assert_eq!(fixed.num_frames(), len - 3);
-    for (t, views) in fixed.silhouettes.iter().enumerate() {
-        for (c, m) in views.iter().enumerate() {
-            assert_eq!(m.words, truth.silhouettes[t + 2 + 2][c].words, "frame {t}, camera {c}");
+    for t in 0..fixed.num_frames() {
+        for (c, m) in fixed.views(t).unwrap().iter().enumerate() {
+            assert_eq!(m.words, truth.views(t + 2 + 2).unwrap()[c].words, "frame {t}, camera {c}");
         }
     }
     // A capture in step is found in step.

@@ -45,7 +45,9 @@ fn synth_images(dir: &Path, name: &str, args: &[&str]) -> PathBuf {
 }
 
 fn mean_iou(a: &Capture, b: &Capture) -> (f64, f64) {
-    let ious: Vec<f64> = a.silhouettes.iter().flatten().zip(b.silhouettes.iter().flatten()).map(|(x, y)| x.iou(y)).collect();
+    let ious: Vec<f64> = (0..a.num_frames())
+        .flat_map(|f| a.views(f).unwrap().iter().zip(b.views(f).unwrap().iter()).map(|(x, y)| x.iou(y)).collect::<Vec<_>>())
+        .collect();
     (ious.iter().sum::<f64>() / ious.len() as f64, ious.iter().copied().fold(1.0, f64::min))
 }
 

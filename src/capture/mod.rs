@@ -14,11 +14,13 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 mod files;
+pub mod silhouettes;
 mod videos;
 mod warnings;
 
 pub use files::background_model;
 use files::{check_size, frame_table, list_frames, FileKind, IMAGE_FILES, MASK_FILES};
+pub use silhouettes::Silhouettes;
 pub use warnings::{calibration_warnings, silhouette_warnings};
 
 /// Ground truth of a synthetic capture.
@@ -55,8 +57,8 @@ pub struct Capture {
     pub cameras: Vec<Camera>,
     /// Frame names (file stems), in time order.
     pub frame_names: Vec<String>,
-    /// `silhouettes[frame][camera]`.
-    pub silhouettes: Vec<Vec<Bitmask>>,
+    /// `[frame][camera]`: in memory, or (a capture of masks) the files, read frame by frame.
+    pub silhouettes: Silhouettes,
     /// Where the silhouettes came from: [`Source::Masks`] or [`Source::Images`].
     pub source: Source,
     /// `images[frame][camera]`: the camera images, where the capture has them for every frame
@@ -210,9 +212,9 @@ fn load_view(path: &Path, cam: &Camera, bg: Option<&BackgroundModel>, cfg: &Segm
 
 /// Fails for a camera whose silhouette is empty in every loaded frame, naming `what(camera)`; a
 /// frame or two without the subject is fine (the view is left out of those frames' fitness).
-fn check_seen(cameras: &[Camera], silhouettes: &[Vec<Bitmask>], source: Source, what: impl Fn(usize) -> PathBuf) -> Result<()> {
+fn check_seen(cameras: &[Camera], counts: &[Vec<u64>], source: Source, what: impl Fn(usize) -> PathBuf) -> Result<()> {
     for (c, cam) in cameras.iter().enumerate() {
-        if silhouettes.iter().all(|views| views[c].count() == 0) {
+        if counts.iter().all(|views| views[c] == 0) {
             let why = match source {
                 Source::Masks => format!("camera `{}`: every silhouette is empty (no foreground pixel): the subject is in no frame of it", cam.name),
                 _ => format!(
@@ -234,7 +236,7 @@ impl Capture {
             dir: PathBuf::from("in memory"),
             cameras,
             frame_names: (0..silhouettes.len()).map(|f| f.to_string()).collect(),
-            silhouettes,
+            silhouettes: Silhouettes::Memory(silhouettes),
             source: Source::Masks,
             images: None,
             ground_truth: None,
@@ -283,17 +285,28 @@ impl Capture {
         } else {
             Vec::new()
         };
-        let mut silhouettes = Vec::with_capacity(range.len());
+        // Every view is read and checked now; masks are then let go and read again frame by
+        // frame when tracked (memory stays flat with the take), segmented images are kept.
+        let mut kept = Vec::new();
+        let mut counts = Vec::with_capacity(range.len());
         for f in range.clone() {
             let views = cameras
                 .par_iter()
                 .enumerate()
                 .map(|(v, cam)| load_view(&files[v][f], cam, backgrounds.get(v), &opts.segment))
                 .collect::<Result<Vec<_>>>()?;
-            silhouettes.push(views);
+            counts.push(views.iter().map(Bitmask::count).collect::<Vec<u64>>());
+            if source != Source::Masks {
+                kept.push(views);
+            }
         }
         let folder = if source == Source::Masks { SILHOUETTES } else { IMAGES };
-        check_seen(&cameras, &silhouettes, source, |c| dir.join(folder).join(&cameras[c].name))?;
+        check_seen(&cameras, &counts, source, |c| dir.join(folder).join(&cameras[c].name))?;
+        let silhouettes = if source == Source::Masks {
+            Silhouettes::Files { paths: range.clone().map(|f| files.iter().map(|c| c[f].clone()).collect()).collect(), counts }
+        } else {
+            Silhouettes::Memory(kept)
+        };
         // The images, for pictures of the result, wherever they cover the same frames.
         let images = match source {
             Source::Images => Some(files),
@@ -353,12 +366,13 @@ impl Capture {
         let mut per_cam: Vec<_> = per_cam.into_iter().map(|c| c.masks.into_iter()).collect();
         let silhouettes: Vec<Vec<Bitmask>> =
             range.clone().map(|_| per_cam.iter_mut().map(|m| m.next().expect("one mask per frame")).collect()).collect();
-        check_seen(&cameras, &silhouettes, Source::Videos, |c| paths[c].clone())?;
+        let counts: Vec<Vec<u64>> = silhouettes.iter().map(|v| v.iter().map(Bitmask::count).collect()).collect();
+        check_seen(&cameras, &counts, Source::Videos, |c| paths[c].clone())?;
         Ok(Capture {
             dir: dir.to_path_buf(),
             cameras,
             frame_names: range.map(|f| f.to_string()).collect(),
-            silhouettes,
+            silhouettes: Silhouettes::Memory(silhouettes),
             source: Source::Videos,
             images: None,
             ground_truth: None,
@@ -368,6 +382,11 @@ impl Capture {
     }
 
     pub fn num_frames(&self) -> usize {
-        self.silhouettes.len()
+        self.silhouettes.num_frames()
+    }
+
+    /// Frame `f`'s silhouettes, one per camera ([`Silhouettes::views`]).
+    pub fn views(&self, f: usize) -> Result<std::borrow::Cow<'_, [Bitmask]>> {
+        self.silhouettes.views(f)
     }
 }

@@ -45,16 +45,17 @@ pub fn silhouette_warnings(capture: &Capture) -> Vec<String> {
 /// frames fewer than two views see (carried from the frame before).
 fn empty_view_warnings(capture: &Capture) -> Vec<String> {
     let n = capture.num_frames();
+    let counts: Vec<Vec<u64>> = (0..n).map(|f| capture.silhouettes.counts(f)).collect();
     let mut out: Vec<String> = capture
         .cameras
         .iter()
         .enumerate()
         .filter_map(|(c, cam)| {
-            let empty = capture.silhouettes.iter().filter(|v| v[c].count() == 0).count();
+            let empty = counts.iter().filter(|v| v[c] == 0).count();
             (empty > 0).then(|| format!("camera `{}`: no subject in {empty} of {n} frames (left out of those frames' fitness)", cam.name))
         })
         .collect();
-    let few = capture.silhouettes.iter().filter(|v| v.iter().filter(|m| m.count() > 0).count() < crate::track::MIN_VIEWS).count();
+    let few = counts.iter().filter(|v| v.iter().filter(|&&m| m > 0).count() < crate::track::MIN_VIEWS).count();
     if few > 0 {
         out.push(format!(
             "{few} of {n} frames are seen by fewer than {} views: they keep the frame before's pose",
@@ -70,7 +71,12 @@ fn empty_view_warnings(capture: &Capture) -> Vec<String> {
 /// out one camera makes all the others agree, only that camera is named (its calibration, or its
 /// folder of frames, is likely another camera's); otherwise every camera that disagrees is.
 fn placement_warnings(capture: &Capture) -> Vec<String> {
-    let Some(views) = capture.silhouettes.first() else { return Vec::new() };
+    if capture.num_frames() == 0 {
+        return Vec::new();
+    }
+    // A frame that cannot be read again is the tracker's error to report, not a warning.
+    let Ok(views) = capture.views(0) else { return Vec::new() };
+    let views = &views[..];
     let all: Vec<usize> = (0..views.len()).collect();
     let problems = disagreements(&capture.cameras, views, &all, &all);
     if problems.is_empty() {
@@ -134,11 +140,12 @@ mod calibration_tests {
         pose[1] = 0.8;
         let cpu = crate::cpu::CpuBackend::new(crate::body::BodyModel::new(dims, 1), &cams, crate::pso::PsoConfig::default());
         let views = cpu.render(&pose);
-        let mut capture = Capture::from_masks(cams, vec![views]);
+        let mut swapped = views.clone();
+        let capture = Capture::from_masks(cams.clone(), vec![views]);
         assert!(silhouette_warnings(&capture).is_empty(), "{:?}", silhouette_warnings(&capture));
         // Camera 2's folder holds camera 5's frames (and the reverse).
-        capture.silhouettes[0].swap(1, 4);
-        let w = silhouette_warnings(&capture);
+        swapped.swap(1, 4);
+        let w = silhouette_warnings(&Capture::from_masks(cams, vec![swapped]));
         assert!(w.iter().any(|x| x.contains("cam_02")) && w.iter().any(|x| x.contains("cam_05")), "{w:?}");
         assert!(w.iter().all(|x| x.contains("cam_02") || x.contains("cam_05")), "{w:?}");
     }

@@ -41,14 +41,19 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let reference = a.capture.join(vk_posetrack::capture::SILHOUETTES);
     let agreement = if reference.is_dir() && reference != out {
         let masks = Capture::load_with(&a.capture, &LoadOptions { source: Source::Masks, ..opts.clone() })?;
-        let ious: Vec<f64> = capture.silhouettes.iter().flatten().zip(masks.silhouettes.iter().flatten()).map(|(s, m)| s.iou(m)).collect();
+        let mut ious = Vec::new();
+        for f in 0..capture.num_frames() {
+            ious.extend(capture.views(f)?.iter().zip(masks.views(f)?.iter()).map(|(s, m)| s.iou(m)));
+        }
         let min = ious.iter().copied().fold(1.0, f64::min);
         Some(format!("IoU with {}: mean {:.3}, worst {:.3}", reference.display(), ious.iter().sum::<f64>() / ious.len() as f64, min))
     } else {
         None
     };
     let n = vk_posetrack::segment::write::write_masks(&capture, &out, a.force, &settings)?;
-    let mean: f64 = capture.silhouettes.iter().flatten().map(|m| m.count() as f64 / (m.width * m.height) as f64).sum::<f64>() / n as f64;
+    let pixels: f64 = capture.cameras.iter().map(|c| c.width as f64 * c.height as f64).sum();
+    let mean: f64 = (0..capture.num_frames()).map(|f| capture.silhouettes.counts(f).iter().sum::<u64>() as f64 / pixels).sum::<f64>()
+        / capture.num_frames() as f64;
     println!(
         "segmented {} frames x {} cameras in {:.2} s ({:.1} ms per image, loading included); foreground {:.1} % of the pixels on average -> {}",
         capture.num_frames(),

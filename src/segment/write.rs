@@ -47,12 +47,14 @@ pub fn write_masks(capture: &Capture, out: &Path, replace: bool, settings: &str)
 
 fn write_into(capture: &Capture, dir: &Path, settings: &str) -> Result<usize> {
     let mut n = 0;
-    for (v, cam) in capture.cameras.iter().enumerate() {
+    for cam in &capture.cameras {
         let cdir = dir.join(&cam.name);
         std::fs::create_dir_all(&cdir).map_err(|e| Error::io(&cdir, e))?;
-        for (f, name) in capture.frame_names.iter().enumerate() {
-            let p = cdir.join(format!("{name}.png"));
-            std::fs::write(&p, capture.silhouettes[f][v].to_png_bytes()).map_err(|e| Error::io(&p, e))?;
+    }
+    for (f, name) in capture.frame_names.iter().enumerate() {
+        for (cam, m) in capture.cameras.iter().zip(capture.views(f)?.iter()) {
+            let p = dir.join(&cam.name).join(format!("{name}.png"));
+            std::fs::write(&p, m.to_png_bytes()).map_err(|e| Error::io(&p, e))?;
             n += 1;
         }
     }
