@@ -44,7 +44,8 @@ impl Silhouettes {
         }
     }
 
-    /// The frames `order[k]` of camera `c` as frame `k`, for every camera (time offsets, a range).
+    /// Camera `c`'s frame `frame_of(k, c)` as frame `k`, for `frames` frames of `cameras` cameras
+    /// (time offsets, the first frames).
     pub fn reindexed(&self, frame_of: impl Fn(usize, usize) -> usize, frames: usize, cameras: usize) -> Silhouettes {
         match self {
             Silhouettes::Memory(m) => {
