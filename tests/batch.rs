@@ -119,9 +119,11 @@ fn one_failing_take_is_reported_and_the_others_finish() {
     // Take b's calibration is broken after the manifest was checked.
     std::fs::write(d.path().join("cap_b/calibration.toml"), "not toml [").unwrap();
     let out = d.path().join("runs");
-    let o = batch(&m, &out, &[]);
+    let o = batch(&m, &out, &["--markers", "body25"]);
     assert_clean_failure(&o, &["1 of 3 takes failed", "calibration.toml"]);
     assert!(out.join("a/poses.json").is_file() && out.join("c/poses.json").is_file());
+    // The command line's marker set reaches every take.
+    assert!(std::fs::read_to_string(out.join("a/joints.trc")).unwrap().contains("\tCHip\t"));
     assert!(!out.join("b").exists(), "a take that failed before tracking leaves nothing");
 }
 

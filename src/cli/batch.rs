@@ -34,6 +34,9 @@ pub struct Args {
     /// Also write each take's overlays
     #[arg(long)]
     pub overlays: bool,
+    /// Marker names and order of each take's joints.trc and joints.c3d: native, halpe26 or body25
+    #[arg(long, default_value = "native")]
+    pub markers: vk_posetrack::export::MarkerSet,
 }
 
 /// The device indices `--devices` names: every usable GPU for `all`.
@@ -51,6 +54,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         cfg: a.pso.config()?,
         levels: a.pso.levels(),
         overlays: a.overlays,
+        markers: a.markers,
         backend: a.engine.spec(super::track::BackendKind::Auto),
         ..TakeOptions::default()
     };
