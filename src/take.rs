@@ -166,6 +166,9 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     if opts.resume && opts.force {
         return Err(Error::Usage("--resume goes on with an interrupted run, --force starts again: give one".into()));
     }
+    // --out is checked (made, writable, not in use by another run) before any work, and before
+    // its checkpoint is read: a live run's checkpoint is not an interrupted one.
+    let outdir = OutDir::open(out)?;
     let interrupted = Checkpoint::exists(out);
     if opts.resume && !interrupted {
         return Err(Error::invalid(out, "no interrupted run to resume here (no checkpoint)"));
@@ -181,8 +184,6 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
             }
         }
     }
-    // --out is checked (made, writable, not in use by another run) before any work.
-    let outdir = OutDir::open(out)?;
     let t_load = Instant::now();
     let dims = body_for(capture_dir, opts.body.as_deref())?;
     let settings = fingerprint(capture_dir, opts, &dims);
