@@ -41,22 +41,6 @@ fn manifest(dir: &Path) -> PathBuf {
     m
 }
 
-/// A take's poses.json without the wall times, and its exports.
-fn outputs(take: &Path) -> (Vec<serde_json::Value>, Vec<Vec<u8>>) {
-    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(take.join("poses.json")).unwrap()).unwrap();
-    let frames = v["frames"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|f| {
-            let mut f = f.clone();
-            f.as_object_mut().unwrap().remove("seconds");
-            f
-        })
-        .collect();
-    (frames, ["motion.bvh", "joints.csv", "joints.trc"].iter().map(|f| std::fs::read(take.join(f)).unwrap()).collect())
-}
-
 fn batch(m: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
     let o = run(&[&["batch", m.to_str().unwrap(), "--out", out.to_str().unwrap()][..], &FLAGS, extra].concat());
     assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
@@ -83,8 +67,8 @@ fn serial_workers_and_shards_give_the_same_outputs_and_a_killed_batch_finishes()
     }
     assert!(sharded.join("batch-shard-0-of-2.json").is_file() && sharded.join("batch-shard-1-of-2.json").is_file());
     for t in ["a", "b", "c"] {
-        assert_eq!(outputs(&two.join(t)), outputs(&serial.join(t)), "take {t}, two workers");
-        assert_eq!(outputs(&sharded.join(t)), outputs(&serial.join(t)), "take {t}, two shards");
+        assert_eq!(run_outputs(&two.join(t)), run_outputs(&serial.join(t)), "take {t}, two workers");
+        assert_eq!(run_outputs(&sharded.join(t)), run_outputs(&serial.join(t)), "take {t}, two shards");
     }
     // Run again: every take is complete and skipped.
     let o = batch(&m, &serial, &[]);
@@ -108,7 +92,7 @@ fn serial_workers_and_shards_give_the_same_outputs_and_a_killed_batch_finishes()
     let table = String::from_utf8_lossy(&o.stdout).to_string();
     assert!(table.contains("| a | skipped |") && table.contains("| b | resumed |") && table.contains("| c | tracked |"), "{table}");
     for t in ["a", "b", "c"] {
-        assert_eq!(outputs(&cut.join(t)), outputs(&serial.join(t)), "take {t}, after the kill");
+        assert_eq!(run_outputs(&cut.join(t)), run_outputs(&serial.join(t)), "take {t}, after the kill");
     }
 }
 
@@ -142,7 +126,7 @@ fn a_worker_per_vulkan_device_gives_the_serial_outputs() {
     go(&serial, &[]);
     go(&devices, &["--devices", "0"]);
     for t in ["a", "b", "c"] {
-        assert_eq!(outputs(&devices.join(t)), outputs(&serial.join(t)), "take {t}");
+        assert_eq!(run_outputs(&devices.join(t)), run_outputs(&serial.join(t)), "take {t}");
         let backend = std::fs::read_to_string(devices.join(t).join("poses.json")).unwrap();
         assert!(backend.contains("\"backend\": \"vulkan"), "take {t} ran on Vulkan");
     }

@@ -8,21 +8,6 @@ use std::time::{Duration, Instant};
 
 const CHECKPOINT: &str = ".vk-posetrack.checkpoint";
 
-fn poses(run: &Path) -> Vec<serde_json::Value> {
-    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(run.join("poses.json")).unwrap()).unwrap();
-    // Everything a frame's result holds but its wall time.
-    v["frames"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|f| {
-            let mut f = f.clone();
-            f.as_object_mut().unwrap().remove("seconds");
-            f
-        })
-        .collect()
-}
-
 /// Lines of the checkpoint (its header and the frames finished so far).
 fn checkpoint_lines(run: &Path) -> usize {
     std::fs::read_to_string(run.join(CHECKPOINT)).map(|t| t.lines().count()).unwrap_or(0)
@@ -65,11 +50,9 @@ fn a_killed_run_resumes_to_the_poses_of_an_uninterrupted_one() {
     let o = run(&[&["track", c, "--out", cut.to_str().unwrap(), "--resume"][..], &flags].concat());
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains(&format!("resuming after frame {done} of 8")), "{}", stderr(&o));
-    assert_eq!(poses(&cut), poses(&whole), "resumed after {done} frames");
+    // The poses and every export, to the byte.
+    assert_eq!(run_outputs(&cut), run_outputs(&whole), "resumed after {done} frames");
     assert!(!cut.join(CHECKPOINT).exists());
-    for f in ["motion.bvh", "joints.csv", "joints.trc"] {
-        assert_eq!(std::fs::read(cut.join(f)).unwrap(), std::fs::read(whole.join(f)).unwrap(), "{f}");
-    }
     // Nothing to resume in a finished run.
     let o = run(&[&["track", c, "--out", cut.to_str().unwrap(), "--resume"][..], &flags].concat());
     assert_clean_failure(&o, &["no interrupted run"]);

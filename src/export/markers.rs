@@ -87,10 +87,9 @@ impl MarkerSet {
 
     /// The set's markers that the tracker cannot give: no face, no feet in its skeleton.
     pub fn missing(self) -> &'static [&'static str] {
-        const FEET: [&str; 6] = ["RBigToe", "RSmallToe", "RHeel", "LBigToe", "LSmallToe", "LHeel"];
         match self {
             MarkerSet::Native => &[],
-            MarkerSet::Halpe26 | MarkerSet::Body25 => &[FEET[0], FEET[1], FEET[2], FEET[3], FEET[4], FEET[5], "Nose"],
+            MarkerSet::Halpe26 | MarkerSet::Body25 => &["RBigToe", "RSmallToe", "RHeel", "LBigToe", "LSmallToe", "LHeel", "Nose"],
         }
     }
 }

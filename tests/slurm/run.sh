@@ -90,7 +90,9 @@ job2=$(submit 1)
 wait_job "$job2"
 grep -q '| b | resumed |' runs/"${job2}"_1.out || fail "take b was not resumed"
 for t in a b c; do
-  for f in motion.bvh joints.csv joints.trc; do
+  # joints.c3d is left out: c3dio writes its parameters in hash-map order, which differs from run
+  # to run (tests/batch.rs compares what it holds).
+  for f in motion.bvh joints.csv joints.trc angles.mot joints.json; do
     cmp -s "serial/$t/$f" "runs/$t/$f" || fail "take $t: $f differs from the serial run's"
   done
   diff <(grep -v '"seconds"' "serial/$t/poses.json") <(grep -v '"seconds"' "runs/$t/poses.json") >/dev/null ||
