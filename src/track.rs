@@ -102,6 +102,52 @@ impl TrackResult {
     /// [`TrackResult::load`] of a file's text; `path` names it in errors.
     pub fn parse(text: &str, path: &std::path::Path) -> Result<TrackResult> {
         let r: TrackResult = serde_json::from_str(text).map_err(|e| crate::Error::invalid(path, format!("not a poses.json: {e}")))?;
+        r.checked(path)
+    }
+
+    /// A synthetic capture's ground truth (`path`, its ground_truth.json) as a run, so that it is
+    /// exported in the same files and marker sets as a tracked run and compared in other tools.
+    /// It has no fitness (0), no iterations and no backend (`"ground truth"`); it is checked as a
+    /// poses.json is.
+    pub fn from_truth(
+        gt: &crate::capture::GroundTruth,
+        body: Option<crate::body::BodyDims>,
+        path: &std::path::Path,
+    ) -> Result<TrackResult> {
+        let frames = gt
+            .frames
+            .iter()
+            .map(|f| FrameResult {
+                frame: f.frame.clone(),
+                pose: f.pose,
+                joints: f.joints.clone(),
+                fitness: 0.0,
+                iterations: 0,
+                seconds: 0.0,
+                recovered: false,
+                views: 0,
+                carried: false,
+            })
+            .collect();
+        TrackResult {
+            capture: path.parent().unwrap_or(path).display().to_string(),
+            commit: crate::COMMIT.to_string(),
+            backend: "ground truth".into(),
+            pso: PsoConfig::default(),
+            levels: 0,
+            joint_names: gt.joint_names.clone(),
+            dof_names: DOFS.iter().map(|d| d.name.to_string()).collect(),
+            frames,
+            fps: gt.fps,
+            body,
+            offsets: None,
+            world: World::default(),
+        }
+        .checked(path)
+    }
+
+    fn checked(self, path: &std::path::Path) -> Result<TrackResult> {
+        let r = self;
         let bad = |what: String| Err(crate::Error::invalid(path, what));
         if r.frames.is_empty() {
             return bad("no frames".into());

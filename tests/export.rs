@@ -194,3 +194,57 @@ fn overlays_show_silhouettes_and_skeleton() {
     let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--overlays"]);
     assert_clean_failure(&o, &["already exists"]);
 }
+
+#[test]
+fn ground_truth_exports_under_coco17() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let gt = vk_posetrack::capture::GroundTruth::load(&cap.join("ground_truth.json")).unwrap();
+    // Nothing is written into the capture: --truth needs --out.
+    let o = run(&["export", cap.to_str().unwrap(), "--truth"]);
+    assert_clean_failure(&o, &["--truth needs --out"]);
+    let out = d.path().join("truth");
+    let o = run(&["export", cap.to_str().unwrap(), "--truth", "--out", out.to_str().unwrap(), "--markers", "coco17"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!cap.join("joints.trc").exists());
+    // COCO_17 in Pose2Sim's order, its Neck the shoulders' midpoint, the values the truth's joints.
+    let trc = std::fs::read_to_string(out.join("joints.trc")).unwrap();
+    let lines: Vec<&str> = trc.lines().collect();
+    let names: Vec<&str> = lines[3].split('\t').skip(2).filter(|s| !s.is_empty()).collect();
+    let want = [
+        "Hip",
+        "RHip",
+        "RKnee",
+        "RAnkle",
+        "LHip",
+        "LKnee",
+        "LAnkle",
+        "Neck",
+        "RShoulder",
+        "RElbow",
+        "RWrist",
+        "LShoulder",
+        "LElbow",
+        "LWrist",
+    ];
+    assert_eq!(names, want);
+    assert_eq!(numbers(&lines[2].replace("\tm\t", "\t"), '\t')[2] as usize, gt.frames.len());
+    let j =
+        |f: usize, name: &str| y_up(glam::Vec3::from_array(gt.frames[f].joints[gt.joint_names.iter().position(|n| n == name).unwrap()]));
+    for f in 0..gt.frames.len() {
+        let v = numbers(lines[6 + f], '\t');
+        let neck = (j(f, "l_shoulder") + j(f, "r_shoulder")) / 2.0;
+        for a in 0..3 {
+            assert!((v[2 + 3 * 7 + a] - neck[a] as f64).abs() < 1e-5, "frame {f}: Neck is the shoulders' midpoint");
+            assert!((v[2 + 3 * 13 + a] - j(f, "l_wrist")[a] as f64).abs() < 1e-5, "frame {f}: LWrist");
+        }
+    }
+    let desc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("joints.json")).unwrap()).unwrap();
+    assert_eq!(desc["joints.trc"]["marker_set"], "coco17");
+    // A bad ground truth is refused by name.
+    std::fs::write(cap.join("ground_truth.json"), "{\"fps\": 25}").unwrap();
+    let t2 = d.path().join("t2");
+    let o = run(&["export", cap.to_str().unwrap(), "--truth", "--out", t2.to_str().unwrap()]);
+    assert_clean_failure(&o, &["ground_truth.json"]);
+    assert!(!t2.exists(), "nothing made for a failed export");
+}

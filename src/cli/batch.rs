@@ -34,7 +34,7 @@ pub struct Args {
     /// Also write each take's overlays
     #[arg(long)]
     pub overlays: bool,
-    /// Marker names and order of each take's joints.trc and joints.c3d: native, halpe26 or body25
+    /// Marker names and order of each take's joints.trc and joints.c3d: native, halpe26, body25 or coco17
     #[arg(long, default_value = "native")]
     pub markers: vk_posetrack::export::MarkerSet,
 }

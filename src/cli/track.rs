@@ -97,11 +97,11 @@ pub struct Args {
     /// for captures from videos, none otherwise]
     #[arg(long)]
     pub offsets: Option<vk_posetrack::offsets::OffsetChoice>,
-    /// Replace an existing poses.json (and motion.bvh, joints.csv, joints.trc) in --out, or start
+    /// Replace an existing poses.json (and its exports) in --out, or start
     /// an interrupted run there again
     #[arg(long)]
     pub force: bool,
-    /// Marker names and order of joints.trc: native (our joints), halpe26 or body25 (Pose2Sim's
+    /// Marker names and order of joints.trc: native (our joints), halpe26, body25 or coco17 (Pose2Sim's
     /// OpenSim models)
     #[arg(long, default_value = "native")]
     pub markers: vk_posetrack::export::MarkerSet,
@@ -176,13 +176,14 @@ pub fn track(
     let r = &report.result;
     let secs: f64 = r.frames.iter().map(|f| f.seconds).sum();
     println!(
-        "tracked {} frames of {} on {}: {:.2} s/frame, {:.0} iterations/frame -> {} (and motion.bvh, joints.csv, joints.trc)",
+        "tracked {} frames of {} on {}: {:.2} s/frame, {:.0} iterations/frame -> {} (and {})",
         r.frames.len(),
         capture_dir.display(),
         r.backend,
         secs / r.frames.len().max(1) as f64,
         r.frames.iter().map(|f| f.iterations as f64).sum::<f64>() / r.frames.len().max(1) as f64,
-        out.join("poses.json").display()
+        out.join("poses.json").display(),
+        vk_posetrack::export::FILES.join(", ")
     );
     Ok(report)
 }

@@ -26,6 +26,9 @@ pub enum MarkerSet {
     Halpe26,
     /// OpenPose's BODY_25.
     Body25,
+    /// COCO's 17 keypoints, as Pose2Sim extends them with a mid-hip and a neck
+    /// (`Model_Pose2Sim_Coco17`).
+    Coco17,
 }
 
 // Our joints by index (body::skeleton::JOINT_NAMES).
@@ -35,13 +38,14 @@ const L: [usize; 6] = [6, 7, 8, 14, 15, 16]; // shoulder, elbow, wrist, hip, kne
 const R: [usize; 6] = [10, 11, 12, 18, 19, 20];
 
 impl MarkerSet {
-    pub const ALL: [MarkerSet; 3] = [MarkerSet::Native, MarkerSet::Halpe26, MarkerSet::Body25];
+    pub const ALL: [MarkerSet; 4] = [MarkerSet::Native, MarkerSet::Halpe26, MarkerSet::Body25, MarkerSet::Coco17];
 
     pub fn name(self) -> &'static str {
         match self {
             MarkerSet::Native => "native",
             MarkerSet::Halpe26 => "halpe26",
             MarkerSet::Body25 => "body25",
+            MarkerSet::Coco17 => "coco17",
         }
     }
 
@@ -82,6 +86,14 @@ impl MarkerSet {
                 v.extend(arms);
                 v
             }
+            MarkerSet::Coco17 => {
+                let mut v = legs_arms(("Hip", Mid(L[3], R[3])));
+                // COCO has no neck keypoint: Pose2Sim's is the shoulders' midpoint, so ours is too
+                // (our own neck joint sits higher, and the model's Neck marker was placed for theirs).
+                v.push(("Neck", Mid(L[0], R[0])));
+                v.extend(arms);
+                v
+            }
         }
     }
 
@@ -90,6 +102,8 @@ impl MarkerSet {
         match self {
             MarkerSet::Native => &[],
             MarkerSet::Halpe26 | MarkerSet::Body25 => &["RBigToe", "RSmallToe", "RHeel", "LBigToe", "LSmallToe", "LHeel", "Nose"],
+            // COCO's eyes and ears are not among the markers of Pose2Sim's Coco17 model.
+            MarkerSet::Coco17 => &["Nose"],
         }
     }
 }
@@ -100,7 +114,7 @@ impl std::str::FromStr for MarkerSet {
         MarkerSet::ALL
             .into_iter()
             .find(|m| m.name() == s)
-            .ok_or_else(|| format!("unknown marker set `{s}` (choose native, halpe26 or body25)"))
+            .ok_or_else(|| format!("unknown marker set `{s}` (choose native, halpe26, body25 or coco17)"))
     }
 }
 
@@ -134,6 +148,8 @@ mod tests {
         // HALPE_26 as Pose2Sim writes it: 22 markers, of which 7 (feet, nose) we cannot give.
         assert_eq!(MarkerSet::Halpe26.markers().len() + MarkerSet::Halpe26.missing().len(), 22);
         assert_eq!(MarkerSet::Body25.markers().len() + MarkerSet::Body25.missing().len(), 21);
+        // COCO_17 in Pose2Sim's tree: 15 nodes (13 keypoints with a model marker, plus Hip and Neck).
+        assert_eq!(MarkerSet::Coco17.markers().len() + MarkerSet::Coco17.missing().len(), 15);
         assert_eq!("halpe26".parse::<MarkerSet>(), Ok(MarkerSet::Halpe26));
     }
 }
