@@ -66,6 +66,17 @@ fn videos_with_plates_segment_as_their_images_do() {
     // differ at most by a boundary pixel here and there.
     let (mean, worst) = mean_iou(&a, &b);
     assert!(worst > 0.97, "IoU of the video masks with the image masks: mean {mean}, worst {worst}");
+    // Neither holds its masks: both segment a frame when it is asked for, and agree with the
+    // pixel counts of the load. Asking for an earlier frame starts the decoders again.
+    for c in [&a, &b] {
+        assert!(c.silhouettes.in_memory().is_none(), "{:?} held in memory", c.source);
+        for f in [2, 0, 1, 2] {
+            let views = c.views(f).unwrap();
+            assert_eq!(views.iter().map(|m| m.count()).collect::<Vec<_>>(), c.silhouettes.counts(f), "{:?} frame {f}", c.source);
+        }
+    }
+    let (first, again) = (b.views(1).unwrap().to_vec(), b.views(1).unwrap().to_vec());
+    assert!(first.iter().zip(&again).all(|(x, y)| x == y), "the same frame decoded twice");
 }
 
 #[test]

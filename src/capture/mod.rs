@@ -14,13 +14,16 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 mod files;
+pub mod segmented;
 pub mod silhouettes;
 mod videos;
 mod warnings;
 
 pub use files::background_model;
 use files::{check_size, frame_table, list_frames, FileKind, IMAGE_FILES, MASK_FILES};
+use segmented::{CameraFrames, Segmenter};
 pub use silhouettes::Silhouettes;
+use std::sync::Arc;
 pub use warnings::{calibration_warnings, silhouette_warnings};
 
 /// Ground truth of a synthetic capture.
@@ -285,9 +288,8 @@ impl Capture {
         } else {
             Vec::new()
         };
-        // Every view is read and checked now; masks are then let go and read again frame by
-        // frame when tracked (memory stays flat with the take), segmented images are kept.
-        let mut kept = Vec::new();
+        // Every view is read (and segmented) and checked now, then let go: tracking reads (and
+        // segments) it again frame by frame, so memory stays flat with the take.
         let mut counts = Vec::with_capacity(range.len());
         for f in range.clone() {
             let views = cameras
@@ -296,16 +298,15 @@ impl Capture {
                 .map(|(v, cam)| load_view(&files[v][f], cam, backgrounds.get(v), &opts.segment))
                 .collect::<Result<Vec<_>>>()?;
             counts.push(views.iter().map(Bitmask::count).collect::<Vec<u64>>());
-            if source != Source::Masks {
-                kept.push(views);
-            }
         }
         let folder = if source == Source::Masks { SILHOUETTES } else { IMAGES };
         check_seen(&cameras, &counts, source, |c| dir.join(folder).join(&cameras[c].name))?;
         let silhouettes = if source == Source::Masks {
             Silhouettes::Files { paths: range.clone().map(|f| files.iter().map(|c| c[f].clone()).collect()).collect(), counts }
         } else {
-            Silhouettes::Memory(kept)
+            let cams = cameras.iter().zip(backgrounds).zip(&files);
+            let seg = Segmenter::new(cams.map(|((c, bg), f)| CameraFrames::images(c.clone(), bg, f.clone())).collect(), opts.segment);
+            Silhouettes::Segmented { seg: Arc::new(seg), index: range.clone().map(|f| vec![f; cameras.len()]).collect(), counts }
         };
         // The images, for pictures of the result, wherever they cover the same frames.
         let images = match source {
@@ -339,7 +340,8 @@ impl Capture {
     }
 
     /// [`Capture::load_with`] for `videos/`: every camera's video decoded and segmented (in
-    /// parallel, one decoder per camera); frames are named by their index in the videos.
+    /// parallel, one decoder per camera) to count and check its frames, then again as they are
+    /// tracked; frames are named by their index in the videos.
     fn load_videos(dir: &Path, cameras: Vec<Camera>, opts: &LoadOptions) -> Result<Capture> {
         opts.segment.validate().map_err(Error::Usage)?;
         let vdir = dir.join(VIDEOS);
@@ -352,7 +354,7 @@ impl Capture {
         let per_cam = cameras
             .par_iter()
             .zip(&paths)
-            .map(|(c, p)| videos::video_masks(dir, p, c, opts.frames.clone(), &opts.segment))
+            .map(|(c, p)| videos::video_counts(dir, p, c, opts.frames.clone(), &opts.segment))
             .collect::<Result<Vec<_>>>()?;
         let frames = per_cam[0].frames;
         if let Some((c, p)) = per_cam.iter().zip(&paths).find(|(c, _)| c.frames != frames) {
@@ -363,16 +365,17 @@ impl Capture {
             return Err(Error::Usage(format!("frame range {}..{} is outside the capture's {frames} frames", range.start, range.end)));
         }
         let fps = per_cam[0].fps;
-        let mut per_cam: Vec<_> = per_cam.into_iter().map(|c| c.masks.into_iter()).collect();
-        let silhouettes: Vec<Vec<Bitmask>> =
-            range.clone().map(|_| per_cam.iter_mut().map(|m| m.next().expect("one mask per frame")).collect()).collect();
-        let counts: Vec<Vec<u64>> = silhouettes.iter().map(|v| v.iter().map(Bitmask::count).collect()).collect();
+        let counts: Vec<Vec<u64>> = (0..range.len()).map(|k| per_cam.iter().map(|c| c.counts[k]).collect()).collect();
         check_seen(&cameras, &counts, Source::Videos, |c| paths[c].clone())?;
+        let cams = cameras.iter().zip(per_cam).zip(&paths);
+        let seg = Segmenter::new(cams.map(|((c, v), p)| CameraFrames::video(c.clone(), v.bg, p.clone())).collect(), opts.segment);
+        let silhouettes =
+            Silhouettes::Segmented { seg: Arc::new(seg), index: range.clone().map(|f| vec![f; cameras.len()]).collect(), counts };
         Ok(Capture {
             dir: dir.to_path_buf(),
             cameras,
             frame_names: range.map(|f| f.to_string()).collect(),
-            silhouettes: Silhouettes::Memory(silhouettes),
+            silhouettes,
             source: Source::Videos,
             images: None,
             ground_truth: None,

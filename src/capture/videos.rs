@@ -1,13 +1,13 @@
 //! Silhouettes from camera videos (`videos/<camera>.<ext>`): each video is decoded twice, streamed
 //! both times. Without plates (`background/<camera>/`) the first pass samples frames evenly across
 //! the whole clip for a background from the recording itself (`BackgroundModel::from_frames`);
-//! the second segments the frames asked for against it. Only the masks stay in memory.
+//! the second segments the frames asked for against it, to count and check them (tracking
+//! segments them again, `segmented`). Only the counts stay in memory.
 
 use super::files::{background_model, check_size};
 use crate::camera::Camera;
 use crate::error::Result;
 use crate::segment::{BackgroundModel, SegmentConfig};
-use crate::silhouette::Bitmask;
 use crate::video::Video;
 use std::ops::Range;
 use std::path::Path;
@@ -17,9 +17,11 @@ use std::path::Path;
 /// moves through fewer than half of them does not shift.
 pub const BACKGROUND_SAMPLES: usize = 16;
 
-/// One camera's masks for the frames in `range` (all when `None`), its frame count and frame rate.
-pub struct VideoMasks {
-    pub masks: Vec<Bitmask>,
+/// One camera's background, the foreground pixels of its masks for the frames in `range` (all
+/// when `None`), its frame count and frame rate.
+pub struct VideoCounts {
+    pub bg: BackgroundModel,
+    pub counts: Vec<u64>,
     pub frames: usize,
     pub fps: f64,
 }
@@ -53,7 +55,7 @@ pub fn background_from_video(path: &Path, cam: &Camera) -> Result<(BackgroundMod
 
 /// Decodes camera `cam`'s video at `path` and segments the frames in `range` against the plates
 /// in `dir`'s `background/`, or against a background from the video itself when it has none.
-pub fn video_masks(dir: &Path, path: &Path, cam: &Camera, range: Option<Range<usize>>, cfg: &SegmentConfig) -> Result<VideoMasks> {
+pub fn video_counts(dir: &Path, path: &Path, cam: &Camera, range: Option<Range<usize>>, cfg: &SegmentConfig) -> Result<VideoCounts> {
     let (bg, total) = if dir.join(super::BACKGROUND).join(&cam.name).is_dir() {
         (background_model(dir, cam)?, None)
     } else {
@@ -63,12 +65,12 @@ pub fn video_masks(dir: &Path, path: &Path, cam: &Camera, range: Option<Range<us
     let mut v = open_checked(path, cam)?;
     let fps = v.fps;
     let want = range.clone().unwrap_or(0..usize::MAX);
-    let (mut masks, mut n) = (Vec::new(), 0usize);
+    let (mut counts, mut n) = (Vec::new(), 0usize);
     while n < want.end {
         let Some(frame) = v.next_frame() else { break };
         let frame = frame?;
         if n >= want.start {
-            masks.push(crate::segment::segment(&bg, &frame, cfg));
+            counts.push(crate::segment::segment(&bg, &frame, cfg).count());
         }
         n += 1;
     }
@@ -84,5 +86,5 @@ pub fn video_masks(dir: &Path, path: &Path, cam: &Camera, range: Option<Range<us
         }
         None => n,
     };
-    Ok(VideoMasks { masks, frames, fps })
+    Ok(VideoCounts { bg, counts, frames, fps })
 }

@@ -3,7 +3,7 @@ on the ground truth's (exported the same way), as a user would run it, with noth
 
     python ik.py TRACKED.trc TRUTH.trc WORK_DIR POSE_MODEL [HEIGHT_M]
 
-Prints one JSON object: per TRC the mean of OpenSim's per-frame RMS marker error and its worst
+Writes WORK_DIR/result.json (OpenSim prints its models to stdout): per TRC the mean of OpenSim's per-frame RMS marker error and its worst
 frame, and the joint-angle error of the tracked run's IK against the truth's IK (RMS over frames per
 rotational coordinate, degrees).
 """
@@ -62,14 +62,16 @@ def main():
     moving = [i for k, i in enumerate(rot) if np.ptp(b[:, i]) > 1e-6]
     per_moving = {names_t[i]: round(float(per[rot.index(i)]), 2) for i in moving}
     worst = sorted(per_moving.items(), key=lambda kv: -kv[1])[:5]
-    print(json.dumps({
+    result = json.dumps({
         "pose_model": pose_model,
         "tracked": {k: round(v, 3) if isinstance(v, float) else v for k, v in err_t.items()},
         "truth": {k: round(v, 3) if isinstance(v, float) else v for k, v in err_g.items()},
         "angle_rms_deg_mean": round(float(np.mean(list(per_moving.values()))), 2),
         "coordinates": len(per_moving),
         "worst_coordinates_deg": dict(worst),
-    }, indent=1))
+    }, indent=1)
+    (work / "result.json").write_text(result + "\n")
+    print(result)
 
 
 if __name__ == "__main__":

@@ -36,10 +36,10 @@ for clip in "${clips[@]}"; do
   for set in "${sets[@]}"; do
     "$bin" export "$run" --markers "$set" --out "$out/$name/$set/tracked" --force >/dev/null
     "$bin" export "$cap" --truth --markers "$set" --out "$out/$name/$set/truth" --force >/dev/null
-    "$venv/bin/python" "$here/ik.py" "$out/$name/$set/tracked/joints.trc" "$out/$name/$set/truth/joints.trc" \
-      "$out/$name/$set/ik" "${model[$set]}" >"$out/$name/$set/ik.json" 2>"$out/$name/$set/ik.log" ||
+    # From the work folder: OpenSim writes its opensim.log into the current one.
+    (cd "$out/$name/$set" && "$venv/bin/python" "$here/ik.py" tracked/joints.trc truth/joints.trc ik "${model[$set]}" >ik.log 2>&1) ||
       { tail -20 "$out/$name/$set/ik.log" >&2; exit 1; }
-    "$venv/bin/python" - "$out/$name/$set/ik.json" "$name" "$set" "$cm" <<'PY'
+    "$venv/bin/python" - "$out/$name/$set/ik/result.json" "$name" "$set" "$cm" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
 worst = ", ".join(f"{k} {v}" for k, v in list(r["worst_coordinates_deg"].items())[:3])

@@ -1,0 +1,113 @@
+//! Silhouettes segmented when a frame is asked for, from a capture's camera images or videos, so
+//! that a take costs memory for one frame, not for the take: the masks are not kept. Loading
+//! segments every frame once, to count and check it; tracking segments each frame again (the cost
+//! of a flat memory: a second segmentation, and for videos a second decode).
+//!
+//! A video is read forwards by one decoder per camera, as tracking asks for frames in order; a
+//! frame before the decoder's position starts that camera's decoder again from the beginning.
+
+use super::files::check_size;
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+use crate::segment::{BackgroundModel, SegmentConfig};
+use crate::silhouette::Bitmask;
+use crate::video::Video;
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+/// What segments each camera's frames: its background, its frames' source, the settings.
+pub struct Segmenter {
+    cams: Vec<CameraFrames>,
+    cfg: SegmentConfig,
+}
+
+/// One camera's frames, numbered from the source's first (image files in order, or the video's).
+pub(crate) struct CameraFrames {
+    cam: Camera,
+    bg: BackgroundModel,
+    from: FrameSource,
+}
+
+enum FrameSource {
+    Images(Vec<PathBuf>),
+    /// The decoder and the number of the frame it gives next.
+    Video {
+        path: PathBuf,
+        cursor: Mutex<Option<(Video, usize)>>,
+    },
+}
+
+impl CameraFrames {
+    /// Camera `cam`'s image files, frame `n` the `n`th.
+    pub(crate) fn images(cam: Camera, bg: BackgroundModel, files: Vec<PathBuf>) -> CameraFrames {
+        CameraFrames { cam, bg, from: FrameSource::Images(files) }
+    }
+
+    /// Camera `cam`'s video.
+    pub(crate) fn video(cam: Camera, bg: BackgroundModel, path: PathBuf) -> CameraFrames {
+        CameraFrames { cam, bg, from: FrameSource::Video { path, cursor: Mutex::new(None) } }
+    }
+
+    fn segment(&self, n: usize, cfg: &SegmentConfig) -> Result<Bitmask> {
+        match &self.from {
+            FrameSource::Images(files) => {
+                let path = files.get(n).ok_or_else(|| Error::Usage(format!("camera `{}`: no image {n}", self.cam.name)))?;
+                let img = crate::segment::load_rgb(path)?;
+                check_size(path, img.dimensions(), &self.cam)?;
+                Ok(crate::segment::segment(&self.bg, &img, cfg))
+            }
+            FrameSource::Video { path, cursor } => {
+                // A poisoned lock means a decoder panicked mid-frame: start it again.
+                let mut cur = cursor.lock().unwrap_or_else(|p| p.into_inner());
+                if cur.as_ref().is_none_or(|(_, next)| *next > n) {
+                    *cur = None;
+                    let v = Video::open(path)?;
+                    check_size(path, (v.width, v.height), &self.cam)?;
+                    *cur = Some((v, 0));
+                }
+                let (video, next) = cur.as_mut().expect("opened above");
+                loop {
+                    let frame = match video.next_frame() {
+                        Some(f) => f?,
+                        None => {
+                            return Err(Error::invalid(path, format!("the video ends before frame {n} (changed since it was loaded?)")))
+                        }
+                    };
+                    *next += 1;
+                    if *next > n {
+                        return Ok(crate::segment::segment(&self.bg, &frame, cfg));
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl Segmenter {
+    pub(crate) fn new(cams: Vec<CameraFrames>, cfg: SegmentConfig) -> Segmenter {
+        Segmenter { cams, cfg }
+    }
+
+    /// Camera `c`'s source frame `n`, segmented.
+    pub fn view(&self, c: usize, n: usize) -> Result<Bitmask> {
+        self.cams[c].segment(n, &self.cfg)
+    }
+
+    pub fn cameras(&self) -> usize {
+        self.cams.len()
+    }
+}
+
+impl std::fmt::Debug for Segmenter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let kinds: Vec<&str> = self
+            .cams
+            .iter()
+            .map(|c| match c.from {
+                FrameSource::Images(_) => "images",
+                FrameSource::Video { .. } => "video",
+            })
+            .collect();
+        f.debug_struct("Segmenter").field("sources", &kinds).field("cfg", &self.cfg).finish()
+    }
+}
