@@ -366,6 +366,9 @@ fn calibration_with_nan_a_singular_matrix_or_millimetres_read_as_metres() {
         .collect();
     std::fs::write(&p, nan.join("\n")).unwrap();
     track_fails(&cap, &["calibration.toml", "camera [cam_02]", "`translation` must be 3 numbers"]);
+    // Finite in f64, infinite in the f32 the tracker computes in.
+    std::fs::write(&p, nan.join("\n").replace("[nan, 0.0, 4.0]", "[1e39, 0.0, 4.0]")).unwrap();
+    track_fails(&cap, &["calibration.toml", "camera [cam_02]", "`translation` must be 3 numbers (finite, within f32's range)"]);
     // A camera matrix with fx = 0 (singular) is refused.
     let fx = cams[0].matrix[0][0];
     std::fs::write(&p, text.replacen(&format!("[{fx:?}, "), "[0.0, ", 1)).unwrap();

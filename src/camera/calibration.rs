@@ -8,8 +8,10 @@ use crate::error::{read_text, write_atomic, Error, Result};
 use std::path::Path;
 use toml::Value;
 
+/// A value the tracker can use: finite in f64 and in the f32 the shaders and the PSO compute in
+/// (1e39 is a number in TOML and infinity in f32).
 fn number(v: &Value) -> Option<f64> {
-    v.as_float().or_else(|| v.as_integer().map(|i| i as f64)).filter(|x| x.is_finite())
+    v.as_float().or_else(|| v.as_integer().map(|i| i as f64)).filter(|x| x.is_finite() && (*x as f32).is_finite())
 }
 
 fn numbers(v: &Value) -> Option<Vec<f64>> {
@@ -63,7 +65,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Camera>> {
             )));
         }
         let vec3 = |f: &str| -> Result<[f64; 3]> {
-            let v = numbers(field(f)?).filter(|v| v.len() == 3).ok_or_else(|| bad(format!("`{f}` must be 3 numbers")))?;
+            let v = numbers(field(f)?).filter(|v| v.len() == 3).ok_or_else(|| bad(format!("`{f}` must be 3 numbers (finite, within f32's range)")))?;
             Ok([v[0], v[1], v[2]])
         };
         let (rotation, translation) = (vec3("rotation")?, vec3("translation")?);

@@ -84,8 +84,9 @@ pub fn parse_opencv_yaml(text: &str, path: &Path) -> Result<OpenCvYaml> {
         let (Some(rows), Some(cols), Some(data)) = (rows, cols, data) else {
             return Err(bad(start, format!("matrix `{key}` needs rows, cols and data")));
         };
-        if data.len() != rows * cols || data.iter().any(|x| !x.is_finite()) {
-            return Err(bad(start, format!("matrix `{key}`: {} finite values needed, found {}", rows * cols, data.len())));
+        // Finite in the f32 the tracker computes in, too.
+        if data.len() != rows * cols || data.iter().any(|x| !x.is_finite() || !(*x as f32).is_finite()) {
+            return Err(bad(start, format!("matrix `{key}`: {} finite values needed (within f32's range), found {}", rows * cols, data.len())));
         }
         out.matrices.insert(key, Matrix { rows, cols, data });
     }
