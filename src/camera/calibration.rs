@@ -65,7 +65,9 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Camera>> {
             )));
         }
         let vec3 = |f: &str| -> Result<[f64; 3]> {
-            let v = numbers(field(f)?).filter(|v| v.len() == 3).ok_or_else(|| bad(format!("`{f}` must be 3 numbers (finite, within f32's range)")))?;
+            let v = numbers(field(f)?)
+                .filter(|v| v.len() == 3)
+                .ok_or_else(|| bad(format!("`{f}` must be 3 numbers (finite, within f32's range)")))?;
             Ok([v[0], v[1], v[2]])
         };
         let (rotation, translation) = (vec3("rotation")?, vec3("translation")?);

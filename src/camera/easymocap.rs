@@ -86,7 +86,10 @@ pub fn parse_opencv_yaml(text: &str, path: &Path) -> Result<OpenCvYaml> {
         };
         // Finite in the f32 the tracker computes in, too.
         if data.len() != rows * cols || data.iter().any(|x| !x.is_finite() || !(*x as f32).is_finite()) {
-            return Err(bad(start, format!("matrix `{key}`: {} finite values needed (within f32's range), found {}", rows * cols, data.len())));
+            return Err(bad(
+                start,
+                format!("matrix `{key}`: {} finite values needed (within f32's range), found {}", rows * cols, data.len()),
+            ));
         }
         out.matrices.insert(key, Matrix { rows, cols, data });
     }
