@@ -296,7 +296,7 @@ pub fn unexplained_views(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r
 }
 
 /// overlays/<camera>/<frame>.png for every tracked frame (the model rendered on the CPU), over the
-/// camera images where the capture has them.
+/// camera images or video frames where the capture has them.
 fn write_overlays(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &TrackResult, dir: &Path) -> Result<()> {
     let cpu = CpuBackend::new(model.clone(), &capture.cameras, cfg);
     for (f, fr) in r.frames.iter().enumerate() {
@@ -306,11 +306,8 @@ fn write_overlays(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &Trac
         for (v, (cam, obs)) in capture.cameras.iter().zip(views.iter()).enumerate() {
             let cdir = dir.join(&cam.name);
             std::fs::create_dir_all(&cdir).map_err(|e| Error::io(&cdir, e))?;
-            let picture = match &capture.images {
-                Some(paths) => Some(crate::segment::load_rgb(&paths[f][v])?),
-                None => None,
-            };
-            let img = crate::overlay::overlay(cam, obs, &masks[v], &joints, picture.as_ref());
+            let picture = capture.picture(f, v)?;
+            let img = crate::overlay::overlay(cam, obs, &masks[v], &joints, picture.as_deref());
             crate::error::write_atomic(&cdir.join(format!("{}.png", fr.frame)), &crate::overlay::png_bytes(&img))?;
         }
     }

@@ -126,3 +126,30 @@ fn bad_videos_are_clean_named_failures() {
     assert_clean_failure(&segment(&missing), &["no video for camera `cam_01`"]);
     assert!(!d.path().join("masks").exists(), "no masks written on failure");
 }
+
+#[test]
+fn overlays_of_a_video_capture_are_drawn_over_its_frames() {
+    let d = tempfile::tempdir().unwrap();
+    let img = synth_images(d.path(), "img", &["--frames", "0..2"]);
+    let vid = videos_from_images(&img, &d.path().join("vid"), true, None);
+    let out = d.path().join("run");
+    let o = run(&["track", vid.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--overlays", "--offsets", "none"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for (f, name) in [(0, "000000"), (1, "000001")] {
+        let overlay = image::open(out.join("overlays/cam_02").join(format!("{f}.png"))).unwrap().to_rgb8();
+        let picture = image::open(img.join("images/cam_02").join(format!("{name}.jpg"))).unwrap().to_rgb8();
+        // Away from the subject and the skeleton the overlay is the frame itself (the video holds
+        // the JPEG's pixels; two decoders may differ by a level or two).
+        let (w, h) = overlay.dimensions();
+        let mut far = Vec::new();
+        for x in (0..w).step_by(7).filter(|&x| x < 20 || x + 20 > w) {
+            for y in (0..h).step_by(7) {
+                for i in 0..3 {
+                    far.push((overlay.get_pixel(x, y).0[i] as f64 - picture.get_pixel(x, y).0[i] as f64).abs());
+                }
+            }
+        }
+        let mean = far.iter().sum::<f64>() / far.len() as f64;
+        assert!(mean < 3.0, "frame {f}: the overlay's border differs from the video frame by {mean} levels");
+    }
+}

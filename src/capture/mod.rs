@@ -392,4 +392,16 @@ impl Capture {
     pub fn views(&self, f: usize) -> Result<std::borrow::Cow<'_, [Bitmask]>> {
         self.silhouettes.views(f)
     }
+
+    /// Camera `v`'s picture of frame `f`: its image file, or its video's frame; `None` for a
+    /// capture of masks only.
+    pub fn picture(&self, f: usize, v: usize) -> Result<Option<Arc<image::RgbImage>>> {
+        if let Some(paths) = &self.images {
+            return Ok(Some(Arc::new(crate::segment::load_rgb(&paths[f][v])?)));
+        }
+        match &self.silhouettes {
+            Silhouettes::Segmented { seg, index, .. } => seg.picture(v, index[f][v]).map(Some),
+            _ => Ok(None),
+        }
+    }
 }

@@ -12,8 +12,9 @@ use crate::error::{Error, Result};
 use crate::segment::{BackgroundModel, SegmentConfig};
 use crate::silhouette::Bitmask;
 use crate::video::Video;
+use image::RgbImage;
 use std::path::PathBuf;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 /// What segments each camera's frames: its background, its frames' source, the settings.
 pub struct Segmenter {
@@ -30,11 +31,15 @@ pub(crate) struct CameraFrames {
 
 enum FrameSource {
     Images(Vec<PathBuf>),
-    /// The decoder and the number of the frame it gives next.
-    Video {
-        path: PathBuf,
-        cursor: Mutex<Option<(Video, usize)>>,
-    },
+    Video { path: PathBuf, cursor: Mutex<Option<Cursor>> },
+}
+
+/// An open decoder, the number of the frame it gives next, and the last frame it gave (asked for
+/// twice in a row: to segment, then to draw an overlay on).
+struct Cursor {
+    video: Video,
+    next: usize,
+    last: Option<(usize, Arc<RgbImage>)>,
 }
 
 impl CameraFrames {
@@ -48,34 +53,42 @@ impl CameraFrames {
         CameraFrames { cam, bg, from: FrameSource::Video { path, cursor: Mutex::new(None) } }
     }
 
-    fn segment(&self, n: usize, cfg: &SegmentConfig) -> Result<Bitmask> {
+    /// The camera's picture `n`, checked against its calibrated size.
+    fn picture(&self, n: usize) -> Result<Arc<RgbImage>> {
         match &self.from {
             FrameSource::Images(files) => {
                 let path = files.get(n).ok_or_else(|| Error::Usage(format!("camera `{}`: no image {n}", self.cam.name)))?;
                 let img = crate::segment::load_rgb(path)?;
                 check_size(path, img.dimensions(), &self.cam)?;
-                Ok(crate::segment::segment(&self.bg, &img, cfg))
+                Ok(Arc::new(img))
             }
             FrameSource::Video { path, cursor } => {
                 // A poisoned lock means a decoder panicked mid-frame: start it again.
                 let mut cur = cursor.lock().unwrap_or_else(|p| p.into_inner());
-                if cur.as_ref().is_none_or(|(_, next)| *next > n) {
-                    *cur = None;
-                    let v = Video::open(path)?;
-                    check_size(path, (v.width, v.height), &self.cam)?;
-                    *cur = Some((v, 0));
+                if let Some((k, img)) = cur.as_ref().and_then(|c| c.last.clone()) {
+                    if k == n {
+                        return Ok(img);
+                    }
                 }
-                let (video, next) = cur.as_mut().expect("opened above");
+                if cur.as_ref().is_none_or(|c| c.next > n) {
+                    *cur = None;
+                    let video = Video::open(path)?;
+                    check_size(path, (video.width, video.height), &self.cam)?;
+                    *cur = Some(Cursor { video, next: 0, last: None });
+                }
+                let c = cur.as_mut().expect("opened above");
                 loop {
-                    let frame = match video.next_frame() {
+                    let frame = match c.video.next_frame() {
                         Some(f) => f?,
                         None => {
                             return Err(Error::invalid(path, format!("the video ends before frame {n} (changed since it was loaded?)")))
                         }
                     };
-                    *next += 1;
-                    if *next > n {
-                        return Ok(crate::segment::segment(&self.bg, &frame, cfg));
+                    c.next += 1;
+                    if c.next > n {
+                        let frame = Arc::new(frame);
+                        c.last = Some((n, frame.clone()));
+                        return Ok(frame);
                     }
                 }
             }
@@ -90,7 +103,12 @@ impl Segmenter {
 
     /// Camera `c`'s source frame `n`, segmented.
     pub fn view(&self, c: usize, n: usize) -> Result<Bitmask> {
-        self.cams[c].segment(n, &self.cfg)
+        Ok(crate::segment::segment(&self.cams[c].bg, &*self.cams[c].picture(n)?, &self.cfg))
+    }
+
+    /// Camera `c`'s source frame `n` itself (what an overlay is drawn on).
+    pub fn picture(&self, c: usize, n: usize) -> Result<Arc<RgbImage>> {
+        self.cams[c].picture(n)
     }
 
     pub fn cameras(&self) -> usize {
