@@ -165,6 +165,7 @@ mod tests {
             body: None,
             offsets: None,
             world: crate::track::World::default(),
+            view_fit: None,
         }
     }
 

@@ -15,6 +15,7 @@ use crate::error::{Error, Result};
 use crate::offsets::OffsetChoice;
 use crate::outdir::OutDir;
 use crate::pso::PsoConfig;
+use crate::track::ViewFit;
 use crate::track::{FrameResult, TrackResult, Tracker};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -223,9 +224,17 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
         Ok(())
     })?;
     check_validation(backend.as_ref())?;
-    for w in unexplained_views(&capture, &model, opts.cfg, &result)? {
+    let (fits, warnings) = view_check(&capture, &model, opts.cfg, &result)?;
+    let line: Vec<String> = fits.iter().map(|v| format!("{} {}", v.camera, v.iou.map_or("-".to_string(), |x| format!("{x:.2}")))).collect();
+    events.message(&format!(
+        "model-to-silhouette IoU per camera ({} frames checked): {}",
+        fits.iter().map(|v| v.frames).max().unwrap_or(0),
+        line.join(", ")
+    ));
+    for w in warnings {
         events.message(&format!("warning: {}: {w}", capture_dir.display()));
     }
+    result.view_fit = Some(fits);
     let track_s = t_track.elapsed().as_secs_f64();
 
     let t_write = Instant::now();
@@ -248,20 +257,21 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
 /// Frames the view check renders (spread over the take): a bound on its cost for long takes.
 pub const VIEW_CHECK_FRAMES: usize = 50;
 
-/// Cameras whose silhouettes the tracked model never overlaps: a view the fit could not use
-/// (its calibration is wrong, or it is another camera's), which the fitness alone does not tell
-/// as long as the other views fit. Checked on up to [`VIEW_CHECK_FRAMES`] fitted frames, the model
-/// rendered on the CPU.
-pub fn unexplained_views(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &TrackResult) -> Result<Vec<String>> {
+/// How well the tracked model explains each camera's silhouettes: the mean IoU of the model's
+/// silhouette with the observed one, over up to [`VIEW_CHECK_FRAMES`] fitted frames spread over the
+/// take (the model rendered on the CPU), and the warnings that follow from it: a camera whose
+/// silhouettes the model never overlaps (its calibration is wrong, or it is another camera's),
+/// which the fitness alone does not tell as long as the other views fit.
+pub fn view_check(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &TrackResult) -> Result<(Vec<ViewFit>, Vec<String>)> {
     let fitted: Vec<usize> = (0..r.frames.len()).filter(|&f| !r.frames[f].carried).collect();
     if fitted.is_empty() {
-        return Ok(Vec::new());
+        return Ok((Vec::new(), Vec::new()));
     }
     let step = fitted.len().div_ceil(VIEW_CHECK_FRAMES);
     let sample: Vec<usize> = fitted.iter().copied().step_by(step).collect();
     let cpu = CpuBackend::new(model.clone(), &capture.cameras, cfg);
-    let mut overlap = vec![0u64; capture.cameras.len()];
-    let mut seen = vec![0usize; capture.cameras.len()];
+    let n = capture.cameras.len();
+    let (mut overlap, mut seen, mut iou) = (vec![0u64; n], vec![0usize; n], vec![0f64; n]);
     for &f in &sample {
         let views = capture.views(f)?;
         for (v, m) in cpu.render(&r.frames[f].pose).iter().enumerate() {
@@ -269,30 +279,33 @@ pub fn unexplained_views(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r
             if obs.count() > 0 {
                 seen[v] += 1;
                 overlap[v] += m.and_count(obs);
+                iou[v] += m.iou(obs);
             }
         }
     }
-    let lost: Vec<usize> = (0..capture.cameras.len()).filter(|&v| seen[v] > 0 && overlap[v] == 0).collect();
+    let fits = (0..n)
+        .map(|v| ViewFit { camera: capture.cameras[v].name.clone(), frames: seen[v], iou: (seen[v] > 0).then(|| iou[v] / seen[v] as f64) })
+        .collect();
+    let lost: Vec<usize> = (0..n).filter(|&v| seen[v] > 0 && overlap[v] == 0).collect();
     if lost.len() == seen.iter().filter(|&&n| n > 0).count() {
-        return Ok(vec![format!(
+        let w = format!(
             "the tracked model overlaps no camera's silhouette ({} frames checked): the tracker never found the subject \
              (check the calibration's units and the silhouettes)",
             sample.len()
-        )]);
+        );
+        return Ok((fits, vec![w]));
     }
-    Ok(capture
-        .cameras
+    let warnings = lost
         .iter()
-        .enumerate()
-        .filter(|&(v, _)| lost.contains(&v))
-        .map(|(v, c)| {
+        .map(|&v| {
             format!(
                 "camera `{}`: the tracked model never overlaps its silhouette ({} frames checked); its calibration looks wrong \
                  (leave it out with --cameras, or check it)",
-                c.name, seen[v]
+                capture.cameras[v].name, seen[v]
             )
         })
-        .collect())
+        .collect();
+    Ok((fits, warnings))
 }
 
 /// overlays/<camera>/<frame>.png for every tracked frame (the model rendered on the CPU), over the

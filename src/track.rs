@@ -72,6 +72,19 @@ pub struct TrackResult {
     /// Z up, X forward, Y left).
     #[serde(default)]
     pub world: World,
+    /// How well the tracked model explains each camera's silhouettes (`take::view_check`), where
+    /// it was checked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub view_fit: Option<Vec<ViewFit>>,
+}
+
+/// One camera's fit: the mean IoU of the tracked model's silhouette with the observed one over
+/// the frames checked where the camera saw the subject (`None` where it never did).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ViewFit {
+    pub camera: String,
+    pub frames: usize,
+    pub iou: Option<f64>,
 }
 
 /// How a file's coordinates are to be read.
@@ -142,6 +155,7 @@ impl TrackResult {
             body,
             offsets: None,
             world: World::default(),
+            view_fit: None,
         }
         .checked(path)
     }
@@ -511,6 +525,7 @@ impl Tracker<'_> {
             body: Some(self.skeleton.dims),
             offsets: capture.offsets.clone(),
             world: World::default(),
+            view_fit: None,
         })
     }
 }

@@ -317,14 +317,30 @@ fn unreadable_images_and_bad_plates() {
     small.save(cap.join("background/cam_02/plate_9.png")).unwrap();
     track_images_fails(&cap, &["background/cam_02/plate_9.png", "50x40", "240x192"]);
     std::fs::remove_file(cap.join("background/cam_02/plate_9.png")).unwrap();
-    // A camera without plates.
+    // A camera without plates, when plates are asked for.
     std::fs::remove_dir_all(cap.join("background/cam_03")).unwrap();
-    track_images_fails(&cap, &["background/cam_03", "no background plates"]);
+    let run_out = d.path().join("run-plates");
+    let o = run(&[
+        "track",
+        cap.to_str().unwrap(),
+        "--out",
+        run_out.to_str().unwrap(),
+        "--silhouettes",
+        "images",
+        "--background",
+        "plates",
+        "--backend",
+        "cpu",
+    ]);
+    assert_clean_failure(&o, &["background/cam_03", "no background plates"]);
+    assert!(!run_out.join("poses.json").exists(), "partial output written");
     // segment says the same, and writes nothing.
     let out = d.path().join("masks");
-    let o = run(&["segment", cap.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o = run(&["segment", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--background", "plates"]);
     assert_clean_failure(&o, &["background/cam_03", "no background plates"]);
     assert!(!out.exists());
+    // Else a background comes from the images themselves, which two frames are too few for.
+    track_images_fails(&cap, &["images/cam_03", "2 frames: a background from the recording needs at least 3"]);
 }
 
 #[test]

@@ -91,10 +91,16 @@ fn without_plates_the_background_comes_from_the_videos() {
     let from_video = Capture::load_with(&vid, &LoadOptions::default()).unwrap();
     assert_eq!(from_video.num_frames(), masks.num_frames());
     let (mean, worst) = mean_iou(&masks, &from_video);
-    // Measured mean 0.427, worst 0.089 (2026-12-16): the median of 20 frames holds the runner
-    // wherever he covers a pixel in more than half of them, so the masks lose those parts. Far
-    // from plates (above: above 0.97); the bound holds the method to what it does now.
-    assert!(mean > 0.35, "IoU with the rendered masks: mean {mean}, worst {worst}");
+    // The default background from the recording is the per-pixel mode. Measured mean 0.874,
+    // worst 0.771 (2026-12-16); with plates (above) above 0.97.
+    assert!(mean > 0.8 && worst > 0.6, "IoU with the rendered masks: mean {mean}, worst {worst}");
+    // The median of 20 frames holds the runner wherever he covers a pixel in more than half of
+    // them, so its masks lose those parts: measured mean 0.427, worst 0.089.
+    let segment =
+        vk_posetrack::segment::SegmentConfig { background: vk_posetrack::segment::BackgroundChoice::Median, ..Default::default() };
+    let median = Capture::load_with(&vid, &LoadOptions { segment, ..LoadOptions::default() }).unwrap();
+    let (median_mean, median_worst) = mean_iou(&masks, &median);
+    assert!(median_mean + 0.2 < mean, "median: mean {median_mean}, worst {median_worst}; mode: mean {mean}");
 }
 
 #[test]

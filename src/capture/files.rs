@@ -4,7 +4,7 @@
 use super::{BACKGROUND, IMAGES, SILHOUETTES};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::segment::BackgroundModel;
+use crate::segment::{BackgroundChoice, BackgroundModel};
 use std::path::{Path, PathBuf};
 
 /// One kind of per-camera file: its folder, the extensions it may have, and what it is, for errors.
@@ -113,6 +113,24 @@ pub fn background_model(dir: &Path, cam: &Camera) -> Result<BackgroundModel> {
         plates.push(img);
     }
     BackgroundModel::from_plates(&plates, &pdir)
+}
+
+/// The background of camera `cam` of an images capture by `how`: its plates, or one made from
+/// up to twice [`super::videos::BACKGROUND_SAMPLES`] of its `images`, spread evenly over the take.
+pub fn images_background(dir: &Path, cam: &Camera, images: &[PathBuf], how: BackgroundChoice) -> Result<BackgroundModel> {
+    let has_plates = dir.join(BACKGROUND).join(&cam.name).is_dir();
+    if how == BackgroundChoice::Plates || (how == BackgroundChoice::Auto && has_plates) {
+        return background_model(dir, cam);
+    }
+    let (n, k) = (images.len(), images.len().min(2 * super::videos::BACKGROUND_SAMPLES));
+    let mut frames = Vec::with_capacity(k);
+    for i in 0..k {
+        let p = &images[i * n / k];
+        let img = crate::segment::load_rgb(p)?;
+        check_size(p, img.dimensions(), cam)?;
+        frames.push(img);
+    }
+    BackgroundModel::from_recording(&frames, how, &dir.join(IMAGES).join(&cam.name))
 }
 
 #[cfg(test)]

@@ -19,7 +19,7 @@ pub mod silhouettes;
 mod videos;
 mod warnings;
 
-pub use files::background_model;
+pub use files::{background_model, images_background};
 use files::{check_size, frame_table, list_frames, FileKind, IMAGE_FILES, MASK_FILES};
 use segmented::{CameraFrames, Segmenter};
 pub use silhouettes::Silhouettes;
@@ -284,7 +284,8 @@ impl Capture {
         }
         let backgrounds = if source == Source::Images {
             opts.segment.validate().map_err(Error::Usage)?;
-            cameras.par_iter().map(|c| background_model(dir, c)).collect::<Result<Vec<_>>>()?
+            let how = opts.segment.background;
+            cameras.par_iter().zip(&files).map(|(c, f)| files::images_background(dir, c, f, how)).collect::<Result<Vec<_>>>()?
         } else {
             Vec::new()
         };

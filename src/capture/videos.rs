@@ -1,13 +1,13 @@
 //! Silhouettes from camera videos (`videos/<camera>.<ext>`): each video is decoded twice, streamed
 //! both times. Without plates (`background/<camera>/`) the first pass samples frames evenly across
-//! the whole clip for a background from the recording itself (`BackgroundModel::from_frames`);
+//! the whole clip for a background from the recording itself (`BackgroundModel::from_recording`);
 //! the second segments the frames asked for against it, to count and check them (tracking
 //! segments them again, `segmented`). Only the counts stay in memory.
 
 use super::files::{background_model, check_size};
 use crate::camera::Camera;
 use crate::error::Result;
-use crate::segment::{BackgroundModel, SegmentConfig};
+use crate::segment::{BackgroundChoice, BackgroundModel, SegmentConfig};
 use crate::video::Video;
 use std::ops::Range;
 use std::path::Path;
@@ -32,10 +32,10 @@ fn open_checked(path: &Path, cam: &Camera) -> Result<Video> {
     Ok(v)
 }
 
-/// The background of `cam` from its video: a median over frames sampled evenly across the clip
+/// The background of `cam` from its video, by `how`, over frames sampled evenly across the clip
 /// (the sampling stride doubles as the clip goes on, so the samples cover all of it in one
 /// streamed pass); also the number of frames.
-pub fn background_from_video(path: &Path, cam: &Camera) -> Result<(BackgroundModel, usize)> {
+pub fn background_from_video(path: &Path, cam: &Camera, how: BackgroundChoice) -> Result<(BackgroundModel, usize)> {
     let mut v = open_checked(path, cam)?;
     let (mut kept, mut stride, mut n) = (Vec::new(), 1usize, 0usize);
     while let Some(frame) = v.next_frame() {
@@ -50,16 +50,18 @@ pub fn background_from_video(path: &Path, cam: &Camera) -> Result<(BackgroundMod
         n += 1;
     }
     let frames: Vec<_> = kept.into_iter().map(|(_, f)| f).collect();
-    Ok((BackgroundModel::from_frames(&frames, path)?, n))
+    Ok((BackgroundModel::from_recording(&frames, how, path)?, n))
 }
 
 /// Decodes camera `cam`'s video at `path` and segments the frames in `range` against the plates
 /// in `dir`'s `background/`, or against a background from the video itself when it has none.
 pub fn video_counts(dir: &Path, path: &Path, cam: &Camera, range: Option<Range<usize>>, cfg: &SegmentConfig) -> Result<VideoCounts> {
-    let (bg, total) = if dir.join(super::BACKGROUND).join(&cam.name).is_dir() {
+    let how = cfg.background;
+    let has_plates = dir.join(super::BACKGROUND).join(&cam.name).is_dir();
+    let (bg, total) = if how == BackgroundChoice::Plates || (how == BackgroundChoice::Auto && has_plates) {
         (background_model(dir, cam)?, None)
     } else {
-        let (bg, n) = background_from_video(path, cam)?;
+        let (bg, n) = background_from_video(path, cam, how)?;
         (bg, Some(n))
     };
     let mut v = open_checked(path, cam)?;

@@ -48,6 +48,11 @@ pub struct SegmentArgs {
     /// Call a pixel shadow when it is the background dimmed down to this brightness (1: no shadows)
     #[arg(long, default_value_t = SegmentConfig::default().shadow)]
     pub seg_shadow: f32,
+    /// The background: auto (the plates in background/ where there are any, else mode), plates,
+    /// mode (from the recording: each pixel's most common colour over frames sampled across it)
+    /// or median (the per-pixel median of those frames)
+    #[arg(long, default_value = SegmentConfig::default().background.name())]
+    pub background: vk_posetrack::segment::BackgroundChoice,
 }
 
 impl SegmentArgs {
@@ -59,6 +64,7 @@ impl SegmentArgs {
             close: self.seg_close,
             min_component: self.seg_min_component,
             shadow: self.seg_shadow,
+            background: self.background,
         }
     }
 }

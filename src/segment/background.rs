@@ -50,23 +50,9 @@ impl BackgroundModel {
     /// distribution's sigma from a median absolute deviation), which the subject's passes do not
     /// inflate either. Needs at least three frames.
     pub fn from_frames(frames: &[RgbImage], what: &Path) -> Result<BackgroundModel> {
-        if frames.len() < 3 {
-            return Err(Error::invalid(what, format!("{} frames: a background from the recording needs at least 3", frames.len())));
-        }
-        let (w, h) = frames[0].dimensions();
-        if let Some(p) = frames.iter().find(|p| p.dimensions() != (w, h)) {
-            return Err(Error::invalid(what, format!("frames of different sizes: {}x{} and {}x{}", w, h, p.width(), p.height())));
-        }
+        let (w, h) = check_frames(frames, what)?;
         let n = frames.len();
         let raws: Vec<&[u8]> = frames.iter().map(|f| f.as_raw().as_slice()).collect();
-        let median = |v: &mut [f32]| {
-            v.sort_by(f32::total_cmp);
-            if v.len() % 2 == 1 {
-                v[v.len() / 2]
-            } else {
-                0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2])
-            }
-        };
         let px = (w * h) as usize;
         let (mut mean, mut spread) = (vec![[0.0f32; 3]; px], vec![0.0f32; px]);
         let mut vals = vec![0.0f32; n];
@@ -83,6 +69,131 @@ impl BackgroundModel {
             spread[i] = 1.4826 * median(&mut vals);
         }
         Ok(BackgroundModel { width: w, height: h, mean, spread })
+    }
+}
+
+/// Where a camera's background comes from.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub enum BackgroundChoice {
+    /// The plates (`background/<camera>/`) where the capture has them, else [`Self::Mode`].
+    #[default]
+    Auto,
+    /// The plates only: a camera without them is an error.
+    Plates,
+    /// From the recording: per pixel the largest cluster of like colours among frames sampled
+    /// across it. The background is one colour whenever it is seen, a subject passing is many
+    /// (skin, cloth, hair), so it wins while seen in fewer than half the frames, as long as in more
+    /// than any one colour of the subject.
+    Mode,
+    /// From the recording: per pixel and channel the median over the sampled frames, so only what
+    /// is seen in more than half of them is background.
+    Median,
+}
+
+impl BackgroundChoice {
+    pub const ALL: [BackgroundChoice; 4] = [Self::Auto, Self::Plates, Self::Mode, Self::Median];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Auto => "auto",
+            Self::Plates => "plates",
+            Self::Mode => "mode",
+            Self::Median => "median",
+        }
+    }
+}
+
+impl std::str::FromStr for BackgroundChoice {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| format!("unknown background `{s}` (choose auto, plates, mode or median)"))
+    }
+}
+
+/// Colours closer than this (Euclidean, 8-bit RGB) are one cluster in [`BackgroundChoice::Mode`]:
+/// a few times the sensor and compression noise of a still scene. Chosen on a synthetic run
+/// (mean IoU with the rendered masks 0.88 at 6 and 8, 0.86 at 10, 0.82 at 12, 0.69 at 18) and
+/// on the real recording of `pose2sim_demo` by eye (8 against 18); BENCHMARKS.md, "Videos".
+pub const MODE_RADIUS: f32 = 8.0;
+
+impl BackgroundModel {
+    /// A background from frames of the recording: [`BackgroundModel::from_frames_mode`] for
+    /// `Mode` (and `Auto`), [`BackgroundModel::from_frames`] for `Median`.
+    pub fn from_recording(frames: &[RgbImage], how: BackgroundChoice, what: &Path) -> Result<BackgroundModel> {
+        match how {
+            BackgroundChoice::Median => Self::from_frames(frames, what),
+            _ => Self::from_frames_mode(frames, what),
+        }
+    }
+
+    /// The background of [`BackgroundChoice::Mode`]: per pixel the frame whose colour has the most
+    /// frames within [`MODE_RADIUS`] (ties to the earlier frame), then the median and the spread
+    /// (as in [`BackgroundModel::from_frames`]) of that cluster only. Needs at least three frames.
+    pub fn from_frames_mode(frames: &[RgbImage], what: &Path) -> Result<BackgroundModel> {
+        use rayon::prelude::*;
+        let (w, h) = check_frames(frames, what)?;
+        let raws: Vec<&[u8]> = frames.iter().map(|f| f.as_raw().as_slice()).collect();
+        let n = frames.len();
+        let r2 = MODE_RADIUS * MODE_RADIUS;
+        let px = (w * h) as usize;
+        let mut out: Vec<([f32; 3], f32)> = vec![([0.0; 3], 0.0); px];
+        out.par_chunks_mut(w as usize).enumerate().for_each(|(y, row)| {
+            let mut col = vec![[0.0f32; 3]; n];
+            let mut vals = vec![0.0f32; n];
+            for (x, o) in row.iter_mut().enumerate() {
+                let i = y * w as usize + x;
+                for (c, r) in col.iter_mut().zip(&raws) {
+                    *c = [r[3 * i] as f32, r[3 * i + 1] as f32, r[3 * i + 2] as f32];
+                }
+                let d2 = |a: &[f32; 3], b: &[f32; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f32>();
+                let (mut best, mut support) = (0, 0);
+                for a in 0..n {
+                    let s = col.iter().filter(|b| d2(&col[a], b) <= r2).count();
+                    if s > support {
+                        (best, support) = (a, s);
+                    }
+                }
+                let members: Vec<[f32; 3]> = col.iter().copied().filter(|b| d2(&col[best], b) <= r2).collect();
+                let m = members.len();
+                let mut mean = [0.0f32; 3];
+                for (k, mk) in mean.iter_mut().enumerate() {
+                    for (v, c) in vals[..m].iter_mut().zip(&members) {
+                        *v = c[k];
+                    }
+                    *mk = median(&mut vals[..m]);
+                }
+                for (v, c) in vals[..m].iter_mut().zip(&members) {
+                    *v = d2(c, &mean).sqrt();
+                }
+                *o = (mean, 1.4826 * median(&mut vals[..m]));
+            }
+        });
+        Ok(BackgroundModel { width: w, height: h, mean: out.iter().map(|o| o.0).collect(), spread: out.iter().map(|o| o.1).collect() })
+    }
+}
+
+/// The frames' size: at least three frames, all of one size.
+fn check_frames(frames: &[RgbImage], what: &Path) -> Result<(u32, u32)> {
+    if frames.len() < 3 {
+        return Err(Error::invalid(what, format!("{} frames: a background from the recording needs at least 3", frames.len())));
+    }
+    let (w, h) = frames[0].dimensions();
+    if let Some(p) = frames.iter().find(|p| p.dimensions() != (w, h)) {
+        return Err(Error::invalid(what, format!("frames of different sizes: {}x{} and {}x{}", w, h, p.width(), p.height())));
+    }
+    Ok((w, h))
+}
+
+/// The median of `v` (reordered), the mean of the middle two for an even count.
+fn median(v: &mut [f32]) -> f32 {
+    v.sort_by(f32::total_cmp);
+    if v.len() % 2 == 1 {
+        v[v.len() / 2]
+    } else {
+        0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2])
     }
 }
 
@@ -103,6 +214,23 @@ mod tests {
         assert_eq!(m.spread[0], 0.0);
         let e = BackgroundModel::from_frames(&frames[..2], Path::new("videos/cam_01.mp4")).unwrap_err().to_string();
         assert!(e.contains("cam_01") && e.contains("at least 3"), "{e}");
+    }
+
+    #[test]
+    fn the_mode_keeps_the_background_seen_in_fewer_than_half_the_frames() {
+        // Seven frames: the wall (100) is seen at pixel 0 in three, a subject of four colours
+        // covers it in the other four. The median takes the subject's middle; the mode the wall.
+        let cols = [[100, 100, 100], [200, 30, 30], [101, 99, 100], [210, 200, 30], [99, 100, 101], [220, 30, 200], [230, 220, 220]];
+        let frames: Vec<RgbImage> = cols.iter().map(|&c| RgbImage::from_pixel(1, 1, image::Rgb(c))).collect();
+        let what = Path::new("videos/cam_01.mp4");
+        let mode = BackgroundModel::from_recording(&frames, BackgroundChoice::Mode, what).unwrap();
+        assert_eq!(mode.mean[0], [100.0; 3]);
+        // The spread of the wall's cluster only (its members 0 and sqrt(2) from its median).
+        assert!((mode.spread[0] - 1.4826 * 2f32.sqrt()).abs() < 1e-4, "{}", mode.spread[0]);
+        let median = BackgroundModel::from_recording(&frames, BackgroundChoice::Median, what).unwrap();
+        assert_eq!(median.mean[0][0], 200.0, "the median's red is the subject's");
+        assert_eq!("median".parse::<BackgroundChoice>(), Ok(BackgroundChoice::Median));
+        assert!("wall".parse::<BackgroundChoice>().unwrap_err().contains("auto, plates, mode or median"));
     }
 
     #[test]

@@ -12,7 +12,7 @@ pub mod components;
 pub mod morph;
 pub mod write;
 
-pub use background::BackgroundModel;
+pub use background::{BackgroundChoice, BackgroundModel};
 
 use crate::error::{Error, Result};
 use crate::silhouette::Bitmask;
@@ -38,11 +38,21 @@ pub struct SegmentConfig {
     /// A pixel darker than the lit background by a factor down to this, with the background's
     /// colour otherwise (within `threshold`), is shadow, not subject (1 turns the rule off).
     pub shadow: f32,
+    /// Where the background comes from: plates, or the recording itself.
+    pub background: BackgroundChoice,
 }
 
 impl Default for SegmentConfig {
     fn default() -> Self {
-        SegmentConfig { threshold: 28.0, sigmas: 4.0, open: 1, close: 2, min_component: 0.1, shadow: 0.5 }
+        SegmentConfig {
+            threshold: 28.0,
+            sigmas: 4.0,
+            open: 1,
+            close: 2,
+            min_component: 0.1,
+            shadow: 0.5,
+            background: BackgroundChoice::Auto,
+        }
     }
 }
 
