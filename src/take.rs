@@ -15,8 +15,7 @@ use crate::error::{Error, Result};
 use crate::offsets::OffsetChoice;
 use crate::outdir::OutDir;
 use crate::pso::PsoConfig;
-use crate::track::ViewFit;
-use crate::track::{FrameResult, TrackResult, Tracker};
+use crate::track::{FrameResult, TrackResult, Tracker, ViewFit};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

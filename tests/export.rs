@@ -19,6 +19,11 @@ fn bvh_csv_and_trc_round_trip() {
     assert!(o.status.success(), "{}", stderr(&o));
     let r = TrackResult::load(&out.join("poses.json")).unwrap();
     assert_eq!(r.fps, 30.0);
+    // Each camera's model-to-silhouette IoU, checked after the run.
+    let fits = r.view_fit.as_ref().expect("view_fit in poses.json");
+    assert_eq!(fits.iter().map(|v| v.camera.as_str()).collect::<Vec<_>>(), ["cam_01", "cam_02", "cam_03"]);
+    assert!(fits.iter().all(|v| v.frames == 2 && v.iou.is_some_and(|x| x > 0.5 && x <= 1.0)), "{fits:?}");
+    assert!(stderr(&o).contains("model-to-silhouette IoU per camera (2 frames checked): cam_01 0."), "{}", stderr(&o));
     let n = r.frames.len();
     assert_eq!(n, 2);
 
