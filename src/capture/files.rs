@@ -115,11 +115,15 @@ pub fn background_model(dir: &Path, cam: &Camera) -> Result<BackgroundModel> {
     BackgroundModel::from_plates(&plates, &pdir)
 }
 
+/// Whether camera `cam`'s background comes from its plates: asked for, or `auto` and it has them.
+pub(super) fn uses_plates(dir: &Path, cam: &Camera, how: BackgroundChoice) -> bool {
+    how == BackgroundChoice::Plates || (how == BackgroundChoice::Auto && dir.join(BACKGROUND).join(&cam.name).is_dir())
+}
+
 /// The background of camera `cam` of an images capture by `how`: its plates, or one made from
 /// up to twice [`super::videos::BACKGROUND_SAMPLES`] of its `images`, spread evenly over the take.
 pub fn images_background(dir: &Path, cam: &Camera, images: &[PathBuf], how: BackgroundChoice) -> Result<BackgroundModel> {
-    let has_plates = dir.join(BACKGROUND).join(&cam.name).is_dir();
-    if how == BackgroundChoice::Plates || (how == BackgroundChoice::Auto && has_plates) {
+    if uses_plates(dir, cam, how) {
         return background_model(dir, cam);
     }
     let (n, k) = (images.len(), images.len().min(2 * super::videos::BACKGROUND_SAMPLES));

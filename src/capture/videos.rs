@@ -56,12 +56,10 @@ pub fn background_from_video(path: &Path, cam: &Camera, how: BackgroundChoice) -
 /// Decodes camera `cam`'s video at `path` and segments the frames in `range` against the plates
 /// in `dir`'s `background/`, or against a background from the video itself when it has none.
 pub fn video_counts(dir: &Path, path: &Path, cam: &Camera, range: Option<Range<usize>>, cfg: &SegmentConfig) -> Result<VideoCounts> {
-    let how = cfg.background;
-    let has_plates = dir.join(super::BACKGROUND).join(&cam.name).is_dir();
-    let (bg, total) = if how == BackgroundChoice::Plates || (how == BackgroundChoice::Auto && has_plates) {
+    let (bg, total) = if super::files::uses_plates(dir, cam, cfg.background) {
         (background_model(dir, cam)?, None)
     } else {
-        let (bg, n) = background_from_video(path, cam, how)?;
+        let (bg, n) = background_from_video(path, cam, cfg.background)?;
         (bg, Some(n))
     };
     let mut v = open_checked(path, cam)?;
