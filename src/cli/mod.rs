@@ -42,7 +42,8 @@ enum Command {
     Demo(demo::Args),
     /// Time per stage, per iteration and per frame on a capture, CPU and Vulkan in one run
     Bench(bench::Args),
-    /// Segment a capture's images against its background plates and write the masks
+    /// Segment a capture's images or videos against a background (its plates, or one from the
+    /// recording) and write the masks
     Segment(segment::Args),
     /// Fit the subject's height to the first frames' silhouettes and write a body file
     FitBody(fit_body::Args),

@@ -3,8 +3,9 @@ use vk_posetrack::capture::{Capture, LoadOptions, Source};
 
 #[derive(clap::Args, Clone)]
 pub struct Args {
-    /// The capture: a calibration, and images/<camera>/<frame>.(png|jpg) with background/<camera>/
-    /// plates, or videos/<camera>.(mp4|mov|avi|mkv) (with plates, or a background from the videos)
+    /// The capture: a calibration, and images/<camera>/<frame>.(png|jpg) or
+    /// videos/<camera>.(mp4|mov|avi|mkv), with background/<camera>/ plates or without (a background
+    /// from the recording, see --background)
     pub capture: PathBuf,
     /// Folder for the masks, <camera>/<frame>.png [default: CAPTURE/silhouettes, which later runs
     /// then read instead of segmenting again]
