@@ -70,7 +70,7 @@ impl CameraFrames {
                         return Ok(img);
                     }
                 }
-                if cur.as_ref().is_none_or(|c| c.next > n) {
+                if !cur.as_ref().is_some_and(|c| c.next <= n) {
                     *cur = None;
                     let video = Video::open(path)?;
                     check_size(path, (video.width, video.height), &self.cam)?;
