@@ -157,9 +157,11 @@ pub fn estimate(capture: &Capture, max_shift: u32) -> Result<Vec<CameraOffset>> 
     let m = max_shift as i32;
     // At least half the clip in common at every trial shift.
     if max_shift == 0 || n < 4 * max_shift as usize + 4 {
+        let need = 4 * max_shift.max(1) + 4;
         return Err(Error::Usage(format!(
-            "finding offsets of up to {max_shift} frames needs at least {} frames (the capture has {n})",
-            4 * max_shift + 4
+            "finding the cameras' time offsets (up to {} frames) needs at least {need} frames, and the capture has {n}: \
+             pass --offsets none (or CAMERA=FRAMES) to track without the search",
+            max_shift.max(1)
         )));
     }
     // Frame by frame (a capture of mask files is read once here, never held whole).

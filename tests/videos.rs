@@ -109,6 +109,13 @@ fn bad_videos_are_clean_named_failures() {
     let img = synth_images(d.path(), "img", &["--frames", "0..6"]);
     let segment = |cap: &Path| run(&["segment", cap.to_str().unwrap(), "--out", d.path().join("masks").to_str().unwrap()]);
 
+    // Too short to search for the cameras' time offsets (the default for videos): say what to pass.
+    let short = videos_from_images(&img, &d.path().join("short"), true, None);
+    let out = d.path().join("short-run");
+    let o = run(&["track", short.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu"]);
+    assert_clean_failure(&o, &["needs at least 8 frames, and the capture has 6", "--offsets none"]);
+    assert!(!out.join("poses.json").exists());
+
     // Not a video at all.
     let garbage = videos_from_images(&img, &d.path().join("garbage"), true, None);
     std::fs::write(garbage.join("videos/cam_02.mkv"), b"this is not a video").unwrap();
