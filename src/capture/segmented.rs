@@ -63,8 +63,12 @@ impl CameraFrames {
                 Ok(Arc::new(img))
             }
             FrameSource::Video { path, cursor } => {
-                // A poisoned lock means a decoder panicked mid-frame: start it again.
-                let mut cur = cursor.lock().unwrap_or_else(|p| p.into_inner());
+                // A poisoned lock means a decoder panicked mid-frame: drop it, to start again.
+                let mut cur = cursor.lock().unwrap_or_else(|p| {
+                    let mut g = p.into_inner();
+                    *g = None;
+                    g
+                });
                 if let Some((k, img)) = cur.as_ref().and_then(|c| c.last.clone()) {
                     if k == n {
                         return Ok(img);
