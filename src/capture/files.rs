@@ -121,7 +121,7 @@ pub(super) fn uses_plates(dir: &Path, cam: &Camera, how: BackgroundChoice) -> bo
 }
 
 /// The background of camera `cam` of an images capture by `how`: its plates, or one made from
-/// up to twice [`super::videos::BACKGROUND_SAMPLES`] of its `images`, spread evenly over the take.
+/// up to twice `BACKGROUND_SAMPLES` (of `capture::videos`) of its `images`, spread evenly over the take.
 pub fn images_background(dir: &Path, cam: &Camera, images: &[PathBuf], how: BackgroundChoice) -> Result<BackgroundModel> {
     if uses_plates(dir, cam, how) {
         return background_model(dir, cam);
