@@ -224,6 +224,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     })?;
     check_validation(backend.as_ref())?;
     let (fits, warnings) = view_check(&capture, &model, opts.cfg, &result)?;
+    // The load's warnings already name the frames a camera is left out of; poses.json keeps the count.
     let line: Vec<String> = fits.iter().map(|v| format!("{} {}", v.camera, v.iou.map_or("-".to_string(), |x| format!("{x:.2}")))).collect();
     events.message(&format!(
         "model-to-silhouette IoU per camera ({} frames checked): {}",
@@ -282,8 +283,19 @@ pub fn view_check(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &Trac
             }
         }
     }
+    let mut left_out = vec![0usize; n];
+    for f in 0..r.frames.len() {
+        for (v, &z) in capture.silhouettes.counts(f).iter().enumerate() {
+            left_out[v] += (z == 0) as usize;
+        }
+    }
     let fits = (0..n)
-        .map(|v| ViewFit { camera: capture.cameras[v].name.clone(), frames: seen[v], iou: (seen[v] > 0).then(|| iou[v] / seen[v] as f64) })
+        .map(|v| ViewFit {
+            camera: capture.cameras[v].name.clone(),
+            frames: seen[v],
+            iou: (seen[v] > 0).then(|| iou[v] / seen[v] as f64),
+            left_out: left_out[v],
+        })
         .collect();
     let lost: Vec<usize> = (0..n).filter(|&v| seen[v] > 0 && overlap[v] == 0).collect();
     if lost.len() == seen.iter().filter(|&&n| n > 0).count() {

@@ -79,12 +79,15 @@ pub struct TrackResult {
 }
 
 /// One camera's fit: the mean IoU of the tracked model's silhouette with the observed one over
-/// the frames checked where the camera saw the subject (`None` where it never did).
+/// the `frames` checked where the camera saw the subject (`None` where it never did), and the
+/// tracked frames whose silhouette in it was empty, so that it was left out of their fitness.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ViewFit {
     pub camera: String,
     pub frames: usize,
     pub iou: Option<f64>,
+    #[serde(default)]
+    pub left_out: usize,
 }
 
 /// How a file's coordinates are to be read.

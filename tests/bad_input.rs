@@ -81,6 +81,8 @@ fn empty_silhouettes() {
     let r = vk_posetrack::track::TrackResult::load(&poses).unwrap();
     let seen: Vec<(u32, bool)> = r.frames.iter().map(|f| (f.views, f.carried)).collect();
     assert_eq!(seen, [(3, false), (2, false)]);
+    let left_out: Vec<usize> = r.view_fit.as_ref().unwrap().iter().map(|v| v.left_out).collect();
+    assert_eq!(left_out, [1, 0, 0], "poses.json counts the frames each camera was left out of");
     // In one view only: the frame keeps the previous pose, and says so.
     std::fs::write(cap.join("silhouettes/cam_02/000001.png"), png(96, 80, false)).unwrap();
     let (o, poses) = track(&cap);
