@@ -271,14 +271,13 @@ pub fn view_check(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &Trac
     let sample: Vec<usize> = fitted.iter().copied().step_by(step).collect();
     let cpu = CpuBackend::new(model.clone(), &capture.cameras, cfg);
     let n = capture.cameras.len();
-    let (mut overlap, mut seen, mut iou) = (vec![0u64; n], vec![0usize; n], vec![0f64; n]);
+    let (mut seen, mut iou) = (vec![0usize; n], vec![0f64; n]);
     for &f in &sample {
         let views = capture.views(f)?;
         for (v, m) in cpu.render(&r.frames[f].pose).iter().enumerate() {
             let obs = &views[v];
             if obs.count() > 0 {
                 seen[v] += 1;
-                overlap[v] += m.and_count(obs);
                 iou[v] += m.iou(obs);
             }
         }
@@ -297,7 +296,8 @@ pub fn view_check(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &Trac
             left_out: left_out[v],
         })
         .collect();
-    let lost: Vec<usize> = (0..n).filter(|&v| seen[v] > 0 && overlap[v] == 0).collect();
+    // An IoU summing to 0 over the frames is a model that never overlaps the silhouette.
+    let lost: Vec<usize> = (0..n).filter(|&v| seen[v] > 0 && iou[v] == 0.0).collect();
     if lost.len() == seen.iter().filter(|&&n| n > 0).count() {
         let w = format!(
             "the tracked model overlaps no camera's silhouette ({} frames checked): the tracker never found the subject \

@@ -445,7 +445,7 @@ impl Tracker<'_> {
         let mut frames = done;
         frames.reserve(capture.num_frames() - frames.len());
         for f in frames.len()..capture.num_frames() {
-            // Read frame by frame: a capture of mask files is never held whole.
+            // Read frame by frame: no capture from files is ever held whole.
             let views = &capture.views(f)?[..];
             let t0 = std::time::Instant::now();
             let seen = views.iter().filter(|m| m.count() > 0).count();

@@ -294,8 +294,14 @@ fn easymocap_calibration_instead_of_calibration_toml() {
 
 /// Tracks `cap` from its images into a fresh folder and checks the failure left nothing behind.
 fn track_images_fails(cap: &Path, needles: &[&str]) {
+    track_images_fails_with(cap, &[], needles)
+}
+
+/// [`track_images_fails`] with more flags.
+fn track_images_fails_with(cap: &Path, flags: &[&str], needles: &[&str]) {
     let out = cap.parent().unwrap().join(format!("{}-run", cap.file_name().unwrap().to_string_lossy()));
-    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--silhouettes", "images", "--backend", "cpu"]);
+    let args = ["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--silhouettes", "images", "--backend", "cpu"];
+    let o = run(&[&args[..], flags].concat());
     assert_clean_failure(&o, needles);
     assert!(!out.join("poses.json").exists(), "partial output written");
 }
@@ -321,21 +327,7 @@ fn unreadable_images_and_bad_plates() {
     std::fs::remove_file(cap.join("background/cam_02/plate_9.png")).unwrap();
     // A camera without plates, when plates are asked for.
     std::fs::remove_dir_all(cap.join("background/cam_03")).unwrap();
-    let run_out = d.path().join("run-plates");
-    let o = run(&[
-        "track",
-        cap.to_str().unwrap(),
-        "--out",
-        run_out.to_str().unwrap(),
-        "--silhouettes",
-        "images",
-        "--background",
-        "plates",
-        "--backend",
-        "cpu",
-    ]);
-    assert_clean_failure(&o, &["background/cam_03", "no background plates"]);
-    assert!(!run_out.join("poses.json").exists(), "partial output written");
+    track_images_fails_with(&cap, &["--background", "plates"], &["background/cam_03", "no background plates"]);
     // segment says the same, and writes nothing.
     let out = d.path().join("masks");
     let o = run(&["segment", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--background", "plates"]);

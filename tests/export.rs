@@ -6,6 +6,30 @@ use vk_posetrack::export::y_up;
 use vk_posetrack::synth::bvh::Bvh;
 use vk_posetrack::track::TrackResult;
 
+/// The markers of Pose2Sim's HALPE_26 that we give, in its TRC order.
+const HALPE26_MARKERS: [&str; 15] = [
+    "Hip",
+    "RHip",
+    "RKnee",
+    "RAnkle",
+    "LHip",
+    "LKnee",
+    "LAnkle",
+    "Neck",
+    "Head",
+    "RShoulder",
+    "RElbow",
+    "RWrist",
+    "LShoulder",
+    "LElbow",
+    "LWrist",
+];
+
+/// A TRC's marker names (its fourth line, after `Frame#` and `Time`).
+fn trc_markers<'a>(lines: &[&'a str]) -> Vec<&'a str> {
+    lines[3].split('\t').skip(2).filter(|s| !s.is_empty()).collect()
+}
+
 fn numbers(line: &str, sep: char) -> Vec<f64> {
     line.split(sep).filter(|s| !s.is_empty()).map(|s| s.parse().unwrap()).collect()
 }
@@ -103,25 +127,8 @@ fn bvh_csv_and_trc_round_trip() {
     assert!(o.status.success(), "{}", stderr(&o));
     let trc = std::fs::read_to_string(out.join("joints.trc")).unwrap();
     let lines: Vec<&str> = trc.lines().collect();
-    let names: Vec<&str> = lines[3].split('\t').skip(2).filter(|s| !s.is_empty()).collect();
-    let want = [
-        "Hip",
-        "RHip",
-        "RKnee",
-        "RAnkle",
-        "LHip",
-        "LKnee",
-        "LAnkle",
-        "Neck",
-        "Head",
-        "RShoulder",
-        "RElbow",
-        "RWrist",
-        "LShoulder",
-        "LElbow",
-        "LWrist",
-    ];
-    assert_eq!(names, want);
+    let want = HALPE26_MARKERS;
+    assert_eq!(trc_markers(&lines), want);
     let v = numbers(lines[6], '\t');
     let j = |name: &str| y_up(glam::Vec3::from_array(r.frames[0].joints[r.joint_names.iter().position(|n| n == name).unwrap()]));
     let mid = (j("l_hip") + j("r_hip")) / 2.0;
@@ -215,24 +222,9 @@ fn ground_truth_exports_under_coco17() {
     // COCO_17 in Pose2Sim's order, its Neck the shoulders' midpoint, the values the truth's joints.
     let trc = std::fs::read_to_string(out.join("joints.trc")).unwrap();
     let lines: Vec<&str> = trc.lines().collect();
-    let names: Vec<&str> = lines[3].split('\t').skip(2).filter(|s| !s.is_empty()).collect();
-    let want = [
-        "Hip",
-        "RHip",
-        "RKnee",
-        "RAnkle",
-        "LHip",
-        "LKnee",
-        "LAnkle",
-        "Neck",
-        "RShoulder",
-        "RElbow",
-        "RWrist",
-        "LShoulder",
-        "LElbow",
-        "LWrist",
-    ];
-    assert_eq!(names, want);
+    // Pose2Sim's COCO_17 tree is its HALPE_26 tree without the head top (and the feet and nose).
+    let want: Vec<&str> = HALPE26_MARKERS.into_iter().filter(|m| *m != "Head").collect();
+    assert_eq!(trc_markers(&lines), want);
     assert_eq!(numbers(&lines[2].replace("\tm\t", "\t"), '\t')[2] as usize, gt.frames.len());
     let j =
         |f: usize, name: &str| y_up(glam::Vec3::from_array(gt.frames[f].joints[gt.joint_names.iter().position(|n| n == name).unwrap()]));
@@ -246,7 +238,12 @@ fn ground_truth_exports_under_coco17() {
     }
     let desc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("joints.json")).unwrap()).unwrap();
     assert_eq!(desc["joints.trc"]["marker_set"], "coco17");
-    // A bad ground truth is refused by name.
+    // A refused export makes no folder: a bad --fps, found after the truth loaded...
+    let t3 = d.path().join("t3");
+    let o = run(&["export", cap.to_str().unwrap(), "--truth", "--out", t3.to_str().unwrap(), "--fps=-1"]);
+    assert_clean_failure(&o, &["--fps -1"]);
+    assert!(!t3.exists(), "nothing made for a refused export");
+    // ...or a bad ground truth, refused by name.
     std::fs::write(cap.join("ground_truth.json"), "{\"fps\": 25}").unwrap();
     let t2 = d.path().join("t2");
     let o = run(&["export", cap.to_str().unwrap(), "--truth", "--out", t2.to_str().unwrap()]);

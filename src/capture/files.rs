@@ -4,7 +4,7 @@
 use super::{BACKGROUND, IMAGES, SILHOUETTES};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::segment::{BackgroundChoice, BackgroundModel};
+use crate::segment::{BackgroundChoice, BackgroundModel, SegmentConfig};
 use std::path::{Path, PathBuf};
 
 /// One kind of per-camera file: its folder, the extensions it may have, and what it is, for errors.
@@ -120,10 +120,11 @@ pub(super) fn uses_plates(dir: &Path, cam: &Camera, how: BackgroundChoice) -> bo
     how == BackgroundChoice::Plates || (how == BackgroundChoice::Auto && dir.join(BACKGROUND).join(&cam.name).is_dir())
 }
 
-/// The background of camera `cam` of an images capture by `how`: its plates, or one made from
-/// up to twice `BACKGROUND_SAMPLES` (of `capture::videos`) of its `images`, spread evenly over the take.
-pub fn images_background(dir: &Path, cam: &Camera, images: &[PathBuf], how: BackgroundChoice) -> Result<BackgroundModel> {
-    if uses_plates(dir, cam, how) {
+/// The background of camera `cam` of an images capture by `cfg.background`: its plates, or one
+/// made from up to twice `BACKGROUND_SAMPLES` (of `capture::videos`) of its `images`, spread
+/// evenly over the take.
+pub fn images_background(dir: &Path, cam: &Camera, images: &[PathBuf], cfg: &SegmentConfig) -> Result<BackgroundModel> {
+    if uses_plates(dir, cam, cfg.background) {
         return background_model(dir, cam);
     }
     let (n, k) = (images.len(), images.len().min(2 * super::videos::BACKGROUND_SAMPLES));
@@ -134,7 +135,7 @@ pub fn images_background(dir: &Path, cam: &Camera, images: &[PathBuf], how: Back
         check_size(p, img.dimensions(), cam)?;
         frames.push(img);
     }
-    BackgroundModel::from_recording(&frames, how, &dir.join(IMAGES).join(&cam.name))
+    BackgroundModel::from_recording(&frames, cfg, &dir.join(IMAGES).join(&cam.name))
 }
 
 #[cfg(test)]

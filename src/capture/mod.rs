@@ -1,13 +1,14 @@
-//! A capture on disk: `calibration.toml` (or EasyMocap's `intri.yml` and `extri.yml`), and either
-//! `silhouettes/<camera>/<frame>.png` masks or `images/<camera>/<frame>.(png|jpg)` with background
-//! plates `background/<camera>/*.(png|jpg)`, which are segmented on loading; for synthetic captures
-//! also `ground_truth.json`. Loading checks everything before anything is tracked, so that a bad
-//! capture fails at once with the file and the fault named.
+//! A capture on disk: `calibration.toml` (or EasyMocap's `intri.yml` and `extri.yml`), and
+//! `silhouettes/<camera>/<frame>.png` masks, `images/<camera>/<frame>.(png|jpg)` or
+//! `videos/<camera>.<ext>`, the last two segmented against plates `background/<camera>/*.(png|jpg)`
+//! or a background from the recording; for synthetic captures also `ground_truth.json`. Loading
+//! checks every frame before anything is tracked, so that a bad capture fails at once with the
+//! file and the fault named; tracking then reads the frames again one at a time.
 
 use crate::body::skeleton::{Pose, JOINT_NAMES};
 use crate::camera::{calibration, Camera};
 use crate::error::{read_text, Error, Result};
-use crate::segment::{BackgroundModel, SegmentConfig};
+use crate::segment::SegmentConfig;
 use crate::silhouette::Bitmask;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -60,9 +61,10 @@ pub struct Capture {
     pub cameras: Vec<Camera>,
     /// Frame names (file stems), in time order.
     pub frame_names: Vec<String>,
-    /// `[frame][camera]`: in memory, or (a capture of masks) the files, read frame by frame.
+    /// `[frame][camera]`: in memory, mask files read frame by frame, or images and videos segmented
+    /// frame by frame ([`Silhouettes`]).
     pub silhouettes: Silhouettes,
-    /// Where the silhouettes came from: [`Source::Masks`] or [`Source::Images`].
+    /// Where the silhouettes came from: masks, images or videos.
     pub source: Source,
     /// `images[frame][camera]`: the camera images, where the capture has them for every frame
     /// (for overlays on the pictures).
@@ -195,22 +197,12 @@ fn load_cameras(dir: &Path, opts: &LoadOptions) -> Result<Vec<Camera>> {
     Ok(cameras)
 }
 
-/// One view's silhouette: the mask at `path`, or with a background model `bg` the image at `path`
-/// segmented against it. It may be empty (the subject out of the view); `check_seen` refuses a
-/// camera that never sees the subject.
-fn load_view(path: &Path, cam: &Camera, bg: Option<&BackgroundModel>, cfg: &SegmentConfig) -> Result<Bitmask> {
-    match bg {
-        None => {
-            let m = Bitmask::load_png(path)?;
-            check_size(path, (m.width, m.height), cam)?;
-            Ok(m)
-        }
-        Some(bg) => {
-            let img = crate::segment::load_rgb(path)?;
-            check_size(path, img.dimensions(), cam)?;
-            Ok(crate::segment::segment(bg, &img, cfg))
-        }
-    }
+/// One view's mask at `path`, checked against its camera's size. It may be empty (the subject out
+/// of the view); `check_seen` refuses a camera that never sees the subject.
+fn load_mask(path: &Path, cam: &Camera) -> Result<Bitmask> {
+    let m = Bitmask::load_png(path)?;
+    check_size(path, (m.width, m.height), cam)?;
+    Ok(m)
 }
 
 /// Fails for a camera whose silhouette is empty in every loaded frame, naming `what(camera)`; a
@@ -282,32 +274,37 @@ impl Capture {
                 all_names.len()
             )));
         }
-        let backgrounds = if source == Source::Images {
+        // Images are segmented by the same `Segmenter` that tracking reads them through.
+        let seg = if source == Source::Images {
             opts.segment.validate().map_err(Error::Usage)?;
-            let how = opts.segment.background;
-            cameras.par_iter().zip(&files).map(|(c, f)| files::images_background(dir, c, f, how)).collect::<Result<Vec<_>>>()?
+            let bgs = cameras
+                .par_iter()
+                .zip(&files)
+                .map(|(c, f)| files::images_background(dir, c, f, &opts.segment))
+                .collect::<Result<Vec<_>>>()?;
+            let cams = cameras.iter().zip(bgs).zip(&files);
+            Some(Arc::new(Segmenter::new(cams.map(|((c, bg), f)| CameraFrames::images(c.clone(), bg, f.clone())).collect(), opts.segment)))
         } else {
-            Vec::new()
+            None
         };
         // Every view is read (and segmented) and checked now, then let go: tracking reads (and
         // segments) it again frame by frame, so memory stays flat with the take.
         let mut counts = Vec::with_capacity(range.len());
         for f in range.clone() {
-            let views = cameras
-                .par_iter()
-                .enumerate()
-                .map(|(v, cam)| load_view(&files[v][f], cam, backgrounds.get(v), &opts.segment))
+            let views = (0..cameras.len())
+                .into_par_iter()
+                .map(|v| match &seg {
+                    Some(seg) => seg.view(v, f),
+                    None => load_mask(&files[v][f], &cameras[v]),
+                })
                 .collect::<Result<Vec<_>>>()?;
             counts.push(views.iter().map(Bitmask::count).collect::<Vec<u64>>());
         }
         let folder = if source == Source::Masks { SILHOUETTES } else { IMAGES };
         check_seen(&cameras, &counts, source, |c| dir.join(folder).join(&cameras[c].name))?;
-        let silhouettes = if source == Source::Masks {
-            Silhouettes::Files { paths: range.clone().map(|f| files.iter().map(|c| c[f].clone()).collect()).collect(), counts }
-        } else {
-            let cams = cameras.iter().zip(backgrounds).zip(&files);
-            let seg = Segmenter::new(cams.map(|((c, bg), f)| CameraFrames::images(c.clone(), bg, f.clone())).collect(), opts.segment);
-            Silhouettes::Segmented { seg: Arc::new(seg), index: range.clone().map(|f| vec![f; cameras.len()]).collect(), counts }
+        let silhouettes = match seg {
+            None => Silhouettes::Files { paths: range.clone().map(|f| files.iter().map(|c| c[f].clone()).collect()).collect(), counts },
+            Some(seg) => Silhouettes::Segmented { seg, index: range.clone().map(|f| vec![f; cameras.len()]).collect(), counts },
         };
         // The images, for pictures of the result, wherever they cover the same frames.
         let images = match source {

@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 #[derive(Debug, Clone)]
 pub enum Silhouettes {
-    /// Held in memory: segmented from images or videos, rendered, or made by a program.
+    /// Held in memory: rendered, or made by a program (`Capture::from_masks`).
     Memory(Vec<Vec<Bitmask>>),
     /// Mask files, read again whenever a frame is needed; `counts` holds each one's foreground
     /// pixels, from the checking pass of the load.

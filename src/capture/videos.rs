@@ -7,7 +7,7 @@
 use super::files::{background_model, check_size};
 use crate::camera::Camera;
 use crate::error::Result;
-use crate::segment::{BackgroundChoice, BackgroundModel, SegmentConfig};
+use crate::segment::{BackgroundModel, SegmentConfig};
 use crate::video::Video;
 use std::ops::Range;
 use std::path::Path;
@@ -32,10 +32,10 @@ fn open_checked(path: &Path, cam: &Camera) -> Result<Video> {
     Ok(v)
 }
 
-/// The background of `cam` from its video, by `how`, over frames sampled evenly across the clip
+/// The background of `cam` from its video, by `cfg.background`, over frames sampled evenly across the clip
 /// (the sampling stride doubles as the clip goes on, so the samples cover all of it in one
 /// streamed pass); also the number of frames.
-pub fn background_from_video(path: &Path, cam: &Camera, how: BackgroundChoice) -> Result<(BackgroundModel, usize)> {
+pub fn background_from_video(path: &Path, cam: &Camera, cfg: &SegmentConfig) -> Result<(BackgroundModel, usize)> {
     let mut v = open_checked(path, cam)?;
     let (mut kept, mut stride, mut n) = (Vec::new(), 1usize, 0usize);
     while let Some(frame) = v.next_frame() {
@@ -50,7 +50,7 @@ pub fn background_from_video(path: &Path, cam: &Camera, how: BackgroundChoice) -
         n += 1;
     }
     let frames: Vec<_> = kept.into_iter().map(|(_, f)| f).collect();
-    Ok((BackgroundModel::from_recording(&frames, how, path)?, n))
+    Ok((BackgroundModel::from_recording(&frames, cfg, path)?, n))
 }
 
 /// Decodes camera `cam`'s video at `path` and segments the frames in `range` against the plates
@@ -59,7 +59,7 @@ pub fn video_counts(dir: &Path, path: &Path, cam: &Camera, range: Option<Range<u
     let (bg, total) = if super::files::uses_plates(dir, cam, cfg.background) {
         (background_model(dir, cam)?, None)
     } else {
-        let (bg, n) = background_from_video(path, cam, cfg.background)?;
+        let (bg, n) = background_from_video(path, cam, cfg)?;
         (bg, Some(n))
     };
     let mut v = open_checked(path, cam)?;

@@ -53,6 +53,9 @@ pub struct SegmentArgs {
     /// or median (the per-pixel median of those frames)
     #[arg(long, default_value = SegmentConfig::default().background.name())]
     pub background: vk_posetrack::segment::BackgroundChoice,
+    /// Colours within this distance (RGB, 8-bit units) are one colour of a mode background
+    #[arg(long, default_value_t = SegmentConfig::default().mode_radius)]
+    pub seg_mode_radius: f32,
 }
 
 impl SegmentArgs {
@@ -65,6 +68,7 @@ impl SegmentArgs {
             min_component: self.seg_min_component,
             shadow: self.seg_shadow,
             background: self.background,
+            mode_radius: self.seg_mode_radius,
         }
     }
 }

@@ -40,10 +40,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         TrackResult::load(&path)?
     };
     let dir = match a.out {
-        Some(out) => {
-            std::fs::create_dir_all(&out).map_err(|e| anyhow::anyhow!("{}: cannot make the folder: {e}", out.display()))?;
-            out
-        }
+        Some(out) => out,
         None if a.truth => anyhow::bail!("--truth needs --out (the capture is not written into)"),
         None => dir,
     };
@@ -58,6 +55,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let p = dir.join(name);
         anyhow::ensure!(a.force || !p.exists(), "{}: already exists (pass --force to replace it)", p.display());
     }
+    // Made only once everything is checked, so that a refused export leaves no folder behind.
+    std::fs::create_dir_all(&dir).map_err(|e| anyhow::anyhow!("{}: cannot make the folder: {e}", dir.display()))?;
     vk_posetrack::export::write_all(&r, &dir, a.markers)?;
     println!("wrote {} frames at {} fps to {}: {}", r.frames.len(), r.fps, dir.display(), vk_posetrack::export::FILES.join(", "));
     Ok(())

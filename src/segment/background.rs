@@ -113,35 +113,37 @@ impl std::str::FromStr for BackgroundChoice {
     }
 }
 
-/// Colours closer than this (Euclidean, 8-bit RGB) are one cluster in [`BackgroundChoice::Mode`]:
-/// a few times the sensor and compression noise of a still scene. Chosen on a synthetic run
-/// (mean IoU with the rendered masks 0.88 at 6 and 8, 0.86 at 10, 0.82 at 12, 0.69 at 18) and
-/// on the real recording of `pose2sim_demo` by eye (8 against 18); BENCHMARKS.md, "Videos".
+/// The default radius (Euclidean, 8-bit RGB) within which colours are one cluster in
+/// [`BackgroundChoice::Mode`] (`--seg-mode-radius`): a few times the sensor and compression noise
+/// of a still scene. Chosen on a synthetic run (mean IoU with the rendered masks 0.88 at 6 and 8,
+/// 0.86 at 10, 0.82 at 12, 0.69 at 18) and on the real recording of `pose2sim_demo` by eye (8
+/// against 18): `benches/background.sh`, BENCHMARKS.md, "Videos".
 pub const MODE_RADIUS: f32 = 8.0;
 
 impl BackgroundModel {
-    /// A background from frames of the recording: [`BackgroundModel::from_frames_mode`] for
-    /// `Mode` (and `Auto`), [`BackgroundModel::from_frames`] for `Median`.
-    pub fn from_recording(frames: &[RgbImage], how: BackgroundChoice, what: &Path) -> Result<BackgroundModel> {
-        match how {
+    /// A background from frames of the recording, by `cfg.background`:
+    /// [`BackgroundModel::from_frames_mode`] for `Mode` (and `Auto`), with `cfg.mode_radius`;
+    /// [`BackgroundModel::from_frames`] for `Median`.
+    pub fn from_recording(frames: &[RgbImage], cfg: &crate::segment::SegmentConfig, what: &Path) -> Result<BackgroundModel> {
+        match cfg.background {
             BackgroundChoice::Median => Self::from_frames(frames, what),
-            _ => Self::from_frames_mode(frames, what),
+            _ => Self::from_frames_mode(frames, cfg.mode_radius, what),
         }
     }
 
     /// The background of [`BackgroundChoice::Mode`]: per pixel the frame whose colour has the most
-    /// frames within [`MODE_RADIUS`] (ties to the earlier frame), then the median and the spread
+    /// frames within `radius` (ties to the earlier frame), then the median and the spread
     /// (as in [`BackgroundModel::from_frames`]) of that cluster only. Needs at least three frames.
-    pub fn from_frames_mode(frames: &[RgbImage], what: &Path) -> Result<BackgroundModel> {
+    pub fn from_frames_mode(frames: &[RgbImage], radius: f32, what: &Path) -> Result<BackgroundModel> {
         use rayon::prelude::*;
         let (w, h) = check_frames(frames, what)?;
         let raws: Vec<&[u8]> = frames.iter().map(|f| f.as_raw().as_slice()).collect();
         let n = frames.len();
-        let r2 = MODE_RADIUS * MODE_RADIUS;
+        let r2 = radius * radius;
         let px = (w * h) as usize;
         let mut out: Vec<([f32; 3], f32)> = vec![([0.0; 3], 0.0); px];
         out.par_chunks_mut(w as usize).enumerate().for_each(|(y, row)| {
-            let mut col = vec![[0.0f32; 3]; n];
+            let (mut col, mut members) = (vec![[0.0f32; 3]; n], Vec::with_capacity(n));
             let mut vals = vec![0.0f32; n];
             for (x, o) in row.iter_mut().enumerate() {
                 let i = y * w as usize + x;
@@ -156,7 +158,8 @@ impl BackgroundModel {
                         (best, support) = (a, s);
                     }
                 }
-                let members: Vec<[f32; 3]> = col.iter().copied().filter(|b| d2(&col[best], b) <= r2).collect();
+                members.clear();
+                members.extend(col.iter().copied().filter(|b| d2(&col[best], b) <= r2));
                 let m = members.len();
                 let mut mean = [0.0f32; 3];
                 for (k, mk) in mean.iter_mut().enumerate() {
@@ -223,11 +226,12 @@ mod tests {
         let cols = [[100, 100, 100], [200, 30, 30], [101, 99, 100], [210, 200, 30], [99, 100, 101], [220, 30, 200], [230, 220, 220]];
         let frames: Vec<RgbImage> = cols.iter().map(|&c| RgbImage::from_pixel(1, 1, image::Rgb(c))).collect();
         let what = Path::new("videos/cam_01.mp4");
-        let mode = BackgroundModel::from_recording(&frames, BackgroundChoice::Mode, what).unwrap();
+        let cfg = |background| crate::segment::SegmentConfig { background, ..Default::default() };
+        let mode = BackgroundModel::from_recording(&frames, &cfg(BackgroundChoice::Mode), what).unwrap();
         assert_eq!(mode.mean[0], [100.0; 3]);
         // The spread of the wall's cluster only (its members 0 and sqrt(2) from its median).
         assert!((mode.spread[0] - 1.4826 * 2f32.sqrt()).abs() < 1e-4, "{}", mode.spread[0]);
-        let median = BackgroundModel::from_recording(&frames, BackgroundChoice::Median, what).unwrap();
+        let median = BackgroundModel::from_recording(&frames, &cfg(BackgroundChoice::Median), what).unwrap();
         assert_eq!(median.mean[0][0], 200.0, "the median's red is the subject's");
         assert_eq!("median".parse::<BackgroundChoice>(), Ok(BackgroundChoice::Median));
         assert!("wall".parse::<BackgroundChoice>().unwrap_err().contains("auto, plates, mode or median"));

@@ -40,6 +40,8 @@ pub struct SegmentConfig {
     pub shadow: f32,
     /// Where the background comes from: plates, or the recording itself.
     pub background: BackgroundChoice,
+    /// Colours within this distance (Euclidean RGB) are one cluster of a `mode` background.
+    pub mode_radius: f32,
 }
 
 impl Default for SegmentConfig {
@@ -52,6 +54,7 @@ impl Default for SegmentConfig {
             min_component: 0.1,
             shadow: 0.5,
             background: BackgroundChoice::Auto,
+            mode_radius: background::MODE_RADIUS,
         }
     }
 }
@@ -72,6 +75,9 @@ impl SegmentConfig {
         }
         if !(0.0..=1.0).contains(&self.shadow) {
             return Err(format!("shadow brightness {} must be within 0..1", self.shadow));
+        }
+        if !(0.5..=128.0).contains(&self.mode_radius) {
+            return Err(format!("mode radius {} must be within 0.5..128", self.mode_radius));
         }
         Ok(())
     }
@@ -205,5 +211,7 @@ mod tests {
         assert!(SegmentConfig { threshold: f32::NAN, ..Default::default() }.validate().is_err());
         assert!(SegmentConfig { min_component: 2.0, ..Default::default() }.validate().is_err());
         assert!(SegmentConfig { shadow: -0.1, ..Default::default() }.validate().is_err());
+        assert!(SegmentConfig { mode_radius: 0.0, ..Default::default() }.validate().unwrap_err().contains("mode radius"));
+        assert!(SegmentConfig { mode_radius: f32::NAN, ..Default::default() }.validate().is_err());
     }
 }
