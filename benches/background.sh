@@ -4,6 +4,7 @@
 # 240x192, encoded lossless with ffmpeg, no plates), segmented with the mode at each radius and with
 # the median; `segment` prints the masks' IoU with the rendered ones (silhouettes/).
 #   bash benches/background.sh BINARY [RADIUS...]      (default radii: 5 6 8 10 12 18 25 35)
+# MOTION=clip.bvh films another clip instead of the run.
 # With DEMO=../shared/data/pose2sim_demo, also the real recording's masks at each radius, into
 # $WORK/demo-R/ to look at (it has no masks to score them against).
 set -euo pipefail
@@ -14,7 +15,7 @@ read -r -a radii <<<"${radii[*]}"
 here=$(cd "$(dirname "$0")" && pwd)
 work=${WORK:-$(mktemp -d)}
 img=$work/img vid=$work/vid
-[ -d "$img" ] || "$bin" synth --motion "$here/../tests/data/video/deepmimic_run.bvh" --out "$img" --cameras 3 --width 240 --height 192 --images >/dev/null
+[ -d "$img" ] || "$bin" synth --motion "${MOTION:-$here/../tests/data/video/deepmimic_run.bvh}" --out "$img" --cameras 3 --width 240 --height 192 --images >/dev/null
 if [ ! -d "$vid" ]; then
   mkdir -p "$vid/videos"
   cp "$img/calibration.toml" "$vid/"

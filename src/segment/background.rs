@@ -115,8 +115,8 @@ impl std::str::FromStr for BackgroundChoice {
 
 /// The default radius (Euclidean, 8-bit RGB) within which colours are one cluster in
 /// [`BackgroundChoice::Mode`] (`--seg-mode-radius`): a few times the sensor and compression noise
-/// of a still scene. Chosen on a synthetic run (mean IoU with the rendered masks 0.88 at 6 and 8,
-/// 0.86 at 10, 0.82 at 12, 0.69 at 18) and on the real recording of `pose2sim_demo` by eye (8
+/// of a still scene. Chosen on five synthetic clips (mean IoU with the rendered masks 0.662 at 8,
+/// 0.660 at 6, 0.634 at 12, 0.527 at 18) and on the real recording of `pose2sim_demo` by eye (8
 /// against 18): `benches/background.sh`, BENCHMARKS.md, "Videos".
 pub const MODE_RADIUS: f32 = 8.0;
 
