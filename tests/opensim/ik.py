@@ -2,6 +2,7 @@
 on the ground truth's (exported the same way), as a user would run it, with nothing renamed.
 
     python ik.py TRACKED.trc TRUTH.trc WORK_DIR POSE_MODEL [HEIGHT_M]
+    python ik.py TRACKED.trc - WORK_DIR POSE_MODEL [HEIGHT_M]     (a real recording: no truth)
 
 Writes WORK_DIR/result.json (OpenSim prints its models to stdout): per TRC the mean of OpenSim's per-frame RMS marker error and its worst
 frame, and the joint-angle error of the tracked run's IK against the truth's IK (RMS over frames per
@@ -49,6 +50,11 @@ def main():
     logging.basicConfig(level=logging.WARNING)
     opensim.Logger.setLevelString("error")
     mot_t, err_t = kinematics_of(tracked, work / "tracked", pose_model, height)
+    if str(truth) == "-":
+        result = json.dumps({"pose_model": pose_model, "tracked": {k: round(v, 3) if isinstance(v, float) else v for k, v in err_t.items()}}, indent=1)
+        (work / "result.json").write_text(result + "\n")
+        print(result)
+        return
     mot_g, err_g = kinematics_of(truth, work / "truth", pose_model, height)
     names_t, a = read_sto(mot_t)
     names_g, b = read_sto(mot_g)
