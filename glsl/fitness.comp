@@ -2,7 +2,8 @@
 // fitness: one fitness per particle from its per-view counts (CPU twin: `cpu::fitness`,
 // `FitnessKind::score`), in double like the CPU. One invocation per particle. It also zeroes the
 // counts that raster adds into, ready for the next iteration. A view whose observed silhouette is
-// empty this frame (z = 0) adds nothing.
+// empty this frame (z = 0) adds nothing. The keypoint terms pose_to_cage wrote are summed in view
+// order in float and added, weighted, as the CPU's `keypoint_sum` does.
 #include "common.glsl"
 layout(local_size_x = WG_SIZE) in;
 
@@ -11,8 +12,14 @@ void main() {
     uint p = gl_GlobalInvocationID.x;
     if (p >= params.n_particles) return;
     double f = 0.0LF;
+    precise float kp = 0.0;
+    bool any_kp = false;
     for (uint v = 0u; v < params.n_views; v++) {
         uint pv = p * params.n_views + v;
+        if (cameras[v].n_kp != 0u) {
+            kp += kp_terms[pv];
+            any_kp = true;
+        }
         uvec2 c = counts[pv];
         counts[pv] = uvec2(0u);
         if (cameras[v].z == 0u) continue;
@@ -21,5 +28,6 @@ void main() {
         else if (params.fitness_kind == FITNESS_DICE) f += 2.0LF * and_ / (z + m);
         else f += and_ / (z + m - and_);
     }
+    if (any_kp) f += double(params.kp_weight) * double(kp);
     fit[p] = f;
 }

@@ -2,12 +2,17 @@
 // pose_to_cage: forward kinematics of one particle's pose and rigid skinning of the cage
 // (CPU twin: `cpu::pose_to_cage`). One workgroup per particle: the joints' local rotations in
 // parallel, the chain from the root level by level, then all invocations place the cage vertices.
+// With the joints at hand it also scores them against each view's 2-D keypoints (CPU twin:
+// `cpu::keypoints`), one invocation per view, into `kp_terms` for fitness to add.
 #include "common.glsl"
 #include "trig.glsl"
+#include "project.glsl"
 layout(local_size_x = WG_SIZE) in;
 
 shared mat3 g_rot[NUM_JOINTS];
 shared vec3 g_pos[NUM_JOINTS];
+
+#include "keypoints.glsl"
 
 mat3 dof_frame(uint j) {
     uint b = 9u * j;
@@ -84,5 +89,8 @@ void main() {
     for (uint v = lid; v < n; v += WG_SIZE) {
         uint j = cage_joint[v];
         cage[p * n + v] = vec4(g_rot[j] * cage_local[v].xyz + g_pos[j], 0.0);
+    }
+    for (uint v = lid; v < params.n_views; v += WG_SIZE) {
+        kp_terms[p * params.n_views + v] = cameras[v].n_kp == 0u ? 0.0 : keypoint_term(v);
     }
 }

@@ -11,6 +11,9 @@ pub trait Backend {
     fn name(&self) -> String;
     /// Makes `observed` (one mask per camera, in calibration order) the frame to fit.
     fn load_frame(&mut self, observed: &[Bitmask]) -> Result<()>;
+    /// Makes `keypoints` (one entry per camera, or none at all) the loaded frame's 2-D keypoints;
+    /// the fitness adds their term (`cpu::keypoints`) until the next call.
+    fn load_keypoints(&mut self, keypoints: &[crate::keypoints::ViewKeypoints]) -> Result<()>;
     /// Runs one step's PSO to its stop and returns the global best.
     fn run_step(&mut self, job: StepJob) -> Result<StepResult>;
     /// Runs `jobs` in order, each from the best of the one before (the first from its own

@@ -166,6 +166,7 @@ mod tests {
             offsets: None,
             world: crate::track::World::default(),
             view_fit: None,
+            keypoints: None,
         }
     }
 

@@ -27,6 +27,7 @@ pub mod body;
 pub mod camera;
 pub mod cpu;
 pub mod error;
+pub mod keypoints;
 pub mod pso;
 pub mod shared;
 pub mod silhouette;

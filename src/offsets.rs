@@ -222,6 +222,8 @@ pub fn apply(capture: &Capture, found: &[CameraOffset]) -> Result<Capture> {
     out.frame_names = frames.clone().map(|t| capture.frame_names[t as usize].clone()).collect();
     out.images = None;
     out.offsets = Some(found.to_vec());
+    // Keypoint files are matched to frames with the offsets known (`keypoints::load`).
+    out.keypoints = None;
     if let Some(gt) = &mut out.ground_truth {
         gt.frames = frames.map(|t| gt.frames[t as usize].clone()).collect();
     }

@@ -21,3 +21,5 @@ pub const MT_STATE_WORDS: usize = 624;
 pub const FITNESS_OVERLAP: u32 = 0;
 pub const FITNESS_DICE: u32 = 1;
 pub const FITNESS_IOU: u32 = 2;
+/// Keypoints one view can hold in a frame (the most that any layout maps to our joints is 15).
+pub const MAX_VIEW_KEYPOINTS: usize = 16;

@@ -17,6 +17,7 @@ use crate::error::{Error, Result};
 use crate::pso::PsoConfig;
 use crate::synth::{Motion, SynthConfig};
 use crate::track::{TrackResult, Tracker};
+use crate::synth::keypoints::KeypointNoise;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -118,6 +119,8 @@ pub struct SuiteReport {
     pub commit: String,
     pub pso: PsoConfig,
     pub levels: u32,
+    /// The synthetic keypoints' faults, where the clips had keypoints.
+    pub keypoints: Option<KeypointNoise>,
     pub clips: Vec<ClipReport>,
     /// Mean of the clips' means, cm.
     pub mean_cm: f64,
@@ -154,9 +157,10 @@ fn window_sum(step: &[f32], start: usize, len: usize) -> f32 {
 }
 
 /// The synthetic capture of one clip in `form`: the whole clip, or its hardest stretch.
-pub fn film_clip(path: &Path, form: Form, body: BodyDims) -> Result<(Capture, usize)> {
+pub fn film_clip(path: &Path, form: Form, body: BodyDims, keypoints: Option<KeypointNoise>) -> Result<(Capture, usize)> {
     let (cameras, width, height) = form.rig();
-    let mut cfg = SynthConfig { motion: Motion::File(path.to_path_buf()), cameras, width, height, body, ..SynthConfig::default() };
+    let mut cfg =
+        SynthConfig { motion: Motion::File(path.to_path_buf()), cameras, width, height, body, keypoints, ..SynthConfig::default() };
     let start = match form.frames() {
         None => 0,
         Some(len) => {
@@ -222,18 +226,27 @@ pub fn frames_to_recover(per_frame: &[f64]) -> Option<usize> {
     }
 }
 
+/// How the suite films its clips.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Filming {
+    pub form: Form,
+    /// Every stretch starts from nothing (the automatic initialisation), as the full form always does.
+    pub cold: bool,
+    /// Synthetic 2-D keypoints with these faults beside the silhouettes (`synth::keypoints`).
+    pub keypoints: Option<KeypointNoise>,
+}
+
 /// Runs the suite on every clip of `dir`: `backend` is made once (every clip is filmed by the same
-/// rig), `done(report)` is called after each clip. `cold`: every stretch starts from nothing (the
-/// automatic initialisation), as the full form always does.
+/// rig), `done(report)` is called after each clip.
 pub fn run(
     dir: &Path,
-    form: Form,
-    cold: bool,
+    filming: Filming,
     cfg: PsoConfig,
     levels: u32,
     make_backend: impl FnOnce(&BodyModel, &[crate::camera::Camera]) -> Result<Box<dyn Backend>>,
     mut done: impl FnMut(&ClipReport, &TrackResult),
 ) -> Result<SuiteReport> {
+    let Filming { form, cold, keypoints } = filming;
     let paths = clips(dir)?;
     let body = BodyDims::default();
     let model = BodyModel::new(body, levels);
@@ -242,7 +255,7 @@ pub fn run(
     let mut reports = Vec::new();
     for path in &paths {
         let clip = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        let (capture, start) = film_clip(path, form, body)?;
+        let (capture, start) = film_clip(path, form, body, keypoints)?;
         let mut tracker = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg, levels };
         // A stretch from the middle of a clip starts from its first true pose: the quick and
         // small forms measure following hard motion; only the full form measures finding the
@@ -272,6 +285,7 @@ pub fn run(
         commit: crate::COMMIT.to_string(),
         pso: cfg,
         levels,
+        keypoints,
         mean_cm: reports.iter().map(|r| r.mean_cm).sum::<f64>() / k,
         seconds_per_frame: reports.iter().map(|r| r.seconds_per_frame * r.frames as f64).sum::<f64>() / frames.max(1) as f64,
         clips: reports,

@@ -54,6 +54,9 @@ pub struct TakeOptions {
     pub backend: BackendSpec,
     /// The TRC's marker names and order.
     pub markers: crate::export::MarkerSet,
+    /// A folder of 2-D keypoint JSON per camera (`crate::keypoints::read`), added to the fitness
+    /// with weight `cfg.keypoint_weight`.
+    pub keypoints: Option<PathBuf>,
 }
 
 impl Default for TakeOptions {
@@ -70,6 +73,7 @@ impl Default for TakeOptions {
             resume: false,
             backend: BackendSpec::default(),
             markers: Default::default(),
+            keypoints: None,
         }
     }
 }
@@ -132,7 +136,7 @@ pub fn body_for(capture: &Path, body: Option<&Path>) -> Result<BodyDims> {
 fn fingerprint(capture_dir: &Path, opts: &TakeOptions, dims: &BodyDims) -> String {
     let dir = capture_dir.canonicalize().unwrap_or_else(|_| capture_dir.to_path_buf());
     format!(
-        "capture {}; frames {:?}; cameras {:?}; units {:?}; source {:?}; segment {:?}; offsets {:?}; pso {:?}; levels {}; body {:?}",
+        "capture {}; frames {:?}; cameras {:?}; units {:?}; source {:?}; segment {:?}; offsets {:?}; pso {:?}; levels {}; body {:?}; keypoints {:?}",
         dir.display(),
         opts.load.frames,
         opts.load.cameras,
@@ -142,7 +146,8 @@ fn fingerprint(capture_dir: &Path, opts: &TakeOptions, dims: &BodyDims) -> Strin
         opts.offsets,
         opts.cfg,
         opts.levels,
-        dims
+        dims,
+        opts.keypoints
     )
 }
 
@@ -192,6 +197,23 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
         events.message(&crate::offsets::describe(&capture, &found));
         capture = crate::offsets::apply(&capture, &found)?;
     }
+    let mut keypoints_used = None;
+    if let Some(dir) = &opts.keypoints {
+        let loaded = crate::keypoints::load(dir, &capture)?;
+        let names: Vec<String> = capture.cameras.iter().map(|c| c.name.clone()).collect();
+        for line in loaded.summary(&names) {
+            events.message(&line);
+        }
+        keypoints_used = Some(
+            loaded
+                .cameras
+                .iter()
+                .zip(&names)
+                .map(|((_, n, l), name)| crate::track::KeypointsUsed { camera: name.clone(), frames: *n, layout: l.map(|l| l.name().to_string()) })
+                .collect(),
+        );
+        capture.keypoints = Some(std::sync::Arc::new(loaded.keypoints));
+    }
     for w in crate::capture::calibration_warnings(&capture.cameras) {
         events.message(&format!("warning: {}: {w}", capture_dir.join("calibration.toml").display()));
     }
@@ -235,6 +257,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
         events.message(&format!("warning: {}: {w}", capture_dir.display()));
     }
     result.view_fit = Some(fits);
+    result.keypoints = keypoints_used;
     let track_s = t_track.elapsed().as_secs_f64();
 
     let t_write = Instant::now();

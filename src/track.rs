@@ -76,6 +76,17 @@ pub struct TrackResult {
     /// it was checked.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub view_fit: Option<Vec<ViewFit>>,
+    /// The 2-D keypoints the fitness used, per camera, where there were any (`--keypoints`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub keypoints: Option<Vec<KeypointsUsed>>,
+}
+
+/// One camera's keypoints: the frames that had a detection, and the layout read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KeypointsUsed {
+    pub camera: String,
+    pub frames: usize,
+    pub layout: Option<String>,
 }
 
 /// One camera's fit: the mean IoU of the tracked model's silhouette with the observed one over
@@ -159,6 +170,7 @@ impl TrackResult {
             offsets: None,
             world: World::default(),
             view_fit: None,
+            keypoints: None,
         }
         .checked(path)
     }
@@ -473,6 +485,7 @@ impl Tracker<'_> {
             }
             let views_n = seen as f64;
             self.backend.load_frame(views)?;
+            self.backend.load_keypoints(capture.keypoints(f))?;
             let search = match frames.as_slice() {
                 [] => match &known {
                     Some(k) => self.follow_search(k, None),
@@ -529,6 +542,7 @@ impl Tracker<'_> {
             offsets: capture.offsets.clone(),
             world: World::default(),
             view_fit: None,
+            keypoints: None,
         })
     }
 }

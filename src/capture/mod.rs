@@ -74,6 +74,9 @@ pub struct Capture {
     pub fps: Option<f64>,
     /// The cameras' time offsets applied to the frames (`crate::offsets::apply`), if any.
     pub offsets: Option<Vec<crate::offsets::CameraOffset>>,
+    /// 2-D keypoints per frame and camera, where given (`crate::keypoints::load`, after the
+    /// offsets are applied: `offsets::apply` drops them).
+    pub keypoints: Option<Arc<crate::keypoints::Keypoints>>,
 }
 
 /// The capture's folders of per-camera frames.
@@ -237,6 +240,7 @@ impl Capture {
             ground_truth: None,
             fps: None,
             offsets: None,
+            keypoints: None,
         }
     }
 
@@ -334,6 +338,7 @@ impl Capture {
             ground_truth,
             fps: None,
             offsets: None,
+            keypoints: None,
         })
     }
 
@@ -379,6 +384,7 @@ impl Capture {
             ground_truth: None,
             fps: Some(fps),
             offsets: None,
+            keypoints: None,
         })
     }
 
@@ -389,6 +395,11 @@ impl Capture {
     /// Frame `f`'s silhouettes, one per camera ([`Silhouettes::views`]).
     pub fn views(&self, f: usize) -> Result<std::borrow::Cow<'_, [Bitmask]>> {
         self.silhouettes.views(f)
+    }
+
+    /// Frame `f`'s keypoints per camera; empty where the capture has none.
+    pub fn keypoints(&self, f: usize) -> &[crate::keypoints::ViewKeypoints] {
+        self.keypoints.as_ref().map_or(&[], |k| k.frame(f))
     }
 
     /// Camera `v`'s picture of frame `f`: its image file, or its video's frame; `None` for a

@@ -36,6 +36,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         levels: None,
         seed: a.pso.seed(),
         images: true,
+        keypoints: Default::default(),
     };
     super::synth::run(synth)?;
     let run = a.out.join("run");

@@ -25,6 +25,10 @@ pub struct Args {
     pub force: bool,
     #[command(flatten)]
     pub engine: EngineArgs,
+    /// Synthetic 2-D keypoints of the ground truth beside the silhouettes (--keypoints, and their
+    /// faults), tracked with the keypoint term
+    #[command(flatten)]
+    pub keypoints: super::synth::KeypointArgs,
     #[command(flatten)]
     pub pso: super::pso_args::PsoArgs,
 }
@@ -47,7 +51,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     eprintln!("{}", suite::TABLE_HEADER);
     let mut write_err = None;
-    let report = suite::run(&a.motions, a.form, a.cold, cfg, a.pso.levels(), make, |r, run| {
+    let filming = suite::Filming { form: a.form, cold: a.cold, keypoints: a.keypoints.noise()? };
+    let report = suite::run(&a.motions, filming, cfg, a.pso.levels(), make, |r, run| {
         eprintln!("{}", suite::table_row(r));
         if let Some(out) = &a.out {
             let p = out.join(format!("{}.poses.json", r.clip));

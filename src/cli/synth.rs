@@ -1,6 +1,7 @@
 use anyhow::Context;
 use std::path::PathBuf;
 use vk_posetrack::body::BodyDims;
+use vk_posetrack::synth::keypoints::KeypointNoise;
 use vk_posetrack::synth::{write_capture, Motion, SynthConfig};
 
 #[derive(clap::Args, Clone)]
@@ -33,6 +34,45 @@ pub struct Args {
     /// and sensor noise, and 3 background plates per camera (background/)
     #[arg(long)]
     pub images: bool,
+    #[command(flatten)]
+    pub keypoints: KeypointArgs,
+}
+
+/// Synthetic keypoints and their faults.
+#[derive(clap::Args, Clone)]
+pub struct KeypointArgs {
+    /// Also write 2-D keypoints of the ground truth (keypoints/<camera>_json/, HALPE_26 in
+    /// OpenPose JSON) as a detector would give them: position noise, outliers, swapped sides
+    #[arg(long)]
+    pub keypoints: bool,
+    /// The keypoints' position noise, pixels (standard deviation)
+    #[arg(long, default_value_t = KeypointNoise::default().sigma_px)]
+    pub keypoint_noise: f32,
+    /// The fraction of keypoints that are confident outliers anywhere in the picture
+    #[arg(long, default_value_t = KeypointNoise::default().outliers)]
+    pub keypoint_outliers: f32,
+    /// The probability, per view and left/right pair, that the detector swapped the two
+    #[arg(long, default_value_t = KeypointNoise::default().swaps)]
+    pub keypoint_swaps: f32,
+}
+
+impl Default for KeypointArgs {
+    fn default() -> Self {
+        let d = KeypointNoise::default();
+        KeypointArgs { keypoints: false, keypoint_noise: d.sigma_px, keypoint_outliers: d.outliers, keypoint_swaps: d.swaps }
+    }
+}
+
+impl KeypointArgs {
+    /// The faults asked for, checked; `None` without `--keypoints`.
+    pub fn noise(&self) -> anyhow::Result<Option<KeypointNoise>> {
+        if !self.keypoints {
+            return Ok(None);
+        }
+        let k = KeypointNoise { sigma_px: self.keypoint_noise, outliers: self.keypoint_outliers, swaps: self.keypoint_swaps };
+        k.validate().map_err(anyhow::Error::msg)?;
+        Ok(Some(k))
+    }
 }
 
 /// The studio rig: the paper's 10 cameras at 720x576 by default.
@@ -58,6 +98,7 @@ impl Args {
             noise: self.noise,
             seed: self.seed,
             images: self.images,
+            keypoints: self.keypoints.noise()?,
             ..SynthConfig::default()
         };
         if let Some(b) = &self.body {

@@ -109,6 +109,12 @@ pub struct Args {
     /// settings); the poses are those of an uninterrupted run
     #[arg(long)]
     pub resume: bool,
+    /// A folder of 2-D keypoints, one subfolder per camera (<camera>/ or <camera>_json/) of
+    /// OpenPose JSON per frame (people[].pose_keypoints_2d in BODY_25, COCO_17, HALPE_26, COCO_133
+    /// or MediaPipe-33 order), as Pose2Sim, OpenPose and EasyMocap write them: added to the
+    /// fitness with --keypoint-weight
+    #[arg(long)]
+    pub keypoints: Option<PathBuf>,
 }
 
 /// The body of a capture: `--body`, else the capture's own body.toml, else the default.
@@ -198,6 +204,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         markers: a.markers,
         overlays: a.overlays,
         offsets: a.offsets.clone().unwrap_or_default(),
+        keypoints: a.keypoints.clone(),
         ..TakeOptions::default()
     };
     track(&a.capture, &a.out, &a.pso, &a.engine, opts).map(|_| ())

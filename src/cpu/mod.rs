@@ -1,10 +1,12 @@
 //! The CPU backend: the sequential reference of every GPU stage, under the same names
-//! (`swarm_init`, `position_update`, `pose_to_cage`, `subdivide`, `raster`, `fitness`, `best_update`).
+//! (`swarm_init`, `position_update`, `pose_to_cage`, `subdivide`, `raster`, `fitness`, `best_update`),
+//! and `keypoints`, the keypoint term the GPU's `pose_to_cage` computes beside the cage.
 //! Particles are evaluated in parallel with rayon; every stage is deterministic, so the result
 //! does not depend on the number of threads.
 
 pub mod best_update;
 pub mod fitness;
+pub mod keypoints;
 pub mod pose_to_cage;
 pub mod position_update;
 pub mod raster;
@@ -14,7 +16,7 @@ pub mod swarm_init;
 use crate::backend::Backend;
 use crate::body::{BodyModel, Pose};
 use crate::camera::{Camera, Projector};
-use crate::pso::fitness::{Counts, FitnessKind};
+use crate::pso::fitness::Counts;
 use crate::pso::swarm::{StepJob, StepResult, Swarm};
 use crate::pso::PsoConfig;
 use crate::silhouette::Bitmask;
@@ -38,6 +40,8 @@ pub struct CpuBackend {
     sizes: Vec<(u32, u32)>,
     observed: Vec<Bitmask>,
     z: Vec<u32>,
+    /// The loaded frame's keypoints per view (empty: none).
+    keypoints: Vec<crate::keypoints::ViewKeypoints>,
     pub cfg: PsoConfig,
 }
 
@@ -49,19 +53,31 @@ impl CpuBackend {
             sizes: cameras.iter().map(|c| (c.width, c.height)).collect(),
             observed: Vec::new(),
             z: Vec::new(),
+            keypoints: Vec::new(),
             cfg,
         }
     }
 
     /// `pose_to_cage` then `subdivide`: the refined surface of `pose` (the root turned by
-    /// `basis`) in `s.refined`.
-    fn surface(&self, pose: &Pose, basis: Mat3, s: &mut Scratch) {
-        pose_to_cage::pose_to_cage(&self.model, pose, basis, &mut s.cage);
+    /// `basis`) in `s.refined`; returns the joints' positions.
+    fn surface(&self, pose: &Pose, basis: Mat3, s: &mut Scratch) -> [Vec3; crate::shared::NUM_JOINTS] {
+        let joints = pose_to_cage::pose_to_cage(&self.model, pose, basis, &mut s.cage);
         subdivide::subdivide(&self.model.stencil, &s.cage, &mut s.refined);
+        joints
     }
 
-    fn counts_with(&self, pose: &Pose, basis: Mat3, s: &mut Scratch) -> Vec<Counts> {
-        self.surface(pose, basis, s);
+    /// The fitness of one pose: the silhouette terms, plus the keypoint terms weighted.
+    fn score_with(&self, pose: &Pose, basis: Mat3, s: &mut Scratch) -> f64 {
+        let (counts, joints) = self.counts_with(pose, basis, s);
+        let mut f = self.cfg.fitness.score(&counts, &self.z);
+        if !self.keypoints.is_empty() {
+            f += self.cfg.keypoint_weight as f64 * keypoints::keypoint_sum(&self.cameras, &joints, &self.keypoints) as f64;
+        }
+        f
+    }
+
+    fn counts_with(&self, pose: &Pose, basis: Mat3, s: &mut Scratch) -> (Vec<Counts>, [Vec3; crate::shared::NUM_JOINTS]) {
+        let joints = self.surface(pose, basis, s);
         let mut out = Vec::with_capacity(self.cameras.len());
         for ((cam, obs), &(w, h)) in self.cameras.iter().zip(&self.observed).zip(&self.sizes) {
             let mask = s.mask.get_or_insert_with(|| Bitmask::new(w, h));
@@ -71,12 +87,12 @@ impl CpuBackend {
             raster::raster(cam, &s.refined, &self.model.triangles, &mut s.snapped, mask);
             out.push(fitness::fitness_counts(mask, obs));
         }
-        out
+        (out, joints)
     }
 
     /// Per-view counts of one pose against the loaded frame.
     pub fn counts(&self, pose: &Pose) -> Vec<Counts> {
-        self.counts_with(pose, Mat3::IDENTITY, &mut Scratch::default())
+        self.counts_with(pose, Mat3::IDENTITY, &mut Scratch::default()).0
     }
 
     /// Fitness of each pose (absolute angles) against the loaded frame.
@@ -86,8 +102,7 @@ impl CpuBackend {
 
     /// Fitness of each pose against the loaded frame, the root turned by `basis`.
     pub fn evaluate_in(&self, poses: &[Pose], basis: Mat3) -> Vec<f64> {
-        let kind: FitnessKind = self.cfg.fitness;
-        poses.par_iter().map_init(Scratch::default, |s, p| kind.score(&self.counts_with(p, basis, s), &self.z)).collect()
+        poses.par_iter().map_init(Scratch::default, |s, p| self.score_with(p, basis, s)).collect()
     }
 
     /// The model's silhouette of `pose` in every view.
@@ -122,6 +137,11 @@ impl Backend for CpuBackend {
         }
         self.z = observed.iter().map(|m| m.count() as u32).collect();
         self.observed = observed.to_vec();
+        Ok(())
+    }
+
+    fn load_keypoints(&mut self, keypoints: &[crate::keypoints::ViewKeypoints]) -> Result<()> {
+        self.keypoints = crate::keypoints::checked(keypoints, self.cameras.len())?.to_vec();
         Ok(())
     }
 

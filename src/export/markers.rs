@@ -32,10 +32,10 @@ pub enum MarkerSet {
 }
 
 // Our joints by index (body::skeleton::JOINT_NAMES).
-const NECK: usize = 2;
-const HEAD_TOP: usize = 4;
-const L: [usize; 6] = [6, 7, 8, 14, 15, 16]; // shoulder, elbow, wrist, hip, knee, ankle
-const R: [usize; 6] = [10, 11, 12, 18, 19, 20];
+pub(crate) const NECK: usize = 2;
+pub(crate) const HEAD_TOP: usize = 4;
+pub(crate) const L: [usize; 6] = [6, 7, 8, 14, 15, 16]; // shoulder, elbow, wrist, hip, knee, ankle
+pub(crate) const R: [usize; 6] = [10, 11, 12, 18, 19, 20];
 
 impl MarkerSet {
     pub const ALL: [MarkerSet; 4] = [MarkerSet::Native, MarkerSet::Halpe26, MarkerSet::Body25, MarkerSet::Coco17];

@@ -67,6 +67,10 @@ pub struct PsoConfig {
     /// turn of forward lean. Off in files written before it existed.
     #[serde(default)]
     pub rebase: bool,
+    /// Weight of the 2-D keypoint term against the silhouettes' (each view adds a term of 0 to
+    /// 1 to both), where keypoints are given (`--keypoints`).
+    #[serde(default)]
+    pub keypoint_weight: f32,
 }
 
 fn one() -> u32 {
@@ -117,6 +121,9 @@ impl std::str::FromStr for Preset {
     }
 }
 
+/// The keypoint term's weight by default (BENCHMARKS.md, "Keypoints").
+pub const DEFAULT_KEYPOINT_WEIGHT: f32 = 1.0;
+
 /// How much wider than its usual spread a recovery search looks, per DOF.
 pub const RECOVERY_SPREAD: f32 = 5.0;
 
@@ -144,6 +151,7 @@ impl Default for PsoConfig {
             recover_drop: 0.05,
             first_starts: 1,
             rebase: true,
+            keypoint_weight: DEFAULT_KEYPOINT_WEIGHT,
         }
     }
 }
@@ -181,6 +189,10 @@ impl PsoConfig {
         let ok = self.motion_spread >= 0.0 && self.motion_spread <= 100.0 && self.recover_drop >= 0.0 && self.recover_drop <= 1.0;
         if !ok {
             return Err("motion_spread must be 0 to 100, recover_drop 0 to 1".into());
+        }
+        let ok = self.keypoint_weight >= 0.0 && self.keypoint_weight <= 100.0;
+        if !ok {
+            return Err(format!("keypoint_weight = {}: need 0 to 100", self.keypoint_weight));
         }
         let ok = self.c1 >= 0.0 && self.c2 >= 0.0;
         if !ok {

@@ -4,6 +4,7 @@
 
 pub mod bvh;
 pub mod images;
+pub mod keypoints;
 pub mod noise;
 pub mod retarget;
 
@@ -50,6 +51,9 @@ impl Motion {
     }
 }
 
+/// The folder of a synthetic capture's keypoints (`track --keypoints CAPTURE/keypoints`).
+pub const KEYPOINTS: &str = "keypoints";
+
 /// Settings of a synthetic capture.
 #[derive(Debug, Clone)]
 pub struct SynthConfig {
@@ -69,6 +73,9 @@ pub struct SynthConfig {
     /// Also write camera images (`images/<camera>/<frame>.jpg`) and background plates
     /// (`background/<camera>/plate_<k>.jpg`), see [`images`].
     pub images: bool,
+    /// Also make 2-D keypoints of the ground truth with these faults ([`keypoints`]): written as
+    /// `keypoints/<camera>_json/<camera>_<frame>.json`, held by a capture filmed in memory.
+    pub keypoints: Option<keypoints::KeypointNoise>,
 }
 
 impl Default for SynthConfig {
@@ -85,6 +92,7 @@ impl Default for SynthConfig {
             body: BodyDims::default(),
             seed: 1,
             images: false,
+            keypoints: None,
         }
     }
 }
@@ -220,6 +228,25 @@ pub fn film(cfg: &SynthConfig) -> Result<Capture> {
             joints: skel.joints(pose).iter().map(|j| j.to_array()).collect(),
         })
         .collect();
+    if let Some(noise) = cfg.keypoints {
+        let frames = poses
+            .iter()
+            .enumerate()
+            .map(|(f, pose)| {
+                let joints = skel.joints(pose);
+                capture
+                    .cameras
+                    .iter()
+                    .enumerate()
+                    .map(|(v, cam)| {
+                        let values = keypoints::detect(cam, &joints, noise, keypoints::seed(cfg.seed, f, v));
+                        crate::keypoints::read::person(&values).map(|p| p.1).map_err(Error::Usage)
+                    })
+                    .collect::<Result<Vec<_>>>()
+            })
+            .collect::<Result<Vec<_>>>()?;
+        capture.keypoints = Some(std::sync::Arc::new(crate::keypoints::Keypoints { frames }));
+    }
     capture.ground_truth = Some(GroundTruth { fps: cfg.fps, joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(), frames });
     capture.dir = PathBuf::from(format!("{} (filmed in memory)", cfg.motion.describe()));
     Ok(capture)
@@ -237,6 +264,9 @@ fn write_into(cfg: &SynthConfig, poses: &[Pose], cams: &[Camera], dir: &Path, pr
         if cfg.images { (0..cams.len()).map(|v| images::studio(v, cfg.width, cfg.height)).collect() } else { vec![] };
     for (v, c) in cams.iter().enumerate() {
         mkdir(&dir.join("silhouettes").join(&c.name))?;
+        if cfg.keypoints.is_some() {
+            mkdir(&dir.join(KEYPOINTS).join(format!("{}_json", c.name)))?;
+        }
         if cfg.images {
             mkdir(&dir.join("images").join(&c.name))?;
             let pdir = dir.join("background").join(&c.name);
@@ -261,6 +291,11 @@ fn write_into(cfg: &SynthConfig, poses: &[Pose], cams: &[Camera], dir: &Path, pr
                 let seed = crate::pso::rng::stream_seed(cfg.seed, f as u32, 1001, v as u32, 0);
                 let img = images::render(&studios[v], cam, &mask, &joints, images::Light::at(f), seed);
                 write(&dir.join("images").join(&cam.name).join(format!("{name}.jpg")), &images::jpeg_bytes(&img))?;
+            }
+            if let Some(noise) = cfg.keypoints {
+                let values = keypoints::detect(cam, &joints, noise, keypoints::seed(cfg.seed, f, v));
+                let file = dir.join(KEYPOINTS).join(format!("{}_json", cam.name)).join(format!("{}_{name}.json", cam.name));
+                write(&file, keypoints::json(&values).as_bytes())?;
             }
             observe(cfg, f, v, cam, &mut mask)?;
             write(&dir.join("silhouettes").join(&cam.name).join(format!("{name}.png")), &mask.to_png_bytes())?;

@@ -42,7 +42,7 @@ macro_rules! glsl_field {
     };
 }
 
-pub use crate::shared::{FITNESS_DICE, FITNESS_IOU, FITNESS_OVERLAP, MAX_JOINT_DEPTH, NUM_JOINTS, SUBPIXEL_BITS};
+pub use crate::shared::{FITNESS_DICE, FITNESS_IOU, FITNESS_OVERLAP, MAX_JOINT_DEPTH, MAX_VIEW_KEYPOINTS, NUM_JOINTS, SUBPIXEL_BITS};
 /// DOFs of the pose vector.
 pub const MAX_DOFS: usize = crate::shared::NUM_DOFS;
 /// 3 floats per joint offset.
@@ -103,6 +103,8 @@ gpu_struct! {
         write_masks: u32,
         c1: f32,
         c2: f32,
+        /// The keypoint term's weight (`PsoConfig::keypoint_weight`).
+        kp_weight: f32,
         /// `camera::NEAR` and `cpu::raster::GUARD_PX`.
         near: f32,
         guard_px: f32,
@@ -182,8 +184,24 @@ gpu_struct! {
         /// Offset of this view's observed bitmask in `observed` (and of its model mask in a
         /// particle's slice of `masks`), in words.
         mask_offset: u32,
-        /// Observed silhouette pixels (|O|, never zero).
+        /// Observed silhouette pixels (|O|; 0 where the subject is not in this view).
         z: u32,
+        /// This frame's keypoints of this view (`keypoints[view * MAX_VIEW_KEYPOINTS ..]`), and
+        /// the squared distance at which one counts half (`keypoints::ViewKeypoints`).
+        n_kp: u32,
+        kp_s2: f32,
+    }
+}
+
+gpu_struct! {
+    /// One 2-D keypoint of one view (`keypoints::Point`).
+    KeypointGpu {
+        a: u32,
+        b: u32,
+        mirror: u32,
+        x: f32,
+        y: f32,
+        w: f32,
     }
 }
 
@@ -229,6 +247,8 @@ bindings! {
     BBOX = 20: "bbox" "ivec4" true,
     COUNTS = 21: "counts" "uvec2" true,
     MASKS = 22: "masks" "uint" true,
+    KEYPOINTS = 23: "keypoints" "KeypointGpu" true,
+    KP_TERMS = 24: "kp_terms" "float" true,
 }
 
 /// The GLSL header every shader includes: extensions, constants, structs and buffers.
@@ -251,6 +271,7 @@ pub fn glsl_header() -> String {
         ("RASTER_BAND_WORDS_ID", RASTER_BAND_WORDS_ID as i64),
         ("SUBPIXEL_BITS", SUBPIXEL_BITS as i64),
         ("MT_WORDS", MT_WORDS as i64),
+        ("MAX_VIEW_KEYPOINTS", MAX_VIEW_KEYPOINTS as i64),
         ("FITNESS_OVERLAP", FITNESS_OVERLAP as i64),
         ("FITNESS_DICE", FITNESS_DICE as i64),
         ("FITNESS_IOU", FITNESS_IOU as i64),
@@ -262,7 +283,7 @@ pub fn glsl_header() -> String {
     // i32::MIN has no literal form in GLSL.
     const _: () = assert!(UNPROJECTED == -2147483647 - 1);
     s += "#define UNPROJECTED (-2147483647 - 1)\n";
-    for decl in [Params::GLSL, Step::GLSL, State::GLSL, CameraGpu::GLSL] {
+    for decl in [Params::GLSL, Step::GLSL, State::GLSL, CameraGpu::GLSL, KeypointGpu::GLSL] {
         s += decl;
     }
     for b in BINDINGS {

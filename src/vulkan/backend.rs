@@ -110,6 +110,10 @@ impl Backend for VulkanBackend {
         self.engine.load_frame(observed)
     }
 
+    fn load_keypoints(&mut self, keypoints: &[crate::keypoints::ViewKeypoints]) -> Result<()> {
+        self.engine.load_keypoints(keypoints)
+    }
+
     fn run_step(&mut self, job: StepJob) -> Result<StepResult> {
         let start = job.estimate;
         let state = self.run_table(std::slice::from_ref(&job), &start)?;

@@ -3,7 +3,7 @@
 //! (`device_bytes`). The host-visible buffers are what the host writes before a submission and
 //! reads after it.
 
-use super::super::abi::{binding, CameraGpu, Params, State, Step, BINDINGS, MAX_DOFS, MAX_FRAME_STEPS, MT_WORDS};
+use super::super::abi::{binding, CameraGpu, KeypointGpu, Params, State, Step, BINDINGS, MAX_DOFS, MAX_FRAME_STEPS, MAX_VIEW_KEYPOINTS, MT_WORDS};
 use super::super::error::GpuResult;
 use super::super::memory::{Buffer, Memory, Place};
 use super::sizing::{bytes_of, Dims};
@@ -50,6 +50,8 @@ fn device_bytes(b: u32, d: &Dims, readback: bool) -> u64 {
         // Only tests and rendering read the model bitmasks; otherwise raster never writes them.
         binding::MASKS if readback => bytes_of::<u32>(p * d.mask_words as usize),
         binding::MASKS => 4,
+        binding::KEYPOINTS => bytes_of::<KeypointGpu>(v * MAX_VIEW_KEYPOINTS),
+        binding::KP_TERMS => bytes_of::<f32>(p * v),
         _ => unreachable!("binding {b} is not in abi::BINDINGS"),
     }
 }

@@ -199,6 +199,27 @@ impl Engine {
         Ok(())
     }
 
+    /// Makes `keypoints` (one entry per camera, or none) the loaded frame's keypoints; the
+    /// fitness adds their term until the next call.
+    pub fn load_keypoints(&mut self, keypoints: &[crate::keypoints::ViewKeypoints]) -> crate::Result<()> {
+        let keypoints = crate::keypoints::checked(keypoints, self.cameras.len())?;
+        let mut table: Vec<abi::KeypointGpu> = vec![bytemuck::Zeroable::zeroed(); self.cameras.len() * abi::MAX_VIEW_KEYPOINTS];
+        for (v, c) in self.cameras.iter_mut().enumerate() {
+            let Some(k) = keypoints.get(v) else {
+                c.n_kp = 0;
+                continue;
+            };
+            c.n_kp = k.points.len() as u32;
+            c.kp_s2 = k.sigma2.max(f32::MIN_POSITIVE);
+            for (slot, p) in table[v * abi::MAX_VIEW_KEYPOINTS..].iter_mut().zip(&k.points) {
+                *slot = abi::KeypointGpu { a: p.a, b: p.b, mirror: p.mirror, x: p.x, y: p.y, w: p.w };
+            }
+        }
+        self.upload(self.bufs.get(binding::KEYPOINTS), &table)?;
+        self.upload(self.bufs.get(binding::CAMERAS), &self.cameras)?;
+        Ok(())
+    }
+
     /// Writes a table of steps for the next `init` submission: `steps[i]` runs with the inertia
     /// row `w_tables[i]` (at most `dims.w_table` entries), the first from `start`, each later one
     /// from the estimate the ones before it left.

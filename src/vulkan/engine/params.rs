@@ -22,6 +22,7 @@ pub fn params(model: &BodyModel, pso: &PsoConfig, d: &Dims, write_masks: bool) -
     p.write_masks = write_masks as u32;
     p.c1 = pso.c1;
     p.c2 = pso.c2;
+    p.kp_weight = pso.keypoint_weight;
     p.near = NEAR;
     p.guard_px = GUARD_PX;
     let sk = &model.skeleton;
@@ -76,5 +77,7 @@ pub fn camera_gpu(c: &Camera, mask_offset: u32) -> CameraGpu {
         words_per_row: c.width.div_ceil(32),
         mask_offset,
         z: 0,
+        n_kp: 0,
+        kp_s2: 1.0,
     }
 }
