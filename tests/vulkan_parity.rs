@@ -444,3 +444,52 @@ fn a_view_without_the_subject_adds_nothing_on_both_backends() {
     }
     assert_no_validation_messages(&ctx);
 }
+
+/// The keypoint term on the GPU (inside pose_to_cage, summed by fitness) against `cpu::keypoints`:
+/// keypoints of a pose with a detector's faults, scored for poses around it on both backends.
+#[test]
+fn keypoint_term_matches_its_cpu_twin() {
+    use vk_posetrack::synth::keypoints::{detect, KeypointNoise};
+    let ctx = context();
+    let cfg = PsoConfig { keypoint_weight: 2.0, ..PsoConfig::default() };
+    let mut s = setup(3, 200, 160, cfg);
+    let truth = poses(2, 99)[1];
+    let joints = s.model.skeleton.joints(&truth);
+    let faults = KeypointNoise { sigma_px: 2.0, outliers: 0.1, swaps: 0.3 };
+    let mut kp: Vec<_> = s
+        .cameras
+        .iter()
+        .enumerate()
+        .map(|(v, c)| vk_posetrack::keypoints::read::person(&detect(c, &joints, faults, v as u32)).unwrap().1)
+        .collect();
+    // One view without keypoints, one with a left/right pair (the test's swaps) and a mid-hip.
+    kp[2] = Default::default();
+    assert!(kp[0].points.iter().any(|p| p.a != p.b) && kp[0].points.iter().any(|p| p.mirror != 0));
+    let ps = poses(12, 5);
+    let without = s.cpu.evaluate(&ps);
+    s.cpu.load_keypoints(&kp).unwrap();
+    let want = s.cpu.evaluate(&ps);
+    let mut e = engine(&ctx, &s, ps.len(), cfg, 256);
+    e.load_keypoints(&kp).unwrap();
+    let got = e.evaluate(&ps).unwrap().fitness;
+    let mut moved = 0.0f64;
+    for i in 0..ps.len() {
+        moved = moved.max(want[i] - without[i]);
+        assert!((got[i] - want[i]).abs() < 2e-3 * 3.0, "pose {i}: GPU {} CPU {}", got[i], want[i]);
+    }
+    // The term counts: at most 2 views x weight 2 added, and well above nothing.
+    assert!(moved > 0.3 && moved <= 4.0 + 1e-9, "the keypoints add {moved}");
+    // Loading none turns it off again on both.
+    e.load_keypoints(&[]).unwrap();
+    let off = e.evaluate(&ps).unwrap().fitness;
+    for i in 0..ps.len() {
+        assert!((off[i] - without[i]).abs() < 2e-3 * 3.0, "pose {i}: {} vs {}", off[i], without[i]);
+        // The keypoint part alone (the silhouettes' part cancels on each side) agrees closely:
+        // the joints differ by float rounding only.
+        let (g, c) = (got[i] - off[i], want[i] - without[i]);
+        assert!((g - c).abs() < 1e-4, "pose {i}: keypoint part GPU {g} CPU {c}");
+    }
+    // The wrong number of views is refused.
+    assert!(e.load_keypoints(&kp[..2]).is_err());
+    assert_no_validation_messages(&ctx);
+}

@@ -1,0 +1,100 @@
+//! 2-D keypoints through the real binary: synthetic keypoints with a detector's faults tracked
+//! beside the silhouettes, and every bad keypoint input refused with the file named.
+
+mod common;
+use common::*;
+use std::path::Path;
+
+fn synth(cap: &Path, extra: &[&str]) {
+    let mut args = vec!["synth", "--out", cap.to_str().unwrap(), "--cameras", "6", "--width", "240", "--height", "192", "--frames", "0..6"];
+    args.extend_from_slice(extra);
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+fn track_mean(cap: &Path, out: &Path, extra: &[&str]) -> (f64, serde_json::Value) {
+    let mut args = vec!["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu"];
+    args.extend_from_slice(extra);
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let poses: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("poses.json")).unwrap()).unwrap();
+    let o = run(&["eval", out.to_str().unwrap(), "--capture", cap.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    (e["mean_cm"].as_f64().unwrap(), poses)
+}
+
+/// Noisy keypoints (position noise, 10% confident outliers, 20% swapped pairs) do not make the
+/// track worse than the silhouettes alone, and poses.json says what was used.
+#[test]
+fn noisy_keypoints_do_not_hurt() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = d.path().join("cap");
+    synth(&cap, &["--keypoints", "--keypoint-noise", "3", "--keypoint-outliers", "0.1", "--keypoint-swaps", "0.2"]);
+    let kp = cap.join("keypoints");
+    assert!(kp.join("cam_01_json/cam_01_000005.json").is_file());
+    let (alone, _) = track_mean(&cap, &d.path().join("alone"), &[]);
+    let (with, poses) = track_mean(&cap, &d.path().join("with"), &["--keypoints", kp.to_str().unwrap()]);
+    eprintln!("silhouettes alone {alone:.2} cm, with keypoints {with:.2} cm");
+    // Measured (2026-12-16, build-2c, busy): silhouettes alone 3.42 cm, with the keypoints 2.74 cm.
+    assert!(with <= alone + 0.3, "with keypoints {with} cm, silhouettes alone {alone} cm");
+    let used = poses["keypoints"].as_array().expect("poses.json names the keypoints");
+    assert_eq!(used.len(), 6);
+    assert_eq!(used[0]["frames"], 6);
+    assert_eq!(used[0]["layout"], "HALPE_26");
+    assert!(poses["pso"]["keypoint_weight"].as_f64().unwrap() > 0.0);
+}
+
+/// A keypoint folder with one bad file: the run stops before tracking, names the file and the
+/// fault, and writes nothing.
+fn refused(cap: &Path, kp: &Path, needles: &[&str]) {
+    let out = cap.parent().unwrap().join("refused-run");
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--particles", "2", "--keypoints", kp.to_str().unwrap()]);
+    assert_clean_failure(&o, needles);
+    assert!(!out.join("poses.json").exists(), "partial output written");
+}
+
+#[test]
+fn bad_keypoint_files_are_refused_by_name() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "c");
+    let kp = d.path().join("kp");
+    let folder = kp.join("cam_02");
+    std::fs::create_dir_all(&folder).unwrap();
+    let file = folder.join("000001_keypoints.json");
+    let person = |n: usize| format!(r#"{{"people": [{{"pose_keypoints_2d": [{}]}}]}}"#, vec!["10.0, 10.0, 0.9"; n].join(", "));
+    // The wrong layout: 20 keypoints is none of the known ones.
+    std::fs::write(&file, person(20)).unwrap();
+    refused(&cap, &kp, &["000001_keypoints.json", "person 0", "60 values", "HALPE_26"]);
+    // Not a multiple of three.
+    std::fs::write(&file, r#"{"people": [{"pose_keypoints_2d": [1.0, 2.0]}]}"#).unwrap();
+    refused(&cap, &kp, &["000001_keypoints.json", "2 values"]);
+    // Not keypoint JSON at all, and truncated JSON.
+    std::fs::write(&file, r#"{"persons": []}"#).unwrap();
+    refused(&cap, &kp, &["000001_keypoints.json", "not OpenPose keypoint JSON"]);
+    std::fs::write(&file, &person(26)[..40]).unwrap();
+    refused(&cap, &kp, &["000001_keypoints.json", "not OpenPose keypoint JSON"]);
+    // Two files of one frame.
+    std::fs::write(&file, person(26)).unwrap();
+    std::fs::write(folder.join("cam_02_000001.json"), person(26)).unwrap();
+    refused(&cap, &kp, &["frame 1 again"]);
+    std::fs::remove_file(folder.join("cam_02_000001.json")).unwrap();
+    // A file name without a frame number.
+    std::fs::write(folder.join("keypoints.json"), person(26)).unwrap();
+    refused(&cap, &kp, &["keypoints.json", "no frame number"]);
+    std::fs::remove_file(folder.join("keypoints.json")).unwrap();
+    // A folder that is no camera's, and one that does not exist.
+    let other = d.path().join("other");
+    std::fs::create_dir_all(other.join("cam_99")).unwrap();
+    refused(&cap, &other, &["other", "no folder for any camera", "cam_01"]);
+    refused(&cap, &d.path().join("missing"), &["missing", "no such keypoint folder"]);
+    // The good file alone is accepted, and an empty detection is no error.
+    std::fs::write(folder.join("000000_keypoints.json"), r#"{"people": []}"#).unwrap();
+    let out = d.path().join("ok");
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--particles", "2", "--keypoints", kp.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("cam_02: 1 of 2 frames") && e.contains("cam_01: no folder"), "{e}");
+    let poses: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("poses.json")).unwrap()).unwrap();
+    assert_eq!(poses["keypoints"][1]["frames"], 1);
+}
