@@ -2,7 +2,7 @@
 // fitness: one fitness per particle from its per-view counts (CPU twin: `cpu::fitness`,
 // `FitnessKind::score`), in double like the CPU. One invocation per particle. It also zeroes the
 // counts that raster adds into, ready for the next iteration. A view whose observed silhouette is
-// empty this frame (z = 0) adds nothing. The keypoint terms pose_to_cage wrote are summed in view
+// empty this frame (z = 0) adds nothing; each other view's term is times its weight. The keypoint terms pose_to_cage wrote are summed in view
 // order in float and added, weighted, as the CPU's `keypoint_sum` does.
 #include "common.glsl"
 layout(local_size_x = WG_SIZE) in;
@@ -23,10 +23,12 @@ void main() {
         uvec2 c = counts[pv];
         counts[pv] = uvec2(0u);
         if (cameras[v].z == 0u) continue;
-        double and_ = double(c.x), m = double(c.y), z = double(cameras[v].z);
-        if (params.fitness_kind == FITNESS_OVERLAP) f += and_ / z;
-        else if (params.fitness_kind == FITNESS_DICE) f += 2.0LF * and_ / (z + m);
-        else f += and_ / (z + m - and_);
+        double and_ = double(c.x), m = double(c.y), z = double(cameras[v].z), t;
+        if (params.fitness_kind == FITNESS_OVERLAP) t = and_ / z;
+        else if (params.fitness_kind == FITNESS_DICE) t = 2.0LF * and_ / (z + m);
+        else t = and_ / (z + m - and_);
+        // A view cut by the image border counts less (`pso::fitness::view_weight`).
+        f += t * double(cameras[v].weight);
     }
     if (any_kp) f += double(params.kp_weight) * double(kp);
     fit[p] = f;

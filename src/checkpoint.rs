@@ -115,6 +115,7 @@ mod tests {
             recovered: false,
             views: 4,
             carried: false,
+            cut: vec![1],
         }
     }
 

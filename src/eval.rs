@@ -150,6 +150,7 @@ mod tests {
                 recovered: false,
                 views: 2,
                 carried: false,
+                cut: Vec::new(),
             })
             .collect();
         TrackResult {

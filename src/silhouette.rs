@@ -59,6 +59,18 @@ impl Bitmask {
         self.words.iter().map(|w| w.count_ones() as u64).sum()
     }
 
+    /// Whether any pixel on the image's border is set: the subject is cut by the frame.
+    pub fn touches_border(&self) -> bool {
+        if self.width == 0 || self.height == 0 {
+            return false;
+        }
+        let row = |y: u32| &self.words[(y * self.stride) as usize..((y + 1) * self.stride) as usize];
+        if row(0).iter().chain(row(self.height - 1)).any(|&w| w != 0) {
+            return true;
+        }
+        (0..self.height).any(|y| self.get(0, y) || self.get(self.width - 1, y))
+    }
+
     /// Number of pixels set in both masks.
     pub fn and_count(&self, other: &Bitmask) -> u64 {
         self.words.iter().zip(&other.words).map(|(a, b)| (a & b).count_ones() as u64).sum()

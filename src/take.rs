@@ -247,7 +247,13 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     check_validation(backend.as_ref())?;
     let (fits, warnings) = view_check(&capture, &model, opts.cfg, &result)?;
     // The load's warnings already name the frames a camera is left out of; poses.json keeps the count.
-    let line: Vec<String> = fits.iter().map(|v| format!("{} {}", v.camera, v.iou.map_or("-".to_string(), |x| format!("{x:.2}")))).collect();
+    let line: Vec<String> = fits
+        .iter()
+        .map(|v| {
+            let cut = if v.cut > 0 { format!(" (cut by the border in {} frames, down-weighted)", v.cut) } else { String::new() };
+            format!("{} {}{cut}", v.camera, v.iou.map_or("-".to_string(), |x| format!("{x:.2}")))
+        })
+        .collect();
     events.message(&format!(
         "model-to-silhouette IoU per camera ({} frames checked): {}",
         fits.iter().map(|v| v.frames).max().unwrap_or(0),
@@ -317,6 +323,7 @@ pub fn view_check(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &Trac
             frames: seen[v],
             iou: (seen[v] > 0).then(|| iou[v] / seen[v] as f64),
             left_out: left_out[v],
+            cut: r.frames.iter().filter(|f| f.cut.contains(&(v as u32))).count(),
         })
         .collect();
     // An IoU summing to 0 over the frames is a model that never overlaps the silhouette.

@@ -37,6 +37,10 @@ pub struct FrameResult {
     /// Fewer than two views saw the subject: the pose is the previous frame's, not a fit.
     #[serde(default)]
     pub carried: bool,
+    /// Views (calibration order) whose silhouette was cut by the image border in this frame, so
+    /// that they counted less in its fitness (`pso::fitness::view_weight`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cut: Vec<u32>,
 }
 
 /// The farthest a joint in a poses.json may lie from the world origin, in metres.
@@ -99,6 +103,9 @@ pub struct ViewFit {
     pub iou: Option<f64>,
     #[serde(default)]
     pub left_out: usize,
+    /// Tracked frames whose silhouette in this camera was cut by the image border (down-weighted).
+    #[serde(default)]
+    pub cut: usize,
 }
 
 /// How a file's coordinates are to be read.
@@ -154,6 +161,7 @@ impl TrackResult {
                 recovered: false,
                 views: 0,
                 carried: false,
+                cut: Vec::new(),
             })
             .collect();
         TrackResult {
@@ -478,6 +486,7 @@ impl Tracker<'_> {
                     recovered: false,
                     views: seen as u32,
                     carried: true,
+                    cut: Vec::new(),
                 };
                 progress(f + 1, capture.num_frames(), &r)?;
                 frames.push(r);
@@ -524,6 +533,7 @@ impl Tracker<'_> {
                 recovered,
                 views: seen as u32,
                 carried: false,
+                cut: (0..views.len() as u32).filter(|&v| views[v as usize].touches_border()).collect(),
             };
             progress(f + 1, capture.num_frames(), &r)?;
             frames.push(r);

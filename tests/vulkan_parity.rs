@@ -493,3 +493,31 @@ fn keypoint_term_matches_its_cpu_twin() {
     assert!(e.load_keypoints(&kp[..2]).is_err());
     assert_no_validation_messages(&ctx);
 }
+
+/// A silhouette cut by the image border counts half in the fitness, on both backends alike.
+#[test]
+fn a_view_cut_by_the_border_counts_half_on_both() {
+    let ctx = context();
+    let cfg = PsoConfig::default();
+    let mut s = setup(3, 200, 160, cfg);
+    let ps = poses(6, 7);
+    let whole = s.cpu.evaluate(&ps);
+    // A strip along view 1's left edge: its silhouette now touches the border.
+    for y in 40..120 {
+        s.observed[1].set_span(y, 0, 3);
+    }
+    assert!(s.observed[1].touches_border() && !s.observed[0].touches_border());
+    s.cpu.load_frame(&s.observed).unwrap();
+    let counts: Vec<_> = ps.iter().map(|p| s.cpu.counts(p)).collect();
+    let z: Vec<u32> = s.observed.iter().map(|m| m.count() as u32).collect();
+    let want = s.cpu.evaluate(&ps);
+    let mut e = engine(&ctx, &s, ps.len(), cfg, 512);
+    let got = e.evaluate(&ps).unwrap().fitness;
+    for i in 0..ps.len() {
+        let t: Vec<f64> = (0..3).map(|v| cfg.fitness.term(counts[i][v], z[v])).collect();
+        assert!((want[i] - (t[0] + 0.5 * t[1] + t[2])).abs() < 1e-12, "pose {i}: view 1 at half weight");
+        assert!((got[i] - want[i]).abs() < 2e-3 * 3.0, "pose {i}: GPU {} CPU {}", got[i], want[i]);
+        assert!(want[i] < whole[i], "pose {i}: the cut view counts less");
+    }
+    assert_no_validation_messages(&ctx);
+}

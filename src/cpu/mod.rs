@@ -40,6 +40,8 @@ pub struct CpuBackend {
     sizes: Vec<(u32, u32)>,
     observed: Vec<Bitmask>,
     z: Vec<u32>,
+    /// Per view, its weight this frame (`pso::fitness::view_weight`).
+    weights: Vec<f32>,
     /// The loaded frame's keypoints per view (empty: none).
     keypoints: Vec<crate::keypoints::ViewKeypoints>,
     pub cfg: PsoConfig,
@@ -53,6 +55,7 @@ impl CpuBackend {
             sizes: cameras.iter().map(|c| (c.width, c.height)).collect(),
             observed: Vec::new(),
             z: Vec::new(),
+            weights: Vec::new(),
             keypoints: Vec::new(),
             cfg,
         }
@@ -69,7 +72,7 @@ impl CpuBackend {
     /// The fitness of one pose: the silhouette terms, plus the keypoint terms weighted.
     fn score_with(&self, pose: &Pose, basis: Mat3, s: &mut Scratch) -> f64 {
         let (counts, joints) = self.counts_with(pose, basis, s);
-        let mut f = self.cfg.fitness.score(&counts, &self.z);
+        let mut f = self.cfg.fitness.score_weighted(&counts, &self.z, &self.weights);
         if !self.keypoints.is_empty() {
             f += self.cfg.keypoint_weight as f64 * keypoints::keypoint_sum(&self.cameras, &joints, &self.keypoints) as f64;
         }
@@ -136,6 +139,7 @@ impl Backend for CpuBackend {
             return Err(Error::Usage(format!("{} silhouettes for {} cameras", observed.len(), self.cameras.len())));
         }
         self.z = observed.iter().map(|m| m.count() as u32).collect();
+        self.weights = observed.iter().map(crate::pso::fitness::view_weight).collect();
         self.observed = observed.to_vec();
         Ok(())
     }

@@ -8,6 +8,20 @@ pub struct Counts {
     pub model: u32,
 }
 
+/// The weight of a view whose silhouette is cut by the image border in this frame: the part of
+/// the subject outside the picture cannot be fitted, so the view tells less. Not tuned: a view
+/// that is cut still says where the rest of the subject is.
+pub const BORDER_WEIGHT: f32 = 0.5;
+
+/// A view's weight in the fitness for this frame's silhouette `observed`.
+pub fn view_weight(observed: &crate::silhouette::Bitmask) -> f32 {
+    if observed.touches_border() {
+        BORDER_WEIGHT
+    } else {
+        1.0
+    }
+}
+
 /// How counts become a score (higher is better), chosen by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -64,6 +78,11 @@ impl FitnessKind {
     /// The fitness over all views.
     pub fn score(self, counts: &[Counts], z: &[u32]) -> f64 {
         counts.iter().zip(z).map(|(&c, &z)| self.term(c, z)).sum()
+    }
+
+    /// The fitness over all views, each view's term times its weight ([`view_weight`]).
+    pub fn score_weighted(self, counts: &[Counts], z: &[u32], weights: &[f32]) -> f64 {
+        counts.iter().zip(z).zip(weights).map(|((&c, &z), &w)| self.term(c, z) * w as f64).sum()
     }
 }
 

@@ -190,6 +190,8 @@ gpu_struct! {
         /// the squared distance at which one counts half (`keypoints::ViewKeypoints`).
         n_kp: u32,
         kp_s2: f32,
+        /// The view's weight in this frame's fitness (`pso::fitness::view_weight`).
+        weight: f32,
     }
 }
 

@@ -186,6 +186,7 @@ impl Engine {
                 )));
             }
             c.z = m.count() as u32;
+            c.weight = crate::pso::fitness::view_weight(m);
             words.extend_from_slice(&m.words);
         }
         self.bufs.observed_up.write(&words);

@@ -79,5 +79,6 @@ pub fn camera_gpu(c: &Camera, mask_offset: u32) -> CameraGpu {
         z: 0,
         n_kp: 0,
         kp_s2: 1.0,
+        weight: 1.0,
     }
 }
