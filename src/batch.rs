@@ -10,7 +10,8 @@
 //! [[take]]
 //! name = "walk01"              # DIR/walk01/; a plain file name, unique in the manifest
 //! capture = "takes/walk01"     # relative to the manifest, or absolute
-//! frames = "0..100"            # and any of: cameras, units, body, fps, offsets, particles, seed
+//! frames = "0..100"            # and any of: cameras, units, body, fps, offsets, particles, seed,
+//!                              # keypoints (a folder, relative to the manifest)
 //! ```
 
 use crate::backend::Choice;
@@ -43,6 +44,7 @@ struct TakeEntry {
     offsets: Option<String>,
     particles: Option<usize>,
     seed: Option<u32>,
+    keypoints: Option<PathBuf>,
 }
 
 /// A take as the batch runs it.
@@ -96,6 +98,13 @@ pub fn load_manifest(path: &Path, base: &TakeOptions) -> Result<Vec<Take>> {
         }
         if let Some(o) = &e.offsets {
             opts.offsets = o.parse().map_err(|m| bad(format!("offsets {m}")))?;
+        }
+        if let Some(k) = &e.keypoints {
+            let dir = here.join(k);
+            if !dir.is_dir() {
+                return Err(bad(format!("keypoints {}: not a folder", dir.display())));
+            }
+            opts.keypoints = Some(dir);
         }
         if let Some(p) = e.particles {
             opts.cfg.particles = p;
@@ -374,10 +383,13 @@ mod tests {
         check("[[take]]\nname = \"a\"\ncapture = \"cap\"\nparticles = 1\n", "particles");
         check("[[take]]\nname = \"a\"\ncapture = \"cap\"\nframes = \"5..2\"\n", "frames");
         check("take = []\n", "0 takes");
+        check("[[take]]\nname = \"a\"\ncapture = \"cap\"\nkeypoints = \"kp\"\n", "keypoints");
         std::fs::write(&m, "[[take]]\nname = \"a\"\ncapture = \"cap\"\nseed = 7\nframes = \"0..3\"\n").unwrap();
         let base = TakeOptions { cfg: crate::pso::PsoConfig { particles: 20, ..Default::default() }, ..Default::default() };
         let t = load_manifest(&m, &base).unwrap();
         assert_eq!((t[0].opts.cfg.seed, t[0].opts.cfg.particles, t[0].opts.load.frames.clone()), (7, 20, Some(0..3)));
         assert_eq!(t[0].capture, d.path().join("cap"));
+        std::fs::write(&m, "[[take]]\nname = \"a\"\ncapture = \"cap\"\nkeypoints = \"cap\"\n").unwrap();
+        assert_eq!(load_manifest(&m, &base).unwrap()[0].opts.keypoints, Some(d.path().join("cap")));
     }
 }
