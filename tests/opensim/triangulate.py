@@ -1,8 +1,10 @@
 """A keypoint triangulation of a real recording, as a reference for the tracker where there is no
 ground truth: per frame, each joint's 2-D keypoints (OpenPose JSON per camera, as
 tests/keypoints/mediapipe_pose.py writes them) are undistorted and triangulated by the linear
-method (DLT) from every view that saw it with confidence >= 0.3, written as a TRC with the
-markers and axes of our `--markers halpe26` export (metres, Y up).
+method (DLT) from every view that saw it with confidence >= 0.3; while its worst reprojection
+error is above 20 px and more than two views remain, that view is left out (as Pose2Sim's
+triangulation excludes cameras: a detector that found someone else in one view must not drag the
+point). Written as a TRC with the markers and axes of our `--markers halpe26` export (metres, Y up).
 
     python triangulate.py CALIBRATION.toml KEYPOINTS_DIR OUT.trc [TRACKED.trc]
 
@@ -24,6 +26,7 @@ LAYOUTS = {
     26: {"RHip": 12, "RKnee": 14, "RAnkle": 16, "LHip": 11, "LKnee": 13, "LAnkle": 15,
          "RShoulder": 6, "RElbow": 8, "RWrist": 10, "LShoulder": 5, "LElbow": 7, "LWrist": 9},
 }
+REPROJECTION_PX = 20.0
 ORDER = ["Hip", "RHip", "RKnee", "RAnkle", "LHip", "LKnee", "LAnkle", "RShoulder", "RElbow", "RWrist",
          "LShoulder", "LElbow", "LWrist"]
 
@@ -67,7 +70,7 @@ def main():
     for f in range(n_frames):
         seen = [person(fl[f]) if f in fl else None for fl in files]
         for m, name in enumerate(ORDER[1:], start=1):
-            rows = []
+            obs = []
             for (cname, k, d, rt), kp in zip(cams, seen):
                 if kp is None:
                     continue
@@ -75,11 +78,21 @@ def main():
                 if c < 0.3:
                     continue
                 u = cv2.undistortPoints(np.array([[[x, y]]], float), k, d).reshape(2)
-                rows += [u[0] * rt[2] - rt[0], u[1] * rt[2] - rt[1]]
-            if len(rows) >= 4:
+                obs.append((u, k, rt))
+            while len(obs) >= 2:
+                rows = [r for u, k, rt in obs for r in (u[0] * rt[2] - rt[0], u[1] * rt[2] - rt[1])]
                 _, _, vt = np.linalg.svd(np.array(rows))
-                p = vt[-1]
-                points[f, m] = p[:3] / p[3]
+                p = vt[-1][:3] / vt[-1][3]
+                # Reprojection error in pixels (undistorted), per view.
+                err = []
+                for u, k, rt in obs:
+                    q = rt @ np.append(p, 1.0)
+                    err.append(np.hypot(*(q[:2] / q[2] - u)) * k[0, 0])
+                worst = int(np.argmax(err))
+                if err[worst] <= REPROJECTION_PX or len(obs) == 2:
+                    points[f, m] = p
+                    break
+                obs.pop(worst)
         points[f, 0] = (points[f, ORDER.index("RHip")] + points[f, ORDER.index("LHip")]) / 2
     fps = 60.0
     lines = [f"PathFileType\t4\t(X/Y/Z)\t{out.name}",
