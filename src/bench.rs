@@ -86,7 +86,10 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
         },
         StageTime {
             stage: "pose_to_cage",
-            seconds: median(reps, || { pose_to_cage::pose_to_cage(model, &pose, glam::Mat3::IDENTITY, &mut cage); }).as_secs_f64(),
+            seconds: median(reps, || {
+                pose_to_cage::pose_to_cage(model, &pose, glam::Mat3::IDENTITY, &mut cage);
+            })
+            .as_secs_f64(),
             per_iteration: p,
         },
         StageTime {

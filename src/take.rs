@@ -209,7 +209,11 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
                 .cameras
                 .iter()
                 .zip(&names)
-                .map(|((_, n, l), name)| crate::track::KeypointsUsed { camera: name.clone(), frames: *n, layout: l.map(|l| l.name().to_string()) })
+                .map(|((_, n, l), name)| crate::track::KeypointsUsed {
+                    camera: name.clone(),
+                    frames: *n,
+                    layout: l.map(|l| l.name().to_string()),
+                })
                 .collect(),
         );
         capture.keypoints = Some(std::sync::Arc::new(loaded.keypoints));

@@ -19,7 +19,7 @@ impl Layout {
     pub const ALL: [Layout; 5] = [Layout::Body25, Layout::Coco17, Layout::Halpe26, Layout::MediaPipe33, Layout::CocoWholeBody133];
 
     /// Keypoints per person.
-    pub fn len(self) -> usize {
+    pub fn count(self) -> usize {
         match self {
             Layout::Body25 => 25,
             Layout::Coco17 => 17,
@@ -41,7 +41,7 @@ impl Layout {
 
     /// The layout of a person with `n` keypoints.
     pub fn of_len(n: usize) -> Option<Layout> {
-        Layout::ALL.into_iter().find(|l| l.len() == n)
+        Layout::ALL.into_iter().find(|l| l.count() == n)
     }
 
     /// The keypoints that are our joints: (index in the layout, name, what it is).
@@ -86,7 +86,7 @@ mod tests {
             let s = l.slots();
             assert!(s.len() <= crate::shared::MAX_VIEW_KEYPOINTS, "{}", l.name());
             for (i, (idx, name, src)) in s.iter().enumerate() {
-                assert!(*idx < l.len(), "{} {name}", l.name());
+                assert!(*idx < l.count(), "{} {name}", l.name());
                 assert!(s[i + 1..].iter().all(|o| o.0 != *idx && o.2 != *src), "{} {name} twice", l.name());
                 if let Source::Joint(j) = src {
                     let ours = JOINT_NAMES[*j].replace('_', "").to_lowercase();

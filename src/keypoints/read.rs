@@ -140,7 +140,7 @@ pub fn read_file(path: &Path) -> Result<(ViewKeypoints, Option<Layout>)> {
 /// One person's `pose_keypoints_2d`: the confidence on our joints, the view's points, the layout.
 pub fn person(v: &[f64]) -> std::result::Result<(f32, ViewKeypoints, Layout), String> {
     let layout = (v.len() % 3 == 0).then(|| Layout::of_len(v.len() / 3)).flatten().ok_or_else(|| {
-        let known: Vec<String> = Layout::ALL.iter().map(|l| format!("{} ({})", l.len(), l.name())).collect();
+        let known: Vec<String> = Layout::ALL.iter().map(|l| format!("{} ({})", l.count(), l.name())).collect();
         format!("{} values: expected 3 per keypoint for {}", v.len(), known.join(", "))
     })?;
     let found: Vec<_> = layout

@@ -48,7 +48,7 @@ pub fn detect(cam: &Camera, joints: &[Vec3], noise: KeypointNoise, seed: u32) ->
     let layout = Layout::Halpe26;
     let mut rng = Mt19937GenRand32::new(seed);
     let pr = cam.projector();
-    let mut out = vec![0.0f64; 3 * layout.len()];
+    let mut out = vec![0.0f64; 3 * layout.count()];
     let slots = layout.slots();
     let mut at: Vec<(usize, [f32; 3])> = Vec::new();
     for (k, _, src) in &slots {

@@ -3,7 +3,9 @@
 //! (`device_bytes`). The host-visible buffers are what the host writes before a submission and
 //! reads after it.
 
-use super::super::abi::{binding, CameraGpu, KeypointGpu, Params, State, Step, BINDINGS, MAX_DOFS, MAX_FRAME_STEPS, MAX_VIEW_KEYPOINTS, MT_WORDS};
+use super::super::abi::{
+    binding, CameraGpu, KeypointGpu, Params, State, Step, BINDINGS, MAX_DOFS, MAX_FRAME_STEPS, MAX_VIEW_KEYPOINTS, MT_WORDS,
+};
 use super::super::error::GpuResult;
 use super::super::memory::{Buffer, Memory, Place};
 use super::sizing::{bytes_of, Dims};
