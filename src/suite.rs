@@ -319,7 +319,7 @@ pub fn table_row(r: &ClipReport) -> String {
 /// The suite as a Markdown table, with its settings and the suite's mean.
 pub fn table(s: &SuiteReport) -> String {
     let mut out = format!(
-        "suite ({} form{}: {} views, {}x{}, 25 fps) on {}, commit {}; {} particles, {} fitness, passes {}/{}, predict {}, motion spread {}, recover drop {}, first starts {}\n\n{TABLE_HEADER}\n",
+        "suite ({} form{}: {} views, {}x{}, 25 fps) on {}, commit {}; {} particles, {} fitness, passes {}/{}, predict {}, motion spread {}, recover drop {}, first starts {}{}\n\n{TABLE_HEADER}\n",
         s.form.name(),
         if s.cold { ", cold starts" } else { ", from the true first pose" },
         s.cameras,
@@ -334,7 +334,14 @@ pub fn table(s: &SuiteReport) -> String {
         s.pso.predict,
         s.pso.motion_spread,
         s.pso.recover_drop,
-        s.pso.first_starts
+        s.pso.first_starts,
+        match &s.keypoints {
+            Some(k) => format!(
+                "; keypoints (noise {} px, outliers {}, swaps {}) at weight {}",
+                k.sigma_px, k.outliers, k.swaps, s.pso.keypoint_weight
+            ),
+            None => String::new(),
+        }
     );
     for r in &s.clips {
         out.push_str(&table_row(r));
