@@ -5,10 +5,14 @@
 //! The offsets are found one camera at a time against the others' current ones, a few rounds, so
 //! that several shifted cameras do not mislead each other. They need the subject to move: a
 //! subject who stands still gives every shift the same score (and the reported margin says so).
+//! Where 2-D keypoints are given, each limb joint's keypoints are used the same way instead of
+//! the silhouettes' centroids: twelve points that move faster than the body's centre, and that
+//! bad masks do not move.
 
 use crate::camera::Camera;
 use crate::capture::Capture;
 use crate::error::{Error, Result};
+use crate::keypoints::Keypoints;
 use crate::track::triangulate_centroids;
 use glam::Vec3;
 
@@ -80,11 +84,14 @@ impl std::str::FromStr for OffsetChoice {
 
 /// The offsets `choice` asks for on `capture`, `None` where it asks for none. Given names must
 /// be cameras of the capture.
-pub fn resolve(capture: &Capture, choice: &OffsetChoice) -> Result<Option<Vec<CameraOffset>>> {
+/// `keypoints`: the capture's keypoints, frames matched without offsets, for the search.
+pub fn resolve(capture: &Capture, choice: &OffsetChoice, keypoints: Option<&Keypoints>) -> Result<Option<Vec<CameraOffset>>> {
     match choice {
         OffsetChoice::None => Ok(None),
         OffsetChoice::Default if capture.source != crate::capture::Source::Videos => Ok(None),
-        OffsetChoice::Default | OffsetChoice::Auto => estimate(capture, MAX_SHIFT.min(max_shift_for(capture.num_frames()))).map(Some),
+        OffsetChoice::Default | OffsetChoice::Auto => {
+            estimate_with(capture, MAX_SHIFT.min(max_shift_for(capture.num_frames())), keypoints).map(Some)
+        }
         OffsetChoice::Given(list) => {
             for (name, _) in list {
                 if !capture.cameras.iter().any(|c| &c.name == name) {
@@ -113,23 +120,55 @@ fn max_shift_for(n: usize) -> u32 {
     (n.saturating_sub(4) / 4) as u32
 }
 
-/// Mean distance (px) between camera `c`'s centroids at frames `t + offsets[c]` and the centre
-/// triangulated from the other cameras at `t + offsets[k]`, over the common frames; `None` if
-/// fewer than `min_frames` frames can be compared.
-fn score(cams: &[Camera], cents: &[Vec<Option<(f64, f64)>>], offsets: &[i32], c: usize, min_frames: usize) -> Option<f64> {
-    let n = cents[0].len() as i32;
+/// Per point, camera and frame: where the point was seen (a silhouette's centroid, or one joint's
+/// keypoint).
+type Tracks = Vec<Vec<Vec<Option<(f64, f64)>>>>;
+
+/// Mean distance (px) between camera `c`'s points at frames `t + offsets[c]` and the same points
+/// triangulated from the other cameras at `t + offsets[k]`, over the common frames and all points,
+/// each distance capped at `cap` of the image's height (a detector's outliers and swapped sides
+/// would outweigh the rest); `None` if fewer than `min_frames` frames can be compared.
+fn score(cams: &[Camera], pts: &Tracks, offsets: &[i32], c: usize, min_frames: usize, cap: f64) -> Option<f64> {
+    let cap_px = cap * cams[c].height as f64;
+    let n = pts[0][0].len() as i32;
     let (lo, hi) = (-offsets.iter().copied().min().unwrap_or(0), n - offsets.iter().copied().max().unwrap_or(0));
     let proj = cams[c].projector();
-    let (mut sum, mut count) = (0.0, 0usize);
+    let (mut sum, mut count, mut frames) = (0.0, 0usize, 0usize);
     for t in lo.max(0)..hi.max(0) {
-        let Some(seen) = cents[c][(t + offsets[c]) as usize] else { continue };
-        let others = (0..cams.len()).filter(|&k| k != c).map(|k| (&cams[k], cents[k][(t + offsets[k]) as usize]));
-        let Some(centre) = triangulate_centroids(others) else { continue };
-        let Some(p) = proj.project(Vec3::new(centre.x as f32, centre.y as f32, centre.z as f32)) else { continue };
-        sum += ((p.x as f64 - seen.0).powi(2) + (p.y as f64 - seen.1).powi(2)).sqrt();
-        count += 1;
+        let mut any = false;
+        for cents in pts {
+            let Some(seen) = cents[c][(t + offsets[c]) as usize] else { continue };
+            let others = (0..cams.len()).filter(|&k| k != c).map(|k| (&cams[k], cents[k][(t + offsets[k]) as usize]));
+            let Some(centre) = triangulate_centroids(others) else { continue };
+            let Some(p) = proj.project(Vec3::new(centre.x as f32, centre.y as f32, centre.z as f32)) else { continue };
+            sum += ((p.x as f64 - seen.0).powi(2) + (p.y as f64 - seen.1).powi(2)).sqrt().min(cap_px);
+            count += 1;
+            any = true;
+        }
+        frames += any as usize;
     }
-    (count >= min_frames).then(|| sum / count as f64)
+    (frames >= min_frames).then(|| sum / count as f64)
+}
+
+/// Each limb joint's keypoint (shoulders, elbows, wrists, hips, knees, ankles) per camera and frame.
+fn keypoint_tracks(kp: &Keypoints, cameras: usize, frames: usize) -> Tracks {
+    use crate::export::markers::{L, R};
+    L.iter()
+        .chain(&R)
+        .map(|&j| {
+            (0..cameras)
+                .map(|c| {
+                    (0..frames)
+                        .map(|f| {
+                            let view = kp.frame(f).get(c)?;
+                            let p = view.points.iter().find(|p| p.a as usize == j && p.b as usize == j)?;
+                            Some((p.x as f64, p.y as f64))
+                        })
+                        .collect()
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// One line for the user: each camera's offset and how sure the search was.
@@ -147,8 +186,14 @@ pub fn describe(capture: &Capture, found: &[CameraOffset]) -> String {
     format!("time offsets in frames (against {first}): {}", list.join(", "))
 }
 
-/// Finds each camera's offset within `-max_shift..=max_shift` frames of the first camera's.
+/// Finds each camera's offset within `-max_shift..=max_shift` frames of the first camera's, from
+/// the silhouettes.
 pub fn estimate(capture: &Capture, max_shift: u32) -> Result<Vec<CameraOffset>> {
+    estimate_with(capture, max_shift, None)
+}
+
+/// [`estimate`], from `keypoints` (frames matched without offsets) where given.
+pub fn estimate_with(capture: &Capture, max_shift: u32, keypoints: Option<&Keypoints>) -> Result<Vec<CameraOffset>> {
     let cams = &capture.cameras;
     if cams.len() < 3 {
         return Err(Error::Usage(format!("finding time offsets needs at least 3 cameras (the capture has {})", cams.len())));
@@ -164,13 +209,21 @@ pub fn estimate(capture: &Capture, max_shift: u32) -> Result<Vec<CameraOffset>> 
             max_shift.max(1)
         )));
     }
-    // Frame by frame (a capture of mask files is read once here, never held whole).
-    let mut cents: Vec<Vec<Option<(f64, f64)>>> = vec![Vec::with_capacity(n); cams.len()];
-    for f in 0..n {
-        for (c, m) in capture.views(f)?.iter().enumerate() {
-            cents[c].push(m.centroid());
+    // A keypoint's distance counts up to a twentieth of the picture's height; a centroid's fully.
+    let cap = if keypoints.is_some() { 0.05 } else { f64::INFINITY };
+    let cents: Tracks = match keypoints {
+        Some(kp) => keypoint_tracks(kp, cams.len(), n),
+        None => {
+            // Frame by frame (a capture of mask files is read once here, never held whole).
+            let mut cents: Vec<Vec<Option<(f64, f64)>>> = vec![Vec::with_capacity(n); cams.len()];
+            for f in 0..n {
+                for (c, m) in capture.views(f)?.iter().enumerate() {
+                    cents[c].push(m.centroid());
+                }
+            }
+            vec![cents]
         }
-    }
+    };
     let min_frames = n / 2;
     let mut offsets = vec![0i32; cams.len()];
     let mut found: Vec<(Option<f64>, Option<f64>)> = vec![(None, None); cams.len()];
@@ -180,7 +233,7 @@ pub fn estimate(capture: &Capture, max_shift: u32) -> Result<Vec<CameraOffset>> 
                 .filter_map(|s| {
                     let mut o = offsets.clone();
                     o[c] = s;
-                    score(cams, &cents, &o, c, min_frames).map(|e| (e, s))
+                    score(cams, &cents, &o, c, min_frames, cap).map(|e| (e, s))
                 })
                 .collect();
             trials.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -191,7 +244,7 @@ pub fn estimate(capture: &Capture, max_shift: u32) -> Result<Vec<CameraOffset>> 
         }
     }
     // The first camera's own fit, at the offsets found.
-    found[0] = (score(cams, &cents, &offsets, 0, min_frames), None);
+    found[0] = (score(cams, &cents, &offsets, 0, min_frames, cap), None);
     Ok(cams
         .iter()
         .zip(offsets.iter().zip(&found))

@@ -193,7 +193,12 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     let dims = body_for(capture_dir, opts.body.as_deref())?;
     let settings = fingerprint(capture_dir, opts, &dims);
     let mut capture = Capture::load_with(capture_dir, &opts.load)?;
-    if let Some(found) = crate::offsets::resolve(&capture, &opts.offsets)? {
+    // The keypoints time the cameras better than the silhouettes, where there are any.
+    let unshifted = match &opts.keypoints {
+        Some(dir) => Some(crate::keypoints::load(dir, &capture)?.keypoints),
+        None => None,
+    };
+    if let Some(found) = crate::offsets::resolve(&capture, &opts.offsets, unshifted.as_ref())? {
         events.message(&crate::offsets::describe(&capture, &found));
         capture = crate::offsets::apply(&capture, &found)?;
     }

@@ -92,3 +92,34 @@ fn track_finds_the_offsets_says_them_and_records_them() {
     assert_clean_failure(&run_s(args(&["--offsets", "cam_09=1"])), &["no camera `cam_09`"]);
     assert_clean_failure(&run_s(args(&["--offsets", "cam_02=x"])), &["whole number of frames"]);
 }
+
+/// The same shifts found from keypoints (a detector's, with its faults: noise, outliers, swapped
+/// sides) instead of the silhouettes.
+#[test]
+fn known_shifts_are_found_from_keypoints() {
+    let clip = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/video/deepmimic_run.bvh");
+    let cfg = SynthConfig {
+        motion: Motion::File(clip.into()),
+        cameras: 4,
+        width: 240,
+        height: 192,
+        keypoints: Some(Default::default()),
+        ..SynthConfig::default()
+    };
+    let truth = film(&cfg).unwrap();
+    let n = truth.num_frames();
+    let start = [2usize, 4, 1, 2];
+    let len = n - 4;
+    let mut shifted = truth.clone();
+    shifted.silhouettes = truth.silhouettes.reindexed(|f, c| f + start[c], len, 4);
+    shifted.frame_names = truth.frame_names[..len].to_vec();
+    shifted.ground_truth = None;
+    let kp = truth.keypoints.as_ref().unwrap();
+    let moved = vk_posetrack::keypoints::Keypoints {
+        frames: (0..len).map(|f| (0..4).map(|c| kp.frames[f + start[c]][c].clone()).collect()).collect(),
+    };
+    let found = vk_posetrack::offsets::estimate_with(&shifted, 3, Some(&moved)).unwrap();
+    let offsets: Vec<i32> = found.iter().map(|o| o.offset).collect();
+    assert_eq!(offsets, [0, -2, 1, 0], "{found:?}");
+    assert!(found.iter().all(|o| o.decided), "{found:?}");
+}
