@@ -88,6 +88,8 @@ fn bad_keypoint_files_are_refused_by_name() {
     std::fs::create_dir_all(other.join("cam_99")).unwrap();
     refused(&cap, &other, &["other", "no folder for any camera", "cam_01"]);
     refused(&cap, &d.path().join("missing"), &["missing", "no such keypoint folder"]);
+    let o = run(&["track", cap.to_str().unwrap(), "--out", d.path().join("w").to_str().unwrap(), "--keypoint-weight", "2"]);
+    assert_clean_failure(&o, &["--keypoint-weight needs --keypoints"]);
     // The good file alone is accepted, and an empty detection is no error.
     std::fs::write(folder.join("000000_keypoints.json"), r#"{"people": []}"#).unwrap();
     let out = d.path().join("ok");

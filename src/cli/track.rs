@@ -195,6 +195,8 @@ pub fn track(
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    // A weight for keypoints that are not there would be silently ignored.
+    anyhow::ensure!(a.pso.keypoint_weight.is_none() || a.keypoints.is_some(), "--keypoint-weight needs --keypoints DIR");
     let opts = TakeOptions {
         load: a.capture_args.options(a.frames),
         fps: a.fps,
