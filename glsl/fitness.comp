@@ -2,8 +2,9 @@
 // fitness: one fitness per particle from its per-view counts (CPU twin: `cpu::fitness`,
 // `FitnessKind::score`), in double like the CPU. One invocation per particle. It also zeroes the
 // counts that raster adds into, ready for the next iteration. A view whose observed silhouette is
-// empty this frame (z = 0) adds nothing; each other view's term is times its weight. The keypoint terms pose_to_cage wrote are summed in view
-// order in float and added, weighted, as the CPU's `keypoint_sum` does.
+// empty this frame (z = 0) adds nothing; each other view's term is times its weight. The
+// keypoint terms pose_to_cage wrote are summed in view order in float and added, weighted, as the
+// CPU's `keypoint_sum` does.
 #include "common.glsl"
 layout(local_size_x = WG_SIZE) in;
 

@@ -90,7 +90,8 @@ void main() {
         uint j = cage_joint[v];
         cage[p * n + v] = vec4(g_rot[j] * cage_local[v].xyz + g_pos[j], 0.0);
     }
+    // Only views with keypoints: fitness reads no other view's term.
     for (uint v = lid; v < params.n_views; v += WG_SIZE) {
-        kp_terms[p * params.n_views + v] = cameras[v].n_kp == 0u ? 0.0 : keypoint_term(v);
+        if (cameras[v].n_kp != 0u) kp_terms[p * params.n_views + v] = keypoint_term(v);
     }
 }

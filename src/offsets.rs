@@ -84,14 +84,11 @@ impl std::str::FromStr for OffsetChoice {
 
 /// The offsets `choice` asks for on `capture`, `None` where it asks for none. Given names must
 /// be cameras of the capture.
-/// `keypoints`: the capture's keypoints, frames matched without offsets, for the search.
-pub fn resolve(capture: &Capture, choice: &OffsetChoice, keypoints: Option<&Keypoints>) -> Result<Option<Vec<CameraOffset>>> {
+pub fn resolve(capture: &Capture, choice: &OffsetChoice) -> Result<Option<Vec<CameraOffset>>> {
     match choice {
         OffsetChoice::None => Ok(None),
         OffsetChoice::Default if capture.source != crate::capture::Source::Videos => Ok(None),
-        OffsetChoice::Default | OffsetChoice::Auto => {
-            estimate_with(capture, MAX_SHIFT.min(max_shift_for(capture.num_frames())), keypoints).map(Some)
-        }
+        OffsetChoice::Default | OffsetChoice::Auto => estimate(capture, MAX_SHIFT.min(max_shift_for(capture.num_frames()))).map(Some),
         OffsetChoice::Given(list) => {
             for (name, _) in list {
                 if !capture.cameras.iter().any(|c| &c.name == name) {
@@ -187,13 +184,9 @@ pub fn describe(capture: &Capture, found: &[CameraOffset]) -> String {
 }
 
 /// Finds each camera's offset within `-max_shift..=max_shift` frames of the first camera's, from
-/// the silhouettes.
+/// the capture's keypoints where it has them, else from its silhouettes.
 pub fn estimate(capture: &Capture, max_shift: u32) -> Result<Vec<CameraOffset>> {
-    estimate_with(capture, max_shift, None)
-}
-
-/// [`estimate`], from `keypoints` (frames matched without offsets) where given.
-pub fn estimate_with(capture: &Capture, max_shift: u32, keypoints: Option<&Keypoints>) -> Result<Vec<CameraOffset>> {
+    let keypoints = capture.keypoints.as_deref();
     let cams = &capture.cameras;
     if cams.len() < 3 {
         return Err(Error::Usage(format!("finding time offsets needs at least 3 cameras (the capture has {})", cams.len())));
@@ -275,8 +268,10 @@ pub fn apply(capture: &Capture, found: &[CameraOffset]) -> Result<Capture> {
     out.frame_names = frames.clone().map(|t| capture.frame_names[t as usize].clone()).collect();
     out.images = None;
     out.offsets = Some(found.to_vec());
-    // Keypoint files are matched to frames with the offsets known (`keypoints::load`).
-    out.keypoints = None;
+    out.keypoints = capture
+        .keypoints
+        .as_ref()
+        .map(|k| std::sync::Arc::new(k.reindexed(|k, c| (lo + k as i32 + offsets[c]) as usize, frames.len(), offsets.len())));
     if let Some(gt) = &mut out.ground_truth {
         gt.frames = frames.map(|t| gt.frames[t as usize].clone()).collect();
     }

@@ -193,36 +193,35 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     let dims = body_for(capture_dir, opts.body.as_deref())?;
     let settings = fingerprint(capture_dir, opts, &dims);
     let mut capture = Capture::load_with(capture_dir, &opts.load)?;
-    // The keypoints time the cameras better than the silhouettes, where there are any.
-    let unshifted = match &opts.keypoints {
-        Some(dir) => Some(crate::keypoints::load(dir, &capture)?.keypoints),
-        None => None,
-    };
-    if let Some(found) = crate::offsets::resolve(&capture, &opts.offsets, unshifted.as_ref())? {
-        events.message(&crate::offsets::describe(&capture, &found));
-        capture = crate::offsets::apply(&capture, &found)?;
-    }
-    let mut keypoints_used = None;
+    // Before the offsets: the search uses the keypoints where there are any, and `apply` moves them.
+    let mut layouts = None;
     if let Some(dir) = &opts.keypoints {
         let loaded = crate::keypoints::load(dir, &capture)?;
         let names: Vec<String> = capture.cameras.iter().map(|c| c.name.clone()).collect();
         for line in loaded.summary(&names) {
             events.message(&line);
         }
-        keypoints_used = Some(
-            loaded
-                .cameras
-                .iter()
-                .zip(&names)
-                .map(|((_, n, l), name)| crate::track::KeypointsUsed {
-                    camera: name.clone(),
-                    frames: *n,
-                    layout: l.map(|l| l.name().to_string()),
-                })
-                .collect(),
-        );
+        layouts = Some(loaded.cameras.iter().map(|c| c.2).collect::<Vec<_>>());
         capture.keypoints = Some(std::sync::Arc::new(loaded.keypoints));
     }
+    if let Some(found) = crate::offsets::resolve(&capture, &opts.offsets)? {
+        events.message(&crate::offsets::describe(&capture, &found));
+        capture = crate::offsets::apply(&capture, &found)?;
+    }
+    let keypoints_used = capture.keypoints.as_ref().zip(layouts).map(|(k, layouts)| {
+        let seen = k.frames_seen(capture.cameras.len());
+        capture
+            .cameras
+            .iter()
+            .zip(seen)
+            .zip(layouts)
+            .map(|((cam, frames), l)| crate::track::KeypointsUsed {
+                camera: cam.name.clone(),
+                frames,
+                layout: l.map(|l| l.name().to_string()),
+            })
+            .collect::<Vec<_>>()
+    });
     for w in crate::capture::calibration_warnings(&capture.cameras) {
         events.message(&format!("warning: {}: {w}", capture_dir.join("calibration.toml").display()));
     }

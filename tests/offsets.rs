@@ -5,26 +5,35 @@
 use vk_posetrack::capture::Capture;
 use vk_posetrack::synth::{film, Motion, SynthConfig};
 
-fn run_capture() -> Capture {
+fn run_capture(keypoints: Option<vk_posetrack::synth::keypoints::KeypointNoise>) -> Capture {
     let clip = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/video/deepmimic_run.bvh");
-    let cfg = SynthConfig { motion: Motion::File(clip.into()), cameras: 4, width: 240, height: 192, ..SynthConfig::default() };
+    let cfg = SynthConfig { motion: Motion::File(clip.into()), cameras: 4, width: 240, height: 192, keypoints, ..SynthConfig::default() };
     film(&cfg).unwrap()
+}
+
+/// Camera c's frame f shows time f + START[c]; every camera keeps n - 4 frames.
+const START: [usize; 4] = [2, 4, 1, 2];
+
+/// `truth` as four cameras started at `START` would film it: silhouettes and keypoints alike.
+fn shifted(truth: &Capture) -> Capture {
+    let len = truth.num_frames() - 4;
+    let mut shifted = truth.clone();
+    shifted.silhouettes = truth.silhouettes.reindexed(|f, c| f + START[c], len, 4);
+    shifted.keypoints = truth.keypoints.as_ref().map(|k| std::sync::Arc::new(k.reindexed(|f, c| f + START[c], len, 4)));
+    shifted.frame_names = truth.frame_names[..len].to_vec();
+    shifted.ground_truth = None;
+    shifted
 }
 
 #[test]
 fn known_shifts_are_found_and_undone() {
-    let truth = run_capture();
+    let truth = run_capture(None);
     let n = truth.num_frames();
     assert!(n >= 20, "{n} frames");
-    // Camera c's frame f shows time f + start[c]; every camera keeps n - 4 frames.
-    let start = [2usize, 4, 1, 2];
     let len = n - 4;
-    let mut shifted = truth.clone();
-    shifted.silhouettes = truth.silhouettes.reindexed(|f, c| f + start[c], len, 4);
-    shifted.frame_names = truth.frame_names[..len].to_vec();
-    shifted.ground_truth = None;
+    let shifted = shifted(&truth);
     let found = vk_posetrack::offsets::estimate(&shifted, 3).unwrap();
-    // The frame of camera c that shows camera 0's frame t is t + start[0] - start[c].
+    // The frame of camera c that shows camera 0's frame t is t + START[0] - START[c].
     let offsets: Vec<i32> = found.iter().map(|o| o.offset).collect();
     assert_eq!(offsets, [0, -2, 1, 0], "{found:?}");
     assert!(found.iter().all(|o| o.decided), "every shift stands out: {found:?}");
@@ -97,29 +106,15 @@ fn track_finds_the_offsets_says_them_and_records_them() {
 /// sides) instead of the silhouettes.
 #[test]
 fn known_shifts_are_found_from_keypoints() {
-    let clip = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/video/deepmimic_run.bvh");
-    let cfg = SynthConfig {
-        motion: Motion::File(clip.into()),
-        cameras: 4,
-        width: 240,
-        height: 192,
-        keypoints: Some(Default::default()),
-        ..SynthConfig::default()
-    };
-    let truth = film(&cfg).unwrap();
-    let n = truth.num_frames();
-    let start = [2usize, 4, 1, 2];
-    let len = n - 4;
-    let mut shifted = truth.clone();
-    shifted.silhouettes = truth.silhouettes.reindexed(|f, c| f + start[c], len, 4);
-    shifted.frame_names = truth.frame_names[..len].to_vec();
-    shifted.ground_truth = None;
-    let kp = truth.keypoints.as_ref().unwrap();
-    let moved = vk_posetrack::keypoints::Keypoints {
-        frames: (0..len).map(|f| (0..4).map(|c| kp.frames[f + start[c]][c].clone()).collect()).collect(),
-    };
-    let found = vk_posetrack::offsets::estimate_with(&shifted, 3, Some(&moved)).unwrap();
+    let truth = run_capture(Some(Default::default()));
+    let shifted = shifted(&truth);
+    let found = vk_posetrack::offsets::estimate(&shifted, 3).unwrap();
     let offsets: Vec<i32> = found.iter().map(|o| o.offset).collect();
     assert_eq!(offsets, [0, -2, 1, 0], "{found:?}");
     assert!(found.iter().all(|o| o.decided), "{found:?}");
+    // The offsets move the keypoints with the silhouettes: in step again, as the truth's.
+    let fixed = vk_posetrack::offsets::apply(&shifted, &found).unwrap();
+    for t in 0..fixed.num_frames() {
+        assert_eq!(fixed.keypoints(t), truth.keypoints(t + 2 + 2), "frame {t}");
+    }
 }

@@ -74,8 +74,8 @@ pub struct Capture {
     pub fps: Option<f64>,
     /// The cameras' time offsets applied to the frames (`crate::offsets::apply`), if any.
     pub offsets: Option<Vec<crate::offsets::CameraOffset>>,
-    /// 2-D keypoints per frame and camera, where given (`crate::keypoints::load`, after the
-    /// offsets are applied: `offsets::apply` drops them).
+    /// 2-D keypoints per frame and camera, where given (`crate::keypoints::load`, before the
+    /// offsets are applied: `offsets::apply` moves them with the silhouettes).
     pub keypoints: Option<Arc<crate::keypoints::Keypoints>>,
 }
 

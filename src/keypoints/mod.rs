@@ -118,6 +118,19 @@ impl Keypoints {
     pub fn frame(&self, f: usize) -> &[ViewKeypoints] {
         self.frames.get(f).map(|v| &v[..]).unwrap_or(&[])
     }
+
+    /// Frame `k` of camera `c` taken from frame `frame_of(k, c)`, `frames` frames of `cameras`
+    /// cameras (as `Silhouettes::reindexed` moves the silhouettes; a frame past the end has none).
+    pub fn reindexed(&self, frame_of: impl Fn(usize, usize) -> usize, frames: usize, cameras: usize) -> Keypoints {
+        let frames =
+            (0..frames).map(|k| (0..cameras).map(|c| self.frame(frame_of(k, c)).get(c).cloned().unwrap_or_default()).collect()).collect();
+        Keypoints { frames }
+    }
+
+    /// Per camera, the frames that have keypoints.
+    pub fn frames_seen(&self, cameras: usize) -> Vec<usize> {
+        (0..cameras).map(|c| self.frames.iter().filter(|f| f.get(c).is_some_and(|v| !v.points.is_empty())).count()).collect()
+    }
 }
 
 #[cfg(test)]

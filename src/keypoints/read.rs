@@ -2,8 +2,9 @@
 //! camera (`<camera>/` or Pose2Sim's `<camera>_json/`), one file per frame, `{"people": [{
 //! "pose_keypoints_2d": [x, y, c, ...]}]}` in pixels. A file's frame is the last number in its
 //! name (`cam01_000012.json`, `000012_keypoints.json`); it is matched to the capture's frame of
-//! that number, each camera's time offset applied. Where a file holds several people, the one
-//! with the most confidence on our joints is taken.
+//! that number, before any time offsets are applied (`offsets::apply` then moves the keypoints
+//! with the silhouettes). Where a file holds several people, the one with the most confidence on
+//! our joints is taken.
 
 use super::{Keypoints, Layout, ViewKeypoints};
 use crate::capture::Capture;
@@ -59,16 +60,15 @@ pub fn last_number(s: &str) -> Option<i64> {
     s[start..end].parse().ok()
 }
 
-/// The keypoints of every frame and camera of `capture` from `dir`. A camera without a folder
+/// The keypoints of every frame and camera of `capture` (as loaded, no offsets applied) from `dir`. A camera without a folder
 /// has none (the summary says so); no camera with one is an error.
 pub fn load(dir: &Path, capture: &Capture) -> Result<Loaded> {
     if !dir.is_dir() {
         return Err(Error::invalid(dir, "no such keypoint folder"));
     }
-    let offsets: Vec<i64> = match &capture.offsets {
-        Some(o) => o.iter().map(|o| o.offset as i64).collect(),
-        None => vec![0; capture.cameras.len()],
-    };
+    if capture.offsets.is_some() {
+        return Err(Error::Usage("keypoints are matched to a capture's frames before its time offsets are applied".into()));
+    }
     let numbers: Vec<i64> = capture
         .frame_names
         .iter()
@@ -83,7 +83,7 @@ pub fn load(dir: &Path, capture: &Capture) -> Result<Loaded> {
             continue;
         };
         // Capture frame of each wanted file number.
-        let wanted: HashMap<i64, usize> = numbers.iter().enumerate().map(|(k, &n)| (n + offsets[c], k)).collect();
+        let wanted: HashMap<i64, usize> = numbers.iter().enumerate().map(|(k, &n)| (n, k)).collect();
         let mut seen: HashMap<i64, PathBuf> = HashMap::new();
         let (mut found, mut layout) = (0, None);
         for entry in std::fs::read_dir(&folder).map_err(|e| Error::io(&folder, e))? {

@@ -204,6 +204,10 @@ impl Engine {
     /// fitness adds their term until the next call.
     pub fn load_keypoints(&mut self, keypoints: &[crate::keypoints::ViewKeypoints]) -> crate::Result<()> {
         let keypoints = crate::keypoints::checked(keypoints, self.cameras.len())?;
+        // A capture without keypoints loads none every frame: nothing to upload.
+        if keypoints.iter().all(|k| k.points.is_empty()) && self.cameras.iter().all(|c| c.n_kp == 0) {
+            return Ok(());
+        }
         let mut table: Vec<abi::KeypointGpu> = vec![bytemuck::Zeroable::zeroed(); self.cameras.len() * abi::MAX_VIEW_KEYPOINTS];
         for (v, c) in self.cameras.iter_mut().enumerate() {
             let Some(k) = keypoints.get(v) else {
