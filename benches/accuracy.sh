@@ -31,6 +31,7 @@ declare -A flags=(
   [realtime]="--preset realtime"
   [accurate]="--preset accurate"
   [seed2]="--seed 2"
+  [merge]="--merge-root true"
 )
 variants=()
 for v in "${@:-default}"; do

@@ -104,6 +104,12 @@ pub struct ClipReport {
     pub iterations_per_frame: f64,
     /// Per-frame mean error, cm.
     pub per_frame_cm: Vec<f64>,
+    /// Per frame, the fitness of the true pose against the tracked one's, both scored on the
+    /// frame's silhouettes: where the truth scores higher the search missed it; where the tracked
+    /// pose scores higher while far from the truth, the fitness itself points away from it.
+    pub truth_fitness: Vec<f64>,
+    /// Frames where the true pose fits the silhouettes better than the tracked one.
+    pub truth_fits_better: usize,
 }
 
 /// The whole suite's result.
@@ -176,7 +182,7 @@ pub fn film_clip(path: &Path, form: Form, body: BodyDims, keypoints: Option<Keyp
 }
 
 /// Evaluates one tracked clip.
-pub fn clip_report(clip: &str, first_frame: usize, capture: &Capture, run: &TrackResult) -> Result<ClipReport> {
+pub fn clip_report(clip: &str, first_frame: usize, capture: &Capture, run: &TrackResult, truth_fitness: Vec<f64>) -> Result<ClipReport> {
     let gt = capture.ground_truth.as_ref().ok_or_else(|| Error::Usage(format!("{clip}: no ground truth")))?;
     let e = crate::eval::evaluate(&[(clip.to_string(), run.clone())], Some(gt))?;
     let (worst_joint, worst_joint_cm) = TABLE3_JOINTS
@@ -201,7 +207,22 @@ pub fn clip_report(clip: &str, first_frame: usize, capture: &Capture, run: &Trac
         seconds_per_frame: run.frames.iter().map(|f| f.seconds).sum::<f64>() / n,
         iterations_per_frame: run.frames.iter().map(|f| f.iterations as f64).sum::<f64>() / n,
         per_frame_cm: e.frames,
+        truth_fits_better: truth_fitness.iter().zip(&run.frames).filter(|(t, f)| **t > f.fitness).count(),
+        truth_fitness,
     })
+}
+
+/// The fitness of every frame's true pose, scored as the tracker scored its own (each frame's
+/// silhouettes and keypoints loaded first). The last frame's stay loaded.
+pub fn truth_fitness(backend: &mut dyn Backend, capture: &Capture) -> Result<Vec<f64>> {
+    let gt = capture.ground_truth.as_ref().ok_or_else(|| Error::Usage("a capture without ground truth".into()))?;
+    (0..capture.num_frames())
+        .map(|f| {
+            backend.load_frame(&capture.views(f)?)?;
+            backend.load_keypoints(capture.keypoints(f))?;
+            backend.score(&gt.frames[f].pose)
+        })
+        .collect()
 }
 
 /// The longest stretch from a frame above [`LOST_CM`] to the next frame under [`FOUND_CM`]; `None`
@@ -265,7 +286,8 @@ pub fn run(
             _ => capture.ground_truth.as_ref().map(|g| g.frames[0].pose),
         };
         let run = tracker.track_from(&capture, known, |_, _, _| {})?;
-        let r = clip_report(&clip, start, &capture, &run)?;
+        let truth = truth_fitness(backend.as_mut(), &capture)?;
+        let r = clip_report(&clip, start, &capture, &run, truth)?;
         done(&r, &run);
         reports.push(r);
     }
@@ -293,13 +315,13 @@ pub fn run(
 }
 
 /// The header of [`table`]'s rows.
-pub const TABLE_HEADER: &str = "| clip | frames | mean cm | worst joint (mean cm) | worst frame cm | frames > 10 cm | frames to recover | frame 0 cm | last frame cm | re-searched | s/frame |\n|---|---|---|---|---|---|---|---|---|---|---|";
+pub const TABLE_HEADER: &str = "| clip | frames | mean cm | worst joint (mean cm) | worst frame cm | frames > 10 cm | frames to recover | frame 0 cm | last frame cm | re-searched | truth fits better | s/frame |\n|---|---|---|---|---|---|---|---|---|---|---|---|";
 
 /// One clip as a row of the Markdown table.
 pub fn table_row(r: &ClipReport) -> String {
     let recover = r.frames_to_recover.map_or("**lost at the end**".to_string(), |n| n.to_string());
     format!(
-        "| {} | {}..{} | {:.2} | {} {:.1} | {:.1} | {} | {} | {:.1} | {:.1} | {} | {:.2} |",
+        "| {} | {}..{} | {:.2} | {} {:.1} | {:.1} | {} | {} | {:.1} | {:.1} | {} | {} | {:.2} |",
         r.clip,
         r.first_frame,
         r.first_frame + r.frames,
@@ -312,6 +334,7 @@ pub fn table_row(r: &ClipReport) -> String {
         r.frame0_cm,
         r.last_frame_cm,
         r.recovered,
+        r.truth_fits_better,
         r.seconds_per_frame
     )
 }
@@ -319,7 +342,7 @@ pub fn table_row(r: &ClipReport) -> String {
 /// The suite as a Markdown table, with its settings and the suite's mean.
 pub fn table(s: &SuiteReport) -> String {
     let mut out = format!(
-        "suite ({} form{}: {} views, {}x{}, 25 fps) on {}, commit {}; {} particles, {} fitness, passes {}/{}, predict {}, motion spread {}, recover drop {}, first starts {}{}\n\n{TABLE_HEADER}\n",
+        "suite ({} form{}: {} views, {}x{}, 25 fps) on {}, commit {}; {} particles, {} fitness, passes {}/{}, predict {}, motion spread {}, recover drop {}, first starts {}, merge root {}{}\n\n{TABLE_HEADER}\n",
         s.form.name(),
         if s.cold { ", cold starts" } else { ", from the true first pose" },
         s.cameras,
@@ -335,6 +358,7 @@ pub fn table(s: &SuiteReport) -> String {
         s.pso.motion_spread,
         s.pso.recover_drop,
         s.pso.first_starts,
+        s.pso.merge_root,
         match &s.keypoints {
             Some(k) => format!(
                 "; keypoints (noise {} px, outliers {}, swaps {}) at weight {}",
@@ -348,9 +372,10 @@ pub fn table(s: &SuiteReport) -> String {
         out.push('\n');
     }
     out.push_str(&format!(
-        "| **suite mean** | {} clips | **{:.2}** | | | | | | | | {:.2} |\n",
+        "| **suite mean** | {} clips | **{:.2}** | | | | | | | | {} | {:.2} |\n",
         s.clips.len(),
         s.mean_cm,
+        s.clips.iter().map(|c| c.truth_fits_better).sum::<usize>(),
         s.seconds_per_frame
     ));
     out

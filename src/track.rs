@@ -8,7 +8,7 @@ use crate::body::skeleton::{t_pose, Pose, DOFS, JOINT_NAMES};
 use crate::body::Skeleton;
 use crate::camera::Camera;
 use crate::capture::Capture;
-use crate::pso::hierarchy::{first_frame_spread, STEPS};
+use crate::pso::hierarchy::{first_frame_spread, pass_steps};
 use crate::pso::swarm::StepJob;
 use crate::pso::PsoConfig;
 use crate::silhouette::Bitmask;
@@ -298,13 +298,14 @@ impl Tracker<'_> {
     /// the best of the one before; the backend chains them (the Vulkan one on the device, the
     /// whole frame at once). The pose comes back in absolute angles.
     pub fn track_frame(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32)> {
-        let jobs = STEPS
+        let steps = pass_steps(self.cfg.merge_root);
+        let jobs = steps
             .iter()
             .cycle()
-            .take(STEPS.len() * search.passes as usize)
+            .take(steps.len() * search.passes as usize)
             .enumerate()
             .map(|(k, step)| {
-                let first = k < STEPS.len();
+                let first = k < steps.len();
                 StepJob {
                     frame: index,
                     // Recovery searches draw other random numbers than the first try at the frame.
@@ -366,7 +367,7 @@ impl Tracker<'_> {
                 passes: search.passes - 1,
                 // Numbered after the first pass's steps, as in `track_frame`, so that no step of
                 // the refinement reuses a random stream of the first pass.
-                stream_offset: search.stream_offset + STEPS.len() as u32,
+                stream_offset: search.stream_offset + pass_steps(self.cfg.merge_root).len() as u32,
             };
             let (p, it, f) = self.fit(index, &refine)?;
             iterations += it;

@@ -22,6 +22,13 @@ fn small_suite_within_bounds_at_the_defaults() {
         let name = c["clip"].as_str().unwrap();
         assert_eq!(c["frames"], 4, "{name}");
         assert!(out.join(format!("{name}.poses.json")).is_file());
+        // The true pose scored on its own silhouettes: 6 views, each an IoU near 0.9 (the
+        // silhouettes are one level finer than the model, with boundary noise). A score of
+        // another frame's silhouettes, or of a pose other than the truth, falls far below.
+        let truth = c["truth_fitness"].as_array().unwrap();
+        assert_eq!(truth.len(), 4, "{name}");
+        assert!(truth.iter().all(|t| (0.8 * 6.0..=6.0).contains(&t.as_f64().unwrap())), "{name}: {truth:?}");
+        assert!(c["truth_fits_better"].as_u64().unwrap() <= 4);
         let mean = c["mean_cm"].as_f64().unwrap();
         if name == "deepmimic_spin" {
             // The known failure (BENCHMARKS.md, "Why it loses track"): the spin's hardest frames

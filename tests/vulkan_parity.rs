@@ -7,11 +7,12 @@ use vk_posetrack::body::basis::Basis;
 use vk_posetrack::body::skeleton::{t_pose, DOFS};
 use vk_posetrack::body::{BodyDims, BodyModel, Pose};
 use vk_posetrack::cpu::{fitness, pose_to_cage, raster, subdivide, CpuBackend};
+use vk_posetrack::pso::hierarchy::max_step_dofs;
 use vk_posetrack::pso::swarm::StepJob;
-use vk_posetrack::pso::{rng, PsoConfig, STEPS};
+use vk_posetrack::pso::{pass_steps, rng, PsoConfig, STEPS};
 use vk_posetrack::silhouette::Bitmask;
 use vk_posetrack::synth::studio_rig;
-use vk_posetrack::vulkan::backend::{inertia_table, max_step_dofs, step_params};
+use vk_posetrack::vulkan::backend::{inertia_table, step_params};
 use vk_posetrack::vulkan::{Context, ContextOptions, Engine, EngineConfig, VulkanBackend};
 
 fn context() -> Arc<Context> {
@@ -62,7 +63,7 @@ fn setup(views: usize, w: u32, h: u32, cfg: PsoConfig) -> Setup {
 /// An engine with host copies of its intermediate buffers; `raster_wg` varies between tests so
 /// that the specialised workgroup sizes are all exercised.
 fn engine(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoConfig, raster_wg: u32) -> Engine {
-    let ecfg = EngineConfig { particles, max_step_dofs: max_step_dofs(), batch: 4, raster_wg, readback: true };
+    let ecfg = EngineConfig { particles, max_step_dofs: max_step_dofs(cfg.merge_root), batch: 4, raster_wg, readback: true };
     let mut e = Engine::new(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     e.load_frame(&s.observed).unwrap();
     e
@@ -339,7 +340,8 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
     let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
     cpu.load_frame(&s.observed).unwrap();
     let c = cpu.run_step(job.clone()).unwrap();
-    let ecfg = EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch: 4, raster_wg: 512, readback: false };
+    let ecfg =
+        EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(cfg.merge_root), batch: 4, raster_wg: 512, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let g = gpu.run_step(job.clone()).unwrap();
@@ -362,10 +364,21 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
 
 #[test]
 fn a_whole_frame_on_the_device_ends_where_the_cpu_ends() {
-    // Two passes of the 11 steps, chained on the device (each step from the best of the one
-    // before, no read-back between them) against the CPU backend running them one by one.
+    whole_frame_parity(false);
+}
+
+/// The same with the global position and the torso as one step of 6 DOFs (`--merge-root`).
+#[test]
+fn a_whole_frame_with_the_merged_root_step_ends_where_the_cpu_ends() {
+    whole_frame_parity(true);
+}
+
+/// Two passes of a frame's steps, chained on the device (each step from the best of the one
+/// before, no read-back between them) against the CPU backend running them one by one.
+fn whole_frame_parity(merge_root: bool) {
     let ctx = context();
-    let cfg = PsoConfig { particles: 8, ..PsoConfig::default() };
+    let cfg = PsoConfig { particles: 8, merge_root, ..PsoConfig::default() };
+    let steps = pass_steps(merge_root);
     let s = setup(3, 120, 96, cfg);
     let mut start = poses(2, 99)[1];
     for (k, d) in DOFS.iter().enumerate() {
@@ -376,10 +389,10 @@ fn a_whole_frame_on_the_device_ends_where_the_cpu_ends() {
     let basis = Basis::at(&poses(3, 5)[1]);
     assert_ne!(basis, Basis::IDENTITY);
     let start = basis.rebase(&start);
-    let jobs: Vec<StepJob> = STEPS
+    let jobs: Vec<StepJob> = steps
         .iter()
         .cycle()
-        .take(2 * STEPS.len())
+        .take(2 * steps.len())
         .enumerate()
         .map(|(k, st)| StepJob {
             frame: 2,
@@ -387,8 +400,8 @@ fn a_whole_frame_on_the_device_ends_where_the_cpu_ends() {
             dofs: st.dofs.clone(),
             estimate: start,
             spread: st.dofs.iter().map(|&d| DOFS[d].spread).collect(),
-            x0: if k < STEPS.len() { cfg.x_first } else { cfg.x_later },
-            alt: (k < STEPS.len()).then(|| basis.rebase(&poses(3, 5)[2])),
+            x0: if k < steps.len() { cfg.x_first } else { cfg.x_later },
+            alt: (k < steps.len()).then(|| basis.rebase(&poses(3, 5)[2])),
             basis: basis.rot,
         })
         .collect();
@@ -396,11 +409,12 @@ fn a_whole_frame_on_the_device_ends_where_the_cpu_ends() {
     cpu.load_frame(&s.observed).unwrap();
     let (c, c_iter) = cpu.run_steps(jobs.clone()).unwrap();
     // A batch of 4 iterations per submission: steps start and end inside submissions.
-    let ecfg = EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch: 4, raster_wg: 256, readback: false };
+    let ecfg =
+        EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(cfg.merge_root), batch: 4, raster_wg: 256, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let (g, g_iter) = gpu.run_steps(jobs.clone()).unwrap();
-    assert!(c_iter >= 22 * 21, "every step runs its schedule: {c_iter} evaluations");
+    assert!(c_iter >= 2 * steps.len() as u32 * 21, "every step runs its schedule: {c_iter} evaluations");
     // On lavapipe the two are identical to the bit (779 evaluations each, 2026-12-16); a GPU may
     // tip a near tie on a boundary pixel, so there the check leaves a little room.
     if gpu.engine.ctx.info.kind == "CPU" {

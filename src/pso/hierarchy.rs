@@ -32,6 +32,23 @@ pub static STEPS: std::sync::LazyLock<Vec<Step>> = std::sync::LazyLock::new(|| {
         .collect()
 });
 
+/// The steps of one pass: the paper's 11, or with `merge_root` ([`crate::pso::PsoConfig::merge_root`])
+/// ten, the global position and the torso searched together in the first.
+pub fn pass_steps(merge_root: bool) -> Vec<Step> {
+    let mut steps: Vec<Step> = STEPS.clone();
+    if merge_root {
+        let torso = steps.remove(1);
+        steps[0].name = "global position and torso";
+        steps[0].dofs.extend(torso.dofs);
+    }
+    steps
+}
+
+/// The most DOFs any step of a pass moves (what the GPU's random streams are sized for).
+pub fn max_step_dofs(merge_root: bool) -> usize {
+    pass_steps(merge_root).iter().map(|s| s.dofs.len()).max().unwrap_or(1)
+}
+
 /// Half-width of the first frame's search for a DOF: the person may stand in any orientation and
 /// any pose, so rotations search their whole range (up to a half turn either way) and the
 /// position half a metre around the silhouettes' triangulated centre.
@@ -64,5 +81,17 @@ mod tests {
         assert_eq!(super::STEPS.len(), 11);
         assert!(covers_every_dof_once());
         assert_eq!(super::STEPS.iter().map(|s| s.dofs.len()).sum::<usize>(), 32);
+    }
+
+    #[test]
+    fn the_merged_root_step_moves_position_and_torso_together() {
+        let merged = pass_steps(true);
+        assert_eq!(merged.len(), 10);
+        assert_eq!(merged[0].dofs, (0..6).collect::<Vec<_>>());
+        assert_eq!(
+            merged[1..].iter().map(|s| s.dofs.clone()).collect::<Vec<_>>(),
+            STEPS[2..].iter().map(|s| s.dofs.clone()).collect::<Vec<_>>()
+        );
+        assert_eq!((max_step_dofs(false), max_step_dofs(true)), (4, 6));
     }
 }

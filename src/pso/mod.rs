@@ -6,7 +6,7 @@ pub mod hierarchy;
 pub mod rng;
 pub mod swarm;
 
-pub use hierarchy::{Step, STEPS};
+pub use hierarchy::{pass_steps, Step, STEPS};
 pub use swarm::Swarm;
 
 use crate::pso::fitness::FitnessKind;
@@ -71,6 +71,11 @@ pub struct PsoConfig {
     /// 1 to both), where keypoints are given (`--keypoints`).
     #[serde(default)]
     pub keypoint_weight: f32,
+    /// The global position and the torso are searched as one step of 6 DOFs instead of the
+    /// paper's two of 3: fitted alone, the position is biased by last frame's trunk orientation
+    /// (BENCHMARKS.md, "Why it loses track"). Off in files written before it existed.
+    #[serde(default)]
+    pub merge_root: bool,
 }
 
 fn one() -> u32 {
@@ -152,6 +157,7 @@ impl Default for PsoConfig {
             first_starts: 1,
             rebase: true,
             keypoint_weight: DEFAULT_KEYPOINT_WEIGHT,
+            merge_root: false,
         }
     }
 }

@@ -6,8 +6,9 @@ use super::engine::{Engine, EngineConfig};
 use crate::backend::Backend;
 use crate::body::{BodyModel, Pose};
 use crate::camera::Camera;
+use crate::pso::hierarchy::max_step_dofs;
 use crate::pso::swarm::{StepJob, StepResult};
-use crate::pso::{PsoConfig, STEPS};
+use crate::pso::PsoConfig;
 use crate::silhouette::Bitmask;
 use crate::{Error, Result};
 use std::sync::Arc;
@@ -81,7 +82,13 @@ impl VulkanBackend {
             model,
             cameras,
             cfg,
-            EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(), batch, raster_wg: RASTER_WG_SIZE, readback: false },
+            EngineConfig {
+                particles: cfg.particles,
+                max_step_dofs: max_step_dofs(cfg.merge_root),
+                batch,
+                raster_wg: RASTER_WG_SIZE,
+                readback: false,
+            },
         )
     }
 
@@ -94,11 +101,6 @@ impl VulkanBackend {
     ) -> Result<VulkanBackend> {
         Ok(VulkanBackend { engine: Engine::new(ctx, model, cameras, cfg, ecfg)?, cfg })
     }
-}
-
-/// The most DOFs any step of the hierarchy moves.
-pub fn max_step_dofs() -> usize {
-    STEPS.iter().map(|s| s.dofs.len()).max().unwrap_or(1)
 }
 
 impl Backend for VulkanBackend {
