@@ -16,8 +16,8 @@ out=${OUT:-/tmp/out}
 mkdir -p "$out"
 declare -A flags=(
   [default]=""
-  [paper]="--fitness overlap --passes 1 --first-passes 1 --first-starts 1 --predict false --motion-spread 0 --recover-drop 0"
-  [old-default]="--fitness overlap --first-starts 1 --predict false --motion-spread 0 --recover-drop 0"
+  [paper]="--torso-root false --rebase false --fitness overlap --passes 1 --first-passes 1 --first-starts 1 --predict false --motion-spread 0 --recover-drop 0"
+  [old-default]="--torso-root false --rebase false --fitness overlap --first-starts 1 --predict false --motion-spread 0 --recover-drop 0"
   [overlap]="--fitness overlap"
   [dice]="--fitness dice"
   [iou]="--fitness iou"
@@ -31,7 +31,7 @@ declare -A flags=(
   [realtime]="--preset realtime"
   [accurate]="--preset accurate"
   [seed2]="--seed 2"
-  [merge]="--merge-root true"
+  [paper-root]="--torso-root false"
 )
 variants=()
 for v in "${@:-default}"; do

@@ -14,8 +14,9 @@
 #   compare     the Vulkan bench of an earlier binary (BASE, default .dev/vk-posetrack-base) at
 #               10 and 1,000 particles, for a same-machine ratio against the bench part
 #   quick       the accuracy suite's quick form (MOTIONS, default .dev/motions) at 10, 100 and
-#               300 particles
-#   full        the accuracy suite's full form: the defaults, the old defaults, both presets
+#               300 particles, and with the paper's torso step
+#   full        the accuracy suite's full form: the defaults, the paper's torso step, the old
+#               defaults, both presets
 #   batch       takes per hour: benches/batch.sh on every GPU (--devices all)
 # Each part is cut off after its share of a 10-minute call (QUICK_S and FULL_S per suite variant),
 # so that what finished comes back; name fewer parts to give each more.
@@ -78,10 +79,10 @@ for part in "${parts[@]}"; do
     timeout 90 "$base" bench "$cap" --backends vulkan --particles 1000 --reps 20 --track-frames 2 --batches 8 2>&1 | tee "$out/base_p1000.txt"
     ;;
   quick)
-    OUT=$out/quick LIMIT_S=${QUICK_S:-70} bash "$here/accuracy.sh" "$bin" "$motions" quick default p100 p300
+    OUT=$out/quick LIMIT_S=${QUICK_S:-70} bash "$here/accuracy.sh" "$bin" "$motions" quick default paper-root p100 p300
     ;;
   full)
-    OUT=$out/full LIMIT_S=${FULL_S:-90} bash "$here/accuracy.sh" "$bin" "$motions" full default old-default realtime accurate
+    OUT=$out/full LIMIT_S=${FULL_S:-90} bash "$here/accuracy.sh" "$bin" "$motions" full default paper-root old-default realtime accurate
     ;;
   batch)
     timeout 120 bash "$here/batch.sh" "$bin" /tmp/batch "devices:--devices all" 2>&1 | tee "$out/batch.txt"

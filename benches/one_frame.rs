@@ -27,7 +27,7 @@ fn main() {
         ("30 particles", PsoConfig { particles: 30, ..d }),
         ("3 passes", PsoConfig { passes: 3, ..d }),
         ("x step 0.02", PsoConfig { x_step: 0.02, ..d }),
-        ("merged root step", PsoConfig { merge_root: true, ..d }),
+        ("paper's torso step", PsoConfig { torso_root: false, ..d }),
     ];
     let body = BodyDims::default();
     let model = BodyModel::new(body, vk_posetrack::body::DEFAULT_LEVELS);

@@ -320,7 +320,7 @@ pub fn bench_vulkan(
     use crate::vulkan::{pipelines::ITERATION, Context, EngineConfig, VulkanBackend};
     let ctx = std::sync::Arc::new(Context::new(opts)?);
     let ecfg =
-        |batch| EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(cfg.merge_root), batch, raster_wg, readback: false };
+        |batch| EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(cfg.torso_root), batch, raster_wg, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), model, &capture.cameras, cfg, ecfg(batch))?;
     let first = capture.views(0)?;
     gpu.load_frame(&first)?;

@@ -298,7 +298,7 @@ impl Tracker<'_> {
     /// the best of the one before; the backend chains them (the Vulkan one on the device, the
     /// whole frame at once). The pose comes back in absolute angles.
     pub fn track_frame(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32)> {
-        let steps = pass_steps(self.cfg.merge_root);
+        let steps = pass_steps(self.cfg.torso_root);
         let jobs = steps
             .iter()
             .cycle()
@@ -367,7 +367,7 @@ impl Tracker<'_> {
                 passes: search.passes - 1,
                 // Numbered after the first pass's steps, as in `track_frame`, so that no step of
                 // the refinement reuses a random stream of the first pass.
-                stream_offset: search.stream_offset + pass_steps(self.cfg.merge_root).len() as u32,
+                stream_offset: search.stream_offset + pass_steps(self.cfg.torso_root).len() as u32,
             };
             let (p, it, f) = self.fit(index, &refine)?;
             iterations += it;

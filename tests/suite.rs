@@ -30,23 +30,16 @@ fn small_suite_within_bounds_at_the_defaults() {
         assert!(truth.iter().all(|t| (0.8 * 6.0..=6.0).contains(&t.as_f64().unwrap())), "{name}: {truth:?}");
         assert!(c["truth_fits_better"].as_u64().unwrap() <= 4);
         let mean = c["mean_cm"].as_f64().unwrap();
-        if name == "deepmimic_spin" {
-            // The known failure (BENCHMARKS.md, "Why it loses track"): the spin's hardest frames
-            // take the trunk near its Euler angles' singular direction, where a small turn is a
-            // jump of over 100 degrees in two angles, and the tracker loses it (12.7 cm measured,
-            // frames up to 21.2 cm). Held to what it does, so that it does not get worse unseen.
-            assert!(mean < 16.0, "{name}: {c}");
-            continue;
-        }
-        // Followed: no frame lost, none worse than 8 cm, the clip's mean under 5 cm (measured at
-        // most 2.7 cm, worst frame 4.3 cm).
+        // Every clip followed: no frame lost, none worse than 6 cm, the clip's mean under 4 cm
+        // (measured at most 2.55 cm, worst frame 4.2 cm, 2026-12-17). The spin was lost here
+        // (12.7 cm) until the torso step moved the root too (`PsoConfig::torso_root`).
         assert_eq!(c["frames_lost"], 0, "{name}: {c}");
-        assert!(c["worst_frame_cm"].as_f64().unwrap() < 8.0, "{name}: {c}");
-        assert!(mean < 5.0, "{name}: {c}");
+        assert!(c["worst_frame_cm"].as_f64().unwrap() < 6.0, "{name}: {c}");
+        assert!(mean < 4.0, "{name}: {c}");
     }
     let mean = s["mean_cm"].as_f64().unwrap();
-    // Measured 4.60 cm.
-    assert!(mean < 6.0, "suite mean {mean} cm");
+    // Measured 1.93 cm (4.60 with the paper's torso step).
+    assert!(mean < 3.0, "suite mean {mean} cm");
     // The suite does not overwrite its own earlier output without --force.
     let o = run(&["eval-suite", motions, "--form", "small", "--backend", "cpu", "--out", out.to_str().unwrap()]);
     assert_clean_failure(&o, &["already exists"]);

@@ -63,7 +63,7 @@ fn setup(views: usize, w: u32, h: u32, cfg: PsoConfig) -> Setup {
 /// An engine with host copies of its intermediate buffers; `raster_wg` varies between tests so
 /// that the specialised workgroup sizes are all exercised.
 fn engine(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoConfig, raster_wg: u32) -> Engine {
-    let ecfg = EngineConfig { particles, max_step_dofs: max_step_dofs(cfg.merge_root), batch: 4, raster_wg, readback: true };
+    let ecfg = EngineConfig { particles, max_step_dofs: max_step_dofs(cfg.torso_root), batch: 4, raster_wg, readback: true };
     let mut e = Engine::new(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     e.load_frame(&s.observed).unwrap();
     e
@@ -341,7 +341,7 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
     cpu.load_frame(&s.observed).unwrap();
     let c = cpu.run_step(job.clone()).unwrap();
     let ecfg =
-        EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(cfg.merge_root), batch: 4, raster_wg: 512, readback: false };
+        EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(cfg.torso_root), batch: 4, raster_wg: 512, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let g = gpu.run_step(job.clone()).unwrap();
@@ -367,18 +367,18 @@ fn a_whole_frame_on_the_device_ends_where_the_cpu_ends() {
     whole_frame_parity(false);
 }
 
-/// The same with the global position and the torso as one step of 6 DOFs (`--merge-root`).
+/// The same with the torso step moving the root too, 6 DOFs (`--torso-root`).
 #[test]
-fn a_whole_frame_with_the_merged_root_step_ends_where_the_cpu_ends() {
+fn a_whole_frame_with_the_root_in_the_torso_step_ends_where_the_cpu_ends() {
     whole_frame_parity(true);
 }
 
 /// Two passes of a frame's steps, chained on the device (each step from the best of the one
 /// before, no read-back between them) against the CPU backend running them one by one.
-fn whole_frame_parity(merge_root: bool) {
+fn whole_frame_parity(torso_root: bool) {
     let ctx = context();
-    let cfg = PsoConfig { particles: 8, merge_root, ..PsoConfig::default() };
-    let steps = pass_steps(merge_root);
+    let cfg = PsoConfig { particles: 8, torso_root, ..PsoConfig::default() };
+    let steps = pass_steps(torso_root);
     let s = setup(3, 120, 96, cfg);
     let mut start = poses(2, 99)[1];
     for (k, d) in DOFS.iter().enumerate() {
@@ -410,7 +410,7 @@ fn whole_frame_parity(merge_root: bool) {
     let (c, c_iter) = cpu.run_steps(jobs.clone()).unwrap();
     // A batch of 4 iterations per submission: steps start and end inside submissions.
     let ecfg =
-        EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(cfg.merge_root), batch: 4, raster_wg: 256, readback: false };
+        EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(cfg.torso_root), batch: 4, raster_wg: 256, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let (g, g_iter) = gpu.run_steps(jobs.clone()).unwrap();

@@ -67,10 +67,10 @@ pub struct PsoArgs {
     /// (true or false)
     #[arg(long)]
     pub rebase: Option<bool>,
-    /// Search the global position and the torso as one step of 6 DOFs, not as the paper's two
-    /// (true or false)
+    /// The torso step searches the global position again beside the trunk's angles (true or
+    /// false; false is the paper's)
     #[arg(long)]
-    pub merge_root: Option<bool>,
+    pub torso_root: Option<bool>,
     /// Weight of the 2-D keypoint term against the silhouettes' (with track --keypoints)
     #[arg(long)]
     pub keypoint_weight: Option<f32>,
@@ -84,7 +84,7 @@ impl PsoArgs {
             ($($f:ident),*) => { $(if let Some(v) = self.$f { c.$f = v; })* };
         }
         set!(particles, seed, fitness, c1, c2, x_first, x_later, x_step, w_stop, w_scale, max_iterations, first_passes, passes);
-        set!(predict, motion_spread, recover_drop, first_starts, rebase, keypoint_weight, merge_root);
+        set!(predict, motion_spread, recover_drop, first_starts, rebase, keypoint_weight, torso_root);
         c.validate().map_err(anyhow::Error::msg)?;
         anyhow::ensure!(self.levels() <= 4, "--levels {}: at most 4", self.levels());
         Ok(c)

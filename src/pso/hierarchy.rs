@@ -32,21 +32,22 @@ pub static STEPS: std::sync::LazyLock<Vec<Step>> = std::sync::LazyLock::new(|| {
         .collect()
 });
 
-/// The steps of one pass: the paper's 11, or with `merge_root` ([`crate::pso::PsoConfig::merge_root`])
-/// ten, the global position and the torso searched together in the first.
-pub fn pass_steps(merge_root: bool) -> Vec<Step> {
+/// The steps of one pass: the paper's 11, where with `torso_root`
+/// ([`crate::pso::PsoConfig::torso_root`]) the torso step searches the global position again
+/// beside the trunk's three angles.
+pub fn pass_steps(torso_root: bool) -> Vec<Step> {
     let mut steps: Vec<Step> = STEPS.clone();
-    if merge_root {
-        let torso = steps.remove(1);
-        steps[0].name = "global position and torso";
-        steps[0].dofs.extend(torso.dofs);
+    if torso_root {
+        let position = steps[0].dofs.clone();
+        steps[1].name = "torso and position";
+        steps[1].dofs.splice(0..0, position);
     }
     steps
 }
 
 /// The most DOFs any step of a pass moves (what the GPU's random streams are sized for).
-pub fn max_step_dofs(merge_root: bool) -> usize {
-    pass_steps(merge_root).iter().map(|s| s.dofs.len()).max().unwrap_or(1)
+pub fn max_step_dofs(torso_root: bool) -> usize {
+    pass_steps(torso_root).iter().map(|s| s.dofs.len()).max().unwrap_or(1)
 }
 
 /// Half-width of the first frame's search for a DOF: the person may stand in any orientation and
@@ -84,13 +85,15 @@ mod tests {
     }
 
     #[test]
-    fn the_merged_root_step_moves_position_and_torso_together() {
-        let merged = pass_steps(true);
-        assert_eq!(merged.len(), 10);
-        assert_eq!(merged[0].dofs, (0..6).collect::<Vec<_>>());
+    fn the_torso_step_can_move_the_root_too() {
+        let steps = pass_steps(true);
+        assert_eq!(steps.len(), 11);
+        assert_eq!(steps[1].dofs, (0..6).collect::<Vec<_>>(), "position, then the trunk's angles");
+        let others = |s: &[Step]| s.iter().enumerate().filter(|(k, _)| *k != 1).map(|(_, s)| s.dofs.clone()).collect::<Vec<_>>();
+        assert_eq!(others(&steps), others(&STEPS), "every other step as the paper's");
         assert_eq!(
-            merged[1..].iter().map(|s| s.dofs.clone()).collect::<Vec<_>>(),
-            STEPS[2..].iter().map(|s| s.dofs.clone()).collect::<Vec<_>>()
+            pass_steps(false).iter().map(|s| s.dofs.clone()).collect::<Vec<_>>(),
+            STEPS.iter().map(|s| s.dofs.clone()).collect::<Vec<_>>()
         );
         assert_eq!((max_step_dofs(false), max_step_dofs(true)), (4, 6));
     }

@@ -71,11 +71,13 @@ pub struct PsoConfig {
     /// 1 to both), where keypoints are given (`--keypoints`).
     #[serde(default)]
     pub keypoint_weight: f32,
-    /// The global position and the torso are searched as one step of 6 DOFs instead of the
-    /// paper's two of 3: fitted alone, the position is biased by last frame's trunk orientation
-    /// (BENCHMARKS.md, "Why it loses track"). Off in files written before it existed.
+    /// The torso step searches the global position again beside the trunk's angles (6 DOFs
+    /// instead of the paper's 3): the position step before it fits the root with last frame's
+    /// trunk, and a trunk turned back alone about a misplaced root moves the body off its
+    /// silhouettes (BENCHMARKS.md, "Why it loses track", cause 6). Off in files written before
+    /// it existed.
     #[serde(default)]
-    pub merge_root: bool,
+    pub torso_root: bool,
 }
 
 fn one() -> u32 {
@@ -157,7 +159,10 @@ impl Default for PsoConfig {
             first_starts: 1,
             rebase: true,
             keypoint_weight: DEFAULT_KEYPOINT_WEIGHT,
-            merge_root: false,
+            // The quick suite's mean 4.49 and 4.68 cm against 5.43 and 6.58 with the paper's torso
+            // step (seeds 1 and 2), the roll 3.1 to 3.4 cm instead of lost (BENCHMARKS.md,
+            // "The torso step moves the root too").
+            torso_root: true,
         }
     }
 }

@@ -84,7 +84,7 @@ impl VulkanBackend {
             cfg,
             EngineConfig {
                 particles: cfg.particles,
-                max_step_dofs: max_step_dofs(cfg.merge_root),
+                max_step_dofs: max_step_dofs(cfg.torso_root),
                 batch,
                 raster_wg: RASTER_WG_SIZE,
                 readback: false,
