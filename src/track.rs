@@ -298,14 +298,13 @@ impl Tracker<'_> {
     /// the best of the one before; the backend chains them (the Vulkan one on the device, the
     /// whole frame at once). The pose comes back in absolute angles.
     pub fn track_frame(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32)> {
-        let steps = pass_steps(self.cfg.torso_root);
-        let jobs = steps
+        let (first_pass, later) = (pass_steps(search.torso_root), pass_steps(self.cfg.torso_root));
+        let jobs = first_pass
             .iter()
-            .cycle()
-            .take(steps.len() * search.passes as usize)
+            .chain(later.iter().cycle().take(later.len() * (search.passes as usize).saturating_sub(1)))
             .enumerate()
             .map(|(k, step)| {
-                let first = k < steps.len();
+                let first = k < first_pass.len();
                 StepJob {
                     frame: index,
                     // Recovery searches draw other random numbers than the first try at the frame.
@@ -367,7 +366,8 @@ impl Tracker<'_> {
                 passes: search.passes - 1,
                 // Numbered after the first pass's steps, as in `track_frame`, so that no step of
                 // the refinement reuses a random stream of the first pass.
-                stream_offset: search.stream_offset + pass_steps(self.cfg.torso_root).len() as u32,
+                stream_offset: search.stream_offset + pass_steps(search.torso_root).len() as u32,
+                torso_root: self.cfg.torso_root,
             };
             let (p, it, f) = self.fit(index, &refine)?;
             iterations += it;
@@ -387,6 +387,11 @@ impl Tracker<'_> {
             passes: self.cfg.first_passes,
             stream_offset: 0,
             basis: Basis::IDENTITY,
+            // From nothing, position and trunk are searched as the paper does, one after the
+            // other: at the first frame's spreads (half a metre, every heading) the 6-DOF torso
+            // step settled the walk's first frame 13 cm off (BENCHMARKS.md, "The torso step
+            // moves the root too").
+            torso_root: false,
         }
     }
 
@@ -425,6 +430,7 @@ impl Tracker<'_> {
             passes: self.cfg.passes,
             stream_offset: 0,
             basis,
+            torso_root: self.cfg.torso_root,
         }
     }
 
@@ -575,6 +581,9 @@ pub struct FrameSearch {
     /// The root's orientation during the search: `start` and `alt` hold the trunk's angles as a
     /// turn from it.
     pub basis: Basis,
+    /// Whether the first pass's torso step moves the root too ([`PsoConfig::torso_root`]; later
+    /// passes follow the setting).
+    pub torso_root: bool,
 }
 
 /// Frames whose fitness per view the recovery test compares a new frame with.
