@@ -39,7 +39,7 @@ fn main() {
         for (setting, cfg) in &variants {
             let mut cpu = CpuBackend::new(model.clone(), &cap.cameras, *cfg);
             let (mut err, mut gap, mut evals) = (0.0f64, 0.0f64, 0u32);
-            for &f in &FRAMES {
+            for &f in FRAMES.iter().filter(|&&f| f < cap.num_frames()) {
                 cpu.load_frame(&cap.views(f).expect("in memory")).expect("a frame");
                 let truth_fit = cpu.score(&gt.frames[f].pose).expect("scored");
                 let mut t =
@@ -52,7 +52,7 @@ fn main() {
                 let truth = &gt.frames[f].joints;
                 err += TABLE3_JOINTS.iter().map(|&k| j[k].distance(glam::Vec3::from_array(truth[k])) as f64).sum::<f64>() / 16.0;
             }
-            let n = FRAMES.len() as f64;
+            let n = FRAMES.iter().filter(|&&f| f < cap.num_frames()).count().max(1) as f64;
             println!("| {name} | {setting} | {:.2} | {:.3} | {:.0} |", 100.0 * err / n, gap / n, evals as f64 / n);
         }
     }

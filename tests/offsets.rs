@@ -25,6 +25,17 @@ fn shifted(truth: &Capture) -> Capture {
     shifted
 }
 
+/// The offsets the search finds in a capture shifted by [`shifted`], checked to be the known ones
+/// and decided.
+fn shifts_found(shifted: &Capture) -> Vec<vk_posetrack::offsets::CameraOffset> {
+    let found = vk_posetrack::offsets::estimate(shifted, 3).unwrap();
+    // The frame of camera c that shows camera 0's frame t is t + START[0] - START[c].
+    let offsets: Vec<i32> = found.iter().map(|o| o.offset).collect();
+    assert_eq!(offsets, [0, -2, 1, 0], "{found:?}");
+    assert!(found.iter().all(|o| o.decided), "every shift stands out: {found:?}");
+    found
+}
+
 #[test]
 fn known_shifts_are_found_and_undone() {
     let truth = run_capture(None);
@@ -32,11 +43,7 @@ fn known_shifts_are_found_and_undone() {
     assert!(n >= 20, "{n} frames");
     let len = n - 4;
     let shifted = shifted(&truth);
-    let found = vk_posetrack::offsets::estimate(&shifted, 3).unwrap();
-    // The frame of camera c that shows camera 0's frame t is t + START[0] - START[c].
-    let offsets: Vec<i32> = found.iter().map(|o| o.offset).collect();
-    assert_eq!(offsets, [0, -2, 1, 0], "{found:?}");
-    assert!(found.iter().all(|o| o.decided), "every shift stands out: {found:?}");
+    let found = shifts_found(&shifted);
     let fixed = vk_posetrack::offsets::apply(&shifted, &found).unwrap();
     assert_eq!(fixed.offsets.as_deref(), Some(&found[..]));
     // In step again: every camera's frame t is the same moment (camera 0's time t + 2).
@@ -108,10 +115,7 @@ fn track_finds_the_offsets_says_them_and_records_them() {
 fn known_shifts_are_found_from_keypoints() {
     let truth = run_capture(Some(Default::default()));
     let shifted = shifted(&truth);
-    let found = vk_posetrack::offsets::estimate(&shifted, 3).unwrap();
-    let offsets: Vec<i32> = found.iter().map(|o| o.offset).collect();
-    assert_eq!(offsets, [0, -2, 1, 0], "{found:?}");
-    assert!(found.iter().all(|o| o.decided), "{found:?}");
+    let found = shifts_found(&shifted);
     // The offsets move the keypoints with the silhouettes: in step again, as the truth's.
     let fixed = vk_posetrack::offsets::apply(&shifted, &found).unwrap();
     for t in 0..fixed.num_frames() {

@@ -28,7 +28,14 @@ fn small_suite_within_bounds_at_the_defaults() {
         let truth = c["truth_fitness"].as_array().unwrap();
         assert_eq!(truth.len(), 4, "{name}");
         assert!(truth.iter().all(|t| (0.8 * 6.0..=6.0).contains(&t.as_f64().unwrap())), "{name}: {truth:?}");
-        assert!(c["truth_fits_better"].as_u64().unwrap() <= 4);
+        // The count is of the frames where the truth outscores the tracked pose, and frame 0,
+        // searched around its true pose (particle 0 exactly there), never counts: the tracked
+        // pose's fitness there is at least the truth's, scored the same way.
+        let poses: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join(format!("{name}.poses.json"))).unwrap()).unwrap();
+        let tracked: Vec<f64> = poses["frames"].as_array().unwrap().iter().map(|f| f["fitness"].as_f64().unwrap()).collect();
+        let better = truth.iter().zip(&tracked).filter(|(t, f)| t.as_f64().unwrap() > **f).count();
+        assert_eq!(c["truth_fits_better"].as_u64().unwrap() as usize, better, "{name}");
+        assert!(truth[0].as_f64().unwrap() <= tracked[0], "{name}: frame 0, truth {} tracked {}", truth[0], tracked[0]);
         let mean = c["mean_cm"].as_f64().unwrap();
         // Every clip followed: no frame lost, none worse than 6 cm, the clip's mean under 4 cm
         // (measured at most 2.55 cm, worst frame 4.2 cm, 2026-12-17). The spin was lost here
