@@ -32,6 +32,11 @@ declare -A flags=(
   [accurate]="--preset accurate"
   [seed2]="--seed 2"
   [paper-root]="--torso-root false"
+  [first-root]="--first-steps root"
+  [first-both]="--first-steps both"
+  [s4]="--first-starts 4"
+  [s12]="--first-starts 12"
+  [s12-both]="--first-starts 12 --first-steps both"
 )
 variants=()
 for v in "${@:-default}"; do

@@ -17,6 +17,11 @@
 #               300 particles, and with the paper's torso step
 #   full        the accuracy suite's full form: the defaults, the paper's torso step, the old
 #               defaults, both presets
+#   first       the first frame's search (full form, where every clip starts from nothing):
+#               FIRST_VARIANTS of accuracy.sh, default: one start against both torso steps and
+#               4 and 12 starts
+#   sigma       repeatability: the quick form of SIGMA_CLIPS (default the walk and the spin)
+#               at seeds 1 to 10, every run's poses under $OUT/sigma for `eval` to compare
 #   batch       takes per hour: benches/batch.sh on every GPU (--devices all)
 # Each part is cut off after its share of a 10-minute call (QUICK_S and FULL_S per suite variant),
 # so that what finished comes back; name fewer parts to give each more.
@@ -83,6 +88,22 @@ for part in "${parts[@]}"; do
     ;;
   full)
     OUT=$out/full LIMIT_S=${FULL_S:-90} bash "$here/accuracy.sh" "$bin" "$motions" full default paper-root old-default realtime accurate
+    ;;
+  first)
+    # shellcheck disable=SC2086
+    OUT=$out/first LIMIT_S=${FULL_S:-120} bash "$here/accuracy.sh" "$bin" "$motions" full ${FIRST_VARIANTS:-default first-both s4 s12 s12-both}
+    ;;
+  sigma)
+    for clip in ${SIGMA_CLIPS:-deepmimic_walk deepmimic_spin}; do
+      only=/tmp/only_$clip
+      mkdir -p "$only" "$out/sigma/$clip"
+      cp "$motions/$clip.bvh" "$only/"
+      for s in 1 2 3 4 5 6 7 8 9 10; do
+        timeout 60 "$bin" eval-suite "$only" --form quick --seed "$s" --out "$out/sigma/$clip/s$s" \
+          >"$out/sigma/$clip/s$s.txt" 2>&1
+        tail -1 "$out/sigma/$clip/s$s.txt"
+      done
+    done
     ;;
   batch)
     timeout 120 bash "$here/batch.sh" "$bin" /tmp/batch "devices:--devices all" 2>&1 | tee "$out/batch.txt"

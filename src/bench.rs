@@ -315,12 +315,11 @@ pub fn bench_vulkan(
     reps: usize,
     track_frames: usize,
 ) -> Result<VulkanBench> {
-    use crate::pso::hierarchy::max_step_dofs;
     use crate::vulkan::backend::{inertia_table, step_params};
     use crate::vulkan::{pipelines::ITERATION, Context, EngineConfig, VulkanBackend};
     let ctx = std::sync::Arc::new(Context::new(opts)?);
     let ecfg =
-        |batch| EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(cfg.torso_root), batch, raster_wg, readback: false };
+        |batch| EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch, raster_wg, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), model, &capture.cameras, cfg, ecfg(batch))?;
     let first = capture.views(0)?;
     gpu.load_frame(&first)?;

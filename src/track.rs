@@ -328,34 +328,54 @@ impl Tracker<'_> {
         Ok((pose, iterations, self.backend.score(&pose)?))
     }
 
-    /// The first frame: the first pass of `search` from `cfg.first_starts` starting poses (the
-    /// T-pose upright, leaning forward a quarter turn and back a quarter turn, each turned to
-    /// equally spaced headings; every start with its own random streams), the best fit of them
-    /// refined by the remaining passes. One upright start often settles upright and crouched when
-    /// the subject lies or bends (BENCHMARKS.md, "Accuracy suite").
-    pub fn initialise(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32, f64)> {
+    /// The first frame's candidate searches: `cfg.first_starts` starting poses (the T-pose
+    /// upright, leaning forward a quarter turn and back a quarter turn, each turned to equally
+    /// spaced headings), each searched with every torso step of `cfg.first_steps`; every candidate
+    /// with its own random streams. One upright start often settles upright and crouched when the
+    /// subject lies or bends (BENCHMARKS.md, "Why it loses track", cause 3).
+    pub fn first_candidates(&self, search: &FrameSearch) -> Vec<FrameSearch> {
         let dof = |n| crate::body::skeleton::dof_index(n).expect("a DOF of the table");
         let (beta, gamma) = (dof("torso_beta"), dof("torso_gamma"));
         let starts = self.cfg.first_starts.max(1);
         const LEANS: [f32; 3] = [0.0, -std::f32::consts::FRAC_PI_2, std::f32::consts::FRAC_PI_2];
         let leans = if starts >= 3 { 3 } else { 1 };
         let headings = starts.div_ceil(leans);
-        let mut best: Option<(Pose, f64)> = None;
-        let mut iterations = 0;
+        let mut out = Vec::new();
         for k in 0..starts {
             let mut start = search.start;
             start[gamma] += LEANS[(k % leans) as usize];
             start[beta] += (k / leans) as f32 * std::f32::consts::TAU / headings as f32;
-            let one = FrameSearch { start, passes: 1, stream_offset: search.stream_offset + 2000 * k, ..*search };
-            let (p, it, f) = self.fit(index, &one)?;
+            for (j, &torso_root) in self.cfg.first_steps.forms().iter().enumerate() {
+                // Apart by more than the 110 steps of ten passes, so that no two candidates share
+                // a random stream; the first is the single search's.
+                let stream_offset = search.stream_offset + 2000 * k + 200 * j as u32;
+                out.push(FrameSearch { start, stream_offset, torso_root, ..*search });
+            }
+        }
+        out
+    }
+
+    /// The first frame: every candidate of [`Tracker::first_candidates`] searched through the first
+    /// frame's passes, the best fit kept.
+    pub fn initialise(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32, f64)> {
+        let mut best: Option<(Pose, f64)> = None;
+        let mut iterations = 0;
+        for one in self.first_candidates(search) {
+            let (p, it, f) = self.search_from_nothing(index, &one)?;
             iterations += it;
             if best.as_ref().map_or(true, |b| f > b.1) {
                 best = Some((p, f));
             }
         }
-        let (mut pose, mut fitness) = best.expect("at least one start");
+        let (pose, fitness) = best.expect("at least one candidate");
+        Ok((pose, iterations, fitness))
+    }
+
+    /// One first-frame search: the first pass of `search`, then the remaining passes around its
+    /// result as on a later frame.
+    fn search_from_nothing(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32, f64)> {
+        let (mut pose, mut iterations, mut fitness) = self.fit(index, &FrameSearch { passes: 1, ..*search })?;
         if search.passes > 1 {
-            // The remaining passes refine around the best start, as on a later frame.
             let basis = self.basis_at(&pose);
             let refine = FrameSearch {
                 start: basis.rebase(&pose),
@@ -387,11 +407,11 @@ impl Tracker<'_> {
             passes: self.cfg.first_passes,
             stream_offset: 0,
             basis: Basis::IDENTITY,
-            // From nothing, position and trunk are searched as the paper does, one after the
-            // other: at the first frame's spreads (half a metre, every heading) the 6-DOF torso
-            // step settled the walk's first frame 13 cm off (BENCHMARKS.md, "The torso step
-            // moves the root too").
-            torso_root: false,
+            // From nothing, by default position and trunk are searched as the paper does, one
+            // after the other: at the first frame's spreads (half a metre, every heading) the
+            // 6-DOF torso step settled the walk's first frame 13 cm off (BENCHMARKS.md, "The
+            // torso step moves the root too"). `initialise` tries each form of `first_steps`.
+            torso_root: self.cfg.first_steps.forms()[0],
         }
     }
 
@@ -677,6 +697,45 @@ mod tests {
             assert_eq!(s.basis == Basis::IDENTITY, !rebase);
             assert!(t.follow_search(&last, None).alt.is_none(), "no prediction from one frame");
         }
+    }
+
+    /// The first frame searches every start with every torso step asked for, each on its own
+    /// random streams, and keeps the best fit; one start with the paper's step is the single
+    /// search it always was.
+    #[test]
+    fn the_first_frame_keeps_the_best_fit_of_its_candidates() {
+        let d = BodyDims::default();
+        let cams = studio_rig(3, 64, 48);
+        let mut pose = t_pose(&d);
+        pose[3] = 1.2; // leaning far over: a start upright is not the only one worth trying
+        let views = CpuBackend::new(BodyModel::new(d, 0), &cams, PsoConfig::default()).render(&pose);
+        let cfg = PsoConfig {
+            first_starts: 3,
+            first_steps: crate::pso::FirstSteps::Both,
+            first_passes: 2,
+            particles: 4,
+            max_iterations: 20,
+            ..PsoConfig::default()
+        };
+        let model = BodyModel::new(d, 0);
+        let mut cpu = CpuBackend::new(model.clone(), &cams, cfg);
+        cpu.load_frame(&views).unwrap();
+        let mut t = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: 0 };
+        let search = t.initial_search(&cams, &views);
+        let candidates = t.first_candidates(&search);
+        assert_eq!(candidates.len(), 6, "3 starts times 2 torso steps");
+        assert_eq!(candidates.iter().map(|c| c.torso_root).collect::<Vec<_>>(), [false, true, false, true, false, true]);
+        let mut offsets: Vec<u32> = candidates.iter().map(|c| c.stream_offset).collect();
+        offsets.sort_unstable();
+        offsets.dedup();
+        assert_eq!(offsets.len(), 6, "each candidate its own streams: {offsets:?}");
+        assert_eq!((candidates[0].start, candidates[0].stream_offset), (search.start, 0));
+        let fits: Vec<(Pose, f64)> =
+            candidates.iter().map(|c| t.search_from_nothing(0, c).map(|(p, _, f)| (p, f)).unwrap()).collect();
+        let best = fits.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
+        let (p, _, f) = t.initialise(0, &search).unwrap();
+        assert_eq!((p, f), *best);
+        assert!(fits.iter().any(|x| x.1 < f), "the candidates differ: {:?}", fits.iter().map(|x| x.1).collect::<Vec<_>>());
     }
 
     /// One camera's centroid far off (its calibration wrong): the centre comes from the others.

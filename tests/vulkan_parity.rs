@@ -7,7 +7,6 @@ use vk_posetrack::body::basis::Basis;
 use vk_posetrack::body::skeleton::{t_pose, DOFS};
 use vk_posetrack::body::{BodyDims, BodyModel, Pose};
 use vk_posetrack::cpu::{fitness, pose_to_cage, raster, subdivide, CpuBackend};
-use vk_posetrack::pso::hierarchy::max_step_dofs;
 use vk_posetrack::pso::swarm::StepJob;
 use vk_posetrack::pso::{pass_steps, rng, PsoConfig, STEPS};
 use vk_posetrack::silhouette::Bitmask;
@@ -63,7 +62,7 @@ fn setup(views: usize, w: u32, h: u32, cfg: PsoConfig) -> Setup {
 /// An engine with host copies of its intermediate buffers; `raster_wg` varies between tests so
 /// that the specialised workgroup sizes are all exercised.
 fn engine(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoConfig, raster_wg: u32) -> Engine {
-    let ecfg = EngineConfig { particles, max_step_dofs: max_step_dofs(cfg.torso_root), batch: 4, raster_wg, readback: true };
+    let ecfg = EngineConfig { particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg, readback: true };
     let mut e = Engine::new(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     e.load_frame(&s.observed).unwrap();
     e
@@ -341,7 +340,7 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
     cpu.load_frame(&s.observed).unwrap();
     let c = cpu.run_step(job.clone()).unwrap();
     let ecfg =
-        EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(cfg.torso_root), batch: 4, raster_wg: 512, readback: false };
+        EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg: 512, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let g = gpu.run_step(job.clone()).unwrap();
@@ -410,7 +409,7 @@ fn whole_frame_parity(torso_root: bool) {
     let (c, c_iter) = cpu.run_steps(jobs.clone()).unwrap();
     // A batch of 4 iterations per submission: steps start and end inside submissions.
     let ecfg =
-        EngineConfig { particles: cfg.particles, max_step_dofs: max_step_dofs(cfg.torso_root), batch: 4, raster_wg: 256, readback: false };
+        EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg: 256, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let (g, g_iter) = gpu.run_steps(jobs.clone()).unwrap();

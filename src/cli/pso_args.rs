@@ -60,9 +60,13 @@ pub struct PsoArgs {
     #[arg(long)]
     pub recover_drop: Option<f32>,
     /// First frame: search from this many starting poses (upright, leaning forward and back, at
-    /// several headings) and keep the best
+    /// several headings) and keep the best fit
     #[arg(long)]
     pub first_starts: Option<u32>,
+    /// First frame: the torso step each start is searched with: paper (position, then the
+    /// trunk), root (the trunk moves the root too) or both (the better fit kept)
+    #[arg(long)]
+    pub first_steps: Option<vk_posetrack::pso::FirstSteps>,
     /// Later frames search the trunk as a turn from the last frame's, not in absolute angles
     /// (true or false)
     #[arg(long)]
@@ -84,7 +88,7 @@ impl PsoArgs {
             ($($f:ident),*) => { $(if let Some(v) = self.$f { c.$f = v; })* };
         }
         set!(particles, seed, fitness, c1, c2, x_first, x_later, x_step, w_stop, w_scale, max_iterations, first_passes, passes);
-        set!(predict, motion_spread, recover_drop, first_starts, rebase, keypoint_weight, torso_root);
+        set!(predict, motion_spread, recover_drop, first_starts, first_steps, rebase, keypoint_weight, torso_root);
         c.validate().map_err(anyhow::Error::msg)?;
         anyhow::ensure!(self.levels() <= 4, "--levels {}: at most 4", self.levels());
         Ok(c)

@@ -78,6 +78,53 @@ pub struct PsoConfig {
     /// it existed.
     #[serde(default)]
     pub torso_root: bool,
+    /// First frame: which torso step each start is searched with, the better fit kept
+    /// ([`FirstSteps`]). The paper's in files written before it existed.
+    #[serde(default)]
+    pub first_steps: FirstSteps,
+}
+
+/// The torso step of the first frame's wide search, where nothing is known yet: the paper's
+/// (position, then the trunk), the one that moves the root too, or both, each start searched
+/// with each and the better fit kept (BENCHMARKS.md, "The first frame").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FirstSteps {
+    #[default]
+    Paper,
+    Root,
+    Both,
+}
+
+impl FirstSteps {
+    pub const ALL: [FirstSteps; 3] = [FirstSteps::Paper, FirstSteps::Root, FirstSteps::Both];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            FirstSteps::Paper => "paper",
+            FirstSteps::Root => "root",
+            FirstSteps::Both => "both",
+        }
+    }
+
+    /// The `torso_root` of each search a start gets, in the order they run.
+    pub fn forms(self) -> &'static [bool] {
+        match self {
+            FirstSteps::Paper => &[false],
+            FirstSteps::Root => &[true],
+            FirstSteps::Both => &[false, true],
+        }
+    }
+}
+
+impl std::str::FromStr for FirstSteps {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        FirstSteps::ALL
+            .into_iter()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| format!("unknown first steps `{s}` (choose paper, root or both)"))
+    }
 }
 
 fn one() -> u32 {
@@ -163,6 +210,7 @@ impl Default for PsoConfig {
             // step (seeds 1 and 2), the roll 3.1 to 3.4 cm instead of lost (BENCHMARKS.md,
             // "The torso step moves the root too").
             torso_root: true,
+            first_steps: FirstSteps::Paper,
         }
     }
 }
@@ -171,6 +219,13 @@ impl PsoConfig {
     /// The inertia weight for `x`.
     pub fn inertia(&self, x: f32) -> f32 {
         self.w_scale / x.exp()
+    }
+
+    /// The most DOFs any step this configuration runs moves, the first frame's included (what the
+    /// GPU's random streams are sized for).
+    pub fn max_step_dofs(&self) -> usize {
+        let moves_root = self.torso_root || self.first_steps.forms().contains(&true);
+        hierarchy::max_step_dofs(moves_root)
     }
 
     /// Checks the settings; the message names the offending one.

@@ -6,7 +6,6 @@ use super::engine::{Engine, EngineConfig};
 use crate::backend::Backend;
 use crate::body::{BodyModel, Pose};
 use crate::camera::Camera;
-use crate::pso::hierarchy::max_step_dofs;
 use crate::pso::swarm::{StepJob, StepResult};
 use crate::pso::PsoConfig;
 use crate::silhouette::Bitmask;
@@ -84,7 +83,7 @@ impl VulkanBackend {
             cfg,
             EngineConfig {
                 particles: cfg.particles,
-                max_step_dofs: max_step_dofs(cfg.torso_root),
+                max_step_dofs: cfg.max_step_dofs(),
                 batch,
                 raster_wg: RASTER_WG_SIZE,
                 readback: false,
