@@ -318,8 +318,7 @@ pub fn bench_vulkan(
     use crate::vulkan::backend::{inertia_table, step_params};
     use crate::vulkan::{pipelines::ITERATION, Context, EngineConfig, VulkanBackend};
     let ctx = std::sync::Arc::new(Context::new(opts)?);
-    let ecfg =
-        |batch| EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch, raster_wg, readback: false };
+    let ecfg = |batch| EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch, raster_wg, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), model, &capture.cameras, cfg, ecfg(batch))?;
     let first = capture.views(0)?;
     gpu.load_frame(&first)?;

@@ -730,8 +730,7 @@ mod tests {
         offsets.dedup();
         assert_eq!(offsets.len(), 6, "each candidate its own streams: {offsets:?}");
         assert_eq!((candidates[0].start, candidates[0].stream_offset), (search.start, 0));
-        let fits: Vec<(Pose, f64)> =
-            candidates.iter().map(|c| t.search_from_nothing(0, c).map(|(p, _, f)| (p, f)).unwrap()).collect();
+        let fits: Vec<(Pose, f64)> = candidates.iter().map(|c| t.search_from_nothing(0, c).map(|(p, _, f)| (p, f)).unwrap()).collect();
         let best = fits.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
         let (p, _, f) = t.initialise(0, &search).unwrap();
         assert_eq!((p, f), *best);

@@ -339,8 +339,7 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
     let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
     cpu.load_frame(&s.observed).unwrap();
     let c = cpu.run_step(job.clone()).unwrap();
-    let ecfg =
-        EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg: 512, readback: false };
+    let ecfg = EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg: 512, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let g = gpu.run_step(job.clone()).unwrap();
@@ -408,8 +407,7 @@ fn whole_frame_parity(torso_root: bool) {
     cpu.load_frame(&s.observed).unwrap();
     let (c, c_iter) = cpu.run_steps(jobs.clone()).unwrap();
     // A batch of 4 iterations per submission: steps start and end inside submissions.
-    let ecfg =
-        EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg: 256, readback: false };
+    let ecfg = EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg: 256, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let (g, g_iter) = gpu.run_steps(jobs.clone()).unwrap();

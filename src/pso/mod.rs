@@ -120,10 +120,7 @@ impl FirstSteps {
 impl std::str::FromStr for FirstSteps {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        FirstSteps::ALL
-            .into_iter()
-            .find(|p| p.name() == s)
-            .ok_or_else(|| format!("unknown first steps `{s}` (choose paper, root or both)"))
+        FirstSteps::ALL.into_iter().find(|p| p.name() == s).ok_or_else(|| format!("unknown first steps `{s}` (choose paper, root or both)"))
     }
 }
 
