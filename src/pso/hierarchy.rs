@@ -96,5 +96,10 @@ mod tests {
             STEPS.iter().map(|s| s.dofs.clone()).collect::<Vec<_>>()
         );
         assert_eq!((max_step_dofs(false), max_step_dofs(true)), (4, 6));
+        // The GPU's streams are sized for the first frame's steps too.
+        use crate::pso::{FirstSteps, PsoConfig};
+        let sized = |torso_root, first_steps| PsoConfig { torso_root, first_steps, ..PsoConfig::default() }.max_step_dofs();
+        assert_eq!(sized(false, FirstSteps::Paper), 4);
+        assert_eq!((sized(false, FirstSteps::Root), sized(false, FirstSteps::Both), sized(true, FirstSteps::Paper)), (6, 6, 6));
     }
 }
