@@ -358,17 +358,23 @@ impl Tracker<'_> {
     /// The first frame: every candidate of [`Tracker::first_candidates`] searched through the first
     /// frame's passes, the best fit kept.
     pub fn initialise(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32, f64)> {
-        let mut best: Option<(Pose, f64)> = None;
+        let (mut fits, iterations) = self.first_fits(index, search)?;
+        let (pose, fitness) = fits.swap_remove(0);
+        Ok((pose, iterations, fitness))
+    }
+
+    /// Every candidate's fit, best first (the first of equals first), and the evaluations of all.
+    fn first_fits(&mut self, index: u32, search: &FrameSearch) -> Result<(Vec<(Pose, f64)>, u32)> {
+        let mut fits = Vec::new();
         let mut iterations = 0;
         for one in self.first_candidates(search) {
             let (p, it, f) = self.search_from_nothing(index, &one)?;
             iterations += it;
-            if best.as_ref().map_or(true, |b| f > b.1) {
-                best = Some((p, f));
-            }
+            fits.push((p, f));
         }
-        let (pose, fitness) = best.expect("at least one candidate");
-        Ok((pose, iterations, fitness))
+        // Stable: of equal fits the earlier candidate wins, as the single search always did.
+        fits.sort_by(|a, b| b.1.total_cmp(&a.1));
+        Ok((fits, iterations))
     }
 
     /// One first-frame search: the first pass of `search`, then the remaining passes around its
@@ -491,77 +497,14 @@ impl Tracker<'_> {
         }
         let mut frames = done;
         frames.reserve(capture.num_frames() - frames.len());
-        for f in frames.len()..capture.num_frames() {
-            // Read frame by frame: no capture from files is ever held whole.
-            let views = &capture.views(f)?[..];
-            let t0 = std::time::Instant::now();
-            let seen = views.iter().filter(|m| m.count() > 0).count();
-            if seen < MIN_VIEWS {
-                let Some(pose) = frames.last().map(|l| l.pose).or(known) else {
-                    return Err(crate::Error::Usage(format!(
-                        "frame {}: the subject is in {seen} view(s); the first frame needs at least {MIN_VIEWS}",
-                        capture.frame_names[f]
-                    )));
-                };
-                let r = FrameResult {
-                    frame: capture.frame_names[f].clone(),
-                    pose,
-                    joints: self.skeleton.joints(&pose).iter().map(|j| j.to_array()).collect(),
-                    fitness: 0.0,
-                    iterations: 0,
-                    seconds: t0.elapsed().as_secs_f64(),
-                    recovered: false,
-                    views: seen as u32,
-                    carried: true,
-                    cut: Vec::new(),
-                };
-                progress(f + 1, capture.num_frames(), &r)?;
+        if frames.is_empty() && known.is_none() && self.cfg.first_keep > 1 {
+            for r in self.first_window(capture)? {
+                progress(frames.len() + 1, capture.num_frames(), &r)?;
                 frames.push(r);
-                continue;
             }
-            let views_n = seen as f64;
-            self.backend.load_frame(views)?;
-            self.backend.load_keypoints(capture.keypoints(f))?;
-            let search = match frames.as_slice() {
-                [] => match &known {
-                    Some(k) => self.follow_search(k, None),
-                    None => self.initial_search(&capture.cameras, views),
-                },
-                [.., b, l] => self.follow_search(&l.pose, Some(&b.pose)),
-                [.., l] => self.follow_search(&l.pose, None),
-            };
-            let (mut pose, mut iterations, mut fitness) =
-                if frames.is_empty() && known.is_none() { self.initialise(f as u32, &search)? } else { self.fit(f as u32, &search)? };
-            let mut recovered = false;
-            if let Some(reference) = recovery_reference(&frames, self.cfg.recover_drop) {
-                if fitness / views_n < reference - self.cfg.recover_drop as f64 {
-                    let wide = FrameSearch {
-                        spread: std::array::from_fn(|d| {
-                            (search.spread[d] * crate::pso::RECOVERY_SPREAD).min(first_frame_spread(d).max(search.spread[d]))
-                        }),
-                        x0: self.cfg.x_first,
-                        stream_offset: 1000,
-                        ..search
-                    };
-                    let (p2, it2, f2) = self.fit(f as u32, &wide)?;
-                    iterations += it2;
-                    if f2 > fitness {
-                        (pose, fitness, recovered) = (p2, f2, true);
-                    }
-                }
-            }
-            let r = FrameResult {
-                frame: capture.frame_names[f].clone(),
-                pose,
-                joints: self.skeleton.joints(&pose).iter().map(|j| j.to_array()).collect(),
-                fitness,
-                iterations,
-                seconds: t0.elapsed().as_secs_f64(),
-                recovered,
-                views: seen as u32,
-                carried: false,
-                cut: (0..views.len() as u32).filter(|&v| views[v as usize].touches_border()).collect(),
-            };
+        }
+        for f in frames.len()..capture.num_frames() {
+            let r = self.frame_result(capture, f, &frames, known, None)?;
             progress(f + 1, capture.num_frames(), &r)?;
             frames.push(r);
         }
@@ -583,6 +526,139 @@ impl Tracker<'_> {
         })
     }
 }
+
+impl Tracker<'_> {
+    /// Tracks frame `f` of `capture` after `frames` (the frames before it): from `known` or from
+    /// nothing where there are none (from `first`, a first frame's fit already found, where
+    /// given), then the recovery search where the fit dropped. A frame seen by too few views
+    /// carries the last pose.
+    fn frame_result(
+        &mut self,
+        capture: &Capture,
+        f: usize,
+        frames: &[FrameResult],
+        known: Option<Pose>,
+        first: Option<(Pose, u32, f64)>,
+    ) -> Result<FrameResult> {
+        // Read frame by frame: no capture from files is ever held whole.
+        let views = &capture.views(f)?[..];
+        let t0 = std::time::Instant::now();
+        let seen = views.iter().filter(|m| m.count() > 0).count();
+        if seen < MIN_VIEWS {
+            let Some(pose) = frames.last().map(|l| l.pose).or(known) else {
+                return Err(crate::Error::Usage(format!(
+                    "frame {}: the subject is in {seen} view(s); the first frame needs at least {MIN_VIEWS}",
+                    capture.frame_names[f]
+                )));
+            };
+            return Ok(FrameResult {
+                frame: capture.frame_names[f].clone(),
+                pose,
+                joints: self.skeleton.joints(&pose).iter().map(|j| j.to_array()).collect(),
+                fitness: 0.0,
+                iterations: 0,
+                seconds: t0.elapsed().as_secs_f64(),
+                recovered: false,
+                views: seen as u32,
+                carried: true,
+                cut: Vec::new(),
+            });
+        }
+        let views_n = seen as f64;
+        self.backend.load_frame(views)?;
+        self.backend.load_keypoints(capture.keypoints(f))?;
+        let search = match frames {
+            [] => match &known {
+                Some(k) => self.follow_search(k, None),
+                None => self.initial_search(&capture.cameras, views),
+            },
+            [.., b, l] => self.follow_search(&l.pose, Some(&b.pose)),
+            [.., l] => self.follow_search(&l.pose, None),
+        };
+        let (mut pose, mut iterations, mut fitness) = match (frames.is_empty() && known.is_none(), first) {
+            (true, Some(found)) => found,
+            (true, None) => self.initialise(f as u32, &search)?,
+            (false, _) => self.fit(f as u32, &search)?,
+        };
+        let mut recovered = false;
+        if let Some(reference) = recovery_reference(frames, self.cfg.recover_drop) {
+            if fitness / views_n < reference - self.cfg.recover_drop as f64 {
+                let wide = FrameSearch {
+                    spread: std::array::from_fn(|d| {
+                        (search.spread[d] * crate::pso::RECOVERY_SPREAD).min(first_frame_spread(d).max(search.spread[d]))
+                    }),
+                    x0: self.cfg.x_first,
+                    stream_offset: 1000,
+                    ..search
+                };
+                let (p2, it2, f2) = self.fit(f as u32, &wide)?;
+                iterations += it2;
+                if f2 > fitness {
+                    (pose, fitness, recovered) = (p2, f2, true);
+                }
+            }
+        }
+        Ok(FrameResult {
+            frame: capture.frame_names[f].clone(),
+            pose,
+            joints: self.skeleton.joints(&pose).iter().map(|j| j.to_array()).collect(),
+            fitness,
+            iterations,
+            seconds: t0.elapsed().as_secs_f64(),
+            recovered,
+            views: seen as u32,
+            carried: false,
+            cut: (0..views.len() as u32).filter(|&v| views[v as usize].touches_border()).collect(),
+        })
+    }
+
+    /// The first [`FIRST_WINDOW`] frames of a take found from nothing, with the `cfg.first_keep`
+    /// best fits of the first frame's candidates each followed through them and the one whose
+    /// fits sum highest kept: one frame's silhouettes may fit a subject turned round better than
+    /// the right pose half-fitted, and the next frames tell them apart (BENCHMARKS.md, "The first
+    /// frame from several searches"). Each frame's iterations and seconds are those of all the
+    /// hypotheses.
+    fn first_window(&mut self, capture: &Capture) -> Result<Vec<FrameResult>> {
+        let views = &capture.views(0)?[..];
+        if views.iter().filter(|m| m.count() > 0).count() < MIN_VIEWS {
+            // Too few views: the single path says so.
+            return Ok(vec![self.frame_result(capture, 0, &[], None, None)?]);
+        }
+        let t0 = std::time::Instant::now();
+        self.backend.load_frame(views)?;
+        self.backend.load_keypoints(capture.keypoints(0))?;
+        let search = self.initial_search(&capture.cameras, views);
+        let (fits, iterations) = self.first_fits(0, &search)?;
+        let first_seconds = t0.elapsed().as_secs_f64();
+        let window = FIRST_WINDOW.min(capture.num_frames());
+        let mut work = vec![(0u32, 0f64); window];
+        let mut best: Option<(Vec<FrameResult>, f64)> = None;
+        for (pose, fitness) in fits.into_iter().take(self.cfg.first_keep as usize) {
+            let mut run: Vec<FrameResult> = Vec::with_capacity(window);
+            for (f, w) in work.iter_mut().enumerate() {
+                let r = self.frame_result(capture, f, &run, None, (f == 0).then_some((pose, 0, fitness)))?;
+                (w.0, w.1) = (w.0 + r.iterations, w.1 + r.seconds);
+                run.push(r);
+            }
+            let total: f64 = run.iter().map(|r| r.fitness).sum();
+            if best.as_ref().map_or(true, |b| total > b.1) {
+                best = Some((run, total));
+            }
+        }
+        let mut run = best.expect("at least one candidate").0;
+        for (r, (it, secs)) in run.iter_mut().zip(work) {
+            (r.iterations, r.seconds) = (it, secs);
+        }
+        run[0].iterations += iterations;
+        run[0].seconds += first_seconds;
+        Ok(run)
+    }
+}
+
+/// Frames over which the first frame's hypotheses ([`PsoConfig::first_keep`]) are compared: the
+/// small suite's stretch, where a subject turned round at frame 0 had fallen behind the right
+/// pose by its last frame (BENCHMARKS.md, "The first frame from several searches").
+pub const FIRST_WINDOW: usize = 4;
 
 /// Where and how widely one frame's first pass searches.
 #[derive(Debug, Clone, Copy)]
@@ -735,6 +811,35 @@ mod tests {
         let (p, _, f) = t.initialise(0, &search).unwrap();
         assert_eq!((p, f), *best);
         assert!(fits.iter().any(|x| x.1 < f), "the candidates differ: {:?}", fits.iter().map(|x| x.1).collect::<Vec<_>>());
+    }
+
+    /// Keeping two of the first frame's fits and following each through the first frames never
+    /// ends with a worse sum of fits over them than keeping the best one alone (which is the first
+    /// of the two), and counts the work of both.
+    #[test]
+    fn the_first_frames_keep_the_hypothesis_that_fits_them_best() {
+        let d = BodyDims::default();
+        let cams = studio_rig(3, 64, 48);
+        let mut a = t_pose(&d);
+        a[3] = 1.0;
+        let mut b = a;
+        b[0] += 0.05;
+        let (capture, _) = capture_of(&[a, b, b], d, &cams);
+        let run = |first_keep| {
+            let cfg =
+                PsoConfig { first_starts: 3, first_keep, first_passes: 1, passes: 1, particles: 4, max_iterations: 20, ..PsoConfig::default() };
+            let model = BodyModel::new(d, 0);
+            let mut cpu = CpuBackend::new(model.clone(), &cams, cfg);
+            let mut t = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: 0 };
+            t.track(&capture, |_, _, _| {}).unwrap()
+        };
+        let (one, two) = (run(1), run(2));
+        let sum = |r: &TrackResult| r.frames.iter().map(|f| f.fitness).sum::<f64>();
+        assert_eq!(two.frames.len(), 3);
+        assert!(sum(&two) >= sum(&one), "{} < {}", sum(&two), sum(&one));
+        for (f2, f1) in two.frames.iter().zip(&one.frames).skip(1) {
+            assert!(f2.iterations > f1.iterations, "frame {}: both hypotheses' iterations", f2.frame);
+        }
     }
 
     /// One camera's centroid far off (its calibration wrong): the centre comes from the others.

@@ -67,6 +67,10 @@ pub struct PsoArgs {
     /// trunk), root (the trunk moves the root too) or both (the better fit kept)
     #[arg(long)]
     pub first_steps: Option<vk_posetrack::pso::FirstSteps>,
+    /// First frame: follow this many of the best starts' fits through the first frames and keep
+    /// the one that fits them best
+    #[arg(long)]
+    pub first_keep: Option<u32>,
     /// Later frames search the trunk as a turn from the last frame's, not in absolute angles
     /// (true or false)
     #[arg(long)]
@@ -88,7 +92,7 @@ impl PsoArgs {
             ($($f:ident),*) => { $(if let Some(v) = self.$f { c.$f = v; })* };
         }
         set!(particles, seed, fitness, c1, c2, x_first, x_later, x_step, w_stop, w_scale, max_iterations, first_passes, passes);
-        set!(predict, motion_spread, recover_drop, first_starts, first_steps, rebase, keypoint_weight, torso_root);
+        set!(predict, motion_spread, recover_drop, first_starts, first_steps, first_keep, rebase, keypoint_weight, torso_root);
         c.validate().map_err(anyhow::Error::msg)?;
         anyhow::ensure!(self.levels() <= 4, "--levels {}: at most 4", self.levels());
         Ok(c)

@@ -82,6 +82,11 @@ pub struct PsoConfig {
     /// ([`FirstSteps`]). The paper's in files written before it existed.
     #[serde(default)]
     pub first_steps: FirstSteps,
+    /// First frame: this many of the best candidates' fits are each followed through the first
+    /// frames ([`crate::track::FIRST_WINDOW`]), and the one that fits them best is kept; 1 keeps
+    /// the first frame's best fit.
+    #[serde(default = "one")]
+    pub first_keep: u32,
 }
 
 /// The torso step of the first frame's wide search, where nothing is known yet: the paper's
@@ -208,6 +213,7 @@ impl Default for PsoConfig {
             // "The torso step moves the root too").
             torso_root: true,
             first_steps: FirstSteps::Paper,
+            first_keep: 1,
         }
     }
 }
@@ -246,8 +252,8 @@ impl PsoConfig {
         if !(1..=10).contains(&self.passes) || !(1..=10).contains(&self.first_passes) {
             return Err(format!("passes = {}, first_passes = {}: need 1 to 10", self.passes, self.first_passes));
         }
-        if !(1..=64).contains(&self.first_starts) {
-            return Err(format!("first_starts = {}: need 1 to 64", self.first_starts));
+        if !(1..=64).contains(&self.first_starts) || !(1..=64).contains(&self.first_keep) {
+            return Err(format!("first_starts = {}, first_keep = {}: need 1 to 64", self.first_starts, self.first_keep));
         }
         let ok = self.motion_spread >= 0.0 && self.motion_spread <= 100.0 && self.recover_drop >= 0.0 && self.recover_drop <= 1.0;
         if !ok {
