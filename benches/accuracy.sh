@@ -37,6 +37,8 @@ declare -A flags=(
   [s4]="--first-starts 4"
   [s12]="--first-starts 12"
   [s12-both]="--first-starts 12 --first-steps both"
+  [both-k2]="--first-steps both --first-keep 2"
+  [s12-both-k3]="--first-starts 12 --first-steps both --first-keep 3"
   [fp4]="--first-passes 4"
   [fp4-both]="--first-passes 4 --first-steps both"
 )

@@ -18,8 +18,8 @@
 #   full        the accuracy suite's full form: the defaults, the paper's torso step, the old
 #               defaults, both presets
 #   first       the first frame's search (full form, where every clip starts from nothing):
-#               FIRST_VARIANTS of accuracy.sh, default: one start against both torso steps and
-#               4 and 12 starts
+#               FIRST_VARIANTS of accuracy.sh, default: one start against 24 candidates
+#               (12 starts, both torso steps), with and without three of them followed
 #   sigma       repeatability: the quick form of SIGMA_CLIPS (default the walk and the spin)
 #               at seeds 1 to 10, every run's poses under $OUT/sigma for `eval` to compare
 #   batch       takes per hour: benches/batch.sh on every GPU (--devices all)
@@ -91,7 +91,7 @@ for part in "${parts[@]}"; do
     ;;
   first)
     # shellcheck disable=SC2086
-    OUT=$out/first LIMIT_S=${FULL_S:-120} bash "$here/accuracy.sh" "$bin" "$motions" full ${FIRST_VARIANTS:-default first-both s4 s12 s12-both}
+    OUT=$out/first LIMIT_S=${FULL_S:-120} bash "$here/accuracy.sh" "$bin" "$motions" full ${FIRST_VARIANTS:-default s12-both s12-both-k3 first-both}
     ;;
   sigma)
     for clip in ${SIGMA_CLIPS:-deepmimic_walk deepmimic_spin}; do
