@@ -413,10 +413,10 @@ impl Tracker<'_> {
             passes: self.cfg.first_passes,
             stream_offset: 0,
             basis: Basis::IDENTITY,
-            // From nothing, by default position and trunk are searched as the paper does, one
-            // after the other: at the first frame's spreads (half a metre, every heading) the
-            // 6-DOF torso step settled the walk's first frame 13 cm off (BENCHMARKS.md, "The
-            // torso step moves the root too"). `initialise` tries each form of `first_steps`.
+            // From nothing the torso step is `first_steps`'s (`initialise` tries each of its
+            // forms), not `torso_root`'s: at the first frame's spreads (half a metre, every
+            // heading) the 6-DOF step alone settled the walk's first frame 13 cm off
+            // (BENCHMARKS.md, "The torso step moves the root too").
             torso_root: self.cfg.first_steps.forms()[0],
         }
     }
@@ -826,8 +826,15 @@ mod tests {
         b[0] += 0.05;
         let (capture, _) = capture_of(&[a, b, b], d, &cams);
         let run = |first_keep| {
-            let cfg =
-                PsoConfig { first_starts: 3, first_keep, first_passes: 1, passes: 1, particles: 4, max_iterations: 20, ..PsoConfig::default() };
+            let cfg = PsoConfig {
+                first_starts: 3,
+                first_keep,
+                first_passes: 1,
+                passes: 1,
+                particles: 4,
+                max_iterations: 20,
+                ..PsoConfig::default()
+            };
             let model = BodyModel::new(d, 0);
             let mut cpu = CpuBackend::new(model.clone(), &cams, cfg);
             let mut t = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: 0 };

@@ -212,8 +212,12 @@ impl Default for PsoConfig {
             // step (seeds 1 and 2), the roll 3.1 to 3.4 cm instead of lost (BENCHMARKS.md,
             // "The torso step moves the root too").
             torso_root: true,
-            first_steps: FirstSteps::Paper,
-            first_keep: 1,
+            // Both torso steps from the one start, the two fits each followed through the first
+            // frames: the small suite with cold starts 26.9 cm against 36.8 with the paper's
+            // step alone, no clip worse; the torso step alone turned the walk round
+            // (BENCHMARKS.md, "The first frame from several searches").
+            first_steps: FirstSteps::Both,
+            first_keep: 2,
         }
     }
 }
