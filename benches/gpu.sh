@@ -18,8 +18,9 @@
 #   full        the accuracy suite's full form: the defaults, the paper's torso step, the old
 #               defaults, both presets
 #   first       the first frame's search (full form, where every clip starts from nothing):
-#               FIRST_VARIANTS of accuracy.sh, default: one start against 24 candidates
-#               (12 starts, both torso steps), with and without three of them followed
+#               FIRST_VARIANTS of accuracy.sh, default: the paper's step from one start, the
+#               default (both steps, two fits followed), and 24 candidates (12 starts, both
+#               steps) with and without three of them followed
 #   sigma       repeatability: the quick form of SIGMA_CLIPS (default the walk and the spin)
 #               at seeds 1 to 10, every run's poses under $OUT/sigma for `eval` to compare
 #   batch       takes per hour: benches/batch.sh on every GPU (--devices all)
@@ -91,7 +92,7 @@ for part in "${parts[@]}"; do
     ;;
   first)
     # shellcheck disable=SC2086
-    OUT=$out/first LIMIT_S=${FULL_S:-120} bash "$here/accuracy.sh" "$bin" "$motions" full ${FIRST_VARIANTS:-default s12-both s12-both-k3 first-both}
+    OUT=$out/first LIMIT_S=${FULL_S:-120} bash "$here/accuracy.sh" "$bin" "$motions" full ${FIRST_VARIANTS:-first-paper default s12-both-k3 s12-both}
     ;;
   sigma)
     for clip in ${SIGMA_CLIPS:-deepmimic_walk deepmimic_spin}; do
