@@ -10,8 +10,10 @@ use std::time::{Duration, Instant};
 const FLAGS: [&str; 8] = ["--backend", "cpu", "--particles", "4", "--passes", "1", "--first-passes", "1"];
 
 /// Three takes: two stretches of the built-in walk and one of the test run clip, 3 views of 96x80.
+/// Take b is longer than the first frames' window (`track::FIRST_WINDOW`), which is checkpointed
+/// at once, so that the batch can be killed inside it.
 fn manifest(dir: &Path) -> PathBuf {
-    for (name, motion, frames) in [("a", "builtin", "0..3"), ("b", "builtin", "5..9"), ("c", "tests/data/video/deepmimic_run.bvh", "0..3")]
+    for (name, motion, frames) in [("a", "builtin", "0..3"), ("b", "builtin", "5..11"), ("c", "tests/data/video/deepmimic_run.bvh", "0..3")]
     {
         let cap = dir.join(format!("cap_{name}"));
         let o = run(&[
