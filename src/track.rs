@@ -612,9 +612,9 @@ impl Tracker<'_> {
         })
     }
 
-    /// The first [`FIRST_WINDOW`] frames of a take found from nothing, with the `cfg.first_keep`
-    /// best fits of the first frame's candidates each followed through them and the one whose
-    /// fits sum highest kept: one frame's silhouettes may fit a subject turned round better than
+    /// The first [`FIRST_WINDOW`] frames of a take found from nothing, with `cfg.first_keep` of
+    /// the first frame's candidates' fits ([`hypotheses`]) each followed through them and the one
+    /// whose fits sum highest kept: one frame's silhouettes may fit a subject turned round better than
     /// the right pose half-fitted, and the next frames tell them apart (BENCHMARKS.md, "The first
     /// frame from several searches"). Each frame's iterations and seconds are those of all the
     /// hypotheses.
@@ -633,7 +633,7 @@ impl Tracker<'_> {
         let window = FIRST_WINDOW.min(capture.num_frames());
         let mut work = vec![(0u32, 0f64); window];
         let mut best: Option<(Vec<FrameResult>, f64)> = None;
-        for (pose, fitness) in fits.into_iter().take(self.cfg.first_keep as usize) {
+        for (pose, fitness) in hypotheses(fits, self.cfg.first_keep as usize) {
             let mut run: Vec<FrameResult> = Vec::with_capacity(window);
             for (f, w) in work.iter_mut().enumerate() {
                 let r = self.frame_result(capture, f, &run, None, (f == 0).then_some((pose, 0, fitness)))?;
@@ -653,6 +653,22 @@ impl Tracker<'_> {
         run[0].seconds += first_seconds;
         Ok(run)
     }
+}
+
+/// The `k` fits to follow from `fits` (best first): each the best of those whose trunk is turned
+/// more than a quarter turn from every one kept so far, else the best left. Several candidates may
+/// land turned round the same way, and the fit to follow beside them is the other way round.
+fn hypotheses(mut fits: Vec<(Pose, f64)>, k: usize) -> Vec<(Pose, f64)> {
+    let turn = |a: &Pose, b: &Pose| {
+        let r = crate::body::basis::trunk_rotation(a).transpose() * crate::body::basis::trunk_rotation(b);
+        ((r.x_axis.x + r.y_axis.y + r.z_axis.z - 1.0) / 2.0).clamp(-1.0, 1.0).acos()
+    };
+    let mut kept: Vec<(Pose, f64)> = Vec::with_capacity(k);
+    while kept.len() < k && !fits.is_empty() {
+        let apart = fits.iter().position(|(p, _)| kept.iter().all(|(q, _)| turn(p, q) > std::f32::consts::FRAC_PI_2));
+        kept.push(fits.remove(apart.unwrap_or(0)));
+    }
+    kept
 }
 
 /// Frames over which the first frame's hypotheses ([`PsoConfig::first_keep`]) are compared: the
@@ -847,6 +863,25 @@ mod tests {
         for (f2, f1) in two.frames.iter().zip(&one.frames).skip(1) {
             assert!(f2.iterations > f1.iterations, "frame {}: both hypotheses' iterations", f2.frame);
         }
+    }
+
+    /// The fits followed are turned apart where the candidates allow: two near each other and one
+    /// turned round give the best and the turned one.
+    #[test]
+    fn the_hypotheses_followed_are_turned_apart() {
+        let d = BodyDims::default();
+        let beta = crate::body::skeleton::dof_index("torso_beta").unwrap();
+        let at = |turn: f32| {
+            let mut p = t_pose(&d);
+            p[beta] = turn;
+            p
+        };
+        let fits = vec![(at(0.0), 5.0), (at(0.2), 4.9), (at(3.1), 4.0), (at(3.0), 3.9)];
+        let kept = hypotheses(fits.clone(), 2);
+        assert_eq!(kept.iter().map(|f| f.1).collect::<Vec<_>>(), [5.0, 4.0]);
+        // With no candidate left apart, the best left.
+        assert_eq!(hypotheses(fits.clone(), 3).iter().map(|f| f.1).collect::<Vec<_>>(), [5.0, 4.0, 4.9]);
+        assert_eq!(hypotheses(fits, 9).len(), 4);
     }
 
     /// One camera's centroid far off (its calibration wrong): the centre comes from the others.
