@@ -161,8 +161,11 @@ impl Preset {
             Preset::Default => d,
             // One pass of the hierarchy on later frames: about half the evaluations per frame.
             Preset::Realtime => PsoConfig { passes: 1, ..d },
-            // Three times the swarm: three times the evaluations, for offline work.
-            Preset::Accurate => PsoConfig { particles: 30, ..d },
+            // Three times the swarm: three times the evaluations, for offline work; and the first
+            // frame from 12 starts with both torso steps, three fits followed (the small suite
+            // with cold starts 16.9 cm against the default's 26.9, no clip worse, at 12 times
+            // the first frame's searches; BENCHMARKS.md, "The first frame from several searches").
+            Preset::Accurate => PsoConfig { particles: 30, first_starts: 12, first_keep: 3, ..d },
         }
     }
 }
