@@ -497,14 +497,16 @@ impl Tracker<'_> {
         }
         let mut frames = done;
         frames.reserve(capture.num_frames() - frames.len());
-        if frames.is_empty() && known.is_none() && self.cfg.first_keep > 1 {
+        if frames.is_empty() && known.is_none() && self.cfg.first_keep > 1 && capture.num_frames() > 0 {
             for r in self.first_window(capture)? {
                 progress(frames.len() + 1, capture.num_frames(), &r)?;
                 frames.push(r);
             }
         }
         for f in frames.len()..capture.num_frames() {
-            let r = self.frame_result(capture, f, &frames, known, None)?;
+            // Read frame by frame: no capture from files is ever held whole.
+            let views = capture.views(f)?;
+            let r = self.frame_result(capture, f, &views, &frames, known, None)?;
             progress(f + 1, capture.num_frames(), &r)?;
             frames.push(r);
         }
@@ -528,20 +530,19 @@ impl Tracker<'_> {
 }
 
 impl Tracker<'_> {
-    /// Tracks frame `f` of `capture` after `frames` (the frames before it): from `known` or from
-    /// nothing where there are none (from `first`, a first frame's fit already found, where
-    /// given), then the recovery search where the fit dropped. A frame seen by too few views
-    /// carries the last pose.
+    /// Tracks frame `f` of `capture`, whose silhouettes are `views`, after `frames` (the frames
+    /// before it): from `known` or from nothing where there are none (from `first`, a first
+    /// frame's fit already found, where given), then the recovery search where the fit dropped.
+    /// A frame seen by too few views carries the last pose.
     fn frame_result(
         &mut self,
         capture: &Capture,
         f: usize,
+        views: &[Bitmask],
         frames: &[FrameResult],
         known: Option<Pose>,
         first: Option<(Pose, u32, f64)>,
     ) -> Result<FrameResult> {
-        // Read frame by frame: no capture from files is ever held whole.
-        let views = &capture.views(f)?[..];
         let t0 = std::time::Instant::now();
         let seen = views.iter().filter(|m| m.count() > 0).count();
         if seen < MIN_VIEWS {
@@ -617,26 +618,28 @@ impl Tracker<'_> {
     /// whose fits sum highest kept: one frame's silhouettes may fit a subject turned round better than
     /// the right pose half-fitted, and the next frames tell them apart (BENCHMARKS.md, "The first
     /// frame from several searches"). Each frame's iterations and seconds are those of all the
-    /// hypotheses.
+    /// hypotheses (frame 0's seconds also the window's reading).
     fn first_window(&mut self, capture: &Capture) -> Result<Vec<FrameResult>> {
-        let views = &capture.views(0)?[..];
-        if views.iter().filter(|m| m.count() > 0).count() < MIN_VIEWS {
-            // Too few views: the single path says so.
-            return Ok(vec![self.frame_result(capture, 0, &[], None, None)?]);
-        }
         let t0 = std::time::Instant::now();
-        self.backend.load_frame(views)?;
+        let window = FIRST_WINDOW.min(capture.num_frames());
+        // The window's silhouettes, read once for every hypothesis (a video's frames are decoded
+        // and segmented once): a few frames, not the capture.
+        let views = (0..window).map(|f| capture.views(f).map(|v| v.into_owned())).collect::<Result<Vec<_>>>()?;
+        if views[0].iter().filter(|m| m.count() > 0).count() < MIN_VIEWS {
+            // Too few views: the single path says so.
+            return Ok(vec![self.frame_result(capture, 0, &views[0], &[], None, None)?]);
+        }
+        self.backend.load_frame(&views[0])?;
         self.backend.load_keypoints(capture.keypoints(0))?;
-        let search = self.initial_search(&capture.cameras, views);
+        let search = self.initial_search(&capture.cameras, &views[0]);
         let (fits, iterations) = self.first_fits(0, &search)?;
         let first_seconds = t0.elapsed().as_secs_f64();
-        let window = FIRST_WINDOW.min(capture.num_frames());
         let mut work = vec![(0u32, 0f64); window];
         let mut best: Option<(Vec<FrameResult>, f64)> = None;
         for (pose, fitness) in hypotheses(fits, self.cfg.first_keep as usize) {
             let mut run: Vec<FrameResult> = Vec::with_capacity(window);
             for (f, w) in work.iter_mut().enumerate() {
-                let r = self.frame_result(capture, f, &run, None, (f == 0).then_some((pose, 0, fitness)))?;
+                let r = self.frame_result(capture, f, &views[f], &run, None, (f == 0).then_some((pose, 0, fitness)))?;
                 (w.0, w.1) = (w.0 + r.iterations, w.1 + r.seconds);
                 run.push(r);
             }

@@ -67,8 +67,8 @@ pub struct PsoArgs {
     /// trunk), root (the trunk moves the root too) or both (the better fit kept)
     #[arg(long)]
     pub first_steps: Option<vk_posetrack::pso::FirstSteps>,
-    /// First frame: follow this many of the best starts' fits through the first frames and keep
-    /// the one that fits them best
+    /// First frame: follow this many of its fits (the best, turned apart where they can be)
+    /// through the first 4 frames and keep the one that fits them best
     #[arg(long)]
     pub first_keep: Option<u32>,
     /// Later frames search the trunk as a turn from the last frame's, not in absolute angles

@@ -91,7 +91,7 @@ pub struct PsoConfig {
 
 /// The torso step of the first frame's wide search, where nothing is known yet: the paper's
 /// (position, then the trunk), the one that moves the root too, or both, each start searched
-/// with each and the better fit kept (BENCHMARKS.md, "The first frame").
+/// with each and the better fit kept (BENCHMARKS.md, "The first frame from several searches").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum FirstSteps {
