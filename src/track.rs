@@ -863,6 +863,36 @@ mod tests {
         let sum = |r: &TrackResult| r.frames.iter().map(|f| f.fitness).sum::<f64>();
         assert_eq!(two.frames.len(), 3);
         assert!(sum(&two) >= sum(&one), "{} < {}", sum(&two), sum(&one));
+        // Each of the two hypotheses followed on its own: the kept run is the one that sums higher.
+        let cfg = PsoConfig {
+            first_starts: 3,
+            first_keep: 2,
+            first_passes: 1,
+            passes: 1,
+            particles: 4,
+            max_iterations: 20,
+            ..PsoConfig::default()
+        };
+        let model = BodyModel::new(d, 0);
+        let mut cpu = CpuBackend::new(model.clone(), &cams, cfg);
+        let mut t = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: 0 };
+        let views: Vec<Vec<Bitmask>> = (0..3).map(|f| capture.views(f).unwrap().into_owned()).collect();
+        t.backend.load_frame(&views[0]).unwrap();
+        let search = t.initial_search(&cams, &views[0]);
+        let (fits, _) = t.first_fits(0, &search).unwrap();
+        let runs: Vec<Vec<f64>> = hypotheses(fits, 2)
+            .into_iter()
+            .map(|(pose, fitness)| {
+                let mut run = Vec::new();
+                for (f, v) in views.iter().enumerate() {
+                    run.push(t.frame_result(&capture, f, v, &run, None, (f == 0).then_some((pose, 0, fitness))).unwrap());
+                }
+                run.iter().map(|r| r.fitness).collect()
+            })
+            .collect();
+        assert!(runs.len() == 2 && runs[0] != runs[1], "two different hypotheses: {runs:?}");
+        let best = runs.iter().max_by(|a, b| a.iter().sum::<f64>().total_cmp(&b.iter().sum::<f64>())).unwrap();
+        assert_eq!(&two.frames.iter().map(|f| f.fitness).collect::<Vec<_>>(), best);
         for (f2, f1) in two.frames.iter().zip(&one.frames).skip(1) {
             assert!(f2.iterations > f1.iterations, "frame {}: both hypotheses' iterations", f2.frame);
         }
