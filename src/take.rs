@@ -236,6 +236,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
             return Err(Error::invalid(out.join(crate::checkpoint::FILE), what));
         }
     }
+    let done = crate::track::whole_window(&opts.cfg, None, capture.num_frames(), done);
     let resumed = done.len();
 
     let t_track = Instant::now();

@@ -495,7 +495,7 @@ impl Tracker<'_> {
         if done.len() > capture.num_frames() {
             return Err(crate::Error::Usage(format!("{} frames done of a capture of {}", done.len(), capture.num_frames())));
         }
-        let mut frames = done;
+        let mut frames = whole_window(&self.cfg, known.as_ref(), capture.num_frames(), done);
         frames.reserve(capture.num_frames() - frames.len());
         if frames.is_empty() && known.is_none() && self.cfg.first_keep > 1 && capture.num_frames() > 0 {
             for r in self.first_window(capture)? {
@@ -656,6 +656,17 @@ impl Tracker<'_> {
         run[0].seconds += first_seconds;
         Ok(run)
     }
+}
+
+/// `done` (an interrupted run's first frames) without a part of the first frames' window: those
+/// frames are redone, since the window's frames count every hypothesis's work and which hypothesis
+/// is kept is only known at its end. A run resumed inside the window gives the poses and
+/// iterations of an uninterrupted one; a caller that writes the checkpoint again writes these.
+pub fn whole_window(cfg: &PsoConfig, known: Option<&Pose>, frames: usize, mut done: Vec<FrameResult>) -> Vec<FrameResult> {
+    if known.is_none() && cfg.first_keep > 1 && done.len() < FIRST_WINDOW.min(frames) {
+        done.clear();
+    }
+    done
 }
 
 /// The `k` fits to follow from `fits` (best first): each the best of those whose trunk is turned
@@ -896,6 +907,42 @@ mod tests {
         for (f2, f1) in two.frames.iter().zip(&one.frames).skip(1) {
             assert!(f2.iterations > f1.iterations, "frame {}: both hypotheses' iterations", f2.frame);
         }
+    }
+
+    /// A run resumed inside the first frames' window (a checkpoint of its first two frames)
+    /// redoes the window and ends with the uninterrupted run's poses and iterations; resumed after
+    /// it, it keeps the frames done.
+    #[test]
+    fn a_run_resumed_inside_the_first_window_redoes_it() {
+        let d = BodyDims::default();
+        let cams = studio_rig(3, 64, 48);
+        let mut a = t_pose(&d);
+        a[3] = 1.0;
+        let mut b = a;
+        b[0] += 0.05;
+        let (capture, _) = capture_of(&[a, b, b, b, b], d, &cams);
+        let cfg = PsoConfig {
+            first_starts: 3,
+            first_keep: 2,
+            first_passes: 1,
+            passes: 1,
+            particles: 4,
+            max_iterations: 20,
+            ..PsoConfig::default()
+        };
+        let model = BodyModel::new(d, 0);
+        let run = |done: Vec<FrameResult>| {
+            let mut cpu = CpuBackend::new(model.clone(), &cams, cfg);
+            let mut t = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: 0 };
+            t.track_resumed(&capture, None, done, |_, _, _| Ok(())).unwrap()
+        };
+        let same = |r: &TrackResult| r.frames.iter().map(|f| (f.pose, f.iterations, f.fitness)).collect::<Vec<_>>();
+        let whole = run(Vec::new());
+        assert_eq!(same(&run(whole.frames[..2].to_vec())), same(&whole), "resumed inside the window");
+        assert_eq!(whole_window(&cfg, None, 5, whole.frames[..2].to_vec()).len(), 0);
+        assert_eq!(whole_window(&cfg, None, 5, whole.frames[..4].to_vec()).len(), 4);
+        assert_eq!(whole_window(&PsoConfig { first_keep: 1, ..cfg }, None, 5, whole.frames[..2].to_vec()).len(), 2);
+        assert_eq!(same(&run(whole.frames[..4].to_vec())), same(&whole), "resumed after the window");
     }
 
     /// The fits followed are turned apart where the candidates allow: two near each other and one

@@ -10,8 +10,9 @@ use std::time::{Duration, Instant};
 const FLAGS: [&str; 8] = ["--backend", "cpu", "--particles", "4", "--passes", "1", "--first-passes", "1"];
 
 /// Three takes: two stretches of the built-in walk and one of the test run clip, 3 views of 96x80.
-/// Take b is longer than the first frames' window (`track::FIRST_WINDOW`), which is checkpointed
-/// at once, so that the batch can be killed inside it.
+/// Take b is longer than the first frames' window (`track::FIRST_WINDOW`), whose frames reach
+/// the checkpoint together, so that the batch can be killed inside the take after it as well as
+/// inside it (a window resumed in part is redone: `track::whole_window`).
 fn manifest(dir: &Path) -> PathBuf {
     for (name, motion, frames) in [("a", "builtin", "0..3"), ("b", "builtin", "5..11"), ("c", "tests/data/video/deepmimic_run.bvh", "0..3")]
     {
