@@ -16,20 +16,44 @@ pub trait Backend {
     fn load_keypoints(&mut self, keypoints: &[crate::keypoints::ViewKeypoints]) -> Result<()>;
     /// Runs one step's PSO to its stop and returns the global best.
     fn run_step(&mut self, job: StepJob) -> Result<StepResult>;
+    /// Runs `jobs` side by side ([`StepJob::beside`]): every swarm from the first job's estimate,
+    /// all in lockstep, each particle scored with the other swarms' DOFs at their global bests;
+    /// each swarm stops on its own schedule. Returns each job's best (its own DOFs) and evaluations.
+    fn run_group(&mut self, jobs: Vec<StepJob>) -> Result<Vec<StepResult>> {
+        let _ = jobs;
+        Err(crate::Error::Usage(format!("{}: side-by-side limbs are not built on this backend (use --backend cpu)", self.name())))
+    }
     /// Runs `jobs` in order, each from the best of the one before (the first from its own
-    /// estimate; the others' estimates are not read): a frame's steps. Returns the last best and
-    /// the evaluations of all. The Vulkan backend runs the whole table on the device, with no
-    /// read-back between steps; this default runs them one by one.
+    /// estimate; the others' estimates are not read), a job marked `beside` with the one before
+    /// it ([`Backend::run_group`]): a frame's steps. Returns the last best and the evaluations of
+    /// all. The Vulkan backend runs the whole table on the device, with no read-back between
+    /// steps; this default runs them one by one.
     fn run_steps(&mut self, jobs: Vec<StepJob>) -> Result<(Pose, u32)> {
         let Some(mut estimate) = jobs.first().map(|j| j.estimate) else {
             return Err(crate::Error::Usage("run_steps needs at least one step".into()));
         };
         let mut iterations = 0;
-        for mut job in jobs {
+        let mut jobs = jobs.into_iter().peekable();
+        while let Some(mut job) = jobs.next() {
             job.estimate = estimate;
-            let r = self.run_step(job)?;
-            estimate = r.best;
-            iterations += r.iterations;
+            let mut group = vec![job];
+            while let Some(mut next) = jobs.next_if(|j| j.beside) {
+                next.estimate = estimate;
+                group.push(next);
+            }
+            if group.len() == 1 {
+                let r = self.run_step(group.remove(0))?;
+                estimate = r.best;
+                iterations += r.iterations;
+                continue;
+            }
+            let dofs: Vec<Vec<usize>> = group.iter().map(|j| j.dofs.clone()).collect();
+            for (r, dofs) in self.run_group(group)?.into_iter().zip(dofs) {
+                for d in dofs {
+                    estimate[d] = r.best[d];
+                }
+                iterations += r.iterations;
+            }
         }
         Ok((estimate, iterations))
     }
@@ -70,9 +94,17 @@ pub fn open(
     cfg: crate::pso::PsoConfig,
     batch: u32,
 ) -> Result<Opened> {
+    let side_by_side = cfg.limbs == crate::pso::Limbs::SideBySide;
     let (vulkan, reason) = match choice {
+        // Before any work, not at the first frame's first group.
+        Choice::Vulkan if side_by_side => {
+            return Err(crate::Error::Usage(
+                "--limbs side-by-side is not built on the Vulkan backend yet: use --backend cpu or auto".into(),
+            ))
+        }
         Choice::Vulkan => (true, "--backend vulkan".to_string()),
         Choice::Cpu => (false, "--backend cpu".to_string()),
+        Choice::Auto if side_by_side => (false, "auto: --limbs side-by-side runs on the CPU backend only".to_string()),
         Choice::Auto if opts.device.is_some() => (true, "auto: --device names a Vulkan device".to_string()),
         Choice::Auto => match crate::vulkan::list_devices() {
             Ok(d) if d.iter().any(|d| d.unsuitable.is_none() && d.kind != "CPU") => (true, "auto: a Vulkan GPU is present".to_string()),

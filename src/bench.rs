@@ -298,6 +298,7 @@ fn bench_job(cfg: &PsoConfig, pose: Pose) -> StepJob {
         x0: cfg.x_later,
         alt: None,
         basis: glam::Mat3::IDENTITY,
+        beside: false,
     }
 }
 

@@ -298,7 +298,7 @@ impl Tracker<'_> {
     /// the best of the one before; the backend chains them (the Vulkan one on the device, the
     /// whole frame at once). The pose comes back in absolute angles.
     pub fn track_frame(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32)> {
-        let (first_pass, later) = (pass_steps(search.torso_root), pass_steps(self.cfg.torso_root));
+        let (first_pass, later) = (pass_steps(search.torso_root, self.cfg.limbs), pass_steps(self.cfg.torso_root, self.cfg.limbs));
         let jobs = first_pass
             .iter()
             .chain(later.iter().cycle().take(later.len() * (search.passes as usize).saturating_sub(1)))
@@ -315,6 +315,7 @@ impl Tracker<'_> {
                     x0: if first { search.x0 } else { self.cfg.x_later },
                     alt: if first { search.alt } else { None },
                     basis: search.basis.rot,
+                    beside: step.beside,
                 }
             })
             .collect();
@@ -392,7 +393,7 @@ impl Tracker<'_> {
                 passes: search.passes - 1,
                 // Numbered after the first pass's steps, as in `track_frame`, so that no step of
                 // the refinement reuses a random stream of the first pass.
-                stream_offset: search.stream_offset + pass_steps(search.torso_root).len() as u32,
+                stream_offset: search.stream_offset + pass_steps(search.torso_root, self.cfg.limbs).len() as u32,
                 torso_root: self.cfg.torso_root,
             };
             let (p, it, f) = self.fit(index, &refine)?;

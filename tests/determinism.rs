@@ -31,6 +31,7 @@ fn job(truth: &vk_posetrack::body::Pose, step: usize) -> StepJob {
         x0: 2.0,
         alt: None,
         basis: glam::Mat3::IDENTITY,
+        beside: false,
     }
 }
 

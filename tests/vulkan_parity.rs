@@ -8,7 +8,7 @@ use vk_posetrack::body::skeleton::{t_pose, DOFS};
 use vk_posetrack::body::{BodyDims, BodyModel, Pose};
 use vk_posetrack::cpu::{fitness, pose_to_cage, raster, subdivide, CpuBackend};
 use vk_posetrack::pso::swarm::StepJob;
-use vk_posetrack::pso::{pass_steps, rng, PsoConfig, STEPS};
+use vk_posetrack::pso::{pass_steps, rng, Limbs, PsoConfig, STEPS};
 use vk_posetrack::silhouette::Bitmask;
 use vk_posetrack::synth::studio_rig;
 use vk_posetrack::vulkan::backend::{inertia_table, step_params};
@@ -267,6 +267,7 @@ fn rng_streams_initial_swarm_and_position_update_are_bit_exact() {
         // A second start, so that both groups of the swarm are compared.
         alt: Some(poses(2, 3)[1]),
         basis: glam::Mat3::IDENTITY,
+        beside: false,
     };
     let (w, stop_k) = inertia_table(&cfg, job.x0);
     let mut step = step_params(&cfg, &job);
@@ -335,6 +336,7 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
         x0: cfg.x_later,
         alt: None,
         basis: glam::Mat3::IDENTITY,
+        beside: false,
     };
     let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
     cpu.load_frame(&s.observed).unwrap();
@@ -376,7 +378,7 @@ fn a_whole_frame_with_the_root_in_the_torso_step_ends_where_the_cpu_ends() {
 fn whole_frame_parity(torso_root: bool) {
     let ctx = context();
     let cfg = PsoConfig { particles: 8, torso_root, ..PsoConfig::default() };
-    let steps = pass_steps(torso_root);
+    let steps = pass_steps(torso_root, Limbs::InTurn);
     let s = setup(3, 120, 96, cfg);
     let mut start = poses(2, 99)[1];
     for (k, d) in DOFS.iter().enumerate() {
@@ -401,6 +403,7 @@ fn whole_frame_parity(torso_root: bool) {
             x0: if k < steps.len() { cfg.x_first } else { cfg.x_later },
             alt: (k < steps.len()).then(|| basis.rebase(&poses(3, 5)[2])),
             basis: basis.rot,
+            beside: false,
         })
         .collect();
     let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);

@@ -52,6 +52,7 @@ mod tests {
             x0: cfg.x_later,
             alt: None,
             basis: glam::Mat3::IDENTITY,
+            beside: false,
         };
         crate::cpu::swarm_init::swarm_init(cfg, job)
     }

@@ -161,7 +161,148 @@ impl Backend for CpuBackend {
         Ok(swarm.result())
     }
 
+    fn run_group(&mut self, jobs: Vec<StepJob>) -> Result<Vec<StepResult>> {
+        let Some(first) = jobs.first() else {
+            return Err(Error::Usage("run_group needs at least one step".into()));
+        };
+        let (estimate, basis) = (first.estimate, first.basis);
+        let mut swarms: Vec<Swarm> = jobs.into_iter().map(|j| swarm_init::swarm_init(&self.cfg, j)).collect();
+        loop {
+            // The pose every swarm's particles are set into: each swarm's DOFs at its global
+            // best (its start before the first evaluation), the rest at the estimate.
+            let mut bests = estimate;
+            for s in &swarms {
+                for (&dof, &v) in s.job.dofs.iter().zip(&s.gbest) {
+                    bests[dof] = v;
+                }
+            }
+            let active: Vec<usize> = (0..swarms.len()).filter(|&k| !swarms[k].stopped).collect();
+            let poses: Vec<Pose> = active
+                .iter()
+                .flat_map(|&k| {
+                    let s = &swarms[k];
+                    let d = s.num_dofs();
+                    (0..s.particles).map(move |p| {
+                        let mut pose = bests;
+                        for (&dof, &v) in s.job.dofs.iter().zip(&s.pos[p * d..(p + 1) * d]) {
+                            pose[dof] = v;
+                        }
+                        pose
+                    })
+                })
+                .collect();
+            // One batch for the whole group: what makes the group cheaper on many threads.
+            let fits = self.evaluate_in(&poses, basis);
+            for (&k, fit) in active.iter().zip(fits.chunks(self.cfg.particles)) {
+                swarms[k].fit = fit.to_vec();
+                best_update::best_update(&self.cfg, &mut swarms[k]);
+            }
+            if swarms.iter().all(|s| s.stopped) {
+                break;
+            }
+            for s in &mut swarms {
+                position_update::position_update(&self.cfg, s);
+            }
+        }
+        Ok(swarms.iter().map(Swarm::result).collect())
+    }
+
     fn score(&mut self, pose: &Pose) -> Result<f64> {
         Ok(self.evaluate(std::slice::from_ref(pose))[0])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::skeleton::{dof_index, t_pose, DOFS};
+    use crate::body::BodyDims;
+    use crate::pso::STEPS;
+
+    /// A backend on a small rig with the frame of `truth` loaded.
+    fn loaded(truth: &Pose, cfg: PsoConfig) -> CpuBackend {
+        let cams = crate::synth::studio_rig(3, 96, 80);
+        let mut cpu = CpuBackend::new(BodyModel::new(BodyDims::default(), 1), &cams, cfg);
+        let observed = cpu.render(truth);
+        cpu.load_frame(&observed).unwrap();
+        cpu
+    }
+
+    /// Step `k`'s job from `start`.
+    fn job(k: usize, start: &Pose) -> StepJob {
+        let dofs = STEPS[k].dofs.clone();
+        StepJob {
+            frame: 1,
+            step: k as u32,
+            spread: dofs.iter().map(|&d| DOFS[d].spread).collect(),
+            dofs,
+            estimate: *start,
+            x0: 2.0,
+            alt: None,
+            basis: Mat3::IDENTITY,
+            beside: false,
+        }
+    }
+
+    fn arms_off(truth: &Pose) -> Pose {
+        let mut start = *truth;
+        for k in [3, 4] {
+            for &d in &STEPS[k].dofs {
+                start[d] = (start[d] + 0.5 * DOFS[d].spread).clamp(DOFS[d].lo, DOFS[d].hi);
+            }
+        }
+        start
+    }
+
+    fn truth() -> Pose {
+        let mut p = t_pose(&BodyDims::default());
+        p[dof_index("l_shoulder_gamma").unwrap()] = 1.2;
+        p[dof_index("r_shoulder_gamma").unwrap()] = 1.2;
+        p
+    }
+
+    /// A group of one swarm is the step run alone, to the bit.
+    #[test]
+    fn a_group_of_one_is_the_step() {
+        let cfg = PsoConfig { particles: 6, ..PsoConfig::default() };
+        let t = truth();
+        let mut cpu = loaded(&t, cfg);
+        let j = job(3, &arms_off(&t));
+        let alone = cpu.run_step(j.clone()).unwrap();
+        let group = cpu.run_group(vec![j]).unwrap();
+        assert_eq!((group[0].best, group[0].iterations, group[0].fitness), (alone.best, alone.iterations, alone.fitness));
+    }
+
+    /// Side by side, the two arms' swarms find both arms from one start, in either order (each
+    /// swarm's random streams are its step's), and the frame's steps merge each swarm's DOFs.
+    #[test]
+    fn swarms_side_by_side_fit_both_arms_in_any_order() {
+        let cfg = PsoConfig { particles: 10, ..PsoConfig::default() };
+        let t = truth();
+        let start = arms_off(&t);
+        let mut cpu = loaded(&t, cfg);
+        let (l, r) = (job(3, &start), job(4, &start));
+        let lr = cpu.run_group(vec![l.clone(), r.clone()]).unwrap();
+        let rl = cpu.run_group(vec![r.clone(), l.clone()]).unwrap();
+        assert_eq!((lr[0].best, lr[1].best), (rl[1].best, rl[0].best));
+        let (before, merged) = (cpu.score(&start).unwrap(), {
+            let (pose, iterations) = cpu.run_steps(vec![l.clone(), StepJob { beside: true, ..r.clone() }]).unwrap();
+            assert_ne!(pose, start);
+            assert_eq!(iterations, lr[0].iterations + lr[1].iterations);
+            pose
+        });
+        let (in_turn, _) = cpu.run_steps(vec![l.clone(), r.clone()]).unwrap();
+        let skel = crate::body::Skeleton::new(BodyDims::default());
+        let cm = |p: &Pose| {
+            let (a, b) = (skel.joints(p), skel.joints(&t));
+            100.0 * a.iter().zip(&b).map(|(a, b)| a.distance(*b)).fold(0f32, f32::max)
+        };
+        // Measured: the worst joint 1.9 cm from 16.5 (in turn 1.6).
+        assert!(cm(&merged) < 4.0 && cm(&in_turn) < 4.0, "worst joint {} cm from {}, in turn {}", cm(&merged), cm(&start), cm(&in_turn));
+        assert!(cpu.score(&merged).unwrap() > before);
+        // Every other DOF stays at the start.
+        let moved: Vec<usize> = STEPS[3].dofs.iter().chain(&STEPS[4].dofs).copied().collect();
+        assert!((0..DOFS.len()).filter(|d| !moved.contains(d)).all(|d| merged[d] == start[d]));
+        assert!(l.dofs.iter().all(|&d| merged[d] == lr[0].best[d]) && r.dofs.iter().all(|&d| merged[d] == lr[1].best[d]));
     }
 }

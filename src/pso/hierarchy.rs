@@ -8,7 +8,46 @@ use crate::body::skeleton::{dof_index, DOFS};
 pub struct Step {
     pub name: &'static str,
     pub dofs: Vec<usize>,
+    /// Runs beside the step before it, as one of a group of swarms in lockstep that share no
+    /// DOF (side-by-side limbs, [`Limbs::SideBySide`]); false: after it.
+    pub beside: bool,
 }
+
+/// How the limbs' steps of a pass run once the trunk is placed (they share no DOF): one after
+/// another as in the paper, or side by side (the head and the four upper limbs as one group of
+/// swarms, then the four lower limbs), each swarm's particles scored with the other limbs at
+/// their swarms' current global bests. Side by side a pass has 4 steps in sequence instead of 11.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Limbs {
+    #[default]
+    InTurn,
+    SideBySide,
+}
+
+impl Limbs {
+    pub const ALL: [Limbs; 2] = [Limbs::InTurn, Limbs::SideBySide];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Limbs::InTurn => "in-turn",
+            Limbs::SideBySide => "side-by-side",
+        }
+    }
+}
+
+impl std::str::FromStr for Limbs {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Limbs::ALL.into_iter().find(|l| l.name() == s).ok_or_else(|| format!("unknown limbs `{s}` (choose in-turn or side-by-side)"))
+    }
+}
+
+/// Side by side, the steps of the table in the order they run and whether each runs beside the
+/// one before: the head and the upper limbs (the clavicles, shoulders and hips), then the lower
+/// limbs, each of which hangs from an upper limb of the group before.
+const SIDE_BY_SIDE: [(usize, bool); 11] =
+    [(0, false), (1, false), (2, false), (3, true), (4, true), (7, true), (8, true), (5, false), (6, true), (9, true), (10, true)];
 
 const TABLE: [(&str, &[&str]); 11] = [
     ("global position", &["root_x", "root_y", "root_z"]),
@@ -28,26 +67,29 @@ const TABLE: [(&str, &[&str]); 11] = [
 pub static STEPS: std::sync::LazyLock<Vec<Step>> = std::sync::LazyLock::new(|| {
     TABLE
         .iter()
-        .map(|(name, dofs)| Step { name, dofs: dofs.iter().map(|d| dof_index(d).expect("DOF name in the table")).collect() })
+        .map(|(name, dofs)| Step { name, dofs: dofs.iter().map(|d| dof_index(d).expect("DOF name in the table")).collect(), beside: false })
         .collect()
 });
 
 /// The steps of one pass: the paper's 11, where with `torso_root`
 /// ([`crate::pso::PsoConfig::torso_root`]) the torso step searches the global position again
-/// beside the trunk's three angles.
-pub fn pass_steps(torso_root: bool) -> Vec<Step> {
+/// beside the trunk's three angles, and the limbs' steps run as `limbs` says.
+pub fn pass_steps(torso_root: bool, limbs: Limbs) -> Vec<Step> {
     let mut steps: Vec<Step> = STEPS.clone();
     if torso_root {
         let position = steps[0].dofs.clone();
         steps[1].name = "torso and position";
         steps[1].dofs.splice(0..0, position);
     }
-    steps
+    match limbs {
+        Limbs::InTurn => steps,
+        Limbs::SideBySide => SIDE_BY_SIDE.iter().map(|&(k, beside)| Step { beside, ..steps[k].clone() }).collect(),
+    }
 }
 
 /// The most DOFs any step of a pass moves (what the GPU's random streams are sized for).
 pub fn max_step_dofs(torso_root: bool) -> usize {
-    pass_steps(torso_root).iter().map(|s| s.dofs.len()).max().unwrap_or(1)
+    pass_steps(torso_root, Limbs::InTurn).iter().map(|s| s.dofs.len()).max().unwrap_or(1)
 }
 
 /// Half-width of the first frame's search for a DOF: the person may stand in any orientation and
@@ -84,15 +126,49 @@ mod tests {
         assert_eq!(super::STEPS.iter().map(|s| s.dofs.len()).sum::<usize>(), 32);
     }
 
+    /// Side by side, each group's steps share no DOF, every step of the table runs once, and a
+    /// lower limb's step comes in a group after its upper limb's.
+    #[test]
+    fn side_by_side_groups_share_no_dof_and_keep_the_chain_order() {
+        let steps = pass_steps(true, Limbs::SideBySide);
+        let mut names: Vec<&str> = steps.iter().map(|s| s.name).collect();
+        names.sort();
+        let mut all: Vec<&str> = pass_steps(true, Limbs::InTurn).iter().map(|s| s.name).collect();
+        all.sort();
+        assert_eq!(names, all);
+        let mut groups: Vec<Vec<&Step>> = Vec::new();
+        for s in &steps {
+            match groups.last_mut() {
+                Some(g) if s.beside => g.push(s),
+                _ => groups.push(vec![s]),
+            }
+        }
+        assert_eq!(groups.iter().map(|g| g.len()).collect::<Vec<_>>(), [1, 1, 5, 4]);
+        for g in &groups {
+            let mut dofs: Vec<usize> = g.iter().flat_map(|s| s.dofs.clone()).collect();
+            let n = dofs.len();
+            dofs.sort();
+            dofs.dedup();
+            assert_eq!(dofs.len(), n, "a group's steps share no DOF");
+        }
+        let group_of = |name: &str| groups.iter().position(|g| g.iter().any(|s| s.name == name)).unwrap();
+        for side in ["left", "right"] {
+            for (upper, lower) in [("upper arm", "lower arm"), ("upper leg", "lower leg")] {
+                assert!(group_of(&format!("{side} {upper}")) < group_of(&format!("{side} {lower}")));
+            }
+        }
+        assert!(pass_steps(true, Limbs::InTurn).iter().all(|s| !s.beside));
+    }
+
     #[test]
     fn the_torso_step_can_move_the_root_too() {
-        let steps = pass_steps(true);
+        let steps = pass_steps(true, Limbs::InTurn);
         assert_eq!(steps.len(), 11);
         assert_eq!(steps[1].dofs, (0..6).collect::<Vec<_>>(), "position, then the trunk's angles");
         let others = |s: &[Step]| s.iter().enumerate().filter(|(k, _)| *k != 1).map(|(_, s)| s.dofs.clone()).collect::<Vec<_>>();
         assert_eq!(others(&steps), others(&STEPS), "every other step as the paper's");
         assert_eq!(
-            pass_steps(false).iter().map(|s| s.dofs.clone()).collect::<Vec<_>>(),
+            pass_steps(false, Limbs::InTurn).iter().map(|s| s.dofs.clone()).collect::<Vec<_>>(),
             STEPS.iter().map(|s| s.dofs.clone()).collect::<Vec<_>>()
         );
         assert_eq!((max_step_dofs(false), max_step_dofs(true)), (4, 6));

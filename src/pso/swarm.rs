@@ -25,6 +25,9 @@ pub struct StepJob {
     /// The root's orientation during the step: the poses' trunk angles are a turn from it
     /// (`body::basis`; identity: absolute angles). The steps of one frame share it.
     pub basis: Mat3,
+    /// Runs beside the job before it ([`crate::pso::Step::beside`]): from the same estimate, in
+    /// lockstep with it, on DOFs of its own.
+    pub beside: bool,
 }
 
 impl StepJob {

@@ -60,6 +60,11 @@ impl VulkanBackend {
         let mut steps = Vec::with_capacity(jobs.len());
         let mut rows = Vec::with_capacity(jobs.len());
         for job in jobs {
+            if job.beside {
+                return Err(Error::Usage(
+                    "side-by-side limbs (--limbs side-by-side) are not built on the Vulkan backend yet: use --backend cpu".into(),
+                ));
+            }
             let d = job.dofs.len();
             if d == 0 || d > self.engine.cfg.max_step_dofs || d > MAX_DOFS || job.spread.len() != d {
                 return Err(Error::Usage(format!("a step of {d} DOFs: the engine was made for 1 to {}", self.engine.cfg.max_step_dofs)));
