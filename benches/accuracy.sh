@@ -42,8 +42,8 @@ declare -A flags=(
   [s12-both-k3]="--first-starts 12 --first-steps both --first-keep 3"
   [fp4]="--first-passes 4"
   [fp4-both]="--first-passes 4 --first-steps both"
-  [side-by-side]="--limbs side-by-side"
-  [side-by-side-seed2]="--limbs side-by-side --seed 2"
+  [side-by-side]="--limb-steps side-by-side"
+  [side-by-side-seed2]="--limb-steps side-by-side --seed 2"
 )
 variants=()
 for v in "${@:-default}"; do

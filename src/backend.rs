@@ -94,17 +94,17 @@ pub fn open(
     cfg: crate::pso::PsoConfig,
     batch: u32,
 ) -> Result<Opened> {
-    let side_by_side = cfg.limbs == crate::pso::Limbs::SideBySide;
+    let side_by_side = cfg.limb_steps == crate::pso::LimbSteps::SideBySide;
     let (vulkan, reason) = match choice {
         // Before any work, not at the first frame's first group.
         Choice::Vulkan if side_by_side => {
             return Err(crate::Error::Usage(
-                "--limbs side-by-side is not built on the Vulkan backend yet: use --backend cpu or auto".into(),
+                "--limb-steps side-by-side is not built on the Vulkan backend yet: use --backend cpu or auto".into(),
             ))
         }
         Choice::Vulkan => (true, "--backend vulkan".to_string()),
         Choice::Cpu => (false, "--backend cpu".to_string()),
-        Choice::Auto if side_by_side => (false, "auto: --limbs side-by-side runs on the CPU backend only".to_string()),
+        Choice::Auto if side_by_side => (false, "auto: --limb-steps side-by-side runs on the CPU backend only".to_string()),
         Choice::Auto if opts.device.is_some() => (true, "auto: --device names a Vulkan device".to_string()),
         Choice::Auto => match crate::vulkan::list_devices() {
             Ok(d) if d.iter().any(|d| d.unsuitable.is_none() && d.kind != "CPU") => (true, "auto: a Vulkan GPU is present".to_string()),

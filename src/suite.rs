@@ -342,7 +342,7 @@ pub fn table_row(r: &ClipReport) -> String {
 /// The suite as a Markdown table, with its settings and the suite's mean.
 pub fn table(s: &SuiteReport) -> String {
     let mut out = format!(
-        "suite ({} form{}: {} views, {}x{}, 25 fps) on {}, commit {}; {} particles, {} fitness, passes {}/{}, predict {}, motion spread {}, recover drop {}, first starts {}, first steps {}, first keep {}, torso root {}, limbs {}{}\n\n{TABLE_HEADER}\n",
+        "suite ({} form{}: {} views, {}x{}, 25 fps) on {}, commit {}; {} particles, {} fitness, passes {}/{}, predict {}, motion spread {}, recover drop {}, first starts {}, first steps {}, first keep {}, torso root {}, limb steps {}{}\n\n{TABLE_HEADER}\n",
         s.form.name(),
         if s.cold { ", cold starts" } else { ", from the true first pose" },
         s.cameras,
@@ -361,7 +361,7 @@ pub fn table(s: &SuiteReport) -> String {
         s.pso.first_steps.name(),
         s.pso.first_keep,
         s.pso.torso_root,
-        s.pso.limbs.name(),
+        s.pso.limb_steps.name(),
         match &s.keypoints {
             Some(k) => format!(
                 "; keypoints (noise {} px, outliers {}, swaps {}) at weight {}",

@@ -298,7 +298,8 @@ impl Tracker<'_> {
     /// the best of the one before; the backend chains them (the Vulkan one on the device, the
     /// whole frame at once). The pose comes back in absolute angles.
     pub fn track_frame(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32)> {
-        let (first_pass, later) = (pass_steps(search.torso_root, self.cfg.limbs), pass_steps(self.cfg.torso_root, self.cfg.limbs));
+        let (first_pass, later) =
+            (pass_steps(search.torso_root, self.cfg.limb_steps), pass_steps(self.cfg.torso_root, self.cfg.limb_steps));
         let jobs = first_pass
             .iter()
             .chain(later.iter().cycle().take(later.len() * (search.passes as usize).saturating_sub(1)))
@@ -393,7 +394,7 @@ impl Tracker<'_> {
                 passes: search.passes - 1,
                 // Numbered after the first pass's steps, as in `track_frame`, so that no step of
                 // the refinement reuses a random stream of the first pass.
-                stream_offset: search.stream_offset + pass_steps(search.torso_root, self.cfg.limbs).len() as u32,
+                stream_offset: search.stream_offset + pass_steps(search.torso_root, self.cfg.limb_steps).len() as u32,
                 torso_root: self.cfg.torso_root,
             };
             let (p, it, f) = self.fit(index, &refine)?;

@@ -233,6 +233,31 @@ fn a_swarm_beyond_the_device_limits_is_a_clear_error() {
     assert!(!out.join("poses.json").exists(), "no output on failure");
 }
 
+/// Side-by-side limb steps exist on the CPU backend only: Vulkan refuses them before any work,
+/// `auto` takes the CPU backend and says why, and an unknown form is named.
+#[test]
+fn side_by_side_limb_steps_run_on_the_cpu_backend() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let out = d.path().join("run");
+    let track = |extra: &[&str]| {
+        let base =
+            ["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--particles", "2", "--frames", "0..1", "--first-keep", "1"];
+        run(&[&base[..], extra].concat())
+    };
+    let o = track(&["--backend", "vulkan", "--limb-steps", "side-by-side"]);
+    assert_clean_failure(&o, &["--limb-steps side-by-side", "Vulkan", "--backend cpu"]);
+    assert!(!out.exists(), "nothing written");
+    let o = track(&["--limb-steps", "sideways"]);
+    assert_clean_failure(&o, &["sideways", "in-turn or side-by-side"]);
+    let o = track(&["--backend", "auto", "--limb-steps", "side-by-side"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let said = format!("{}{}", stderr(&o), String::from_utf8_lossy(&o.stdout));
+    assert!(said.contains("backend cpu") && said.contains("side-by-side runs on the CPU backend only"), "{said}");
+    let poses = std::fs::read_to_string(out.join("poses.json")).unwrap();
+    assert!(poses.contains("\"limb_steps\": \"side-by-side\""), "poses.json records the setting");
+}
+
 #[test]
 fn camera_subsets_by_name() {
     let d = tempfile::tempdir().unwrap();

@@ -8,7 +8,7 @@ use vk_posetrack::body::skeleton::{t_pose, DOFS};
 use vk_posetrack::body::{BodyDims, BodyModel, Pose};
 use vk_posetrack::cpu::{fitness, pose_to_cage, raster, subdivide, CpuBackend};
 use vk_posetrack::pso::swarm::StepJob;
-use vk_posetrack::pso::{pass_steps, rng, Limbs, PsoConfig, STEPS};
+use vk_posetrack::pso::{pass_steps, rng, LimbSteps, PsoConfig, STEPS};
 use vk_posetrack::silhouette::Bitmask;
 use vk_posetrack::synth::studio_rig;
 use vk_posetrack::vulkan::backend::{inertia_table, step_params};
@@ -378,7 +378,7 @@ fn a_whole_frame_with_the_root_in_the_torso_step_ends_where_the_cpu_ends() {
 fn whole_frame_parity(torso_root: bool) {
     let ctx = context();
     let cfg = PsoConfig { particles: 8, torso_root, ..PsoConfig::default() };
-    let steps = pass_steps(torso_root, Limbs::InTurn);
+    let steps = pass_steps(torso_root, LimbSteps::InTurn);
     let s = setup(3, 120, 96, cfg);
     let mut start = poses(2, 99)[1];
     for (k, d) in DOFS.iter().enumerate() {

@@ -75,7 +75,7 @@ pub struct PsoArgs {
     /// side-by-side (the head and upper limbs as one group of swarms, then the lower limbs; CPU
     /// backend only for now)
     #[arg(long)]
-    pub limbs: Option<vk_posetrack::pso::Limbs>,
+    pub limb_steps: Option<vk_posetrack::pso::LimbSteps>,
     /// Later frames search the trunk as a turn from the last frame's, not in absolute angles
     /// (true or false)
     #[arg(long)]
@@ -97,7 +97,7 @@ impl PsoArgs {
             ($($f:ident),*) => { $(if let Some(v) = self.$f { c.$f = v; })* };
         }
         set!(particles, seed, fitness, c1, c2, x_first, x_later, x_step, w_stop, w_scale, max_iterations, first_passes, passes);
-        set!(predict, motion_spread, recover_drop, first_starts, first_steps, first_keep, rebase, keypoint_weight, torso_root, limbs);
+        set!(predict, motion_spread, recover_drop, first_starts, first_steps, first_keep, rebase, keypoint_weight, torso_root, limb_steps);
         c.validate().map_err(anyhow::Error::msg)?;
         anyhow::ensure!(self.levels() <= 4, "--levels {}: at most 4", self.levels());
         Ok(c)

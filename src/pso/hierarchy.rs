@@ -9,7 +9,7 @@ pub struct Step {
     pub name: &'static str,
     pub dofs: Vec<usize>,
     /// Runs beside the step before it, as one of a group of swarms in lockstep that share no
-    /// DOF (side-by-side limbs, [`Limbs::SideBySide`]); false: after it.
+    /// DOF (side-by-side limbs, [`LimbSteps::SideBySide`]); false: after it.
     pub beside: bool,
 }
 
@@ -19,27 +19,30 @@ pub struct Step {
 /// their swarms' current global bests. Side by side a pass has 4 steps in sequence instead of 11.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
-pub enum Limbs {
+pub enum LimbSteps {
     #[default]
     InTurn,
     SideBySide,
 }
 
-impl Limbs {
-    pub const ALL: [Limbs; 2] = [Limbs::InTurn, Limbs::SideBySide];
+impl LimbSteps {
+    pub const ALL: [LimbSteps; 2] = [LimbSteps::InTurn, LimbSteps::SideBySide];
 
     pub fn name(self) -> &'static str {
         match self {
-            Limbs::InTurn => "in-turn",
-            Limbs::SideBySide => "side-by-side",
+            LimbSteps::InTurn => "in-turn",
+            LimbSteps::SideBySide => "side-by-side",
         }
     }
 }
 
-impl std::str::FromStr for Limbs {
+impl std::str::FromStr for LimbSteps {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        Limbs::ALL.into_iter().find(|l| l.name() == s).ok_or_else(|| format!("unknown limbs `{s}` (choose in-turn or side-by-side)"))
+        LimbSteps::ALL
+            .into_iter()
+            .find(|l| l.name() == s)
+            .ok_or_else(|| format!("unknown limb steps `{s}` (choose in-turn or side-by-side)"))
     }
 }
 
@@ -73,23 +76,23 @@ pub static STEPS: std::sync::LazyLock<Vec<Step>> = std::sync::LazyLock::new(|| {
 
 /// The steps of one pass: the paper's 11, where with `torso_root`
 /// ([`crate::pso::PsoConfig::torso_root`]) the torso step searches the global position again
-/// beside the trunk's three angles, and the limbs' steps run as `limbs` says.
-pub fn pass_steps(torso_root: bool, limbs: Limbs) -> Vec<Step> {
+/// beside the trunk's three angles, and the limbs' steps run as `limb_steps` says.
+pub fn pass_steps(torso_root: bool, limb_steps: LimbSteps) -> Vec<Step> {
     let mut steps: Vec<Step> = STEPS.clone();
     if torso_root {
         let position = steps[0].dofs.clone();
         steps[1].name = "torso and position";
         steps[1].dofs.splice(0..0, position);
     }
-    match limbs {
-        Limbs::InTurn => steps,
-        Limbs::SideBySide => SIDE_BY_SIDE.iter().map(|&(k, beside)| Step { beside, ..steps[k].clone() }).collect(),
+    match limb_steps {
+        LimbSteps::InTurn => steps,
+        LimbSteps::SideBySide => SIDE_BY_SIDE.iter().map(|&(k, beside)| Step { beside, ..steps[k].clone() }).collect(),
     }
 }
 
 /// The most DOFs any step of a pass moves (what the GPU's random streams are sized for).
 pub fn max_step_dofs(torso_root: bool) -> usize {
-    pass_steps(torso_root, Limbs::InTurn).iter().map(|s| s.dofs.len()).max().unwrap_or(1)
+    pass_steps(torso_root, LimbSteps::InTurn).iter().map(|s| s.dofs.len()).max().unwrap_or(1)
 }
 
 /// Half-width of the first frame's search for a DOF: the person may stand in any orientation and
@@ -130,10 +133,10 @@ mod tests {
     /// lower limb's step comes in a group after its upper limb's.
     #[test]
     fn side_by_side_groups_share_no_dof_and_keep_the_chain_order() {
-        let steps = pass_steps(true, Limbs::SideBySide);
+        let steps = pass_steps(true, LimbSteps::SideBySide);
         let mut names: Vec<&str> = steps.iter().map(|s| s.name).collect();
         names.sort();
-        let mut all: Vec<&str> = pass_steps(true, Limbs::InTurn).iter().map(|s| s.name).collect();
+        let mut all: Vec<&str> = pass_steps(true, LimbSteps::InTurn).iter().map(|s| s.name).collect();
         all.sort();
         assert_eq!(names, all);
         let mut groups: Vec<Vec<&Step>> = Vec::new();
@@ -157,18 +160,18 @@ mod tests {
                 assert!(group_of(&format!("{side} {upper}")) < group_of(&format!("{side} {lower}")));
             }
         }
-        assert!(pass_steps(true, Limbs::InTurn).iter().all(|s| !s.beside));
+        assert!(pass_steps(true, LimbSteps::InTurn).iter().all(|s| !s.beside));
     }
 
     #[test]
     fn the_torso_step_can_move_the_root_too() {
-        let steps = pass_steps(true, Limbs::InTurn);
+        let steps = pass_steps(true, LimbSteps::InTurn);
         assert_eq!(steps.len(), 11);
         assert_eq!(steps[1].dofs, (0..6).collect::<Vec<_>>(), "position, then the trunk's angles");
         let others = |s: &[Step]| s.iter().enumerate().filter(|(k, _)| *k != 1).map(|(_, s)| s.dofs.clone()).collect::<Vec<_>>();
         assert_eq!(others(&steps), others(&STEPS), "every other step as the paper's");
         assert_eq!(
-            pass_steps(false, Limbs::InTurn).iter().map(|s| s.dofs.clone()).collect::<Vec<_>>(),
+            pass_steps(false, LimbSteps::InTurn).iter().map(|s| s.dofs.clone()).collect::<Vec<_>>(),
             STEPS.iter().map(|s| s.dofs.clone()).collect::<Vec<_>>()
         );
         assert_eq!((max_step_dofs(false), max_step_dofs(true)), (4, 6));

@@ -6,7 +6,7 @@ pub mod hierarchy;
 pub mod rng;
 pub mod swarm;
 
-pub use hierarchy::{pass_steps, Limbs, Step, STEPS};
+pub use hierarchy::{pass_steps, LimbSteps, Step, STEPS};
 pub use swarm::Swarm;
 
 use crate::pso::fitness::FitnessKind;
@@ -87,10 +87,10 @@ pub struct PsoConfig {
     /// the first frame's best fit.
     #[serde(default = "one")]
     pub first_keep: u32,
-    /// How a pass's limb steps run: in turn (the paper's) or side by side ([`Limbs`]). In turn in
+    /// How a pass's limb steps run: in turn (the paper's) or side by side ([`LimbSteps`]). In turn in
     /// files written before it existed.
     #[serde(default)]
-    pub limbs: Limbs,
+    pub limb_steps: LimbSteps,
 }
 
 /// The torso step of the first frame's wide search, where nothing is known yet: the paper's
@@ -225,7 +225,7 @@ impl Default for PsoConfig {
             // (BENCHMARKS.md, "The first frame from several searches").
             first_steps: FirstSteps::Both,
             first_keep: 2,
-            limbs: Limbs::InTurn,
+            limb_steps: LimbSteps::InTurn,
         }
     }
 }
