@@ -53,6 +53,10 @@ pub struct CpuBench {
     pub frame_s: f64,
     pub iterations_per_frame: u32,
     pub first_frame_s: f64,
+    /// Over the tracked frames, swarm evaluations per evaluation round (`CpuBackend::rounds`): 1
+    /// in turn; side by side, what a GPU running a group's swarms in the same dispatches would
+    /// save in sequence.
+    pub evaluations_per_round: f64,
     /// Pose-view evaluations (one model silhouette scored in one view) per second.
     pub pose_views_per_s: f64,
 }
@@ -139,7 +143,9 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
         crate::cpu::best_update::best_update(&cfg, &mut swarm);
     })
     .as_secs_f64();
-    let (frame_s, iterations_per_frame, first_frame_s) = time_frames(&mut cpu, capture, model, cfg, track_frames)?;
+    let rounds = cpu.rounds();
+    let (frame_s, iterations_per_frame, first_frame_s, all) = time_frames(&mut cpu, capture, model, cfg, track_frames)?;
+    let rounds = cpu.rounds() - rounds;
     Ok(CpuBench {
         backend: cpu.name(),
         particles: p,
@@ -153,6 +159,7 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
         frame_s,
         iterations_per_frame,
         first_frame_s,
+        evaluations_per_round: if rounds > 0 { all as f64 / rounds as f64 } else { 0.0 },
         pose_views_per_s: (p * v) as f64 / iteration_s,
     })
 }
@@ -214,6 +221,7 @@ pub fn report(b: &CpuBench, levels: &[LevelRow]) -> String {
             "frame (wall)       {:>9.2} s   ({} iterations; frame 0: {:.2} s)",
             b.frame_s, b.iterations_per_frame, b.first_frame_s
         );
+        let _ = writeln!(s, "swarm evaluations per evaluation round: {:.2} (1 with the limbs' steps in turn)", b.evaluations_per_round);
     }
     let _ = writeln!(s, "pose-view evaluations per second: {:.0}", b.pose_views_per_s);
     if !levels.is_empty() {
@@ -270,11 +278,11 @@ pub struct Floor {
 }
 
 /// Tracks the first `n` frames of `capture`: seconds and iterations of the last one, seconds of
-/// frame 0 (its wider search). `n = 0` tracks nothing and reports zeros.
-fn time_frames(backend: &mut dyn Backend, capture: &Capture, model: &BodyModel, cfg: PsoConfig, n: usize) -> Result<(f64, u32, f64)> {
+/// frame 0 (its wider search), iterations of all. `n = 0` tracks nothing and reports zeros.
+fn time_frames(backend: &mut dyn Backend, capture: &Capture, model: &BodyModel, cfg: PsoConfig, n: usize) -> Result<(f64, u32, f64, u64)> {
     let n = n.min(capture.num_frames());
     if n == 0 {
-        return Ok((0.0, 0, 0.0));
+        return Ok((0.0, 0, 0.0, 0));
     }
     let few = Capture {
         silhouettes: capture.silhouettes.reindexed(|k, _| k, n, capture.cameras.len()),
@@ -284,7 +292,7 @@ fn time_frames(backend: &mut dyn Backend, capture: &Capture, model: &BodyModel, 
     let mut tracker = Tracker { backend, skeleton: model.skeleton.clone(), cfg, levels: model.levels };
     let r = tracker.track(&few, |_, _, _| {})?;
     let last = r.frames.last().expect("one frame at least");
-    Ok((last.seconds, last.iterations, r.frames[0].seconds))
+    Ok((last.seconds, last.iterations, r.frames[0].seconds, r.frames.iter().map(|f| f.iterations as u64).sum()))
 }
 
 /// The step both backends are timed on: the left upper arm (4 DOFs) on a later frame.
@@ -390,7 +398,7 @@ pub fn bench_vulkan(
         batches.push((b, t0.elapsed().as_secs_f64() / its as f64));
     }
     let wall = batches.iter().find(|(b, _)| *b == batch).map(|x| x.1).unwrap_or(iteration_device_s);
-    let (frame_s, iterations_per_frame, first_frame_s) = time_frames(&mut gpu, capture, model, cfg, track_frames)?;
+    let (frame_s, iterations_per_frame, first_frame_s, _) = time_frames(&mut gpu, capture, model, cfg, track_frames)?;
     let msgs = ctx.take_validation_messages();
     if !msgs.is_empty() {
         return Err(crate::Error::Usage(format!("the validation layers reported {} messages; the first: {}", msgs.len(), msgs[0])));

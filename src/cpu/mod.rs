@@ -45,6 +45,8 @@ pub struct CpuBackend {
     /// The loaded frame's keypoints per view (empty: none).
     keypoints: Vec<crate::keypoints::ViewKeypoints>,
     pub cfg: PsoConfig,
+    /// See [`CpuBackend::rounds`].
+    rounds: u64,
 }
 
 impl CpuBackend {
@@ -58,7 +60,15 @@ impl CpuBackend {
             weights: Vec::new(),
             keypoints: Vec::new(),
             cfg,
+            rounds: 0,
         }
+    }
+
+    /// Evaluation rounds of the steps run so far: swarm evaluations one after another, the swarms
+    /// of a group ([`Backend::run_group`]) evaluated together counting once. In turn, the swarm
+    /// evaluations; side by side, fewer: what a GPU would run in sequence.
+    pub fn rounds(&self) -> u64 {
+        self.rounds
     }
 
     /// `pose_to_cage` then `subdivide`: the refined surface of `pose` (the root turned by
@@ -158,6 +168,7 @@ impl Backend for CpuBackend {
             self.evaluate_swarm(&mut swarm);
             best_update::best_update(&self.cfg, &mut swarm);
         }
+        self.rounds += swarm.iterations as u64;
         Ok(swarm.result())
     }
 
@@ -193,6 +204,7 @@ impl Backend for CpuBackend {
                 .collect();
             // One batch for the whole group: what makes the group cheaper on many threads.
             let fits = self.evaluate_in(&poses, basis);
+            self.rounds += 1;
             for (&k, fit) in active.iter().zip(fits.chunks(self.cfg.particles)) {
                 swarms[k].fit = fit.to_vec();
                 best_update::best_update(&self.cfg, &mut swarms[k]);
@@ -269,7 +281,9 @@ mod tests {
         let mut cpu = loaded(&t, cfg);
         let j = job(3, &arms_off(&t));
         let alone = cpu.run_step(j.clone()).unwrap();
+        assert_eq!(cpu.rounds(), alone.iterations as u64);
         let group = cpu.run_group(vec![j]).unwrap();
+        assert_eq!(cpu.rounds(), 2 * alone.iterations as u64, "a group of one counts its rounds as the step");
         assert_eq!((group[0].best, group[0].iterations, group[0].fitness), (alone.best, alone.iterations, alone.fitness));
     }
 
@@ -283,6 +297,8 @@ mod tests {
         let mut cpu = loaded(&t, cfg);
         let (l, r) = (job(3, &start), job(4, &start));
         let lr = cpu.run_group(vec![l.clone(), r.clone()]).unwrap();
+        // The two swarms were evaluated together: the rounds are the longer one's iterations.
+        assert_eq!(cpu.rounds(), lr[0].iterations.max(lr[1].iterations) as u64);
         let rl = cpu.run_group(vec![r.clone(), l.clone()]).unwrap();
         assert_eq!((lr[0].best, lr[1].best), (rl[1].best, rl[0].best));
         let (before, merged) = (cpu.score(&start).unwrap(), {
