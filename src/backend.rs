@@ -18,7 +18,9 @@ pub trait Backend {
     fn run_step(&mut self, job: StepJob) -> Result<StepResult>;
     /// Runs `jobs` side by side ([`StepJob::beside`]): every swarm from the first job's estimate,
     /// all in lockstep, each particle scored with the other swarms' DOFs at their global bests;
-    /// each swarm stops on its own schedule. Returns each job's best (its own DOFs) and evaluations.
+    /// each round also scores the group's pose (every swarm at its best), and a swarm improves
+    /// only on beating it. Each swarm stops on its own schedule. Returns each job's best (its own
+    /// DOFs) and evaluations.
     fn run_group(&mut self, jobs: Vec<StepJob>) -> Result<Vec<StepResult>> {
         let _ = jobs;
         Err(crate::Error::Usage(format!("{}: side-by-side limbs are not built on this backend (use --backend cpu)", self.name())))

@@ -188,9 +188,10 @@ impl Backend for CpuBackend {
                 }
             }
             let active: Vec<usize> = (0..swarms.len()).filter(|&k| !swarms[k].stopped).collect();
-            let poses: Vec<Pose> = active
-                .iter()
-                .flat_map(|&k| {
+            // The group's best pose first: each swarm's global best scored with the others' as
+            // they are now (one pose for the whole group).
+            let poses: Vec<Pose> = std::iter::once(bests)
+                .chain(active.iter().flat_map(|&k| {
                     let s = &swarms[k];
                     let d = s.num_dofs();
                     (0..s.particles).map(move |p| {
@@ -200,12 +201,19 @@ impl Backend for CpuBackend {
                         }
                         pose
                     })
-                })
+                }))
                 .collect();
             // One batch for the whole group: what makes the group cheaper on many threads.
             let fits = self.evaluate_in(&poses, basis);
             self.rounds += 1;
-            for (&k, fit) in active.iter().zip(fits.chunks(self.cfg.particles)) {
+            for (&k, fit) in active.iter().zip(fits[1..].chunks(self.cfg.particles)) {
+                // A swarm improves only where it beats the group's pose as it now scores: its
+                // best's fitness was scored beside the others' older bests, and their gains
+                // alone would lift its particles past it (and keep it from stopping). After the
+                // first round; for a group of one the score is its own best's, to the bit.
+                if swarms[k].gbest_fit.is_finite() {
+                    swarms[k].gbest_fit = fits[0];
+                }
                 swarms[k].fit = fit.to_vec();
                 best_update::best_update(&self.cfg, &mut swarms[k]);
             }
