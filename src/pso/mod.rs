@@ -225,6 +225,8 @@ impl Default for PsoConfig {
             // (BENCHMARKS.md, "The first frame from several searches").
             first_steps: FirstSteps::Both,
             first_keep: 2,
+            // Side by side tied on the quick suite's mean over two seeds (4.52 against 4.58 cm)
+            // but was worse on five clips (BENCHMARKS.md, "The limbs' steps side by side").
             limb_steps: LimbSteps::InTurn,
         }
     }
