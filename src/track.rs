@@ -845,28 +845,33 @@ mod tests {
         assert!(fits.iter().any(|x| x.1 < f), "the candidates differ: {:?}", fits.iter().map(|x| x.1).collect::<Vec<_>>());
     }
 
-    /// Keeping two of the first frame's fits and following each through the first frames never
-    /// ends with a worse sum of fits over them than keeping the best one alone (which is the first
-    /// of the two), and counts the work of both.
-    #[test]
-    fn the_first_frames_keep_the_hypothesis_that_fits_them_best() {
+    /// A subject leaning far over at frame 0, then stepping a little and standing still for
+    /// `frames - 1` frames, seen by 3 small views.
+    fn window_scene(frames: usize) -> (BodyDims, Vec<Camera>, Capture) {
         let d = BodyDims::default();
         let cams = studio_rig(3, 64, 48);
         let mut a = t_pose(&d);
         a[3] = 1.0;
         let mut b = a;
         b[0] += 0.05;
-        let (capture, _) = capture_of(&[a, b, b], d, &cams);
+        let poses: Vec<Pose> = std::iter::once(a).chain(std::iter::repeat(b).take(frames - 1)).collect();
+        let (capture, _) = capture_of(&poses, d, &cams);
+        (d, cams, capture)
+    }
+
+    /// Small first-frame searches (3 starts, one pass, 4 particles) with `first_keep` fits followed.
+    fn window_cfg(first_keep: u32) -> PsoConfig {
+        PsoConfig { first_starts: 3, first_keep, first_passes: 1, passes: 1, particles: 4, max_iterations: 20, ..PsoConfig::default() }
+    }
+
+    /// Keeping two of the first frame's fits and following each through the first frames never
+    /// ends with a worse sum of fits over them than keeping the best one alone (which is the first
+    /// of the two), and counts the work of both.
+    #[test]
+    fn the_first_frames_keep_the_hypothesis_that_fits_them_best() {
+        let (d, cams, capture) = window_scene(3);
         let run = |first_keep| {
-            let cfg = PsoConfig {
-                first_starts: 3,
-                first_keep,
-                first_passes: 1,
-                passes: 1,
-                particles: 4,
-                max_iterations: 20,
-                ..PsoConfig::default()
-            };
+            let cfg = window_cfg(first_keep);
             let model = BodyModel::new(d, 0);
             let mut cpu = CpuBackend::new(model.clone(), &cams, cfg);
             let mut t = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: 0 };
@@ -877,15 +882,7 @@ mod tests {
         assert_eq!(two.frames.len(), 3);
         assert!(sum(&two) >= sum(&one), "{} < {}", sum(&two), sum(&one));
         // Each of the two hypotheses followed on its own: the kept run is the one that sums higher.
-        let cfg = PsoConfig {
-            first_starts: 3,
-            first_keep: 2,
-            first_passes: 1,
-            passes: 1,
-            particles: 4,
-            max_iterations: 20,
-            ..PsoConfig::default()
-        };
+        let cfg = window_cfg(2);
         let model = BodyModel::new(d, 0);
         let mut cpu = CpuBackend::new(model.clone(), &cams, cfg);
         let mut t = Tracker { backend: &mut cpu, skeleton: model.skeleton.clone(), cfg, levels: 0 };
@@ -916,22 +913,8 @@ mod tests {
     /// it, it keeps the frames done.
     #[test]
     fn a_run_resumed_inside_the_first_window_redoes_it() {
-        let d = BodyDims::default();
-        let cams = studio_rig(3, 64, 48);
-        let mut a = t_pose(&d);
-        a[3] = 1.0;
-        let mut b = a;
-        b[0] += 0.05;
-        let (capture, _) = capture_of(&[a, b, b, b, b], d, &cams);
-        let cfg = PsoConfig {
-            first_starts: 3,
-            first_keep: 2,
-            first_passes: 1,
-            passes: 1,
-            particles: 4,
-            max_iterations: 20,
-            ..PsoConfig::default()
-        };
+        let (d, cams, capture) = window_scene(5);
+        let cfg = window_cfg(2);
         let model = BodyModel::new(d, 0);
         let run = |done: Vec<FrameResult>| {
             let mut cpu = CpuBackend::new(model.clone(), &cams, cfg);
