@@ -131,12 +131,18 @@ pub fn body_for(capture: &Path, body: Option<&Path>) -> Result<BodyDims> {
     })
 }
 
+/// The capture's load options of a take: `opts.load`, with the person of `opts.keypoints` left
+/// out of a background learnt from the recording unless `opts.load.person` names other keypoints.
+pub fn load_options(opts: &TakeOptions) -> LoadOptions {
+    LoadOptions { person: opts.load.person.clone().or_else(|| opts.keypoints.clone()), ..opts.load.clone() }
+}
+
 /// What the poses of a run depend on, as the checkpoint's fingerprint: a resumed run must have
 /// the same.
 fn fingerprint(capture_dir: &Path, opts: &TakeOptions, dims: &BodyDims) -> String {
     let dir = capture_dir.canonicalize().unwrap_or_else(|_| capture_dir.to_path_buf());
     format!(
-        "capture {}; frames {:?}; cameras {:?}; units {:?}; source {:?}; segment {:?}; offsets {:?}; pso {:?}; levels {}; body {:?}; keypoints {:?}",
+        "capture {}; frames {:?}; cameras {:?}; units {:?}; source {:?}; segment {:?}; offsets {:?}; pso {:?}; levels {}; body {:?}; keypoints {:?}; person {:?}",
         dir.display(),
         opts.load.frames,
         opts.load.cameras,
@@ -147,7 +153,8 @@ fn fingerprint(capture_dir: &Path, opts: &TakeOptions, dims: &BodyDims) -> Strin
         opts.cfg,
         opts.levels,
         dims,
-        opts.keypoints
+        opts.keypoints,
+        load_options(opts).person
     )
 }
 
@@ -192,7 +199,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     let t_load = Instant::now();
     let dims = body_for(capture_dir, opts.body.as_deref())?;
     let settings = fingerprint(capture_dir, opts, &dims);
-    let mut capture = Capture::load_with(capture_dir, &opts.load)?;
+    let mut capture = Capture::load_with(capture_dir, &load_options(opts))?;
     // Before the offsets: the search uses the keypoints where there are any, and `apply` moves them.
     let mut layouts = None;
     if let Some(dir) = &opts.keypoints {

@@ -4,6 +4,7 @@
 use super::{BACKGROUND, IMAGES, SILHOUETTES};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
+use crate::segment::person::PersonHints;
 use crate::segment::{BackgroundChoice, BackgroundModel, SegmentConfig};
 use std::path::{Path, PathBuf};
 
@@ -122,20 +123,34 @@ pub(super) fn uses_plates(dir: &Path, cam: &Camera, how: BackgroundChoice) -> bo
 
 /// The background of camera `cam` of an images capture by `cfg.background`: its plates, or one
 /// made from up to twice `BACKGROUND_SAMPLES` (of `capture::videos`) of its `images`, spread
-/// evenly over the take.
-pub fn images_background(dir: &Path, cam: &Camera, images: &[PathBuf], cfg: &SegmentConfig) -> Result<BackgroundModel> {
+/// evenly over the take, leaving out of each the person that `person` saw in it (by the last
+/// number of the image's name, as keypoint files are matched).
+pub fn images_background(
+    dir: &Path,
+    cam: &Camera,
+    images: &[PathBuf],
+    cfg: &SegmentConfig,
+    person: Option<&PersonHints>,
+) -> Result<BackgroundModel> {
     if uses_plates(dir, cam, cfg.background) {
         return background_model(dir, cam);
     }
     let (n, k) = (images.len(), images.len().min(2 * super::videos::BACKGROUND_SAMPLES));
-    let mut frames = Vec::with_capacity(k);
+    let (mut frames, mut left_out) = (Vec::with_capacity(k), Vec::new());
     for i in 0..k {
         let p = &images[i * n / k];
         let img = crate::segment::load_rgb(p)?;
         check_size(p, img.dimensions(), cam)?;
         frames.push(img);
+        if let Some(hints) = person {
+            let number = p.file_stem().and_then(|s| s.to_str()).and_then(crate::keypoints::read::last_number);
+            left_out.push(match number {
+                Some(n) => hints.area(n, cam.width, cam.height)?,
+                None => None,
+            });
+        }
     }
-    BackgroundModel::from_recording(&frames, cfg, &dir.join(IMAGES).join(&cam.name))
+    BackgroundModel::from_recording(&frames, &left_out, cfg, &dir.join(IMAGES).join(&cam.name))
 }
 
 #[cfg(test)]

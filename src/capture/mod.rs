@@ -22,6 +22,7 @@ mod warnings;
 
 pub use files::{background_model, images_background};
 use files::{check_size, frame_table, list_frames, FileKind, IMAGE_FILES, MASK_FILES};
+use crate::segment::person::PersonHints;
 use segmented::{CameraFrames, Segmenter};
 pub use silhouettes::Silhouettes;
 use std::sync::Arc;
@@ -156,6 +157,18 @@ pub struct LoadOptions {
     pub source: Source,
     /// Thresholds of the segmentation, where the silhouettes come from images.
     pub segment: SegmentConfig,
+    /// A folder of 2-D keypoints (as `track --keypoints` reads): where a background is learnt from
+    /// the recording, the person they show is left out of it (`segment::person`).
+    pub person: Option<std::path::PathBuf>,
+}
+
+/// Per camera, the detections to leave out of a background learnt from the recording; all `None`
+/// without `opts.person`.
+fn person_hints(cameras: &[Camera], opts: &LoadOptions) -> Result<Vec<Option<PersonHints>>> {
+    match &opts.person {
+        None => Ok(vec![None; cameras.len()]),
+        Some(dir) => cameras.iter().map(|c| PersonHints::for_camera(dir, &c.name)).collect(),
+    }
 }
 
 /// The cameras of a capture's calibration (`calibration.toml`, else EasyMocap's files), in the
@@ -281,10 +294,12 @@ impl Capture {
         // Images are segmented by the same `Segmenter` that tracking reads them through.
         let seg = if source == Source::Images {
             opts.segment.validate().map_err(Error::Usage)?;
+            let hints = person_hints(&cameras, opts)?;
             let bgs = cameras
                 .par_iter()
                 .zip(&files)
-                .map(|(c, f)| files::images_background(dir, c, f, &opts.segment))
+                .zip(&hints)
+                .map(|((c, f), p)| files::images_background(dir, c, f, &opts.segment, p.as_ref()))
                 .collect::<Result<Vec<_>>>()?;
             let cams = cameras.iter().zip(bgs).zip(&files);
             Some(Arc::new(Segmenter::new(cams.map(|((c, bg), f)| CameraFrames::images(c.clone(), bg, f.clone())).collect(), opts.segment)))
@@ -354,10 +369,12 @@ impl Capture {
                 return Err(Error::Usage(format!("frame range {}..{} is empty", r.start, r.end)));
             }
         }
+        let hints = person_hints(&cameras, opts)?;
         let per_cam = cameras
             .par_iter()
             .zip(&paths)
-            .map(|(c, p)| videos::video_counts(dir, p, c, opts.frames.clone(), &opts.segment))
+            .zip(&hints)
+            .map(|((c, p), h)| videos::video_counts(dir, p, c, opts.frames.clone(), &opts.segment, h.as_ref()))
             .collect::<Result<Vec<_>>>()?;
         let frames = per_cam[0].frames;
         if let Some((c, p)) = per_cam.iter().zip(&paths).find(|(c, _)| c.frames != frames) {

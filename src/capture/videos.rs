@@ -7,6 +7,7 @@
 use super::files::{background_model, check_size};
 use crate::camera::Camera;
 use crate::error::Result;
+use crate::segment::person::PersonHints;
 use crate::segment::{BackgroundModel, SegmentConfig};
 use crate::video::Video;
 use std::ops::Range;
@@ -34,8 +35,9 @@ fn open_checked(path: &Path, cam: &Camera) -> Result<Video> {
 
 /// The background of `cam` from its video, by `cfg.background`, over frames sampled evenly across the clip
 /// (the sampling stride doubles as the clip goes on, so the samples cover all of it in one
-/// streamed pass); also the number of frames.
-pub fn background_from_video(path: &Path, cam: &Camera, cfg: &SegmentConfig) -> Result<(BackgroundModel, usize)> {
+/// streamed pass), leaving out of each the person that `person` saw in it (by frame index); also
+/// the number of frames.
+pub fn background_from_video(path: &Path, cam: &Camera, cfg: &SegmentConfig, person: Option<&PersonHints>) -> Result<(BackgroundModel, usize)> {
     let mut v = open_checked(path, cam)?;
     let (mut kept, mut stride, mut n) = (Vec::new(), 1usize, 0usize);
     while let Some(frame) = v.next_frame() {
@@ -49,17 +51,29 @@ pub fn background_from_video(path: &Path, cam: &Camera, cfg: &SegmentConfig) -> 
         }
         n += 1;
     }
+    let left_out = match person {
+        Some(p) => kept.iter().map(|(i, _)| p.area(*i as i64, cam.width, cam.height)).collect::<Result<Vec<_>>>()?,
+        None => Vec::new(),
+    };
     let frames: Vec<_> = kept.into_iter().map(|(_, f)| f).collect();
-    Ok((BackgroundModel::from_recording(&frames, cfg, path)?, n))
+    Ok((BackgroundModel::from_recording(&frames, &left_out, cfg, path)?, n))
 }
 
 /// Decodes camera `cam`'s video at `path` and segments the frames in `range` against the plates
-/// in `dir`'s `background/`, or against a background from the video itself when it has none.
-pub fn video_counts(dir: &Path, path: &Path, cam: &Camera, range: Option<Range<usize>>, cfg: &SegmentConfig) -> Result<VideoCounts> {
+/// in `dir`'s `background/`, or against a background from the video itself when it has none
+/// (with the person `person` saw left out of it).
+pub fn video_counts(
+    dir: &Path,
+    path: &Path,
+    cam: &Camera,
+    range: Option<Range<usize>>,
+    cfg: &SegmentConfig,
+    person: Option<&PersonHints>,
+) -> Result<VideoCounts> {
     let (bg, total) = if super::files::uses_plates(dir, cam, cfg.background) {
         (background_model(dir, cam)?, None)
     } else {
-        let (bg, n) = background_from_video(path, cam, cfg)?;
+        let (bg, n) = background_from_video(path, cam, cfg, person)?;
         (bg, Some(n))
     };
     let mut v = open_checked(path, cam)?;

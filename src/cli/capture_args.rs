@@ -82,6 +82,8 @@ impl CaptureArgs {
             units: self.cams.units,
             source: self.silhouettes,
             segment: self.seg.config(),
+            // A take leaves its --keypoints' person out of the background (`take::track_take`).
+            person: None,
         }
     }
 }

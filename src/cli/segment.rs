@@ -18,6 +18,10 @@ pub struct Args {
     pub cams: super::capture_args::CameraArgs,
     #[command(flatten)]
     pub seg: super::capture_args::SegmentArgs,
+    /// A folder of 2-D keypoints (as track --keypoints takes): the person they show is left out of
+    /// a background learnt from the recording, as track does with them
+    #[arg(long)]
+    pub keypoints: Option<PathBuf>,
     /// Replace the masks of an earlier `segment` (masks it did not write are never replaced)
     #[arg(long)]
     pub force: bool,
@@ -32,6 +36,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         units: a.cams.units,
         source: if a.capture.join(vk_posetrack::capture::IMAGES).is_dir() { Source::Images } else { Source::Videos },
         segment: seg,
+        person: a.keypoints.clone(),
     };
     let start = std::time::Instant::now();
     let capture = Capture::load_with(&a.capture, &opts)?;
@@ -42,12 +47,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let reference = a.capture.join(vk_posetrack::capture::SILHOUETTES);
     let agreement = if reference.is_dir() && reference != out {
         let masks = Capture::load_with(&a.capture, &LoadOptions { source: Source::Masks, ..opts.clone() })?;
-        let mut ious = Vec::new();
+        // Per camera, then over all views: a camera whose masks go wrong shows by name.
+        let mut per_cam = vec![Vec::new(); capture.cameras.len()];
         for f in 0..capture.num_frames() {
-            ious.extend(capture.views(f)?.iter().zip(masks.views(f)?.iter()).map(|(s, m)| s.iou(m)));
+            for (c, (s, m)) in capture.views(f)?.iter().zip(masks.views(f)?.iter()).enumerate() {
+                per_cam[c].push(s.iou(m));
+            }
         }
-        let min = ious.iter().copied().fold(1.0, f64::min);
-        Some(format!("IoU with {}: mean {:.3}, worst {:.3}", reference.display(), ious.iter().sum::<f64>() / ious.len() as f64, min))
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        let all: Vec<f64> = per_cam.concat();
+        let min = all.iter().copied().fold(1.0, f64::min);
+        let cams: Vec<String> = capture.cameras.iter().zip(&per_cam).map(|(c, v)| format!("{} {:.3}", c.name, mean(v))).collect();
+        Some(format!("IoU with {}: mean {:.3}, worst {:.3}; per camera {}", reference.display(), mean(&all), min, cams.join(", ")))
     } else {
         None
     };

@@ -77,27 +77,14 @@ pub fn load(dir: &Path, capture: &Capture) -> Result<Loaded> {
     let mut frames = vec![vec![ViewKeypoints::default(); capture.cameras.len()]; numbers.len()];
     let mut cameras = Vec::new();
     for (c, cam) in capture.cameras.iter().enumerate() {
-        let folder = [dir.join(&cam.name), dir.join(format!("{}_json", cam.name))].into_iter().find(|d| d.is_dir());
-        let Some(folder) = folder else {
+        let Some(folder) = camera_folder(dir, &cam.name) else {
             cameras.push((None, 0, None));
             continue;
         };
         // Capture frame of each wanted file number.
         let wanted: HashMap<i64, usize> = numbers.iter().enumerate().map(|(k, &n)| (n, k)).collect();
-        let mut seen: HashMap<i64, PathBuf> = HashMap::new();
         let (mut found, mut layout) = (0, None);
-        for entry in std::fs::read_dir(&folder).map_err(|e| Error::io(&folder, e))? {
-            let path = entry.map_err(|e| Error::io(&folder, e))?.path();
-            if path.extension().and_then(|e| e.to_str()) != Some("json") {
-                continue;
-            }
-            let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
-            let Some(n) = last_number(stem) else {
-                return Err(Error::invalid(&path, "no frame number in the file name"));
-            };
-            if let Some(other) = seen.insert(n, path.clone()) {
-                return Err(Error::invalid(&path, format!("frame {n} again (also {})", other.display())));
-            }
+        for (n, path) in files_by_number(&folder)? {
             let Some(&k) = wanted.get(&n) else { continue };
             let (view, l) = read_file(&path)?;
             if !view.points.is_empty() {
@@ -113,6 +100,31 @@ pub fn load(dir: &Path, capture: &Capture) -> Result<Loaded> {
         return Err(Error::invalid(dir, format!("no folder for any camera (looked for {} and the same with _json)", names.join(", "))));
     }
     Ok(Loaded { keypoints: Keypoints { frames }, cameras })
+}
+
+/// Camera `name`'s folder in a keypoint folder `dir`: `<name>/`, else Pose2Sim's `<name>_json/`.
+pub fn camera_folder(dir: &Path, name: &str) -> Option<PathBuf> {
+    [dir.join(name), dir.join(format!("{name}_json"))].into_iter().find(|d| d.is_dir())
+}
+
+/// The `.json` files of one camera's folder by frame number (the last number in the name); a
+/// file without a number, or a number twice, is an error that names the file.
+pub fn files_by_number(folder: &Path) -> Result<HashMap<i64, PathBuf>> {
+    let mut seen: HashMap<i64, PathBuf> = HashMap::new();
+    for entry in std::fs::read_dir(folder).map_err(|e| Error::io(folder, e))? {
+        let path = entry.map_err(|e| Error::io(folder, e))?.path();
+        if path.extension().and_then(|e| e.to_str()) != Some("json") {
+            continue;
+        }
+        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+        let Some(n) = last_number(stem) else {
+            return Err(Error::invalid(&path, "no frame number in the file name"));
+        };
+        if let Some(other) = seen.insert(n, path.clone()) {
+            return Err(Error::invalid(&path, format!("frame {n} again (also {})", other.display())));
+        }
+    }
+    Ok(seen)
 }
 
 /// One file's detection: the most confident person's keypoints on our joints.

@@ -1,8 +1,10 @@
 //! The per-pixel background model: the mean colour of each pixel over the plates (frames of the
-//! empty studio) and how far the plates spread about it; or, where there are no plates, the
-//! median over frames sampled across the recording itself.
+//! empty studio) and how far the plates spread about it; or, where there are no plates, from
+//! frames sampled across the recording itself (the most common colour, or the median), leaving
+//! out where a detector saw the person.
 
 use crate::error::{Error, Result};
+use crate::silhouette::Bitmask;
 use image::RgbImage;
 use std::path::Path;
 
@@ -48,29 +50,67 @@ impl BackgroundModel {
     /// background (a person or object that never moves included) and a subject who moves through
     /// is not; the spread is the median distance of the frames from it, times 1.4826 (the normal
     /// distribution's sigma from a median absolute deviation), which the subject's passes do not
-    /// inflate either. Needs at least three frames.
-    pub fn from_frames(frames: &[RgbImage], what: &Path) -> Result<BackgroundModel> {
+    /// inflate either. Needs at least three frames. `left_out` as in [`Self::from_recording`].
+    pub fn from_frames(frames: &[RgbImage], left_out: &[Option<Bitmask>], what: &Path) -> Result<BackgroundModel> {
+        Self::per_pixel(frames, left_out, what, |col, vals| {
+            let mut mean = [0.0f32; 3];
+            for (k, mk) in mean.iter_mut().enumerate() {
+                vals.clear();
+                vals.extend(col.iter().map(|c| c[k]));
+                *mk = median(vals);
+            }
+            vals.clear();
+            vals.extend(col.iter().map(|c| d2(c, &mean).sqrt()));
+            (mean, 1.4826 * median(vals))
+        })
+    }
+
+    /// The frame-by-frame estimate shared by [`Self::from_frames`] and
+    /// [`Self::from_frames_mode`]: per pixel, `estimate` of the colours of the frames that do not
+    /// leave it out (a scratch vector beside them); a pixel with fewer than [`MIN_FREE`] such frames
+    /// is filled from the background around it afterwards (`fill`). Rows in parallel.
+    fn per_pixel<F>(frames: &[RgbImage], left_out: &[Option<Bitmask>], what: &Path, estimate: F) -> Result<BackgroundModel>
+    where
+        F: Fn(&[[f32; 3]], &mut Vec<f32>) -> ([f32; 3], f32) + Sync,
+    {
+        use rayon::prelude::*;
         let (w, h) = check_frames(frames, what)?;
-        let n = frames.len();
+        if !left_out.is_empty() && left_out.len() != frames.len() {
+            return Err(Error::Usage(format!("{} areas to leave out for {} frames", left_out.len(), frames.len())));
+        }
+        if let Some(m) = left_out.iter().flatten().find(|m| (m.width, m.height) != (w, h)) {
+            return Err(Error::invalid(what, format!("an area to leave out of {}x{} for frames of {w}x{h}", m.width, m.height)));
+        }
         let raws: Vec<&[u8]> = frames.iter().map(|f| f.as_raw().as_slice()).collect();
         let px = (w * h) as usize;
-        let (mut mean, mut spread) = (vec![[0.0f32; 3]; px], vec![0.0f32; px]);
-        let mut vals = vec![0.0f32; n];
-        for i in 0..px {
-            for c in 0..3 {
-                for (v, r) in vals.iter_mut().zip(&raws) {
-                    *v = r[3 * i + c] as f32;
+        let mut out: Vec<Option<([f32; 3], f32)>> = vec![None; px];
+        out.par_chunks_mut(w as usize).enumerate().for_each(|(y, row)| {
+            let (mut col, mut vals) = (Vec::with_capacity(frames.len()), Vec::with_capacity(frames.len()));
+            for (x, o) in row.iter_mut().enumerate() {
+                let i = y * w as usize + x;
+                col.clear();
+                for (f, r) in raws.iter().enumerate() {
+                    if left_out.get(f).and_then(|m| m.as_ref()).is_some_and(|m| m.get(x as u32, y as u32)) {
+                        continue;
+                    }
+                    col.push([r[3 * i] as f32, r[3 * i + 1] as f32, r[3 * i + 2] as f32]);
                 }
-                mean[i][c] = median(&mut vals);
+                if col.len() >= MIN_FREE {
+                    *o = Some(estimate(&col, &mut vals));
+                }
             }
-            for (v, r) in vals.iter_mut().zip(&raws) {
-                *v = (0..3).map(|c| (r[3 * i + c] as f32 - mean[i][c]).powi(2)).sum::<f32>().sqrt();
-            }
-            spread[i] = 1.4826 * median(&mut vals);
-        }
+        });
+        let known: Vec<bool> = out.iter().map(Option::is_some).collect();
+        let mut mean: Vec<[f32; 3]> = out.iter().map(|o| o.map_or([0.0; 3], |o| o.0)).collect();
+        let mut spread: Vec<f32> = out.iter().map(|o| o.map_or(0.0, |o| o.1)).collect();
+        super::fill::fill_unknown(&mut mean, &mut spread, &known, w as usize, h as usize);
         Ok(BackgroundModel { width: w, height: h, mean, spread })
     }
 }
+
+/// A pixel of a background from the recording is estimated from at least this many frames that
+/// show it; one shown in fewer is filled from the pixels around it.
+pub const MIN_FREE: usize = 3;
 
 /// Where a camera's background comes from.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
@@ -123,59 +163,50 @@ pub const MODE_RADIUS: f32 = 8.0;
 impl BackgroundModel {
     /// A background from frames of the recording, by `cfg.background`:
     /// [`BackgroundModel::from_frames_mode`] for `Mode` (and `Auto`), with `cfg.mode_radius`;
-    /// [`BackgroundModel::from_frames`] for `Median`.
-    pub fn from_recording(frames: &[RgbImage], cfg: &crate::segment::SegmentConfig, what: &Path) -> Result<BackgroundModel> {
+    /// [`BackgroundModel::from_frames`] for `Median`. `left_out` is empty, or holds per frame the
+    /// area to leave out of it (where a detector saw the person, `person`), or `None` for none.
+    pub fn from_recording(
+        frames: &[RgbImage],
+        left_out: &[Option<Bitmask>],
+        cfg: &crate::segment::SegmentConfig,
+        what: &Path,
+    ) -> Result<BackgroundModel> {
         match cfg.background {
-            BackgroundChoice::Median => Self::from_frames(frames, what),
-            _ => Self::from_frames_mode(frames, cfg.mode_radius, what),
+            BackgroundChoice::Median => Self::from_frames(frames, left_out, what),
+            _ => Self::from_frames_mode(frames, left_out, cfg.mode_radius, what),
         }
     }
 
     /// The background of [`BackgroundChoice::Mode`]: per pixel the frame whose colour has the most
     /// frames within `radius` (ties to the earlier frame), then the median and the spread
     /// (as in [`BackgroundModel::from_frames`]) of that cluster only. Needs at least three frames.
-    pub fn from_frames_mode(frames: &[RgbImage], radius: f32, what: &Path) -> Result<BackgroundModel> {
-        use rayon::prelude::*;
-        let (w, h) = check_frames(frames, what)?;
-        let raws: Vec<&[u8]> = frames.iter().map(|f| f.as_raw().as_slice()).collect();
-        let n = frames.len();
+    pub fn from_frames_mode(frames: &[RgbImage], left_out: &[Option<Bitmask>], radius: f32, what: &Path) -> Result<BackgroundModel> {
         let r2 = radius * radius;
-        let px = (w * h) as usize;
-        let mut out: Vec<([f32; 3], f32)> = vec![([0.0; 3], 0.0); px];
-        out.par_chunks_mut(w as usize).enumerate().for_each(|(y, row)| {
-            let (mut col, mut members) = (vec![[0.0f32; 3]; n], Vec::with_capacity(n));
-            let mut vals = vec![0.0f32; n];
-            for (x, o) in row.iter_mut().enumerate() {
-                let i = y * w as usize + x;
-                for (c, r) in col.iter_mut().zip(&raws) {
-                    *c = [r[3 * i] as f32, r[3 * i + 1] as f32, r[3 * i + 2] as f32];
+        Self::per_pixel(frames, left_out, what, |col, vals| {
+            let (mut best, mut support) = (0, 0);
+            for (a, ca) in col.iter().enumerate() {
+                let s = col.iter().filter(|b| d2(ca, b) <= r2).count();
+                if s > support {
+                    (best, support) = (a, s);
                 }
-                let d2 = |a: &[f32; 3], b: &[f32; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f32>();
-                let (mut best, mut support) = (0, 0);
-                for a in 0..n {
-                    let s = col.iter().filter(|b| d2(&col[a], b) <= r2).count();
-                    if s > support {
-                        (best, support) = (a, s);
-                    }
-                }
-                members.clear();
-                members.extend(col.iter().copied().filter(|b| d2(&col[best], b) <= r2));
-                let m = members.len();
-                let mut mean = [0.0f32; 3];
-                for (k, mk) in mean.iter_mut().enumerate() {
-                    for (v, c) in vals[..m].iter_mut().zip(&members) {
-                        *v = c[k];
-                    }
-                    *mk = median(&mut vals[..m]);
-                }
-                for (v, c) in vals[..m].iter_mut().zip(&members) {
-                    *v = d2(c, &mean).sqrt();
-                }
-                *o = (mean, 1.4826 * median(&mut vals[..m]));
             }
-        });
-        Ok(BackgroundModel { width: w, height: h, mean: out.iter().map(|o| o.0).collect(), spread: out.iter().map(|o| o.1).collect() })
+            let members: Vec<[f32; 3]> = col.iter().copied().filter(|b| d2(&col[best], b) <= r2).collect();
+            let mut mean = [0.0f32; 3];
+            for (k, mk) in mean.iter_mut().enumerate() {
+                vals.clear();
+                vals.extend(members.iter().map(|c| c[k]));
+                *mk = median(vals);
+            }
+            vals.clear();
+            vals.extend(members.iter().map(|c| d2(c, &mean).sqrt()));
+            (mean, 1.4826 * median(vals))
+        })
     }
+}
+
+/// Squared distance between two colours.
+fn d2(a: &[f32; 3], b: &[f32; 3]) -> f32 {
+    (0..3).map(|k| (a[k] - b[k]).powi(2)).sum()
 }
 
 /// The frames' size: at least three frames, all of one size.
@@ -211,11 +242,11 @@ mod tests {
         frames[1].put_pixel(0, 0, image::Rgb([200, 0, 0]));
         frames[3].put_pixel(0, 0, image::Rgb([210, 10, 0]));
         frames[4].put_pixel(1, 0, image::Rgb([103, 100, 100]));
-        let m = BackgroundModel::from_frames(&frames, Path::new("videos/cam_01.mp4")).unwrap();
+        let m = BackgroundModel::from_frames(&frames, &[], Path::new("videos/cam_01.mp4")).unwrap();
         assert_eq!(m.mean, vec![[100.0; 3], [100.0; 3]]);
         // The subject's two passes leave pixel 0's spread at the wall's (0), not at 100s.
         assert_eq!(m.spread[0], 0.0);
-        let e = BackgroundModel::from_frames(&frames[..2], Path::new("videos/cam_01.mp4")).unwrap_err().to_string();
+        let e = BackgroundModel::from_frames(&frames[..2], &[], Path::new("videos/cam_01.mp4")).unwrap_err().to_string();
         assert!(e.contains("cam_01") && e.contains("at least 3"), "{e}");
     }
 
@@ -227,11 +258,11 @@ mod tests {
         let frames: Vec<RgbImage> = cols.iter().map(|&c| RgbImage::from_pixel(1, 1, image::Rgb(c))).collect();
         let what = Path::new("videos/cam_01.mp4");
         let cfg = |background| crate::segment::SegmentConfig { background, ..Default::default() };
-        let mode = BackgroundModel::from_recording(&frames, &cfg(BackgroundChoice::Mode), what).unwrap();
+        let mode = BackgroundModel::from_recording(&frames, &[], &cfg(BackgroundChoice::Mode), what).unwrap();
         assert_eq!(mode.mean[0], [100.0; 3]);
         // The spread of the wall's cluster only (its members 0 and sqrt(2) from its median).
         assert!((mode.spread[0] - 1.4826 * 2f32.sqrt()).abs() < 1e-4, "{}", mode.spread[0]);
-        let median = BackgroundModel::from_recording(&frames, &cfg(BackgroundChoice::Median), what).unwrap();
+        let median = BackgroundModel::from_recording(&frames, &[], &cfg(BackgroundChoice::Median), what).unwrap();
         assert_eq!(median.mean[0][0], 200.0, "the median's red is the subject's");
         assert_eq!("median".parse::<BackgroundChoice>(), Ok(BackgroundChoice::Median));
         assert!("wall".parse::<BackgroundChoice>().unwrap_err().contains("auto, plates, mode or median"));

@@ -9,7 +9,9 @@
 
 pub mod background;
 pub mod components;
+pub mod fill;
 pub mod morph;
+pub mod person;
 pub mod write;
 
 pub use background::{BackgroundChoice, BackgroundModel};
