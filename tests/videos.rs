@@ -104,6 +104,27 @@ fn without_plates_the_background_comes_from_the_videos() {
 }
 
 #[test]
+fn the_person_a_detector_saw_is_left_out_of_the_background() {
+    let d = tempfile::tempdir().unwrap();
+    // The walk stays near one spot, so the most common colour of many pixels is the subject's.
+    let clip = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/motions/deepmimic_walk.bvh");
+    let img = synth_images(d.path(), "img", &["--motion", clip.to_str().unwrap(), "--keypoints"]);
+    let vid = videos_from_images(&img, &d.path().join("vid"), false, None);
+    let masks = Capture::load_with(&img, &LoadOptions { source: Source::Masks, ..LoadOptions::default() }).unwrap();
+    let plain = Capture::load_with(&vid, &LoadOptions::default()).unwrap();
+    // Keypoints as a detector gives them (noise, outliers, swapped sides: `synth --keypoints`).
+    let person = Some(img.join("keypoints"));
+    let left_out = Capture::load_with(&vid, &LoadOptions { person, ..LoadOptions::default() }).unwrap();
+    let ((plain_mean, _), (mean, worst)) = (mean_iou(&masks, &plain), mean_iou(&masks, &left_out));
+    // Measured (2026-12-17): mean 0.564 without, 0.683 with the person left out.
+    assert!(mean > plain_mean + 0.05, "IoU with the rendered masks: {mean} (worst {worst}) against {plain_mean} without keypoints");
+    // A keypoint folder that is not there is named.
+    let missing = d.path().join("no-such-keypoints");
+    let e = Capture::load_with(&vid, &LoadOptions { person: Some(missing.clone()), ..LoadOptions::default() }).unwrap_err().to_string();
+    assert!(e.contains("no-such-keypoints") && e.contains("no such keypoint folder"), "{e}");
+}
+
+#[test]
 fn bad_videos_are_clean_named_failures() {
     let d = tempfile::tempdir().unwrap();
     let img = synth_images(d.path(), "img", &["--frames", "0..6"]);

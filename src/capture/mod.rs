@@ -20,9 +20,9 @@ pub mod silhouettes;
 mod videos;
 mod warnings;
 
+use crate::segment::person::PersonHints;
 pub use files::{background_model, images_background};
 use files::{check_size, frame_table, list_frames, FileKind, IMAGE_FILES, MASK_FILES};
-use crate::segment::person::PersonHints;
 use segmented::{CameraFrames, Segmenter};
 pub use silhouettes::Silhouettes;
 use std::sync::Arc;

@@ -37,7 +37,12 @@ fn open_checked(path: &Path, cam: &Camera) -> Result<Video> {
 /// (the sampling stride doubles as the clip goes on, so the samples cover all of it in one
 /// streamed pass), leaving out of each the person that `person` saw in it (by frame index); also
 /// the number of frames.
-pub fn background_from_video(path: &Path, cam: &Camera, cfg: &SegmentConfig, person: Option<&PersonHints>) -> Result<(BackgroundModel, usize)> {
+pub fn background_from_video(
+    path: &Path,
+    cam: &Camera,
+    cfg: &SegmentConfig,
+    person: Option<&PersonHints>,
+) -> Result<(BackgroundModel, usize)> {
     let mut v = open_checked(path, cam)?;
     let (mut kept, mut stride, mut n) = (Vec::new(), 1usize, 0usize);
     while let Some(frame) = v.next_frame() {

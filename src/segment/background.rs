@@ -269,6 +269,51 @@ mod tests {
     }
 
     #[test]
+    fn a_subject_who_stays_is_left_out_where_a_detector_saw_him() {
+        // Three pixels of a grey wall over seven frames. A subject of one colour stands on pixel 0
+        // in five frames (the mode takes him for the wall) and on pixel 1 in all seven.
+        let mut frames = vec![RgbImage::from_pixel(3, 1, image::Rgb([100, 100, 100])); 7];
+        for (f, frame) in frames.iter_mut().enumerate() {
+            if f < 5 {
+                frame.put_pixel(0, 0, image::Rgb([180, 140, 120]));
+            }
+            frame.put_pixel(1, 0, image::Rgb([180, 140, 120]));
+        }
+        let what = Path::new("videos/cam_01.mp4");
+        let plain = BackgroundModel::from_frames_mode(&frames, &[], MODE_RADIUS, what).unwrap();
+        assert_eq!(plain.mean[0], [180.0, 140.0, 120.0], "without the detector, the subject is the background");
+        // The detector saw him on pixels 0 and 1 wherever he was.
+        let seen = |f: usize| {
+            let mut m = Bitmask::new(3, 1);
+            if f < 5 {
+                m.set(0, 0);
+            }
+            m.set(1, 0);
+            Some(m)
+        };
+        let left_out: Vec<Option<Bitmask>> = (0..7).map(seen).collect();
+        for how in [BackgroundChoice::Mode, BackgroundChoice::Median] {
+            let cfg = crate::segment::SegmentConfig { background: how, ..Default::default() };
+            let bg = BackgroundModel::from_recording(&frames, &left_out, &cfg, what).unwrap();
+            // Pixel 0 from the two frames that show it (MIN_FREE is 3: not enough), so it is
+            // filled from its neighbours, as pixel 1 (no frame shows it) is: the wall either way.
+            assert_eq!((bg.mean[0], bg.mean[1], bg.mean[2]), ([100.0; 3], [100.0; 3], [100.0; 3]), "{how:?}");
+        }
+        // Shown in three frames, pixel 0 comes from them.
+        let mut three = left_out.clone();
+        three[0].as_mut().unwrap().clear();
+        three[0].as_mut().unwrap().set(1, 0);
+        let bg = BackgroundModel::from_frames_mode(&frames, &three, MODE_RADIUS, what).unwrap();
+        assert_eq!(bg.mean[0], [100.0; 3]);
+        // Areas that do not fit the frames are refused.
+        let e = BackgroundModel::from_frames_mode(&frames, &left_out[..2], MODE_RADIUS, what).unwrap_err().to_string();
+        assert!(e.contains("2 areas") && e.contains("7 frames"), "{e}");
+        let wrong = vec![Some(Bitmask::new(4, 1)); 7];
+        let e = BackgroundModel::from_frames_mode(&frames, &wrong, MODE_RADIUS, what).unwrap_err().to_string();
+        assert!(e.contains("cam_01") && e.contains("4x1"), "{e}");
+    }
+
+    #[test]
     fn mean_and_spread_by_hand() {
         let a = RgbImage::from_pixel(2, 1, image::Rgb([10, 20, 30]));
         let b = RgbImage::from_pixel(2, 1, image::Rgb([14, 20, 27]));

@@ -11,61 +11,59 @@
 
 use crate::error::{Error, Result};
 use crate::export::markers::{L, R};
-use crate::keypoints::{read, ViewKeypoints, SIGMA_FRACTION};
+use crate::keypoints::{read, ViewKeypoints};
 use crate::silhouette::Bitmask;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-/// A bone's capsule radius, as a fraction of the person's size in the view (the diagonal of the
-/// box around the keypoints). A limb's true half-width is about 0.03 of it. Chosen on the
-/// Pose2Sim demo (masks' IoU against MediaPipe's segmentation, mean over the four cameras: 0.712
-/// at 0.03, 0.748 at 0.05, 0.737 at 0.08) and the synthetic clips of `benches/background.sh`
-/// (BENCHMARKS.md, "The detected person left out of the background").
-pub const BONE_RADIUS: f32 = 0.05;
+/// A bone's capsule radius, as a fraction of the median length of the view's limb bones (a
+/// robust size: a detector's outlier stretches the box around the keypoints, not the median).
+/// A limb's true half-width is about 0.15 of it. Chosen on the five synthetic clips of
+/// `benches/background.sh` and the Pose2Sim demo (masks' IoU, mean over the synthetic clips /
+/// the demo's cameras: 0.691 / 0.694 at 0.15, 0.680 / 0.728 at 0.2, 0.648 / 0.757 at 0.28,
+/// against 0.662 / 0.477 with nobody left out): the largest radius that costs no synthetic clip
+/// more than 0.005 (BENCHMARKS.md, "The detected person left out of the background").
+pub const BONE_RADIUS: f32 = 0.15;
 
-/// The bones drawn: upper and lower arms and legs (left, then right), across the shoulders and
-/// the hips, and the trunk's sides and diagonals.
-const BONES: [(usize, usize); 14] = [
-    (L[0], L[1]),
-    (L[1], L[2]),
-    (R[0], R[1]),
-    (R[1], R[2]),
-    (L[3], L[4]),
-    (L[4], L[5]),
-    (R[3], R[4]),
-    (R[4], R[5]),
-    (L[0], R[0]),
-    (L[3], R[3]),
-    (L[0], L[3]),
-    (R[0], R[3]),
-    (L[0], R[3]),
-    (R[0], L[3]),
-];
+/// A limb bone longer than this many times the median limb bone is a detector's fault (an
+/// outlier, someone else's joint) and is not drawn; the trunk's bones may be this much longer
+/// again (its diagonals are about 1.7 limb bones).
+pub const MAX_BONE: f32 = 2.0;
+
+/// The limb bones: upper and lower arms and legs, left then right.
+const LIMBS: [(usize, usize); 8] =
+    [(L[0], L[1]), (L[1], L[2]), (R[0], R[1]), (R[1], R[2]), (L[3], L[4]), (L[4], L[5]), (R[3], R[4]), (R[4], R[5])];
+
+/// The trunk's bones: across the shoulders and the hips, its sides and its diagonals.
+const TRUNK: [(usize, usize); 6] = [(L[0], R[0]), (L[3], R[3]), (L[0], L[3]), (R[0], R[3]), (L[0], R[3]), (R[0], L[3])];
 
 /// The area of the picture (`width` x `height`) where `view`'s person is; empty for a view
-/// without a detection.
+/// without a detection or with fewer than two limb bones to tell its size by.
 pub fn body_area(view: &ViewKeypoints, width: u32, height: u32) -> Bitmask {
     let mut m = Bitmask::new(width, height);
-    if view.points.len() < 2 {
+    let at = |j: usize| view.points.iter().find(|p| p.a as usize == j && p.b as usize == j).map(|p| [p.x, p.y]);
+    let bone = |&(a, b): &(usize, usize)| at(a).zip(at(b)).map(|(p, q)| (a, b, p, q, (q[0] - p[0]).hypot(q[1] - p[1])));
+    let limbs: Vec<_> = LIMBS.iter().filter_map(bone).collect();
+    if limbs.len() < 2 {
         return m;
     }
-    let r = BONE_RADIUS * view.sigma2.sqrt() / SIGMA_FRACTION;
-    let at = |j: usize| view.points.iter().find(|p| p.a as usize == j && p.b as usize == j).map(|p| [p.x, p.y]);
-    let mut capsules: Vec<([f32; 2], [f32; 2], f32)> = Vec::new();
-    for (a, b) in BONES {
-        if let (Some(p), Some(q)) = (at(a), at(b)) {
-            capsules.push((p, q, r));
-        }
-    }
-    // Hands and feet reach past the wrists and ankles.
+    let mut lengths: Vec<f32> = limbs.iter().map(|l| l.4).collect();
+    lengths.sort_by(f32::total_cmp);
+    let median = lengths[lengths.len() / 2];
+    let r = (BONE_RADIUS * median).max(1.0);
+    let trunk: Vec<_> = TRUNK.iter().filter_map(bone).filter(|t| t.4 <= 2.0 * MAX_BONE * median).collect();
+    let kept: Vec<_> = limbs.into_iter().filter(|l| l.4 <= MAX_BONE * median).chain(trunk.iter().copied()).collect();
+    let mut capsules: Vec<([f32; 2], [f32; 2], f32)> = kept.iter().map(|k| (k.2, k.3, r)).collect();
+    // Hands and feet reach past the wrists and ankles (where a kept bone ends there).
     for j in [L[2], R[2], L[5], R[5]] {
-        if let Some(p) = at(j) {
+        if let Some(p) = at(j).filter(|_| kept.iter().any(|k| k.1 == j)) {
             capsules.push((p, p, 1.5 * r));
         }
     }
-    if let (Some(ls), Some(rs), Some(lh), Some(rh)) = (at(L[0]), at(R[0]), at(L[3]), at(R[3])) {
+    if trunk.len() == TRUNK.len() {
+        let (ls, rs, lh, rh) = (at(L[0]).unwrap(), at(R[0]).unwrap(), at(L[3]).unwrap(), at(R[3]).unwrap());
         // The trunk, filled by rungs from the shoulders down to the hips.
-        for k in 0..=8 {
+        for k in 1..8 {
             let t = k as f32 / 8.0;
             capsules.push((lerp(ls, lh, t), lerp(rs, rh, t), r));
         }
@@ -138,23 +136,42 @@ mod tests {
     use crate::keypoints::Point;
 
     fn view(points: &[(usize, f32, f32)]) -> ViewKeypoints {
-        let points = points.iter().enumerate().map(|(i, &(j, x, y))| Point { a: j as u32, b: j as u32, mirror: i as u32, x, y, w: 1.0 }).collect();
-        // A person 100 px across: capsules of radius 5.
-        ViewKeypoints { points, sigma2: (SIGMA_FRACTION * 100.0).powi(2) }
+        let points =
+            points.iter().enumerate().map(|(i, &(j, x, y))| Point { a: j as u32, b: j as u32, mirror: i as u32, x, y, w: 1.0 }).collect();
+        ViewKeypoints { points, sigma2: 1.0 }
     }
 
     #[test]
     fn an_arm_is_a_capsule_and_the_trunk_is_filled() {
-        let v = view(&[(L[0], 20.0, 20.0), (L[1], 20.0, 60.0), (R[0], 60.0, 20.0), (L[3], 25.0, 80.0), (R[3], 55.0, 80.0)]);
-        let m = body_area(&v, 100, 120);
-        // Along the upper arm, within 5 px of it, and not beyond.
-        assert!(m.get(20, 40) && m.get(24, 40) && m.get(16, 40) && !m.get(13, 40));
+        // Limb bones of 40, 40 and 25 px: the median is 40, capsules of radius 11.2.
+        let v = view(&[
+            (L[0], 20.0, 20.0),
+            (L[1], 20.0, 60.0),
+            (L[2], 20.0, 100.0),
+            (R[0], 60.0, 20.0),
+            (L[3], 25.0, 80.0),
+            (L[4], 25.0, 105.0),
+            (R[3], 55.0, 80.0),
+        ]);
+        let m = body_area(&v, 100, 160);
+        // Along the upper arm, within 11 px of it, and not beyond.
+        assert!(m.get(20, 40) && m.get(30, 40) && m.get(9, 40) && !m.get(7, 40));
         // Inside the trunk, far from any bone's line.
         assert!(m.get(40, 50));
         // The head above the shoulders' middle (45 % of the trunk's 60 px up from y = 20).
-        assert!(m.get(40, 0) && !m.get(40, 119));
-        // An empty view leaves nothing out; a capsule outside the picture sets nothing.
-        assert_eq!(body_area(&ViewKeypoints::default(), 100, 120).count(), 0);
-        assert_eq!(body_area(&view(&[(L[0], -500.0, -500.0), (L[1], -400.0, -500.0)]), 100, 120).count(), 0);
+        assert!(m.get(40, 0) && !m.get(80, 150));
+        // An empty view, or one limb bone, leaves nothing out; a capsule outside the picture sets nothing.
+        assert_eq!(body_area(&ViewKeypoints::default(), 100, 160).count(), 0);
+        assert_eq!(body_area(&view(&[(L[0], 20.0, 20.0), (L[1], 20.0, 60.0)]), 100, 160).count(), 0);
+        assert_eq!(body_area(&view(&[(L[0], -500.0, -500.0), (L[1], -400.0, -500.0), (L[2], -300.0, -500.0)]), 100, 160).count(), 0);
+    }
+
+    #[test]
+    fn a_bone_to_an_outlier_is_not_drawn() {
+        // The left wrist is an outlier 300 px off: its bone is 7.5 times the median and is left out.
+        let v = view(&[(L[0], 20.0, 20.0), (L[1], 20.0, 60.0), (L[2], 320.0, 60.0), (R[0], 60.0, 20.0), (R[1], 60.0, 60.0)]);
+        let m = body_area(&v, 400, 100);
+        assert!(m.get(20, 40) && m.get(60, 40));
+        assert!(!m.get(200, 60) && !m.get(320, 60), "neither the bone to the outlier nor its hand");
     }
 }
