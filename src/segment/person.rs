@@ -143,7 +143,7 @@ mod tests {
 
     #[test]
     fn an_arm_is_a_capsule_and_the_trunk_is_filled() {
-        // Limb bones of 40, 40 and 25 px: the median is 40, capsules of radius 11.2.
+        // Limb bones of 40, 40 and 25 px: the median is 40, capsules of radius 6.
         let v = view(&[
             (L[0], 20.0, 20.0),
             (L[1], 20.0, 60.0),
@@ -154,8 +154,9 @@ mod tests {
             (R[3], 55.0, 80.0),
         ]);
         let m = body_area(&v, 100, 160);
-        // Along the upper arm, within 11 px of it, and not beyond.
-        assert!(m.get(20, 40) && m.get(30, 40) && m.get(9, 40) && !m.get(7, 40));
+        assert_eq!(BONE_RADIUS * 40.0, 6.0);
+        // Along the upper arm, within 6 px of it (pixel centres), and not beyond.
+        assert!(m.get(20, 40) && m.get(15, 40) && !m.get(12, 40));
         // Inside the trunk, far from any bone's line.
         assert!(m.get(40, 50));
         // The head above the shoulders' middle (45 % of the trunk's 60 px up from y = 20).
