@@ -41,7 +41,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let start = std::time::Instant::now();
     let capture = Capture::load_with(&a.capture, &opts)?;
     let secs = start.elapsed().as_secs_f64();
-    let settings = toml::to_string(&seg)?;
+    let mut settings = toml::to_string(&seg)?;
+    if let Some(k) = &a.keypoints {
+        // The masks' record says whose keypoints were left out of the background.
+        settings.push_str(&format!("person = {}\n", toml::Value::String(k.display().to_string())));
+    }
     // Against the capture's own masks, where it has them (a synthetic capture's rendered ones, or
     // hand-made ones): how well the segmentation agrees.
     let reference = a.capture.join(vk_posetrack::capture::SILHOUETTES);
