@@ -52,26 +52,16 @@ impl BackgroundModel {
     /// distribution's sigma from a median absolute deviation), which the subject's passes do not
     /// inflate either. Needs at least three frames. `left_out` as in [`Self::from_recording`].
     pub fn from_frames(frames: &[RgbImage], left_out: &[Option<Bitmask>], what: &Path) -> Result<BackgroundModel> {
-        Self::per_pixel(frames, left_out, what, |col, vals| {
-            let mut mean = [0.0f32; 3];
-            for (k, mk) in mean.iter_mut().enumerate() {
-                vals.clear();
-                vals.extend(col.iter().map(|c| c[k]));
-                *mk = median(vals);
-            }
-            vals.clear();
-            vals.extend(col.iter().map(|c| d2(c, &mean).sqrt()));
-            (mean, 1.4826 * median(vals))
-        })
+        Self::per_pixel(frames, left_out, what, |col, _, vals| median_and_spread(col, vals))
     }
 
     /// The frame-by-frame estimate shared by [`Self::from_frames`] and
     /// [`Self::from_frames_mode`]: per pixel, `estimate` of the colours of the frames that do not
-    /// leave it out (a scratch vector beside them); a pixel with fewer than [`MIN_FREE`] such frames
+    /// leave it out (two scratch vectors beside them, kept across a row); a pixel with fewer than [`MIN_FREE`] such frames
     /// is filled from the background around it afterwards (`fill`). Rows in parallel.
     fn per_pixel<F>(frames: &[RgbImage], left_out: &[Option<Bitmask>], what: &Path, estimate: F) -> Result<BackgroundModel>
     where
-        F: Fn(&[[f32; 3]], &mut Vec<f32>) -> ([f32; 3], f32) + Sync,
+        F: Fn(&[[f32; 3]], &mut Vec<[f32; 3]>, &mut Vec<f32>) -> ([f32; 3], f32) + Sync,
     {
         use rayon::prelude::*;
         let (w, h) = check_frames(frames, what)?;
@@ -85,7 +75,8 @@ impl BackgroundModel {
         let px = (w * h) as usize;
         let mut out: Vec<Option<([f32; 3], f32)>> = vec![None; px];
         out.par_chunks_mut(w as usize).enumerate().for_each(|(y, row)| {
-            let (mut col, mut vals) = (Vec::with_capacity(frames.len()), Vec::with_capacity(frames.len()));
+            let n = frames.len();
+            let (mut col, mut members, mut vals) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
             for (x, o) in row.iter_mut().enumerate() {
                 let i = y * w as usize + x;
                 col.clear();
@@ -96,7 +87,7 @@ impl BackgroundModel {
                     col.push([r[3 * i] as f32, r[3 * i + 1] as f32, r[3 * i + 2] as f32]);
                 }
                 if col.len() >= MIN_FREE {
-                    *o = Some(estimate(&col, &mut vals));
+                    *o = Some(estimate(&col, &mut members, &mut vals));
                 }
             }
         });
@@ -182,7 +173,7 @@ impl BackgroundModel {
     /// (as in [`BackgroundModel::from_frames`]) of that cluster only. Needs at least three frames.
     pub fn from_frames_mode(frames: &[RgbImage], left_out: &[Option<Bitmask>], radius: f32, what: &Path) -> Result<BackgroundModel> {
         let r2 = radius * radius;
-        Self::per_pixel(frames, left_out, what, |col, vals| {
+        Self::per_pixel(frames, left_out, what, |col, members, vals| {
             let (mut best, mut support) = (0, 0);
             for (a, ca) in col.iter().enumerate() {
                 let s = col.iter().filter(|b| d2(ca, b) <= r2).count();
@@ -190,18 +181,26 @@ impl BackgroundModel {
                     (best, support) = (a, s);
                 }
             }
-            let members: Vec<[f32; 3]> = col.iter().copied().filter(|b| d2(&col[best], b) <= r2).collect();
-            let mut mean = [0.0f32; 3];
-            for (k, mk) in mean.iter_mut().enumerate() {
-                vals.clear();
-                vals.extend(members.iter().map(|c| c[k]));
-                *mk = median(vals);
-            }
-            vals.clear();
-            vals.extend(members.iter().map(|c| d2(c, &mean).sqrt()));
-            (mean, 1.4826 * median(vals))
+            members.clear();
+            members.extend(col.iter().copied().filter(|b| d2(&col[best], b) <= r2));
+            median_and_spread(members, vals)
         })
     }
+}
+
+/// The per-channel median of `colours` and their spread about it: 1.4826 times their median
+/// distance from it (the normal distribution's sigma from a median absolute deviation); `vals`
+/// is scratch.
+fn median_and_spread(colours: &[[f32; 3]], vals: &mut Vec<f32>) -> ([f32; 3], f32) {
+    let mut mean = [0.0f32; 3];
+    for (k, mk) in mean.iter_mut().enumerate() {
+        vals.clear();
+        vals.extend(colours.iter().map(|c| c[k]));
+        *mk = median(vals);
+    }
+    vals.clear();
+    vals.extend(colours.iter().map(|c| d2(c, &mean).sqrt()));
+    (mean, 1.4826 * median(vals))
 }
 
 /// Squared distance between two colours.

@@ -29,15 +29,16 @@ pub fn fill_unknown(mean: &mut [[f32; 3]], spread: &mut [f32], known: &[bool], w
     // Pull: from the coarsest level down, a cell with no known pixel under it takes its parent's
     // average; every cell then holds an average (weight 1) for the level below to read.
     for l in (0..levels.len()).rev() {
-        let parent = (l + 1 < levels.len()).then(|| levels[l + 1].clone());
-        let (w, h, cells) = &mut levels[l];
+        let (finer, coarser) = levels.split_at_mut(l + 1);
+        let (w, h, cells) = &mut finer[l];
+        let parent = coarser.first();
         for y in 0..*h {
             for x in 0..*w {
                 let c = &mut cells[y * *w + x];
                 if c[4] > 0.0 {
                     let n = c[4];
                     c.iter_mut().for_each(|v| *v /= n);
-                } else if let Some((pw, _, p)) = &parent {
+                } else if let Some((pw, _, p)) = parent {
                     *c = p[(y / 2) * pw + x / 2];
                 }
             }
