@@ -6,10 +6,12 @@
 #   bash benches/background.sh BINARY [RADIUS...]      (default radii: 5 6 8 10 12 18 25 35)
 # MOTION=clip.bvh films another clip instead of the run. KEYPOINTS=1 also writes the ground truth's
 # keypoints as a detector gives them (`synth --keypoints`) and segments with them as well
-# (`segment --keypoints`: the detected person left out of the background).
+# (`segment --keypoints`: the detected person left out of the background). SEG_ARGS adds segment
+# flags to every run (e.g. SEG_ARGS="--seg-person-radius 0.2" or "--seg-close 4").
 # With DEMO=../shared/data/pose2sim_demo, also the real recording's masks at each radius, into
 # $WORK/demo-R/ to look at (it has no masks to score them against).
 set -euo pipefail
+read -r -a seg_args <<<"${SEG_ARGS:-}"
 bin=$(realpath "${1:?usage: background.sh BINARY [RADIUS...]}")
 shift
 radii=("${@:-5 6 8 10 12 18 25 35}")
@@ -29,9 +31,9 @@ if [ ! -d "$vid" ]; then
   done
 fi
 for r in "${radii[@]}"; do
-  echo "mode, radius $r: $("$bin" segment "$vid" --out "$work/m$r" --force --seg-mode-radius "$r" | grep -o 'IoU with .*: mean [0-9.]*, worst [0-9.]*')"
+  echo "mode, radius $r: $("$bin" segment "$vid" --out "$work/m$r" --force --seg-mode-radius "$r" "${seg_args[@]}" | grep -o 'IoU with .*: mean [0-9.]*, worst [0-9.]*')"
   if [ -n "${KEYPOINTS:-}" ]; then
-    echo "mode, radius $r, the person left out: $("$bin" segment "$vid" --out "$work/k$r" --force --seg-mode-radius "$r" --keypoints "$img/keypoints" | grep -o 'IoU with .*: mean [0-9.]*, worst [0-9.]*')"
+    echo "mode, radius $r, the person left out: $("$bin" segment "$vid" --out "$work/k$r" --force --seg-mode-radius "$r" --keypoints "$img/keypoints" "${seg_args[@]}" | grep -o 'IoU with .*: mean [0-9.]*, worst [0-9.]*')"
   fi
 done
 echo "median: $("$bin" segment "$vid" --out "$work/median" --force --background median | grep -o 'IoU with .*: mean [0-9.]*, worst [0-9.]*')"

@@ -145,7 +145,7 @@ pub fn images_background(
         if let Some(hints) = person {
             let number = p.file_stem().and_then(|s| s.to_str()).and_then(crate::keypoints::read::last_number);
             left_out.push(match number {
-                Some(n) => hints.area(n, cam.width, cam.height)?,
+                Some(n) => hints.area(n, cam.width, cam.height, cfg.person_radius)?,
                 None => None,
             });
         }

@@ -56,6 +56,10 @@ pub struct SegmentArgs {
     /// Colours within this distance (RGB, 8-bit units) are one colour of a mode background
     #[arg(long, default_value_t = SegmentConfig::default().mode_radius)]
     pub seg_mode_radius: f32,
+    /// With keypoints, the person they show is left out of a background from the recording, each
+    /// bone this many median limb bones in radius
+    #[arg(long, default_value_t = SegmentConfig::default().person_radius)]
+    pub seg_person_radius: f32,
 }
 
 impl SegmentArgs {
@@ -69,6 +73,7 @@ impl SegmentArgs {
             shadow: self.seg_shadow,
             background: self.background,
             mode_radius: self.seg_mode_radius,
+            person_radius: self.seg_person_radius,
         }
     }
 }

@@ -44,6 +44,9 @@ pub struct SegmentConfig {
     pub background: BackgroundChoice,
     /// Colours within this distance (Euclidean RGB) are one cluster of a `mode` background.
     pub mode_radius: f32,
+    /// Where keypoints leave the person out of a background from the recording: each bone's
+    /// radius as a fraction of the median limb bone (`person::BONE_RADIUS`).
+    pub person_radius: f32,
 }
 
 impl Default for SegmentConfig {
@@ -57,6 +60,7 @@ impl Default for SegmentConfig {
             shadow: 0.5,
             background: BackgroundChoice::Auto,
             mode_radius: background::MODE_RADIUS,
+            person_radius: person::BONE_RADIUS,
         }
     }
 }
@@ -80,6 +84,9 @@ impl SegmentConfig {
         }
         if !(0.5..=128.0).contains(&self.mode_radius) {
             return Err(format!("mode radius {} must be within 0.5..128", self.mode_radius));
+        }
+        if !(0.01..=2.0).contains(&self.person_radius) {
+            return Err(format!("person radius {} must be within 0.01..2 (of the median limb bone)", self.person_radius));
         }
         Ok(())
     }
@@ -215,5 +222,7 @@ mod tests {
         assert!(SegmentConfig { shadow: -0.1, ..Default::default() }.validate().is_err());
         assert!(SegmentConfig { mode_radius: 0.0, ..Default::default() }.validate().unwrap_err().contains("mode radius"));
         assert!(SegmentConfig { mode_radius: f32::NAN, ..Default::default() }.validate().is_err());
+        assert!(SegmentConfig { person_radius: 0.0, ..Default::default() }.validate().unwrap_err().contains("person radius"));
+        assert!(SegmentConfig { person_radius: f32::NAN, ..Default::default() }.validate().is_err());
     }
 }

@@ -16,7 +16,7 @@ use crate::silhouette::Bitmask;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-/// A bone's capsule radius, as a fraction of the median length of the view's limb bones (a
+/// The default of a bone's capsule radius (`SegmentConfig::person_radius`, `--seg-person-radius`), as a fraction of the median length of the view's limb bones (a
 /// robust size: a detector's outlier stretches the box around the keypoints, not the median).
 /// A limb's true half-width is about 0.15 of it. Chosen on the five synthetic clips of
 /// `benches/background.sh` and the Pose2Sim demo (masks' IoU, mean over the synthetic clips /
@@ -37,9 +37,10 @@ const LIMBS: [(usize, usize); 8] =
 /// The trunk's bones: across the shoulders and the hips, its sides and its diagonals.
 const TRUNK: [(usize, usize); 6] = [(L[0], R[0]), (L[3], R[3]), (L[0], L[3]), (R[0], R[3]), (L[0], R[3]), (R[0], L[3])];
 
-/// The area of the picture (`width` x `height`) where `view`'s person is; empty for a view
-/// without a detection or with fewer than two limb bones to tell its size by.
-pub fn body_area(view: &ViewKeypoints, width: u32, height: u32) -> Bitmask {
+/// The area of the picture (`width` x `height`) where `view`'s person is, each bone a capsule of
+/// `radius` times the median limb bone; empty for a view without a detection or with fewer than
+/// two limb bones to tell its size by.
+pub fn body_area(view: &ViewKeypoints, width: u32, height: u32, radius: f32) -> Bitmask {
     let mut m = Bitmask::new(width, height);
     let at = |j: usize| view.points.iter().find(|p| p.a as usize == j && p.b as usize == j).map(|p| [p.x, p.y]);
     let bone = |&(a, b): &(usize, usize)| at(a).zip(at(b)).map(|(p, q)| (a, b, p, q, (q[0] - p[0]).hypot(q[1] - p[1])));
@@ -50,7 +51,7 @@ pub fn body_area(view: &ViewKeypoints, width: u32, height: u32) -> Bitmask {
     let mut lengths: Vec<f32> = limbs.iter().map(|l| l.4).collect();
     lengths.sort_by(f32::total_cmp);
     let median = lengths[lengths.len() / 2];
-    let r = (BONE_RADIUS * median).max(1.0);
+    let r = (radius * median).max(1.0);
     let trunk: Vec<_> = TRUNK.iter().filter_map(bone).filter(|t| t.4 <= 2.0 * MAX_BONE * median).collect();
     let kept: Vec<_> = limbs.into_iter().filter(|l| l.4 <= MAX_BONE * median).chain(trunk.iter().copied()).collect();
     let mut capsules: Vec<([f32; 2], [f32; 2], f32)> = kept.iter().map(|k| (k.2, k.3, r)).collect();
@@ -121,12 +122,12 @@ impl PersonHints {
         read::camera_folder(dir, name).map(|f| Ok(PersonHints { files: read::files_by_number(&f)? })).transpose()
     }
 
-    /// The person's area in frame `number` (`width` x `height`); `None` where that frame has no
-    /// file or no person in it.
-    pub fn area(&self, number: i64, width: u32, height: u32) -> Result<Option<Bitmask>> {
+    /// The person's area in frame `number` (`width` x `height`, bones of `radius`, as in
+    /// [`body_area`]); `None` where that frame has no file or no person in it.
+    pub fn area(&self, number: i64, width: u32, height: u32, radius: f32) -> Result<Option<Bitmask>> {
         let Some(path) = self.files.get(&number) else { return Ok(None) };
         let (view, _) = read::read_file(path)?;
-        Ok((!view.points.is_empty()).then(|| body_area(&view, width, height)))
+        Ok((!view.points.is_empty()).then(|| body_area(&view, width, height, radius)))
     }
 }
 
@@ -153,7 +154,7 @@ mod tests {
             (L[4], 25.0, 105.0),
             (R[3], 55.0, 80.0),
         ]);
-        let m = body_area(&v, 100, 160);
+        let m = body_area(&v, 100, 160, BONE_RADIUS);
         assert_eq!(BONE_RADIUS * 40.0, 6.0);
         // Along the upper arm, within 6 px of it (pixel centres), and not beyond.
         assert!(m.get(20, 40) && m.get(15, 40) && !m.get(12, 40));
@@ -162,16 +163,19 @@ mod tests {
         // The head above the shoulders' middle (45 % of the trunk's 60 px up from y = 20).
         assert!(m.get(40, 0) && !m.get(80, 150));
         // An empty view, or one limb bone, leaves nothing out; a capsule outside the picture sets nothing.
-        assert_eq!(body_area(&ViewKeypoints::default(), 100, 160).count(), 0);
-        assert_eq!(body_area(&view(&[(L[0], 20.0, 20.0), (L[1], 20.0, 60.0)]), 100, 160).count(), 0);
-        assert_eq!(body_area(&view(&[(L[0], -500.0, -500.0), (L[1], -400.0, -500.0), (L[2], -300.0, -500.0)]), 100, 160).count(), 0);
+        assert_eq!(body_area(&ViewKeypoints::default(), 100, 160, BONE_RADIUS).count(), 0);
+        assert_eq!(body_area(&view(&[(L[0], 20.0, 20.0), (L[1], 20.0, 60.0)]), 100, 160, BONE_RADIUS).count(), 0);
+        let far = view(&[(L[0], -500.0, -500.0), (L[1], -400.0, -500.0), (L[2], -300.0, -500.0)]);
+        assert_eq!(body_area(&far, 100, 160, BONE_RADIUS).count(), 0);
+        // Twice the radius: 12 px off the arm is in.
+        assert!(body_area(&v, 100, 160, 2.0 * BONE_RADIUS).get(9, 40));
     }
 
     #[test]
     fn a_bone_to_an_outlier_is_not_drawn() {
         // The left wrist is an outlier 300 px off: its bone is 7.5 times the median and is left out.
         let v = view(&[(L[0], 20.0, 20.0), (L[1], 20.0, 60.0), (L[2], 320.0, 60.0), (R[0], 60.0, 20.0), (R[1], 60.0, 60.0)]);
-        let m = body_area(&v, 400, 100);
+        let m = body_area(&v, 400, 100, BONE_RADIUS);
         assert!(m.get(20, 40) && m.get(60, 40));
         assert!(!m.get(200, 60) && !m.get(320, 60), "neither the bone to the outlier nor its hand");
     }
