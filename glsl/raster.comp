@@ -42,36 +42,44 @@ ivec2 centres(int64_t a, int64_t b, int n) {
     return ivec2(int(max(lo, int64_t(0))), int(min(hi, int64_t(n - 1))));
 }
 
-// Sets the bits of one row's pixels xs.x..=xs.y whose edge values e (stepping by st per pixel)
-// pass all three tests; one atomicOr per 32-pixel word (for 32- and 64-bit edge values).
-#define FILL_ROW(e0, e1, e2, st0, st1, st2, m0, m1, m2)                          \
-    {                                                                                 \
-        uint row_base = uint(py - row0) * bw;                                         \
-        int px = xs.x;                                                                \
-        while (px <= xs.y) {                                                          \
-            int word = px >> 5;                                                       \
-            int end = min(xs.y, word * 32 + 31);                                      \
-            uint bits = 0u;                                                           \
-            for (; px <= end; px++) {                                                 \
-                if (e0 >= m0 && e1 >= m1 && e2 >= m2) bits |= 1u << uint(px & 31);    \
-                e0 += st0;                                                            \
-                e1 += st1;                                                            \
-                e2 += st2;                                                            \
-            }                                                                         \
-            if (bits != 0u) atomicOr(band_mask[row_base + uint(word) - word0], bits); \
-        }                                                                             \
+// Sets the bits of row py's pixels a..=b (a <= b), whole words at a time: one atomicOr per word.
+void fill_span(int py, int row0, uint bw, uint word0, int a, int b) {
+    uint row_base = uint(py - row0) * bw;
+    for (int w = a >> 5; w <= (b >> 5); w++) {
+        uint lo = uint(max(a, w * 32) & 31), hi = uint(min(b, w * 32 + 31) & 31);
+        atomicOr(band_mask[row_base + uint(w) - word0], (0xffffffffu << lo) & (0xffffffffu >> (31u - hi)));
     }
+}
 
-// Triangles over 1024 pixels across (the 64-bit path) are filled a span at a time (SPAN_ROW),
-// others pixel by pixel (FILL_ROW): on lavapipe the three divisions per row cost more than the
-// pixel tests of a small triangle (measured: raster 35 ms against 53 ms per iteration on the
-// paper's capture with spans from 32 pixels up), and code on both sides of a branch runs for every
-// SIMD lane. Both apply the same rule and set the same pixels (as `cpu::raster::raster_snapped`
-// does with its SCAN_WIDTH). Spans also keep the loop count per invocation low on large
-// triangles: llvmpipe ends an invocation's loops after 65,535 iterations in all
-// (LP_MAX_TGSI_LOOP_ITERATIONS), silently, and a pixel loop over close-up silhouettes reached it.
-// (A span branch for smaller triangles, gated by a specialization constant and left off, still
-// cost lavapipe 37 %: raster 51.5 ms against 37.9 ms; llvmpipe does not compile it out.)
+// Every triangle's rows are filled a span at a time: the span's ends solve the three edge
+// inequalities. Under 1024 px (the 32-bit path) the quotient comes from a float reciprocal of the
+// edge's step, then one exact integer test each way makes it the exact bound, so no pixel differs
+// from the CPU's per-pixel rule (`cpu::raster::raster_snapped`). A float division vectorises where
+// an integer one does not (llvmpipe scalarises integer division), and a span costs the same per
+// row whatever its width, where a pixel loop runs as long as the widest triangle of the SIMD
+// group. Over 1024 px (the 64-bit path) the bounds come from 64-bit floor divisions (SPAN_EDGE):
+// a float quotient would not be within one of them there. Spans also keep the loop count per
+// invocation low on large triangles: llvmpipe ends an invocation's loops after 65,535 iterations
+// in all (LP_MAX_TGSI_LOOP_ITERATIONS), silently, and a pixel loop over close-up silhouettes
+// reached it.
+
+// Narrows the row's offsets lo..=hi (pixels from the box's first, n of them) to those k where
+// v + s*k >= m; inv = 1 / s. With |v| < 2^30, |s| < 2^18 and k in -2..=n+1 (n <= 1024) no sum
+// overflows, and the float quotient, clamped to -1..=n, is within far less than one of the exact
+// one there, so one integer test each way makes the bound exact. Branch-free: on a SIMD CPU
+// (llvmpipe) both sides of a branch that splits the lanes run.
+void span_edge32(int v, int s, int m, float inv, int n, inout int lo, inout int hi) {
+    float q = clamp(float(m - v) * inv, -1.0, float(n));
+    // s > 0: the least k with v + s*k >= m.
+    int kc = int(ceil(q));
+    kc += int(v + s * kc < m) - int(v + s * (kc - 1) >= m);
+    // s < 0: the greatest k with v + s*k >= m.
+    int kf = int(floor(q));
+    kf += int(v + s * (kf + 1) >= m) - int(v + s * kf < m);
+    // s == 0: every pixel or none.
+    lo = max(lo, s > 0 ? kc : (s == 0 && v < m ? n : 0));
+    hi = min(hi, s < 0 ? kf : n - 1);
+}
 
 // floor(a / b) for b > 0 (GLSL's division truncates towards zero).
 int64_t floor_div(int64_t a, int64_t b) {
@@ -85,20 +93,6 @@ int64_t floor_div(int64_t a, int64_t b) {
     if (s > T(0)) lo = max(lo, xs.x + int(clamp(floor_div(m - v + s - T(1), s), T(-1), T(xs.y - xs.x + 1)))); \
     else if (s < T(0)) hi = min(hi, xs.x + int(clamp(floor_div(v - m, -s), T(-1), T(xs.y - xs.x + 1)))); \
     else if (v < m) hi = lo - 1;
-
-// Sets the bits of one row's covered span, whole words at a time.
-#define SPAN_ROW(T, e0, e1, e2, st0, st1, st2, m0, m1, m2)                                     \
-    {                                                                                           \
-        int lo = xs.x, hi = xs.y;                                                               \
-        SPAN_EDGE(T, e0, st0, m0)                                                               \
-        SPAN_EDGE(T, e1, st1, m1)                                                               \
-        SPAN_EDGE(T, e2, st2, m2)                                                               \
-        uint row_base = uint(py - row0) * bw;                                                   \
-        for (int w = lo >> 5; lo <= hi && w <= (hi >> 5); w++) {                                \
-            uint a = uint(max(lo, w * 32) & 31), b = uint(min(hi, w * 32 + 31) & 31);           \
-            atomicOr(band_mask[row_base + uint(w) - word0], (0xffffffffu << a) & (0xffffffffu >> (31u - b))); \
-        }                                                                                       \
-    }
 
 // Edge a -> b in 32 bits, for vertices relative to the triangle's box corner (see below).
 void edge_on_row32(ivec2 a, ivec2 b, int sy, int sx, out int c, out int s, out int m) {
@@ -132,13 +126,28 @@ void raster_triangle(uint t, uint sbase, int W, int row0, int row1, uint word0, 
         ivec2 o = ivec2(lo);
         ivec2 r0 = ivec2(t0) - o, r1 = ivec2(t1) - o, r2 = ivec2(t2) - o;
         int sx = xs.x * int(ONE) + int(HALF) - o.x;
+        int n = xs.y - xs.x + 1;
+        // Each edge's value at the row's first pixel, its step per pixel and per row, and its
+        // threshold; the steps are the same on every row, so the values move by addition.
+        int sy = y_lo * int(ONE) + int(HALF) - o.y;
+        int e0, st0, m0, e1, st1, m1, e2, st2, m2;
+        edge_on_row32(r1, r2, sy, sx, e0, st0, m0);
+        edge_on_row32(r2, r0, sy, sx, e1, st1, m1);
+        edge_on_row32(r0, r1, sy, sx, e2, st2, m2);
+        int dy0 = (r2.x - r1.x) * int(ONE), dy1 = (r0.x - r2.x) * int(ONE), dy2 = (r1.x - r0.x) * int(ONE);
+        // A horizontal edge (step 0) gets inverse 0: span_edge32 does not use what it gives.
+        float i0 = st0 == 0 ? 0.0 : 1.0 / float(st0);
+        float i1 = st1 == 0 ? 0.0 : 1.0 / float(st1);
+        float i2 = st2 == 0 ? 0.0 : 1.0 / float(st2);
         for (int py = y_lo; py <= y_hi; py++) {
-            int sy = py * int(ONE) + int(HALF) - o.y;
-            int e0, st0, m0, e1, st1, m1, e2, st2, m2;
-            edge_on_row32(r1, r2, sy, sx, e0, st0, m0);
-            edge_on_row32(r2, r0, sy, sx, e1, st1, m1);
-            edge_on_row32(r0, r1, sy, sx, e2, st2, m2);
-            FILL_ROW(e0, e1, e2, st0, st1, st2, m0, m1, m2)
+            int k_lo = 0, k_hi = n - 1;
+            span_edge32(e0, st0, m0, i0, n, k_lo, k_hi);
+            span_edge32(e1, st1, m1, i1, n, k_lo, k_hi);
+            span_edge32(e2, st2, m2, i2, n, k_lo, k_hi);
+            if (k_lo <= k_hi) fill_span(py, row0, bw, word0, xs.x + k_lo, xs.x + k_hi);
+            e0 += dy0;
+            e1 += dy1;
+            e2 += dy2;
         }
         return;
     }
@@ -149,7 +158,11 @@ void raster_triangle(uint t, uint sbase, int W, int row0, int row1, uint word0, 
         edge_on_row(t0, t1, int64_t(py), c2, st2, m2);
         int64_t px0 = int64_t(xs.x);
         int64_t e0 = c0 + st0 * px0, e1 = c1 + st1 * px0, e2 = c2 + st2 * px0;
-        SPAN_ROW(int64_t, e0, e1, e2, st0, st1, st2, m0, m1, m2)
+        int lo = xs.x, hi = xs.y;
+        SPAN_EDGE(int64_t, e0, st0, m0)
+        SPAN_EDGE(int64_t, e1, st1, m1)
+        SPAN_EDGE(int64_t, e2, st2, m2)
+        if (lo <= hi) fill_span(py, row0, bw, word0, lo, hi);
     }
 }
 

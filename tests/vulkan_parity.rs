@@ -149,6 +149,49 @@ fn raster_is_bit_exact_when_a_silhouette_spans_several_bands() {
     assert_no_validation_messages(&ctx);
 }
 
+#[test]
+fn raster_is_bit_exact_on_jittered_and_grid_aligned_triangles_of_many_sizes() {
+    // A span's ends come from a float quotient that one exact test each way corrects
+    // (glsl/raster.comp, span_edge32). Here the silhouettes are blown up 1 to 12 times (triangles
+    // from under a pixel to hundreds across), their vertices jittered by a few sixteenths of a
+    // pixel (slivers, ends near pixel centres) or put exactly on pixel centres and corners (edges
+    // through centres, horizontal and vertical edges: the fill rule's ties).
+    let ctx = context();
+    let cfg = PsoConfig::default();
+    let s = setup(2, 1024, 1024, cfg);
+    let ps = poses(3, 23);
+    let mut e = engine(&ctx, &s, ps.len(), cfg, 64);
+    let (mut cage, mut refined, mut snapped) = (Vec::new(), Vec::new(), Vec::new());
+    let mut all = Vec::new();
+    for p in &ps {
+        pose_to_cage::pose_to_cage(&s.model, p, glam::Mat3::IDENTITY, &mut cage);
+        subdivide::subdivide(&s.model.stencil, &cage, &mut refined);
+        for cam in &s.cpu.cameras {
+            raster::project(cam, &refined, &mut snapped);
+            all.extend(snapped.iter().map(|v| v.unwrap_or([i32::MIN; 2])));
+        }
+    }
+    let mut r = rng::stream(5, 0, 0, 0, 0);
+    let mut jitter = |v: i32| v + (rng::unit(&mut r) * 31.0) as i32 - 15;
+    let on_grid = |v: i32, offset: i32| v.div_euclid(16) * 16 + offset;
+    let variants: Vec<(&str, Vec<[i32; 2]>)> = vec![
+        ("jittered", all.iter().map(|v| if v[0] == i32::MIN { *v } else { [jitter(v[0]), jitter(v[1])] }).collect()),
+        ("on pixel centres, 3 times", blown_up(&all, [512, 512], 3).iter().map(|v| if v[0] == i32::MIN { *v } else { v.map(|c| on_grid(c, 8)) }).collect()),
+        ("jittered, 6 times", blown_up(&all, [512, 512], 6).iter().map(|v| if v[0] == i32::MIN { *v } else { [jitter(v[0]), jitter(v[1])] }).collect()),
+        ("on pixel corners, 12 times", blown_up(&all, [512, 512], 12).iter().map(|v| if v[0] == i32::MIN { *v } else { v.map(|c| on_grid(c, 0)) }).collect()),
+    ];
+    for (what, vs) in &variants {
+        let (want_counts, want_masks) = cpu_raster(&s, vs);
+        assert!(want_counts.iter().all(|c| c.model > 100), "{what}: every view covers pixels: {want_counts:?}");
+        let (counts, masks) = e.raster_snapped(vs).unwrap();
+        assert_eq!(counts, want_counts, "{what}");
+        let masks = masks.unwrap();
+        let differ = masks.iter().zip(&want_masks).filter(|(a, b)| a != b).count();
+        assert_eq!(differ, 0, "{what}: {differ} of {} mask words differ", masks.len());
+    }
+    assert_no_validation_messages(&ctx);
+}
+
 /// Snapped vertices (`i32::MIN` where unprojected) scaled by `k` about pixel `centre`.
 fn blown_up(all: &[[i32; 2]], centre: [i32; 2], k: i32) -> Vec<[i32; 2]> {
     let (cx, cy) = (centre[0] * 16, centre[1] * 16);
