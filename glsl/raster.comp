@@ -102,56 +102,80 @@ void edge_on_row32(ivec2 a, ivec2 b, int sy, int sx, out int c, out int s, out i
     m = (dy < 0 || (dy == 0 && dx > 0)) ? 0 : 1;
 }
 
-void raster_triangle(uint t, uint sbase, int W, int row0, int row1, uint word0, uint bw) {
-    ivec2 s0 = snapped[sbase + triangles[3u * t]];
-    ivec2 s1 = snapped[sbase + triangles[3u * t + 1u]];
-    ivec2 s2 = snapped[sbase + triangles[3u * t + 2u]];
+// A convex polygon q0 -> q1 -> q2 (-> q3) -> q0 in positive order (a front face reordered), under
+// 1024 px across: a triangle (quad false, q3 unused) or a quad made of two triangles that share
+// the edge q0-q2. Every directed edge is the one the triangle that owns it has, so each row's span
+// is the union of the two triangles' pixels on that row (the top-left rule gives each pixel of the
+// shared edge to exactly one of them).
+void raster_polygon32(ivec2 q0, ivec2 q1, ivec2 q2, ivec2 q3, bool quad, int W, int row0, int row1, uint word0, uint bw) {
+    if (!quad) q3 = q0;
+    ivec2 lo = min(min(q0, q1), min(q2, q3)), hi = max(max(q0, q1), max(q2, q3));
+    ivec2 xs = centres(int64_t(lo.x), int64_t(hi.x), W);
+    ivec2 ys = centres(int64_t(lo.y), int64_t(hi.y), 1 << 30);
+    int y_lo = max(ys.x, row0), y_hi = min(ys.y, row1);
+    if (xs.x > xs.y || y_lo > y_hi) return;
+    // Edge functions depend only on coordinate differences, so relative to the box corner they
+    // take the same values, and under 1024 px these stay under 2^30 in 32 bits.
+    ivec2 r0 = q0 - lo, r1 = q1 - lo, r2 = q2 - lo, r3 = q3 - lo;
+    int sx = xs.x * int(ONE) + int(HALF) - lo.x;
+    int n = xs.y - xs.x + 1;
+    // Each edge's value at the row's first pixel, its step per pixel and per row, and its
+    // threshold; the steps are the same on every row, so the values move by addition.
+    int sy = y_lo * int(ONE) + int(HALF) - lo.y;
+    int e0, st0, m0, e1, st1, m1, e2, st2, m2, e3, st3, m3;
+    edge_on_row32(r0, r1, sy, sx, e0, st0, m0);
+    edge_on_row32(r1, r2, sy, sx, e1, st1, m1);
+    edge_on_row32(r2, r3, sy, sx, e2, st2, m2);
+    edge_on_row32(r3, r0, sy, sx, e3, st3, m3);
+    int dy0 = (r1.x - r0.x) * int(ONE), dy1 = (r2.x - r1.x) * int(ONE);
+    int dy2 = (r3.x - r2.x) * int(ONE), dy3 = (r0.x - r3.x) * int(ONE);
+    // A triangle's fourth edge q0 -> q0 is made one that every pixel passes.
+    if (!quad) {
+        e3 = 0;
+        m3 = 0;
+    }
+    // A horizontal edge (step 0) gets inverse 0: span_edge32 does not use what it gives.
+    float i0 = st0 == 0 ? 0.0 : 1.0 / float(st0);
+    float i1 = st1 == 0 ? 0.0 : 1.0 / float(st1);
+    float i2 = st2 == 0 ? 0.0 : 1.0 / float(st2);
+    float i3 = st3 == 0 ? 0.0 : 1.0 / float(st3);
+    for (int py = y_lo; py <= y_hi; py++) {
+        int k_lo = 0, k_hi = n - 1;
+        span_edge32(e0, st0, m0, i0, n, k_lo, k_hi);
+        span_edge32(e1, st1, m1, i1, n, k_lo, k_hi);
+        span_edge32(e2, st2, m2, i2, n, k_lo, k_hi);
+        span_edge32(e3, st3, m3, i3, n, k_lo, k_hi);
+        if (k_lo <= k_hi) fill_span(py, row0, bw, word0, xs.x + k_lo, xs.x + k_hi);
+        e0 += dy0;
+        e1 += dy1;
+        e2 += dy2;
+        e3 += dy3;
+    }
+}
+
+// Twice the signed area of triangle a b c (negative for a front face in y-down pixels), for
+// vertices less than 16384 apart (so in 32 bits).
+int area32(ivec2 a, ivec2 b, ivec2 c) {
+    return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
+
+// One triangle a b c, of any size: the 64-bit path over 1024 px.
+void raster_triangle(ivec2 s0, ivec2 s1, ivec2 s2, int W, int row0, int row1, uint word0, uint bw) {
     if (s0.x == UNPROJECTED || s1.x == UNPROJECTED || s2.x == UNPROJECTED) return;
-    // Triangles wholly above or below the band need no setup (the same rows test as below, cheap).
-    int band_lo = row0 << SUBPIXEL_BITS, band_hi = (row1 + 1) << SUBPIXEL_BITS;
-    if (max(max(s0.y, s1.y), s2.y) < band_lo - int(ONE) || min(min(s0.y, s1.y), s2.y) > band_hi + int(ONE)) return;
     i64vec2 a = i64vec2(s0), b = i64vec2(s1), c = i64vec2(s2);
     int64_t area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
     // Front faces have negative area in y-down pixels; reorder them to positive area.
     if (area >= 0) return;
     i64vec2 t0 = a, t1 = c, t2 = b;
     i64vec2 lo = min(min(t0, t1), t2), hi = max(max(t0, t1), t2);
+    if (hi.x - lo.x < 16384 && hi.y - lo.y < 16384) {
+        raster_polygon32(s0, s2, s1, s0, false, W, row0, row1, word0, bw);
+        return;
+    }
     ivec2 xs = centres(lo.x, hi.x, W);
     ivec2 ys = centres(lo.y, hi.y, 1 << 30);
     int y_lo = max(ys.x, row0), y_hi = min(ys.y, row1);
-    if (xs.x > xs.y || y_lo > y_hi) return;
-    if (hi.x - lo.x < 16384 && hi.y - lo.y < 16384) {
-        // Under 1024 px: edge functions depend only on coordinate differences, so relative to
-        // the box corner they take the same values, and these stay under 2^30 in 32 bits.
-        ivec2 o = ivec2(lo);
-        ivec2 r0 = ivec2(t0) - o, r1 = ivec2(t1) - o, r2 = ivec2(t2) - o;
-        int sx = xs.x * int(ONE) + int(HALF) - o.x;
-        int n = xs.y - xs.x + 1;
-        // Each edge's value at the row's first pixel, its step per pixel and per row, and its
-        // threshold; the steps are the same on every row, so the values move by addition.
-        int sy = y_lo * int(ONE) + int(HALF) - o.y;
-        int e0, st0, m0, e1, st1, m1, e2, st2, m2;
-        edge_on_row32(r1, r2, sy, sx, e0, st0, m0);
-        edge_on_row32(r2, r0, sy, sx, e1, st1, m1);
-        edge_on_row32(r0, r1, sy, sx, e2, st2, m2);
-        int dy0 = (r2.x - r1.x) * int(ONE), dy1 = (r0.x - r2.x) * int(ONE), dy2 = (r1.x - r0.x) * int(ONE);
-        // A horizontal edge (step 0) gets inverse 0: span_edge32 does not use what it gives.
-        float i0 = st0 == 0 ? 0.0 : 1.0 / float(st0);
-        float i1 = st1 == 0 ? 0.0 : 1.0 / float(st1);
-        float i2 = st2 == 0 ? 0.0 : 1.0 / float(st2);
-        for (int py = y_lo; py <= y_hi; py++) {
-            int k_lo = 0, k_hi = n - 1;
-            span_edge32(e0, st0, m0, i0, n, k_lo, k_hi);
-            span_edge32(e1, st1, m1, i1, n, k_lo, k_hi);
-            span_edge32(e2, st2, m2, i2, n, k_lo, k_hi);
-            if (k_lo <= k_hi) fill_span(py, row0, bw, word0, xs.x + k_lo, xs.x + k_hi);
-            e0 += dy0;
-            e1 += dy1;
-            e2 += dy2;
-        }
-        return;
-    }
-    for (int py = y_lo; py <= y_hi; py++) {
+    for (int py = y_lo; xs.x <= xs.y && py <= y_hi; py++) {
         int64_t c0, st0, m0, c1, st1, m1, c2, st2, m2;
         edge_on_row(t1, t2, int64_t(py), c0, st0, m0);
         edge_on_row(t2, t0, int64_t(py), c1, st1, m1);
@@ -163,6 +187,37 @@ void raster_triangle(uint t, uint sbase, int W, int row0, int row1, uint word0, 
         SPAN_EDGE(int64_t, e1, st1, m1)
         SPAN_EDGE(int64_t, e2, st2, m2)
         if (lo <= hi) fill_span(py, row0, bw, word0, lo, hi);
+    }
+}
+
+// Face f: the quad s0 s1 s2 s3 of triangles (s0 s1 s2) and (s0 s2 s3), as the CPU twin lists them.
+// Where both are front faces and the quad is convex, one polygon (a span per row, not two);
+// otherwise each front triangle alone; faces over 1024 px, or with a vertex not projected, go
+// triangle by triangle.
+void raster_face(uint f, uint sbase, int W, int row0, int row1, uint word0, uint bw) {
+    ivec2 s0 = snapped[sbase + triangles[6u * f]];
+    ivec2 s1 = snapped[sbase + triangles[6u * f + 1u]];
+    ivec2 s2 = snapped[sbase + triangles[6u * f + 2u]];
+    ivec2 s3 = snapped[sbase + triangles[6u * f + 5u]];
+    // Faces wholly above or below the band need no setup (the same rows test as below, cheap).
+    int band_lo = row0 << SUBPIXEL_BITS, band_hi = (row1 + 1) << SUBPIXEL_BITS;
+    bool unprojected = s0.x == UNPROJECTED || s1.x == UNPROJECTED || s2.x == UNPROJECTED || s3.x == UNPROJECTED;
+    if (!unprojected && (max(max(s0.y, s1.y), max(s2.y, s3.y)) < band_lo - int(ONE) ||
+                         min(min(s0.y, s1.y), min(s2.y, s3.y)) > band_hi + int(ONE))) return;
+    ivec2 lo = min(min(s0, s1), min(s2, s3)), hi = max(max(s0, s1), max(s2, s3));
+    if (unprojected || hi.x - lo.x >= 16384 || hi.y - lo.y >= 16384) {
+        raster_triangle(s0, s1, s2, W, row0, row1, word0, bw);
+        raster_triangle(s0, s2, s3, W, row0, row1, word0, bw);
+        return;
+    }
+    bool a = area32(s0, s1, s2) < 0, b = area32(s0, s2, s3) < 0;
+    bool convex = a && b && area32(s1, s2, s3) < 0 && area32(s3, s0, s1) < 0;
+    // One call site, so that the row loop is compiled once (a SIMD CPU runs every copy that any
+    // lane takes): the quad s0 s3 s2 s1, or triangle a (s0 s2 s1) then triangle b (s0 s3 s2).
+    int parts = convex ? 1 : int(a) + int(b);
+    for (int k = 0; k < parts; k++) {
+        bool tri_a = !convex && a && k == 0;
+        raster_polygon32(s0, tri_a ? s2 : s3, tri_a ? s1 : s2, s1, convex, W, row0, row1, word0, bw);
     }
 }
 
@@ -197,7 +252,7 @@ void main() {
     // The band and its counts are clear before any triangle sets bits in it.
     barrier();
     uint sbase = pv * params.n_refined;
-    for (uint t = lid; t < params.n_triangles; t += RASTER_WG) raster_triangle(t, sbase, W, row0, row1, word0, bw);
+    for (uint f = lid; f < params.n_triangles / 2u; f += RASTER_WG) raster_face(f, sbase, W, row0, row1, word0, bw);
     // Every triangle's bits are in before the band is counted.
     barrier();
     uint n_and = 0u, n_model = 0u;
