@@ -195,10 +195,11 @@ void raster_triangle(ivec2 s0, ivec2 s1, ivec2 s2, int W, int row0, int row1, ui
 // otherwise each front triangle alone; faces over 1024 px, or with a vertex not projected, go
 // triangle by triangle.
 void raster_face(uint f, uint sbase, int W, int row0, int row1, uint word0, uint bw) {
-    ivec2 s0 = snapped[sbase + triangles[6u * f]];
-    ivec2 s1 = snapped[sbase + triangles[6u * f + 1u]];
-    ivec2 s2 = snapped[sbase + triangles[6u * f + 2u]];
-    ivec2 s3 = snapped[sbase + triangles[6u * f + 5u]];
+    uvec4 q = faces[f];
+    ivec2 s0 = snapped[sbase + q.x];
+    ivec2 s1 = snapped[sbase + q.y];
+    ivec2 s2 = snapped[sbase + q.z];
+    ivec2 s3 = snapped[sbase + q.w];
     // Faces wholly above or below the band need no setup (the same rows test as below, cheap).
     int band_lo = row0 << SUBPIXEL_BITS, band_hi = (row1 + 1) << SUBPIXEL_BITS;
     bool unprojected = s0.x == UNPROJECTED || s1.x == UNPROJECTED || s2.x == UNPROJECTED || s3.x == UNPROJECTED;
@@ -252,7 +253,7 @@ void main() {
     // The band and its counts are clear before any triangle sets bits in it.
     barrier();
     uint sbase = pv * params.n_refined;
-    for (uint f = lid; f < params.n_triangles / 2u; f += RASTER_WG) raster_face(f, sbase, W, row0, row1, word0, bw);
+    for (uint f = lid; f < params.n_faces; f += RASTER_WG) raster_face(f, sbase, W, row0, row1, word0, bw);
     // Every triangle's bits are in before the band is counted.
     barrier();
     uint n_and = 0u, n_model = 0u;

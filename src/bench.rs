@@ -372,7 +372,7 @@ pub fn bench_vulkan(
     let d = e.dims;
     let (p, v) = (d.particles as u64, d.views as u64);
     let bytes = p * (d.cage as u64 * 16 * 2 + d.refined as u64 * 16 * (1 + v) + v * d.refined as u64 * 8 * 2)
-        + p * v * d.triangles as u64 * 12
+        + p * v * d.faces as u64 * 16
         + p * d.mask_words as u64 * 4;
     let bw = e.copy_bandwidth(64 << 20)?;
     let dispatch_s = stages.iter().map(|s| s.seconds).fold(f64::MAX, f64::min);

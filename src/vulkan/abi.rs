@@ -55,7 +55,7 @@ pub const BASIS_FLOATS: usize = 9;
 /// Invocations per workgroup of the per-element stages (swarm_init, position_update, subdivide,
 /// fitness) and of the per-particle or per-view ones (pose_to_cage, raster_project, raster).
 pub const WG_SIZE: u32 = 64;
-/// Invocations of a raster workgroup (one band of one view of one particle): the triangles are
+/// Invocations of a raster workgroup (one band of one view of one particle): the faces are
 /// shared out among them. A specialization constant (id `RASTER_WG_ID`, a power of two); this is
 /// the default (BENCHMARKS.md, "Raster workgroup size").
 pub const RASTER_WG_SIZE: u32 = 256;
@@ -94,7 +94,7 @@ gpu_struct! {
         n_views: u32,
         n_cage: u32,
         n_refined: u32,
-        n_triangles: u32,
+        n_faces: u32,
         max_iterations: u32,
         fitness_kind: u32,
         /// Words of all views' bitmasks of one particle (the observed frame's size).
@@ -240,7 +240,7 @@ bindings! {
     CAGE_JOINT = 11: "cage_joint" "uint" true,
     STENCIL_OFFSETS = 12: "stencil_offsets" "uint" true,
     STENCIL_ENTRIES = 13: "stencil_entries" "uvec2" true,
-    TRIANGLES = 14: "triangles" "uint" true,
+    FACES = 14: "faces" "uvec4" true,
     CAMERAS = 15: "cameras" "CameraGpu" true,
     OBSERVED = 16: "observed" "uint" true,
     CAGE = 17: "cage" "vec4" true,

@@ -41,7 +41,7 @@ fn device_bytes(b: u32, d: &Dims, readback: bool) -> u64 {
         binding::CAGE_JOINT => bytes_of::<u32>(nc),
         binding::STENCIL_OFFSETS => bytes_of::<u32>(d.stencil_offsets as usize),
         binding::STENCIL_ENTRIES => bytes_of::<[u32; 2]>(d.stencil_entries as usize),
-        binding::TRIANGLES => bytes_of::<u32>(3 * d.triangles as usize),
+        binding::FACES => bytes_of::<[u32; 4]>(d.faces as usize),
         binding::CAMERAS => bytes_of::<CameraGpu>(v),
         binding::OBSERVED => bytes_of::<u32>(d.mask_words as usize),
         binding::CAGE => bytes_of::<[f32; 4]>(p * nc),

@@ -15,7 +15,7 @@ pub fn params(model: &BodyModel, pso: &PsoConfig, d: &Dims, write_masks: bool) -
     p.n_views = d.views;
     p.n_cage = d.cage;
     p.n_refined = d.refined;
-    p.n_triangles = d.triangles;
+    p.n_faces = d.faces;
     p.max_iterations = pso.max_iterations;
     p.fitness_kind = pso.fitness.code();
     p.mask_words = d.mask_words;

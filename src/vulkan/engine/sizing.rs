@@ -31,7 +31,7 @@ pub struct Dims {
     pub views: u32,
     pub cage: u32,
     pub refined: u32,
-    pub triangles: u32,
+    pub faces: u32,
     /// Words of all views' bitmasks of one particle (the observed frame's size).
     pub mask_words: u32,
     /// Shared-memory words of one raster band (`abi::RASTER_BAND_WORDS_ID`).
@@ -100,7 +100,7 @@ impl Dims {
             views: cameras.len() as u32,
             cage: model.cage.local.len() as u32,
             refined: model.num_refined_vertices() as u32,
-            triangles: model.triangles.len() as u32,
+            faces: model.faces.len() as u32,
             mask_words: words,
             band_words,
             band_rows,

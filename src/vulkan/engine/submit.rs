@@ -71,8 +71,7 @@ impl Engine {
         self.upload(b.get(binding::STENCIL_OFFSETS), &model.stencil.offsets)?;
         let entries: Vec<[u32; 2]> = model.stencil.indices.iter().zip(&model.stencil.weights).map(|(&i, w)| [i, w.to_bits()]).collect();
         self.upload(b.get(binding::STENCIL_ENTRIES), &entries)?;
-        let tris: Vec<u32> = model.triangles.iter().flatten().copied().collect();
-        self.upload(b.get(binding::TRIANGLES), &tris)?;
+        self.upload(b.get(binding::FACES), &model.faces)?;
         self.upload(b.get(binding::CAMERAS), &self.cameras)?;
         // Counts start at zero; fitness zeroes them after every use.
         self.one_off(|cb| {
