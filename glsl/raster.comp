@@ -64,21 +64,20 @@ void fill_span(int py, int row0, uint bw, uint word0, int a, int b) {
 // reached it.
 
 // Narrows the row's offsets lo..=hi (pixels from the box's first, n of them) to those k where
-// v + s*k >= m; inv = 1 / s. With |v| < 2^30, |s| < 2^18 and k in -2..=n+1 (n <= 1024) no sum
-// overflows, and the float quotient, clamped to -1..=n, is within far less than one of the exact
-// one there, so one integer test each way makes the bound exact. Branch-free: on a SIMD CPU
-// (llvmpipe) both sides of a branch that splits the lanes run.
-void span_edge32(int v, int s, int m, float inv, int n, inout int lo, inout int hi) {
+// v + s*k >= m; sg = sign(s), inv = 1 / s (0 where s is). With |v| < 2^30, |s| < 2^18 and k in
+// -2..=n+1 (n <= 1024) no sum overflows, and the float quotient, clamped to -1..=n, is within far
+// less than one of the exact one there, so one integer test each way makes the bound exact.
+// Branch-free: on a SIMD CPU (llvmpipe) both sides of a branch that splits the lanes run.
+void span_edge32(int v, int s, int m, int sg, float inv, int n, inout int lo, inout int hi) {
     float q = clamp(float(m - v) * inv, -1.0, float(n));
-    // s > 0: the least k with v + s*k >= m.
-    int kc = int(ceil(q));
-    kc += int(v + s * kc < m) - int(v + s * (kc - 1) >= m);
-    // s < 0: the greatest k with v + s*k >= m.
-    int kf = int(floor(q));
-    kf += int(v + s * (kf + 1) >= m) - int(v + s * kf < m);
+    // s > 0 bounds the span below by ceil(q), s < 0 above by floor(q) = -ceil(-q).
+    int k = sg * int(ceil(float(sg) * q));
+    // Exact: the bound moves one pixel in if it fails the test, one out if its outer neighbour
+    // passes (at most one of the two).
+    k += sg * (int(v + s * k < m) - int(v + s * (k - sg) >= m));
     // s == 0: every pixel or none.
-    lo = max(lo, s > 0 ? kc : (s == 0 && v < m ? n : 0));
-    hi = min(hi, s < 0 ? kf : n - 1);
+    lo = max(lo, sg > 0 ? k : (sg == 0 && v < m ? n : 0));
+    hi = min(hi, sg < 0 ? k : n - 1);
 }
 
 // floor(a / b) for b > 0 (GLSL's division truncates towards zero).
@@ -139,12 +138,13 @@ void raster_polygon32(ivec2 q0, ivec2 q1, ivec2 q2, ivec2 q3, bool quad, int W, 
     float i1 = st1 == 0 ? 0.0 : 1.0 / float(st1);
     float i2 = st2 == 0 ? 0.0 : 1.0 / float(st2);
     float i3 = st3 == 0 ? 0.0 : 1.0 / float(st3);
+    int g0 = sign(st0), g1 = sign(st1), g2 = sign(st2), g3 = sign(st3);
     for (int py = y_lo; py <= y_hi; py++) {
         int k_lo = 0, k_hi = n - 1;
-        span_edge32(e0, st0, m0, i0, n, k_lo, k_hi);
-        span_edge32(e1, st1, m1, i1, n, k_lo, k_hi);
-        span_edge32(e2, st2, m2, i2, n, k_lo, k_hi);
-        span_edge32(e3, st3, m3, i3, n, k_lo, k_hi);
+        span_edge32(e0, st0, m0, g0, i0, n, k_lo, k_hi);
+        span_edge32(e1, st1, m1, g1, i1, n, k_lo, k_hi);
+        span_edge32(e2, st2, m2, g2, i2, n, k_lo, k_hi);
+        span_edge32(e3, st3, m3, g3, i3, n, k_lo, k_hi);
         if (k_lo <= k_hi) fill_span(py, row0, bw, word0, xs.x + k_lo, xs.x + k_hi);
         e0 += dy0;
         e1 += dy1;
