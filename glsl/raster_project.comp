@@ -10,12 +10,12 @@ layout(local_size_x = PROJECT_WG_SIZE) in;
 shared int bb[4];
 
 // `Projector::project` then `raster::snap`.
-ivec2 project_snap(CameraGpu c, vec3 p) {
+ivec2 project_snap(CameraGpu c, vec3 p, float near, float guard) {
     vec2 uv;
-    if (!project_px(c, p, uv)) return ivec2(UNPROJECTED);
+    if (!project_px(c, p, near, uv)) return ivec2(UNPROJECTED);
     precise float u = uv.x;
     precise float v = uv.y;
-    if (!(abs(u) < params.guard_px && abs(v) < params.guard_px)) return ivec2(UNPROJECTED);
+    if (!(abs(u) < guard && abs(v) < guard)) return ivec2(UNPROJECTED);
     precise float su = u * float(1 << SUBPIXEL_BITS) + 0.5;
     precise float sv = v * float(1 << SUBPIXEL_BITS) + 0.5;
     return ivec2(int(floor(su)), int(floor(sv)));
@@ -35,13 +35,15 @@ void main() {
     // The box is reset before any invocation widens it.
     barrier();
     CameraGpu c = cameras[v];
+    // Read once: storage buffers may alias, so the compiler would reload them for every vertex.
+    float near = params.near, guard = params.guard_px;
     uint n = params.n_refined;
     uint src = p * n;
     uint dst = (p * params.n_views + v) * n;
     // Each invocation keeps its own box; four shared atomics per invocation, not per vertex.
     ivec4 mine = ivec4(2147483647, 2147483647, -2147483647, -2147483647);
     for (uint r = lid; r < n; r += PROJECT_WG_SIZE) {
-        ivec2 s = project_snap(c, refined[src + r].xyz);
+        ivec2 s = project_snap(c, refined[src + r].xyz, near, guard);
         snapped[dst + r] = s;
         if (s.x != UNPROJECTED) mine = ivec4(min(mine.xy, s), max(mine.zw, s));
     }

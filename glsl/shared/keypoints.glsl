@@ -5,7 +5,7 @@
 
 float kp_similarity(CameraGpu c, vec3 target, KeypointGpu k, float s2) {
     vec2 uv;
-    if (!project_px(c, target, uv)) return 0.0;
+    if (!project_px(c, target, params.near, uv)) return 0.0;
     precise float dx = uv.x - k.x;
     precise float dy = uv.y - k.y;
     precise float d2 = dx * dx + dy * dy;

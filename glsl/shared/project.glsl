@@ -1,11 +1,12 @@
 // `Projector::project`: a world point to pixels through camera `c`; false where it is behind the
-// near plane. `precise` keeps the CPU's order of operations, so both sides agree.
-bool project_px(CameraGpu c, vec3 p, out vec2 uv) {
+// near plane `near` (params.near, which callers read once, not per point). `precise` keeps the
+// CPU's order of operations, so both sides agree.
+bool project_px(CameraGpu c, vec3 p, float near, out vec2 uv) {
     precise float qx = ((c.rot0 * p.x + c.rot3 * p.y) + c.rot6 * p.z) + c.tx;
     precise float qy = ((c.rot1 * p.x + c.rot4 * p.y) + c.rot7 * p.z) + c.ty;
     precise float qz = ((c.rot2 * p.x + c.rot5 * p.y) + c.rot8 * p.z) + c.tz;
     uv = vec2(0.0);
-    if (!(qz >= params.near)) return false;
+    if (!(qz >= near)) return false;
     precise float x = qx / qz;
     precise float y = qy / qz;
     precise float xd, yd;
