@@ -109,7 +109,7 @@ pub fn open(
         Choice::Auto if side_by_side => (false, "auto: --limb-steps side-by-side runs on the CPU backend only".to_string()),
         Choice::Auto if opts.device.is_some() => (true, "auto: --device names a Vulkan device".to_string()),
         Choice::Auto => match crate::vulkan::list_devices() {
-            Ok(d) if d.iter().any(|d| d.unsuitable.is_none() && d.kind != "CPU") => (true, "auto: a Vulkan GPU is present".to_string()),
+            Ok(d) if d.iter().any(|d| d.unsuitable.is_none() && !d.is_cpu()) => (true, "auto: a Vulkan GPU is present".to_string()),
             Ok(d) if d.iter().any(|d| d.unsuitable.is_none()) => (
                 false,
                 "auto: the only Vulkan device runs on the CPU (lavapipe), slower than this backend; --backend vulkan forces it".to_string(),

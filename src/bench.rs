@@ -320,13 +320,14 @@ pub fn bench_vulkan(
     opts: &crate::vulkan::ContextOptions,
     batch: u32,
     batch_sizes: &[u32],
-    raster_wg: u32,
+    raster_wg: Option<u32>,
     reps: usize,
     track_frames: usize,
 ) -> Result<VulkanBench> {
     use crate::vulkan::backend::{inertia_table, step_params};
     use crate::vulkan::{pipelines::ITERATION, Context, EngineConfig, VulkanBackend};
     let ctx = std::sync::Arc::new(Context::new(opts)?);
+    let raster_wg = raster_wg.unwrap_or_else(|| EngineConfig::default_raster_wg(&ctx.info));
     let ecfg = |batch| EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch, raster_wg, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), model, &capture.cameras, cfg, ecfg(batch))?;
     let first = capture.views(0)?;

@@ -22,9 +22,9 @@ pub struct Args {
     /// Batch sizes (iterations per submission) whose wall time per iteration is measured (0: none)
     #[arg(long, value_delimiter = ',', default_value = "1,4,8,16,32")]
     pub batches: Vec<u32>,
-    /// Invocations per raster workgroup (a power of two)
-    #[arg(long, default_value_t = vk_posetrack::vulkan::abi::RASTER_WG_SIZE)]
-    pub raster_wg: u32,
+    /// Invocations per raster workgroup (a power of two; default: the device's, as `track` uses)
+    #[arg(long)]
+    pub raster_wg: Option<u32>,
     /// Frames tracked for the per-frame time (0: skip)
     #[arg(long, default_value_t = 2)]
     pub track_frames: usize,

@@ -57,8 +57,11 @@ pub const BASIS_FLOATS: usize = 9;
 pub const WG_SIZE: u32 = 64;
 /// Invocations of a raster workgroup (one band of one view of one particle): the faces are
 /// shared out among them. A specialization constant (id `RASTER_WG_ID`, a power of two); this is
-/// the default (BENCHMARKS.md, "Raster workgroup size").
+/// the shader's default and the engine's on a CPU device (lavapipe), `RASTER_WG_GPU` on a GPU, each
+/// the fastest measured there (`EngineConfig::default_raster_wg`; BENCHMARKS.md, "Raster
+/// workgroup size").
 pub const RASTER_WG_SIZE: u32 = 256;
+pub const RASTER_WG_GPU: u32 = 1024;
 pub const RASTER_WG_ID: u32 = 1;
 /// Invocations of a raster_project workgroup (one view of one particle's refined vertices).
 pub const PROJECT_WG_SIZE: u32 = 256;

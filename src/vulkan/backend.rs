@@ -1,6 +1,6 @@
 //! `VulkanBackend`: the tracker's `Backend` on the GPU engine.
 
-use super::abi::{State, Step, MAX_DOFS, MAX_FRAME_STEPS, RASTER_WG_SIZE};
+use super::abi::{State, Step, MAX_DOFS, MAX_FRAME_STEPS};
 use super::context::{Context, ContextOptions};
 use super::engine::{Engine, EngineConfig};
 use crate::backend::Backend;
@@ -81,6 +81,7 @@ impl VulkanBackend {
 
     pub fn new(opts: &ContextOptions, model: &BodyModel, cameras: &[Camera], cfg: PsoConfig, batch: u32) -> Result<VulkanBackend> {
         let ctx = Arc::new(Context::new(opts)?);
+        let raster_wg = EngineConfig::default_raster_wg(&ctx.info);
         Self::with_context(
             ctx,
             model,
@@ -90,7 +91,7 @@ impl VulkanBackend {
                 particles: cfg.particles,
                 max_step_dofs: cfg.max_step_dofs(),
                 batch,
-                raster_wg: RASTER_WG_SIZE,
+                raster_wg,
                 readback: false,
             },
         )

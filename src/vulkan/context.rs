@@ -36,6 +36,13 @@ pub struct DeviceInfo {
     rank: u32,
 }
 
+impl DeviceInfo {
+    /// A device that runs on the CPU (lavapipe).
+    pub fn is_cpu(&self) -> bool {
+        self.kind == "CPU"
+    }
+}
+
 impl std::fmt::Display for DeviceInfo {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(

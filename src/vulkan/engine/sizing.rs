@@ -24,6 +24,20 @@ pub struct EngineConfig {
     pub readback: bool,
 }
 
+impl EngineConfig {
+    /// The raster workgroup size where the caller names none: `abi::RASTER_WG_GPU` on a GPU (or
+    /// the largest power of two its limits allow, if smaller), `abi::RASTER_WG_SIZE` on a CPU device.
+    pub fn default_raster_wg(device: &crate::vulkan::DeviceInfo) -> u32 {
+        if device.is_cpu() {
+            return abi::RASTER_WG_SIZE;
+        }
+        let l = &device.limits;
+        let most = l.max_compute_work_group_invocations.min(l.max_compute_work_group_size[0]);
+        // The largest power of two within the limit; every device allows 128.
+        abi::RASTER_WG_GPU.min(1 << (31 - most.max(1).leading_zeros()))
+    }
+}
+
 /// Buffer lengths (in elements) and dispatch grids of one engine.
 #[derive(Debug, Clone, Copy)]
 pub struct Dims {
