@@ -5,13 +5,15 @@
 // of the snapped vertices), not from the image: no model pixel lies outside the box, so only the
 // box's words are cleared, filled and counted, and a band holds as many of the box's rows as
 // shared memory takes (a person seen whole fits one band; the grid's other bands return at once).
-// The band's bits of the model bitmask are set in shared memory with atomicOr, one word per run
-// of up to 32 pixels, then ANDed with the observed bitmask and counted; the counts are added to
-// the (particle, view) totals. No bitmask goes to global memory unless `write_masks` asks for it
-// (tests, rendering).
+// Each invocation takes faces (the model's quads) in turn and fills each row of a front face with
+// one span. The band's bits of the model bitmask are set in shared memory with atomicOr, one word
+// per run of up to 32 pixels, then ANDed with the observed bitmask and counted; the counts are
+// added to the (particle, view) totals. No bitmask goes to global memory unless `write_masks`
+// asks for it (tests, rendering).
 //
-// The rule is the CPU's, so the pixels are identical: fixed-point vertices, integer edge
-// functions in 64 bits, pixel centres at +0.5, a top-left fill rule, back faces culled.
+// The rule is the CPU's, so the pixels are identical: fixed-point vertices, exact integer edge
+// functions, pixel centres at +0.5, a top-left fill rule, back faces culled. The CPU twin fills
+// triangle by triangle; a quad's span is the union of its two triangles' (raster_polygon32).
 #include "common.glsl"
 // The workgroup size is a specialization constant (EngineConfig::raster_wg).
 layout(local_size_x_id = RASTER_WG_ID) in;
@@ -65,16 +67,16 @@ void fill_span(int py, int row0, uint bw, uint word0, int a, int b) {
 
 // Narrows the row's offsets lo..=hi (pixels from the box's first, n of them) to those k where
 // v + s*k >= m; sg = sign(s), inv = 1 / s (0 where s is). With |v| < 2^30, |s| < 2^18 and k in
-// -2..=n+1 (n <= 1024) no sum overflows, and the float quotient, clamped to -1..=n, is within far
-// less than one of the exact one there, so one integer test each way makes the bound exact.
-// Branch-free: on a SIMD CPU (llvmpipe) both sides of a branch that splits the lanes run.
+// -2..=n+1 (n <= 1024) no sum overflows, and the float quotient is within 2^-12 of the exact one
+// where neither is clamped to -1..=n. Moved 1/64 outwards before rounding, the bound is then the
+// exact one or one pixel outside it, so a single integer test makes it exact. Branch-free: on a
+// SIMD CPU (llvmpipe) both sides of a branch that splits the lanes run.
 void span_edge32(int v, int s, int m, int sg, float inv, int n, inout int lo, inout int hi) {
     float q = clamp(float(m - v) * inv, -1.0, float(n));
     // s > 0 bounds the span below by ceil(q), s < 0 above by floor(q) = -ceil(-q).
-    int k = sg * int(ceil(float(sg) * q));
-    // Exact: the bound moves one pixel in if it fails the test, one out if its outer neighbour
-    // passes (at most one of the two).
-    k += sg * (int(v + s * k < m) - int(v + s * (k - sg) >= m));
+    int k = sg * int(ceil(float(sg) * q - 0.015625));
+    // The bound moves one pixel in where its pixel fails the test.
+    k += sg * int(v + s * k < m);
     // s == 0: every pixel or none.
     lo = max(lo, sg > 0 ? k : (sg == 0 && v < m ? n : 0));
     hi = min(hi, sg < 0 ? k : n - 1);
