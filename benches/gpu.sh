@@ -44,7 +44,9 @@ for part in "${parts[@]}"; do
   case $part in
   bench)
     capture
-    timeout 150 "$bin" bench "$cap" --particles 10 --reps 30 --track-frames 3 2>&1 | tee "$out/bench_p10.txt"
+    # Frame 7 lies after the first frames' window (where two fits are followed, each frame two
+    # searches): the frame time the real-time target is about.
+    timeout 200 "$bin" bench "$cap" --particles 10 --reps 30 --track-frames 8 2>&1 | tee "$out/bench_p10.txt"
     timeout 120 "$bin" bench "$cap" --particles 100 --reps 30 --track-frames 2 --batches 1,8,32 2>&1 | tee "$out/bench_p100.txt"
     timeout 90 "$bin" bench "$cap" --backends vulkan --particles 1000 --reps 20 --track-frames 2 --batches 8 2>&1 | tee "$out/bench_p1000.txt"
     timeout 60 "$bin" bench "$cap" --backends cpu --particles 1000 --reps 3 --track-frames 0 2>&1 | tee "$out/bench_p1000_cpu.txt"

@@ -58,8 +58,8 @@ pub const WG_SIZE: u32 = 64;
 /// Invocations of a raster workgroup (one band of one view of one particle): the faces are
 /// shared out among them. A specialization constant (id `RASTER_WG_ID`, a power of two); this is
 /// the shader's default and the engine's on a CPU device (lavapipe), `RASTER_WG_GPU` on a GPU, each
-/// the fastest measured there (`EngineConfig::default_raster_wg`; BENCHMARKS.md, "Raster
-/// workgroup size").
+/// the fastest measured there (`EngineConfig::default_raster_wg`; BENCHMARKS.md, "NVIDIA H100:
+/// the span raster" and "The span raster on lavapipe").
 pub const RASTER_WG_SIZE: u32 = 256;
 pub const RASTER_WG_GPU: u32 = 1024;
 pub const RASTER_WG_ID: u32 = 1;
