@@ -176,9 +176,18 @@ fn raster_is_bit_exact_on_jittered_and_grid_aligned_triangles_of_many_sizes() {
     let on_grid = |v: i32, offset: i32| v.div_euclid(16) * 16 + offset;
     let variants: Vec<(&str, Vec<[i32; 2]>)> = vec![
         ("jittered", all.iter().map(|v| if v[0] == i32::MIN { *v } else { [jitter(v[0]), jitter(v[1])] }).collect()),
-        ("on pixel centres, 3 times", blown_up(&all, [512, 512], 3).iter().map(|v| if v[0] == i32::MIN { *v } else { v.map(|c| on_grid(c, 8)) }).collect()),
-        ("jittered, 6 times", blown_up(&all, [512, 512], 6).iter().map(|v| if v[0] == i32::MIN { *v } else { [jitter(v[0]), jitter(v[1])] }).collect()),
-        ("on pixel corners, 12 times", blown_up(&all, [512, 512], 12).iter().map(|v| if v[0] == i32::MIN { *v } else { v.map(|c| on_grid(c, 0)) }).collect()),
+        (
+            "on pixel centres, 3 times",
+            blown_up(&all, [512, 512], 3).iter().map(|v| if v[0] == i32::MIN { *v } else { v.map(|c| on_grid(c, 8)) }).collect(),
+        ),
+        (
+            "jittered, 6 times",
+            blown_up(&all, [512, 512], 6).iter().map(|v| if v[0] == i32::MIN { *v } else { [jitter(v[0]), jitter(v[1])] }).collect(),
+        ),
+        (
+            "on pixel corners, 12 times",
+            blown_up(&all, [512, 512], 12).iter().map(|v| if v[0] == i32::MIN { *v } else { v.map(|c| on_grid(c, 0)) }).collect(),
+        ),
     ];
     for (what, vs) in &variants {
         let (want_counts, want_masks) = cpu_raster(&s, vs);
