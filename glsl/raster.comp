@@ -53,10 +53,10 @@ void fill_span(int py, int row0, uint bw, uint word0, int a, int b) {
     }
 }
 
-// Every triangle's rows are filled a span at a time: the span's ends solve the three edge
-// inequalities. Under 1024 px (the 32-bit path) the quotient comes from a float reciprocal of the
-// edge's step, then one exact integer test each way makes it the exact bound, so no pixel differs
-// from the CPU's per-pixel rule (`cpu::raster::raster_snapped`). A float division vectorises where
+// Every face's rows are filled a span at a time: the span's ends solve the edge inequalities.
+// Under 1024 px (the 32-bit path) each bound comes from a float reciprocal of the edge's step,
+// then one exact integer test makes it the exact one (span_edge32), so no pixel differs from the
+// CPU's per-pixel rule (`cpu::raster::raster_snapped`). A float division vectorises where
 // an integer one does not (llvmpipe scalarises integer division), and a span costs the same per
 // row whatever its width, where a pixel loop runs as long as the widest triangle of the SIMD
 // group. Over 1024 px (the 64-bit path) the bounds come from 64-bit floor divisions (SPAN_EDGE):
@@ -95,7 +95,7 @@ int64_t floor_div(int64_t a, int64_t b) {
     else if (s < T(0)) hi = min(hi, xs.x + int(clamp(floor_div(v - m, -s), T(-1), T(xs.y - xs.x + 1)))); \
     else if (v < m) hi = lo - 1;
 
-// Edge a -> b in 32 bits, for vertices relative to the triangle's box corner (see below).
+// Edge a -> b in 32 bits, for vertices relative to the polygon's box corner (raster_polygon32).
 void edge_on_row32(ivec2 a, ivec2 b, int sy, int sx, out int c, out int s, out int m) {
     c = (b.x - a.x) * (sy - a.y) - (b.y - a.y) * (sx - a.x);
     s = -(b.y - a.y) * int(ONE);
@@ -161,7 +161,7 @@ int area32(ivec2 a, ivec2 b, ivec2 c) {
     return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
 }
 
-// One triangle a b c, of any size: the 64-bit path over 1024 px.
+// One triangle a b c, of any size (the 32-bit polygon path under 1024 px, 64-bit spans over).
 void raster_triangle(ivec2 s0, ivec2 s1, ivec2 s2, int W, int row0, int row1, uint word0, uint bw) {
     if (s0.x == UNPROJECTED || s1.x == UNPROJECTED || s2.x == UNPROJECTED) return;
     i64vec2 a = i64vec2(s0), b = i64vec2(s1), c = i64vec2(s2);
@@ -252,11 +252,11 @@ void main() {
         band_counts[0] = 0u;
         band_counts[1] = 0u;
     }
-    // The band and its counts are clear before any triangle sets bits in it.
+    // The band and its counts are clear before any face sets bits in it.
     barrier();
     uint sbase = pv * params.n_refined;
     for (uint f = lid; f < params.n_faces; f += RASTER_WG) raster_face(f, sbase, W, row0, row1, word0, bw);
-    // Every triangle's bits are in before the band is counted.
+    // Every face's bits are in before the band is counted.
     barrier();
     uint n_and = 0u, n_model = 0u;
     uint wpr = cam.words_per_row;
