@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# lavapipe against the CPU backend on this machine (BENCHMARKS.md, "lavapipe against the CPU
-# backend"): `bench` on the paper's capture (10 views, 720x576) at 10 particles, both backends in
+# lavapipe against the CPU backend on this machine (BENCHMARKS.md, "The span raster on lavapipe,
+# and Mesa 25"): `bench` on the paper's capture (10 views, 720x576) at 10 particles, both backends in
 # each run, for every binary under every Mesa, ROUNDS times in turn (the machines are shared: the
 # spread between rounds is the noise).
 #   bash benches/lavapipe.sh BINARY [BINARY...]

@@ -75,8 +75,8 @@ pub enum Choice {
     /// The sequential reference, particles evaluated in parallel.
     Cpu,
     /// Vulkan where there is a GPU (or `device` names one), else the CPU backend: on a machine
-    /// without a GPU the only Vulkan device is lavapipe, which runs the same stages slower than
-    /// the CPU backend (BENCHMARKS.md, "lavapipe against the CPU backend").
+    /// without a GPU the only Vulkan device is lavapipe, which runs the same stages at best about
+    /// as fast as the CPU backend (BENCHMARKS.md, "The span raster on lavapipe, and Mesa 25").
     Auto,
 }
 

@@ -73,39 +73,15 @@ fn raster_is_bit_exact_on_the_same_snapped_vertices() {
     let ctx = context();
     let cfg = PsoConfig::default();
     let s = setup(3, 200, 160, cfg);
-    let ps = poses(6, 7);
-    let mut e = engine(&ctx, &s, ps.len(), cfg, 1024);
-    let (mut cage, mut refined, mut snapped) = (Vec::new(), Vec::new(), Vec::new());
-    let mut all = Vec::new();
-    let mut want_masks = Vec::new();
-    let mut want_counts = Vec::new();
-    for p in &ps {
-        pose_to_cage::pose_to_cage(&s.model, p, glam::Mat3::IDENTITY, &mut cage);
-        subdivide::subdivide(&s.model.stencil, &cage, &mut refined);
-        for (cam, obs) in s.cpu.cameras.iter().zip(&s.observed) {
-            raster::project(cam, &refined, &mut snapped);
-            let mut m = Bitmask::new(obs.width, obs.height);
-            raster::raster_snapped(&snapped, &s.model.triangles, &mut m);
-            want_counts.push(fitness::fitness_counts(&m, obs));
-            want_masks.extend_from_slice(&m.words);
-            all.extend(snapped.iter().map(|v| v.unwrap_or([i32::MIN; 2])));
-        }
-    }
-    let (counts, masks) = e.raster_snapped(&all).unwrap();
-    assert_eq!(counts, want_counts);
-    let masks = masks.unwrap();
-    let differ = masks.iter().zip(&want_masks).filter(|(a, b)| a != b).count();
-    assert_eq!(differ, 0, "{differ} of {} mask words differ", masks.len());
-    assert!(want_counts.iter().all(|c| c.model > 200), "the poses cover pixels in every view: {want_counts:?}");
+    let mut e = engine(&ctx, &s, 6, cfg, 1024);
+    let all = snapped_vertices(&s, &poses(6, 7));
+    let counts = assert_raster_matches(&mut e, &s, &all, "as projected");
+    assert!(counts.iter().all(|c| c.model > 200), "the poses cover pixels in every view: {counts:?}");
 
     // The same vertices blown up 150 times about the image centre: triangles of thousands of
     // pixels, which take the 64-bit path, clipped to the image.
-    let big = blown_up(&all, [100, 80], 150);
-    let (want_counts, want_masks) = cpu_raster(&s, &big);
-    let (counts, masks) = e.raster_snapped(&big).unwrap();
-    assert_eq!(counts, want_counts);
-    assert_eq!(masks.unwrap(), want_masks);
-    assert!(want_counts.iter().any(|c| c.model > 10_000), "big triangles cover most of a view: {want_counts:?}");
+    let counts = assert_raster_matches(&mut e, &s, &blown_up(&all, [100, 80], 150), "blown up 150 times");
+    assert!(counts.iter().any(|c| c.model > 10_000), "big triangles cover most of a view: {counts:?}");
     assert_no_validation_messages(&ctx);
 }
 
@@ -116,22 +92,10 @@ fn raster_is_bit_exact_when_a_silhouette_spans_several_bands() {
     let ctx = context();
     let cfg = PsoConfig::default();
     let s = setup(2, 1024, 1024, cfg);
-    let ps = poses(3, 11);
-    let mut e = engine(&ctx, &s, ps.len(), cfg, 256);
-    let (mut cage, mut refined, mut snapped) = (Vec::new(), Vec::new(), Vec::new());
-    let mut all = Vec::new();
-    for p in &ps {
-        pose_to_cage::pose_to_cage(&s.model, p, glam::Mat3::IDENTITY, &mut cage);
-        subdivide::subdivide(&s.model.stencil, &cage, &mut refined);
-        for cam in &s.cpu.cameras {
-            raster::project(cam, &refined, &mut snapped);
-            all.extend(snapped.iter().map(|v| v.unwrap_or([i32::MIN; 2])));
-        }
-    }
-    // Twice as large: boxes of several bands, triangles small enough for lavapipe's loop budget
-    // (glsl/raster.comp, SPAN_ROW).
-    let big = blown_up(&all, [512, 512], 2);
-    let (want_counts, want_masks) = cpu_raster(&s, &big);
+    let mut e = engine(&ctx, &s, 3, cfg, 256);
+    // Twice as large: boxes of several bands, faces small enough for lavapipe's loop budget
+    // (glsl/raster.comp, before span_edge32).
+    let big = blown_up(&snapped_vertices(&s, &poses(3, 11)), [512, 512], 2);
     let box_words = |vs: &[[i32; 2]]| {
         let (mut lo, mut hi) = ([i32::MAX; 2], [i32::MIN; 2]);
         for v in vs.iter().filter(|v| v[0] != i32::MIN) {
@@ -143,34 +107,22 @@ fn raster_is_bit_exact_when_a_silhouette_spans_several_bands() {
     };
     let most = big.chunks(s.model.num_refined_vertices()).map(box_words).max().unwrap();
     assert!(most > e.dims.band_words, "a box of {most} words, against bands of {}", e.dims.band_words);
-    let (counts, masks) = e.raster_snapped(&big).unwrap();
-    assert_eq!(counts, want_counts);
-    assert_eq!(masks.unwrap(), want_masks);
+    assert_raster_matches(&mut e, &s, &big, "blown up twice");
     assert_no_validation_messages(&ctx);
 }
 
 #[test]
 fn raster_is_bit_exact_on_jittered_and_grid_aligned_triangles_of_many_sizes() {
-    // A span's ends come from a float quotient that one exact test each way corrects
-    // (glsl/raster.comp, span_edge32). Here the silhouettes are blown up 1 to 12 times (triangles
-    // from under a pixel to hundreds across), their vertices jittered by a few sixteenths of a
-    // pixel (slivers, ends near pixel centres) or put exactly on pixel centres and corners (edges
-    // through centres, horizontal and vertical edges: the fill rule's ties).
+    // A span's ends come from a float quotient that one exact test corrects (glsl/raster.comp,
+    // span_edge32). Here the silhouettes are blown up 1 to 12 times (triangles from under a pixel
+    // to hundreds across), their vertices jittered by a few sixteenths of a pixel (slivers, ends
+    // near pixel centres) or put exactly on pixel centres and corners (edges through centres,
+    // horizontal and vertical edges: the fill rule's ties).
     let ctx = context();
     let cfg = PsoConfig::default();
     let s = setup(2, 1024, 1024, cfg);
-    let ps = poses(3, 23);
-    let mut e = engine(&ctx, &s, ps.len(), cfg, 64);
-    let (mut cage, mut refined, mut snapped) = (Vec::new(), Vec::new(), Vec::new());
-    let mut all = Vec::new();
-    for p in &ps {
-        pose_to_cage::pose_to_cage(&s.model, p, glam::Mat3::IDENTITY, &mut cage);
-        subdivide::subdivide(&s.model.stencil, &cage, &mut refined);
-        for cam in &s.cpu.cameras {
-            raster::project(cam, &refined, &mut snapped);
-            all.extend(snapped.iter().map(|v| v.unwrap_or([i32::MIN; 2])));
-        }
-    }
+    let mut e = engine(&ctx, &s, 3, cfg, 64);
+    let all = snapped_vertices(&s, &poses(3, 23));
     let mut r = rng::stream(5, 0, 0, 0, 0);
     let mut jitter = |v: i32| v + (rng::unit(&mut r) * 31.0) as i32 - 15;
     let on_grid = |v: i32, offset: i32| v.div_euclid(16) * 16 + offset;
@@ -190,15 +142,38 @@ fn raster_is_bit_exact_on_jittered_and_grid_aligned_triangles_of_many_sizes() {
         ),
     ];
     for (what, vs) in &variants {
-        let (want_counts, want_masks) = cpu_raster(&s, vs);
-        assert!(want_counts.iter().all(|c| c.model > 100), "{what}: every view covers pixels: {want_counts:?}");
-        let (counts, masks) = e.raster_snapped(vs).unwrap();
-        assert_eq!(counts, want_counts, "{what}");
-        let masks = masks.unwrap();
-        let differ = masks.iter().zip(&want_masks).filter(|(a, b)| a != b).count();
-        assert_eq!(differ, 0, "{what}: {differ} of {} mask words differ", masks.len());
+        let counts = assert_raster_matches(&mut e, &s, vs, what);
+        assert!(counts.iter().all(|c| c.model > 100), "{what}: every view covers pixels: {counts:?}");
     }
     assert_no_validation_messages(&ctx);
+}
+
+/// Every pose's refined vertices as the CPU twins project and snap them into every view
+/// (`i32::MIN` where unprojected), laid out as `Engine::raster_snapped` takes them.
+fn snapped_vertices(s: &Setup, ps: &[Pose]) -> Vec<[i32; 2]> {
+    let (mut cage, mut refined, mut snapped) = (Vec::new(), Vec::new(), Vec::new());
+    let mut all = Vec::new();
+    for p in ps {
+        pose_to_cage::pose_to_cage(&s.model, p, glam::Mat3::IDENTITY, &mut cage);
+        subdivide::subdivide(&s.model.stencil, &cage, &mut refined);
+        for cam in &s.cpu.cameras {
+            raster::project(cam, &refined, &mut snapped);
+            all.extend(snapped.iter().map(|v| v.unwrap_or([i32::MIN; 2])));
+        }
+    }
+    all
+}
+
+/// Rasterises `vs` on the device and on the CPU; fails unless the counts and every bitmask word
+/// agree. Returns the counts.
+fn assert_raster_matches(e: &mut Engine, s: &Setup, vs: &[[i32; 2]], what: &str) -> Vec<vk_posetrack::pso::fitness::Counts> {
+    let (want_counts, want_masks) = cpu_raster(s, vs);
+    let (counts, masks) = e.raster_snapped(vs).unwrap();
+    assert_eq!(counts, want_counts, "{what}");
+    let masks = masks.unwrap();
+    let differ = masks.iter().zip(&want_masks).filter(|(a, b)| a != b).count();
+    assert_eq!(differ, 0, "{what}: {differ} of {} mask words differ", masks.len());
+    counts
 }
 
 /// Snapped vertices (`i32::MIN` where unprojected) scaled by `k` about pixel `centre`.
