@@ -1,9 +1,8 @@
 #version 450
 // fitness: one fitness per particle from its per-view counts (CPU twin: `cpu::fitness`,
-// `FitnessKind::score`), in double like the CPU. One invocation per particle. It also zeroes the
-// counts that raster adds into, ready for the next iteration. A view whose observed silhouette is
+// `FitnessKind::score`), in double like the CPU. One invocation per particle. A view whose observed silhouette is
 // empty this frame (z = 0) adds nothing; each other view's term is times its weight. The
-// keypoint terms pose_to_cage wrote are summed in view order in float and added, weighted, as the
+// keypoint terms subdivide wrote are summed in view order in float and added, weighted, as the
 // CPU's `keypoint_sum` does.
 #include "common.glsl"
 layout(local_size_x = WG_SIZE) in;
@@ -22,7 +21,6 @@ void main() {
             any_kp = true;
         }
         uvec2 c = counts[pv];
-        counts[pv] = uvec2(0u);
         if (cameras[v].z == 0u) continue;
         double and_ = double(c.x), m = double(c.y), z = double(cameras[v].z), t;
         if (params.fitness_kind == FITNESS_OVERLAP) t = and_ / z;

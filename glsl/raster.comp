@@ -1,20 +1,22 @@
 #version 450
-// raster: the atomic-counting silhouette rasteriser fused with the per-view counts (CPU twins:
-// `cpu::raster::raster_snapped` and `cpu::fitness::fitness_counts`). One workgroup per (band of
-// rows, view, particle). A band is cut from the silhouette's box (raster_project's bounding box
-// of the snapped vertices), not from the image: no model pixel lies outside the box, so only the
-// box's words are cleared, filled and counted, and a band holds as many of the box's rows as
-// shared memory takes (a person seen whole fits one band; the grid's other bands return at once).
-// Each invocation takes faces (the model's quads) in turn and fills each row of a front face with
-// one span. The band's bits of the model bitmask are set in shared memory with atomicOr, one word
-// per run of up to 32 pixels, then ANDed with the observed bitmask and counted; the counts are
-// added to the (particle, view) totals. No bitmask goes to global memory unless `write_masks`
-// asks for it (tests, rendering).
+// raster: the atomic-counting silhouette rasteriser, projecting its own vertices, fused with the
+// per-view counts (CPU twins: `cpu::raster::raster`, which is `project` then `raster_snapped`, and
+// `cpu::fitness::fitness_counts`). One workgroup per (view, particle). It projects and snaps the
+// particle's refined vertices into shared memory with their box (where they do not fit,
+// raster_project has put them in `snapped`), then fills the box a band of rows at a time: no model
+// pixel lies outside the box, so only the box's words are cleared, filled and counted, and a band
+// holds as many of its rows as shared memory takes (a person seen whole fits one band). Each
+// invocation takes faces (the model's quads) in turn and fills each row of a front face with one
+// span. The band's bits of the model bitmask are set in shared memory with atomicOr, one word per
+// run of up to 32 pixels, then ANDed with the observed bitmask and counted; the workgroup writes
+// the (particle, view) totals. No bitmask or snapped vertex goes to global memory unless
+// `write_intermediates` asks for it (tests, rendering).
 //
 // The rule is the CPU's, so the pixels are identical: fixed-point vertices, exact integer edge
 // functions, pixel centres at +0.5, a top-left fill rule, back faces culled. The CPU twin fills
 // triangle by triangle; a quad's span is the union of its two triangles' (raster_polygon32).
 #include "common.glsl"
+#include "project.glsl"
 // The workgroup size is a specialization constant (EngineConfig::raster_wg).
 layout(local_size_x_id = RASTER_WG_ID) in;
 layout(constant_id = RASTER_WG_ID) const uint RASTER_WG = RASTER_WG_SIZE;
@@ -25,8 +27,20 @@ layout(constant_id = RASTER_WG_ID) const uint RASTER_WG = RASTER_WG_SIZE;
 // The band's size is set at pipeline creation from the device's shared-memory limit.
 layout(constant_id = RASTER_BAND_WORDS_ID) const uint BAND_WORDS = RASTER_BAND_WORDS;
 shared uint band_mask[BAND_WORDS];
-// The band's two counts: (model AND observed, model).
+// The workgroup's two counts: (model AND observed, model).
 shared uint band_counts[2];
+// The snapped vertices' box.
+shared ivec4 s_box;
+// One (particle, view)'s snapped vertices in shared memory: VERTS = n_refined where raster
+// projects its own (the engine's choice where they fit, Dims::raster_projects), else 1 and the
+// faces read raster_project's `snapped`.
+layout(constant_id = RASTER_VERTS_ID) const uint VERTS = 1u;
+const bool OWN_VERTS = VERTS > 1u;
+shared ivec2 s_verts[VERTS];
+
+ivec2 vert(uint sbase, uint i) {
+    return OWN_VERTS ? s_verts[i] : snapped[sbase + i];
+}
 
 // Edge a -> b on pixel-centre row py: E(px) = c + s * px, inside when E >= m (0 on top-left edges).
 void edge_on_row(i64vec2 a, i64vec2 b, int64_t py, out int64_t c, out int64_t s, out int64_t m) {
@@ -198,10 +212,10 @@ void raster_triangle(ivec2 s0, ivec2 s1, ivec2 s2, int W, int row0, int row1, ui
 // triangle by triangle.
 void raster_face(uint f, uint sbase, int W, int row0, int row1, uint word0, uint bw) {
     uvec4 q = faces[f];
-    ivec2 s0 = snapped[sbase + q.x];
-    ivec2 s1 = snapped[sbase + q.y];
-    ivec2 s2 = snapped[sbase + q.z];
-    ivec2 s3 = snapped[sbase + q.w];
+    ivec2 s0 = vert(sbase, q.x);
+    ivec2 s1 = vert(sbase, q.y);
+    ivec2 s2 = vert(sbase, q.z);
+    ivec2 s3 = vert(sbase, q.w);
     // Faces wholly above or below the band need no setup (the same rows test as below, cheap).
     int band_lo = row0 << SUBPIXEL_BITS, band_hi = (row1 + 1) << SUBPIXEL_BITS;
     bool unprojected = s0.x == UNPROJECTED || s1.x == UNPROJECTED || s2.x == UNPROJECTED || s3.x == UNPROJECTED;
@@ -226,56 +240,87 @@ void raster_face(uint f, uint sbase, int W, int row0, int row1, uint word0, uint
 
 void main() {
     if (swarm_stopped()) return;
-    uint band = gl_WorkGroupID.x;
-    uint v = gl_WorkGroupID.y;
-    uint p = gl_WorkGroupID.z;
+    uint v = gl_WorkGroupID.x;
+    uint p = gl_WorkGroupID.y;
     uint lid = gl_LocalInvocationID.x;
     CameraGpu cam = cameras[v];
     int W = int(cam.width), H = int(cam.height);
     uint pv = p * params.n_views + v;
-    ivec4 box = bbox[pv];
-    if (box.x > box.z) return;
-    // The pixels whose centres the box holds: every covered pixel is among them.
-    ivec2 cols = centres(int64_t(box.x), int64_t(box.z), W);
-    ivec2 rows = centres(int64_t(box.y), int64_t(box.w), H);
-    if (cols.x > cols.y || rows.x > rows.y) return;
-    uint word0 = uint(cols.x) >> 5;
-    uint bw = (uint(cols.y) >> 5) - word0 + 1u;
-    // bw <= the image's words per row <= BAND_WORDS (the engine checks), so at least one row.
-    int band_rows = int(BAND_WORDS / bw);
-    int row0 = rows.x + int(band) * band_rows;
-    if (row0 > rows.y) return;
-    int row1 = min(row0 + band_rows - 1, rows.y);
-    uint words = uint(row1 - row0 + 1) * bw;
-    for (uint i = lid; i < words; i += RASTER_WG) band_mask[i] = 0u;
+    uint n = params.n_refined;
+    uint sbase = pv * n;
     if (lid == 0u) {
+        s_box = ivec4(2147483647, 2147483647, -2147483647, -2147483647);
         band_counts[0] = 0u;
         band_counts[1] = 0u;
     }
-    // The band and its counts are clear before any face sets bits in it.
+    // The box and the counts are reset before any invocation adds to them.
     barrier();
-    uint sbase = pv * params.n_refined;
-    for (uint f = lid; f < params.n_faces; f += RASTER_WG) raster_face(f, sbase, W, row0, row1, word0, bw);
-    // Every face's bits are in before the band is counted.
+    // The vertices, projected here (or as raster_project or a test left them in `snapped`), and
+    // their box: each invocation keeps its own, four shared atomics per invocation.
+    ivec4 mine = ivec4(2147483647, 2147483647, -2147483647, -2147483647);
+    if (OWN_VERTS && params.raster_reads_snapped == 0u) {
+        // Read once: storage buffers may alias, so the compiler would reload them for every vertex.
+        float near = params.near, guard = params.guard_px;
+        uint src = p * n;
+        bool keep = params.write_intermediates != 0u;
+        for (uint r = lid; r < n; r += RASTER_WG) {
+            ivec2 s = project_snap(cam, refined[src + r].xyz, near, guard);
+            s_verts[r] = s;
+            if (keep) snapped[sbase + r] = s;
+            if (s.x != UNPROJECTED) mine = ivec4(min(mine.xy, s), max(mine.zw, s));
+        }
+    } else {
+        for (uint r = lid; r < n; r += RASTER_WG) {
+            ivec2 s = snapped[sbase + r];
+            if (OWN_VERTS) s_verts[r] = s;
+            if (s.x != UNPROJECTED) mine = ivec4(min(mine.xy, s), max(mine.zw, s));
+        }
+    }
+    atomicMin(s_box.x, mine.x);
+    atomicMin(s_box.y, mine.y);
+    atomicMax(s_box.z, mine.z);
+    atomicMax(s_box.w, mine.w);
+    // Every vertex is in place and in the box before the faces read them.
     barrier();
-    uint n_and = 0u, n_model = 0u;
+    ivec4 box = s_box;
+    // The pixels whose centres the box holds: every covered pixel is among them (none where no
+    // vertex was projected: an empty box).
+    ivec2 cols = centres(int64_t(box.x), int64_t(box.z), W);
+    ivec2 rows = centres(int64_t(box.y), int64_t(box.w), H);
+    if (box.x > box.z || cols.x > cols.y || rows.x > rows.y) rows = ivec2(0, -1);
+    uint word0 = uint(max(cols.x, 0)) >> 5;
+    uint bw = (uint(max(cols.y, 0)) >> 5) - word0 + 1u;
+    // bw <= the image's words per row <= BAND_WORDS (the engine checks), so at least one row.
+    int band_rows = int(BAND_WORDS / bw);
     uint wpr = cam.words_per_row;
-    uint obase = cam.mask_offset + uint(row0) * wpr + word0;
-    uint mbase = p * params.mask_words + obase;
-    for (uint i = lid; i < words; i += RASTER_WG) {
-        uint r = i / bw;
-        uint g = r * wpr + (i - r * bw);
-        uint m = band_mask[i];
-        n_and += bitCount(m & observed[obase + g]);
-        n_model += bitCount(m);
-        if (params.write_masks != 0u) masks[mbase + g] = m;
+    uint n_and = 0u, n_model = 0u;
+    // The box's rows a band at a time: as many rows as shared memory holds (a person seen whole
+    // fits one band).
+    for (int row0 = rows.x; row0 <= rows.y; row0 += band_rows) {
+        int row1 = min(row0 + band_rows - 1, rows.y);
+        uint words = uint(row1 - row0 + 1) * bw;
+        for (uint i = lid; i < words; i += RASTER_WG) band_mask[i] = 0u;
+        // The band is clear before any face sets bits in it.
+        barrier();
+        for (uint f = lid; f < params.n_faces; f += RASTER_WG) raster_face(f, sbase, W, row0, row1, word0, bw);
+        // Every face's bits are in before the band is counted.
+        barrier();
+        uint obase = cam.mask_offset + uint(row0) * wpr + word0;
+        uint mbase = p * params.mask_words + obase;
+        for (uint i = lid; i < words; i += RASTER_WG) {
+            uint r = i / bw;
+            uint g = r * wpr + (i - r * bw);
+            uint m = band_mask[i];
+            n_and += bitCount(m & observed[obase + g]);
+            n_model += bitCount(m);
+            if (params.write_intermediates != 0u) masks[mbase + g] = m;
+        }
+        // Every word is counted before the next band clears it.
+        barrier();
     }
     if (n_and != 0u) atomicAdd(band_counts[0], n_and);
     if (n_model != 0u) atomicAdd(band_counts[1], n_model);
     // Every invocation's counts are in before they go out.
     barrier();
-    if (lid == 0u) {
-        atomicAdd(counts[pv].x, band_counts[0]);
-        atomicAdd(counts[pv].y, band_counts[1]);
-    }
+    if (lid == 0u) counts[pv] = uvec2(band_counts[0], band_counts[1]);
 }

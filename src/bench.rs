@@ -4,7 +4,7 @@
 use crate::backend::Backend;
 use crate::body::{BodyModel, Pose};
 use crate::capture::Capture;
-use crate::cpu::{fitness, pose_to_cage, position_update, raster, subdivide, CpuBackend};
+use crate::cpu::{fitness, position_update, raster, subdivide, CpuBackend};
 use crate::pso::swarm::StepJob;
 use crate::pso::{PsoConfig, STEPS};
 use crate::silhouette::Bitmask;
@@ -74,8 +74,7 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
     let cam = capture.cameras[0].projector();
     let (w, h) = (capture.cameras[0].width, capture.cameras[0].height);
     let (mut cage, mut refined, mut snapped, mut mask) = (Vec::new(), Vec::new(), Vec::new(), Bitmask::new(w, h));
-    pose_to_cage::pose_to_cage(model, &pose, glam::Mat3::IDENTITY, &mut cage);
-    subdivide::subdivide(&model.stencil, &cage, &mut refined);
+    subdivide::subdivide(model, &pose, glam::Mat3::IDENTITY, &mut cage, &mut refined);
     raster::project(&cam, &refined, &mut snapped);
     raster::raster_snapped(&snapped, &model.triangles, &mut mask);
     let (p, v) = (cfg.particles, capture.cameras.len());
@@ -89,16 +88,11 @@ pub fn bench_cpu(capture: &Capture, model: &BodyModel, cfg: PsoConfig, reps: usi
             per_iteration: 1,
         },
         StageTime {
-            stage: "pose_to_cage",
+            stage: "subdivide",
             seconds: median(reps, || {
-                pose_to_cage::pose_to_cage(model, &pose, glam::Mat3::IDENTITY, &mut cage);
+                subdivide::subdivide(model, &pose, glam::Mat3::IDENTITY, &mut cage, &mut refined);
             })
             .as_secs_f64(),
-            per_iteration: p,
-        },
-        StageTime {
-            stage: "subdivide",
-            seconds: median(reps, || subdivide::subdivide(&model.stencil, &cage, &mut refined)).as_secs_f64(),
             per_iteration: p,
         },
         StageTime {
@@ -247,6 +241,8 @@ pub struct VulkanBench {
     pub particles: usize,
     pub views: usize,
     pub raster_wg: u32,
+    /// Whether raster projected its own vertices (else raster_project ran before it).
+    pub raster_projects: bool,
     /// Device time per stage of one iteration (timestamps, median over the profiled iterations).
     pub stages: Vec<StageTime>,
     /// Sum of the stage times: one iteration on the device.
@@ -321,14 +317,15 @@ pub fn bench_vulkan(
     batch: u32,
     batch_sizes: &[u32],
     raster_wg: Option<u32>,
+    raster_projects: bool,
     reps: usize,
     track_frames: usize,
 ) -> Result<VulkanBench> {
     use crate::vulkan::backend::{inertia_table, step_params};
-    use crate::vulkan::{pipelines::ITERATION, Context, EngineConfig, VulkanBackend};
+    use crate::vulkan::{Context, EngineConfig, VulkanBackend};
     let ctx = std::sync::Arc::new(Context::new(opts)?);
     let raster_wg = raster_wg.unwrap_or_else(|| EngineConfig::default_raster_wg(&ctx.info));
-    let ecfg = |batch| EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch, raster_wg, readback: false };
+    let ecfg = |batch| EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch, raster_wg, raster_projects, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), model, &capture.cameras, cfg, ecfg(batch))?;
     let first = capture.views(0)?;
     gpu.load_frame(&first)?;
@@ -347,7 +344,8 @@ pub fn bench_vulkan(
     e.set_steps(&[step], &[w], &pose)?;
     e.init_only()?;
     e.profile_iteration()?; // the initialising iteration, and a warm-up: first dispatches compile on some drivers
-    let mut per_stage: Vec<Vec<f64>> = vec![Vec::new(); ITERATION.len()];
+    let iteration = e.iteration.clone();
+    let mut per_stage: Vec<Vec<f64>> = vec![Vec::new(); iteration.len()];
     while per_stage[0].len() < reps.max(3) {
         let (t, st) = e.profile_iteration()?;
         for (v, x) in per_stage.iter_mut().zip(t) {
@@ -363,7 +361,7 @@ pub fn bench_vulkan(
         v[v.len() / 2]
     };
     let stages: Vec<StageTime> =
-        ITERATION.iter().zip(&mut per_stage).map(|(s, v)| StageTime { stage: s.name(), seconds: med(v), per_iteration: 1 }).collect();
+        iteration.iter().zip(&mut per_stage).map(|(s, v)| StageTime { stage: s.name(), seconds: med(v), per_iteration: 1 }).collect();
     let iteration_device_s: f64 = stages.iter().map(|s| s.seconds).sum();
     // Counted work, from the model's silhouettes of the swarm's poses.
     let fragments: u64 = {
@@ -372,19 +370,20 @@ pub fn bench_vulkan(
     };
     let d = e.dims;
     let (p, v) = (d.particles as u64, d.views as u64);
-    let bytes = p * (d.cage as u64 * 16 * 2 + d.refined as u64 * 16 * (1 + v) + v * d.refined as u64 * 8 * 2)
-        + p * v * d.faces as u64 * 16
-        + p * d.mask_words as u64 * 4;
+    // Refined vertices written once and read once per view, snapped ones through memory only
+    // where raster_project runs; the faces read per (particle, view); the observed bitmask words.
+    let snapped_bytes = if d.raster_projects { 0 } else { v * d.refined as u64 * 8 * 2 };
+    let bytes = p * (d.refined as u64 * 16 * (1 + v) + snapped_bytes) + p * v * d.faces as u64 * 16 + p * d.mask_words as u64 * 4;
     let bw = e.copy_bandwidth(64 << 20)?;
     let dispatch_s = stages.iter().map(|s| s.seconds).fold(f64::MAX, f64::min);
     let floor = Floor {
         fragments,
         bytes,
-        dispatches: ITERATION.len() as u32,
+        dispatches: iteration.len() as u32,
         copy_bandwidth_gb_s: bw * 1e-9,
         dispatch_s,
         memory_s: bytes as f64 / bw,
-        launch_s: dispatch_s * ITERATION.len() as f64,
+        launch_s: dispatch_s * iteration.len() as f64,
     };
     // Wall time per iteration of whole steps, per batch size.
     let mut batches = Vec::new();
@@ -409,6 +408,7 @@ pub fn bench_vulkan(
         particles: cfg.particles,
         views: capture.cameras.len(),
         raster_wg,
+        raster_projects: gpu.engine.dims.raster_projects,
         stages,
         iteration_device_s,
         batches,
@@ -425,7 +425,8 @@ pub fn bench_vulkan(
 pub fn report_vulkan(b: &VulkanBench) -> String {
     use std::fmt::Write;
     let mut s = String::new();
-    let _ = writeln!(s, "backend {}: {} particles, {} views, raster workgroups of {}", b.backend, b.particles, b.views, b.raster_wg);
+    let how = if b.raster_projects { "projecting its own vertices" } else { "after raster_project" };
+    let _ = writeln!(s, "backend {}: {} particles, {} views, raster workgroups of {}, {how}", b.backend, b.particles, b.views, b.raster_wg);
     let _ = writeln!(s, "{:<18} {:>14}", "stage", "device time");
     for st in &b.stages {
         let _ = writeln!(s, "{:<18} {:>11.1} us", st.stage, st.seconds * 1e6);

@@ -6,7 +6,7 @@ use vk_posetrack::backend::Backend;
 use vk_posetrack::body::basis::Basis;
 use vk_posetrack::body::skeleton::{t_pose, DOFS};
 use vk_posetrack::body::{BodyDims, BodyModel, Pose};
-use vk_posetrack::cpu::{fitness, pose_to_cage, raster, subdivide, CpuBackend};
+use vk_posetrack::cpu::{fitness, raster, subdivide, CpuBackend};
 use vk_posetrack::pso::swarm::StepJob;
 use vk_posetrack::pso::{pass_steps, rng, LimbSteps, PsoConfig, STEPS};
 use vk_posetrack::silhouette::Bitmask;
@@ -62,8 +62,16 @@ fn setup(views: usize, w: u32, h: u32, cfg: PsoConfig) -> Setup {
 /// An engine with host copies of its intermediate buffers; `raster_wg` varies between tests so
 /// that the specialised workgroup sizes are all exercised.
 fn engine(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoConfig, raster_wg: u32) -> Engine {
-    let ecfg = EngineConfig { particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg, readback: true };
+    engine_projecting(ctx, s, particles, cfg, raster_wg, true)
+}
+
+/// `engine`, with raster projecting its own vertices (`projects`, the default) or raster_project
+/// running before it.
+fn engine_projecting(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoConfig, raster_wg: u32, projects: bool) -> Engine {
+    let ecfg = EngineConfig { particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg, raster_projects: projects, readback: true };
     let mut e = Engine::new(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
+    // lavapipe and the GPUs measured hold level 1's vertices beside a band in shared memory.
+    assert_eq!(e.dims.raster_projects, projects, "raster projects its own vertices only where asked");
     e.load_frame(&s.observed).unwrap();
     e
 }
@@ -73,8 +81,11 @@ fn raster_is_bit_exact_on_the_same_snapped_vertices() {
     let ctx = context();
     let cfg = PsoConfig::default();
     let s = setup(3, 200, 160, cfg);
-    let mut e = engine(&ctx, &s, 6, cfg, 1024);
     let all = snapped_vertices(&s, &poses(6, 7));
+    // raster reading them from `snapped` as raster_project leaves them, too.
+    let mut two_stage = engine_projecting(&ctx, &s, 6, cfg, 128, false);
+    assert_raster_matches(&mut two_stage, &s, &all, "read from snapped");
+    let mut e = engine(&ctx, &s, 6, cfg, 1024);
     let counts = assert_raster_matches(&mut e, &s, &all, "as projected");
     assert!(counts.iter().all(|c| c.model > 200), "the poses cover pixels in every view: {counts:?}");
 
@@ -88,7 +99,7 @@ fn raster_is_bit_exact_on_the_same_snapped_vertices() {
 #[test]
 fn raster_is_bit_exact_when_a_silhouette_spans_several_bands() {
     // Views of 1024 x 1024 and silhouettes blown up to cover most of them: each box holds more
-    // words than a band, so several bands of the grid share it out.
+    // words than a band, so the workgroup fills it a band at a time.
     let ctx = context();
     let cfg = PsoConfig::default();
     let s = setup(2, 1024, 1024, cfg);
@@ -154,8 +165,7 @@ fn snapped_vertices(s: &Setup, ps: &[Pose]) -> Vec<[i32; 2]> {
     let (mut cage, mut refined, mut snapped) = (Vec::new(), Vec::new(), Vec::new());
     let mut all = Vec::new();
     for p in ps {
-        pose_to_cage::pose_to_cage(&s.model, p, glam::Mat3::IDENTITY, &mut cage);
-        subdivide::subdivide(&s.model.stencil, &cage, &mut refined);
+        subdivide::subdivide(&s.model, p, glam::Mat3::IDENTITY, &mut cage, &mut refined);
         for cam in &s.cpu.cameras {
             raster::project(cam, &refined, &mut snapped);
             all.extend(snapped.iter().map(|v| v.unwrap_or([i32::MIN; 2])));
@@ -200,19 +210,29 @@ fn cpu_raster(s: &Setup, all: &[[i32; 2]]) -> (Vec<vk_posetrack::pso::fitness::C
 
 #[test]
 fn fk_subdivision_projection_and_counts_match_the_cpu() {
+    surface_and_counts_match_the_cpu(true);
+}
+
+#[test]
+fn with_raster_project_before_raster_the_surface_and_counts_match_the_cpu() {
+    surface_and_counts_match_the_cpu(false);
+}
+
+/// subdivide's cage and refined vertices, the snapped vertices (raster's own, or raster_project's
+/// where `projects` is false) and the counts of the whole GPU chain against the CPU twins.
+fn surface_and_counts_match_the_cpu(projects: bool) {
     let ctx = context();
     let cfg = PsoConfig::default();
     let s = setup(4, 240, 192, cfg);
     let ps = poses(8, 3);
-    let mut e = engine(&ctx, &s, ps.len(), cfg, 64);
+    let mut e = engine_projecting(&ctx, &s, ps.len(), cfg, 64, projects);
     let got = e.evaluate(&ps).unwrap();
     let im = e.intermediates().unwrap();
     let (nc, nr, v) = (s.model.cage.local.len(), s.model.num_refined_vertices(), s.cameras.len());
     let (mut cage, mut refined, mut snapped) = (Vec::new(), Vec::new(), Vec::new());
     let (mut max_cage, mut max_refined, mut snap_diff, mut snap_far) = (0f32, 0f32, 0usize, 0usize);
     for (i, p) in ps.iter().enumerate() {
-        pose_to_cage::pose_to_cage(&s.model, p, glam::Mat3::IDENTITY, &mut cage);
-        subdivide::subdivide(&s.model.stencil, &cage, &mut refined);
+        subdivide::subdivide(&s.model, p, glam::Mat3::IDENTITY, &mut cage, &mut refined);
         for (k, c) in cage.iter().enumerate() {
             let g = im.cage[i * nc + k];
             max_cage = max_cage.max((glam::Vec3::new(g[0], g[1], g[2]) - *c).length());
@@ -368,7 +388,7 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
     let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
     cpu.load_frame(&s.observed).unwrap();
     let c = cpu.run_step(job.clone()).unwrap();
-    let ecfg = EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg: 512, readback: false };
+    let ecfg = EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg: 512, raster_projects: true, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let g = gpu.run_step(job.clone()).unwrap();
@@ -437,7 +457,7 @@ fn whole_frame_parity(torso_root: bool) {
     cpu.load_frame(&s.observed).unwrap();
     let (c, c_iter) = cpu.run_steps(jobs.clone()).unwrap();
     // A batch of 4 iterations per submission: steps start and end inside submissions.
-    let ecfg = EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg: 256, readback: false };
+    let ecfg = EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg: 256, raster_projects: true, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let (g, g_iter) = gpu.run_steps(jobs.clone()).unwrap();
@@ -486,7 +506,7 @@ fn a_view_without_the_subject_adds_nothing_on_both_backends() {
     assert_no_validation_messages(&ctx);
 }
 
-/// The keypoint term on the GPU (inside pose_to_cage, summed by fitness) against `cpu::keypoints`:
+/// The keypoint term on the GPU (inside subdivide, summed by fitness) against `cpu::keypoints`:
 /// keypoints of a pose with a detector's faults, scored for poses around it on both backends.
 #[test]
 fn keypoint_term_matches_its_cpu_twin() {

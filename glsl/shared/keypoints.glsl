@@ -1,7 +1,7 @@
 // The keypoint term of one view (CPU twin: `cpu::keypoints`, the same operations in the same
 // order): per keypoint s2 / (s2 + d2) weighted by its confidence, a left/right pair scored both
 // ways and the better kept, over the weights' sum. Reads the joints from `g_pos`, which the
-// including stage (pose_to_cage) has filled. Needs project.glsl.
+// including stage (subdivide, through pose.glsl) has filled. Needs project.glsl.
 
 float kp_similarity(CameraGpu c, vec3 target, KeypointGpu k, float s2) {
     vec2 uv;

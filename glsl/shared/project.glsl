@@ -33,3 +33,16 @@ bool project_px(CameraGpu c, vec3 p, float near, out vec2 uv) {
     uv = vec2(u, v);
     return true;
 }
+
+// `Projector::project` then `raster::snap`: a world point to fixed-point pixels, UNPROJECTED
+// behind the near plane or outside the guard band (params.guard_px, read once by the caller).
+ivec2 project_snap(CameraGpu c, vec3 p, float near, float guard) {
+    vec2 uv;
+    if (!project_px(c, p, near, uv)) return ivec2(UNPROJECTED);
+    precise float u = uv.x;
+    precise float v = uv.y;
+    if (!(abs(u) < guard && abs(v) < guard)) return ivec2(UNPROJECTED);
+    precise float su = u * float(1 << SUBPIXEL_BITS) + 0.5;
+    precise float sv = v * float(1 << SUBPIXEL_BITS) + 0.5;
+    return ivec2(int(floor(su)), int(floor(sv)));
+}

@@ -25,6 +25,10 @@ pub struct Args {
     /// Invocations per raster workgroup (a power of two; default: the device's, as `track` uses)
     #[arg(long)]
     pub raster_wg: Option<u32>,
+    /// Run raster_project before raster even where raster could project its own vertices (to
+    /// measure the two ways)
+    #[arg(long)]
+    pub separate_project: bool,
     /// Frames tracked for the per-frame time (0: skip)
     #[arg(long, default_value_t = 2)]
     pub track_frames: usize,
@@ -56,7 +60,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             device: a.device.clone(),
             validation: std::env::var("VK_POSETRACK_VALIDATION").is_ok_and(|v| v == "1"),
         };
-        Some(vk_posetrack::bench::bench_vulkan(&capture, &model, cfg, &opts, a.batch, &a.batches, a.raster_wg, a.reps, a.track_frames)?)
+        Some(vk_posetrack::bench::bench_vulkan(&capture, &model, cfg, &opts, a.batch, &a.batches, a.raster_wg, !a.separate_project, a.reps, a.track_frames)?)
     } else {
         None
     };

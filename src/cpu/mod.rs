@@ -1,13 +1,12 @@
 //! The CPU backend: the sequential reference of every GPU stage, under the same names
-//! (`swarm_init`, `position_update`, `pose_to_cage`, `subdivide`, `raster`, `fitness`, `best_update`),
-//! and `keypoints`, the keypoint term the GPU's `pose_to_cage` computes beside the cage.
+//! (`swarm_init`, `position_update`, `subdivide`, `raster`, `fitness`, `best_update`), and
+//! `keypoints`, the keypoint term the GPU's `subdivide` computes beside the surface.
 //! Particles are evaluated in parallel with rayon; every stage is deterministic, so the result
 //! does not depend on the number of threads.
 
 pub mod best_update;
 pub mod fitness;
 pub mod keypoints;
-pub mod pose_to_cage;
 pub mod position_update;
 pub mod raster;
 pub mod subdivide;
@@ -71,12 +70,10 @@ impl CpuBackend {
         self.rounds
     }
 
-    /// `pose_to_cage` then `subdivide`: the refined surface of `pose` (the root turned by
-    /// `basis`) in `s.refined`; returns the joints' positions.
+    /// `subdivide`: the refined surface of `pose` (the root turned by `basis`) in `s.refined`;
+    /// returns the joints' positions.
     fn surface(&self, pose: &Pose, basis: Mat3, s: &mut Scratch) -> [Vec3; crate::shared::NUM_JOINTS] {
-        let joints = pose_to_cage::pose_to_cage(&self.model, pose, basis, &mut s.cage);
-        subdivide::subdivide(&self.model.stencil, &s.cage, &mut s.refined);
-        joints
+        subdivide::subdivide(&self.model, pose, basis, &mut s.cage, &mut s.refined)
     }
 
     /// The fitness of one pose: the silhouette terms, plus the keypoint terms weighted.

@@ -52,9 +52,12 @@ pub const JOINT_FRAME_FLOATS: usize = 9 * NUM_JOINTS;
 /// 9 floats (a column-major 3x3): a step's root basis.
 pub const BASIS_FLOATS: usize = 9;
 
-/// Invocations per workgroup of the per-element stages (swarm_init, position_update, subdivide,
-/// fitness) and of the per-particle or per-view ones (pose_to_cage, raster_project, raster).
+/// Invocations per workgroup of the per-element stages (swarm_init, position_update, fitness).
 pub const WG_SIZE: u32 = 64;
+/// Invocations of a subdivide workgroup (one particle: its joints, its cage, its refined vertices).
+pub const SUBDIVIDE_WG_SIZE: u32 = 256;
+/// Cage vertices subdivide poses in shared memory (the built-in cage has 346; the engine checks).
+pub const MAX_CAGE_VERTICES: u32 = 1024;
 /// Invocations of a raster workgroup (one band of one view of one particle): the faces are
 /// shared out among them. A specialization constant (id `RASTER_WG_ID`, a power of two); this is
 /// the shader's default and the engine's on a CPU device (lavapipe), `RASTER_WG_GPU` on a GPU, each
@@ -65,6 +68,10 @@ pub const RASTER_WG_GPU: u32 = 1024;
 pub const RASTER_WG_ID: u32 = 1;
 /// Invocations of a raster_project workgroup (one view of one particle's refined vertices).
 pub const PROJECT_WG_SIZE: u32 = 256;
+/// Specialization constant of raster: the length of its shared copy of one (particle, view)'s
+/// snapped vertices, the model's refined vertex count where raster projects them itself, else 1
+/// (`sizing::Dims::raster_projects`).
+pub const RASTER_VERTS_ID: u32 = 2;
 /// Invocations of the single best_update workgroup (it reduces over all particles).
 pub const BEST_WG_SIZE: u32 = 256;
 /// Shared-memory words of one raster band: a band of rows of one (particle, view) bitmask is
@@ -74,10 +81,10 @@ pub const BEST_WG_SIZE: u32 = 256;
 pub const RASTER_BAND_WORDS: u32 = 3584;
 pub const RASTER_BAND_WORDS_MAX: u32 = 16384;
 pub const RASTER_BAND_WORDS_ID: u32 = 0;
-/// Shared memory of a raster workgroup of `wg` invocations besides the band: the band's two
-/// counts (the same for every `wg`).
-pub const fn raster_shared_extra_bytes(_wg: u32) -> u32 {
-    2 * 4
+/// Shared memory of a raster workgroup besides the band, for `verts` shared snapped vertices
+/// (`RASTER_VERTS_ID`): the workgroup's two counts, the vertices' box, and the vertices.
+pub const fn raster_shared_extra_bytes(verts: u32) -> u32 {
+    (2 + 4) * 4 + verts * 8
 }
 /// Steps of one table (one submission's frame); a longer frame is run as several tables.
 pub const MAX_FRAME_STEPS: usize = 64;
@@ -102,8 +109,12 @@ gpu_struct! {
         fitness_kind: u32,
         /// Words of all views' bitmasks of one particle (the observed frame's size).
         mask_words: u32,
-        /// 1: raster also writes each (particle, view) bitmask to `masks` (tests and rendering).
-        write_masks: u32,
+        /// 1: the stages also write what only tests and rendering read: subdivide the posed cage
+        /// to `cage`, raster the snapped vertices to `snapped` and each bitmask to `masks`.
+        write_intermediates: u32,
+        /// 1: raster takes its vertices from `snapped` instead of projecting them (the
+        /// `raster_snapped` probe; where raster_project runs, raster reads them there anyway).
+        raster_reads_snapped: u32,
         c1: f32,
         c2: f32,
         /// The keypoint term's weight (`PsoConfig::keypoint_weight`).
@@ -249,11 +260,10 @@ bindings! {
     CAGE = 17: "cage" "vec4" true,
     REFINED = 18: "refined" "vec4" true,
     SNAPPED = 19: "snapped" "ivec2" true,
-    BBOX = 20: "bbox" "ivec4" true,
-    COUNTS = 21: "counts" "uvec2" true,
-    MASKS = 22: "masks" "uint" true,
-    KEYPOINTS = 23: "keypoints" "KeypointGpu" true,
-    KP_TERMS = 24: "kp_terms" "float" true,
+    COUNTS = 20: "counts" "uvec2" true,
+    MASKS = 21: "masks" "uint" true,
+    KEYPOINTS = 22: "keypoints" "KeypointGpu" true,
+    KP_TERMS = 23: "kp_terms" "float" true,
 }
 
 /// The GLSL header every shader includes: extensions, constants, structs and buffers.
@@ -270,6 +280,9 @@ pub fn glsl_header() -> String {
         ("WG_SIZE", WG_SIZE as i64),
         ("BEST_WG_SIZE", BEST_WG_SIZE as i64),
         ("PROJECT_WG_SIZE", PROJECT_WG_SIZE as i64),
+        ("SUBDIVIDE_WG_SIZE", SUBDIVIDE_WG_SIZE as i64),
+        ("MAX_CAGE_VERTICES", MAX_CAGE_VERTICES as i64),
+        ("RASTER_VERTS_ID", RASTER_VERTS_ID as i64),
         ("RASTER_WG_SIZE", RASTER_WG_SIZE as i64),
         ("RASTER_WG_ID", RASTER_WG_ID as i64),
         ("RASTER_BAND_WORDS", RASTER_BAND_WORDS as i64),

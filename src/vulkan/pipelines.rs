@@ -27,7 +27,6 @@ macro_rules! stages {
 stages! {
     SwarmInit => "swarm_init",
     PositionUpdate => "position_update",
-    PoseToCage => "pose_to_cage",
     Subdivide => "subdivide",
     RasterProject => "raster_project",
     Raster => "raster",
@@ -36,17 +35,17 @@ stages! {
 }
 
 /// The stages of one PSO iteration, in order. swarm_init works only in the iteration that starts
-/// a step of the frame's table, position_update in every other one.
-pub const ITERATION: [Stage; 8] = [
-    Stage::SwarmInit,
-    Stage::PositionUpdate,
-    Stage::PoseToCage,
-    Stage::Subdivide,
-    Stage::RasterProject,
-    Stage::Raster,
-    Stage::Fitness,
-    Stage::BestUpdate,
-];
+/// a step of the frame's table, position_update in every other one. raster projects its own
+/// vertices where they fit its shared memory (`raster_projects`); elsewhere raster_project runs
+/// before it.
+pub fn iteration(raster_projects: bool) -> Vec<Stage> {
+    let mut s = vec![Stage::SwarmInit, Stage::PositionUpdate, Stage::Subdivide];
+    if !raster_projects {
+        s.push(Stage::RasterProject);
+    }
+    s.extend([Stage::Raster, Stage::Fitness, Stage::BestUpdate]);
+    s
+}
 
 pub struct Pipelines {
     pub set_layout: vk::DescriptorSetLayout,
@@ -56,9 +55,10 @@ pub struct Pipelines {
 }
 
 impl Pipelines {
-    /// `band_words` and `raster_wg`: the raster stage's shared-memory band and workgroup size
-    /// (`abi::RASTER_BAND_WORDS_ID`, `abi::RASTER_WG_ID`).
-    pub fn new(ctx: Arc<Context>, band_words: u32, raster_wg: u32) -> GpuResult<Pipelines> {
+    /// `band_words`, `raster_wg` and `raster_verts`: the raster stage's shared-memory band,
+    /// workgroup size and shared vertices (`abi::RASTER_BAND_WORDS_ID`, `abi::RASTER_WG_ID`,
+    /// `abi::RASTER_VERTS_ID`).
+    pub fn new(ctx: Arc<Context>, band_words: u32, raster_wg: u32, raster_verts: u32) -> GpuResult<Pipelines> {
         let device = &ctx.device;
         let bindings: Vec<_> = BINDINGS
             .iter()
@@ -107,8 +107,9 @@ impl Pipelines {
             let entries = [
                 vk::SpecializationMapEntry { constant_id: super::abi::RASTER_BAND_WORDS_ID, offset: 0, size: 4 },
                 vk::SpecializationMapEntry { constant_id: super::abi::RASTER_WG_ID, offset: 4, size: 4 },
+                vk::SpecializationMapEntry { constant_id: super::abi::RASTER_VERTS_ID, offset: 8, size: 4 },
             ];
-            let data: Vec<u8> = [band_words, raster_wg].iter().flat_map(|v| v.to_ne_bytes()).collect();
+            let data: Vec<u8> = [band_words, raster_wg, raster_verts].iter().flat_map(|v| v.to_ne_bytes()).collect();
             let raster_spec = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
             let infos: Vec<_> = modules
                 .iter()

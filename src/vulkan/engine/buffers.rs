@@ -47,7 +47,6 @@ fn device_bytes(b: u32, d: &Dims, readback: bool) -> u64 {
         binding::CAGE => bytes_of::<[f32; 4]>(p * nc),
         binding::REFINED => bytes_of::<[f32; 4]>(p * nr),
         binding::SNAPPED => bytes_of::<[i32; 2]>(p * v * nr),
-        binding::BBOX => bytes_of::<[i32; 4]>(p * v),
         binding::COUNTS => bytes_of::<[u32; 2]>(p * v),
         // Only tests and rendering read the model bitmasks; otherwise raster never writes them.
         binding::MASKS if readback => bytes_of::<u32>(p * d.mask_words as usize),

@@ -35,7 +35,7 @@ use super::abi::{self, binding, CameraGpu, State, Step, MAX_DOFS, MAX_FRAME_STEP
 use super::context::Context;
 use super::error::{vk_err, GpuResult};
 use super::memory::{Buffer, Memory, Place};
-use super::pipelines::{Pipelines, ITERATION};
+use super::pipelines::{self, Pipelines, Stage};
 use crate::body::BodyModel;
 use crate::camera::Camera;
 use crate::pso::fitness::Counts;
@@ -52,8 +52,6 @@ pub struct Evaluated {
     pub counts: Vec<Vec<Counts>>,
 }
 
-/// Stage timestamps of one profiled iteration, nanoseconds per stage in `ITERATION` order.
-pub type StageNanos = [f64; ITERATION.len()];
 
 /// The buffers of one capture and swarm size, and the command buffers that run the stages.
 ///
@@ -80,6 +78,10 @@ pub struct Engine {
     pub dims: Dims,
     pub cfg: EngineConfig,
     cameras: Vec<CameraGpu>,
+    /// The stages of one iteration (`pipelines::iteration`).
+    pub iteration: Vec<Stage>,
+    /// What the shaders read in `params`, as uploaded.
+    params: abi::Params,
 }
 
 impl Engine {
@@ -87,9 +89,10 @@ impl Engine {
     /// records the command buffers. Fails with a clear message when a device limit is too small.
     pub fn new(ctx: Arc<Context>, model: &BodyModel, cameras: &[Camera], pso: PsoConfig, cfg: EngineConfig) -> crate::Result<Engine> {
         let (dims, offsets) = sizing::Dims::new(model, cameras, &pso, &cfg, &ctx.info.limits)?;
+        let readback = cfg.readback;
         let mem = Memory::new(ctx.clone())?;
         let bufs = Buffers::new(&mem, &dims, cfg.readback)?;
-        let pipes = Pipelines::new(ctx.clone(), dims.band_words, cfg.raster_wg)?;
+        let pipes = Pipelines::new(ctx.clone(), dims.band_words, cfg.raster_wg, dims.raster_verts())?;
         let cams: Vec<CameraGpu> = cameras.iter().zip(&offsets).map(|(c, &o)| params::camera_gpu(c, o)).collect();
         let mut e = Engine {
             cmd_pool: vk::CommandPool::null(),
@@ -108,9 +111,11 @@ impl Engine {
             dims,
             cfg,
             cameras: cams,
+            iteration: pipelines::iteration(dims.raster_projects),
+            params: params::params(model, &pso, &dims, readback),
         };
         e.create_handles()?;
-        e.upload_model(model, &params::params(model, &pso, &dims, e.cfg.readback))?;
+        e.upload_model(model)?;
         e.record_all()?;
         Ok(e)
     }
@@ -155,7 +160,7 @@ impl Engine {
             self.fence = d.create_fence(&vk::FenceCreateInfo::default(), None).map_err(vk_err("vkCreateFence"))?;
             self.queries = d
                 .create_query_pool(
-                    &vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(ITERATION.len() as u32 + 1),
+                    &vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(self.iteration.len() as u32 + 1),
                     None,
                 )
                 .map_err(vk_err("vkCreateQueryPool"))?;
@@ -269,17 +274,17 @@ impl Engine {
         Ok(self.state())
     }
 
-    /// One profiled iteration: per-stage device nanoseconds, and the state after it.
-    pub fn profile_iteration(&mut self) -> GpuResult<(StageNanos, State)> {
+    /// One profiled iteration: device nanoseconds per stage of `iteration`, and the state after it.
+    pub fn profile_iteration(&mut self) -> GpuResult<(Vec<f64>, State)> {
         self.submit(&[self.profile_cb])?;
-        let mut ticks = [0u64; ITERATION.len() + 1];
+        let mut ticks = vec![0u64; self.iteration.len() + 1];
         // SAFETY: all queries were written by the finished submission.
         unsafe {
             self.ctx.device.get_query_pool_results(self.queries, 0, &mut ticks, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT)
         }
         .map_err(vk_err("vkGetQueryPoolResults"))?;
         let period = self.ctx.timestamp_period();
-        let mut out = [0.0; ITERATION.len()];
+        let mut out = vec![0.0; self.iteration.len()];
         for (i, o) in out.iter_mut().enumerate() {
             *o = ticks[i + 1].saturating_sub(ticks[i]) as f64 * period;
         }

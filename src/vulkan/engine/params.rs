@@ -9,7 +9,7 @@ use crate::cpu::raster::GUARD_PX;
 use crate::pso::PsoConfig;
 
 /// The skeleton, DOF table and sizes as the shaders read them.
-pub fn params(model: &BodyModel, pso: &PsoConfig, d: &Dims, write_masks: bool) -> Params {
+pub fn params(model: &BodyModel, pso: &PsoConfig, d: &Dims, write_intermediates: bool) -> Params {
     let mut p: Params = bytemuck::Zeroable::zeroed();
     p.n_particles = d.particles;
     p.n_views = d.views;
@@ -19,7 +19,9 @@ pub fn params(model: &BodyModel, pso: &PsoConfig, d: &Dims, write_masks: bool) -
     p.max_iterations = pso.max_iterations;
     p.fitness_kind = pso.fitness.code();
     p.mask_words = d.mask_words;
-    p.write_masks = write_masks as u32;
+    p.write_intermediates = write_intermediates as u32;
+    // Where raster_project runs, raster reads `snapped` whatever this says.
+    p.raster_reads_snapped = 0;
     p.c1 = pso.c1;
     p.c2 = pso.c2;
     p.kp_weight = pso.keypoint_weight;

@@ -1,7 +1,7 @@
 //! Test probes (feature `probes`, which the integration tests turn on): read the swarm, the
 //! random-number state and the intermediate buffers back, and run raster alone on given vertices.
 
-use super::super::abi::{self, binding, State};
+use super::super::abi::{binding, State};
 use super::super::error::GpuResult;
 use super::super::memory::{Buffer, Place};
 use super::super::pipelines::Stage;
@@ -74,17 +74,11 @@ impl Engine {
         if snapped.len() != p * v * nr {
             return Err(crate::Error::Usage(format!("raster_snapped needs {} vertices, got {}", p * v * nr, snapped.len())));
         }
-        // The box raster_project would have computed.
-        let boxes: Vec<[i32; 4]> = snapped
-            .chunks(nr)
-            .map(|vs| {
-                vs.iter().filter(|s| s[0] != abi::UNPROJECTED).fold([i32::MAX, i32::MAX, -i32::MAX, -i32::MAX], |b, s| {
-                    [b[0].min(s[0]), b[1].min(s[1]), b[2].max(s[0]), b[3].max(s[1])]
-                })
-            })
-            .collect();
         self.upload(self.bufs.get(binding::SNAPPED), snapped)?;
-        self.upload(self.bufs.get(binding::BBOX), &boxes)?;
+        // raster reads the given vertices instead of projecting its own, for this one dispatch.
+        let mut params = self.params;
+        params.raster_reads_snapped = 1;
+        self.upload(self.bufs.get(binding::PARAMS), std::slice::from_ref(&params))?;
         let mut state: State = bytemuck::Zeroable::zeroed();
         state.stopped = 0;
         self.upload(self.bufs.get(binding::STATE), std::slice::from_ref(&state))?;
@@ -98,7 +92,7 @@ impl Engine {
                     self.ctx.device.cmd_fill_buffer(cb, b.get(binding::MASKS).raw, 0, vk::WHOLE_SIZE, 0);
                 }
             }
-            // raster adds into counts and writes bitmasks over the cleared buffer.
+            // raster reads the uploads and writes bitmasks over the cleared buffer.
             barrier(&self.ctx, cb, TRANSFER_W, COMPUTE_RW);
             self.dispatch(cb, Stage::Raster);
             // raster is done before its results are copied out.
@@ -107,13 +101,10 @@ impl Engine {
             if let Some([.., masks]) = &b.debug {
                 self.copy(cb, b.get(binding::MASKS), masks, masks.size);
             }
-            // The copy has read the counts before they are zeroed for the next user.
-            barrier(&self.ctx, cb, TRANSFER_RW, TRANSFER_RW);
-            // SAFETY: whole-buffer fill.
-            unsafe { self.ctx.device.cmd_fill_buffer(cb, b.get(binding::COUNTS).raw, 0, vk::WHOLE_SIZE, 0) };
             // The copies are done before the host reads them.
             barrier(&self.ctx, cb, TRANSFER_W, HOST_R);
         })?;
+        self.upload(self.bufs.get(binding::PARAMS), std::slice::from_ref(&self.params))?;
         let counts: Vec<[u32; 2]> = b.counts_rb.read(p * v);
         let masks = b.debug.as_ref().map(|[.., m]| m.read(p * self.dims.mask_words as usize));
         Ok((counts.iter().map(|c| Counts { and: c[0], model: c[1] }).collect(), masks))

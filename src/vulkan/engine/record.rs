@@ -4,7 +4,7 @@
 use super::super::abi::{binding, State, Step};
 use super::super::error::{vk_err, GpuResult};
 use super::super::memory::Buffer;
-use super::super::pipelines::{Stage, ITERATION};
+use super::super::pipelines::Stage;
 use super::sizing::bytes_of;
 use super::sync::{barrier, ANY, COMPUTE_RW, COMPUTE_W, HOST_R, TRANSFER_RW, TRANSFER_W};
 use super::Engine;
@@ -30,7 +30,9 @@ impl Engine {
         for (i, &s) in stages.iter().enumerate() {
             self.dispatch(cb, s);
             // Each stage reads what the previous one wrote (and position_update the bests that
-            // best_update wrote in the previous iteration).
+            // best_update wrote in the previous iteration). Also after swarm_init, though in any
+            // iteration only one of it and position_update works: synchronisation validation
+            // cannot know that, and would report the pair.
             barrier(&self.ctx, cb, COMPUTE_W, COMPUTE_RW);
             if timestamps {
                 // SAFETY: query i + 1 was reset at the start of this command buffer.
@@ -82,7 +84,7 @@ impl Engine {
         let cb = self.iter_cb;
         self.begin(cb)?;
         for _ in 0..self.cfg.batch {
-            self.record_stages(cb, &ITERATION, false);
+            self.record_stages(cb, &self.iteration, false);
         }
         self.record_state_readback(cb);
         self.end(cb)?;
@@ -91,10 +93,10 @@ impl Engine {
         self.begin(cb)?;
         // SAFETY: recording, outside any render pass.
         unsafe {
-            self.ctx.device.cmd_reset_query_pool(cb, self.queries, 0, ITERATION.len() as u32 + 1);
+            self.ctx.device.cmd_reset_query_pool(cb, self.queries, 0, self.iteration.len() as u32 + 1);
             self.ctx.device.cmd_write_timestamp(cb, vk::PipelineStageFlags::COMPUTE_SHADER, self.queries, 0);
         }
-        self.record_stages(cb, &ITERATION, true);
+        self.record_stages(cb, &self.iteration, true);
         self.record_state_readback(cb);
         self.end(cb)?;
 
@@ -110,11 +112,13 @@ impl Engine {
         // The stages read the poses, the step and the (running) state just copied, and raster
         // writes bitmasks over the cleared buffer.
         barrier(&self.ctx, cb, TRANSFER_W, COMPUTE_RW);
-        self.record_stages(cb, &[Stage::PoseToCage, Stage::Subdivide, Stage::RasterProject, Stage::Raster], false);
+        let evaluate: Vec<Stage> = self.iteration.iter().copied().filter(|s| matches!(s, Stage::Subdivide | Stage::RasterProject | Stage::Raster)).collect();
+        self.record_stages(cb, &evaluate, false);
         // raster's counts are done before they are copied out...
         barrier(&self.ctx, cb, COMPUTE_W, TRANSFER_RW);
         self.copy(cb, b.get(binding::COUNTS), &b.counts_rb, b.counts_rb.size);
-        // ...and copied before fitness reads and zeroes them.
+        // ...and copied before fitness runs (the chain through the copy also brings raster's
+        // counts to fitness).
         barrier(&self.ctx, cb, (vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_READ), COMPUTE_RW);
         self.record_stages(cb, &[Stage::Fitness], false);
         // fitness has written the fitnesses before they are copied out.

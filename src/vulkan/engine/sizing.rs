@@ -19,6 +19,9 @@ pub struct EngineConfig {
     pub batch: u32,
     /// Invocations per raster workgroup (a power of two, 32 to the device's limit).
     pub raster_wg: u32,
+    /// raster projects its own vertices wherever they fit its shared memory (true, the
+    /// default); false runs raster_project before it always (tests, and measuring the two ways).
+    pub raster_projects: bool,
     /// Keep host copies of the cage, refined vertices, snapped vertices and model bitmasks after
     /// `evaluate` (tests, rendering; read with the `probes` feature).
     pub readback: bool,
@@ -50,10 +53,10 @@ pub struct Dims {
     pub mask_words: u32,
     /// Shared-memory words of one raster band (`abi::RASTER_BAND_WORDS_ID`).
     pub band_words: u32,
-    /// Rows a band holds at least (of a box as wide as the widest image), and so the bands of the
-    /// raster grid that cover any silhouette's box.
-    pub band_rows: u32,
-    pub bands: u32,
+    /// Whether raster projects its own vertices into shared memory (where they fit beside a
+    /// band of at least `abi::RASTER_BAND_WORDS` words, or of one row of the widest image); if
+    /// not, raster_project runs before raster and raster reads `snapped`.
+    pub raster_projects: bool,
     pub max_step_dofs: u32,
     /// Entries of one step's row of the inertia table: one per iteration, plus the first.
     pub w_table: u32,
@@ -75,11 +78,11 @@ impl Dims {
             return Err(crate::Error::Usage("the Vulkan engine needs at least one camera".into()));
         }
         let max_groups = limits.max_compute_work_group_count;
-        if cfg.particles as u64 > max_groups[2].min(max_groups[1]) as u64 {
+        if cfg.particles as u64 > max_groups[0].min(max_groups[1]) as u64 {
             return Err(GpuError::Unsupported(format!(
-                "{} particles: this device dispatches at most {} workgroups along y and z",
+                "{} particles: this device dispatches at most {} workgroups along x and y",
                 cfg.particles,
-                max_groups[1].min(max_groups[2])
+                max_groups[0].min(max_groups[1])
             ))
             .into());
         }
@@ -90,19 +93,29 @@ impl Dims {
             words += c.width.div_ceil(32) * c.height;
         }
         let max_wpr = cameras.iter().map(|c| c.width.div_ceil(32)).max().expect("non-empty");
-        let max_h = cameras.iter().map(|c| c.height).max().expect("non-empty");
         let wg = cfg.raster_wg;
         let wg_max = limits.max_compute_work_group_invocations.min(limits.max_compute_work_group_size[0]);
         if !wg.is_power_of_two() || wg < 32 || wg > wg_max {
             return Err(crate::Error::Usage(format!("raster workgroup of {wg}: needs a power of two from 32 to {wg_max}")));
         }
-        // The largest band the device's shared memory holds: fewer bands, fewer passes over the
-        // triangles.
-        let band_words = ((limits.max_compute_shared_memory_size.saturating_sub(abi::raster_shared_extra_bytes(wg))) / 4)
-            .min(abi::RASTER_BAND_WORDS_MAX)
-            .max(abi::RASTER_BAND_WORDS.min(limits.max_compute_shared_memory_size / 4));
-        let band_rows = (band_words / max_wpr).min(max_h);
-        if band_rows == 0 {
+        if model.cage.local.len() > abi::MAX_CAGE_VERTICES as usize {
+            return Err(GpuError::Unsupported(format!(
+                "a cage of {} vertices: subdivide poses at most {}",
+                model.cage.local.len(),
+                abi::MAX_CAGE_VERTICES
+            ))
+            .into());
+        }
+        // The largest band the device's shared memory holds beside the vertices (where raster
+        // projects them) or without them: fewer bands, fewer passes over the faces. A band holds
+        // at least the default's words or one row of the widest image, whichever is more.
+        let shared = limits.max_compute_shared_memory_size;
+        let band_for = |verts: u32| (shared.saturating_sub(abi::raster_shared_extra_bytes(verts)) / 4).min(abi::RASTER_BAND_WORDS_MAX);
+        let refined = model.num_refined_vertices() as u32;
+        let least = abi::RASTER_BAND_WORDS.max(max_wpr);
+        let raster_projects = cfg.raster_projects && band_for(refined) >= least;
+        let band_words = if raster_projects { band_for(refined) } else { band_for(1) };
+        if band_words < max_wpr {
             return Err(GpuError::Unsupported(format!(
                 "images {} pixels wide do not fit one raster band ({band_words} words)",
                 max_wpr * 32
@@ -117,8 +130,7 @@ impl Dims {
             faces: model.faces.len() as u32,
             mask_words: words,
             band_words,
-            band_rows,
-            bands: max_h.div_ceil(band_rows),
+            raster_projects,
             max_step_dofs: cfg.max_step_dofs as u32,
             w_table: pso.max_iterations + 1,
             stencil_offsets: model.stencil.offsets.len() as u32,
@@ -127,15 +139,23 @@ impl Dims {
         Ok((dims, offsets))
     }
 
+    /// raster's specialization constant `abi::RASTER_VERTS_ID`: the vertices it holds in shared
+    /// memory.
+    pub fn raster_verts(&self) -> u32 {
+        if self.raster_projects {
+            self.refined
+        } else {
+            1
+        }
+    }
+
     /// The workgroup grid of stage `s`.
     pub fn groups(&self, s: Stage) -> [u32; 3] {
         let per_dof = (self.particles * self.max_step_dofs).div_ceil(WG_SIZE);
         match s {
             Stage::SwarmInit | Stage::PositionUpdate => [per_dof, 1, 1],
-            Stage::PoseToCage => [self.particles, 1, 1],
-            Stage::Subdivide => [self.refined.div_ceil(WG_SIZE), self.particles, 1],
-            Stage::RasterProject => [self.views, self.particles, 1],
-            Stage::Raster => [self.bands, self.views, self.particles],
+            Stage::Subdivide => [self.particles, 1, 1],
+            Stage::RasterProject | Stage::Raster => [self.views, self.particles, 1],
             Stage::Fitness => [self.particles.div_ceil(WG_SIZE), 1, 1],
             Stage::BestUpdate => [1, 1, 1],
         }

@@ -1,7 +1,7 @@
 //! Submissions: the engine's recorded command buffers, one-off copies and uploads. Every
 //! submission is waited for before it returns.
 
-use super::super::abi::{binding, Params};
+use super::super::abi::binding;
 use super::super::error::{vk_err, GpuResult};
 use super::super::memory::{Buffer, Place};
 use super::sizing::bytes_of;
@@ -62,9 +62,9 @@ impl Engine {
         })
     }
 
-    pub(super) fn upload_model(&mut self, model: &BodyModel, params: &Params) -> GpuResult<()> {
+    pub(super) fn upload_model(&mut self, model: &BodyModel) -> GpuResult<()> {
         let b = &self.bufs;
-        self.upload(b.get(binding::PARAMS), std::slice::from_ref(params))?;
+        self.upload(b.get(binding::PARAMS), std::slice::from_ref(&self.params))?;
         let local: Vec<[f32; 4]> = model.cage.local.iter().map(|p| [p.x, p.y, p.z, 0.0]).collect();
         self.upload(b.get(binding::CAGE_LOCAL), &local)?;
         self.upload(b.get(binding::CAGE_JOINT), &model.cage.joint)?;
@@ -72,11 +72,7 @@ impl Engine {
         let entries: Vec<[u32; 2]> = model.stencil.indices.iter().zip(&model.stencil.weights).map(|(&i, w)| [i, w.to_bits()]).collect();
         self.upload(b.get(binding::STENCIL_ENTRIES), &entries)?;
         self.upload(b.get(binding::FACES), &model.faces)?;
-        self.upload(b.get(binding::CAMERAS), &self.cameras)?;
-        // Counts start at zero; fitness zeroes them after every use.
-        self.one_off(|cb| {
-            // SAFETY: whole-buffer fill of a transfer-destination buffer.
-            unsafe { self.ctx.device.cmd_fill_buffer(cb, self.bufs.get(binding::COUNTS).raw, 0, vk::WHOLE_SIZE, 0) };
-        })
+        // raster writes every (particle, view)'s counts before anything reads them.
+        self.upload(b.get(binding::CAMERAS), &self.cameras)
     }
 }

@@ -1,18 +1,11 @@
-#version 450
-// pose_to_cage: forward kinematics of one particle's pose and rigid skinning of the cage
-// (CPU twin: `cpu::pose_to_cage`). One workgroup per particle: the joints' local rotations in
-// parallel, the chain from the root level by level, then all invocations place the cage vertices.
-// With the joints at hand it also scores them against each view's 2-D keypoints (CPU twin:
-// `cpu::keypoints`), one invocation per view, into `kp_terms` for fitness to add.
-#include "common.glsl"
-#include "trig.glsl"
-#include "project.glsl"
-layout(local_size_x = WG_SIZE) in;
+// Forward kinematics of one particle's pose into shared memory (`g_rot`, `g_pos`: each joint's
+// world rotation and position), for the workgroup that holds the particle; the CPU twin is
+// `Skeleton::forward_in`. Needs trig.glsl; the including stage's workgroup is POSE_WG wide.
 
 shared mat3 g_rot[NUM_JOINTS];
 shared vec3 g_pos[NUM_JOINTS];
-
-#include "keypoints.glsl"
+shared mat3 local_rot[NUM_JOINTS];
+shared float pose[MAX_DOFS];
 
 mat3 dof_frame(uint j) {
     uint b = 9u * j;
@@ -33,13 +26,9 @@ mat3 euler(float a, float b, float g) {
     return rz * rx * ry;
 }
 
-shared mat3 local_rot[NUM_JOINTS];
-shared float pose[MAX_DOFS];
-
-void main() {
-    if (swarm_stopped()) return;
-    uint p = gl_WorkGroupID.x;
-    uint lid = gl_LocalInvocationID.x;
+// Particle p's joints into g_rot and g_pos; every invocation of the workgroup calls it (it holds
+// barriers), and on return every joint is in place for all of them.
+void posed_joints(uint p, uint lid) {
     // The particle's full pose: the estimate with the step's DOFs replaced.
     if (lid < MAX_DOFS) pose[lid] = state.estimate[lid];
     // The estimate is in place before the step's DOFs overwrite part of it.
@@ -83,15 +72,6 @@ void main() {
             g_pos[lid] = g_rot[par] * off + g_pos[par];
         }
     }
-    // Every joint's transform is in before the cage vertices read them.
+    // Every joint's transform is in before anything reads them.
     barrier();
-    uint n = params.n_cage;
-    for (uint v = lid; v < n; v += WG_SIZE) {
-        uint j = cage_joint[v];
-        cage[p * n + v] = vec4(g_rot[j] * cage_local[v].xyz + g_pos[j], 0.0);
-    }
-    // Only views with keypoints: fitness reads no other view's term.
-    for (uint v = lid; v < params.n_views; v += WG_SIZE) {
-        if (cameras[v].n_kp != 0u) kp_terms[p * params.n_views + v] = keypoint_term(v);
-    }
 }
