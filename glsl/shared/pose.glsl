@@ -40,9 +40,9 @@ void posed_joints(uint p, uint lid) {
     // Each joint's local rotation in parallel: F E(alpha, beta, gamma) F^T.
     if (lid < NUM_JOINTS) {
         vec3 abg = vec3(0.0);
-        for (uint i = 0u; i < MAX_DOFS; i++) {
-            uint prm = params.dof_param[i];
-            if (prm < PARAM_TRANSLATE_X && params.dof_joint[i] == lid) abg[prm - PARAM_ALPHA] = pose[i];
+        for (uint a = 0u; a < 3u; a++) {
+            uint d = params.joint_dofs[3u * lid + a];
+            if (d != NO_DOF) abg[a] = pose[d];
         }
         mat3 f = dof_frame(lid);
         local_rot[lid] = f * euler(abg.x, abg.y, abg.z) * transpose(f);
@@ -51,10 +51,7 @@ void posed_joints(uint p, uint lid) {
     barrier();
     // The chain level by level (a joint's depth below the root): the joints of one level in
     // parallel, each from its parent of the level before. Five levels, not twenty serial steps.
-    uint depth = 0u;
-    if (lid < NUM_JOINTS) {
-        for (uint j = lid; j != 0u; j = params.joint_parent[j]) depth++;
-    }
+    uint depth = lid < NUM_JOINTS ? params.joint_depth[lid] : 0u;
     if (lid == 0u) {
         // The root turned by the step's basis (`body::basis`).
         mat3 basis = mat3(step.basis[0], step.basis[1], step.basis[2], step.basis[3], step.basis[4], step.basis[5],

@@ -47,6 +47,8 @@ pub use crate::shared::{FITNESS_DICE, FITNESS_IOU, FITNESS_OVERLAP, MAX_JOINT_DE
 pub const MAX_DOFS: usize = crate::shared::NUM_DOFS;
 /// 3 floats per joint offset.
 pub const JOINT_OFFSET_FLOATS: usize = 3 * NUM_JOINTS;
+/// 3 DOF indices per joint: its alpha, beta and gamma.
+pub const JOINT_DOF_SLOTS: usize = 3 * NUM_JOINTS;
 /// 9 floats (a column-major 3x3) per joint DOF frame.
 pub const JOINT_FRAME_FLOATS: usize = 9 * NUM_JOINTS;
 /// 9 floats (a column-major 3x3): a step's root basis.
@@ -66,6 +68,10 @@ pub const MAX_CAGE_VERTICES: u32 = 1024;
 pub const RASTER_WG_SIZE: u32 = 256;
 pub const RASTER_WG_GPU: u32 = 1024;
 pub const RASTER_WG_ID: u32 = 1;
+/// Invocations of a fitness workgroup (one particle, its views in parallel).
+pub const FITNESS_WG_SIZE: u32 = 64;
+/// Views one engine takes (fitness keeps every view's term in shared memory).
+pub const MAX_ENGINE_VIEWS: u32 = 256;
 /// Invocations of a raster_project workgroup (one view of one particle's refined vertices).
 pub const PROJECT_WG_SIZE: u32 = 256;
 /// Specialization constant of raster: the length of its shared copy of one (particle, view)'s
@@ -93,9 +99,8 @@ pub const UNPROJECTED: i32 = i32::MIN;
 /// MT19937 state words per generator, plus one for its index.
 pub const MT_WORDS: u32 = crate::shared::MT_STATE_WORDS as u32 + 1;
 
-/// `dof_param` values: 0..2 rotate (alpha, beta, gamma), 3..5 translate the root along X, Y, Z.
-pub const PARAM_ALPHA: u32 = 0;
-pub const PARAM_TRANSLATE_X: u32 = 3;
+/// `Params::joint_dofs` where a joint has no DOF for that angle (it stays 0).
+pub const NO_DOF: u32 = MAX_DOFS as u32;
 
 gpu_struct! {
     /// Everything fixed for one engine: sizes, the body model's skeleton, the PSO constants.
@@ -123,10 +128,13 @@ gpu_struct! {
         near: f32,
         guard_px: f32,
         joint_parent: [u32; NUM_JOINTS],
+        /// Each joint's depth below the root (the root 0): the level of the chain it is placed in.
+        joint_depth: [u32; NUM_JOINTS],
+        /// `3 j + a`: the DOF that sets angle a (alpha, beta, gamma) of joint j, or `NO_DOF`; read
+        /// directly, so that no invocation walks the DOF table.
+        joint_dofs: [u32; JOINT_DOF_SLOTS],
         joint_offset: [f32; JOINT_OFFSET_FLOATS],
         joint_frame: [f32; JOINT_FRAME_FLOATS],
-        dof_joint: [u32; MAX_DOFS],
-        dof_param: [u32; MAX_DOFS],
         dof_lo: [f32; MAX_DOFS],
         dof_hi: [f32; MAX_DOFS],
     }
@@ -276,11 +284,14 @@ pub fn glsl_header() -> String {
         ("MAX_JOINT_DEPTH", MAX_JOINT_DEPTH as i64),
         ("JOINT_OFFSET_FLOATS", JOINT_OFFSET_FLOATS as i64),
         ("JOINT_FRAME_FLOATS", JOINT_FRAME_FLOATS as i64),
+        ("JOINT_DOF_SLOTS", JOINT_DOF_SLOTS as i64),
         ("BASIS_FLOATS", BASIS_FLOATS as i64),
         ("WG_SIZE", WG_SIZE as i64),
         ("BEST_WG_SIZE", BEST_WG_SIZE as i64),
         ("PROJECT_WG_SIZE", PROJECT_WG_SIZE as i64),
         ("SUBDIVIDE_WG_SIZE", SUBDIVIDE_WG_SIZE as i64),
+        ("FITNESS_WG_SIZE", FITNESS_WG_SIZE as i64),
+        ("MAX_ENGINE_VIEWS", MAX_ENGINE_VIEWS as i64),
         ("MAX_CAGE_VERTICES", MAX_CAGE_VERTICES as i64),
         ("RASTER_VERTS_ID", RASTER_VERTS_ID as i64),
         ("RASTER_WG_SIZE", RASTER_WG_SIZE as i64),
@@ -293,8 +304,7 @@ pub fn glsl_header() -> String {
         ("FITNESS_OVERLAP", FITNESS_OVERLAP as i64),
         ("FITNESS_DICE", FITNESS_DICE as i64),
         ("FITNESS_IOU", FITNESS_IOU as i64),
-        ("PARAM_ALPHA", PARAM_ALPHA as i64),
-        ("PARAM_TRANSLATE_X", PARAM_TRANSLATE_X as i64),
+        ("NO_DOF", NO_DOF as i64),
     ] {
         s += &format!("#define {name} {v}\n");
     }

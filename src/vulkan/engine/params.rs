@@ -30,17 +30,22 @@ pub fn params(model: &BodyModel, pso: &PsoConfig, d: &Dims, write_intermediates:
     let sk = &model.skeleton;
     for (j, &parent) in PARENT.iter().enumerate() {
         p.joint_parent[j] = if parent == usize::MAX { 0 } else { parent as u32 };
+        // Parents come before children (`skeleton::PARENT`), so the parent's depth is known.
+        p.joint_depth[j] = if parent == usize::MAX { 0 } else { p.joint_depth[parent] + 1 };
         p.joint_offset[3 * j..3 * j + 3].copy_from_slice(&sk.offsets[j].to_array());
         p.joint_frame[9 * j..9 * j + 9].copy_from_slice(&sk.frames[j].to_cols_array());
     }
+    p.joint_dofs = [abi::NO_DOF; abi::JOINT_DOF_SLOTS];
     for (i, dof) in DOFS.iter().enumerate() {
-        p.dof_joint[i] = dof.joint as u32;
-        p.dof_param[i] = match dof.param {
-            Param::Translate(a) => abi::PARAM_TRANSLATE_X + a as u32,
-            Param::Alpha => abi::PARAM_ALPHA,
-            Param::Beta => abi::PARAM_ALPHA + 1,
-            Param::Gamma => abi::PARAM_ALPHA + 2,
+        let angle = match dof.param {
+            Param::Translate(_) => None,
+            Param::Alpha => Some(0),
+            Param::Beta => Some(1),
+            Param::Gamma => Some(2),
         };
+        if let Some(a) = angle {
+            p.joint_dofs[3 * dof.joint + a] = i as u32;
+        }
         p.dof_lo[i] = dof.lo;
         p.dof_hi[i] = dof.hi;
     }

@@ -77,6 +77,13 @@ impl Dims {
         if cameras.is_empty() {
             return Err(crate::Error::Usage("the Vulkan engine needs at least one camera".into()));
         }
+        if cameras.len() > abi::MAX_ENGINE_VIEWS as usize {
+            return Err(crate::Error::Usage(format!(
+                "{} cameras: the Vulkan engine takes at most {} (the CPU backend any number)",
+                cameras.len(),
+                abi::MAX_ENGINE_VIEWS
+            )));
+        }
         let max_groups = limits.max_compute_work_group_count;
         if cfg.particles as u64 > max_groups[0].min(max_groups[1]) as u64 {
             return Err(GpuError::Unsupported(format!(
@@ -156,7 +163,7 @@ impl Dims {
             Stage::SwarmInit | Stage::PositionUpdate => [per_dof, 1, 1],
             Stage::Subdivide => [self.particles, 1, 1],
             Stage::RasterProject | Stage::Raster => [self.views, self.particles, 1],
-            Stage::Fitness => [self.particles.div_ceil(WG_SIZE), 1, 1],
+            Stage::Fitness => [self.particles, 1, 1],
             Stage::BestUpdate => [1, 1, 1],
         }
     }
