@@ -9,6 +9,9 @@
 #   validation  two frames under the Khronos validation layers (carry the package in .gl:
 #               `cd .gl && apt-get download vulkan-validationlayers`; ../shared/device/prepare
 #               fetches only the loader)
+#   fusion      raster projecting its own vertices against raster_project before it
+#               (`bench --separate-project`), at 10 and 1,000 particles
+#   realtime    the realtime preset's frame time at 10 particles, after the first frames' window
 #   raster      the raster workgroup size: 256, 512 and 1,024 at 10 and 1,000 particles (device
 #               times per stage)
 #   compare     the Vulkan bench of an earlier binary (BASE, default .dev/vk-posetrack-base) at
@@ -68,6 +71,20 @@ for part in "${parts[@]}"; do
     layer=/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json
     [ -f "$layer" ] || { for f in .gl/vulkan-validationlayers_*.deb; do dpkg -x "$f" /; done; ldconfig; }
     timeout 60 "$bin" track "$cap" --out /tmp/run_val --frames 0..2 --validation --force 2>&1 | tail -3 | tee "$out/validation.txt"
+    ;;
+  fusion)
+    capture
+    for p in 10 1000; do
+      reps=30 batch=32
+      [ "$p" = 1000 ] && reps=20 batch=8
+      timeout 60 "$bin" bench "$cap" --backends vulkan --particles "$p" --reps "$reps" --track-frames 0 --batches "$batch" \
+        --separate-project 2>&1 | tee -a "$out/fusion.txt"
+    done
+    ;;
+  realtime)
+    capture
+    timeout 90 "$bin" bench "$cap" --backends vulkan --particles 10 --reps 30 --track-frames 8 --batches 32 --preset realtime \
+      2>&1 | tee "$out/bench_p10_realtime.txt"
     ;;
   raster)
     capture
