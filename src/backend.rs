@@ -74,10 +74,33 @@ pub enum Choice {
     Vulkan,
     /// The sequential reference, particles evaluated in parallel.
     Cpu,
-    /// Vulkan where there is a GPU (or `device` names one), else the CPU backend: on a machine
-    /// without a GPU the only Vulkan device is lavapipe, which runs the same stages at best about
-    /// as fast as the CPU backend (BENCHMARKS.md, "The span raster on lavapipe, and Mesa 25").
+    /// Vulkan where there is a GPU (or `device` names one), else the CPU backend, unless `bench`
+    /// has measured lavapipe faster than it on this machine with this build ([`crate::speed`]):
+    /// lavapipe runs the same stages on the same cores, at about the CPU backend's speed
+    /// (BENCHMARKS.md, "The span raster on lavapipe, and Mesa 25").
     Auto,
+}
+
+/// `auto`'s choice where the only usable Vulkan device (`device`, as `DeviceInfo` shows it) runs
+/// on the CPU: Vulkan only where this build's `bench` measured it faster than the CPU backend at
+/// `threads` threads (`records`: what [`crate::speed`] holds, if its file could be read). Returns
+/// whether to take Vulkan, and why.
+pub fn auto_without_gpu(device: &str, records: Result<Option<Vec<crate::speed::SpeedRecord>>>, threads: usize) -> (bool, String) {
+    let no_gpu = "auto: no GPU, the only Vulkan device runs on the CPU (lavapipe)";
+    match records {
+        Err(e) => (false, format!("{no_gpu}; its speed records cannot be read ({e}), so the CPU backend")),
+        Ok(records) => match crate::speed::find(records.as_deref().unwrap_or_default(), device, threads) {
+            Some(r) if r.vulkan_is_faster() => (true, format!("{no_gpu}, measured faster here: {}", r.summary())),
+            Some(r) => (false, format!("{no_gpu}, measured slower here: {}; --backend vulkan forces it", r.summary())),
+            None => (
+                false,
+                format!(
+                    "{no_gpu}, not yet compared with this backend here by this build: `vk-posetrack bench CAPTURE` \
+                     measures both and lets auto take the faster; --backend vulkan forces it"
+                ),
+            ),
+        },
+    }
 }
 
 /// A backend and the sentence that says which it is and why (the first line a command prints).
@@ -110,10 +133,11 @@ pub fn open(
         Choice::Auto if opts.device.is_some() => (true, "auto: --device names a Vulkan device".to_string()),
         Choice::Auto => match crate::vulkan::list_devices() {
             Ok(d) if d.iter().any(|d| d.unsuitable.is_none() && !d.is_cpu()) => (true, "auto: a Vulkan GPU is present".to_string()),
-            Ok(d) if d.iter().any(|d| d.unsuitable.is_none()) => (
-                false,
-                "auto: the only Vulkan device runs on the CPU (lavapipe), slower than this backend; --backend vulkan forces it".to_string(),
-            ),
+            Ok(d) if d.iter().any(|d| d.unsuitable.is_none()) => {
+                let lavapipe = d.iter().find(|d| d.unsuitable.is_none()).expect("checked just above");
+                let records = crate::speed::default_path().map(|p| crate::speed::load(&p)).transpose();
+                auto_without_gpu(&lavapipe.to_string(), records, rayon::current_num_threads())
+            }
             Ok(_) => (false, "auto: no usable Vulkan device".to_string()),
             Err(e) => (false, format!("auto: no Vulkan ({e})")),
         },
@@ -126,4 +150,42 @@ pub fn open(
         let why = format!("backend cpu, {} threads ({reason})", rayon::current_num_threads());
         Opened { backend: Box::new(crate::cpu::CpuBackend::new(model.clone(), cameras, cfg)), why }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::auto_without_gpu;
+    use crate::speed::SpeedRecord;
+
+    fn rec(threads: usize, cpu: f64, vulkan: f64) -> SpeedRecord {
+        SpeedRecord {
+            device: "llvmpipe".into(),
+            threads,
+            commit: crate::COMMIT.into(),
+            measured: "2026-12-17T12:00:00Z".into(),
+            particles: 10,
+            views: 10,
+            width: 720,
+            height: 576,
+            cpu_per_s: cpu,
+            vulkan_per_s: vulkan,
+        }
+    }
+
+    #[test]
+    fn auto_takes_lavapipe_only_where_bench_measured_it_faster_on_these_threads() {
+        let (vulkan, why) = auto_without_gpu("llvmpipe", Ok(None), 2);
+        assert!(!vulkan && why.contains("not yet compared"), "{why}");
+        let (vulkan, why) = auto_without_gpu("llvmpipe", Ok(Some(vec![rec(2, 100.0, 120.0)])), 2);
+        assert!(vulkan && why.contains("measured faster") && why.contains("120"), "{why}");
+        let (vulkan, why) = auto_without_gpu("llvmpipe", Ok(Some(vec![rec(2, 100.0, 90.0)])), 2);
+        assert!(!vulkan && why.contains("measured slower"), "{why}");
+        // Measured at other thread counts, or of another device: not measured.
+        let (vulkan, _) = auto_without_gpu("llvmpipe", Ok(Some(vec![rec(16, 100.0, 120.0)])), 2);
+        assert!(!vulkan);
+        let (vulkan, _) = auto_without_gpu("other", Ok(Some(vec![rec(2, 100.0, 120.0)])), 2);
+        assert!(!vulkan);
+        let (vulkan, why) = auto_without_gpu("llvmpipe", Err(crate::Error::Usage("broken".into())), 2);
+        assert!(!vulkan && why.contains("broken"), "{why}");
+    }
 }

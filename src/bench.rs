@@ -238,6 +238,8 @@ pub fn report(b: &CpuBench, levels: &[LevelRow]) -> String {
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct VulkanBench {
     pub backend: String,
+    /// The device, as `vulkan::DeviceInfo` shows it.
+    pub device: String,
     pub particles: usize,
     pub views: usize,
     pub raster_wg: u32,
@@ -325,7 +327,14 @@ pub fn bench_vulkan(
     use crate::vulkan::{Context, EngineConfig, VulkanBackend};
     let ctx = std::sync::Arc::new(Context::new(opts)?);
     let raster_wg = raster_wg.unwrap_or_else(|| EngineConfig::default_raster_wg(&ctx.info));
-    let ecfg = |batch| EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch, raster_wg, raster_projects, readback: false };
+    let ecfg = |batch| EngineConfig {
+        particles: cfg.particles,
+        max_step_dofs: cfg.max_step_dofs(),
+        batch,
+        raster_wg,
+        raster_projects,
+        readback: false,
+    };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), model, &capture.cameras, cfg, ecfg(batch))?;
     let first = capture.views(0)?;
     gpu.load_frame(&first)?;
@@ -405,6 +414,7 @@ pub fn bench_vulkan(
     }
     Ok(VulkanBench {
         backend: gpu.name(),
+        device: ctx.info.to_string(),
         particles: cfg.particles,
         views: capture.cameras.len(),
         raster_wg,

@@ -31,6 +31,7 @@ pub mod keypoints;
 pub mod pso;
 pub mod shared;
 pub mod silhouette;
+pub mod speed;
 pub mod vulkan;
 
 pub use error::{Error, Result};

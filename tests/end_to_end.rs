@@ -41,3 +41,42 @@ fn synth_track_eval_within_bound_on_both_backends() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("l_wrist") && text.contains("mean over the 16 joints"), "{text}");
 }
+
+/// `bench` measures both backends and records which is faster; `track --backend auto` on a
+/// machine whose only Vulkan device is lavapipe then takes that one and says why. (On a machine
+/// with a GPU auto takes the GPU whatever the record says.)
+#[test]
+fn auto_takes_the_backend_bench_measured_faster() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let cache = d.path().join("cache");
+    let with_cache = |args: &[&str]| bin().args(args).env("XDG_CACHE_HOME", &cache).output().unwrap();
+    // Before any bench: the CPU backend, for want of a measurement.
+    let o = with_cache(&["devices"]);
+    let devices = String::from_utf8_lossy(&o.stdout).into_owned();
+    let gpu = !devices.contains("(CPU,");
+    let out = d.path().join("before");
+    let o = with_cache(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--frames", "0..1", "--particles", "2"]);
+    let first = stderr(&o).lines().next().unwrap_or_default().to_string();
+    assert!(o.status.success(), "{}", stderr(&o));
+    if !gpu {
+        assert!(first.starts_with("backend cpu") && first.contains("not yet compared"), "{first}");
+    }
+    let o = with_cache(&["bench", cap.to_str().unwrap(), "--particles", "4", "--reps", "3", "--track-frames", "0", "--batches", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let file = cache.join("vk-posetrack").join("backend-speed.json");
+    let records: serde_json::Value = serde_json::from_slice(&std::fs::read(&file).expect("bench wrote its record")).unwrap();
+    let r = &records[0];
+    let vulkan_faster = r["vulkan_per_s"].as_f64().unwrap() > r["cpu_per_s"].as_f64().unwrap();
+    let out = d.path().join("after");
+    let o = with_cache(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--frames", "0..1", "--particles", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let first = stderr(&o).lines().next().unwrap_or_default().to_string();
+    if gpu {
+        assert!(first.starts_with("backend vulkan"), "{first}");
+    } else if vulkan_faster {
+        assert!(first.starts_with("backend vulkan") && first.contains("measured faster here"), "{first}");
+    } else {
+        assert!(first.starts_with("backend cpu") && first.contains("measured slower here"), "{first}");
+    }
+}

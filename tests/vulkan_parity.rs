@@ -68,7 +68,8 @@ fn engine(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoConfig, raste
 /// `engine`, with raster projecting its own vertices (`projects`, the default) or raster_project
 /// running before it.
 fn engine_projecting(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoConfig, raster_wg: u32, projects: bool) -> Engine {
-    let ecfg = EngineConfig { particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg, raster_projects: projects, readback: true };
+    let ecfg =
+        EngineConfig { particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg, raster_projects: projects, readback: true };
     let mut e = Engine::new(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     // lavapipe and the GPUs measured hold level 1's vertices beside a band in shared memory.
     assert_eq!(e.dims.raster_projects, projects, "raster projects its own vertices only where asked");
@@ -388,7 +389,14 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
     let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
     cpu.load_frame(&s.observed).unwrap();
     let c = cpu.run_step(job.clone()).unwrap();
-    let ecfg = EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg: 512, raster_projects: true, readback: false };
+    let ecfg = EngineConfig {
+        particles: cfg.particles,
+        max_step_dofs: cfg.max_step_dofs(),
+        batch: 4,
+        raster_wg: 512,
+        raster_projects: true,
+        readback: false,
+    };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let g = gpu.run_step(job.clone()).unwrap();
@@ -457,7 +465,14 @@ fn whole_frame_parity(torso_root: bool) {
     cpu.load_frame(&s.observed).unwrap();
     let (c, c_iter) = cpu.run_steps(jobs.clone()).unwrap();
     // A batch of 4 iterations per submission: steps start and end inside submissions.
-    let ecfg = EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg: 256, raster_projects: true, readback: false };
+    let ecfg = EngineConfig {
+        particles: cfg.particles,
+        max_step_dofs: cfg.max_step_dofs(),
+        batch: 4,
+        raster_wg: 256,
+        raster_projects: true,
+        readback: false,
+    };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let (g, g_iter) = gpu.run_steps(jobs.clone()).unwrap();

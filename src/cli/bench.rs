@@ -60,7 +60,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             device: a.device.clone(),
             validation: std::env::var("VK_POSETRACK_VALIDATION").is_ok_and(|v| v == "1"),
         };
-        Some(vk_posetrack::bench::bench_vulkan(&capture, &model, cfg, &opts, a.batch, &a.batches, a.raster_wg, !a.separate_project, a.reps, a.track_frames)?)
+        Some(vk_posetrack::bench::bench_vulkan(
+            &capture,
+            &model,
+            cfg,
+            &opts,
+            a.batch,
+            &a.batches,
+            a.raster_wg,
+            !a.separate_project,
+            a.reps,
+            a.track_frames,
+        )?)
     } else {
         None
     };
@@ -92,5 +103,35 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             println!("vulkan / cpu, pose-view evaluations per second: {:.2}", g.pose_views_per_s / c.pose_views_per_s);
         }
     }
+    if let (Some(c), Some(g)) = (&cpu, &gpu) {
+        // Only the engine as `track` runs it: `--backend auto` takes lavapipe on this record.
+        if a.raster_wg.is_none() && !a.separate_project {
+            record_speed(c, g);
+        }
+    }
     Ok(())
+}
+
+/// Keeps the comparison for `--backend auto` (`vk_posetrack::speed`); a cache that cannot be
+/// written costs only a warning.
+fn record_speed(c: &vk_posetrack::bench::CpuBench, g: &vk_posetrack::bench::VulkanBench) {
+    use vk_posetrack::speed;
+    let Some(path) = speed::default_path() else { return };
+    let rec = speed::SpeedRecord {
+        device: g.device.clone(),
+        threads: rayon::current_num_threads(),
+        commit: vk_posetrack::COMMIT.into(),
+        measured: speed::now(),
+        particles: g.particles,
+        views: g.views,
+        width: c.width,
+        height: c.height,
+        cpu_per_s: c.pose_views_per_s,
+        vulkan_per_s: g.pose_views_per_s,
+    };
+    let faster = if rec.vulkan_is_faster() { "Vulkan" } else { "the CPU backend" };
+    match speed::save(&path, rec) {
+        Ok(()) => eprintln!("recorded for --backend auto: {faster} is the faster here ({})", path.display()),
+        Err(e) => eprintln!("warning: the speed record for --backend auto was not written: {e}"),
+    }
 }

@@ -13,15 +13,17 @@ pub enum BackendKind {
     Vulkan,
     /// The sequential reference (particles evaluated in parallel)
     Cpu,
-    /// Vulkan on a GPU; the CPU backend where the only Vulkan device is a CPU (lavapipe is slower
-    /// than the CPU backend) or there is none
+    /// Vulkan on a GPU; where the only Vulkan device is a CPU (lavapipe), the one of the two that
+    /// `bench` last measured faster on this machine (the CPU backend until it has); the CPU
+    /// backend where there is none
     Auto,
 }
 
 /// Which backend and device run the PSO.
 #[derive(clap::Args, Clone)]
 pub struct EngineArgs {
-    /// vulkan, cpu or auto [default: auto: Vulkan on a GPU, else the CPU backend; bench: both]
+    /// vulkan, cpu or auto [default: auto: Vulkan on a GPU, else the faster that `bench` measured
+    /// (the CPU backend until it has); bench: both]
     #[arg(long, value_enum)]
     pub backend: Option<BackendKind>,
     /// Vulkan device: index or part of its name, as `vk-posetrack devices` lists them (default: the

@@ -87,7 +87,14 @@ impl VulkanBackend {
             model,
             cameras,
             cfg,
-            EngineConfig { particles: cfg.particles, max_step_dofs: cfg.max_step_dofs(), batch, raster_wg, raster_projects: true, readback: false },
+            EngineConfig {
+                particles: cfg.particles,
+                max_step_dofs: cfg.max_step_dofs(),
+                batch,
+                raster_wg,
+                raster_projects: true,
+                readback: false,
+            },
         )
     }
 

@@ -5,9 +5,13 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// The real binary, with the Vulkan validation layers on: a run they report anything in fails.
+/// Its cache folder is an empty one of this test binary's, so that no speed record `bench` left
+/// on this machine changes what `--backend auto` takes (`vk_posetrack::speed`).
 pub fn bin() -> Command {
+    static CACHE: std::sync::OnceLock<tempfile::TempDir> = std::sync::OnceLock::new();
     let mut c = Command::new(env!("CARGO_BIN_EXE_vk-posetrack"));
     c.env("VK_POSETRACK_VALIDATION", "1");
+    c.env("XDG_CACHE_HOME", CACHE.get_or_init(|| tempfile::tempdir().expect("a temporary folder")).path());
     c
 }
 

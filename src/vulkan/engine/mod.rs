@@ -52,7 +52,6 @@ pub struct Evaluated {
     pub counts: Vec<Vec<Counts>>,
 }
 
-
 /// The buffers of one capture and swarm size, and the command buffers that run the stages.
 ///
 /// ## Safety

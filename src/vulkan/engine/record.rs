@@ -112,7 +112,8 @@ impl Engine {
         // The stages read the poses, the step and the (running) state just copied, and raster
         // writes bitmasks over the cleared buffer.
         barrier(&self.ctx, cb, TRANSFER_W, COMPUTE_RW);
-        let evaluate: Vec<Stage> = self.iteration.iter().copied().filter(|s| matches!(s, Stage::Subdivide | Stage::RasterProject | Stage::Raster)).collect();
+        let evaluate: Vec<Stage> =
+            self.iteration.iter().copied().filter(|s| matches!(s, Stage::Subdivide | Stage::RasterProject | Stage::Raster)).collect();
         self.record_stages(cb, &evaluate, false);
         // raster's counts are done before they are copied out...
         barrier(&self.ctx, cb, COMPUTE_W, TRANSFER_RW);
