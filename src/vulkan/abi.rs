@@ -60,12 +60,13 @@ pub const WG_SIZE: u32 = 64;
 pub const SUBDIVIDE_WG_SIZE: u32 = 256;
 /// Cage vertices subdivide poses in shared memory (the built-in cage has 346; the engine checks).
 pub const MAX_CAGE_VERTICES: u32 = 1024;
-/// Invocations of a raster workgroup (one band of one view of one particle): the faces are
-/// shared out among them. A specialization constant (id `RASTER_WG_ID`, a power of two); this is
-/// the shader's default and the engine's on a CPU device (lavapipe), `RASTER_WG_GPU` on a GPU, each
-/// the fastest measured there (`EngineConfig::default_raster_wg`; BENCHMARKS.md, "NVIDIA H100:
-/// the span raster" and "The span raster on lavapipe").
-pub const RASTER_WG_SIZE: u32 = 256;
+/// Invocations of a raster workgroup (one view of one particle): the vertices and then the faces
+/// are shared out among them. A specialization constant (id `RASTER_WG_ID`, a power of two); this
+/// is the shader's default and the engine's on a CPU device (lavapipe), `RASTER_WG_GPU` on a GPU,
+/// each the fastest measured there (`EngineConfig::default_raster_wg`; BENCHMARKS.md, "NVIDIA
+/// H100: the span raster" and "raster projects its own vertices"). On lavapipe a barrier costs
+/// more the more invocations it holds, and raster now has four.
+pub const RASTER_WG_SIZE: u32 = 64;
 pub const RASTER_WG_GPU: u32 = 1024;
 pub const RASTER_WG_ID: u32 = 1;
 /// Invocations of a fitness workgroup (one particle, its views in parallel).
