@@ -2,7 +2,7 @@
 //! joint. Catmull-Clark rounds the tubes into smooth limbs; where segments meet, their rounded ends
 //! overlap, so a bent joint never opens a gap in the silhouette.
 //!
-//! Rigid binding (one joint per vertex) keeps `pose_to_cage` a single transform per vertex and makes
+//! Rigid binding (one joint per vertex) keeps the posing of the cage (in `subdivide`) a single transform per vertex and makes
 //! the model exactly reproducible on the GPU; blended skinning would change the silhouettes by a few
 //! pixels at the joints and is left for a measured need.
 
