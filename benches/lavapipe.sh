@@ -2,7 +2,8 @@
 # lavapipe against the CPU backend on this machine (BENCHMARKS.md, "The span raster on lavapipe,
 # and Mesa 25"): `bench` on the paper's capture (10 views, 720x576) at 10 particles, both backends in
 # each run, for every binary under every Mesa, ROUNDS times in turn (the machines are shared: the
-# spread between rounds is the noise).
+# spread between rounds is the noise). The ratio is of pose-view evaluations per second, the CPU
+# backend's wall time against lavapipe's at 8 iterations per submission (`--batch 8`).
 #   bash benches/lavapipe.sh BINARY [BINARY...]
 # ICDS="name=/path/lvp_icd.json ..." names the Mesa builds (default: the system's, as "system");
 # a Mesa unpacked from its .deb (`dpkg -x`) is used through its ICD file, with library_path absolute.
@@ -17,7 +18,7 @@ for round in $(seq "$rounds"); do
   for bin in "$@"; do
     for icd in "${icds[@]}"; do
       name=${icd%%=*} file=${icd#*=}
-      out=$(env ${file:+VK_ICD_FILENAMES=$file} "$bin" bench "$cap" --particles 10 --reps 10 --track-frames 0 --batches 8 2>&1)
+      out=$(env ${file:+VK_ICD_FILENAMES=$file} "$bin" bench "$cap" --particles 10 --reps 10 --track-frames 0 --batch 8 --batches 8 2>&1)
       echo "$out" | awk -v r="$round" -v b="$("$bin" --version | sed 's/.*(\(.*\))/\1/')" -v m="$name" '
         /^backend vulkan/ { dev = $0; sub(/^backend vulkan \(/, "", dev); sub(/\):.*/, "", dev) }
         /^iteration \(wall\) / { cpu = $(NF-1) }

@@ -15,6 +15,8 @@
 // The rule is the CPU's, so the pixels are identical: fixed-point vertices, exact integer edge
 // functions, pixel centres at +0.5, a top-left fill rule, back faces culled. The CPU twin fills
 // triangle by triangle; a quad's span is the union of its two triangles' (raster_polygon32).
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 #include "project.glsl"
 // The workgroup size is a specialization constant (EngineConfig::raster_wg).
@@ -256,7 +258,8 @@ void main() {
     // The box and the counts are reset before any invocation adds to them.
     barrier();
     // The vertices, projected here (or as raster_project or a test left them in `snapped`), and
-    // their box: each invocation keeps its own, four shared atomics per invocation.
+    // their box: each invocation keeps its own, each subgroup reduces them, four shared atomics
+    // per subgroup (all invocations of a workgroup on one shared word would queue).
     ivec4 mine = ivec4(2147483647, 2147483647, -2147483647, -2147483647);
     if (OWN_VERTS && params.raster_reads_snapped == 0u) {
         // Read once: storage buffers may alias, so the compiler would reload them for every vertex.
@@ -276,10 +279,13 @@ void main() {
             if (s.x != UNPROJECTED) mine = ivec4(min(mine.xy, s), max(mine.zw, s));
         }
     }
-    atomicMin(s_box.x, mine.x);
-    atomicMin(s_box.y, mine.y);
-    atomicMax(s_box.z, mine.z);
-    atomicMax(s_box.w, mine.w);
+    mine = ivec4(subgroupMin(mine.xy), subgroupMax(mine.zw));
+    if (subgroupElect()) {
+        atomicMin(s_box.x, mine.x);
+        atomicMin(s_box.y, mine.y);
+        atomicMax(s_box.z, mine.z);
+        atomicMax(s_box.w, mine.w);
+    }
     // Every vertex is in place and in the box before the faces read them.
     barrier();
     ivec4 box = s_box;
@@ -318,8 +324,12 @@ void main() {
         // Every word is counted before the next band clears it.
         barrier();
     }
-    if (n_and != 0u) atomicAdd(band_counts[0], n_and);
-    if (n_model != 0u) atomicAdd(band_counts[1], n_model);
+    n_and = subgroupAdd(n_and);
+    n_model = subgroupAdd(n_model);
+    if (subgroupElect()) {
+        atomicAdd(band_counts[0], n_and);
+        atomicAdd(band_counts[1], n_model);
+    }
     // Every invocation's counts are in before they go out.
     barrier();
     if (lid == 0u) counts[pv] = uvec2(band_counts[0], band_counts[1]);
