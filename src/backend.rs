@@ -155,21 +155,10 @@ pub fn open(
 #[cfg(test)]
 mod tests {
     use super::auto_without_gpu;
-    use crate::speed::SpeedRecord;
+    use crate::speed::tests::rec as record;
 
-    fn rec(threads: usize, cpu: f64, vulkan: f64) -> SpeedRecord {
-        SpeedRecord {
-            device: "llvmpipe".into(),
-            threads,
-            commit: crate::COMMIT.into(),
-            measured: "2026-12-17T12:00:00Z".into(),
-            particles: 10,
-            views: 10,
-            width: 720,
-            height: 576,
-            cpu_per_s: cpu,
-            vulkan_per_s: vulkan,
-        }
+    fn rec(threads: usize, cpu: f64, vulkan: f64) -> crate::speed::SpeedRecord {
+        record("llvmpipe", threads, cpu, vulkan)
     }
 
     #[test]

@@ -88,10 +88,11 @@ pub fn now() -> String {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn rec(device: &str, threads: usize, cpu: f64, vulkan: f64) -> SpeedRecord {
+    /// A record of this build for `device` at `threads` (the backend module's tests use it too).
+    pub(crate) fn rec(device: &str, threads: usize, cpu: f64, vulkan: f64) -> SpeedRecord {
         SpeedRecord {
             device: device.into(),
             threads,
