@@ -14,6 +14,8 @@
 #   realtime    the realtime preset's frame time at 10 particles, after the first frames' window
 #   raster      the raster workgroup size: 256, 512 and 1,024 at 10 and 1,000 particles (device
 #               times per stage)
+#   band        the raster band's size (`bench --band-words`): 2,048, 4,096 and the default (what
+#               shared memory holds) at 10 and 1,000 particles
 #   compare     the Vulkan bench of an earlier binary (BASE, default .dev/vk-posetrack-base) at
 #               10 and 1,000 particles, for a same-machine ratio against the bench part
 #   quick       the accuracy suite's quick form (MOTIONS, default .dev/motions) at 10, 100 and
@@ -94,6 +96,18 @@ for part in "${parts[@]}"; do
         [ "$p" = 1000 ] && frames=0
         timeout 60 "$bin" bench "$cap" --backends vulkan --particles "$p" --raster-wg "$wg" --reps 20 \
           --track-frames "$frames" --batches 32 2>&1 | tee -a "$out/raster.txt" | grep -E 'backend|^raster |iteration \(device|frame'
+      done
+    done
+    ;;
+  band)
+    capture
+    for p in 10 1000; do
+      for words in 2048 4096 default; do
+        frames=1 flag=()
+        [ "$p" = 1000 ] && frames=0
+        [ "$words" = default ] || flag=(--band-words "$words")
+        timeout 60 "$bin" bench "$cap" --backends vulkan --particles "$p" "${flag[@]}" --reps 20 \
+          --track-frames "$frames" --batches 32 2>&1 | tee -a "$out/band.txt" | grep -E 'backend|^raster |iteration \(device|frame'
       done
     done
     ;;

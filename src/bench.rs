@@ -245,6 +245,8 @@ pub struct VulkanBench {
     pub raster_wg: u32,
     /// Whether raster projected its own vertices (else raster_project ran before it).
     pub raster_projects: bool,
+    /// Shared-memory words of a raster band.
+    pub band_words: u32,
     /// Device time per stage of one iteration (timestamps, median over the profiled iterations).
     pub stages: Vec<StageTime>,
     /// Sum of the stage times: one iteration on the device.
@@ -308,6 +310,30 @@ fn bench_job(cfg: &PsoConfig, pose: Pose) -> StepJob {
     }
 }
 
+/// The raster settings `bench` may vary; `Default` is the engine as `track` runs it.
+#[derive(Debug, Clone, Copy)]
+pub struct RasterSettings {
+    /// Invocations per raster workgroup (`EngineConfig::raster_wg`; none: the device's default).
+    pub wg: Option<u32>,
+    /// `EngineConfig::raster_projects`.
+    pub projects: bool,
+    /// `EngineConfig::band_words`.
+    pub band_words: Option<u32>,
+}
+
+impl Default for RasterSettings {
+    fn default() -> Self {
+        RasterSettings { wg: None, projects: true, band_words: None }
+    }
+}
+
+impl RasterSettings {
+    /// Whether these are `track`'s settings.
+    pub fn is_default(&self) -> bool {
+        self.wg.is_none() && self.projects && self.band_words.is_none()
+    }
+}
+
 /// Measures the Vulkan backend on `capture`: per-stage device times, wall time per iteration for
 /// several batch sizes, whole frames (the first `track_frames`), and the floor.
 #[allow(clippy::too_many_arguments)]
@@ -318,21 +344,21 @@ pub fn bench_vulkan(
     opts: &crate::vulkan::ContextOptions,
     batch: u32,
     batch_sizes: &[u32],
-    raster_wg: Option<u32>,
-    raster_projects: bool,
+    raster: RasterSettings,
     reps: usize,
     track_frames: usize,
 ) -> Result<VulkanBench> {
     use crate::vulkan::backend::{inertia_table, step_params};
     use crate::vulkan::{Context, EngineConfig, VulkanBackend};
     let ctx = std::sync::Arc::new(Context::new(opts)?);
-    let raster_wg = raster_wg.unwrap_or_else(|| EngineConfig::default_raster_wg(&ctx.info));
+    let raster_wg = raster.wg.unwrap_or_else(|| EngineConfig::default_raster_wg(&ctx.info));
     let ecfg = |batch| EngineConfig {
         particles: cfg.particles,
         max_step_dofs: cfg.max_step_dofs(),
         batch,
         raster_wg,
-        raster_projects,
+        raster_projects: raster.projects,
+        band_words: raster.band_words,
         readback: false,
     };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), model, &capture.cameras, cfg, ecfg(batch))?;
@@ -419,6 +445,7 @@ pub fn bench_vulkan(
         views: capture.cameras.len(),
         raster_wg,
         raster_projects: gpu.engine.dims.raster_projects,
+        band_words: gpu.engine.dims.band_words,
         stages,
         iteration_device_s,
         batches,
@@ -436,7 +463,11 @@ pub fn report_vulkan(b: &VulkanBench) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let how = if b.raster_projects { "projecting its own vertices" } else { "after raster_project" };
-    let _ = writeln!(s, "backend {}: {} particles, {} views, raster workgroups of {}, {how}", b.backend, b.particles, b.views, b.raster_wg);
+    let _ = writeln!(
+        s,
+        "backend {}: {} particles, {} views, raster workgroups of {}, bands of {} words, {how}",
+        b.backend, b.particles, b.views, b.raster_wg, b.band_words
+    );
     let _ = writeln!(s, "{:<18} {:>14}", "stage", "device time");
     for st in &b.stages {
         let _ = writeln!(s, "{:<18} {:>11.1} us", st.stage, st.seconds * 1e6);

@@ -68,8 +68,15 @@ fn engine(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoConfig, raste
 /// `engine`, with raster projecting its own vertices (`projects`, the default) or raster_project
 /// running before it.
 fn engine_projecting(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoConfig, raster_wg: u32, projects: bool) -> Engine {
-    let ecfg =
-        EngineConfig { particles, max_step_dofs: cfg.max_step_dofs(), batch: 4, raster_wg, raster_projects: projects, readback: true };
+    let ecfg = EngineConfig {
+        particles,
+        max_step_dofs: cfg.max_step_dofs(),
+        batch: 4,
+        raster_wg,
+        raster_projects: projects,
+        band_words: None,
+        readback: true,
+    };
     let mut e = Engine::new(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     // lavapipe and the GPUs measured hold level 1's vertices beside a band in shared memory.
     assert_eq!(e.dims.raster_projects, projects, "raster projects its own vertices only where asked");
@@ -395,6 +402,7 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
         batch: 4,
         raster_wg: 512,
         raster_projects: true,
+        band_words: None,
         readback: false,
     };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
@@ -464,13 +472,15 @@ fn whole_frame_parity(torso_root: bool) {
     let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
     cpu.load_frame(&s.observed).unwrap();
     let (c, c_iter) = cpu.run_steps(jobs.clone()).unwrap();
-    // A batch of 4 iterations per submission: steps start and end inside submissions.
+    // A batch of 4 iterations per submission: steps start and end inside submissions. Bands of
+    // 128 words: each silhouette's box is filled a few bands at a time.
     let ecfg = EngineConfig {
         particles: cfg.particles,
         max_step_dofs: cfg.max_step_dofs(),
         batch: 4,
         raster_wg: 256,
         raster_projects: true,
+        band_words: Some(128),
         readback: false,
     };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();

@@ -29,6 +29,9 @@ pub struct Args {
     /// measure the two ways)
     #[arg(long)]
     pub separate_project: bool,
+    /// At most this many shared-memory words per raster band (default: what shared memory holds)
+    #[arg(long)]
+    pub band_words: Option<u32>,
     /// Frames tracked for the per-frame time (0: skip)
     #[arg(long, default_value_t = 2)]
     pub track_frames: usize,
@@ -60,18 +63,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             device: a.device.clone(),
             validation: std::env::var("VK_POSETRACK_VALIDATION").is_ok_and(|v| v == "1"),
         };
-        Some(vk_posetrack::bench::bench_vulkan(
-            &capture,
-            &model,
-            cfg,
-            &opts,
-            a.batch,
-            &a.batches,
-            a.raster_wg,
-            !a.separate_project,
-            a.reps,
-            a.track_frames,
-        )?)
+        Some(vk_posetrack::bench::bench_vulkan(&capture, &model, cfg, &opts, a.batch, &a.batches, a.raster(), a.reps, a.track_frames)?)
     } else {
         None
     };
@@ -105,11 +97,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     if let (Some(c), Some(g)) = (&cpu, &gpu) {
         // Only the engine as `track` runs it: `--backend auto` takes lavapipe on this record.
-        if a.raster_wg.is_none() && !a.separate_project {
+        if a.raster().is_default() {
             record_speed(c, g);
         }
     }
     Ok(())
+}
+
+impl Args {
+    fn raster(&self) -> vk_posetrack::bench::RasterSettings {
+        vk_posetrack::bench::RasterSettings { wg: self.raster_wg, projects: !self.separate_project, band_words: self.band_words }
+    }
 }
 
 /// Keeps the comparison for `--backend auto` (`vk_posetrack::speed`); a cache that cannot be

@@ -93,6 +93,7 @@ impl VulkanBackend {
                 batch,
                 raster_wg,
                 raster_projects: true,
+                band_words: None,
                 readback: false,
             },
         )

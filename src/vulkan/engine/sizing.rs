@@ -22,6 +22,9 @@ pub struct EngineConfig {
     /// raster projects its own vertices wherever they fit its shared memory (true, the
     /// default); false runs raster_project before it always (tests, and measuring the two ways).
     pub raster_projects: bool,
+    /// At most this many shared-memory words per raster band (none: as many as shared memory
+    /// holds; a smaller band leaves room for more workgroups at once, measured by `bench`).
+    pub band_words: Option<u32>,
     /// Keep host copies of the cage, refined vertices, snapped vertices and model bitmasks after
     /// `evaluate` (tests, rendering; read with the `probes` feature).
     pub readback: bool,
@@ -117,9 +120,10 @@ impl Dims {
         // projects them) or without them: fewer bands, fewer passes over the faces. A band holds
         // at least the default's words or one row of the widest image, whichever is more.
         let shared = limits.max_compute_shared_memory_size;
-        let band_for = |verts: u32| (shared.saturating_sub(abi::raster_shared_extra_bytes(verts)) / 4).min(abi::RASTER_BAND_WORDS_MAX);
+        let most = cfg.band_words.unwrap_or(abi::RASTER_BAND_WORDS_MAX).min(abi::RASTER_BAND_WORDS_MAX);
+        let band_for = |verts: u32| (shared.saturating_sub(abi::raster_shared_extra_bytes(verts)) / 4).min(most);
         let refined = model.num_refined_vertices() as u32;
-        let least = abi::RASTER_BAND_WORDS.max(max_wpr);
+        let least = abi::RASTER_BAND_WORDS.min(most).max(max_wpr);
         let raster_projects = cfg.raster_projects && band_for(refined) >= least;
         let band_words = if raster_projects { band_for(refined) } else { band_for(1) };
         if band_words < max_wpr {
