@@ -14,6 +14,8 @@
 #   realtime    the realtime preset's frame time at 10 particles, after the first frames' window
 #   raster      the raster workgroup size: 256, 512 and 1,024 at 10 and 1,000 particles (device
 #               times per stage)
+#   queue       raster queueing the faces that can draw before filling (`bench --front-queue`),
+#               at 10 and 1,000 particles, against the bench part's default
 #   band        the raster band's size (`bench --band-words`): 2,048, 4,096 and the default (what
 #               shared memory holds) at 10 and 1,000 particles
 #   compare     the Vulkan bench of an earlier binary (BASE, default .dev/vk-posetrack-base) at
@@ -97,6 +99,15 @@ for part in "${parts[@]}"; do
         timeout 60 "$bin" bench "$cap" --backends vulkan --particles "$p" --raster-wg "$wg" --reps 20 \
           --track-frames "$frames" --batches 32 2>&1 | tee -a "$out/raster.txt" | grep -E 'backend|^raster |iteration \(device|frame'
       done
+    done
+    ;;
+  queue)
+    capture
+    for p in 10 1000; do
+      reps=30 batch=32
+      [ "$p" = 1000 ] && reps=20 batch=8
+      timeout 60 "$bin" bench "$cap" --backends vulkan --particles "$p" --reps "$reps" --track-frames 0 --batches "$batch" \
+        --front-queue 2>&1 | tee -a "$out/queue.txt"
     done
     ;;
   band)

@@ -17,6 +17,7 @@
 // triangle by triangle; a quad's span is the union of its two triangles' (raster_polygon32).
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
+#extension GL_KHR_shader_subgroup_ballot : require
 #include "common.glsl"
 #include "project.glsl"
 // The workgroup size is a specialization constant (EngineConfig::raster_wg).
@@ -43,6 +44,15 @@ shared ivec2 s_verts[VERTS];
 ivec2 vert(uint sbase, uint i) {
     return OWN_VERTS ? s_verts[i] : snapped[sbase + i];
 }
+
+// The faces that can draw anything (front-facing, or left to the triangle path's own culling),
+// queued once per workgroup before the bands: QUEUE = n_faces where the engine asks for the queue
+// (EngineConfig::front_queue), else 1 and every invocation walks all faces. Half the faces face
+// away; without the queue their lanes idle while the others fill rows.
+layout(constant_id = RASTER_QUEUE_ID) const uint QUEUE = 1u;
+const bool QUEUED = QUEUE > 1u;
+shared uint s_queue[QUEUE];
+shared uint s_queued;
 
 // Edge a -> b on pixel-centre row py: E(px) = c + s * px, inside when E >= m (0 on top-left edges).
 void edge_on_row(i64vec2 a, i64vec2 b, int64_t py, out int64_t c, out int64_t s, out int64_t m) {
@@ -240,6 +250,16 @@ void raster_face(uint f, uint sbase, int W, int row0, int row1, uint word0, uint
     }
 }
 
+// Whether face f may set any pixel: raster_face's own tests, without the band.
+bool face_draws(uint f, uint sbase) {
+    uvec4 q = faces[f];
+    ivec2 s0 = vert(sbase, q.x), s1 = vert(sbase, q.y), s2 = vert(sbase, q.z), s3 = vert(sbase, q.w);
+    if (s0.x == UNPROJECTED || s1.x == UNPROJECTED || s2.x == UNPROJECTED || s3.x == UNPROJECTED) return true;
+    ivec2 lo = min(min(s0, s1), min(s2, s3)), hi = max(max(s0, s1), max(s2, s3));
+    if (hi.x - lo.x >= 16384 || hi.y - lo.y >= 16384) return true;
+    return area32(s0, s1, s2) < 0 || area32(s0, s2, s3) < 0;
+}
+
 void main() {
     if (swarm_stopped()) return;
     uint v = gl_WorkGroupID.x;
@@ -254,8 +274,9 @@ void main() {
         s_box = ivec4(2147483647, 2147483647, -2147483647, -2147483647);
         band_counts[0] = 0u;
         band_counts[1] = 0u;
+        s_queued = 0u;
     }
-    // The box and the counts are reset before any invocation adds to them.
+    // The box, the counts and the queue are reset before any invocation adds to them.
     barrier();
     // The vertices, projected here (or as raster_project or a test left them in `snapped`), and
     // their box: each invocation keeps its own, each subgroup reduces them, four shared atomics
@@ -288,6 +309,22 @@ void main() {
     }
     // Every vertex is in place and in the box before the faces read them.
     barrier();
+    if (QUEUED) {
+        // Whole rounds of the workgroup, so that the subgroup operations see every invocation:
+        // each subgroup takes its places in the queue with one atomic.
+        for (uint f0 = 0u; f0 < params.n_faces; f0 += RASTER_WG) {
+            uint f = f0 + lid;
+            bool keep = f < params.n_faces && face_draws(f, sbase);
+            uvec4 ballot = subgroupBallot(keep);
+            uint base = 0u;
+            if (subgroupElect()) base = atomicAdd(s_queued, subgroupBallotBitCount(ballot));
+            base = subgroupBroadcastFirst(base);
+            if (keep) s_queue[base + subgroupBallotExclusiveBitCount(ballot)] = f;
+        }
+        // The queue is complete before the bands read it.
+        barrier();
+    }
+    uint n_draw = QUEUED ? s_queued : params.n_faces;
     ivec4 box = s_box;
     // The pixels whose centres the box holds: every covered pixel is among them (none where no
     // vertex was projected: an empty box).
@@ -308,7 +345,7 @@ void main() {
         for (uint i = lid; i < words; i += RASTER_WG) band_mask[i] = 0u;
         // The band is clear before any face sets bits in it.
         barrier();
-        for (uint f = lid; f < params.n_faces; f += RASTER_WG) raster_face(f, sbase, W, row0, row1, word0, bw);
+        for (uint i = lid; i < n_draw; i += RASTER_WG) raster_face(QUEUED ? s_queue[i] : i, sbase, W, row0, row1, word0, bw);
         // Every face's bits are in before the band is counted.
         barrier();
         uint obase = cam.mask_offset + uint(row0) * wpr + word0;

@@ -247,6 +247,8 @@ pub struct VulkanBench {
     pub raster_projects: bool,
     /// Shared-memory words of a raster band.
     pub band_words: u32,
+    /// Whether raster queued its front faces first.
+    pub front_queue: bool,
     /// Device time per stage of one iteration (timestamps, median over the profiled iterations).
     pub stages: Vec<StageTime>,
     /// Sum of the stage times: one iteration on the device.
@@ -319,18 +321,20 @@ pub struct RasterSettings {
     pub projects: bool,
     /// `EngineConfig::band_words`.
     pub band_words: Option<u32>,
+    /// `EngineConfig::front_queue`.
+    pub front_queue: bool,
 }
 
 impl Default for RasterSettings {
     fn default() -> Self {
-        RasterSettings { wg: None, projects: true, band_words: None }
+        RasterSettings { wg: None, projects: true, band_words: None, front_queue: false }
     }
 }
 
 impl RasterSettings {
     /// Whether these are `track`'s settings.
     pub fn is_default(&self) -> bool {
-        self.wg.is_none() && self.projects && self.band_words.is_none()
+        self.wg.is_none() && self.projects && self.band_words.is_none() && !self.front_queue
     }
 }
 
@@ -359,6 +363,7 @@ pub fn bench_vulkan(
         raster_wg,
         raster_projects: raster.projects,
         band_words: raster.band_words,
+        front_queue: raster.front_queue,
         readback: false,
     };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), model, &capture.cameras, cfg, ecfg(batch))?;
@@ -446,6 +451,7 @@ pub fn bench_vulkan(
         raster_wg,
         raster_projects: gpu.engine.dims.raster_projects,
         band_words: gpu.engine.dims.band_words,
+        front_queue: gpu.engine.dims.front_queue,
         stages,
         iteration_device_s,
         batches,
@@ -462,7 +468,10 @@ pub fn bench_vulkan(
 pub fn report_vulkan(b: &VulkanBench) -> String {
     use std::fmt::Write;
     let mut s = String::new();
-    let how = if b.raster_projects { "projecting its own vertices" } else { "after raster_project" };
+    let mut how = String::from(if b.raster_projects { "projecting its own vertices" } else { "after raster_project" });
+    if b.front_queue {
+        how += ", front faces queued";
+    }
     let _ = writeln!(
         s,
         "backend {}: {} particles, {} views, raster workgroups of {}, bands of {} words, {how}",

@@ -75,6 +75,8 @@ fn engine_projecting(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoCo
         raster_wg,
         raster_projects: projects,
         band_words: None,
+        // The queue of front faces on the largest workgroups only: both paths are tested.
+        front_queue: raster_wg == 1024,
         readback: true,
     };
     let mut e = Engine::new(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
@@ -403,6 +405,7 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
         raster_wg: 512,
         raster_projects: true,
         band_words: None,
+        front_queue: false,
         readback: false,
     };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
@@ -481,6 +484,7 @@ fn whole_frame_parity(torso_root: bool) {
         raster_wg: 256,
         raster_projects: true,
         band_words: Some(128),
+        front_queue: true,
         readback: false,
     };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();

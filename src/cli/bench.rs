@@ -32,6 +32,9 @@ pub struct Args {
     /// At most this many shared-memory words per raster band (default: what shared memory holds)
     #[arg(long)]
     pub band_words: Option<u32>,
+    /// raster queues the faces that can draw before filling (to measure it against the default)
+    #[arg(long)]
+    pub front_queue: bool,
     /// Frames tracked for the per-frame time (0: skip)
     #[arg(long, default_value_t = 2)]
     pub track_frames: usize,
@@ -106,7 +109,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
 
 impl Args {
     fn raster(&self) -> vk_posetrack::bench::RasterSettings {
-        vk_posetrack::bench::RasterSettings { wg: self.raster_wg, projects: !self.separate_project, band_words: self.band_words }
+        vk_posetrack::bench::RasterSettings {
+            wg: self.raster_wg,
+            projects: !self.separate_project,
+            band_words: self.band_words,
+            front_queue: self.front_queue,
+        }
     }
 }
 

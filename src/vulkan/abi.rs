@@ -79,6 +79,9 @@ pub const PROJECT_WG_SIZE: u32 = 256;
 /// snapped vertices, the model's refined vertex count where raster projects them itself, else 1
 /// (`sizing::Dims::raster_projects`).
 pub const RASTER_VERTS_ID: u32 = 2;
+/// Specialization constant of raster: the length of its shared queue of the faces that can draw,
+/// the model's face count where the engine asks for it (`EngineConfig::front_queue`), else 1.
+pub const RASTER_QUEUE_ID: u32 = 3;
 /// Invocations of the single best_update workgroup (it reduces over all particles).
 pub const BEST_WG_SIZE: u32 = 256;
 /// Shared-memory words of one raster band: a band of rows of one (particle, view) bitmask is
@@ -89,9 +92,10 @@ pub const RASTER_BAND_WORDS: u32 = 3584;
 pub const RASTER_BAND_WORDS_MAX: u32 = 16384;
 pub const RASTER_BAND_WORDS_ID: u32 = 0;
 /// Shared memory of a raster workgroup besides the band, for `verts` shared snapped vertices
-/// (`RASTER_VERTS_ID`): the workgroup's two counts, the vertices' box, and the vertices.
-pub const fn raster_shared_extra_bytes(verts: u32) -> u32 {
-    (2 + 4) * 4 + verts * 8
+/// (`RASTER_VERTS_ID`) and a queue of `queue` faces (`RASTER_QUEUE_ID`): the workgroup's two
+/// counts, the vertices' box, the queue's length, the vertices and the queue.
+pub const fn raster_shared_extra_bytes(verts: u32, queue: u32) -> u32 {
+    (2 + 4 + 1) * 4 + verts * 8 + queue * 4
 }
 /// Steps of one table (one submission's frame); a longer frame is run as several tables.
 pub const MAX_FRAME_STEPS: usize = 64;
@@ -295,6 +299,7 @@ pub fn glsl_header() -> String {
         ("MAX_ENGINE_VIEWS", MAX_ENGINE_VIEWS as i64),
         ("MAX_CAGE_VERTICES", MAX_CAGE_VERTICES as i64),
         ("RASTER_VERTS_ID", RASTER_VERTS_ID as i64),
+        ("RASTER_QUEUE_ID", RASTER_QUEUE_ID as i64),
         ("RASTER_WG_SIZE", RASTER_WG_SIZE as i64),
         ("RASTER_WG_ID", RASTER_WG_ID as i64),
         ("RASTER_BAND_WORDS", RASTER_BAND_WORDS as i64),

@@ -94,6 +94,7 @@ impl VulkanBackend {
                 raster_wg,
                 raster_projects: true,
                 band_words: None,
+                front_queue: false,
                 readback: false,
             },
         )

@@ -177,16 +177,17 @@ fn describe(instance: &ash::Instance, devices: &[vk::PhysicalDevice]) -> Vec<Dev
             if features.shader_float64 == 0 {
                 missing.push("shaderFloat64");
             }
-            // raster reduces each subgroup's box and counts before its shared atomics.
+            // raster reduces each subgroup's box and counts before its shared atomics, and may
+            // queue its front faces a subgroup at a time (ballots).
             let mut subgroup = vk::PhysicalDeviceSubgroupProperties::default();
             if props.api_version >= vk::API_VERSION_1_1 {
                 let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut subgroup);
                 // SAFETY: a Vulkan 1.1 device of this instance; `p2` chains only `subgroup`.
                 unsafe { instance.get_physical_device_properties2(pd, &mut p2) };
             }
-            let arithmetic = vk::SubgroupFeatureFlags::BASIC | vk::SubgroupFeatureFlags::ARITHMETIC;
+            let arithmetic = vk::SubgroupFeatureFlags::BASIC | vk::SubgroupFeatureFlags::ARITHMETIC | vk::SubgroupFeatureFlags::BALLOT;
             if !subgroup.supported_operations.contains(arithmetic) || !subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE) {
-                missing.push("subgroup arithmetic in compute shaders");
+                missing.push("subgroup arithmetic and ballots in compute shaders");
             }
             if !families.iter().any(|f| f.queue_flags.contains(vk::QueueFlags::COMPUTE)) {
                 missing.push("a compute queue");

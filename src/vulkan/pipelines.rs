@@ -47,6 +47,19 @@ pub fn iteration(raster_projects: bool) -> Vec<Stage> {
     s
 }
 
+/// raster's specialization constants, in the order of their ids.
+#[derive(Debug, Clone, Copy)]
+pub struct RasterSpec {
+    /// Shared-memory words of a band (`abi::RASTER_BAND_WORDS_ID`).
+    pub band_words: u32,
+    /// Invocations of a workgroup (`abi::RASTER_WG_ID`).
+    pub wg: u32,
+    /// Shared snapped vertices (`abi::RASTER_VERTS_ID`).
+    pub verts: u32,
+    /// Length of the shared queue of faces (`abi::RASTER_QUEUE_ID`).
+    pub queue: u32,
+}
+
 pub struct Pipelines {
     pub set_layout: vk::DescriptorSetLayout,
     pub layout: vk::PipelineLayout,
@@ -55,10 +68,8 @@ pub struct Pipelines {
 }
 
 impl Pipelines {
-    /// `band_words`, `raster_wg` and `raster_verts`: the raster stage's shared-memory band,
-    /// workgroup size and shared vertices (`abi::RASTER_BAND_WORDS_ID`, `abi::RASTER_WG_ID`,
-    /// `abi::RASTER_VERTS_ID`).
-    pub fn new(ctx: Arc<Context>, band_words: u32, raster_wg: u32, raster_verts: u32) -> GpuResult<Pipelines> {
+    /// `raster`: the raster stage's specialization constants.
+    pub fn new(ctx: Arc<Context>, raster: RasterSpec) -> GpuResult<Pipelines> {
         let device = &ctx.device;
         let bindings: Vec<_> = BINDINGS
             .iter()
@@ -108,8 +119,9 @@ impl Pipelines {
                 vk::SpecializationMapEntry { constant_id: super::abi::RASTER_BAND_WORDS_ID, offset: 0, size: 4 },
                 vk::SpecializationMapEntry { constant_id: super::abi::RASTER_WG_ID, offset: 4, size: 4 },
                 vk::SpecializationMapEntry { constant_id: super::abi::RASTER_VERTS_ID, offset: 8, size: 4 },
+                vk::SpecializationMapEntry { constant_id: super::abi::RASTER_QUEUE_ID, offset: 12, size: 4 },
             ];
-            let data: Vec<u8> = [band_words, raster_wg, raster_verts].iter().flat_map(|v| v.to_ne_bytes()).collect();
+            let data: Vec<u8> = [raster.band_words, raster.wg, raster.verts, raster.queue].iter().flat_map(|v| v.to_ne_bytes()).collect();
             let raster_spec = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
             let infos: Vec<_> = modules
                 .iter()

@@ -91,7 +91,13 @@ impl Engine {
         let readback = cfg.readback;
         let mem = Memory::new(ctx.clone())?;
         let bufs = Buffers::new(&mem, &dims, cfg.readback)?;
-        let pipes = Pipelines::new(ctx.clone(), dims.band_words, cfg.raster_wg, dims.raster_verts())?;
+        let raster = pipelines::RasterSpec {
+            band_words: dims.band_words,
+            wg: cfg.raster_wg,
+            verts: dims.raster_verts(),
+            queue: dims.raster_queue(),
+        };
+        let pipes = Pipelines::new(ctx.clone(), raster)?;
         let cams: Vec<CameraGpu> = cameras.iter().zip(&offsets).map(|(c, &o)| params::camera_gpu(c, o)).collect();
         let mut e = Engine {
             cmd_pool: vk::CommandPool::null(),

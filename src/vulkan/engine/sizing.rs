@@ -25,6 +25,9 @@ pub struct EngineConfig {
     /// At most this many shared-memory words per raster band (none: as many as shared memory
     /// holds; a smaller band leaves room for more workgroups at once, measured by `bench`).
     pub band_words: Option<u32>,
+    /// raster queues the faces that can draw before filling (not the default: measured by
+    /// `bench --front-queue`).
+    pub front_queue: bool,
     /// Keep host copies of the cage, refined vertices, snapped vertices and model bitmasks after
     /// `evaluate` (tests, rendering; read with the `probes` feature).
     pub readback: bool,
@@ -60,6 +63,8 @@ pub struct Dims {
     /// band of at least `abi::RASTER_BAND_WORDS` words, or of one row of the widest image); if
     /// not, raster_project runs before raster and raster reads `snapped`.
     pub raster_projects: bool,
+    /// Whether raster queues its front faces first (`EngineConfig::front_queue`).
+    pub front_queue: bool,
     pub max_step_dofs: u32,
     /// Entries of one step's row of the inertia table: one per iteration, plus the first.
     pub w_table: u32,
@@ -121,7 +126,8 @@ impl Dims {
         // at least the default's words or one row of the widest image, whichever is more.
         let shared = limits.max_compute_shared_memory_size;
         let most = cfg.band_words.unwrap_or(abi::RASTER_BAND_WORDS_MAX).min(abi::RASTER_BAND_WORDS_MAX);
-        let band_for = |verts: u32| (shared.saturating_sub(abi::raster_shared_extra_bytes(verts)) / 4).min(most);
+        let queue = if cfg.front_queue { model.faces.len() as u32 } else { 1 };
+        let band_for = |verts: u32| (shared.saturating_sub(abi::raster_shared_extra_bytes(verts, queue)) / 4).min(most);
         let refined = model.num_refined_vertices() as u32;
         let least = abi::RASTER_BAND_WORDS.min(most).max(max_wpr);
         let raster_projects = cfg.raster_projects && band_for(refined) >= least;
@@ -142,6 +148,7 @@ impl Dims {
             mask_words: words,
             band_words,
             raster_projects,
+            front_queue: cfg.front_queue,
             max_step_dofs: cfg.max_step_dofs as u32,
             w_table: pso.max_iterations + 1,
             stencil_offsets: model.stencil.offsets.len() as u32,
@@ -155,6 +162,15 @@ impl Dims {
     pub fn raster_verts(&self) -> u32 {
         if self.raster_projects {
             self.refined
+        } else {
+            1
+        }
+    }
+
+    /// raster's specialization constant `abi::RASTER_QUEUE_ID`: the faces its queue holds.
+    pub fn raster_queue(&self) -> u32 {
+        if self.front_queue {
+            self.faces
         } else {
             1
         }
