@@ -46,6 +46,15 @@ mkdir -p "$out"
 cap=/tmp/cap10
 "$bin" devices | tee "$out/devices.txt"
 capture() { [ -d "$cap" ] || "$bin" synth --out "$cap" --cameras 10 --width 720 --height 576 --frames 0..8 >/dev/null; }
+# The Vulkan bench at 10 and 1,000 particles with one more flag ($1), into $out/$2.txt.
+vulkan_with() {
+  for p in 10 1000; do
+    reps=30 batch=32
+    [ "$p" = 1000 ] && reps=20 batch=8
+    timeout 60 "$bin" bench "$cap" --backends vulkan --particles "$p" --reps "$reps" --track-frames 0 --batches "$batch" \
+      "$1" 2>&1 | tee -a "$out/$2.txt"
+  done
+}
 for part in "${parts[@]}"; do
   echo "=== $part ($(date -u +%H:%M:%S))"
   case $part in
@@ -78,12 +87,7 @@ for part in "${parts[@]}"; do
     ;;
   fusion)
     capture
-    for p in 10 1000; do
-      reps=30 batch=32
-      [ "$p" = 1000 ] && reps=20 batch=8
-      timeout 60 "$bin" bench "$cap" --backends vulkan --particles "$p" --reps "$reps" --track-frames 0 --batches "$batch" \
-        --separate-project 2>&1 | tee -a "$out/fusion.txt"
-    done
+    vulkan_with --separate-project fusion
     ;;
   realtime)
     capture
@@ -103,12 +107,7 @@ for part in "${parts[@]}"; do
     ;;
   queue)
     capture
-    for p in 10 1000; do
-      reps=30 batch=32
-      [ "$p" = 1000 ] && reps=20 batch=8
-      timeout 60 "$bin" bench "$cap" --backends vulkan --particles "$p" --reps "$reps" --track-frames 0 --batches "$batch" \
-        --front-queue 2>&1 | tee -a "$out/queue.txt"
-    done
+    vulkan_with --front-queue queue
     ;;
   band)
     capture
