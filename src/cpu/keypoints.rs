@@ -1,5 +1,5 @@
 //! `cpu::keypoints`: how well a pose's joints project onto one view's 2-D keypoints, the twin of
-//! the keypoint part of the GPU's `pose_to_cage` (`glsl/shared/keypoints.glsl`), which scores the
+//! the keypoint part of the GPU's `subdivide` (`glsl/shared/keypoints.glsl`), which scores the
 //! joints while it has them.
 //!
 //! Per keypoint the similarity `s2 / (s2 + d2)` (1 on the spot, 1/2 at `sigma`, and no more than

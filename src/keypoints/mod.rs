@@ -1,7 +1,7 @@
 //! 2-D keypoints as a second cue beside the silhouettes: per camera and frame, the joints a
 //! keypoint detector (OpenPose, RTMPose through Pose2Sim, MediaPipe) found in the picture, in the
 //! JSON those tools write (`read`). The fitness adds, per view, how close the model's joints
-//! project to them (`cpu::keypoints`, and the GPU's `pose_to_cage`).
+//! project to them (`cpu::keypoints`, and the GPU's `subdivide`).
 //!
 //! Only keypoints that are one of our joints (or the midpoint of two, as a mid-hip is) are used:
 //! shoulders, elbows, wrists, hips, knees, ankles, and where the layout has them the neck, the top
