@@ -20,8 +20,6 @@ pub fn params(model: &BodyModel, pso: &PsoConfig, d: &Dims, write_intermediates:
     p.fitness_kind = pso.fitness.code();
     p.mask_words = d.mask_words;
     p.write_intermediates = write_intermediates as u32;
-    // Where raster_project runs, raster reads `snapped` whatever this says.
-    p.raster_reads_snapped = 0;
     p.c1 = pso.c1;
     p.c2 = pso.c2;
     p.kp_weight = pso.keypoint_weight;

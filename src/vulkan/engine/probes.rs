@@ -84,7 +84,7 @@ impl Engine {
         self.upload(self.bufs.get(binding::STATE), std::slice::from_ref(&state))?;
         let b = &self.bufs;
         let readback = b.debug.is_some();
-        self.one_off(|cb| {
+        let ran = self.one_off(|cb| {
             // SAFETY: recording; whole-buffer fill.
             unsafe {
                 self.ctx.device.cmd_bind_descriptor_sets(cb, vk::PipelineBindPoint::COMPUTE, self.pipes.layout, 0, &[self.set], &[]);
@@ -103,8 +103,10 @@ impl Engine {
             }
             // The copies are done before the host reads them.
             barrier(&self.ctx, cb, TRANSFER_W, HOST_R);
-        })?;
+        });
+        // The engine's own parameters again, whether or not the dispatch ran.
         self.upload(self.bufs.get(binding::PARAMS), std::slice::from_ref(&self.params))?;
+        ran?;
         let counts: Vec<[u32; 2]> = b.counts_rb.read(p * v);
         let masks = b.debug.as_ref().map(|[.., m]| m.read(p * self.dims.mask_words as usize));
         Ok((counts.iter().map(|c| Counts { and: c[0], model: c[1] }).collect(), masks))

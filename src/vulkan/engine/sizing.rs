@@ -134,8 +134,9 @@ impl Dims {
         let band_words = if raster_projects { band_for(refined) } else { band_for(1) };
         if band_words < max_wpr {
             return Err(GpuError::Unsupported(format!(
-                "images {} pixels wide do not fit one raster band ({band_words} words)",
-                max_wpr * 32
+                "images {} pixels wide do not fit one raster band ({band_words} words{})",
+                max_wpr * 32,
+                if cfg.front_queue { ", beside the queue of faces" } else { "" }
             ))
             .into());
         }
