@@ -537,8 +537,8 @@ pub fn bench_segment(capture: &Capture, cfg: &crate::segment::SegmentConfig, rep
     let bg = bg.expect("measured at least once")?;
     let img = load_rgb(path)?;
     let decode_s = secs(median(reps, || drop(load_rgb(path))));
-    let raw = difference(&bg, &img, cfg);
-    let difference_s = secs(median(reps, || drop(difference(&bg, &img, cfg))));
+    let raw = difference(&bg, &img, cfg, None);
+    let difference_s = secs(median(reps, || drop(difference(&bg, &img, cfg, None))));
     let cleaned = clean(&raw, cfg);
     let morphology_s = secs(median(reps, || drop(clean(&raw, cfg))));
     let components_s = secs(median(reps, || drop(components::keep_large(&cleaned, cfg.min_component))));

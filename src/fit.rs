@@ -91,9 +91,9 @@ pub const LIMB_GROUPS: [(&str, &[&str]); 2] = [("legs", &["thigh", "shank"]), ("
 /// The scales tried for each group.
 pub const LIMB_SCALES: [f32; 7] = [0.88, 0.92, 0.96, 1.0, 1.04, 1.08, 1.12];
 
-/// One candidate of [`fit_limbs`].
+/// One candidate of [`fit_limbs`] or [`fit_girths`].
 #[derive(Debug, Clone, Copy, serde::Serialize)]
-pub struct LimbScore {
+pub struct ScaleScore {
     pub group: &'static str,
     pub scale: f32,
     pub iou: f64,
@@ -107,15 +107,50 @@ pub fn fit_limbs(
     base: BodyDims,
     levels: u32,
     cfg: PsoConfig,
+    make: impl FnMut(&BodyModel) -> Result<Box<dyn Backend>>,
+) -> Result<(BodyDims, Vec<ScaleScore>)> {
+    fit_groups(capture, base, &LIMB_GROUPS, &LIMB_SCALES, levels, cfg, make)
+}
+
+/// The body-file fields that [`fit_girths`] scales together: the trunk's widths and depth and the
+/// limbs' and neck's radii (the head's size goes with the height; the joints' places stay).
+pub const GIRTH_FIELDS: [&str; 8] =
+    ["chest_width", "hip_width", "torso_depth", "upper_arm_radius", "forearm_radius", "thigh_radius", "shank_radius", "neck_radius"];
+/// The scales tried for the girths: a slim subject to a broad one.
+pub const GIRTH_SCALES: [f32; 7] = [0.76, 0.82, 0.88, 0.94, 1.0, 1.06, 1.12];
+
+/// The body's build after its height: [`GIRTH_FIELDS`] scaled together by each of
+/// [`GIRTH_SCALES`], the scale whose tracked poses give the best IoU kept. IoU is fair to a size
+/// as the overlap is not: a body too broad covers background, one too slim leaves the subject
+/// uncovered, and both lose.
+pub fn fit_girths(
+    capture: &Capture,
+    base: BodyDims,
+    levels: u32,
+    cfg: PsoConfig,
+    make: impl FnMut(&BodyModel) -> Result<Box<dyn Backend>>,
+) -> Result<(BodyDims, Vec<ScaleScore>)> {
+    fit_groups(capture, base, &[("girths", &GIRTH_FIELDS)], &GIRTH_SCALES, levels, cfg, make)
+}
+
+/// Each group of `groups` in turn scaled by each of `scales` (the others kept at their best so
+/// far), the scale with the best tracked IoU kept.
+fn fit_groups(
+    capture: &Capture,
+    base: BodyDims,
+    groups: &[(&'static str, &[&str])],
+    scales: &[f32],
+    levels: u32,
+    cfg: PsoConfig,
     mut make: impl FnMut(&BodyModel) -> Result<Box<dyn Backend>>,
-) -> Result<(BodyDims, Vec<LimbScore>)> {
+) -> Result<(BodyDims, Vec<ScaleScore>)> {
     let mut dims = base;
     let mut table = Vec::new();
-    for (group, fields) in LIMB_GROUPS {
-        let mut best: Option<LimbScore> = None;
-        for scale in LIMB_SCALES {
+    for &(group, fields) in groups {
+        let mut best: Option<ScaleScore> = None;
+        for &scale in scales {
             let iou = tracked_iou(capture, dims.with_scaled(fields, scale), levels, cfg, &mut make)?;
-            let s = LimbScore { group, scale, iou };
+            let s = ScaleScore { group, scale, iou };
             table.push(s);
             if best.map_or(true, |b| iou > b.iou) {
                 best = Some(s);
@@ -166,6 +201,25 @@ mod tests {
             // Within one step of the scale grid.
             let (a, l) = (fit.forearm / base.forearm, fit.thigh / base.thigh);
             assert!((a - arms).abs() <= 0.041 && (l - legs).abs() <= 0.041, "arms {a} for {arms}, legs {l} for {legs}; {table:?}");
+        }
+    }
+
+    #[test]
+    fn fits_a_slim_and_a_broad_build() {
+        for girth in [0.82, 1.06] {
+            let base = BodyDims::default();
+            let truth = base.with_scaled(&GIRTH_FIELDS, girth);
+            let cams = studio_rig(6, 240, 192);
+            let mut pose = crate::body::skeleton::t_pose(&truth);
+            pose[12] = 0.6;
+            pose[18] = 0.6;
+            let observed = CpuBackend::new(BodyModel::new(truth, 2), &cams, PsoConfig::default()).render(&pose);
+            let capture = Capture::from_masks(cams.clone(), vec![observed]);
+            let cfg = PsoConfig { passes: 1, first_passes: 1, ..PsoConfig::default() };
+            let (fit, table) = fit_girths(&capture, base, 1, cfg, |m| Ok(Box::new(CpuBackend::new(m.clone(), &cams, cfg)))).unwrap();
+            let g = fit.thigh_radius / base.thigh_radius;
+            assert!((g - girth).abs() <= 0.061, "girths x {g} for {girth}; {table:?}");
+            assert_eq!((fit.thigh, fit.head_radius), (base.thigh, base.head_radius), "lengths and the head stay");
         }
     }
 }

@@ -100,3 +100,43 @@ fn bad_keypoint_files_are_refused_by_name() {
     let poses: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("poses.json")).unwrap()).unwrap();
     assert_eq!(poses["keypoints"][1]["frames"], 1);
 }
+
+/// fit-body reads keypoints as track does (their summary printed), fits the build with
+/// `--girths`, and names a keypoint folder that is not there, writing no body file.
+#[test]
+fn fit_body_takes_keypoints_and_fits_the_build() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = d.path().join("cap");
+    let o = run(&[
+        "synth",
+        "--out",
+        cap.to_str().unwrap(),
+        "--cameras",
+        "3",
+        "--width",
+        "96",
+        "--height",
+        "80",
+        "--frames",
+        "0..1",
+        "--keypoints",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let body = d.path().join("body.toml");
+    let kp = cap.join("keypoints");
+    let fit = |kp: &Path| {
+        let args = ["fit-body", cap.to_str().unwrap(), "--out", body.to_str().unwrap(), "--keypoints", kp.to_str().unwrap()];
+        run(&[&args[..], &["--girths", "--backend", "cpu", "--particles", "4", "--passes", "1", "--first-passes", "1"]].concat())
+    };
+    let missing = d.path().join("no-such-keypoints");
+    assert_clean_failure(&fit(&missing), &["no-such-keypoints", "no such keypoint folder"]);
+    assert!(!body.exists(), "a body file written by a failed fit");
+    let o = fit(&kp);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("keypoints: cam_01: 1 of 1 frames"), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(out.lines().filter(|l| l.starts_with("girths x ") && l.contains("IoU")).count(), 7, "{out}");
+    assert!(out.contains("girths x") && out.contains("of the fitted body"), "{out}");
+    let dims = vk_posetrack::body::BodyDims::load(&body).unwrap();
+    assert!((1.40..=2.10).contains(&dims.height()), "{}", dims.height());
+}

@@ -116,8 +116,21 @@ fn the_person_a_detector_saw_is_left_out_of_the_background() {
     let person = Some(img.join("keypoints"));
     let left_out = Capture::load_with(&vid, &LoadOptions { person, ..LoadOptions::default() }).unwrap();
     let ((plain_mean, _), (mean, worst)) = (mean_iou(&masks, &plain), mean_iou(&masks, &left_out));
-    // Measured (2026-12-17): mean 0.564 without, 0.683 with the person left out.
+    // Measured (2026-12-17): mean 0.564 without, 0.681 with the person left out (and no shadow
+    // rule where he is).
     assert!(mean > plain_mean + 0.05, "IoU with the rendered masks: {mean} (worst {worst}) against {plain_mean} without keypoints");
+    // Each frame is segmented with its own detection: a threshold near 0 where the person is
+    // makes most of his area foreground, in videos and in images alike, and only there.
+    let total = |c: &Capture| (0..c.num_frames()).map(|f| c.silhouettes.counts(f).iter().sum::<u64>()).sum::<u64>();
+    let low = vk_posetrack::segment::SegmentConfig { person_threshold: 0.05, ..Default::default() };
+    for (dir, source) in [(&vid, Source::Videos), (&img, Source::Images)] {
+        let person = Some(img.join("keypoints"));
+        let opts = |segment| LoadOptions { source, person: person.clone(), segment, ..LoadOptions::default() };
+        let (normal, lowered) = (Capture::load_with(dir, &opts(Default::default())).unwrap(), Capture::load_with(dir, &opts(low)).unwrap());
+        assert!(total(&lowered) > total(&normal) * 6 / 5, "{source:?}: {} pixels against {}", total(&lowered), total(&normal));
+        // Measured (2026-12-17): 31 % more pixels in both; over the whole picture it would be most of it.
+        assert!(total(&lowered) < 2 * total(&normal), "{source:?}: the lowered threshold reaches outside the person's area");
+    }
     // A keypoint folder that is not there is named.
     let missing = d.path().join("no-such-keypoints");
     let e = Capture::load_with(&vid, &LoadOptions { person: Some(missing.clone()), ..LoadOptions::default() }).unwrap_err().to_string();

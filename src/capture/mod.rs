@@ -301,8 +301,9 @@ impl Capture {
                 .zip(&hints)
                 .map(|((c, f), p)| files::images_background(dir, c, f, &opts.segment, p.as_ref()))
                 .collect::<Result<Vec<_>>>()?;
-            let cams = cameras.iter().zip(bgs).zip(&files);
-            Some(Arc::new(Segmenter::new(cams.map(|((c, bg), f)| CameraFrames::images(c.clone(), bg, f.clone())).collect(), opts.segment)))
+            let cams = cameras.iter().zip(bgs).zip(&files).zip(hints);
+            let cams = cams.map(|(((c, bg), f), h)| CameraFrames::images(c.clone(), bg, f.clone(), h)).collect();
+            Some(Arc::new(Segmenter::new(cams, opts.segment)))
         } else {
             None
         };
@@ -387,8 +388,8 @@ impl Capture {
         let fps = per_cam[0].fps;
         let counts: Vec<Vec<u64>> = (0..range.len()).map(|k| per_cam.iter().map(|c| c.counts[k]).collect()).collect();
         check_seen(&cameras, &counts, Source::Videos, |c| paths[c].clone())?;
-        let cams = cameras.iter().zip(per_cam).zip(&paths);
-        let seg = Segmenter::new(cams.map(|((c, v), p)| CameraFrames::video(c.clone(), v.bg, p.clone())).collect(), opts.segment);
+        let cams = cameras.iter().zip(per_cam).zip(&paths).zip(hints);
+        let seg = Segmenter::new(cams.map(|(((c, v), p), h)| CameraFrames::video(c.clone(), v.bg, p.clone(), h)).collect(), opts.segment);
         let silhouettes =
             Silhouettes::Segmented { seg: Arc::new(seg), index: range.clone().map(|f| vec![f; cameras.len()]).collect(), counts };
         Ok(Capture {

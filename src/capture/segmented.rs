@@ -9,6 +9,7 @@
 use super::files::check_size;
 use crate::camera::Camera;
 use crate::error::{Error, Result};
+use crate::segment::person::PersonHints;
 use crate::segment::{BackgroundModel, SegmentConfig};
 use crate::silhouette::Bitmask;
 use crate::video::Video;
@@ -22,11 +23,13 @@ pub struct Segmenter {
     cfg: SegmentConfig,
 }
 
-/// One camera's frames, numbered from the source's first (image files in order, or the video's).
+/// One camera's frames, numbered from the source's first (image files in order, or the video's),
+/// and the detections of the person in them, if any.
 pub(crate) struct CameraFrames {
     cam: Camera,
     bg: BackgroundModel,
     from: FrameSource,
+    person: Option<PersonHints>,
 }
 
 enum FrameSource {
@@ -44,13 +47,30 @@ struct Cursor {
 
 impl CameraFrames {
     /// Camera `cam`'s image files, frame `n` the `n`th.
-    pub(crate) fn images(cam: Camera, bg: BackgroundModel, files: Vec<PathBuf>) -> CameraFrames {
-        CameraFrames { cam, bg, from: FrameSource::Images(files) }
+    pub(crate) fn images(cam: Camera, bg: BackgroundModel, files: Vec<PathBuf>, person: Option<PersonHints>) -> CameraFrames {
+        CameraFrames { cam, bg, from: FrameSource::Images(files), person }
     }
 
     /// Camera `cam`'s video.
-    pub(crate) fn video(cam: Camera, bg: BackgroundModel, path: PathBuf) -> CameraFrames {
-        CameraFrames { cam, bg, from: FrameSource::Video { path, cursor: Mutex::new(None) } }
+    pub(crate) fn video(cam: Camera, bg: BackgroundModel, path: PathBuf, person: Option<PersonHints>) -> CameraFrames {
+        CameraFrames { cam, bg, from: FrameSource::Video { path, cursor: Mutex::new(None) }, person }
+    }
+
+    /// Where the detector saw the person in frame `n`, bones of `radius` (`None` without
+    /// detections for it). An image's keypoint file is the one of its name's last number, as
+    /// for the background; a video's frame is its index.
+    fn person(&self, n: usize, radius: f32) -> Result<Option<Bitmask>> {
+        let Some(hints) = &self.person else { return Ok(None) };
+        let number = match &self.from {
+            FrameSource::Images(files) => {
+                match files.get(n).and_then(|p| p.file_stem()).and_then(|s| s.to_str()).and_then(crate::keypoints::read::last_number) {
+                    Some(k) => k,
+                    None => return Ok(None),
+                }
+            }
+            FrameSource::Video { .. } => n as i64,
+        };
+        hints.area(number, self.cam.width, self.cam.height, radius)
     }
 
     /// The camera's picture `n`, checked against its calibrated size.
@@ -105,9 +125,12 @@ impl Segmenter {
         Segmenter { cams, cfg }
     }
 
-    /// Camera `c`'s source frame `n`, segmented.
+    /// Camera `c`'s source frame `n`, segmented (with the person's detected area, where there
+    /// are keypoints).
     pub fn view(&self, c: usize, n: usize) -> Result<Bitmask> {
-        Ok(crate::segment::segment(&self.cams[c].bg, &*self.cams[c].picture(n)?, &self.cfg))
+        let cam = &self.cams[c];
+        let person = cam.person(n, self.cfg.person_radius)?;
+        Ok(crate::segment::segment(&cam.bg, &*cam.picture(n)?, &self.cfg, person.as_ref()))
     }
 
     /// Camera `c`'s source frame `n` itself (what an overlay is drawn on).

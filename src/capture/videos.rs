@@ -89,7 +89,8 @@ pub fn video_counts(
         let Some(frame) = v.next_frame() else { break };
         let frame = frame?;
         if n >= want.start {
-            counts.push(crate::segment::segment(&bg, &frame, cfg).count());
+            let area = person.map(|p| p.area(n as i64, cam.width, cam.height, cfg.person_radius)).transpose()?.flatten();
+            counts.push(crate::segment::segment(&bg, &frame, cfg, area.as_ref()).count());
         }
         n += 1;
     }

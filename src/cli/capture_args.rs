@@ -60,6 +60,10 @@ pub struct SegmentArgs {
     /// bone this many median limb bones in radius
     #[arg(long, default_value_t = SegmentConfig::default().person_radius)]
     pub seg_person_radius: f32,
+    /// With keypoints, where they show the person in a frame the threshold is this share of
+    /// itself and there is no shadow rule (1: as elsewhere)
+    #[arg(long, default_value_t = SegmentConfig::default().person_threshold)]
+    pub seg_person_threshold: f32,
 }
 
 impl SegmentArgs {
@@ -74,6 +78,7 @@ impl SegmentArgs {
             background: self.background,
             mode_radius: self.seg_mode_radius,
             person_radius: self.seg_person_radius,
+            person_threshold: self.seg_person_threshold,
         }
     }
 }

@@ -1,6 +1,15 @@
 use std::path::PathBuf;
 use vk_posetrack::body::BodyModel;
-use vk_posetrack::capture::Capture;
+use vk_posetrack::capture::LoadOptions;
+
+/// The loading's lines for the user, on stderr.
+struct Lines;
+
+impl vk_posetrack::take::Events for Lines {
+    fn message(&mut self, line: &str) {
+        eprintln!("{line}");
+    }
+}
 
 #[derive(clap::Args, Clone)]
 pub struct Args {
@@ -24,6 +33,14 @@ pub struct Args {
     /// Then fit the legs' and the arms' lengths too (each scaled 0.88 to 1.12 in 4 % steps)
     #[arg(long)]
     pub limbs: bool,
+    /// Then fit the build too: the trunk's widths and the limbs' radii scaled together, 0.76 to
+    /// 1.12 in 6 % steps
+    #[arg(long)]
+    pub girths: bool,
+    /// A folder of 2-D keypoints (as track's --keypoints): their person is left out of a
+    /// background learnt from the recording, and they are in the fitness of the fitting runs
+    #[arg(long)]
+    pub keypoints: Option<PathBuf>,
     /// Replace an existing --out
     #[arg(long)]
     pub force: bool,
@@ -32,7 +49,8 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<()> {
     anyhow::ensure!(a.force || !a.out.exists(), "{}: already exists (pass --force to replace it)", a.out.display());
     let cfg = a.pso.config()?;
-    let capture = Capture::load_with(&a.capture, &a.capture_args.options(Some(a.frames.clone())))?;
+    let load = LoadOptions { person: a.keypoints.clone(), ..a.capture_args.options(Some(a.frames.clone())) };
+    let (capture, _) = vk_posetrack::take::load_with_keypoints(&a.capture, &load, a.keypoints.as_deref(), &mut Lines)?;
     let base = match &a.body {
         Some(b) => vk_posetrack::body::BodyDims::load(b)?,
         None => vk_posetrack::body::BodyDims::default(),
@@ -53,6 +71,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         println!("legs x {:.2}, arms x {:.2} of the fitted height's body", limbs.thigh / dims.thigh, limbs.forearm / dims.forearm);
         dims = limbs;
+    }
+    if a.girths {
+        let (girths, table) = vk_posetrack::fit::fit_girths(&capture, dims, a.pso.levels(), cfg, make)?;
+        for s in &table {
+            println!("{} x {:.2}: IoU {:.4}", s.group, s.scale, s.iou);
+        }
+        println!("girths x {:.2} of the fitted body", girths.thigh_radius / dims.thigh_radius);
+        dims = girths;
     }
     vk_posetrack::error::write_atomic(&a.out, dims.to_toml_string().as_bytes())?;
     println!("fitted height {:.2} m -> {}", dims.height(), a.out.display());

@@ -51,6 +51,36 @@ pub fn keep_large(m: &Bitmask, share: f32) -> Bitmask {
     out
 }
 
+/// `m` with its holes filled where they lie in `within`: the pixels of `within` that belong to a
+/// background component of `m` not touching the picture's border.
+pub fn fill_holes(m: &Bitmask, within: &Bitmask) -> Bitmask {
+    let (w, h) = (m.width, m.height);
+    let mut back = Bitmask::new(w, h);
+    for y in 0..h {
+        for x in 0..w {
+            if !m.get(x, y) {
+                back.set(x, y);
+            }
+        }
+    }
+    let (labels, areas) = label(&back);
+    let mut open = vec![false; areas.len()];
+    for (i, &l) in labels.iter().enumerate() {
+        let (x, y) = (i as u32 % w, i as u32 / w);
+        if x == 0 || y == 0 || x + 1 == w || y + 1 == h {
+            open[l as usize] = true;
+        }
+    }
+    let mut out = m.clone();
+    for (i, &l) in labels.iter().enumerate() {
+        let (x, y) = (i as u32 % w, i as u32 / w);
+        if l > 0 && !open[l as usize] && within.get(x, y) {
+            out.set(x, y);
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -70,5 +100,36 @@ mod tests {
         assert_eq!(kept.count(), 26);
         assert!(kept.get(5, 5) && !kept.get(10, 8));
         assert_eq!(keep_large(&m, 0.0), m);
+    }
+
+    #[test]
+    fn holes_fill_inside_the_area_only_and_open_gaps_stay() {
+        // A ring of 10x10 with a 6x6 hole, and a U open to the border at the bottom.
+        let mut m = Bitmask::new(30, 12);
+        for y in 0..10 {
+            m.set_span(y, 0, 10);
+            m.set_span(y, 20, 30);
+        }
+        let mut hole = 0;
+        for y in 2..8 {
+            for x in 2..8 {
+                m.words[(y * m.stride) as usize] &= !(1 << x);
+                hole += 1;
+            }
+            m.words[(y * m.stride) as usize] &= !((0b111111) << 22);
+        }
+        for y in 8..12 {
+            m.words[(y * m.stride) as usize] &= !((0b111111) << 22);
+        }
+        // The area covers all of the ring's hole but one column, and the U's gap.
+        let mut within = Bitmask::new(30, 12);
+        for y in 0..12 {
+            within.set_span(y, 0, 7);
+            within.set_span(y, 20, 30);
+        }
+        let f = fill_holes(&m, &within);
+        assert_eq!(f.count(), m.count() + hole - 6, "the hole but its column outside the area");
+        assert!(f.get(4, 4) && !f.get(7, 4) && !f.get(24, 4), "the U's gap reaches the border: not a hole");
+        assert_eq!(fill_holes(&m, &Bitmask::new(30, 12)), m);
     }
 }

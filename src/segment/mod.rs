@@ -47,6 +47,9 @@ pub struct SegmentConfig {
     /// Where keypoints leave the person out of a background from the recording: each bone's
     /// radius as a fraction of the median limb bone (`person::BONE_RADIUS`).
     pub person_radius: f32,
+    /// Where keypoints show the person in the frame being segmented, there is no shadow rule and
+    /// the threshold is scaled by this (`person::PERSON_THRESHOLD`).
+    pub person_threshold: f32,
 }
 
 impl Default for SegmentConfig {
@@ -61,6 +64,7 @@ impl Default for SegmentConfig {
             background: BackgroundChoice::Auto,
             mode_radius: background::MODE_RADIUS,
             person_radius: person::BONE_RADIUS,
+            person_threshold: person::PERSON_THRESHOLD,
         }
     }
 }
@@ -87,6 +91,9 @@ impl SegmentConfig {
         }
         if !(0.01..=2.0).contains(&self.person_radius) {
             return Err(format!("person radius {} must be within 0.01..2 (of the median limb bone)", self.person_radius));
+        }
+        if !(0.05..=1.0).contains(&self.person_threshold) {
+            return Err(format!("person threshold {} must be within 0.05..1 (of the threshold)", self.person_threshold));
         }
         Ok(())
     }
@@ -118,8 +125,10 @@ pub fn lighting_gain(bg: &BackgroundModel, img: &RgbImage) -> f32 {
 
 /// The raw foreground: pixels whose colour differs from the background lit by [`lighting_gain`],
 /// except shadows: pixels that are the lit background dimmed by a factor between
-/// `cfg.shadow` and 1 (brightness and colour distortion as in Horprasert et al. 1999).
-pub fn difference(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig) -> Bitmask {
+/// `cfg.shadow` and 1 (brightness and colour distortion as in Horprasert et al. 1999). Inside
+/// `person` (where a detector saw him in this frame) the threshold is `cfg.person_threshold` of
+/// itself and nothing is shadow: skin before a pale wall is that wall dimmed, near enough.
+pub fn difference(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, person: Option<&Bitmask>) -> Bitmask {
     let g = lighting_gain(bg, img);
     let mut out = Bitmask::new(bg.width, bg.height);
     let w = bg.width as usize;
@@ -130,7 +139,13 @@ pub fn difference(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig) -> 
             let p = [p[0] as f32, p[1] as f32, p[2] as f32];
             let lit = [g * m[0], g * m[1], g * m[2]];
             let t = cfg.threshold.max(cfg.sigmas * g * sd);
+            let likely = person.is_some_and(|a| a.get(x as u32, y as u32));
+            let t = if likely { cfg.person_threshold * t } else { t };
             if dist2(p, lit, 1.0) <= t * t {
+                continue;
+            }
+            if likely {
+                words[x / 32] |= 1 << (x % 32);
                 continue;
             }
             // The dimming that best explains the pixel, and what is left once it is taken out.
@@ -155,9 +170,17 @@ pub fn clean(raw: &Bitmask, cfg: &SegmentConfig) -> Bitmask {
     morph::close(&morph::open(raw, cfg.open), cfg.close)
 }
 
-/// The silhouette of one image: [`difference`], [`clean`]ed, and cut to its large components.
-pub fn segment(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig) -> Bitmask {
-    components::keep_large(&clean(&difference(bg, img, cfg), cfg), cfg.min_component)
+/// The silhouette of one image: [`difference`] (with `person`, the area where a detector saw
+/// him in it, if any), [`clean`]ed, its holes in `person` filled, and cut to its large
+/// components.
+pub fn segment(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, person: Option<&Bitmask>) -> Bitmask {
+    let m = clean(&difference(bg, img, cfg, person), cfg);
+    // A hole in his area is a patch of him that matches the background, not a gap in him.
+    let m = match person {
+        Some(p) => components::fill_holes(&m, p),
+        None => m,
+    };
+    components::keep_large(&m, cfg.min_component)
 }
 
 /// Reads a camera image or plate (PNG or JPEG, any pixel format) as 8-bit RGB, naming the file on
@@ -206,12 +229,48 @@ mod tests {
             }
         }
         assert!((lighting_gain(&bg, &img) - 0.8).abs() < 0.01);
-        let m = segment(&bg, &img, &SegmentConfig::default());
+        let m = segment(&bg, &img, &SegmentConfig::default(), None);
         assert_eq!(m.count(), 400);
         assert!(m.get(20, 10) && m.get(39, 29) && !m.get(2, 2) && !m.get(19, 10));
         // Without the shadow rule the shadow is foreground.
-        let no_rule = segment(&bg, &img, &SegmentConfig { shadow: 1.0, ..Default::default() });
+        let no_rule = segment(&bg, &img, &SegmentConfig { shadow: 1.0, ..Default::default() }, None);
         assert_eq!(no_rule.count(), 400 + 240);
+    }
+
+    #[test]
+    fn where_the_person_is_a_dimmed_wall_is_him_and_the_threshold_scales() {
+        let bg = BackgroundModel::from_plates(&[flat(64, 48, [200, 170, 150])], Path::new("p")).unwrap();
+        let mut img = flat(64, 48, [200, 170, 150]);
+        // Skin before a pale wall: the wall at 70 % (a shadow by the colour rule), in two places.
+        for y in 10..20 {
+            for x in (4..14).chain(40..50) {
+                img.put_pixel(x, y, image::Rgb([140, 119, 105]));
+            }
+        }
+        // A faint patch, 20 units off the wall (under the threshold of 28), in both places too.
+        for y in 30..40 {
+            for x in (4..14).chain(40..50) {
+                img.put_pixel(x, y, image::Rgb([188, 158, 138]));
+            }
+        }
+        let mut person = Bitmask::new(64, 48);
+        for y in 0..48 {
+            for x in 0..32 {
+                person.set(x, y);
+            }
+        }
+        let cfg = SegmentConfig { min_component: 0.0, ..Default::default() };
+        assert_eq!(cfg.person_threshold, 1.0);
+        // Without a person: both the "shadow" and the faint patch are background.
+        assert_eq!(segment(&bg, &img, &cfg, None).count(), 0);
+        // In his area the shadow is him; the faint patch, under the threshold, is not.
+        let m = segment(&bg, &img, &cfg, Some(&person));
+        assert!(m.get(8, 15) && !m.get(45, 15) && !m.get(8, 35) && !m.get(45, 35));
+        assert_eq!(m.count(), 100);
+        // With the threshold halved there, the faint patch is him too, but only in his area.
+        let m = segment(&bg, &img, &SegmentConfig { person_threshold: 0.5, ..cfg }, Some(&person));
+        assert!(m.get(8, 35) && !m.get(45, 35));
+        assert_eq!(m.count(), 200);
     }
 
     #[test]
@@ -224,5 +283,8 @@ mod tests {
         assert!(SegmentConfig { mode_radius: f32::NAN, ..Default::default() }.validate().is_err());
         assert!(SegmentConfig { person_radius: 0.0, ..Default::default() }.validate().unwrap_err().contains("person radius"));
         assert!(SegmentConfig { person_radius: f32::NAN, ..Default::default() }.validate().is_err());
+        assert!(SegmentConfig { person_threshold: 0.0, ..Default::default() }.validate().unwrap_err().contains("person threshold"));
+        assert!(SegmentConfig { person_threshold: 1.5, ..Default::default() }.validate().is_err());
+        assert!(SegmentConfig { person_threshold: f32::NAN, ..Default::default() }.validate().is_err());
     }
 }

@@ -1,5 +1,6 @@
 //! Where a keypoint detector saw the person, as an area of the picture to keep out of a
-//! background learnt from the recording (`BackgroundModel::from_recording`).
+//! background learnt from the recording (`BackgroundModel::from_recording`), and where the
+//! segmentation of that frame has no shadow rule (`segment::difference`).
 //!
 //! A subject who stays on one spot (on a treadmill, say) covers the same pixels in most frames,
 //! and a background made of the frames' most common colour takes his trunk for the wall. Left
@@ -24,6 +25,15 @@ use std::path::{Path, PathBuf};
 /// against 0.662 / 0.477 with nobody left out): the largest radius that costs no synthetic clip
 /// more than 0.005 (BENCHMARKS.md, "The detected person left out of the background").
 pub const BONE_RADIUS: f32 = 0.15;
+
+/// The default of `SegmentConfig::person_threshold` (`--seg-person-threshold`): where keypoints
+/// show the person in the frame being segmented, the colour threshold is this fraction of itself
+/// (and there is no shadow rule, which takes skin before a pale wall for the wall in shadow).
+/// Masks' IoU, mean over the five synthetic clips / the demo's cameras: 0.689 / 0.792 at 1,
+/// 0.685 / 0.806 at 0.7, 0.680 / 0.813 at 0.5, against 0.691 / 0.694 with the area treated like
+/// the rest of the picture (BENCHMARKS.md, "No shadow where the person is"): lifting the shadow
+/// rule is what the demo gains most by, and a lower threshold costs every synthetic clip more.
+pub const PERSON_THRESHOLD: f32 = 1.0;
 
 /// A limb bone longer than this many times the median limb bone is a detector's fault (an
 /// outlier, someone else's joint) and is not drawn; the trunk's bones may be this much longer
