@@ -86,12 +86,35 @@ fn tracked_iou(
     Ok(iou / r.frames.len() as f64)
 }
 
-/// The limb groups that [`fit_limbs`] scales, and the body-file fields of each.
-pub const LIMB_GROUPS: [(&str, &[&str]); 2] = [("legs", &["thigh", "shank"]), ("arms", &["upper_arm", "forearm", "hand"])];
-/// The scales tried for each group.
-pub const LIMB_SCALES: [f32; 7] = [0.88, 0.92, 0.96, 1.0, 1.04, 1.08, 1.12];
+/// A search over scales of groups of body-file fields ([`fit_scales`]): each group in turn, the
+/// others kept at their best so far.
+#[derive(Debug, Clone, Copy)]
+pub struct ScaleSearch {
+    /// Each group's name and body-file fields.
+    pub groups: &'static [(&'static str, &'static [&'static str])],
+    /// The scales tried for each group.
+    pub scales: &'static [f32],
+}
 
-/// One candidate of [`fit_limbs`] or [`fit_girths`].
+/// The limbs' lengths: the legs, then the arms, each scaled 0.88 to 1.12 in 4 % steps.
+pub const LIMBS: ScaleSearch = ScaleSearch {
+    groups: &[("legs", &["thigh", "shank"]), ("arms", &["upper_arm", "forearm", "hand"])],
+    scales: &[0.88, 0.92, 0.96, 1.0, 1.04, 1.08, 1.12],
+};
+
+/// The build: the trunk's widths and depth and the limbs' and neck's radii together (the head's
+/// size goes with the height; the joints' places stay), a slim subject to a broad one. IoU is
+/// fair to a build as the overlap is not: a body too broad covers background, one too slim
+/// leaves the subject uncovered, and both lose.
+pub const GIRTHS: ScaleSearch = ScaleSearch {
+    groups: &[(
+        "girths",
+        &["chest_width", "hip_width", "torso_depth", "upper_arm_radius", "forearm_radius", "thigh_radius", "shank_radius", "neck_radius"],
+    )],
+    scales: &[0.76, 0.82, 0.88, 0.94, 1.0, 1.06, 1.12],
+};
+
+/// One candidate of [`fit_scales`].
 #[derive(Debug, Clone, Copy, serde::Serialize)]
 pub struct ScaleScore {
     pub group: &'static str,
@@ -99,56 +122,22 @@ pub struct ScaleScore {
     pub iou: f64,
 }
 
-/// Per-limb lengths after the height: each group of [`LIMB_GROUPS`] in turn is scaled by each of
-/// [`LIMB_SCALES`] (the others kept at their best so far), and the scale whose tracked poses give
-/// the best IoU is kept.
-pub fn fit_limbs(
+/// The body `base` after its height, by `search`: each group in turn scaled by each of its
+/// scales (the others kept at their best so far), and the scale whose tracked poses give the best
+/// IoU kept.
+pub fn fit_scales(
     capture: &Capture,
     base: BodyDims,
-    levels: u32,
-    cfg: PsoConfig,
-    make: impl FnMut(&BodyModel) -> Result<Box<dyn Backend>>,
-) -> Result<(BodyDims, Vec<ScaleScore>)> {
-    fit_groups(capture, base, &LIMB_GROUPS, &LIMB_SCALES, levels, cfg, make)
-}
-
-/// The body-file fields that [`fit_girths`] scales together: the trunk's widths and depth and the
-/// limbs' and neck's radii (the head's size goes with the height; the joints' places stay).
-pub const GIRTH_FIELDS: [&str; 8] =
-    ["chest_width", "hip_width", "torso_depth", "upper_arm_radius", "forearm_radius", "thigh_radius", "shank_radius", "neck_radius"];
-/// The scales tried for the girths: a slim subject to a broad one.
-pub const GIRTH_SCALES: [f32; 7] = [0.76, 0.82, 0.88, 0.94, 1.0, 1.06, 1.12];
-
-/// The body's build after its height: [`GIRTH_FIELDS`] scaled together by each of
-/// [`GIRTH_SCALES`], the scale whose tracked poses give the best IoU kept. IoU is fair to a size
-/// as the overlap is not: a body too broad covers background, one too slim leaves the subject
-/// uncovered, and both lose.
-pub fn fit_girths(
-    capture: &Capture,
-    base: BodyDims,
-    levels: u32,
-    cfg: PsoConfig,
-    make: impl FnMut(&BodyModel) -> Result<Box<dyn Backend>>,
-) -> Result<(BodyDims, Vec<ScaleScore>)> {
-    fit_groups(capture, base, &[("girths", &GIRTH_FIELDS)], &GIRTH_SCALES, levels, cfg, make)
-}
-
-/// Each group of `groups` in turn scaled by each of `scales` (the others kept at their best so
-/// far), the scale with the best tracked IoU kept.
-fn fit_groups(
-    capture: &Capture,
-    base: BodyDims,
-    groups: &[(&'static str, &[&str])],
-    scales: &[f32],
+    search: &ScaleSearch,
     levels: u32,
     cfg: PsoConfig,
     mut make: impl FnMut(&BodyModel) -> Result<Box<dyn Backend>>,
 ) -> Result<(BodyDims, Vec<ScaleScore>)> {
     let mut dims = base;
     let mut table = Vec::new();
-    for &(group, fields) in groups {
+    for &(group, fields) in search.groups {
         let mut best: Option<ScaleScore> = None;
-        for &scale in scales {
+        for &scale in search.scales {
             let iou = tracked_iou(capture, dims.with_scaled(fields, scale), levels, cfg, &mut make)?;
             let s = ScaleScore { group, scale, iou };
             table.push(s);
@@ -188,7 +177,7 @@ mod tests {
         // (arms, legs) of the synthetic subject, against the default body.
         for (arms, legs) in [(1.08, 0.92), (0.92, 1.04)] {
             let base = BodyDims::default();
-            let [(_, leg_fields), (_, arm_fields)] = LIMB_GROUPS;
+            let [(_, leg_fields), (_, arm_fields)] = LIMBS.groups else { unreachable!("legs and arms") };
             let truth = base.with_scaled(arm_fields, arms).with_scaled(leg_fields, legs);
             let cams = studio_rig(6, 240, 192);
             let mut pose = crate::body::skeleton::t_pose(&truth);
@@ -197,7 +186,8 @@ mod tests {
             let observed = CpuBackend::new(BodyModel::new(truth, 2), &cams, PsoConfig::default()).render(&pose);
             let capture = Capture::from_masks(cams.clone(), vec![observed]);
             let cfg = PsoConfig { passes: 1, first_passes: 1, ..PsoConfig::default() };
-            let (fit, table) = fit_limbs(&capture, base, 1, cfg, |m| Ok(Box::new(CpuBackend::new(m.clone(), &cams, cfg)))).unwrap();
+            let (fit, table) =
+                fit_scales(&capture, base, &LIMBS, 1, cfg, |m| Ok(Box::new(CpuBackend::new(m.clone(), &cams, cfg)))).unwrap();
             // Within one step of the scale grid.
             let (a, l) = (fit.forearm / base.forearm, fit.thigh / base.thigh);
             assert!((a - arms).abs() <= 0.041 && (l - legs).abs() <= 0.041, "arms {a} for {arms}, legs {l} for {legs}; {table:?}");
@@ -208,7 +198,7 @@ mod tests {
     fn fits_a_slim_and_a_broad_build() {
         for girth in [0.82, 1.06] {
             let base = BodyDims::default();
-            let truth = base.with_scaled(&GIRTH_FIELDS, girth);
+            let truth = base.with_scaled(GIRTHS.groups[0].1, girth);
             let cams = studio_rig(6, 240, 192);
             let mut pose = crate::body::skeleton::t_pose(&truth);
             pose[12] = 0.6;
@@ -216,7 +206,8 @@ mod tests {
             let observed = CpuBackend::new(BodyModel::new(truth, 2), &cams, PsoConfig::default()).render(&pose);
             let capture = Capture::from_masks(cams.clone(), vec![observed]);
             let cfg = PsoConfig { passes: 1, first_passes: 1, ..PsoConfig::default() };
-            let (fit, table) = fit_girths(&capture, base, 1, cfg, |m| Ok(Box::new(CpuBackend::new(m.clone(), &cams, cfg)))).unwrap();
+            let (fit, table) =
+                fit_scales(&capture, base, &GIRTHS, 1, cfg, |m| Ok(Box::new(CpuBackend::new(m.clone(), &cams, cfg)))).unwrap();
             let g = fit.thigh_radius / base.thigh_radius;
             assert!((g - girth).abs() <= 0.061, "girths x {g} for {girth}; {table:?}");
             assert_eq!((fit.thigh, fit.head_radius), (base.thigh, base.head_radius), "lengths and the head stay");

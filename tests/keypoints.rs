@@ -106,22 +106,7 @@ fn bad_keypoint_files_are_refused_by_name() {
 #[test]
 fn fit_body_takes_keypoints_and_fits_the_build() {
     let d = tempfile::tempdir().unwrap();
-    let cap = d.path().join("cap");
-    let o = run(&[
-        "synth",
-        "--out",
-        cap.to_str().unwrap(),
-        "--cameras",
-        "3",
-        "--width",
-        "96",
-        "--height",
-        "80",
-        "--frames",
-        "0..1",
-        "--keypoints",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let cap = small_capture_with(d.path(), "cap", "0..1", &["--keypoints"]);
     let body = d.path().join("body.toml");
     let kp = cap.join("keypoints");
     let fit = |kp: &Path| {

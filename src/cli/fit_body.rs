@@ -65,7 +65,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         println!("height {:.2} m: IoU {:.4}", s.height, s.iou);
     }
     if a.limbs {
-        let (limbs, table) = vk_posetrack::fit::fit_limbs(&capture, dims, a.pso.levels(), cfg, make)?;
+        let (limbs, table) = vk_posetrack::fit::fit_scales(&capture, dims, &vk_posetrack::fit::LIMBS, a.pso.levels(), cfg, make)?;
         for s in &table {
             println!("{} x {:.2}: IoU {:.4}", s.group, s.scale, s.iou);
         }
@@ -73,7 +73,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         dims = limbs;
     }
     if a.girths {
-        let (girths, table) = vk_posetrack::fit::fit_girths(&capture, dims, a.pso.levels(), cfg, make)?;
+        let (girths, table) = vk_posetrack::fit::fit_scales(&capture, dims, &vk_posetrack::fit::GIRTHS, a.pso.levels(), cfg, make)?;
         for s in &table {
             println!("{} x {:.2}: IoU {:.4}", s.group, s.scale, s.iou);
         }

@@ -29,10 +29,11 @@ pub const BONE_RADIUS: f32 = 0.15;
 /// The default of `SegmentConfig::person_threshold` (`--seg-person-threshold`): where keypoints
 /// show the person in the frame being segmented, the colour threshold is this fraction of itself
 /// (and there is no shadow rule, which takes skin before a pale wall for the wall in shadow).
-/// Masks' IoU, mean over the five synthetic clips / the demo's cameras: 0.689 / 0.792 at 1,
-/// 0.685 / 0.806 at 0.7, 0.680 / 0.813 at 0.5, against 0.691 / 0.694 with the area treated like
-/// the rest of the picture (BENCHMARKS.md, "No shadow where the person is"): lifting the shadow
-/// rule is what the demo gains most by, and a lower threshold costs every synthetic clip more.
+/// Masks' IoU, mean over the five synthetic clips / the demo's cameras, before the hole fill:
+/// 0.689 / 0.792 at 1, 0.685 / 0.806 at 0.7, 0.680 / 0.813 at 0.5, against 0.691 / 0.694 with
+/// his area treated like the rest of the picture. Lifting the shadow rule is most of the demo's
+/// gain; a lower threshold costs every synthetic clip more (BENCHMARKS.md, "No shadow rule where
+/// the person is, and his holes filled").
 pub const PERSON_THRESHOLD: f32 = 1.0;
 
 /// A limb bone longer than this many times the median limb bone is a detector's fault (an

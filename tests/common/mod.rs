@@ -26,8 +26,14 @@ pub fn stderr(o: &Output) -> String {
 
 /// A small synthetic capture (3 cameras, 96x80, 2 frames) in `dir/name`.
 pub fn small_capture(dir: &Path, name: &str) -> PathBuf {
+    small_capture_with(dir, name, "0..2", &[])
+}
+
+/// [`small_capture`] of `frames`, with more synth flags.
+pub fn small_capture_with(dir: &Path, name: &str, frames: &str, extra: &[&str]) -> PathBuf {
     let out = dir.join(name);
-    let o = run(&["synth", "--out", out.to_str().unwrap(), "--cameras", "3", "--width", "96", "--height", "80", "--frames", "0..2"]);
+    let args = ["synth", "--out", out.to_str().unwrap(), "--cameras", "3", "--width", "96", "--height", "80", "--frames", frames];
+    let o = run(&[&args[..], extra].concat());
     assert!(o.status.success(), "synth failed: {}", stderr(&o));
     out
 }
