@@ -116,8 +116,8 @@ fn the_person_a_detector_saw_is_left_out_of_the_background() {
     let person = Some(img.join("keypoints"));
     let left_out = Capture::load_with(&vid, &LoadOptions { person, ..LoadOptions::default() }).unwrap();
     let ((plain_mean, _), (mean, worst)) = (mean_iou(&masks, &plain), mean_iou(&masks, &left_out));
-    // Measured (2026-12-17): mean 0.564 without, 0.681 with the person left out (and no shadow
-    // rule where he is).
+    // Measured (2026-12-17): mean 0.564 without, 0.689 with the person left out (no shadow rule
+    // where he is, his holes filled; 0.683 with neither, benches/background.sh's walk).
     assert!(mean > plain_mean + 0.05, "IoU with the rendered masks: {mean} (worst {worst}) against {plain_mean} without keypoints");
     // Each frame is segmented with its own detection: a threshold near 0 where the person is
     // makes most of his area foreground, in videos and in images alike, and only there.
