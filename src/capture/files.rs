@@ -143,7 +143,7 @@ pub fn images_background(
         check_size(p, img.dimensions(), cam)?;
         frames.push(img);
         if let Some(hints) = person {
-            let number = p.file_stem().and_then(|s| s.to_str()).and_then(crate::keypoints::read::last_number);
+            let number = crate::keypoints::read::file_number(p);
             left_out.push(match number {
                 Some(n) => hints.area(n, cam.width, cam.height, cfg.person_radius)?,
                 None => None,

@@ -62,12 +62,10 @@ impl CameraFrames {
     fn person(&self, n: usize, radius: f32) -> Result<Option<Bitmask>> {
         let Some(hints) = &self.person else { return Ok(None) };
         let number = match &self.from {
-            FrameSource::Images(files) => {
-                match files.get(n).and_then(|p| p.file_stem()).and_then(|s| s.to_str()).and_then(crate::keypoints::read::last_number) {
-                    Some(k) => k,
-                    None => return Ok(None),
-                }
-            }
+            FrameSource::Images(files) => match files.get(n).and_then(|p| crate::keypoints::read::file_number(p)) {
+                Some(k) => k,
+                None => return Ok(None),
+            },
             FrameSource::Video { .. } => n as i64,
         };
         hints.area(number, self.cam.width, self.cam.height, radius)

@@ -53,6 +53,11 @@ impl Loaded {
     }
 }
 
+/// The frame number of a file: the last number in its name, the extension left out.
+pub fn file_number(path: &Path) -> Option<i64> {
+    path.file_stem().and_then(|s| s.to_str()).and_then(last_number)
+}
+
 /// The last run of digits in `s`, as a number.
 pub fn last_number(s: &str) -> Option<i64> {
     let end = s.rfind(|c: char| c.is_ascii_digit())? + 1;
@@ -116,8 +121,7 @@ pub fn files_by_number(folder: &Path) -> Result<HashMap<i64, PathBuf>> {
         if path.extension().and_then(|e| e.to_str()) != Some("json") {
             continue;
         }
-        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
-        let Some(n) = last_number(stem) else {
+        let Some(n) = file_number(&path) else {
             return Err(Error::invalid(&path, "no frame number in the file name"));
         };
         if let Some(other) = seen.insert(n, path.clone()) {

@@ -52,18 +52,26 @@ pub fn keep_large(m: &Bitmask, share: f32) -> Bitmask {
 }
 
 /// `m` with its holes filled where they lie in `within`: the pixels of `within` that belong to a
-/// background component of `m` not touching the picture's border.
+/// background component of `m` not touching the picture's border. Only the box around `within`
+/// (one pixel wider) is searched, as a hole's pixels to fill lie in it: a hole that reaches out of
+/// that box counts as open, the safe side. The box is a small part of the picture, where the
+/// whole picture's background would cost more than the rest of the segmentation.
 pub fn fill_holes(m: &Bitmask, within: &Bitmask) -> Bitmask {
-    let (w, h) = (m.width, m.height);
+    let mut out = m.clone();
+    let Some((bx0, by0, bx1, by1)) = within.bounding_box() else { return out };
+    let (x0, y0) = (bx0.saturating_sub(1), by0.saturating_sub(1));
+    let (x1, y1) = ((bx1 + 1).min(m.width - 1), (by1 + 1).min(m.height - 1));
+    let (w, h) = (x1 - x0 + 1, y1 - y0 + 1);
     let mut back = Bitmask::new(w, h);
     for y in 0..h {
         for x in 0..w {
-            if !m.get(x, y) {
+            if !m.get(x0 + x, y0 + y) {
                 back.set(x, y);
             }
         }
     }
     let (labels, areas) = label(&back);
+    // A component on the box's edge reaches the picture's border or leaves the box.
     let mut open = vec![false; areas.len()];
     for (i, &l) in labels.iter().enumerate() {
         let (x, y) = (i as u32 % w, i as u32 / w);
@@ -71,9 +79,8 @@ pub fn fill_holes(m: &Bitmask, within: &Bitmask) -> Bitmask {
             open[l as usize] = true;
         }
     }
-    let mut out = m.clone();
     for (i, &l) in labels.iter().enumerate() {
-        let (x, y) = (i as u32 % w, i as u32 / w);
+        let (x, y) = (x0 + i as u32 % w, y0 + i as u32 / w);
         if l > 0 && !open[l as usize] && within.get(x, y) {
             out.set(x, y);
         }
