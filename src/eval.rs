@@ -168,6 +168,7 @@ mod tests {
             world: crate::track::World::default(),
             view_fit: None,
             keypoints: None,
+            cameras_refined: None,
         }
     }
 

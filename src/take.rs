@@ -57,6 +57,9 @@ pub struct TakeOptions {
     /// A folder of 2-D keypoint JSON per camera (`crate::keypoints::read`), added to the fitness
     /// with weight `cfg.keypoint_weight`.
     pub keypoints: Option<PathBuf>,
+    /// Refine the cameras' poses from the keypoints before tracking (`camera::refine`); needs
+    /// `keypoints`.
+    pub refine_cameras: bool,
 }
 
 impl Default for TakeOptions {
@@ -74,6 +77,7 @@ impl Default for TakeOptions {
             backend: BackendSpec::default(),
             markers: Default::default(),
             keypoints: None,
+            refine_cameras: false,
         }
     }
 }
@@ -104,14 +108,21 @@ pub struct TakeReport {
 }
 
 /// The outputs' names in the folder, the ones that exist for this run's options.
-fn output_names(overlays: bool) -> Vec<&'static str> {
+fn output_names(overlays: bool, refined: bool) -> Vec<&'static str> {
     let mut v = vec!["poses.json"];
     v.extend(crate::export::FILES);
+    if refined {
+        v.push(REFINED_CALIBRATION);
+    }
     if overlays {
         v.push("overlays");
     }
     v
 }
+
+/// The refined cameras of a run with `refine_cameras`, in the output folder (the capture's own
+/// calibration is never written).
+pub const REFINED_CALIBRATION: &str = "calibration.refined.toml";
 
 /// Whether `out` holds a complete output set of a finished run (`batch` skips such takes).
 pub fn is_complete(out: &Path) -> bool {
@@ -163,7 +174,7 @@ pub fn load_with_keypoints(
 fn fingerprint(capture_dir: &Path, opts: &TakeOptions, dims: &BodyDims) -> String {
     let dir = capture_dir.canonicalize().unwrap_or_else(|_| capture_dir.to_path_buf());
     format!(
-        "capture {}; frames {:?}; cameras {:?}; units {:?}; source {:?}; segment {:?}; offsets {:?}; pso {:?}; levels {}; body {:?}; keypoints {:?}; person {:?}",
+        "capture {}; frames {:?}; cameras {:?}; units {:?}; source {:?}; segment {:?}; offsets {:?}; pso {:?}; levels {}; body {:?}; keypoints {:?}; person {:?}; refine cameras {}",
         dir.display(),
         opts.load.frames,
         opts.load.cameras,
@@ -175,7 +186,8 @@ fn fingerprint(capture_dir: &Path, opts: &TakeOptions, dims: &BodyDims) -> Strin
         opts.levels,
         dims,
         opts.keypoints,
-        load_options(opts).person
+        load_options(opts).person,
+        opts.refine_cameras
     )
 }
 
@@ -196,6 +208,9 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
         }
     }
     opts.cfg.validate().map_err(Error::Usage)?;
+    if opts.refine_cameras && opts.keypoints.is_none() {
+        return Err(Error::Usage("--refine-cameras refines the cameras from 2-D keypoints: give them with --keypoints DIR".into()));
+    }
     if opts.resume && opts.force {
         return Err(Error::Usage("--resume goes on with an interrupted run, --force starts again: give one".into()));
     }
@@ -210,7 +225,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
         return Err(Error::invalid(out, "holds an interrupted run: pass --resume to go on with it, or --force to start again"));
     }
     if !opts.resume && !opts.force {
-        for name in output_names(opts.overlays) {
+        for name in output_names(opts.overlays, opts.refine_cameras) {
             let p = out.join(name);
             if p.exists() {
                 return Err(Error::invalid(&p, "already exists (pass --force to replace it)"));
@@ -226,6 +241,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
         events.message(&crate::offsets::describe(&capture, &found));
         capture = crate::offsets::apply(&capture, &found)?;
     }
+    let cameras_refined = if opts.refine_cameras { refine_cameras(&mut capture, capture_dir, events) } else { None };
     let keypoints_used = capture.keypoints.as_ref().zip(layouts).map(|(k, layouts)| {
         let seen = k.frames_seen(capture.cameras.len());
         capture
@@ -291,6 +307,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     }
     result.view_fit = Some(fits);
     result.keypoints = keypoints_used;
+    result.cameras_refined = cameras_refined;
     let track_s = t_track.elapsed().as_secs_f64();
 
     let t_write = Instant::now();
@@ -301,6 +318,9 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     let json = serde_json::to_vec_pretty(&result).map_err(|e| Error::Usage(format!("poses.json: {e}")))?;
     crate::error::write_atomic(&staging.join("poses.json"), &json)?;
     crate::export::write_all(&result, &staging, opts.markers)?;
+    if result.cameras_refined.is_some() {
+        crate::camera::calibration::save(&staging.join(REFINED_CALIBRATION), &capture.cameras)?;
+    }
     if opts.overlays {
         write_overlays(&capture, &model, opts.cfg, &result, &staging.join("overlays"))?;
     }
@@ -308,6 +328,27 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     checkpoint.remove()?;
     let write_s = t_write.elapsed().as_secs_f64();
     Ok(TakeReport { result, resumed, load_s, track_s, write_s })
+}
+
+/// The capture's cameras refined from its keypoints (after the time offsets, so that each frame's
+/// keypoints are of one instant), with a line per camera for the user. A refinement that cannot be
+/// done or is refused leaves the calibration as it is, with a warning: the run goes on.
+fn refine_cameras(capture: &mut Capture, capture_dir: &Path, events: &mut dyn Events) -> Option<Vec<crate::camera::refine::CameraChange>> {
+    let keypoints = capture.keypoints.clone()?;
+    match crate::camera::refine::refine(&capture.cameras, &keypoints) {
+        Ok((cams, changes)) => {
+            events.message("cameras refined from the keypoints:");
+            for line in crate::camera::refine::describe(&changes) {
+                events.message(&format!("  {line}"));
+            }
+            capture.cameras = cams;
+            Some(changes)
+        }
+        Err(why) => {
+            events.message(&format!("warning: {}: cameras not refined: {why}", capture_dir.join("calibration.toml").display()));
+            None
+        }
+    }
 }
 
 /// Frames the view check renders (spread over the take): a bound on its cost for long takes.

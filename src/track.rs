@@ -83,6 +83,10 @@ pub struct TrackResult {
     /// The 2-D keypoints the fitness used, per camera, where there were any (`--keypoints`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub keypoints: Option<Vec<KeypointsUsed>>,
+    /// How each camera's pose was refined from the keypoints before tracking, where it was
+    /// (`track --refine-cameras`; the cameras are in the output's `calibration.refined.toml`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cameras_refined: Option<Vec<crate::camera::refine::CameraChange>>,
 }
 
 /// One camera's keypoints: the frames that had a detection, and the layout read.
@@ -179,6 +183,7 @@ impl TrackResult {
             world: World::default(),
             view_fit: None,
             keypoints: None,
+            cameras_refined: None,
         }
         .checked(path)
     }
@@ -262,7 +267,7 @@ pub fn triangulate_centroids<'a>(views: impl Iterator<Item = (&'a Camera, Option
 }
 
 /// The point nearest to all rays `(origin, unit direction)` in least squares, if they fix one.
-fn nearest_point(rays: &[(DVec3, DVec3)]) -> Option<DVec3> {
+pub(crate) fn nearest_point(rays: &[(DVec3, DVec3)]) -> Option<DVec3> {
     let (mut a, mut b) = (DMat3::ZERO, DVec3::ZERO);
     for &(c, d) in rays {
         // Sum of (I - d d^T) over rays, and of (I - d d^T) c.
@@ -527,6 +532,7 @@ impl Tracker<'_> {
             world: World::default(),
             view_fit: None,
             keypoints: None,
+            cameras_refined: None,
         })
     }
 }

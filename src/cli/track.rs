@@ -117,6 +117,11 @@ pub struct Args {
     /// fitness with --keypoint-weight
     #[arg(long)]
     pub keypoints: Option<PathBuf>,
+    /// Refine the cameras' poses from the --keypoints before tracking (a calibration good to a
+    /// few pixels only); the refined cameras go to --out's calibration.refined.toml, the capture's
+    /// calibration is left as it is
+    #[arg(long)]
+    pub refine_cameras: bool,
 }
 
 /// The body of a capture: `--body`, else the capture's own body.toml, else the default.
@@ -209,6 +214,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         overlays: a.overlays,
         offsets: a.offsets.clone().unwrap_or_default(),
         keypoints: a.keypoints.clone(),
+        refine_cameras: a.refine_cameras,
         ..TakeOptions::default()
     };
     track(&a.capture, &a.out, &a.pso, &a.engine, opts).map(|_| ())

@@ -1,0 +1,533 @@
+//! The cameras' poses refined from the 2-D keypoints of a take (`track --refine-cameras`): a
+//! calibration good to 5 to 15 px (as the Pose2Sim demo's) puts a limb 40 to 60 px wide off its
+//! silhouette in some views, and no pose fits them all.
+//!
+//! A bundle adjustment over the cameras alone: each keypoint group (one joint in one frame, seen
+//! by 3 or more views) is triangulated from the cameras, so the points are a function of them, and
+//! Levenberg-Marquardt fits every camera's rotation and translation to the reprojection errors
+//! (pixels, Huber-weighted past [`HUBER_PX`]). A view that misses its point by more than
+//! [`OUTLIER_PX`] is left out of it; the inliers are chosen again in each of [`ROUNDS`] rounds.
+//! The intrinsics and the distortion stay as calibrated.
+//!
+//! The keypoints alone pin the cameras badly in two ways: a similarity of the whole scene (7
+//! degrees of freedom) changes no reprojection, and a turn and a sideways shift of one camera that
+//! nearly cancel change little (a 1.2 m volume filmed from 3 m). Without a prior, the demo's
+//! cameras drift 9 to 14 cm and 2° for the same reprojection error. So each camera is held to its
+//! calibrated pose by a prior of what a calibration is good to ([`CALIBRATION_MOVE_M`],
+//! [`CALIBRATION_TURN_DEG`]): it keeps the world frame (its floor, its units) the calibration's.
+//! A refinement that would still move a camera more than [`MAX_MOVE_M`] or turn it more than
+//! [`MAX_TURN_DEG`] is refused: keypoints that disagree with a calibration that much point to a
+//! wrong file or another person, not to a calibration error.
+
+use super::Camera;
+use crate::keypoints::Keypoints;
+use glam::{DMat3, DVec2, DVec3, Mat3, Vec2, Vec3};
+use std::collections::BTreeMap;
+
+/// A view whose reprojection misses a triangulated point by more than this (pixels) is left out
+/// of it while 2 views remain (as `tests/opensim/triangulate.py` and Pose2Sim leave views out).
+pub const OUTLIER_PX: f64 = 25.0;
+/// Rounds of choosing the inliers, then fitting every camera to them.
+pub const ROUNDS: usize = 3;
+/// The most a camera may move (metres) or turn (degrees) before the refinement is refused.
+pub const MAX_MOVE_M: f64 = 0.15;
+pub const MAX_TURN_DEG: f64 = 5.0;
+/// Residuals over this (pixels) count linearly (Huber): a left/right swap of the detector must
+/// not pull a camera.
+const HUBER_PX: f64 = 8.0;
+/// What the calibration is taken to be good to, per camera (the prior's spread): the demo's
+/// README gives 1 to 4 cm.
+pub const CALIBRATION_MOVE_M: f64 = 0.02;
+pub const CALIBRATION_TURN_DEG: f64 = 0.3;
+/// The keypoints' own noise the prior is weighed against (pixels; the demo's median error after
+/// refinement is 6 to 7.5 px).
+const PRIOR_PX: f64 = 5.0;
+/// A camera with fewer keypoints than this in triangulated points keeps its calibrated pose.
+pub const MIN_POINTS: usize = 30;
+const LM_STEPS: usize = 10;
+
+/// How one camera changed.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CameraChange {
+    pub camera: String,
+    /// Its keypoints in triangulated points (the last round's).
+    pub points: usize,
+    /// Median reprojection error of those keypoints (pixels) with the calibrated cameras and with
+    /// the refined ones.
+    pub before_px: f64,
+    pub after_px: f64,
+    pub moved_m: f64,
+    pub turned_deg: f64,
+    /// False where it had too few points and kept its calibrated pose.
+    pub refined: bool,
+}
+
+/// One keypoint of one view: its camera and its undistorted normalised image coordinates.
+#[derive(Clone, Copy)]
+struct Obs {
+    cam: usize,
+    xy: DVec2,
+}
+
+/// The cameras refined from `keypoints` (`[frame][camera]`, in `cams`' order), and how each
+/// changed; an error (for the user, naming what is wrong) where it cannot or must not be done.
+pub fn refine(cams: &[Camera], keypoints: &Keypoints) -> Result<(Vec<Camera>, Vec<CameraChange>), String> {
+    if cams.len() < 3 {
+        return Err(format!("refining the cameras needs 3 or more, and there are {}", cams.len()));
+    }
+    let groups = observations(cams, keypoints);
+    let original: Vec<(DMat3, DVec3)> = cams.iter().map(|c| (c.rotation_matrix(), DVec3::from(c.translation))).collect();
+    let mut pose = original.clone();
+    let before = errors(cams, &pose, &groups);
+    let counts = before.iter().map(Vec::len).collect::<Vec<_>>();
+    let refined: Vec<bool> = counts.iter().map(|&n| n >= MIN_POINTS).collect();
+    for _ in 0..ROUNDS {
+        // The inliers and their Huber weights are fixed for the round, so that the cost it
+        // minimises is smooth.
+        let inliers: Vec<Vec<(Obs, f64)>> = triangulate_all(cams, &pose, &groups)
+            .into_iter()
+            .map(|(x, obs)| {
+                obs.into_iter()
+                    .map(|o| {
+                        let e = pixels(cams, &pose, &o, x);
+                        (o, if e > HUBER_PX { (HUBER_PX / e).sqrt() } else { 1.0 })
+                    })
+                    .collect()
+            })
+            .collect();
+        pose = fit_poses(cams, &pose, &original, &inliers, &refined);
+    }
+    let after = errors(cams, &pose, &groups);
+    let mut out = cams.to_vec();
+    let mut changes = Vec::new();
+    for (k, cam) in out.iter_mut().enumerate() {
+        if refined[k] {
+            cam.rotation = super::matrix_to_rodrigues(pose[k].0);
+            cam.translation = pose[k].1.into();
+        }
+        let turned = super::matrix_to_rodrigues(pose[k].0 * original[k].0.transpose());
+        changes.push(CameraChange {
+            camera: cam.name.clone(),
+            points: after[k].len(),
+            before_px: median(&before[k]),
+            after_px: median(&after[k]),
+            moved_m: (cam.centre() - cams[k].centre()).length(),
+            turned_deg: DVec3::from(turned).length().to_degrees(),
+            refined: refined[k],
+        });
+    }
+    if !refined.iter().any(|&r| r) {
+        return Err(format!("no camera has {MIN_POINTS} keypoints in points that 3 or more views saw"));
+    }
+    if let Some(c) = changes.iter().find(|c| c.moved_m > MAX_MOVE_M || c.turned_deg > MAX_TURN_DEG) {
+        return Err(format!(
+            "{} would move {:.0} cm and turn {:.1}° (more than {:.0} cm or {MAX_TURN_DEG}°): the keypoints disagree with the calibration more than a calibration error would, so it is kept",
+            c.camera,
+            c.moved_m * 100.0,
+            c.turned_deg,
+            MAX_MOVE_M * 100.0
+        ));
+    }
+    Ok((out, changes))
+}
+
+/// One line per camera for the user.
+pub fn describe(changes: &[CameraChange]) -> Vec<String> {
+    changes
+        .iter()
+        .map(|c| {
+            if c.refined {
+                format!(
+                    "{}: median reprojection error {:.1} -> {:.1} px over {} keypoints; moved {:.1} cm, turned {:.2}°",
+                    c.camera,
+                    c.before_px,
+                    c.after_px,
+                    c.points,
+                    c.moved_m * 100.0,
+                    c.turned_deg
+                )
+            } else {
+                format!("{}: kept as calibrated ({} keypoints, fewer than {MIN_POINTS})", c.camera, c.points)
+            }
+        })
+        .collect()
+}
+
+/// Every frame's keypoints grouped by what they show (frame, joint pair), undistorted; groups seen
+/// by fewer than 3 views are left out.
+fn observations(cams: &[Camera], keypoints: &Keypoints) -> Vec<Vec<Obs>> {
+    let mut groups: BTreeMap<(usize, u32, u32), Vec<Obs>> = BTreeMap::new();
+    for (f, views) in keypoints.frames.iter().enumerate() {
+        for (cam, view) in views.iter().enumerate().take(cams.len()) {
+            for p in &view.points {
+                if let Some(xy) = undistort(&cams[cam], Vec2::new(p.x, p.y)) {
+                    groups.entry((f, p.a, p.b)).or_default().push(Obs { cam, xy });
+                }
+            }
+        }
+    }
+    groups.into_values().filter(|g| g.len() >= 3).collect()
+}
+
+/// The normalised pinhole coordinates whose distorted projection is pixel `px`: the camera's own
+/// projection (`Projector::project`, the one formula of the rasterisers) inverted by fixed-point
+/// steps, as OpenCV's `undistortPoints`; `None` where that does not settle to 0.01 px.
+fn undistort(cam: &Camera, px: Vec2) -> Option<DVec2> {
+    let mut id = cam.projector();
+    (id.rot, id.trans) = (Mat3::IDENTITY, Vec3::ZERO);
+    let f = id.f.as_dvec2();
+    let (px, c) = (px.as_dvec2(), id.c.as_dvec2());
+    let y0 = (px.y - c.y) / f.y;
+    let mut xy = DVec2::new((px.x - c.x - id.skew as f64 * y0) / f.x, y0);
+    for _ in 0..20 {
+        let at = id.project(Vec3::new(xy.x as f32, xy.y as f32, 1.0))?.as_dvec2();
+        let miss = px - at;
+        if miss.length() < 0.01 {
+            return Some(xy);
+        }
+        xy += miss / f;
+    }
+    None
+}
+
+/// Normalised projection of world point `x` by pose `(r, t)`, if it is in front.
+fn project(pose: (DMat3, DVec3), x: DVec3) -> Option<DVec2> {
+    let q = pose.0 * x + pose.1;
+    (q.z > super::NEAR as f64).then(|| DVec2::new(q.x / q.z, q.y / q.z))
+}
+
+/// The point of one group's views (the worst left out while it misses by more than
+/// [`OUTLIER_PX`] and 2 views remain), with the views kept; `None` where none fits.
+fn triangulate(cams: &[Camera], pose: &[(DMat3, DVec3)], mut obs: Vec<Obs>) -> Option<(DVec3, Vec<Obs>)> {
+    loop {
+        let rays: Vec<(DVec3, DVec3)> = obs
+            .iter()
+            .map(|o| {
+                let (r, t) = pose[o.cam];
+                (-(r.transpose() * t), (r.transpose() * o.xy.extend(1.0)).normalize())
+            })
+            .collect();
+        let x = crate::track::nearest_point(&rays)?;
+        let (worst, err) = obs.iter().enumerate().map(|(i, o)| (i, pixels(cams, pose, o, x))).max_by(|a, b| a.1.total_cmp(&b.1))?;
+        if err <= OUTLIER_PX {
+            return Some((x, obs));
+        }
+        if obs.len() <= 2 {
+            return None;
+        }
+        obs.remove(worst);
+    }
+}
+
+/// How far (pixels) `o` lies from where point `x` projects.
+fn pixels(cams: &[Camera], pose: &[(DMat3, DVec3)], o: &Obs, x: DVec3) -> f64 {
+    project(pose[o.cam], x).map_or(f64::INFINITY, |p| (p - o.xy).length() * cams[o.cam].matrix[0][0])
+}
+
+/// Every group's point (`triangulate`) with the views kept; groups that fit none are left out.
+fn triangulate_all(cams: &[Camera], pose: &[(DMat3, DVec3)], groups: &[Vec<Obs>]) -> Vec<(DVec3, Vec<Obs>)> {
+    groups.iter().filter_map(|g| triangulate(cams, pose, g.clone())).collect()
+}
+
+/// Per camera, the reprojection errors (pixels) of its keypoints in the points triangulated with
+/// `pose`.
+fn errors(cams: &[Camera], pose: &[(DMat3, DVec3)], groups: &[Vec<Obs>]) -> Vec<Vec<f64>> {
+    let mut out = vec![Vec::new(); cams.len()];
+    for (x, obs) in triangulate_all(cams, pose, groups) {
+        for o in obs {
+            if let Some(p) = project(pose[o.cam], x) {
+                out[o.cam].push((p - o.xy).length() * cams[o.cam].matrix[0][0]);
+            }
+        }
+    }
+    out
+}
+
+/// The middle value (the upper one of an even count; NaN for none).
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    s.get(s.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// `pose` moved by the turn `w` (the rotation becomes exp(w) r) and the shift `t` of a camera's
+/// six parameters `[w, t]`.
+fn moved(pose: (DMat3, DVec3), d: &[f64]) -> (DMat3, DVec3) {
+    let w = DVec3::new(d[0], d[1], d[2]);
+    let turn = if w.length() > 1e-300 { DMat3::from_axis_angle(w.normalize(), w.length()) } else { DMat3::IDENTITY };
+    (turn * pose.0, pose.1 + DVec3::new(d[3], d[4], d[5]))
+}
+
+/// Every weighted reprojection residual (pixels, x and y) of `inliers`, each group's point
+/// triangulated from the cameras at `pose`: the points are a function of the cameras, so that only
+/// the cameras are unknowns.
+fn residuals(cams: &[Camera], pose: &[(DMat3, DVec3)], original: &[(DMat3, DVec3)], inliers: &[Vec<(Obs, f64)>]) -> Vec<f64> {
+    let mut r = Vec::new();
+    // The prior: each camera's turn and move from its calibrated pose, in units of what the
+    // calibration is good to, as pixels of keypoint noise.
+    for (p, o) in pose.iter().zip(original) {
+        let turn = DVec3::from(super::matrix_to_rodrigues(p.0 * o.0.transpose())) * (PRIOR_PX / CALIBRATION_TURN_DEG.to_radians());
+        let centre = |(r, t): (DMat3, DVec3)| -(r.transpose() * t);
+        let shift = (centre(*p) - centre(*o)) * (PRIOR_PX / CALIBRATION_MOVE_M);
+        r.extend([turn.x, turn.y, turn.z, shift.x, shift.y, shift.z]);
+    }
+    for g in inliers {
+        let rays: Vec<(DVec3, DVec3)> = g
+            .iter()
+            .map(|(o, _)| {
+                let (rot, t) = pose[o.cam];
+                (-(rot.transpose() * t), (rot.transpose() * o.xy.extend(1.0)).normalize())
+            })
+            .collect();
+        let x = crate::track::nearest_point(&rays);
+        for (o, w) in g {
+            let d = x.and_then(|x| project(pose[o.cam], x)).map_or(DVec2::splat(1.0), |p| (p - o.xy) * cams[o.cam].matrix[0][0]);
+            r.extend([d.x * w, d.y * w]);
+        }
+    }
+    r
+}
+
+/// The cameras' poses that minimise [`residuals`], by Levenberg-Marquardt over the six parameters
+/// of each camera marked in `free` (a numerical Jacobian: a few dozen parameters), started from
+/// `pose`.
+fn fit_poses(
+    cams: &[Camera],
+    pose: &[(DMat3, DVec3)],
+    original: &[(DMat3, DVec3)],
+    inliers: &[Vec<(Obs, f64)>],
+    free: &[bool],
+) -> Vec<(DMat3, DVec3)> {
+    let params: Vec<(usize, usize)> = (0..cams.len()).filter(|&k| free[k]).flat_map(|k| (0..6).map(move |i| (k, i))).collect();
+    let at = |pose: &[(DMat3, DVec3)], k: usize, i: usize, h: f64| {
+        let mut d = [0.0; 6];
+        d[i] = h;
+        let mut p = pose.to_vec();
+        p[k] = moved(p[k], &d);
+        p
+    };
+    let cost = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>();
+    let mut pose = pose.to_vec();
+    let mut r = residuals(cams, &pose, original, inliers);
+    let mut lambda = 1e-3;
+    for _ in 0..LM_STEPS {
+        const H: f64 = 1e-6;
+        let cols: Vec<Vec<f64>> = params
+            .iter()
+            .map(|&(k, i)| residuals(cams, &at(&pose, k, i, H), original, inliers).iter().zip(&r).map(|(a, b)| (a - b) / H).collect())
+            .collect();
+        let n = params.len();
+        let mut a = vec![vec![0.0; n]; n];
+        let mut g = vec![0.0; n];
+        for i in 0..n {
+            g[i] = -cols[i].iter().zip(&r).map(|(j, r)| j * r).sum::<f64>();
+            for j in i..n {
+                a[i][j] = cols[i].iter().zip(&cols[j]).map(|(x, y)| x * y).sum();
+                a[j][i] = a[i][j];
+            }
+        }
+        let scale = (0..n).map(|i| a[i][i]).sum::<f64>() / n.max(1) as f64;
+        let mut improved = false;
+        for _ in 0..6 {
+            let mut damped = a.clone();
+            for (i, row) in damped.iter_mut().enumerate() {
+                row[i] += lambda * scale;
+            }
+            let Some(step) = solve(damped, g.clone()) else { break };
+            let mut next = pose.clone();
+            for (k, p) in next.iter_mut().enumerate() {
+                let d: Vec<f64> = (0..6).map(|i| params.iter().position(|&q| q == (k, i)).map_or(0.0, |j| step[j])).collect();
+                *p = moved(*p, &d);
+            }
+            let rn = residuals(cams, &next, original, inliers);
+            if cost(&rn) < cost(&r) {
+                (pose, r, lambda, improved) = (next, rn, lambda * 0.3, true);
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    pose
+}
+
+/// `x` with `a x = g` (Gaussian elimination with partial pivoting), if `a` is not singular.
+fn solve(mut a: Vec<Vec<f64>>, mut g: Vec<f64>) -> Option<Vec<f64>> {
+    let n = g.len();
+    for col in 0..n {
+        let piv = (col..n).max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))?;
+        if a[piv][col].abs() < 1e-12 {
+            return None;
+        }
+        a.swap(col, piv);
+        g.swap(col, piv);
+        for row in col + 1..n {
+            let m = a[row][col] / a[col][col];
+            for k in col..n {
+                a[row][k] -= m * a[col][k];
+            }
+            g[row] -= m * g[col];
+        }
+    }
+    let mut x = vec![0.0; n];
+    for row in (0..n).rev() {
+        let s: f64 = (row + 1..n).map(|k| a[row][k] * x[k]).sum();
+        x[row] = (g[row] - s) / a[row][row];
+    }
+    Some(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::keypoints::{Point, ViewKeypoints};
+
+    /// Four cameras around a 2 m volume, as a small studio.
+    fn studio() -> Vec<Camera> {
+        [(3.0, 0.5), (-0.5, 3.0), (-3.0, -0.5), (0.5, -3.0)]
+            .iter()
+            .enumerate()
+            .map(|(i, &(x, y))| {
+                let mut c = Camera::look_at(&format!("c{i}"), 800, 600, 700.0, DVec3::new(x, y, 1.6), DVec3::new(0.0, 0.0, 1.0));
+                c.distortions = vec![-0.05, 0.01, 0.0005, -0.0003];
+                c
+            })
+            .collect()
+    }
+
+    /// `frames` frames of 12 points in the volume, seen by every camera of `truth`, `noise` px
+    /// of deterministic jitter on each.
+    fn keypoints(truth: &[Camera], frames: usize, noise: f32) -> Keypoints {
+        let mut seed = 7u32;
+        let mut rnd = move || {
+            seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+            (seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+        };
+        let frames = (0..frames)
+            .map(|_| {
+                let xs: Vec<Vec3> = (0..12).map(|_| Vec3::new(rnd() * 1.2, rnd() * 1.2, 1.0 + rnd() * 1.6)).collect();
+                truth
+                    .iter()
+                    .map(|c| {
+                        let p = c.projector();
+                        let points = xs
+                            .iter()
+                            .enumerate()
+                            .map(|(j, x)| {
+                                let uv = p.project(*x).unwrap();
+                                let (a, w) = (j as u32, 1.0);
+                                Point { a, b: a, mirror: a, x: uv.x + rnd() * 2.0 * noise, y: uv.y + rnd() * 2.0 * noise, w }
+                            })
+                            .collect();
+                        ViewKeypoints { points, sigma2: 100.0 }
+                    })
+                    .collect()
+            })
+            .collect();
+        Keypoints { frames }
+    }
+
+    fn off_by(cam: &mut Camera, turn_deg: f64, shift: DVec3) {
+        let turn = DMat3::from_axis_angle(DVec3::new(1.0, 2.0, 0.5).normalize(), turn_deg.to_radians());
+        let centre = cam.centre() + shift;
+        let r = turn * cam.rotation_matrix();
+        cam.rotation = super::super::matrix_to_rodrigues(r);
+        cam.translation = (-(r * centre)).into();
+    }
+
+    /// How far apart (mean pixels) two cameras put the points of the filmed volume: what a pose
+    /// error costs the silhouettes. (The pose itself is pinned less well: a turn and a sideways
+    /// shift that nearly cancel move the picture of a 1.2 m volume filmed from 3 m by little.)
+    fn image_gap(a: &Camera, b: &Camera) -> f64 {
+        let (pa, pb) = (a.projector(), b.projector());
+        let mut sum = 0.0;
+        for i in 0..27 {
+            let x = Vec3::new((i % 3) as f32 * 0.6 - 0.6, (i / 3 % 3) as f32 * 0.6 - 0.6, 0.2 + (i / 9) as f32 * 0.8);
+            sum += (pa.project(x).unwrap() - pb.project(x).unwrap()).length() as f64;
+        }
+        sum / 27.0
+    }
+
+    #[test]
+    fn undistort_inverts_the_projection() {
+        let c = &studio()[0];
+        let p = c.projector();
+        for x in [Vec3::new(0.5, -0.6, 1.9), Vec3::new(-0.6, 0.6, 0.2), Vec3::ZERO] {
+            let q = c.rotation_matrix() * x.as_dvec3() + DVec3::from(c.translation);
+            let xy = undistort(c, p.project(x).unwrap()).unwrap();
+            assert!((xy - DVec2::new(q.x / q.z, q.y / q.z)).length() * 700.0 < 0.02, "{xy} for {x}");
+        }
+    }
+
+    /// A camera 4 cm and 0.6° off its calibration (the demo's size of error) puts the filmed
+    /// volume 12.9 px from where the true camera does; refined from keypoints with 1.5 px of noise,
+    /// 2.7 px (measured), and the exact cameras end within 2.6 px: the prior keeps part of the
+    /// error, as it would of an error of that size in every camera.
+    #[test]
+    fn a_camera_off_its_calibration_comes_back() {
+        let truth = studio();
+        let kp = keypoints(&truth, 10, 1.5);
+        let mut cams = truth.clone();
+        off_by(&mut cams[1], 0.6, DVec3::new(0.03, -0.02, 0.02));
+        assert!(image_gap(&cams[1], &truth[1]) > 12.0);
+        let (refined, changes) = refine(&cams, &kp).unwrap();
+        assert!(changes[1].before_px > 4.0 * changes[1].after_px, "{changes:?}");
+        assert!(changes.iter().all(|c| c.refined && c.points == 120 && c.after_px < 1.0), "{changes:?}");
+        assert!(image_gap(&refined[1], &truth[1]) < 3.5, "{changes:?}");
+        for k in [0, 2, 3] {
+            assert!(image_gap(&refined[k], &truth[k]) < 3.5, "{k}: {changes:?}");
+        }
+        assert_eq!(refined[1].matrix, truth[1].matrix, "intrinsics stay");
+        assert_eq!(refined[1].distortions, truth[1].distortions);
+    }
+
+    /// Exact cameras and keypoints with 3 px of noise: what the refinement costs where there is
+    /// nothing to correct (measured: at most 1.6 px over the volume, the fit 0.07 px better than
+    /// the truth's; the pose itself moves up to 3.4 cm and 0.5°, along the turn-and-shift that
+    /// the keypoints pin least).
+    #[test]
+    fn exact_cameras_stay_where_they_are() {
+        let truth = studio();
+        let (refined, changes) = refine(&truth, &keypoints(&truth, 10, 3.0)).unwrap();
+        for (k, (r, t)) in refined.iter().zip(&truth).enumerate() {
+            assert!(image_gap(r, t) < 2.0, "{k}: {} px {changes:?}", image_gap(r, t));
+            assert!(changes[k].after_px <= changes[k].before_px, "{changes:?}");
+        }
+        assert!(describe(&changes)[0].starts_with("c0: median reprojection error"), "{:?}", describe(&changes));
+    }
+
+    /// A camera whose keypoints are of something else (here: another place) is outvoted in every
+    /// point, keeps its calibration and is said to; with fewer than 3 cameras nothing is tried.
+    #[test]
+    fn a_camera_that_fits_no_point_keeps_its_pose() {
+        let truth = studio();
+        let mut kp = keypoints(&truth, 10, 1.0);
+        for f in &mut kp.frames {
+            for p in &mut f[2].points {
+                p.x += 200.0;
+            }
+        }
+        let (refined, changes) = refine(&truth, &kp).unwrap();
+        assert!(!changes[2].refined && changes[2].points < MIN_POINTS, "{changes:?}");
+        assert_eq!(refined[2], truth[2]);
+        assert!(describe(&changes)[2].contains("kept as calibrated"));
+        assert!(refine(&truth[..2], &kp).unwrap_err().contains("needs 3 or more"));
+    }
+
+    #[test]
+    fn solve_solves() {
+        let mut h = [[0.0; 6]; 6];
+        for (i, row) in h.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = if i == j { 4.0 } else { 1.0 / (1 + i + j) as f64 };
+            }
+        }
+        let x = [1.0, -2.0, 0.5, 3.0, 0.0, -1.0];
+        let g: [f64; 6] = std::array::from_fn(|i| (0..6).map(|j| h[i][j] * x[j]).sum());
+        let got = solve(h.iter().map(|r| r.to_vec()).collect(), g.to_vec()).unwrap();
+        assert!(got.iter().zip(x).all(|(a, b)| (a - b).abs() < 1e-12), "{got:?}");
+        assert!(solve(vec![vec![0.0; 6]; 6], g.to_vec()).is_none());
+    }
+}
