@@ -90,6 +90,9 @@ fn bad_keypoint_files_are_refused_by_name() {
     refused(&cap, &d.path().join("missing"), &["missing", "no such keypoint folder"]);
     let o = run(&["track", cap.to_str().unwrap(), "--out", d.path().join("w").to_str().unwrap(), "--keypoint-weight", "2"]);
     assert_clean_failure(&o, &["--keypoint-weight needs --keypoints"]);
+    let o = run(&["track", cap.to_str().unwrap(), "--out", d.path().join("w").to_str().unwrap(), "--refine-cameras"]);
+    assert_clean_failure(&o, &["--refine-cameras", "--keypoints DIR"]);
+    assert!(!d.path().join("w").exists(), "nothing written");
     // The good file alone is accepted, and an empty detection is no error.
     std::fs::write(folder.join("000000_keypoints.json"), r#"{"people": []}"#).unwrap();
     let out = d.path().join("ok");
@@ -124,4 +127,60 @@ fn fit_body_takes_keypoints_and_fits_the_build() {
     assert!(out.contains("girths x") && out.contains("of the fitted body"), "{out}");
     let dims = vk_posetrack::body::BodyDims::load(&body).unwrap();
     assert!((1.40..=2.10).contains(&dims.height()), "{}", dims.height());
+}
+
+/// How far apart (mean pixels) two cameras put the points of the filmed volume.
+fn image_gap(a: &vk_posetrack::camera::Camera, b: &vk_posetrack::camera::Camera) -> f64 {
+    let (pa, pb) = (a.projector(), b.projector());
+    let pts: Vec<glam::Vec3> =
+        (0..27).map(|i| glam::Vec3::new((i % 3) as f32 * 0.4 - 0.4, (i / 3 % 3) as f32 * 0.4 - 0.4, 0.1 + (i / 9) as f32 * 0.8)).collect();
+    pts.iter().map(|&x| (pa.project(x).unwrap() - pb.project(x).unwrap()).length() as f64).sum::<f64>() / 27.0
+}
+
+/// A camera turned 1.5° and moved 5 cm off in the capture's calibration: `--refine-cameras` brings
+/// it back from the keypoints, says so, records it in poses.json and writes the refined cameras
+/// to --out, leaving the capture's calibration as it was.
+#[test]
+fn refine_cameras_corrects_a_camera_that_is_off() {
+    use vk_posetrack::camera::{calibration, matrix_to_rodrigues};
+    let d = tempfile::tempdir().unwrap();
+    let cap = d.path().join("cap");
+    synth(&cap, &["--keypoints", "--keypoint-noise", "1"]);
+    let file = cap.join("calibration.toml");
+    let truth = calibration::load(&file).unwrap();
+    let mut cams = truth.clone();
+    let turn = glam::DMat3::from_axis_angle(glam::DVec3::new(0.3, 1.0, 0.2).normalize(), 1.5f64.to_radians());
+    let centre = cams[2].centre() + glam::DVec3::new(0.03, 0.04, 0.0);
+    let r = turn * cams[2].rotation_matrix();
+    cams[2].rotation = matrix_to_rodrigues(r);
+    cams[2].translation = (-(r * centre)).into();
+    calibration::save(&file, &cams).unwrap();
+    let written = std::fs::read(&file).unwrap();
+    let out = d.path().join("run");
+    let kp = cap.join("keypoints");
+    let o = run(&[
+        "track",
+        cap.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--particles",
+        "4",
+        "--keypoints",
+        kp.to_str().unwrap(),
+        "--refine-cameras",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("cameras refined from the keypoints") && e.contains("cam_03: median reprojection error"), "{e}");
+    assert_eq!(std::fs::read(&file).unwrap(), written, "the capture's calibration is not written");
+    let refined = calibration::load(&out.join("calibration.refined.toml")).unwrap();
+    let (before, after) = (image_gap(&cams[2], &truth[2]), image_gap(&refined[2], &truth[2]));
+    eprintln!("cam_03 off by {before:.2} px over the volume, refined {after:.2} px");
+    assert!(after < before / 2.0, "off by {before} px, refined {after} px");
+    let poses: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("poses.json")).unwrap()).unwrap();
+    let c = &poses["cameras_refined"][2];
+    assert_eq!(c["camera"], "cam_03");
+    assert!(c["before_px"].as_f64().unwrap() > 2.0 * c["after_px"].as_f64().unwrap(), "{c}");
 }
