@@ -484,15 +484,14 @@ mod tests {
     }
 
     /// Exact cameras and keypoints with 3 px of noise: what the refinement costs where there is
-    /// nothing to correct (measured: at most 1.6 px over the volume, the fit 0.07 px better than
-    /// the truth's; the pose itself moves up to 3.4 cm and 0.5°, along the turn-and-shift that
-    /// the keypoints pin least).
+    /// nothing to correct (measured: at most 0.60 px over the volume, 5 mm and 0.06°; without the
+    /// prior it was 1.6 px, 3.4 cm and 0.5°, along the turn-and-shift the keypoints pin least).
     #[test]
     fn exact_cameras_stay_where_they_are() {
         let truth = studio();
         let (refined, changes) = refine(&truth, &keypoints(&truth, 10, 3.0)).unwrap();
         for (k, (r, t)) in refined.iter().zip(&truth).enumerate() {
-            assert!(image_gap(r, t) < 2.0, "{k}: {} px {changes:?}", image_gap(r, t));
+            assert!(image_gap(r, t) < 1.0, "{k}: {} px {changes:?}", image_gap(r, t));
             assert!(changes[k].after_px <= changes[k].before_px, "{changes:?}");
         }
         assert!(describe(&changes)[0].starts_with("c0: median reprojection error"), "{:?}", describe(&changes));
