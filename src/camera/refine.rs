@@ -281,7 +281,9 @@ fn residuals(cams: &[Camera], pose: &[(DMat3, DVec3)], original: &[(DMat3, DVec3
             .collect();
         let x = crate::track::nearest_point(&rays);
         for (o, w) in g {
-            let d = x.and_then(|x| project(pose[o.cam], x)).map_or(DVec2::splat(1.0), |p| (p - o.xy) * cams[o.cam].matrix[0][0]);
+            // A point that no longer triangulates, or falls behind the camera, keeps a constant
+            // residual: the residual vector keeps its length, and such a step gains nothing.
+            let d = x.and_then(|x| project(pose[o.cam], x)).map_or(DVec2::splat(OUTLIER_PX), |p| (p - o.xy) * cams[o.cam].matrix[0][0]);
             r.extend([d.x * w, d.y * w]);
         }
     }
