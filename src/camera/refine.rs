@@ -34,7 +34,7 @@ pub const MAX_MOVE_M: f64 = 0.15;
 pub const MAX_TURN_DEG: f64 = 5.0;
 /// Residuals over this (pixels) count linearly (Huber): a left/right swap of the detector must
 /// not pull a camera.
-const HUBER_PX: f64 = 8.0;
+pub const HUBER_PX: f64 = 8.0;
 /// What the calibration is taken to be good to, per camera (the prior's spread): the demo's
 /// README gives 1 to 4 cm.
 pub const CALIBRATION_MOVE_M: f64 = 0.02;
