@@ -79,8 +79,7 @@ pub fn refine(cams: &[Camera], keypoints: &Keypoints) -> Result<(Vec<Camera>, Ve
     let original: Vec<(DMat3, DVec3)> = cams.iter().map(|c| (c.rotation_matrix(), DVec3::from(c.translation))).collect();
     let mut pose = original.clone();
     let before = errors(cams, &pose, &groups);
-    let counts = before.iter().map(Vec::len).collect::<Vec<_>>();
-    let refined: Vec<bool> = counts.iter().map(|&n| n >= MIN_POINTS).collect();
+    let refined: Vec<bool> = before.iter().map(|e| e.len() >= MIN_POINTS).collect();
     for _ in 0..ROUNDS {
         // The inliers and their Huber weights are fixed for the round, so that the cost it
         // minimises is smooth.
@@ -196,17 +195,21 @@ fn project(pose: (DMat3, DVec3), x: DVec3) -> Option<DVec2> {
     (q.z > super::NEAR as f64).then(|| DVec2::new(q.x / q.z, q.y / q.z))
 }
 
+/// The camera centre of pose `(r, t)` in world coordinates (as `Camera::centre`).
+fn centre((r, t): (DMat3, DVec3)) -> DVec3 {
+    -(r.transpose() * t)
+}
+
+/// The ray (origin, unit direction, world) through normalised image point `xy` of pose `pose`.
+fn ray(pose: (DMat3, DVec3), xy: DVec2) -> (DVec3, DVec3) {
+    (centre(pose), (pose.0.transpose() * xy.extend(1.0)).normalize())
+}
+
 /// The point of one group's views (the worst left out while it misses by more than
 /// [`OUTLIER_PX`] and 2 views remain), with the views kept; `None` where none fits.
 fn triangulate(cams: &[Camera], pose: &[(DMat3, DVec3)], mut obs: Vec<Obs>) -> Option<(DVec3, Vec<Obs>)> {
     loop {
-        let rays: Vec<(DVec3, DVec3)> = obs
-            .iter()
-            .map(|o| {
-                let (r, t) = pose[o.cam];
-                (-(r.transpose() * t), (r.transpose() * o.xy.extend(1.0)).normalize())
-            })
-            .collect();
+        let rays: Vec<(DVec3, DVec3)> = obs.iter().map(|o| ray(pose[o.cam], o.xy)).collect();
         let x = crate::track::nearest_point(&rays)?;
         let (worst, err) = obs.iter().enumerate().map(|(i, o)| (i, pixels(cams, pose, o, x))).max_by(|a, b| a.1.total_cmp(&b.1))?;
         if err <= OUTLIER_PX {
@@ -267,18 +270,11 @@ fn residuals(cams: &[Camera], pose: &[(DMat3, DVec3)], original: &[(DMat3, DVec3
     // calibration is good to, as pixels of keypoint noise.
     for (p, o) in pose.iter().zip(original) {
         let turn = DVec3::from(super::matrix_to_rodrigues(p.0 * o.0.transpose())) * (PRIOR_PX / CALIBRATION_TURN_DEG.to_radians());
-        let centre = |(r, t): (DMat3, DVec3)| -(r.transpose() * t);
         let shift = (centre(*p) - centre(*o)) * (PRIOR_PX / CALIBRATION_MOVE_M);
         r.extend([turn.x, turn.y, turn.z, shift.x, shift.y, shift.z]);
     }
     for g in inliers {
-        let rays: Vec<(DVec3, DVec3)> = g
-            .iter()
-            .map(|(o, _)| {
-                let (rot, t) = pose[o.cam];
-                (-(rot.transpose() * t), (rot.transpose() * o.xy.extend(1.0)).normalize())
-            })
-            .collect();
+        let rays: Vec<(DVec3, DVec3)> = g.iter().map(|(o, _)| ray(pose[o.cam], o.xy)).collect();
         let x = crate::track::nearest_point(&rays);
         for (o, w) in g {
             // A point that no longer triangulates, or falls behind the camera, keeps a constant
