@@ -40,8 +40,31 @@ pub fn label(m: &Bitmask) -> (Vec<u32>, Vec<u64>) {
 /// The components whose area is at least `share` of the largest one's.
 pub fn keep_large(m: &Bitmask, share: f32) -> Bitmask {
     let (labels, areas) = label(m);
-    let largest = areas.iter().copied().max().unwrap_or(0);
-    let keep: Vec<bool> = areas.iter().enumerate().map(|(l, &a)| l > 0 && a as f64 >= share as f64 * largest as f64).collect();
+    keep_labels(m, &labels, &areas, share, &vec![true; areas.len()])
+}
+
+/// As [`keep_large`], among the components that reach into `person` (where a detector saw him):
+/// a lit patch of floor or a screen away from him is not him, however large. Where no
+/// component reaches into it (a missed detection), as [`keep_large`].
+pub fn keep_large_near(m: &Bitmask, share: f32, person: &Bitmask) -> Bitmask {
+    let (labels, areas) = label(m);
+    let mut near = vec![false; areas.len()];
+    for (i, &l) in labels.iter().enumerate() {
+        if l > 0 && !near[l as usize] && person.get(i as u32 % m.width, i as u32 / m.width) {
+            near[l as usize] = true;
+        }
+    }
+    if !near.iter().any(|&n| n) {
+        near.iter_mut().for_each(|n| *n = true);
+    }
+    keep_labels(m, &labels, &areas, share, &near)
+}
+
+/// The components among `candidate` whose area is at least `share` of the largest candidate's.
+fn keep_labels(m: &Bitmask, labels: &[u32], areas: &[u64], share: f32, candidate: &[bool]) -> Bitmask {
+    let largest = areas.iter().zip(candidate).filter(|(_, &c)| c).map(|(&a, _)| a).max().unwrap_or(0);
+    let keep: Vec<bool> =
+        areas.iter().enumerate().map(|(l, &a)| l > 0 && candidate[l] && a as f64 >= share as f64 * largest as f64).collect();
     let mut out = Bitmask::new(m.width, m.height);
     for (i, &l) in labels.iter().enumerate() {
         if keep[l as usize] {
@@ -107,6 +130,32 @@ mod tests {
         assert_eq!(kept.count(), 26);
         assert!(kept.get(5, 5) && !kept.get(10, 8));
         assert_eq!(keep_large(&m, 0.0), m);
+    }
+
+    #[test]
+    fn a_blob_away_from_the_person_goes_however_large() {
+        // The person (20 px) inside his area, and a patch of floor twice his size away from it.
+        let mut m = Bitmask::new(40, 10);
+        for y in 0..4 {
+            m.set_span(y, 0, 5);
+        }
+        m.set_span(5, 2, 5); // a hand cut off from him, in his area: 3 px, 15 % of him
+        for y in 0..4 {
+            m.set_span(y, 20, 30);
+        }
+        let mut person = Bitmask::new(40, 10);
+        for y in 0..7 {
+            person.set_span(y, 0, 6);
+        }
+        let kept = keep_large_near(&m, 0.1, &person);
+        assert_eq!(kept.count(), 23);
+        assert!(kept.get(0, 0) && kept.get(4, 5) && !kept.get(25, 2));
+        // Without the area the patch is the largest, and the person goes instead.
+        assert!(keep_large(&m, 0.6).get(25, 2) && !keep_large(&m, 0.6).get(0, 0));
+        // An area that no component reaches leaves the plain filter.
+        let mut elsewhere = Bitmask::new(40, 10);
+        elsewhere.set(39, 9);
+        assert_eq!(keep_large_near(&m, 0.1, &elsewhere), keep_large(&m, 0.1));
     }
 
     #[test]

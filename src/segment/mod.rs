@@ -172,15 +172,14 @@ pub fn clean(raw: &Bitmask, cfg: &SegmentConfig) -> Bitmask {
 
 /// The silhouette of one image: [`difference`] (with `person`, the area where a detector saw
 /// him in it, if any), [`clean`]ed, its holes in `person` filled, and cut to its large
-/// components.
+/// components (with `person`, those that reach into it).
 pub fn segment(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, person: Option<&Bitmask>) -> Bitmask {
     let m = clean(&difference(bg, img, cfg, person), cfg);
     // A hole in his area is a patch of him that matches the background, not a gap in him.
-    let m = match person {
-        Some(p) => components::fill_holes(&m, p),
-        None => m,
-    };
-    components::keep_large(&m, cfg.min_component)
+    match person {
+        Some(p) => components::keep_large_near(&components::fill_holes(&m, p), cfg.min_component, p),
+        None => components::keep_large(&m, cfg.min_component),
+    }
 }
 
 /// Reads a camera image or plate (PNG or JPEG, any pixel format) as 8-bit RGB, naming the file on
