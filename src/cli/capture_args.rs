@@ -64,6 +64,9 @@ pub struct SegmentArgs {
     /// itself and there is no shadow rule (1: as elsewhere)
     #[arg(long, default_value_t = SegmentConfig::default().person_threshold)]
     pub seg_person_threshold: f32,
+    /// With keypoints, a pixel of the person's area under the threshold is his where his colours in that frame explain it better than its background, at these prior odds (0: off)
+    #[arg(long, default_value_t = SegmentConfig::default().person_colours)]
+    pub seg_person_colours: f32,
 }
 
 impl SegmentArgs {
@@ -79,6 +82,7 @@ impl SegmentArgs {
             mode_radius: self.seg_mode_radius,
             person_radius: self.seg_person_radius,
             person_threshold: self.seg_person_threshold,
+            person_colours: self.seg_person_colours,
         }
     }
 }

@@ -8,6 +8,7 @@
 //! would save little, and the images would still be decoded on the CPU.
 
 pub mod background;
+pub mod colours;
 pub mod components;
 pub mod fill;
 pub mod morph;
@@ -50,6 +51,9 @@ pub struct SegmentConfig {
     /// Where keypoints show the person in the frame being segmented, there is no shadow rule and
     /// the threshold is scaled by this (`person::PERSON_THRESHOLD`).
     pub person_threshold: f32,
+    /// ... and a pixel under the threshold is his where his own colours in that frame explain it
+    /// better than its background, at these prior odds for him (`colours`; 0 turns it off).
+    pub person_colours: f32,
 }
 
 impl Default for SegmentConfig {
@@ -65,6 +69,7 @@ impl Default for SegmentConfig {
             mode_radius: background::MODE_RADIUS,
             person_radius: person::BONE_RADIUS,
             person_threshold: person::PERSON_THRESHOLD,
+            person_colours: person::PERSON_COLOURS,
         }
     }
 }
@@ -94,6 +99,9 @@ impl SegmentConfig {
         }
         if !(0.05..=1.0).contains(&self.person_threshold) {
             return Err(format!("person threshold {} must be within 0.05..1 (of the threshold)", self.person_threshold));
+        }
+        if !(0.0..=1e6).contains(&self.person_colours) {
+            return Err(format!("person colours' odds {} must be within 0..1e6", self.person_colours));
         }
         Ok(())
     }
@@ -132,6 +140,9 @@ pub fn difference(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, per
     let g = lighting_gain(bg, img);
     let mut out = Bitmask::new(bg.width, bg.height);
     let w = bg.width as usize;
+    // His pixels under the threshold, to be called by his colours once all his sure ones are known.
+    let mut unsure: Vec<(u32, u32, [f32; 3], [f32; 3], f32)> = Vec::new();
+    let mut sure: Vec<[f32; 3]> = Vec::new();
     let rows = img.as_raw().chunks_exact(3 * w).zip(bg.mean.chunks_exact(w)).zip(bg.spread.chunks_exact(w));
     for (y, ((px, mean), spread)) in rows.enumerate() {
         let words = &mut out.words[y * out.stride as usize..(y + 1) * out.stride as usize];
@@ -142,10 +153,14 @@ pub fn difference(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, per
             let likely = person.is_some_and(|a| a.get(x as u32, y as u32));
             let t = if likely { cfg.person_threshold * t } else { t };
             if dist2(p, lit, 1.0) <= t * t {
+                if likely && cfg.person_colours > 0.0 {
+                    unsure.push((x as u32, y as u32, p, lit, t * colours::NOISE_PER_THRESHOLD));
+                }
                 continue;
             }
             if likely {
                 words[x / 32] |= 1 << (x % 32);
+                sure.push(p);
                 continue;
             }
             // The dimming that best explains the pixel, and what is left once it is taken out.
@@ -155,6 +170,13 @@ pub fn difference(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, per
                 continue;
             }
             words[x / 32] |= 1 << (x % 32);
+        }
+    }
+    if let Some(his) = colours::PersonColours::new(sure.into_iter()) {
+        for (x, y, p, lit, sigma) in unsure {
+            if his.explains(p, lit, sigma, cfg.person_colours) {
+                out.set(x, y);
+            }
         }
     }
     out

@@ -36,6 +36,10 @@ pub const BONE_RADIUS: f32 = 0.15;
 /// the person is, and his holes filled").
 pub const PERSON_THRESHOLD: f32 = 1.0;
 
+/// The default of `SegmentConfig::person_colours` (`--seg-person-colours`): the prior odds for
+/// him of a pixel in his area that the threshold leaves unsure (`segment::colours`).
+pub const PERSON_COLOURS: f32 = 1.0;
+
 /// A limb bone longer than this many times the median limb bone is a detector's fault (an
 /// outlier, someone else's joint) and is not drawn; the trunk's bones may be this much longer
 /// again (its diagonals are about 1.7 limb bones).
