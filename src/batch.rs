@@ -11,7 +11,7 @@
 //! name = "walk01"              # DIR/walk01/; a plain file name, unique in the manifest
 //! capture = "takes/walk01"     # relative to the manifest, or absolute
 //! frames = "0..100"            # and any of: cameras, units, body, fps, offsets, particles, seed,
-//!                              # keypoints (a folder, relative to the manifest)
+//!                              # keypoints (a folder, relative to the manifest), refine-cameras
 //! ```
 
 use crate::backend::Choice;
@@ -45,6 +45,8 @@ struct TakeEntry {
     particles: Option<usize>,
     seed: Option<u32>,
     keypoints: Option<PathBuf>,
+    #[serde(rename = "refine-cameras")]
+    refine_cameras: Option<bool>,
 }
 
 /// A take as the batch runs it.
@@ -105,6 +107,12 @@ pub fn load_manifest(path: &Path, base: &TakeOptions) -> Result<Vec<Take>> {
                 return Err(bad(format!("keypoints {}: not a folder", dir.display())));
             }
             opts.keypoints = Some(dir);
+        }
+        if let Some(r) = e.refine_cameras {
+            opts.refine_cameras = r;
+        }
+        if opts.refine_cameras && opts.keypoints.is_none() {
+            return Err(bad("refine-cameras needs keypoints (a folder of the take's 2-D keypoints)".into()));
         }
         if let Some(p) = e.particles {
             opts.cfg.particles = p;
@@ -384,6 +392,7 @@ mod tests {
         check("[[take]]\nname = \"a\"\ncapture = \"cap\"\nframes = \"5..2\"\n", "frames");
         check("take = []\n", "0 takes");
         check("[[take]]\nname = \"a\"\ncapture = \"cap\"\nkeypoints = \"kp\"\n", "keypoints");
+        check("[[take]]\nname = \"a\"\ncapture = \"cap\"\nrefine-cameras = true\n", "refine-cameras needs keypoints");
         std::fs::write(&m, "[[take]]\nname = \"a\"\ncapture = \"cap\"\nseed = 7\nframes = \"0..3\"\n").unwrap();
         let base = TakeOptions { cfg: crate::pso::PsoConfig { particles: 20, ..Default::default() }, ..Default::default() };
         let t = load_manifest(&m, &base).unwrap();
@@ -391,5 +400,7 @@ mod tests {
         assert_eq!(t[0].capture, d.path().join("cap"));
         std::fs::write(&m, "[[take]]\nname = \"a\"\ncapture = \"cap\"\nkeypoints = \"cap\"\n").unwrap();
         assert_eq!(load_manifest(&m, &base).unwrap()[0].opts.keypoints, Some(d.path().join("cap")));
+        std::fs::write(&m, "[[take]]\nname = \"a\"\ncapture = \"cap\"\nkeypoints = \"cap\"\nrefine-cameras = true\n").unwrap();
+        assert!(load_manifest(&m, &base).unwrap()[0].opts.refine_cameras);
     }
 }

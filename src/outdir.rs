@@ -152,10 +152,24 @@ impl OutDir {
     }
 
     /// Moves the staging folder's outputs into place as one set and releases the folder.
-    pub fn commit(mut self) -> Result<()> {
+    pub fn commit(self) -> Result<()> {
+        self.commit_replacing(&[])
+    }
+
+    /// As [`Self::commit`], and then removes the entries `stale` of an earlier set that the new
+    /// one lacks (a kill before that leaves them, as an older set's, beside the whole new set).
+    pub fn commit_replacing(mut self, stale: &[&str]) -> Result<()> {
         let marker = self.path.join(STAGING).join(COMPLETE);
         crate::error::write_atomic(&marker, b"")?;
         self.move_in()?;
+        for name in stale {
+            let p = self.path.join(name);
+            let gone = if p.is_dir() { std::fs::remove_dir_all(&p) } else { std::fs::remove_file(&p) };
+            match gone {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(Error::io(&p, e)),
+                _ => {}
+            }
+        }
         self.finished = true;
         Ok(())
     }

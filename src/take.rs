@@ -324,7 +324,13 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     if opts.overlays {
         write_overlays(&capture, &model, opts.cfg, &result, &staging.join("overlays"))?;
     }
-    outdir.commit()?;
+    // A run that replaces an earlier one (--force, or --resume of one that did) leaves none of
+    // the earlier set behind: an overlays/ or a refined calibration this run does not write
+    // would belong to other poses.
+    let all = output_names(true, true);
+    let written = output_names(opts.overlays, result.cameras_refined.is_some());
+    let stale: Vec<&str> = if opts.force || opts.resume { all.into_iter().filter(|n| !written.contains(n)).collect() } else { Vec::new() };
+    outdir.commit_replacing(&stale)?;
     checkpoint.remove()?;
     let write_s = t_write.elapsed().as_secs_f64();
     Ok(TakeReport { result, resumed, load_s, track_s, write_s })

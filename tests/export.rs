@@ -205,6 +205,11 @@ fn overlays_show_silhouettes_and_skeleton() {
     // A second run without --force leaves the overlays alone.
     let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--overlays"]);
     assert_clean_failure(&o, &["already exists"]);
+    assert!(out.join("overlays/cam_01").is_dir());
+    // One with --force and no --overlays replaces the set: the old overlays, of other poses, go.
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--force"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("poses.json").is_file() && !out.join("overlays").exists());
 }
 
 #[test]

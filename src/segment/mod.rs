@@ -295,6 +295,41 @@ mod tests {
     }
 
     #[test]
+    fn his_own_colours_find_him_before_a_background_like_him() {
+        // A pale wall above a dark treadmill (40, 40, 44); his area is the left half.
+        let mut img = flat(64, 48, [200, 190, 180]);
+        for y in 24..48 {
+            for x in 0..64 {
+                img.put_pixel(x, y, image::Rgb([40, 40, 44]));
+            }
+        }
+        let bg = BackgroundModel::from_plates(std::slice::from_ref(&img), Path::new("p")).unwrap();
+        // Skin and dark shorts (24, 24, 28) before the wall: sure. The shorts before the
+        // treadmill, 27.7 units off it (under the threshold of 28): unsure, in his area and out.
+        for x in 4..16 {
+            for y in 0..8 {
+                img.put_pixel(x, y, image::Rgb([190, 140, 120]));
+            }
+            for y in (10..20).chain(30..40) {
+                img.put_pixel(x, y, image::Rgb([24, 24, 28]));
+                img.put_pixel(x + 40, y, image::Rgb([24, 24, 28]));
+            }
+        }
+        let mut person = Bitmask::new(64, 48);
+        for y in 0..48 {
+            person.set_span(y, 0, 32);
+        }
+        let cfg = SegmentConfig { min_component: 0.0, ..Default::default() };
+        let m = segment(&bg, &img, &cfg, Some(&person));
+        assert!(m.get(10, 4) && m.get(10, 15), "the sure pixels");
+        assert!(m.get(10, 35), "the shorts before the treadmill, by his colours");
+        assert!(!m.get(45, 35) && !m.get(20, 35) && !m.get(20, 15), "outside his area, and the background in it");
+        // At odds 0 the rule is off and the shorts before the treadmill are lost.
+        let off = segment(&bg, &img, &SegmentConfig { person_colours: 0.0, ..cfg }, Some(&person));
+        assert!(off.get(10, 15) && !off.get(10, 35));
+    }
+
+    #[test]
     fn config_bounds() {
         assert!(SegmentConfig::default().validate().is_ok());
         assert!(SegmentConfig { threshold: f32::NAN, ..Default::default() }.validate().is_err());
@@ -307,5 +342,8 @@ mod tests {
         assert!(SegmentConfig { person_threshold: 0.0, ..Default::default() }.validate().unwrap_err().contains("person threshold"));
         assert!(SegmentConfig { person_threshold: 1.5, ..Default::default() }.validate().is_err());
         assert!(SegmentConfig { person_threshold: f32::NAN, ..Default::default() }.validate().is_err());
+        assert!(SegmentConfig { person_colours: -1.0, ..Default::default() }.validate().unwrap_err().contains("colours' odds"));
+        assert!(SegmentConfig { person_colours: f32::NAN, ..Default::default() }.validate().is_err());
+        assert!(SegmentConfig { person_colours: 0.0, ..Default::default() }.validate().is_ok());
     }
 }
