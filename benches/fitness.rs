@@ -85,7 +85,7 @@ fn segment_benches(c: &mut Criterion) {
     let mut g = c.benchmark_group("segment");
     g.sample_size(20);
     g.throughput(Throughput::Elements(1));
-    g.bench_function("one 720x576 image", |b| b.iter(|| segment(&bg, &img, &SegmentConfig::default())));
+    g.bench_function("one 720x576 image", |b| b.iter(|| segment(&bg, &img, &SegmentConfig::default(), None)));
     g.finish();
 }
 

@@ -140,8 +140,10 @@ pub fn difference(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, per
     let g = lighting_gain(bg, img);
     let mut out = Bitmask::new(bg.width, bg.height);
     let w = bg.width as usize;
-    // His pixels under the threshold, to be called by his colours once all his sure ones are known.
-    let mut unsure: Vec<(u32, u32, [f32; 3], [f32; 3], f32)> = Vec::new();
+    // His pixels under the threshold (where, its colour, its lit background and its noise), to be
+    // called by his colours once all his sure ones are known.
+    type Unsure = (u32, u32, [f32; 3], [f32; 3], f32);
+    let mut unsure: Vec<Unsure> = Vec::new();
     let mut sure: Vec<[f32; 3]> = Vec::new();
     let rows = img.as_raw().chunks_exact(3 * w).zip(bg.mean.chunks_exact(w)).zip(bg.spread.chunks_exact(w));
     for (y, ((px, mean), spread)) in rows.enumerate() {
