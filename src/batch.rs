@@ -145,7 +145,7 @@ impl std::str::FromStr for Shard {
 
 impl Shard {
     pub fn new(index: usize, count: usize) -> Option<Shard> {
-        (count >= 1 && count <= MAX_TAKES && index < count).then_some(Shard { index, count })
+        ((1..=MAX_TAKES).contains(&count) && index < count).then_some(Shard { index, count })
     }
 
     /// The shard a scheduler's environment gives: Slurm's job array task `SLURM_ARRAY_TASK_ID` of

@@ -145,7 +145,7 @@ impl Bitmask {
         if !bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
             return Err(Error::invalid(path, "not a PNG file"));
         }
-        let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
+        let img = image::load_from_memory_with_format(bytes, image::ImageFormat::Png)
             .map_err(|e| Error::invalid(path, format!("unreadable PNG: {e}")))?;
         if let image::DynamicImage::ImageLuma8(g) = &img {
             return Ok(Bitmask::from_luma(g));

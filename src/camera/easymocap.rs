@@ -111,13 +111,13 @@ pub fn from_texts(
     let intri = parse_opencv_yaml(intri_text, ip)?;
     let extri = parse_opencv_yaml(extri_text, ep)?;
     if intri.names.is_empty() {
-        return Err(Error::invalid(&ip, "no camera `names`"));
+        return Err(Error::invalid(ip, "no camera `names`"));
     }
     let mut cams = Vec::with_capacity(intri.names.len());
     for (i, name) in intri.names.iter().enumerate() {
-        super::check_name(name).map_err(|e| Error::invalid(&ip, e))?;
+        super::check_name(name).map_err(|e| Error::invalid(ip, e))?;
         if intri.names[..i].contains(name) {
-            return Err(Error::invalid(&ip, format!("camera name `{name}` appears twice in `names`")));
+            return Err(Error::invalid(ip, format!("camera name `{name}` appears twice in `names`")));
         }
         let get = |y: &OpenCvYaml, p: &Path, key: String, n: usize| -> Result<Vec<f64>> {
             match y.matrices.get(&key) {
@@ -126,9 +126,9 @@ pub fn from_texts(
                 None => Err(Error::invalid(p, format!("missing `{key}` for camera `{name}`"))),
             }
         };
-        let k = get(&intri, &ip, format!("K_{name}"), 9)?;
+        let k = get(&intri, ip, format!("K_{name}"), 9)?;
         if !(k[0] > 0.0 && k[4] > 0.0) || k[3] != 0.0 || k[6] != 0.0 || k[7] != 0.0 || k[8] != 1.0 {
-            return Err(Error::invalid(&ip, format!("`K_{name}` must be [fx, s, cx, 0, fy, cy, 0, 0, 1] with fx, fy > 0")));
+            return Err(Error::invalid(ip, format!("`K_{name}` must be [fx, s, cx, 0, fy, cy, 0, 0, 1] with fx, fy > 0")));
         }
         let dist = match intri.matrices.get(&format!("dist_{name}")) {
             Some(m) => m.data.clone(),
@@ -137,18 +137,18 @@ pub fn from_texts(
         let rotation = if let Some(r) = extri.matrices.get(&format!("R_{name}")).filter(|m| m.data.len() == 3) {
             [r.data[0], r.data[1], r.data[2]]
         } else {
-            let m = get(&extri, &ep, format!("Rot_{name}"), 9)?;
+            let m = get(&extri, ep, format!("Rot_{name}"), 9)?;
             let rot = glam::DMat3::from_cols_array(&[m[0], m[3], m[6], m[1], m[4], m[7], m[2], m[5], m[8]]);
             let off = (rot.transpose() * rot - glam::DMat3::IDENTITY).to_cols_array().iter().fold(0.0f64, |a, x| a.max(x.abs()));
             if !(off < 1e-3 && rot.determinant() > 0.0) {
                 return Err(Error::invalid(
-                    &ep,
+                    ep,
                     format!("`Rot_{name}` is not a rotation (singular or not orthonormal: determinant {:.3})", rot.determinant()),
                 ));
             }
             super::matrix_to_rodrigues(rot)
         };
-        let t = get(&extri, &ep, format!("T_{name}"), 3)?;
+        let t = get(&extri, ep, format!("T_{name}"), 3)?;
         let (width, height) = size_of(name)?;
         cams.push(Camera {
             name: name.clone(),

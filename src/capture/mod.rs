@@ -233,7 +233,7 @@ fn check_seen(cameras: &[Camera], counts: &[Vec<u64>], source: Source, what: imp
                     cam.name
                 ),
             };
-            return Err(Error::invalid(&what(c), why));
+            return Err(Error::invalid(what(c), why));
         }
     }
     Ok(())
