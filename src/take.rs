@@ -340,8 +340,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
 /// keypoints are of one instant), with a line per camera for the user. A refinement that cannot be
 /// done or is refused leaves the calibration as it is, with a warning: the run goes on.
 fn refine_cameras(capture: &mut Capture, capture_dir: &Path, events: &mut dyn Events) -> Option<Vec<crate::camera::refine::CameraChange>> {
-    let keypoints = capture.keypoints.clone()?;
-    match crate::camera::refine::refine(&capture.cameras, &keypoints) {
+    match crate::camera::refine::refine(&capture.cameras, capture.keypoints.as_ref()?) {
         Ok((cams, changes)) => {
             events.message("cameras refined from the keypoints:");
             for line in crate::camera::refine::describe(&changes) {

@@ -238,8 +238,9 @@ fn errors(cams: &[Camera], pose: &[(DMat3, DVec3)], groups: &[Vec<Obs>]) -> Vec<
     let mut out = vec![Vec::new(); cams.len()];
     for (x, obs) in triangulate_all(cams, pose, groups) {
         for o in obs {
-            if let Some(p) = project(pose[o.cam], x) {
-                out[o.cam].push((p - o.xy).length() * cams[o.cam].matrix[0][0]);
+            let e = pixels(cams, pose, &o, x);
+            if e.is_finite() {
+                out[o.cam].push(e);
             }
         }
     }
