@@ -91,16 +91,22 @@ fn without_plates_the_background_comes_from_the_videos() {
     let from_video = Capture::load_with(&vid, &LoadOptions::default()).unwrap();
     assert_eq!(from_video.num_frames(), masks.num_frames());
     let (mean, worst) = mean_iou(&masks, &from_video);
-    // The default background from the recording is the per-pixel mode. Measured mean 0.874,
-    // worst 0.771 (2026-12-16); with plates (above) above 0.97.
-    assert!(mean > 0.8 && worst > 0.6, "IoU with the rendered masks: mean {mean}, worst {worst}");
-    // The median of 20 frames holds the runner wherever he covers a pixel in more than half of
-    // them, so its masks lose those parts: measured mean 0.427, worst 0.089.
+    // The default background from the recording is the per-pixel mode of frames brought to one
+    // exposure (the synthetic lights drift by 15 % over the clip). Measured mean 0.888, worst
+    // 0.822 (2026-12-18; 0.874 and 0.771 before the frames were brought to one exposure); with
+    // plates (above) above 0.97.
+    assert!(mean > 0.8 && worst > 0.7, "IoU with the rendered masks: mean {mean}, worst {worst}");
+    // The median of the sampled frames holds the runner wherever he covers a pixel in more than
+    // half of them, so its masks lose those parts: measured mean 0.799, worst 0.489 (0.427 and
+    // 0.089 before one exposure).
     let segment =
         vk_posetrack::segment::SegmentConfig { background: vk_posetrack::segment::BackgroundChoice::Median, ..Default::default() };
     let median = Capture::load_with(&vid, &LoadOptions { segment, ..LoadOptions::default() }).unwrap();
     let (median_mean, median_worst) = mean_iou(&masks, &median);
-    assert!(median_mean + 0.2 < mean, "median: mean {median_mean}, worst {median_worst}; mode: mean {mean}");
+    assert!(
+        median_mean + 0.05 < mean && median_worst + 0.2 < worst,
+        "median: mean {median_mean}, worst {median_worst}; mode: mean {mean}, worst {worst}"
+    );
 }
 
 #[test]
@@ -116,8 +122,9 @@ fn the_person_a_detector_saw_is_left_out_of_the_background() {
     let person = Some(img.join("keypoints"));
     let left_out = Capture::load_with(&vid, &LoadOptions { person, ..LoadOptions::default() }).unwrap();
     let ((plain_mean, _), (mean, worst)) = (mean_iou(&masks, &plain), mean_iou(&masks, &left_out));
-    // Measured (2026-12-17): mean 0.564 without, 0.689 with the person left out (no shadow rule
-    // where he is, his holes filled; 0.683 with neither, benches/background.sh's walk).
+    // Measured (2026-12-18): mean 0.713 without, 0.862 with the person left out (no shadow rule
+    // where he is, his holes filled, the frames at one exposure; benches/background.sh's walk).
+    // Before one exposure (2026-12-17): 0.564 and 0.689.
     assert!(mean > plain_mean + 0.05, "IoU with the rendered masks: {mean} (worst {worst}) against {plain_mean} without keypoints");
     // Each frame is segmented with its own detection: a threshold near 0 where the person is
     // makes most of his area foreground, in videos and in images alike, and only there.
@@ -127,8 +134,9 @@ fn the_person_a_detector_saw_is_left_out_of_the_background() {
         let person = Some(img.join("keypoints"));
         let opts = |segment| LoadOptions { source, person: person.clone(), segment, ..LoadOptions::default() };
         let (normal, lowered) = (Capture::load_with(dir, &opts(Default::default())).unwrap(), Capture::load_with(dir, &opts(low)).unwrap());
-        assert!(total(&lowered) > total(&normal) * 6 / 5, "{source:?}: {} pixels against {}", total(&lowered), total(&normal));
-        // Measured (2026-12-17): 31 % more pixels in both; over the whole picture it would be most of it.
+        assert!(total(&lowered) > total(&normal) * 11 / 10, "{source:?}: {} pixels against {}", total(&lowered), total(&normal));
+        // Measured (2026-12-18): 19 % more pixels in the videos (31 % before his area was drawn
+        // thinner, 2026-12-17); over the whole picture it would be most of it.
         assert!(total(&lowered) < 2 * total(&normal), "{source:?}: the lowered threshold reaches outside the person's area");
     }
     // A keypoint folder that is not there is named.

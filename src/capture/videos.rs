@@ -57,7 +57,7 @@ pub fn background_from_video(
         n += 1;
     }
     let left_out = match person {
-        Some(p) => kept.iter().map(|(i, _)| p.area(*i as i64, cam.width, cam.height, cfg.person_radius)).collect::<Result<Vec<_>>>()?,
+        Some(p) => kept.iter().map(|(i, _)| p.area(*i as i64, cam.width, cam.height, cfg.left_out_radius)).collect::<Result<Vec<_>>>()?,
         None => Vec::new(),
     };
     let frames: Vec<_> = kept.into_iter().map(|(_, f)| f).collect();

@@ -58,6 +58,10 @@ pub struct SegmentArgs {
     pub seg_mode_radius: f32,
     /// With keypoints, the person they show is left out of a background from the recording, each
     /// bone this many median limb bones in radius
+    #[arg(long, default_value_t = SegmentConfig::default().left_out_radius)]
+    pub seg_left_out_radius: f32,
+    /// With keypoints, the person's area in the frame being segmented, each bone this many median
+    /// limb bones in radius
     #[arg(long, default_value_t = SegmentConfig::default().person_radius)]
     pub seg_person_radius: f32,
     /// With keypoints, where they show the person in a frame the threshold is this share of
@@ -80,6 +84,7 @@ impl SegmentArgs {
             shadow: self.seg_shadow,
             background: self.background,
             mode_radius: self.seg_mode_radius,
+            left_out_radius: self.seg_left_out_radius,
             person_radius: self.seg_person_radius,
             person_threshold: self.seg_person_threshold,
             person_colours: self.seg_person_colours,

@@ -52,14 +52,34 @@ impl BackgroundModel {
     /// distribution's sigma from a median absolute deviation), which the subject's passes do not
     /// inflate either. Needs at least three frames. `left_out` as in [`Self::from_recording`].
     pub fn from_frames(frames: &[RgbImage], left_out: &[Option<Bitmask>], what: &Path) -> Result<BackgroundModel> {
-        Self::per_pixel(frames, left_out, what, |col, _, vals| median_and_spread(col, vals))
+        Self::exposed(frames, left_out, what, |col, _, vals| median_and_spread(col, vals))
+    }
+
+    /// [`Self::per_pixel`] of the frames brought to one exposure. A camera's exposure drifts
+    /// over a take (auto exposure, clouds, the subject's own shade), and a pixel the subject
+    /// covers in part of the take takes its colour from the other part only: at that part's
+    /// exposure, it would stand out of the background around it as a ghost of where he was.
+    /// So a first estimate gives each frame's gain ([`exposures`]), and where any is off by
+    /// more than [`EXPOSURE_TOLERANCE`] the estimate is made again from the frames divided
+    /// by their gains.
+    fn exposed<F>(frames: &[RgbImage], left_out: &[Option<Bitmask>], what: &Path, estimate: F) -> Result<BackgroundModel>
+    where
+        F: Fn(&[[f32; 3]], &mut Vec<[f32; 3]>, &mut Vec<f32>) -> ([f32; 3], f32) + Sync,
+    {
+        let first = Self::per_pixel(frames, left_out, &vec![1.0; frames.len()], what, &estimate)?;
+        let gains = exposures(&first, frames, left_out);
+        if gains.iter().all(|g| (g - 1.0).abs() <= EXPOSURE_TOLERANCE) {
+            return Ok(first);
+        }
+        Self::per_pixel(frames, left_out, &gains, what, &estimate)
     }
 
     /// The frame-by-frame estimate shared by [`Self::from_frames`] and
-    /// [`Self::from_frames_mode`]: per pixel, `estimate` of the colours of the frames that do not
-    /// leave it out (two scratch vectors beside them, kept across a row); a pixel with fewer than [`MIN_FREE`] such frames
-    /// is filled from the background around it afterwards (`fill`). Rows in parallel.
-    fn per_pixel<F>(frames: &[RgbImage], left_out: &[Option<Bitmask>], what: &Path, estimate: F) -> Result<BackgroundModel>
+    /// [`Self::from_frames_mode`]: per pixel, `estimate` of the colours (each frame's divided by
+    /// its `gains`) of the frames that do not leave it out (two scratch vectors beside them, kept
+    /// across a row); a pixel with fewer than [`MIN_FREE`] such frames is filled from the
+    /// background around it afterwards (`fill`). Rows in parallel.
+    fn per_pixel<F>(frames: &[RgbImage], left_out: &[Option<Bitmask>], gains: &[f32], what: &Path, estimate: &F) -> Result<BackgroundModel>
     where
         F: Fn(&[[f32; 3]], &mut Vec<[f32; 3]>, &mut Vec<f32>) -> ([f32; 3], f32) + Sync,
     {
@@ -84,7 +104,8 @@ impl BackgroundModel {
                     if left_out.get(f).and_then(|m| m.as_ref()).is_some_and(|m| m.get(x as u32, y as u32)) {
                         continue;
                     }
-                    col.push([r[3 * i] as f32, r[3 * i + 1] as f32, r[3 * i + 2] as f32]);
+                    let g = 1.0 / gains[f];
+                    col.push([g * r[3 * i] as f32, g * r[3 * i + 1] as f32, g * r[3 * i + 2] as f32]);
                 }
                 if col.len() >= MIN_FREE {
                     *o = Some(estimate(&col, &mut members, &mut vals));
@@ -97,6 +118,36 @@ impl BackgroundModel {
         super::fill::fill_unknown(&mut mean, &mut spread, &known, w as usize, h as usize);
         Ok(BackgroundModel { width: w, height: h, mean, spread })
     }
+}
+
+/// How far a frame's gain ([`exposures`]) may be from 1 before the background from the
+/// recording is estimated again at one exposure: half a percent, a unit of a bright pixel.
+pub const EXPOSURE_TOLERANCE: f32 = 0.005;
+
+/// A picture has at least this many pixels where [`exposures`] samples it, or its frames are
+/// taken to share one exposure.
+const MIN_EXPOSURE_SAMPLES: u32 = 16;
+
+/// Each frame's exposure against the background `bg` estimated from them: its
+/// [`crate::segment::lighting_gain`] over the pixels it does not leave out, divided by the
+/// frames' median gain (so that the background stays at the take's typical exposure).
+fn exposures(bg: &BackgroundModel, frames: &[RgbImage], left_out: &[Option<Bitmask>]) -> Vec<f32> {
+    // The gain's median samples every 4th pixel of every 4th row; too few of them (a picture
+    // a few pixels wide, as in tests) could all be the subject's.
+    if bg.width.div_ceil(4) * bg.height.div_ceil(4) < MIN_EXPOSURE_SAMPLES {
+        return vec![1.0; frames.len()];
+    }
+    let mut gains: Vec<f32> = frames
+        .iter()
+        .enumerate()
+        .map(|(f, img)| crate::segment::lighting_gain_outside(bg, img, left_out.get(f).and_then(Option::as_ref)))
+        .collect();
+    let mut sorted = gains.clone();
+    let typical = median(&mut sorted);
+    if typical > 0.0 {
+        gains.iter_mut().for_each(|g| *g /= typical);
+    }
+    gains
 }
 
 /// A pixel of a background from the recording is estimated from at least this many frames that
@@ -173,7 +224,7 @@ impl BackgroundModel {
     /// (as in [`BackgroundModel::from_frames`]) of that cluster only. Needs at least three frames.
     pub fn from_frames_mode(frames: &[RgbImage], left_out: &[Option<Bitmask>], radius: f32, what: &Path) -> Result<BackgroundModel> {
         let r2 = radius * radius;
-        Self::per_pixel(frames, left_out, what, |col, members, vals| {
+        Self::exposed(frames, left_out, what, |col, members, vals| {
             let (mut best, mut support) = (0, 0);
             for (a, ca) in col.iter().enumerate() {
                 let s = col.iter().filter(|b| d2(ca, b) <= r2).count();
@@ -310,6 +361,60 @@ mod tests {
         let wrong = vec![Some(Bitmask::new(4, 1)); 7];
         let e = BackgroundModel::from_frames_mode(&frames, &wrong, MODE_RADIUS, what).unwrap_err().to_string();
         assert!(e.contains("cam_01") && e.contains("4x1"), "{e}");
+    }
+
+    #[test]
+    fn a_background_from_frames_of_drifting_exposure_has_one_exposure() {
+        // A 16x16 wall whose exposure drifts from 0.8 to 1.4 over seven frames. A subject covers
+        // pixel (1, 1) in the last four (the bright ones), and a detector saw him there.
+        let gains = [0.8f32, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4];
+        let frames: Vec<RgbImage> = gains
+            .iter()
+            .enumerate()
+            .map(|(f, g)| {
+                let mut img = RgbImage::from_pixel(16, 16, image::Rgb([(100.0 * g) as u8; 3]));
+                if f >= 3 {
+                    img.put_pixel(1, 1, image::Rgb([200, 40, 40]));
+                }
+                img
+            })
+            .collect();
+        let left_out: Vec<Option<Bitmask>> = (0..7)
+            .map(|f| {
+                let mut m = Bitmask::new(16, 16);
+                if f >= 3 {
+                    m.set(1, 1);
+                }
+                Some(m)
+            })
+            .collect();
+        let what = Path::new("videos/cam_01.mp4");
+        // The frames' gains against the typical (the fourth's), 0.8 / 1.1 to 1.4 / 1.1.
+        let first = BackgroundModel::per_pixel(
+            &frames,
+            &left_out,
+            &[1.0; 7],
+            what,
+            &|col: &[[f32; 3]], _: &mut Vec<[f32; 3]>, vals: &mut Vec<f32>| median_and_spread(col, vals),
+        )
+        .unwrap();
+        let e = exposures(&first, &frames, &left_out);
+        for (e, g) in e.iter().zip(gains) {
+            assert!((e - g / 1.1).abs() < 0.01, "{e} against {}", g / 1.1);
+        }
+        for bg in [
+            BackgroundModel::from_frames_mode(&frames, &left_out, MODE_RADIUS, what).unwrap(),
+            BackgroundModel::from_frames(&frames, &left_out, what).unwrap(),
+        ] {
+            // Pixel (1, 1) comes from the three dark frames only, brought to the wall's typical
+            // exposure (110) as every other pixel is: without it, it would be 80 or 90, a ghost.
+            let (at, wall) = (bg.mean[17][0], bg.mean[0][0]);
+            assert!((at - wall).abs() <= 1.0 && (wall - 110.0).abs() <= 1.0, "{at} against the wall's {wall}");
+        }
+        // A steady exposure is estimated once: every gain within the tolerance.
+        let steady = vec![RgbImage::from_pixel(16, 16, image::Rgb([100; 3])); 3];
+        let bg = BackgroundModel::from_frames_mode(&steady, &[], MODE_RADIUS, what).unwrap();
+        assert!(exposures(&bg, &steady, &[]).iter().all(|g| *g == 1.0));
     }
 
     #[test]

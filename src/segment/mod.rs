@@ -46,10 +46,13 @@ pub struct SegmentConfig {
     /// Colours within this distance (Euclidean RGB) are one cluster of a `mode` background.
     pub mode_radius: f32,
     /// Where keypoints leave the person out of a background from the recording: each bone's
-    /// radius as a fraction of the median limb bone (`person::BONE_RADIUS`).
+    /// radius as a fraction of the median limb bone (`person::LEFT_OUT_RADIUS`).
+    pub left_out_radius: f32,
+    /// The person's area in the frame being segmented, where keypoints show him: each bone's
+    /// radius as a fraction of the median limb bone (`person::BONE_RADIUS`) ...
     pub person_radius: f32,
-    /// Where keypoints show the person in the frame being segmented, there is no shadow rule and
-    /// the threshold is scaled by this (`person::PERSON_THRESHOLD`).
+    /// ... where there is no shadow rule and the threshold is scaled by this
+    /// (`person::PERSON_THRESHOLD`).
     pub person_threshold: f32,
     /// ... and a pixel under the threshold is his where his own colours in that frame explain it
     /// better than its background, at these prior odds for him (`colours`; 0 turns it off).
@@ -67,6 +70,7 @@ impl Default for SegmentConfig {
             shadow: 0.5,
             background: BackgroundChoice::Auto,
             mode_radius: background::MODE_RADIUS,
+            left_out_radius: person::LEFT_OUT_RADIUS,
             person_radius: person::BONE_RADIUS,
             person_threshold: person::PERSON_THRESHOLD,
             person_colours: person::PERSON_COLOURS,
@@ -97,6 +101,9 @@ impl SegmentConfig {
         if !(0.01..=2.0).contains(&self.person_radius) {
             return Err(format!("person radius {} must be within 0.01..2 (of the median limb bone)", self.person_radius));
         }
+        if !(0.01..=2.0).contains(&self.left_out_radius) {
+            return Err(format!("left-out radius {} must be within 0.01..2 (of the median limb bone)", self.left_out_radius));
+        }
         if !(0.05..=1.0).contains(&self.person_threshold) {
             return Err(format!("person threshold {} must be within 0.05..1 (of the threshold)", self.person_threshold));
         }
@@ -111,14 +118,19 @@ impl SegmentConfig {
 /// the gain that maps the background's colour onto the image's. The subject covers well under
 /// half of a studio frame, so the median is the background's.
 pub fn lighting_gain(bg: &BackgroundModel, img: &RgbImage) -> f32 {
+    lighting_gain_outside(bg, img, None)
+}
+
+/// [`lighting_gain`] over the pixels outside `left_out` (where a detector saw the person) only.
+pub fn lighting_gain_outside(bg: &BackgroundModel, img: &RgbImage, left_out: Option<&Bitmask>) -> f32 {
     let mut ratios: Vec<f32> = Vec::with_capacity(bg.mean.len() / 16 + 1);
     // Every 4th pixel of every 4th row: plenty for a median, a 16th of the work.
     for y in (0..bg.height).step_by(4) {
         for x in (0..bg.width).step_by(4) {
             let m = bg.mean[(y * bg.width + x) as usize];
             let mm = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];
-            if mm < 100.0 {
-                continue; // too dark to say anything about the gain
+            if mm < 100.0 || left_out.is_some_and(|m| m.get(x, y)) {
+                continue; // too dark to say anything about the gain, or the person
             }
             let p = img.get_pixel(x, y).0;
             ratios.push((p[0] as f32 * m[0] + p[1] as f32 * m[1] + p[2] as f32 * m[2]) / mm);
@@ -341,6 +353,7 @@ mod tests {
         assert!(SegmentConfig { mode_radius: f32::NAN, ..Default::default() }.validate().is_err());
         assert!(SegmentConfig { person_radius: 0.0, ..Default::default() }.validate().unwrap_err().contains("person radius"));
         assert!(SegmentConfig { person_radius: f32::NAN, ..Default::default() }.validate().is_err());
+        assert!(SegmentConfig { left_out_radius: 2.5, ..Default::default() }.validate().unwrap_err().contains("left-out radius"));
         assert!(SegmentConfig { person_threshold: 0.0, ..Default::default() }.validate().unwrap_err().contains("person threshold"));
         assert!(SegmentConfig { person_threshold: 1.5, ..Default::default() }.validate().is_err());
         assert!(SegmentConfig { person_threshold: f32::NAN, ..Default::default() }.validate().is_err());

@@ -7,8 +7,9 @@
 //! out where the detector puts him, each pixel's background comes from the frames where he is
 //! elsewhere, and a pixel he covers in every frame is filled from the background around it
 //! (`fill`). The area is drawn generously (a capsule per bone, the trunk filled, a disc for the
-//! head and each hand and foot): leaving out too much only costs free frames, leaving out too
-//! little keeps him in the background.
+//! head and each hand and foot), and wider where it is left out of the background than where
+//! the frame is segmented: leaving out too much only costs free frames, leaving out too little
+//! keeps him in the background.
 
 use crate::error::{Error, Result};
 use crate::export::markers::{L, R};
@@ -17,14 +18,26 @@ use crate::silhouette::Bitmask;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-/// The default of a bone's capsule radius (`SegmentConfig::person_radius`, `--seg-person-radius`), as a fraction of the median length of the view's limb bones (a
-/// robust size: a detector's outlier stretches the box around the keypoints, not the median).
-/// A limb's true half-width is about 0.15 of it. Chosen on the five synthetic clips of
-/// `benches/background.sh` and the Pose2Sim demo (masks' IoU, mean over the synthetic clips /
-/// the demo's cameras: 0.691 / 0.694 at 0.15, 0.680 / 0.728 at 0.2, 0.648 / 0.757 at 0.28,
-/// against 0.662 / 0.477 with nobody left out): the largest radius that costs no synthetic clip
-/// more than 0.005 (BENCHMARKS.md, "The detected person left out of the background").
-pub const BONE_RADIUS: f32 = 0.15;
+/// The default of a bone's capsule radius in the person's area of the frame being segmented
+/// (`SegmentConfig::person_radius`, `--seg-person-radius`), as a fraction of the median length
+/// of the view's limb bones (a robust size: a detector's outlier stretches the box around the
+/// keypoints, not the median). A limb's true half-width is about 0.15 of it, but where the
+/// shadow rule is off and holes are filled a body drawn too wide takes the floor's shadow and
+/// the gaps between his limbs for him. Masks' IoU, mean over the five synthetic clips of
+/// `benches/background.sh` / the demo's cameras, with the background at one exposure and 0.3 left
+/// out: 0.867 / 0.871 at 0.075, 0.865 / 0.884 at 0.1, 0.862 / 0.893 at 0.125, 0.857 / 0.899 at
+/// 0.15, 0.844 / 0.906 at 0.2; the mean over the six clips is highest at 0.1 (BENCHMARKS.md,
+/// "One exposure for the background").
+pub const BONE_RADIUS: f32 = 0.1;
+
+/// The default of a bone's capsule radius where the person is left out of a background learnt
+/// from the recording (`SegmentConfig::left_out_radius`, `--seg-left-out-radius`), as
+/// [`BONE_RADIUS`]: wider, since leaving out too much only costs free frames, while leaving out
+/// too little keeps the edges of his shorts and his hair in the background wherever he stood
+/// still. Masks' IoU as above, at 0.1 where the frame is segmented: 0.861 / 0.863 at 0.225,
+/// 0.865 / 0.884 at 0.3, 0.867 / 0.883 at 0.375, 0.867 / 0.874 at 0.45; the mean over the six
+/// clips is highest at 0.375.
+pub const LEFT_OUT_RADIUS: f32 = 0.375;
 
 /// The default of `SegmentConfig::person_threshold` (`--seg-person-threshold`): where keypoints
 /// show the person in the frame being segmented, the colour threshold is this fraction of itself
@@ -159,7 +172,8 @@ mod tests {
 
     #[test]
     fn an_arm_is_a_capsule_and_the_trunk_is_filled() {
-        // Limb bones of 40, 40 and 25 px: the median is 40, capsules of radius 6.
+        // Limb bones of 40, 40 and 25 px: the median is 40, capsules of radius 6 at 0.15.
+        let r = 0.15;
         let v = view(&[
             (L[0], 20.0, 20.0),
             (L[1], 20.0, 60.0),
@@ -169,8 +183,8 @@ mod tests {
             (L[4], 25.0, 105.0),
             (R[3], 55.0, 80.0),
         ]);
-        let m = body_area(&v, 100, 160, BONE_RADIUS);
-        assert_eq!(BONE_RADIUS * 40.0, 6.0);
+        let m = body_area(&v, 100, 160, r);
+        assert_eq!(r * 40.0, 6.0);
         // Along the upper arm, within 6 px of it (pixel centres), and not beyond.
         assert!(m.get(20, 40) && m.get(15, 40) && !m.get(12, 40));
         // Inside the trunk, far from any bone's line.
@@ -178,12 +192,12 @@ mod tests {
         // The head above the shoulders' middle (45 % of the trunk's 60 px up from y = 20).
         assert!(m.get(40, 0) && !m.get(80, 150));
         // An empty view, or one limb bone, leaves nothing out; a capsule outside the picture sets nothing.
-        assert_eq!(body_area(&ViewKeypoints::default(), 100, 160, BONE_RADIUS).count(), 0);
-        assert_eq!(body_area(&view(&[(L[0], 20.0, 20.0), (L[1], 20.0, 60.0)]), 100, 160, BONE_RADIUS).count(), 0);
+        assert_eq!(body_area(&ViewKeypoints::default(), 100, 160, r).count(), 0);
+        assert_eq!(body_area(&view(&[(L[0], 20.0, 20.0), (L[1], 20.0, 60.0)]), 100, 160, r).count(), 0);
         let far = view(&[(L[0], -500.0, -500.0), (L[1], -400.0, -500.0), (L[2], -300.0, -500.0)]);
-        assert_eq!(body_area(&far, 100, 160, BONE_RADIUS).count(), 0);
+        assert_eq!(body_area(&far, 100, 160, r).count(), 0);
         // Twice the radius: 12 px off the arm is in.
-        assert!(body_area(&v, 100, 160, 2.0 * BONE_RADIUS).get(9, 40));
+        assert!(body_area(&v, 100, 160, 2.0 * r).get(9, 40));
     }
 
     #[test]
