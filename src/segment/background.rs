@@ -120,7 +120,7 @@ impl BackgroundModel {
     }
 }
 
-/// How far a frame's gain ([`exposures`]) may be from 1 before the background from the
+/// How far a frame's gain (against a first estimate) may be from 1 before the background from the
 /// recording is estimated again at one exposure: half a percent, a unit of a bright pixel.
 pub const EXPOSURE_TOLERANCE: f32 = 0.005;
 
