@@ -92,9 +92,9 @@ fn without_plates_the_background_comes_from_the_videos() {
     assert_eq!(from_video.num_frames(), masks.num_frames());
     let (mean, worst) = mean_iou(&masks, &from_video);
     // The default background from the recording is the per-pixel mode of frames brought to one
-    // exposure (the synthetic lights drift by 15 % over the clip). Measured mean 0.888, worst
-    // 0.822 (2026-12-18; 0.874 and 0.771 before the frames were brought to one exposure); with
-    // plates (above) above 0.97.
+    // exposure (the synthetic lights swing by up to 15 %, `synth::images::Light`). Measured mean
+    // 0.888, worst 0.822 (2026-12-18; 0.874 and 0.771 before the frames were brought to one
+    // exposure); with plates (above) above 0.97.
     assert!(mean > 0.8 && worst > 0.7, "IoU with the rendered masks: mean {mean}, worst {worst}");
     // The median of the sampled frames holds the runner wherever he covers a pixel in more than
     // half of them, so its masks lose those parts: measured mean 0.799, worst 0.489 (0.427 and
@@ -135,7 +135,7 @@ fn the_person_a_detector_saw_is_left_out_of_the_background() {
         let opts = |segment| LoadOptions { source, person: person.clone(), segment, ..LoadOptions::default() };
         let (normal, lowered) = (Capture::load_with(dir, &opts(Default::default())).unwrap(), Capture::load_with(dir, &opts(low)).unwrap());
         assert!(total(&lowered) > total(&normal) * 11 / 10, "{source:?}: {} pixels against {}", total(&lowered), total(&normal));
-        // Measured (2026-12-18): 19 % more pixels in the videos (31 % before his area was drawn
+        // Measured (2026-12-18): 19 % more pixels in both (31 % before his area was drawn
         // thinner, 2026-12-17); over the whole picture it would be most of it.
         assert!(total(&lowered) < 2 * total(&normal), "{source:?}: the lowered threshold reaches outside the person's area");
     }
