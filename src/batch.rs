@@ -11,7 +11,8 @@
 //! name = "walk01"              # DIR/walk01/; a plain file name, unique in the manifest
 //! capture = "takes/walk01"     # relative to the manifest, or absolute
 //! frames = "0..100"            # and any of: cameras, units, body, fps, offsets, particles, seed,
-//!                              # keypoints (a folder, relative to the manifest), refine-cameras
+//!                              # keypoints (a folder, relative to the manifest), refine-cameras,
+//!                              # measure-body
 //! ```
 
 use crate::backend::Choice;
@@ -47,6 +48,8 @@ struct TakeEntry {
     keypoints: Option<PathBuf>,
     #[serde(rename = "refine-cameras")]
     refine_cameras: Option<bool>,
+    #[serde(rename = "measure-body")]
+    measure_body: Option<bool>,
 }
 
 /// A take as the batch runs it.
@@ -110,6 +113,9 @@ pub fn load_manifest(path: &Path, base: &TakeOptions) -> Result<Vec<Take>> {
         }
         if let Some(r) = e.refine_cameras {
             opts.refine_cameras = r;
+        }
+        if let Some(m) = e.measure_body {
+            opts.measure_body = m;
         }
         if opts.refine_cameras && opts.keypoints.is_none() {
             return Err(bad("refine-cameras needs keypoints (a folder of the take's 2-D keypoints)".into()));

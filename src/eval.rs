@@ -169,6 +169,7 @@ mod tests {
             view_fit: None,
             keypoints: None,
             cameras_refined: None,
+            body_measured: None,
         }
     }
 

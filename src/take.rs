@@ -42,8 +42,12 @@ pub struct TakeOptions {
     pub cfg: PsoConfig,
     /// Subdivision levels of the body model.
     pub levels: u32,
-    /// Body file (default: the capture's `body.toml` if present, else the adult default).
+    /// Body file (default: the capture's `body.toml` if present, else the adult default, measured
+    /// from the keypoints where there are any and `measure_body`).
     pub body: Option<PathBuf>,
+    /// Where no body file is given and there are keypoints, set the adult default's limbs, widths
+    /// and trunk to what the keypoints measure (`body::measure`).
+    pub measure_body: bool,
     /// Frame rate written to the exports (default: the capture's).
     pub fps: Option<f64>,
     pub overlays: bool,
@@ -70,6 +74,7 @@ impl Default for TakeOptions {
             cfg: PsoConfig::default(),
             levels: crate::body::DEFAULT_LEVELS,
             body: None,
+            measure_body: true,
             fps: None,
             overlays: false,
             force: false,
@@ -134,11 +139,17 @@ pub fn is_complete(out: &Path) -> bool {
 
 /// The body of a capture: `body`, else the capture's own body.toml, else the default.
 pub fn body_for(capture: &Path, body: Option<&Path>) -> Result<BodyDims> {
+    Ok(body_file(capture, body)?.unwrap_or_default())
+}
+
+/// The body file's body of a capture: `body`, else the capture's own body.toml; `None` where
+/// there is neither.
+fn body_file(capture: &Path, body: Option<&Path>) -> Result<Option<BodyDims>> {
     let own = capture.join("body.toml");
     Ok(match body {
-        Some(b) => BodyDims::load(b)?,
-        None if own.is_file() => BodyDims::load(&own)?,
-        None => BodyDims::default(),
+        Some(b) => Some(BodyDims::load(b)?),
+        None if own.is_file() => Some(BodyDims::load(&own)?),
+        None => None,
     })
 }
 
@@ -233,8 +244,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
         }
     }
     let t_load = Instant::now();
-    let dims = body_for(capture_dir, opts.body.as_deref())?;
-    let settings = fingerprint(capture_dir, opts, &dims);
+    let file_dims = body_file(capture_dir, opts.body.as_deref())?;
     // Before the offsets: the search uses the keypoints where there are any, and `apply` moves them.
     let (mut capture, layouts) = load_with_keypoints(capture_dir, &load_options(opts), opts.keypoints.as_deref(), events)?;
     if let Some(found) = crate::offsets::resolve(&capture, &opts.offsets)? {
@@ -242,6 +252,20 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
         capture = crate::offsets::apply(&capture, &found)?;
     }
     let cameras_refined = if opts.refine_cameras { refine_cameras(&mut capture, capture_dir, events) } else { None };
+    // After the refinement: the keypoints are triangulated with the cameras tracked with.
+    let (dims, body_measured) = match (file_dims, capture.keypoints.as_ref().filter(|_| opts.measure_body)) {
+        (Some(d), _) => (d, None),
+        (None, None) => (BodyDims::default(), None),
+        (None, Some(k)) => {
+            let (d, measured) = crate::body::measure::measure(BodyDims::default(), &capture.cameras, k);
+            events.message(&format!("body measured from the keypoints (standing height {:.2} m):", d.height()));
+            for line in crate::body::measure::describe(&measured) {
+                events.message(&format!("  {line}"));
+            }
+            (d, Some(measured))
+        }
+    };
+    let settings = fingerprint(capture_dir, opts, &dims);
     let keypoints_used = capture.keypoints.as_ref().zip(layouts).map(|(k, layouts)| {
         let seen = k.frames_seen(capture.cameras.len());
         capture
@@ -308,6 +332,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     result.view_fit = Some(fits);
     result.keypoints = keypoints_used;
     result.cameras_refined = cameras_refined;
+    result.body_measured = body_measured;
     let track_s = t_track.elapsed().as_secs_f64();
 
     let t_write = Instant::now();

@@ -87,6 +87,10 @@ pub struct TrackResult {
     /// (`track --refine-cameras`; the cameras are in the output's `calibration.refined.toml`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cameras_refined: Option<Vec<crate::camera::refine::CameraChange>>,
+    /// What the keypoints measured of the body, where it was measured from them (`track
+    /// --keypoints` without a body file; `body::measure`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body_measured: Option<Vec<crate::body::measure::Measured>>,
 }
 
 /// One camera's keypoints: the frames that had a detection, and the layout read.
@@ -184,6 +188,7 @@ impl TrackResult {
             view_fit: None,
             keypoints: None,
             cameras_refined: None,
+            body_measured: None,
         }
         .checked(path)
     }
@@ -533,6 +538,7 @@ impl Tracker<'_> {
             view_fit: None,
             keypoints: None,
             cameras_refined: None,
+            body_measured: None,
         })
     }
 }

@@ -45,6 +45,44 @@ fn noisy_keypoints_do_not_hurt() {
     assert!(poses["pso"]["keypoint_weight"].as_f64().unwrap() > 0.0);
 }
 
+/// A subject with legs 10 % shorter than the default body's: without a body file, track measures
+/// him from the keypoints and poses.json says what it measured; `--measure-body false` keeps the
+/// default body, and a body file is used as it is.
+#[test]
+fn a_subject_of_other_proportions_is_measured_from_the_keypoints() {
+    let d = tempfile::tempdir().unwrap();
+    let body = d.path().join("short-legs.toml");
+    std::fs::write(&body, "thigh = 0.396\nshank = 0.387\n").unwrap();
+    let cap = d.path().join("cap");
+    synth(&cap, &["--keypoints", "--keypoint-noise", "1", "--body", body.to_str().unwrap()]);
+    // synth writes the subject's body file; a user's capture has none.
+    std::fs::remove_file(cap.join("body.toml")).unwrap();
+    let kp = cap.join("keypoints");
+    let poses = |name: &str, extra: &[&str]| {
+        let out = d.path().join(name);
+        let args = ["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--keypoints", kp.to_str().unwrap()];
+        let o = run(&[&args[..], &["--backend", "cpu", "--particles", "2", "--passes", "1", "--first-passes", "1"], extra].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let p: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("poses.json")).unwrap()).unwrap();
+        (p, stderr(&o))
+    };
+    let (measured, said) = poses("measured", &[]);
+    assert!(said.contains("body measured from the keypoints") && said.contains("thigh: 0.440 -> 0.3"), "{said}");
+    let m = measured["body_measured"].as_array().expect("poses.json says what was measured");
+    assert_eq!(m.len(), 7, "{m:?}");
+    for (field, truth) in [("thigh", 0.396), ("shank", 0.387)] {
+        let f = m.iter().find(|f| f["field"] == field).unwrap();
+        // 6 views of 240x192: a pixel is about 1.5 cm at the subject (the unit test measures
+        // finer pictures to 1 cm through a detector's faults).
+        assert!(f["used"] == true && (f["after_m"].as_f64().unwrap() - truth).abs() < 0.02, "{f}");
+        assert_eq!(measured["body"][field], f["after_m"], "the body tracked with is the measured one");
+    }
+    let (plain, said) = poses("plain", &["--measure-body", "false"]);
+    assert!(plain.get("body_measured").is_none() && plain["body"]["thigh"] == 0.44 && !said.contains("body measured"), "{said}");
+    let (given, _) = poses("given", &["--body", body.to_str().unwrap()]);
+    assert!(given.get("body_measured").is_none() && given["body"]["thigh"] == 0.396, "{}", given["body"]);
+}
+
 /// A keypoint folder with one bad file: the run stops before tracking, names the file and the
 /// fault, and writes nothing.
 fn refused(cap: &Path, kp: &Path, needles: &[&str]) {

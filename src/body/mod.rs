@@ -4,6 +4,7 @@
 pub mod basis;
 pub mod cage;
 pub mod dims;
+pub mod measure;
 pub mod skeleton;
 pub mod subdiv;
 

@@ -6,7 +6,7 @@
 //! by 3 or more views) is triangulated from the cameras, so the points are a function of them, and
 //! Levenberg-Marquardt fits every camera's rotation and translation to the reprojection errors
 //! (pixels, Huber-weighted past [`HUBER_PX`]). A view that misses its point by more than
-//! [`OUTLIER_PX`] is left out of it; the inliers are chosen again in each of [`ROUNDS`] rounds.
+//! [`OUTLIER_PX`] is left out of it (`keypoints::triangulate`); the inliers are chosen again in each of [`ROUNDS`] rounds.
 //! The intrinsics and the distortion stay as calibrated.
 //!
 //! The keypoints alone pin the cameras badly in two ways: a similarity of the whole scene (7
@@ -20,13 +20,10 @@
 //! wrong file or another person, not to a calibration error.
 
 use super::Camera;
+use crate::keypoints::triangulate::{centre, groups, pixels, poses, project, ray, triangulate_all, Group, Obs, Pose, OUTLIER_PX};
 use crate::keypoints::Keypoints;
-use glam::{DMat3, DVec2, DVec3, Mat3, Vec2, Vec3};
-use std::collections::BTreeMap;
+use glam::{DMat3, DVec2, DVec3};
 
-/// A view whose reprojection misses a triangulated point by more than this (pixels) is left out
-/// of it while 2 views remain (as `tests/opensim/triangulate.py` and Pose2Sim leave views out).
-pub const OUTLIER_PX: f64 = 25.0;
 /// Rounds of choosing the inliers, then fitting every camera to them.
 pub const ROUNDS: usize = 3;
 /// The most a camera may move (metres) or turn (degrees) before the refinement is refused.
@@ -62,21 +59,14 @@ pub struct CameraChange {
     pub refined: bool,
 }
 
-/// One keypoint of one view: its camera and its undistorted normalised image coordinates.
-#[derive(Clone, Copy)]
-struct Obs {
-    cam: usize,
-    xy: DVec2,
-}
-
 /// The cameras refined from `keypoints` (`[frame][camera]`, in `cams`' order), and how each
 /// changed; an error (for the user, naming what is wrong) where it cannot or must not be done.
 pub fn refine(cams: &[Camera], keypoints: &Keypoints) -> Result<(Vec<Camera>, Vec<CameraChange>), String> {
     if cams.len() < 3 {
         return Err(format!("refining the cameras needs 3 or more, and there are {}", cams.len()));
     }
-    let groups = observations(cams, keypoints);
-    let original: Vec<(DMat3, DVec3)> = cams.iter().map(|c| (c.rotation_matrix(), DVec3::from(c.translation))).collect();
+    let groups = groups(cams, keypoints);
+    let original = poses(cams);
     let mut pose = original.clone();
     let before = errors(cams, &pose, &groups);
     let refined: Vec<bool> = before.iter().map(|e| e.len() >= MIN_POINTS).collect();
@@ -152,89 +142,9 @@ pub fn describe(changes: &[CameraChange]) -> Vec<String> {
         .collect()
 }
 
-/// Every frame's keypoints grouped by what they show (frame, joint pair), undistorted; groups seen
-/// by fewer than 3 views are left out.
-fn observations(cams: &[Camera], keypoints: &Keypoints) -> Vec<Vec<Obs>> {
-    let mut groups: BTreeMap<(usize, u32, u32), Vec<Obs>> = BTreeMap::new();
-    for (f, views) in keypoints.frames.iter().enumerate() {
-        for (cam, view) in views.iter().enumerate().take(cams.len()) {
-            for p in &view.points {
-                if let Some(xy) = undistort(&cams[cam], Vec2::new(p.x, p.y)) {
-                    groups.entry((f, p.a, p.b)).or_default().push(Obs { cam, xy });
-                }
-            }
-        }
-    }
-    groups.into_values().filter(|g| g.len() >= 3).collect()
-}
-
-/// The normalised pinhole coordinates whose distorted projection is pixel `px`: the camera's own
-/// projection (`Projector::project`, the one formula of the rasterisers) inverted by fixed-point
-/// steps, as OpenCV's `undistortPoints`; `None` where that does not settle to 0.01 px.
-fn undistort(cam: &Camera, px: Vec2) -> Option<DVec2> {
-    let mut id = cam.projector();
-    (id.rot, id.trans) = (Mat3::IDENTITY, Vec3::ZERO);
-    let f = id.f.as_dvec2();
-    let (px, c) = (px.as_dvec2(), id.c.as_dvec2());
-    let y0 = (px.y - c.y) / f.y;
-    let mut xy = DVec2::new((px.x - c.x - id.skew as f64 * y0) / f.x, y0);
-    for _ in 0..20 {
-        let at = id.project(Vec3::new(xy.x as f32, xy.y as f32, 1.0))?.as_dvec2();
-        let miss = px - at;
-        if miss.length() < 0.01 {
-            return Some(xy);
-        }
-        xy += miss / f;
-    }
-    None
-}
-
-/// Normalised projection of world point `x` by pose `(r, t)`, if it is in front.
-fn project(pose: (DMat3, DVec3), x: DVec3) -> Option<DVec2> {
-    let q = pose.0 * x + pose.1;
-    (q.z > super::NEAR as f64).then(|| DVec2::new(q.x / q.z, q.y / q.z))
-}
-
-/// The camera centre of pose `(r, t)` in world coordinates (as `Camera::centre`).
-fn centre((r, t): (DMat3, DVec3)) -> DVec3 {
-    -(r.transpose() * t)
-}
-
-/// The ray (origin, unit direction, world) through normalised image point `xy` of pose `pose`.
-fn ray(pose: (DMat3, DVec3), xy: DVec2) -> (DVec3, DVec3) {
-    (centre(pose), (pose.0.transpose() * xy.extend(1.0)).normalize())
-}
-
-/// The point of one group's views (the worst left out while it misses by more than
-/// [`OUTLIER_PX`] and 2 views remain), with the views kept; `None` where none fits.
-fn triangulate(cams: &[Camera], pose: &[(DMat3, DVec3)], mut obs: Vec<Obs>) -> Option<(DVec3, Vec<Obs>)> {
-    loop {
-        let rays: Vec<(DVec3, DVec3)> = obs.iter().map(|o| ray(pose[o.cam], o.xy)).collect();
-        let x = crate::track::nearest_point(&rays)?;
-        let (worst, err) = obs.iter().enumerate().map(|(i, o)| (i, pixels(cams, pose, o, x))).max_by(|a, b| a.1.total_cmp(&b.1))?;
-        if err <= OUTLIER_PX {
-            return Some((x, obs));
-        }
-        if obs.len() <= 2 {
-            return None;
-        }
-        obs.remove(worst);
-    }
-}
-
-/// How far (pixels) `o` lies from where point `x` projects.
-fn pixels(cams: &[Camera], pose: &[(DMat3, DVec3)], o: &Obs, x: DVec3) -> f64 {
-    project(pose[o.cam], x).map_or(f64::INFINITY, |p| (p - o.xy).length() * cams[o.cam].matrix[0][0])
-}
-
-/// Every group's point (`triangulate`) with the views kept; groups that fit none are left out.
-fn triangulate_all(cams: &[Camera], pose: &[(DMat3, DVec3)], groups: &[Vec<Obs>]) -> Vec<(DVec3, Vec<Obs>)> {
-    groups.iter().filter_map(|g| triangulate(cams, pose, g.clone())).collect()
-}
-
 /// Per camera, the reprojection errors (pixels) of its keypoints in the points triangulated with
 /// `pose`.
-fn errors(cams: &[Camera], pose: &[(DMat3, DVec3)], groups: &[Vec<Obs>]) -> Vec<Vec<f64>> {
+fn errors(cams: &[Camera], pose: &[Pose], groups: &[Group]) -> Vec<Vec<f64>> {
     let mut out = vec![Vec::new(); cams.len()];
     for (x, obs) in triangulate_all(cams, pose, groups) {
         for o in obs {
@@ -256,7 +166,7 @@ fn median(v: &[f64]) -> f64 {
 
 /// `pose` moved by the turn `w` (the rotation becomes exp(w) r) and the shift `t` of a camera's
 /// six parameters `[w, t]`.
-fn moved(pose: (DMat3, DVec3), d: &[f64]) -> (DMat3, DVec3) {
+fn moved(pose: Pose, d: &[f64]) -> Pose {
     let w = DVec3::new(d[0], d[1], d[2]);
     let turn = if w.length() > 1e-300 { DMat3::from_axis_angle(w.normalize(), w.length()) } else { DMat3::IDENTITY };
     (turn * pose.0, pose.1 + DVec3::new(d[3], d[4], d[5]))
@@ -265,7 +175,7 @@ fn moved(pose: (DMat3, DVec3), d: &[f64]) -> (DMat3, DVec3) {
 /// Every weighted reprojection residual (pixels, x and y) of `inliers`, each group's point
 /// triangulated from the cameras at `pose`: the points are a function of the cameras, so that only
 /// the cameras are unknowns.
-fn residuals(cams: &[Camera], pose: &[(DMat3, DVec3)], original: &[(DMat3, DVec3)], inliers: &[Vec<(Obs, f64)>]) -> Vec<f64> {
+fn residuals(cams: &[Camera], pose: &[Pose], original: &[Pose], inliers: &[Vec<(Obs, f64)>]) -> Vec<f64> {
     let mut r = Vec::new();
     // The prior: each camera's turn and move from its calibrated pose, in units of what the
     // calibration is good to, as pixels of keypoint noise.
@@ -290,15 +200,9 @@ fn residuals(cams: &[Camera], pose: &[(DMat3, DVec3)], original: &[(DMat3, DVec3
 /// The cameras' poses that minimise [`residuals`], by Levenberg-Marquardt over the six parameters
 /// of each camera marked in `free` (a numerical Jacobian: a few dozen parameters), started from
 /// `pose`.
-fn fit_poses(
-    cams: &[Camera],
-    pose: &[(DMat3, DVec3)],
-    original: &[(DMat3, DVec3)],
-    inliers: &[Vec<(Obs, f64)>],
-    free: &[bool],
-) -> Vec<(DMat3, DVec3)> {
+fn fit_poses(cams: &[Camera], pose: &[Pose], original: &[Pose], inliers: &[Vec<(Obs, f64)>], free: &[bool]) -> Vec<Pose> {
     let params: Vec<(usize, usize)> = (0..cams.len()).filter(|&k| free[k]).flat_map(|k| (0..6).map(move |i| (k, i))).collect();
-    let at = |pose: &[(DMat3, DVec3)], k: usize, i: usize, h: f64| {
+    let at = |pose: &[Pose], k: usize, i: usize, h: f64| {
         let mut d = [0.0; 6];
         d[i] = h;
         let mut p = pose.to_vec();
@@ -382,6 +286,7 @@ fn solve(mut a: Vec<Vec<f64>>, mut g: Vec<f64>) -> Option<Vec<f64>> {
 mod tests {
     use super::*;
     use crate::keypoints::{Point, ViewKeypoints};
+    use glam::Vec3;
 
     /// Four cameras around a 2 m volume, as a small studio.
     fn studio() -> Vec<Camera> {
@@ -447,17 +352,6 @@ mod tests {
             sum += (pa.project(x).unwrap() - pb.project(x).unwrap()).length() as f64;
         }
         sum / 27.0
-    }
-
-    #[test]
-    fn undistort_inverts_the_projection() {
-        let c = &studio()[0];
-        let p = c.projector();
-        for x in [Vec3::new(0.5, -0.6, 1.9), Vec3::new(-0.6, 0.6, 0.2), Vec3::ZERO] {
-            let q = c.rotation_matrix() * x.as_dvec3() + DVec3::from(c.translation);
-            let xy = undistort(c, p.project(x).unwrap()).unwrap();
-            assert!((xy - DVec2::new(q.x / q.z, q.y / q.z)).length() * 700.0 < 0.02, "{xy} for {x}");
-        }
     }
 
     /// A camera 4 cm and 0.6° off its calibration (the demo's size of error) puts the filmed

@@ -80,9 +80,14 @@ pub struct Args {
     /// Frame range to track, e.g. 0..10 (default: all)
     #[arg(long, value_parser = super::parse_range)]
     pub frames: Option<std::ops::Range<usize>>,
-    /// Body file of the subject (default: the capture's body.toml if present, else the adult default)
+    /// Body file of the subject (default: the capture's body.toml if present, else the adult
+    /// default, its limbs, widths and trunk measured from the --keypoints where given)
     #[arg(long)]
     pub body: Option<PathBuf>,
+    /// Without a body file, measure the adult default's limbs, widths and trunk from the
+    /// --keypoints (true or false)
+    #[arg(long, default_value_t = TakeOptions::default().measure_body, action = clap::ArgAction::Set)]
+    pub measure_body: bool,
     #[command(flatten)]
     pub capture_args: super::capture_args::CaptureArgs,
     /// Also write overlays/<camera>/<frame>.png: the model's silhouette and the skeleton over the
@@ -215,6 +220,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         offsets: a.offsets.clone().unwrap_or_default(),
         keypoints: a.keypoints.clone(),
         refine_cameras: a.refine_cameras,
+        measure_body: a.measure_body,
         ..TakeOptions::default()
     };
     track(&a.capture, &a.out, &a.pso, &a.engine, opts).map(|_| ())

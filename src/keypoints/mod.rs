@@ -9,6 +9,7 @@
 
 pub mod layout;
 pub mod read;
+pub mod triangulate;
 
 pub use layout::Layout;
 pub use read::{load, Loaded};
