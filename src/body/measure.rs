@@ -163,7 +163,7 @@ mod tests {
     fn detected(truth: BodyDims, frames: usize, noise: crate::synth::keypoints::KeypointNoise) -> (Vec<crate::camera::Camera>, Keypoints) {
         use crate::body::skeleton::{DOFS, NUM_DOFS};
         use crate::keypoints::{Layout, ViewKeypoints};
-        use crate::synth::keypoints::{detect, seed, KeypointNoise};
+        use crate::synth::keypoints::{detect, seed};
         let cams = crate::synth::studio_rig(6, 640, 480);
         let skel = Skeleton::new(truth);
         let slots = Layout::Halpe26.slots();
