@@ -408,5 +408,8 @@ mod tests {
         assert_eq!(load_manifest(&m, &base).unwrap()[0].opts.keypoints, Some(d.path().join("cap")));
         std::fs::write(&m, "[[take]]\nname = \"a\"\ncapture = \"cap\"\nkeypoints = \"cap\"\nrefine-cameras = true\n").unwrap();
         assert!(load_manifest(&m, &base).unwrap()[0].opts.refine_cameras);
+        assert!(base.measure_body);
+        std::fs::write(&m, "[[take]]\nname = \"a\"\ncapture = \"cap\"\nmeasure-body = false\n").unwrap();
+        assert!(!load_manifest(&m, &base).unwrap()[0].opts.measure_body);
     }
 }

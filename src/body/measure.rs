@@ -5,8 +5,9 @@
 //! body file is given (as Pose2Sim scales its OpenSim model from the triangulated keypoints): the
 //! adult default with each measured field set so that the T-pose's distance is the measured one.
 //!
-//! The silhouettes cannot tell a long leg bent from a short one straight, and a default body whose
-//! legs are too long for the subject lifts his hips and sinks his feet; the keypoints can.
+//! The silhouettes tell proportions poorly (a long leg a little bent covers much of what a short
+//! one straight does); the keypoints measure them. What they measure is the detector's joints:
+//! a detector whose hips or shoulders sit elsewhere than ours gives widths and a trunk of its own.
 
 use super::skeleton::{t_pose, Skeleton};
 use super::BodyDims;
