@@ -207,8 +207,9 @@ mod tests {
             .with_scaled(&["clavicle"], 0.85)
             .with_scaled(&["hip_half_width"], 1.15)
             .with_scaled(&["torso_length"], 1.06);
-        // Exact keypoints: exact lengths. A detector's faults: within 1 cm (measured: 3 to 6 mm
-        // long in the bones, the noise of both ends adding to their distance).
+        // Exact keypoints: exact lengths. A detector's faults: within 1 cm (measured: the arms
+        // and shanks 5 mm long, the noise of both ends adding to their distance; the rest
+        // within 4 mm).
         let exact = KeypointNoise { sigma_px: 0.0, outliers: 0.0, swaps: 0.0 };
         for (noise, within) in [(exact, 1e-4), (KeypointNoise::default(), 0.01)] {
             let (cams, kp) = detected(truth, 20, noise);
