@@ -163,11 +163,10 @@ mod tests {
     /// with the default faults (3 px of noise, 5 % confident outliers, 5 % of pairs swapped).
     fn detected(truth: BodyDims, frames: usize, noise: crate::synth::keypoints::KeypointNoise) -> (Vec<crate::camera::Camera>, Keypoints) {
         use crate::body::skeleton::{DOFS, NUM_DOFS};
-        use crate::keypoints::{Layout, ViewKeypoints};
+        use crate::keypoints::read;
         use crate::synth::keypoints::{detect, seed};
         let cams = crate::synth::studio_rig(6, 640, 480);
         let skel = Skeleton::new(truth);
-        let slots = Layout::Halpe26.slots();
         let mut rng = rand_mt::Mt19937GenRand32::new(3);
         let frames = (0..frames)
             .map(|f| {
@@ -180,17 +179,8 @@ mod tests {
                     pose[i] = lo + (hi - lo) * crate::pso::rng::unit(&mut rng);
                 }
                 let joints = skel.joints(&pose);
-                cams.iter()
-                    .enumerate()
-                    .map(|(v, cam)| {
-                        let values = detect(cam, &joints, noise, seed(1, f, v));
-                        let found: Vec<_> = slots
-                            .iter()
-                            .map(|&(k, name, src)| (src, name, values[3 * k] as f32, values[3 * k + 1] as f32, values[3 * k + 2] as f32))
-                            .collect();
-                        ViewKeypoints::from_detection(&found)
-                    })
-                    .collect()
+                // Read back as a keypoint file's person is.
+                cams.iter().enumerate().map(|(v, cam)| read::person(&detect(cam, &joints, noise, seed(1, f, v))).unwrap().1).collect()
             })
             .collect();
         (cams, Keypoints { frames })
