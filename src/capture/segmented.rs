@@ -9,7 +9,7 @@
 use super::files::check_size;
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::segment::person::PersonHints;
+use crate::segment::person::{PersonArea, PersonHints};
 use crate::segment::{BackgroundModel, SegmentConfig};
 use crate::silhouette::Bitmask;
 use crate::video::Video;
@@ -56,10 +56,10 @@ impl CameraFrames {
         CameraFrames { cam, bg, from: FrameSource::Video { path, cursor: Mutex::new(None) }, person }
     }
 
-    /// Where the detector saw the person in frame `n`, bones of `radius` (`None` without
-    /// detections for it). An image's keypoint file is the one of its name's last number, as
+    /// Where the detector saw the person in frame `n`, bones of `radius` and of `near` for the
+    /// band around them (`None` without detections for it). An image's keypoint file is the one of its name's last number, as
     /// for the background; a video's frame is its index.
-    fn person(&self, n: usize, radius: f32) -> Result<Option<Bitmask>> {
+    fn person(&self, n: usize, radius: f32, near: f32) -> Result<Option<PersonArea>> {
         let Some(hints) = &self.person else { return Ok(None) };
         let number = match &self.from {
             FrameSource::Images(files) => match files.get(n).and_then(|p| crate::keypoints::read::file_number(p)) {
@@ -68,7 +68,7 @@ impl CameraFrames {
             },
             FrameSource::Video { .. } => n as i64,
         };
-        hints.area(number, self.cam.width, self.cam.height, radius)
+        hints.person(number, self.cam.width, self.cam.height, radius, near)
     }
 
     /// The camera's picture `n`, checked against its calibrated size.
@@ -127,7 +127,7 @@ impl Segmenter {
     /// are keypoints).
     pub fn view(&self, c: usize, n: usize) -> Result<Bitmask> {
         let cam = &self.cams[c];
-        let person = cam.person(n, self.cfg.person_radius)?;
+        let person = cam.person(n, self.cfg.person_radius, self.cfg.person_near)?;
         Ok(crate::segment::segment(&cam.bg, &*cam.picture(n)?, &self.cfg, person.as_ref()))
     }
 

@@ -89,7 +89,7 @@ pub fn video_counts(
         let Some(frame) = v.next_frame() else { break };
         let frame = frame?;
         if n >= want.start {
-            let area = person.map(|p| p.area(n as i64, cam.width, cam.height, cfg.person_radius)).transpose()?.flatten();
+            let area = person.map(|p| p.person(n as i64, cam.width, cam.height, cfg.person_radius, cfg.person_near)).transpose()?.flatten();
             counts.push(crate::segment::segment(&bg, &frame, cfg, area.as_ref()).count());
         }
         n += 1;

@@ -64,6 +64,10 @@ pub struct SegmentArgs {
     /// limb bones in radius
     #[arg(long, default_value_t = SegmentConfig::default().person_radius)]
     pub seg_person_radius: f32,
+    /// With keypoints, around the person's area a band out to bones of this many median limb bones
+    /// where a pixel the threshold or the shadow rule calls background is called by his colours
+    #[arg(long, default_value_t = SegmentConfig::default().person_near)]
+    pub seg_person_near: f32,
     /// With keypoints, where they show the person in a frame the threshold is this share of
     /// itself and there is no shadow rule (1: as elsewhere)
     #[arg(long, default_value_t = SegmentConfig::default().person_threshold)]
@@ -86,6 +90,7 @@ impl SegmentArgs {
             mode_radius: self.seg_mode_radius,
             left_out_radius: self.seg_left_out_radius,
             person_radius: self.seg_person_radius,
+            person_near: self.seg_person_near,
             person_threshold: self.seg_person_threshold,
             person_colours: self.seg_person_colours,
         }

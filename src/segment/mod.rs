@@ -20,6 +20,7 @@ pub use background::{BackgroundChoice, BackgroundModel};
 use crate::error::{Error, Result};
 use crate::silhouette::Bitmask;
 use image::RgbImage;
+use person::PersonArea;
 use serde::Serialize;
 use std::path::Path;
 
@@ -51,6 +52,10 @@ pub struct SegmentConfig {
     /// The person's area in the frame being segmented, where keypoints show him: each bone's
     /// radius as a fraction of the median limb bone (`person::BONE_RADIUS`) ...
     pub person_radius: f32,
+    /// ... around which, out to bones of this radius, a pixel that the threshold or the shadow
+    /// rule calls background is called by his colours (`person::NEAR_RADIUS`; at or under
+    /// `person_radius` there is no such band) ...
+    pub person_near: f32,
     /// ... where there is no shadow rule and the threshold is scaled by this
     /// (`person::PERSON_THRESHOLD`).
     pub person_threshold: f32,
@@ -72,6 +77,7 @@ impl Default for SegmentConfig {
             mode_radius: background::MODE_RADIUS,
             left_out_radius: person::LEFT_OUT_RADIUS,
             person_radius: person::BONE_RADIUS,
+            person_near: person::NEAR_RADIUS,
             person_threshold: person::PERSON_THRESHOLD,
             person_colours: person::PERSON_COLOURS,
         }
@@ -100,6 +106,9 @@ impl SegmentConfig {
         }
         if !(0.01..=2.0).contains(&self.person_radius) {
             return Err(format!("person radius {} must be within 0.01..2 (of the median limb bone)", self.person_radius));
+        }
+        if !(0.0..=2.0).contains(&self.person_near) {
+            return Err(format!("person band radius {} must be within 0..2 (of the median limb bone)", self.person_near));
         }
         if !(0.01..=2.0).contains(&self.left_out_radius) {
             return Err(format!("left-out radius {} must be within 0.01..2 (of the median limb bone)", self.left_out_radius));
@@ -146,9 +155,11 @@ pub fn lighting_gain_outside(bg: &BackgroundModel, img: &RgbImage, left_out: Opt
 /// The raw foreground: pixels whose colour differs from the background lit by [`lighting_gain`],
 /// except shadows: pixels that are the lit background dimmed by a factor between
 /// `cfg.shadow` and 1 (brightness and colour distortion as in Horprasert et al. 1999). Inside
-/// `person` (where a detector saw him in this frame) the threshold is `cfg.person_threshold` of
-/// itself and nothing is shadow: skin before a pale wall is that wall dimmed, near enough.
-pub fn difference(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, person: Option<&Bitmask>) -> Bitmask {
+/// `person`'s area (where a detector saw him in this frame) the threshold is
+/// `cfg.person_threshold` of itself and nothing is shadow: skin before a pale wall is that wall
+/// dimmed, near enough. There and in the band around it, a pixel the threshold (or, in the band,
+/// the shadow rule) calls background is his where his colours explain it better ([`colours`]).
+pub fn difference(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, person: Option<&PersonArea>) -> Bitmask {
     let g = lighting_gain(bg, img);
     let mut out = Bitmask::new(bg.width, bg.height);
     let w = bg.width as usize;
@@ -164,10 +175,11 @@ pub fn difference(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, per
             let p = [p[0] as f32, p[1] as f32, p[2] as f32];
             let lit = [g * m[0], g * m[1], g * m[2]];
             let t = cfg.threshold.max(cfg.sigmas * g * sd);
-            let likely = person.is_some_and(|a| a.get(x as u32, y as u32));
+            let likely = person.is_some_and(|a| a.his.get(x as u32, y as u32));
+            let near = !likely && cfg.person_colours > 0.0 && person.is_some_and(|a| a.near.get(x as u32, y as u32));
             let t = if likely { cfg.person_threshold * t } else { t };
             if dist2(p, lit, 1.0) <= t * t {
-                if likely && cfg.person_colours > 0.0 {
+                if (likely || near) && cfg.person_colours > 0.0 {
                     unsure.push((x as u32, y as u32, p, lit, t * colours::NOISE_PER_THRESHOLD));
                 }
                 continue;
@@ -181,6 +193,10 @@ pub fn difference(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, per
             let ll = dist2(lit, [0.0; 3], 1.0);
             let alpha = if ll > 0.0 { (p[0] * lit[0] + p[1] * lit[1] + p[2] * lit[2]) / ll } else { 1.0 };
             if alpha >= cfg.shadow && alpha < 1.0 && dist2(p, lit, alpha) <= t * t {
+                if near {
+                    // Near him a shadow may be him: his colours against the dimmed background.
+                    unsure.push((x as u32, y as u32, p, lit.map(|c| alpha * c), t * colours::NOISE_PER_THRESHOLD));
+                }
                 continue;
             }
             words[x / 32] |= 1 << (x % 32);
@@ -206,13 +222,13 @@ pub fn clean(raw: &Bitmask, cfg: &SegmentConfig) -> Bitmask {
     morph::close(&morph::open(raw, cfg.open), cfg.close)
 }
 
-/// The silhouette of one image: [`difference`] (with `person`, the area where a detector saw
-/// him in it, if any), [`clean`]ed, its holes in `person` filled, and cut to its large
-/// components (with `person`, those that reach into it).
-pub fn segment(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, person: Option<&Bitmask>) -> Bitmask {
+/// The silhouette of one image: [`difference`] (with `person`, where a detector saw him in it,
+/// if anywhere), [`clean`]ed, its holes in his area filled, and cut to its large components
+/// (with `person`, those that reach into his area).
+pub fn segment(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, person: Option<&PersonArea>) -> Bitmask {
     let m = clean(&difference(bg, img, cfg, person), cfg);
     // A hole in his area is a patch of him that matches the background, not a gap in him.
-    match person {
+    match person.map(|p| &p.his) {
         Some(p) => components::keep_large_near(&components::fill_holes(&m, p), cfg.min_component, p),
         None => components::keep_large(&m, cfg.min_component),
     }
@@ -243,6 +259,18 @@ mod tests {
 
     fn flat(w: u32, h: u32, c: [u8; 3]) -> RgbImage {
         RgbImage::from_pixel(w, h, image::Rgb(c))
+    }
+
+    /// His area `his`, with no band around it.
+    fn only(his: Bitmask) -> PersonArea {
+        PersonArea { near: his.clone(), his }
+    }
+
+    /// The columns `x0..x1` of a `w` x `h` picture.
+    fn columns(w: u32, h: u32, x0: u32, x1: u32) -> Bitmask {
+        let mut m = Bitmask::new(w, h);
+        (0..h).for_each(|y| m.set_span(y, x0, x1));
+        m
     }
 
     #[test]
@@ -288,12 +316,7 @@ mod tests {
                 img.put_pixel(x, y, image::Rgb([188, 158, 138]));
             }
         }
-        let mut person = Bitmask::new(64, 48);
-        for y in 0..48 {
-            for x in 0..32 {
-                person.set(x, y);
-            }
-        }
+        let person = only(columns(64, 48, 0, 32));
         let cfg = SegmentConfig { min_component: 0.0, ..Default::default() };
         assert_eq!(cfg.person_threshold, 1.0);
         // Without a person: both the "shadow" and the faint patch are background.
@@ -329,10 +352,7 @@ mod tests {
                 img.put_pixel(x + 40, y, image::Rgb([24, 24, 28]));
             }
         }
-        let mut person = Bitmask::new(64, 48);
-        for y in 0..48 {
-            person.set_span(y, 0, 32);
-        }
+        let person = only(columns(64, 48, 0, 32));
         let cfg = SegmentConfig { min_component: 0.0, ..Default::default() };
         let m = segment(&bg, &img, &cfg, Some(&person));
         assert!(m.get(10, 4) && m.get(10, 15), "the sure pixels");
@@ -341,6 +361,36 @@ mod tests {
         // At odds 0 the rule is off and the shorts before the treadmill are lost.
         let off = segment(&bg, &img, &SegmentConfig { person_colours: 0.0, ..cfg }, Some(&person));
         assert!(off.get(10, 15) && !off.get(10, 35));
+    }
+
+    #[test]
+    fn near_his_area_his_colours_call_what_looks_like_a_shadow() {
+        // A pale wall, most of the picture (the lighting's gain is its median). His area is columns 0..24, the band around it reaches to 48.
+        let wall = [200, 190, 180];
+        let mut img = flat(160, 48, wall);
+        let bg = BackgroundModel::from_plates(std::slice::from_ref(&img), Path::new("p")).unwrap();
+        // Skin in the shade: to the colour rule the wall at 60 %, 21 units off its colour.
+        let (shaded_skin, shadow) = ([135, 108, 95], [120, 114, 108]);
+        for y in 0..48 {
+            // His back, crossing out of his area into the band; the wall in shadow in the band
+            // and beyond it; and, beyond the band, as much of the shaded skin.
+            for x in (0..30).chain(80..90) {
+                img.put_pixel(x, y, image::Rgb(shaded_skin));
+            }
+            for x in (34..44).chain(50..60) {
+                img.put_pixel(x, y, image::Rgb(shadow));
+            }
+        }
+        let (his, near) = (columns(160, 48, 0, 24), columns(160, 48, 0, 48));
+        let cfg = SegmentConfig { min_component: 0.0, ..Default::default() };
+        let m = difference(&bg, &img, &cfg, Some(&PersonArea { his: his.clone(), near }));
+        assert!(m.get(10, 5) && m.get(22, 5), "his back in his area, where there is no shadow rule");
+        assert!(m.get(27, 5), "his back in the band, by his colours");
+        assert!(!m.get(38, 5) && !m.get(55, 5), "the shadow on the wall, in the band and beyond it");
+        assert!(!m.get(85, 5), "shaded skin beyond the band is the shadow rule's");
+        // Without the band his back stops where his area does.
+        let m = difference(&bg, &img, &cfg, Some(&only(his)));
+        assert!(m.get(22, 5) && !m.get(27, 5));
     }
 
     #[test]
@@ -354,6 +404,9 @@ mod tests {
         assert!(SegmentConfig { person_radius: 0.0, ..Default::default() }.validate().unwrap_err().contains("person radius"));
         assert!(SegmentConfig { person_radius: f32::NAN, ..Default::default() }.validate().is_err());
         assert!(SegmentConfig { left_out_radius: 2.5, ..Default::default() }.validate().unwrap_err().contains("left-out radius"));
+        assert!(SegmentConfig { person_near: -0.1, ..Default::default() }.validate().unwrap_err().contains("band radius"));
+        assert!(SegmentConfig { person_near: f32::NAN, ..Default::default() }.validate().is_err());
+        assert!(SegmentConfig { person_near: 0.0, ..Default::default() }.validate().is_ok());
         assert!(SegmentConfig { person_threshold: 0.0, ..Default::default() }.validate().unwrap_err().contains("person threshold"));
         assert!(SegmentConfig { person_threshold: 1.5, ..Default::default() }.validate().is_err());
         assert!(SegmentConfig { person_threshold: f32::NAN, ..Default::default() }.validate().is_err());

@@ -49,6 +49,14 @@ pub const LEFT_OUT_RADIUS: f32 = 0.375;
 /// the person is, and his holes filled").
 pub const PERSON_THRESHOLD: f32 = 1.0;
 
+/// The default of `SegmentConfig::person_near` (`--seg-person-near`): around the person's area
+/// (bones of [`BONE_RADIUS`]), a band out to bones of this radius where a pixel that the threshold
+/// or the shadow rule would call background is called by his colours instead (`segment::colours`).
+/// His area is drawn thin, so that the floor's shadow and the gaps between his limbs are not
+/// taken for him; his back, bent away from the line of his trunk, or his side before a pale wall
+/// (skin there is the wall dimmed, near enough) lie outside it.
+pub const NEAR_RADIUS: f32 = 0.4;
+
 /// The default of `SegmentConfig::person_colours` (`--seg-person-colours`): the prior odds for
 /// him of a pixel in his area that the threshold leaves unsure (`segment::colours`).
 pub const PERSON_COLOURS: f32 = 1.0;
@@ -106,6 +114,23 @@ pub fn body_area(view: &ViewKeypoints, width: u32, height: u32, radius: f32) -> 
     m
 }
 
+/// Where the person is in the frame being segmented: his area (bones of the config's
+/// `person_radius`, where there is no shadow rule) and the band around it (out to bones of
+/// `person_near`) where his colours may call a pixel his.
+#[derive(Debug, Clone)]
+pub struct PersonArea {
+    pub his: Bitmask,
+    pub near: Bitmask,
+}
+
+impl PersonArea {
+    /// `view`'s person in a picture of `width` x `height`, as [`body_area`] draws it at `radius`
+    /// and at `near`.
+    pub fn new(view: &ViewKeypoints, width: u32, height: u32, radius: f32, near: f32) -> PersonArea {
+        PersonArea { his: body_area(view, width, height, radius), near: body_area(view, width, height, near.max(radius)) }
+    }
+}
+
 fn lerp(a: [f32; 2], b: [f32; 2], t: f32) -> [f32; 2] {
     [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
 }
@@ -153,9 +178,19 @@ impl PersonHints {
     /// The person's area in frame `number` (`width` x `height`, bones of `radius`, as in
     /// [`body_area`]); `None` where that frame has no file or no person in it.
     pub fn area(&self, number: i64, width: u32, height: u32, radius: f32) -> Result<Option<Bitmask>> {
+        Ok(self.view(number)?.map(|v| body_area(&v, width, height, radius)))
+    }
+
+    /// The person's [`PersonArea`] in frame `number` (bones of `radius`, and `near` for the band
+    /// around them); `None` where that frame has no file or no person in it.
+    pub fn person(&self, number: i64, width: u32, height: u32, radius: f32, near: f32) -> Result<Option<PersonArea>> {
+        Ok(self.view(number)?.map(|v| PersonArea::new(&v, width, height, radius, near)))
+    }
+
+    fn view(&self, number: i64) -> Result<Option<ViewKeypoints>> {
         let Some(path) = self.files.get(&number) else { return Ok(None) };
         let (view, _) = read::read_file(path)?;
-        Ok((!view.points.is_empty()).then(|| body_area(&view, width, height, radius)))
+        Ok((!view.points.is_empty()).then_some(view))
     }
 }
 
@@ -198,6 +233,10 @@ mod tests {
         assert_eq!(body_area(&far, 100, 160, r).count(), 0);
         // Twice the radius: 12 px off the arm is in.
         assert!(body_area(&v, 100, 160, 2.0 * r).get(9, 40));
+        // A person's area and its band; a band narrower than the area is the area.
+        let a = PersonArea::new(&v, 100, 160, r, 2.0 * r);
+        assert!(a.his.words == m.words && a.near.get(9, 40) && !a.his.get(9, 40));
+        assert!(PersonArea::new(&v, 100, 160, r, 0.0).near.words == m.words);
     }
 
     #[test]
