@@ -12,7 +12,7 @@
 //! capture = "takes/walk01"     # relative to the manifest, or absolute
 //! frames = "0..100"            # and any of: cameras, units, body, fps, offsets, particles, seed,
 //!                              # keypoints (a folder, relative to the manifest), refine-cameras,
-//!                              # measure-body
+//!                              # measure-body, fit-shape
 //! ```
 
 use crate::backend::Choice;
@@ -50,6 +50,8 @@ struct TakeEntry {
     refine_cameras: Option<bool>,
     #[serde(rename = "measure-body")]
     measure_body: Option<bool>,
+    #[serde(rename = "fit-shape")]
+    fit_shape: Option<bool>,
 }
 
 /// A take as the batch runs it.
@@ -116,6 +118,9 @@ pub fn load_manifest(path: &Path, base: &TakeOptions) -> Result<Vec<Take>> {
         }
         if let Some(m) = e.measure_body {
             opts.measure_body = m;
+        }
+        if let Some(f) = e.fit_shape {
+            opts.fit_shape = f;
         }
         if opts.refine_cameras && opts.keypoints.is_none() {
             return Err(bad("refine-cameras needs keypoints (a folder of the take's 2-D keypoints)".into()));
@@ -411,5 +416,9 @@ mod tests {
         assert!(base.measure_body);
         std::fs::write(&m, "[[take]]\nname = \"a\"\ncapture = \"cap\"\nmeasure-body = false\n").unwrap();
         assert!(!load_manifest(&m, &base).unwrap()[0].opts.measure_body);
+        assert!(base.fit_shape);
+        std::fs::write(&m, "[[take]]\nname = \"a\"\ncapture = \"cap\"\nfit-shape = false\n").unwrap();
+        let t = &load_manifest(&m, &base).unwrap()[0];
+        assert!(!t.opts.fit_shape && t.opts.measure_body);
     }
 }

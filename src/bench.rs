@@ -286,11 +286,7 @@ fn time_frames(backend: &mut dyn Backend, capture: &Capture, model: &BodyModel, 
     if n == 0 {
         return Ok((0.0, 0, 0.0, 0));
     }
-    let few = Capture {
-        silhouettes: capture.silhouettes.reindexed(|k, _| k, n, capture.cameras.len()),
-        frame_names: capture.frame_names[..n].to_vec(),
-        ..capture.clone()
-    };
+    let few = capture.first(n);
     let mut tracker = Tracker { backend, skeleton: model.skeleton.clone(), cfg, levels: model.levels };
     let r = tracker.track(&few, |_, _, _| {})?;
     let last = r.frames.last().expect("one frame at least");

@@ -170,6 +170,7 @@ mod tests {
             keypoints: None,
             cameras_refined: None,
             body_measured: None,
+            shape_fit: None,
         }
     }
 

@@ -4,11 +4,13 @@
 //! covers more of the silhouette), wins. A coarse sweep, then a finer one around the best.
 
 use crate::backend::Backend;
-use crate::body::{BodyDims, BodyModel};
+use crate::body::{BodyDims, BodyModel, Pose};
+use crate::camera::Camera;
 use crate::capture::Capture;
 use crate::cpu::CpuBackend;
 use crate::pso::fitness::FitnessKind;
 use crate::pso::PsoConfig;
+use crate::silhouette::Bitmask;
 use crate::track::Tracker;
 use crate::Result;
 
@@ -75,15 +77,22 @@ fn tracked_iou(
     let mut backend = make(&model)?;
     let mut t = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg, levels };
     let r = t.track(capture, |_, _, _| {})?;
-    let mut cpu = CpuBackend::new(model, &capture.cameras, cfg);
-    let views = capture.cameras.len() as f64;
+    let poses: Vec<Pose> = r.frames.iter().map(|f| f.pose).collect();
+    let views = (0..poses.len()).map(|f| Ok(capture.views(f)?.into_owned())).collect::<Result<Vec<_>>>()?;
+    posed_iou(&capture.cameras, &views, &poses, dims, levels, cfg)
+}
+
+/// The mean IoU per view of `poses[f]` rendered with the body `dims` against `views[f]` (the
+/// silhouettes of frame `f`, one per camera of `cams`).
+fn posed_iou(cams: &[Camera], views: &[Vec<Bitmask>], poses: &[Pose], dims: BodyDims, levels: u32, cfg: PsoConfig) -> Result<f64> {
+    let mut cpu = CpuBackend::new(BodyModel::new(dims, levels), cams, cfg);
     let mut iou = 0.0;
-    for (f, fr) in r.frames.iter().enumerate() {
-        cpu.load_frame(&capture.views(f)?)?;
-        let z: Vec<u32> = capture.silhouettes.counts(f).iter().map(|&c| c as u32).collect();
-        iou += FitnessKind::Iou.score(&cpu.counts(&fr.pose), &z) / views;
+    for (v, pose) in views.iter().zip(poses) {
+        cpu.load_frame(v)?;
+        let z: Vec<u32> = v.iter().map(|m| m.count() as u32).collect();
+        iou += FitnessKind::Iou.score(&cpu.counts(pose), &z) / cams.len() as f64;
     }
-    Ok(iou / r.frames.len() as f64)
+    Ok(iou / poses.len().max(1) as f64)
 }
 
 /// A search over scales of groups of body-file fields ([`fit_scales`]): each group in turn, the
@@ -102,17 +111,26 @@ pub const LIMBS: ScaleSearch = ScaleSearch {
     scales: &[0.88, 0.92, 0.96, 1.0, 1.04, 1.08, 1.12],
 };
 
-/// The build: the trunk's widths and depth and the limbs' and neck's radii together (the head's
-/// size goes with the height; the joints' places stay), a slim subject to a broad one. IoU is
-/// fair to a build as the overlap is not: a body too broad covers background, one too slim
-/// leaves the subject uncovered, and both lose.
-pub const GIRTHS: ScaleSearch = ScaleSearch {
-    groups: &[(
-        "girths",
-        &["chest_width", "hip_width", "torso_depth", "upper_arm_radius", "forearm_radius", "thigh_radius", "shank_radius", "neck_radius"],
-    )],
-    scales: &[0.76, 0.82, 0.88, 0.94, 1.0, 1.06, 1.12],
-};
+/// The build's fields: the trunk's widths and depth and the limbs' and neck's radii.
+pub const GIRTH_FIELDS: &[&str] =
+    &["chest_width", "hip_width", "torso_depth", "upper_arm_radius", "forearm_radius", "thigh_radius", "shank_radius", "neck_radius"];
+
+/// The head's fields: its height above the head joint and its radius.
+pub const HEAD_FIELDS: &[&str] = &["head_top", "head_radius"];
+
+/// The build: [`GIRTH_FIELDS`] together (the head's size goes with the height; the joints'
+/// places stay), a slim subject to a broad one. IoU is fair to a build as the overlap is not: a
+/// body too broad covers background, one too slim leaves the subject uncovered, and both lose.
+pub const GIRTHS: ScaleSearch = ScaleSearch { groups: &[("girths", GIRTH_FIELDS)], scales: &[0.76, 0.82, 0.88, 0.94, 1.0, 1.06, 1.12] };
+
+/// The shape fitted to poses already tracked ([`fit_scales_posed`], `track`'s measured body):
+/// the build, then the head (hair, a cap), each 0.88 to 1.3 times the body's in 6 % steps. The
+/// lengths are the keypoints' to measure; the silhouettes tell the size around them.
+pub const SHAPE: ScaleSearch =
+    ScaleSearch { groups: &[("girths", GIRTH_FIELDS), ("head", HEAD_FIELDS)], scales: &[0.88, 0.94, 1.0, 1.06, 1.12, 1.18, 1.24, 1.3] };
+
+/// The frames `track` fits [`SHAPE`] on: the take's first, tracked with the body before it.
+pub const SHAPE_FRAMES: usize = 10;
 
 /// One candidate of [`fit_scales`].
 #[derive(Debug, Clone, Copy, serde::Serialize)]
@@ -142,6 +160,78 @@ pub fn fit_scales(
             let s = ScaleScore { group, scale, iou };
             table.push(s);
             if best.map_or(true, |b| iou > b.iou) {
+                best = Some(s);
+            }
+        }
+        dims = dims.with_scaled(fields, best.expect("scales").scale);
+    }
+    Ok((dims, table))
+}
+
+/// What [`fit_scales_posed`] chose, as poses.json keeps it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ShapeFit {
+    /// The tracked frames fitted on.
+    pub frames: usize,
+    /// The mean IoU per view of those frames' poses with the body they were tracked with, and
+    /// with the fitted one.
+    pub iou_before: f64,
+    pub iou_after: f64,
+    /// Each group's chosen scale, in the search's order.
+    pub scales: Vec<GroupScale>,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct GroupScale {
+    pub group: String,
+    pub scale: f32,
+}
+
+impl ShapeFit {
+    /// The choice made from `table` (as [`fit_scales_posed`] returns it, over `frames` frames):
+    /// each group's best, the first row the body as tracked.
+    pub fn new(frames: usize, search: &ScaleSearch, table: &[ScaleScore]) -> ShapeFit {
+        let best = |g: &str| *table.iter().filter(|s| s.group == g).max_by(|a, b| a.iou.total_cmp(&b.iou)).expect("scored");
+        let scales: Vec<GroupScale> =
+            search.groups.iter().map(|&(g, _)| GroupScale { group: g.to_string(), scale: best(g).scale }).collect();
+        let last = search.groups.last().map_or(table[0], |&(g, _)| best(g));
+        ShapeFit { frames, iou_before: table[0].iou, iou_after: last.iou, scales }
+    }
+
+    /// One line for the user.
+    pub fn describe(&self) -> String {
+        let scales: Vec<String> = self.scales.iter().map(|s| format!("{} x {:.2}", s.group, s.scale)).collect();
+        format!(
+            "build and head fitted to the first {} frames' silhouettes: {} (IoU {:.3} -> {:.3})",
+            self.frames,
+            scales.join(", "),
+            self.iou_before,
+            self.iou_after
+        )
+    }
+}
+
+/// The body `base` with each group of `search` in turn scaled to the scale whose body best
+/// explains `views` (`[frame][camera]`, for the cameras `cams`) in the poses `poses`, tracked
+/// before with `base`: no tracking, so a candidate costs a render of those frames. The table
+/// holds every candidate's mean IoU per view, and `base`'s own first.
+pub fn fit_scales_posed(
+    cams: &[Camera],
+    views: &[Vec<Bitmask>],
+    poses: &[Pose],
+    base: BodyDims,
+    search: &ScaleSearch,
+    levels: u32,
+    cfg: PsoConfig,
+) -> Result<(BodyDims, Vec<ScaleScore>)> {
+    let mut dims = base;
+    let mut table = vec![ScaleScore { group: "as tracked", scale: 1.0, iou: posed_iou(cams, views, poses, base, levels, cfg)? }];
+    for &(group, fields) in search.groups {
+        let mut best: Option<ScaleScore> = None;
+        for &scale in search.scales {
+            let s = ScaleScore { group, scale, iou: posed_iou(cams, views, poses, dims.with_scaled(fields, scale), levels, cfg)? };
+            table.push(s);
+            if best.map_or(true, |b| s.iou > b.iou) {
                 best = Some(s);
             }
         }
@@ -191,6 +281,30 @@ mod tests {
             // Within one step of the scale grid.
             let (a, l) = (fit.forearm / base.forearm, fit.thigh / base.thigh);
             assert!((a - arms).abs() <= 0.041 && (l - legs).abs() <= 0.041, "arms {a} for {arms}, legs {l} for {legs}; {table:?}");
+        }
+    }
+
+    #[test]
+    fn fits_the_build_and_the_head_to_poses_already_tracked() {
+        // A broad subject with a large head, in two poses the tracker found (here: the truth's).
+        let base = BodyDims::default();
+        for (girth, head) in [(1.12, 1.24), (0.94, 1.0)] {
+            let truth = base.with_scaled(GIRTH_FIELDS, girth).with_scaled(HEAD_FIELDS, head);
+            let cams = studio_rig(6, 240, 192);
+            let mut poses = vec![crate::body::skeleton::t_pose(&truth); 2];
+            poses[0][12] = 0.6;
+            poses[1][18] = 1.2;
+            let cpu = CpuBackend::new(BodyModel::new(truth, 2), &cams, PsoConfig::default());
+            let views: Vec<Vec<Bitmask>> = poses.iter().map(|p| cpu.render(p)).collect();
+            let (fit, table) = fit_scales_posed(&cams, &views, &poses, base, &SHAPE, 1, PsoConfig::default()).unwrap();
+            let (g, h) = (fit.thigh_radius / base.thigh_radius, fit.head_top / base.head_top);
+            assert!((g - girth).abs() <= 0.031 && (h - head).abs() <= 0.031, "girths x {g} for {girth}, head x {h} for {head}; {table:?}");
+            assert_eq!((fit.thigh, fit.upper_arm, fit.head_radius / base.head_radius), (base.thigh, base.upper_arm, h), "lengths stay");
+            // The table starts with the body as tracked; its choice is the best of each group.
+            let shape = ShapeFit::new(poses.len(), &SHAPE, &table);
+            assert_eq!(shape.scales.iter().map(|s| s.scale).collect::<Vec<_>>(), [g, h]);
+            assert!(shape.iou_after >= shape.iou_before && shape.iou_after > 0.9, "{shape:?}");
+            assert!(shape.describe().contains("girths x") && shape.describe().contains("2 frames"));
         }
     }
 

@@ -48,6 +48,9 @@ pub struct TakeOptions {
     /// Where no body file is given and there are keypoints, set the adult default's limbs, widths
     /// and trunk to what the keypoints measure (`body::measure`).
     pub measure_body: bool,
+    /// Then fit the measured body's build and head to the silhouettes of the take's first frames
+    /// (`fit::SHAPE`, `fit::SHAPE_FRAMES`).
+    pub fit_shape: bool,
     /// Frame rate written to the exports (default: the capture's).
     pub fps: Option<f64>,
     pub overlays: bool,
@@ -75,6 +78,7 @@ impl Default for TakeOptions {
             levels: crate::body::DEFAULT_LEVELS,
             body: None,
             measure_body: true,
+            fit_shape: true,
             fps: None,
             overlays: false,
             force: false,
@@ -265,6 +269,10 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
             (d, Some(measured))
         }
     };
+    let (dims, shape_fit) = match body_measured.is_some() && opts.fit_shape {
+        true => fit_shape(&capture, dims, opts, events)?,
+        false => (dims, None),
+    };
     let settings = fingerprint(capture_dir, opts, &dims);
     let keypoints_used = capture.keypoints.as_ref().zip(layouts).map(|(k, layouts)| {
         let seen = k.frames_seen(capture.cameras.len());
@@ -333,6 +341,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     result.keypoints = keypoints_used;
     result.cameras_refined = cameras_refined;
     result.body_measured = body_measured;
+    result.shape_fit = shape_fit;
     let track_s = t_track.elapsed().as_secs_f64();
 
     let t_write = Instant::now();
@@ -364,6 +373,35 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
 /// The capture's cameras refined from its keypoints (after the time offsets, so that each frame's
 /// keypoints are of one instant), with a line per camera for the user. A refinement that cannot be
 /// done or is refused leaves the calibration as it is, with a warning: the run goes on.
+/// The measured body `dims` with its build and head fitted to the silhouettes ([`crate::fit::SHAPE`]):
+/// the take's first [`crate::fit::SHAPE_FRAMES`] tracked with `dims`, then each group scaled to
+/// explain their silhouettes best in those poses.
+fn fit_shape(
+    capture: &Capture,
+    dims: BodyDims,
+    opts: &TakeOptions,
+    events: &mut dyn Events,
+) -> Result<(BodyDims, Option<crate::fit::ShapeFit>)> {
+    let few = capture.first(crate::fit::SHAPE_FRAMES);
+    let model = BodyModel::new(dims, opts.levels);
+    let opened = crate::backend::open(opts.backend.choice, &opts.backend.context, &model, &capture.cameras, opts.cfg, opts.backend.batch)?;
+    let mut backend = opened.backend;
+    let mut tracker = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg: opts.cfg, levels: opts.levels };
+    let r = tracker.track(&few, |_, _, _| {})?;
+    check_validation(backend.as_ref())?;
+    let fitted: Vec<usize> = (0..r.frames.len()).filter(|&f| !r.frames[f].carried).collect();
+    if fitted.is_empty() {
+        events.message("build and head not fitted: no view sees the subject in the first frames");
+        return Ok((dims, None));
+    }
+    let poses: Vec<_> = fitted.iter().map(|&f| r.frames[f].pose).collect();
+    let views = fitted.iter().map(|&f| Ok(few.views(f)?.into_owned())).collect::<Result<Vec<_>>>()?;
+    let (fit, table) = crate::fit::fit_scales_posed(&capture.cameras, &views, &poses, dims, &crate::fit::SHAPE, opts.levels, opts.cfg)?;
+    let shape = crate::fit::ShapeFit::new(poses.len(), &crate::fit::SHAPE, &table);
+    events.message(&shape.describe());
+    Ok((fit, Some(shape)))
+}
+
 fn refine_cameras(capture: &mut Capture, capture_dir: &Path, events: &mut dyn Events) -> Option<Vec<crate::camera::refine::CameraChange>> {
     match crate::camera::refine::refine(&capture.cameras, capture.keypoints.as_ref()?) {
         Ok((cams, changes)) => {

@@ -91,6 +91,9 @@ pub struct TrackResult {
     /// --keypoints` without a body file; `body::measure`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub body_measured: Option<Vec<crate::body::measure::Measured>>,
+    /// The measured body's build and head as fitted to the silhouettes (`take`'s `fit_shape`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shape_fit: Option<crate::fit::ShapeFit>,
 }
 
 /// One camera's keypoints: the frames that had a detection, and the layout read.
@@ -189,6 +192,7 @@ impl TrackResult {
             keypoints: None,
             cameras_refined: None,
             body_measured: None,
+            shape_fit: None,
         }
         .checked(path)
     }
@@ -539,6 +543,7 @@ impl Tracker<'_> {
             keypoints: None,
             cameras_refined: None,
             body_measured: None,
+            shape_fit: None,
         })
     }
 }

@@ -77,8 +77,19 @@ fn a_subject_of_other_proportions_is_measured_from_the_keypoints() {
         assert!(f["used"] == true && (f["after_m"].as_f64().unwrap() - truth).abs() < 0.02, "{f}");
         assert_eq!(measured["body"][field], f["after_m"], "the body tracked with is the measured one");
     }
+    // Then the build and the head are fitted to the first frames' silhouettes, within the
+    // search's scales, and said; --fit-shape false keeps the default's.
+    assert!(said.contains("build and head fitted to the first"), "{said}");
+    let scales = measured["shape_fit"]["scales"].as_array().expect("poses.json says how the shape was fitted");
+    assert_eq!(scales.iter().map(|s| s["group"].as_str().unwrap()).collect::<Vec<_>>(), ["girths", "head"]);
+    let girths = measured["body"]["thigh_radius"].as_f64().unwrap() / 0.075;
+    assert!((girths - scales[0]["scale"].as_f64().unwrap()).abs() < 1e-4, "the body tracked with has the fitted build");
+    let (lengths_only, said) = poses("lengths-only", &["--fit-shape", "false"]);
+    assert!(lengths_only.get("shape_fit").is_none() && !said.contains("build and head"), "{said}");
+    assert!(lengths_only["body"]["thigh_radius"] == 0.075 && lengths_only["body"]["thigh"] == measured["body"]["thigh"]);
     let (plain, said) = poses("plain", &["--measure-body", "false"]);
     assert!(plain.get("body_measured").is_none() && plain["body"]["thigh"] == 0.44 && !said.contains("body measured"), "{said}");
+    assert!(plain.get("shape_fit").is_none() && !said.contains("build and head"), "{said}");
     let (given, _) = poses("given", &["--body", body.to_str().unwrap()]);
     assert!(given.get("body_measured").is_none() && given["body"]["thigh"] == 0.396, "{}", given["body"]);
 }

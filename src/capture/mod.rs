@@ -410,6 +410,21 @@ impl Capture {
         self.silhouettes.num_frames()
     }
 
+    /// The capture's first `n` frames (all, where it has fewer).
+    pub fn first(&self, n: usize) -> Capture {
+        let n = n.min(self.num_frames());
+        let mut few = self.clone();
+        few.silhouettes = self.silhouettes.reindexed(|k, _| k, n, self.cameras.len());
+        few.frame_names.truncate(n);
+        if let Some(images) = &mut few.images {
+            images.truncate(n);
+        }
+        if let Some(gt) = &mut few.ground_truth {
+            gt.frames.truncate(n);
+        }
+        few
+    }
+
     /// Frame `f`'s silhouettes, one per camera ([`Silhouettes::views`]).
     pub fn views(&self, f: usize) -> Result<std::borrow::Cow<'_, [Bitmask]>> {
         self.silhouettes.views(f)

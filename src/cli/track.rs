@@ -88,6 +88,10 @@ pub struct Args {
     /// --keypoints (true or false)
     #[arg(long, default_value_t = TakeOptions::default().measure_body, action = clap::ArgAction::Set)]
     pub measure_body: bool,
+    /// Then fit the measured body's build and head to the silhouettes of the take's first
+    /// frames, tracked once with it (true or false)
+    #[arg(long, default_value_t = TakeOptions::default().fit_shape, action = clap::ArgAction::Set)]
+    pub fit_shape: bool,
     #[command(flatten)]
     pub capture_args: super::capture_args::CaptureArgs,
     /// Also write overlays/<camera>/<frame>.png: the model's silhouette and the skeleton over the
@@ -221,6 +225,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         keypoints: a.keypoints.clone(),
         refine_cameras: a.refine_cameras,
         measure_body: a.measure_body,
+        fit_shape: a.fit_shape,
         ..TakeOptions::default()
     };
     track(&a.capture, &a.out, &a.pso, &a.engine, opts).map(|_| ())
