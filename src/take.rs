@@ -370,9 +370,6 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     Ok(TakeReport { result, resumed, load_s, track_s, write_s })
 }
 
-/// The capture's cameras refined from its keypoints (after the time offsets, so that each frame's
-/// keypoints are of one instant), with a line per camera for the user. A refinement that cannot be
-/// done or is refused leaves the calibration as it is, with a warning: the run goes on.
 /// The measured body `dims` with its build and head fitted to the silhouettes ([`crate::fit::SHAPE`]):
 /// the take's first [`crate::fit::SHAPE_FRAMES`] tracked with `dims`, then each group scaled to
 /// explain their silhouettes best in those poses.
@@ -402,6 +399,9 @@ fn fit_shape(
     Ok((fit, Some(shape)))
 }
 
+/// The capture's cameras refined from its keypoints (after the time offsets, so that each frame's
+/// keypoints are of one instant), with a line per camera for the user. A refinement that cannot be
+/// done or is refused leaves the calibration as it is, with a warning: the run goes on.
 fn refine_cameras(capture: &mut Capture, capture_dir: &Path, events: &mut dyn Events) -> Option<Vec<crate::camera::refine::CameraChange>> {
     match crate::camera::refine::refine(&capture.cameras, capture.keypoints.as_ref()?) {
         Ok((cams, changes)) => {

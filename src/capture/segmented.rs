@@ -57,8 +57,8 @@ impl CameraFrames {
     }
 
     /// Where the detector saw the person in frame `n`, bones of `radius` and of `near` for the
-    /// band around them (`None` without detections for it). An image's keypoint file is the one of its name's last number, as
-    /// for the background; a video's frame is its index.
+    /// band around them (`None` without detections for it). An image's keypoint file is the one
+    /// of its name's last number, as for the background; a video's frame is its index.
     fn person(&self, n: usize, radius: f32, near: f32) -> Result<Option<PersonArea>> {
         let Some(hints) = &self.person else { return Ok(None) };
         let number = match &self.from {
