@@ -13,6 +13,7 @@ use crate::pso::PsoConfig;
 use crate::silhouette::Bitmask;
 use crate::track::Tracker;
 use crate::Result;
+use std::borrow::Cow;
 
 /// The coarse sweep's range of standing heights (m).
 pub const HEIGHTS: std::ops::RangeInclusive<f32> = 1.40..=2.10;
@@ -78,17 +79,24 @@ fn tracked_iou(
     let mut t = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg, levels };
     let r = t.track(capture, |_, _, _| {})?;
     let poses: Vec<Pose> = r.frames.iter().map(|f| f.pose).collect();
-    let views = (0..poses.len()).map(|f| Ok(capture.views(f)?.into_owned())).collect::<Result<Vec<_>>>()?;
-    posed_iou(&capture.cameras, &views, &poses, dims, levels, cfg)
+    posed_iou(&capture.cameras, &poses, dims, levels, cfg, |f| capture.views(f))
 }
 
-/// The mean IoU per view of `poses[f]` rendered with the body `dims` against `views[f]` (the
-/// silhouettes of frame `f`, one per camera of `cams`).
-fn posed_iou(cams: &[Camera], views: &[Vec<Bitmask>], poses: &[Pose], dims: BodyDims, levels: u32, cfg: PsoConfig) -> Result<f64> {
+/// The mean IoU per view of `poses[f]` rendered with the body `dims` against `views(f)` (the
+/// silhouettes of frame `f`, one per camera of `cams`, read as needed).
+fn posed_iou<'a>(
+    cams: &[Camera],
+    poses: &[Pose],
+    dims: BodyDims,
+    levels: u32,
+    cfg: PsoConfig,
+    views: impl Fn(usize) -> Result<Cow<'a, [Bitmask]>>,
+) -> Result<f64> {
     let mut cpu = CpuBackend::new(BodyModel::new(dims, levels), cams, cfg);
     let mut iou = 0.0;
-    for (v, pose) in views.iter().zip(poses) {
-        cpu.load_frame(v)?;
+    for (f, pose) in poses.iter().enumerate() {
+        let v = views(f)?;
+        cpu.load_frame(&v)?;
         let z: Vec<u32> = v.iter().map(|m| m.count() as u32).collect();
         iou += FitnessKind::Iou.score(&cpu.counts(pose), &z) / cams.len() as f64;
     }
@@ -151,21 +159,33 @@ pub fn fit_scales(
     cfg: PsoConfig,
     mut make: impl FnMut(&BodyModel) -> Result<Box<dyn Backend>>,
 ) -> Result<(BodyDims, Vec<ScaleScore>)> {
-    let mut dims = base;
-    let mut table = Vec::new();
+    let (dims, table, _) = search_scales(base, search, |d| tracked_iou(capture, d, levels, cfg, &mut make))?;
+    Ok((dims, table))
+}
+
+/// Each group of `search` in turn scaled by each of its scales (the others kept at their best
+/// so far, `base` to start), scored by `score`: the best body, every candidate's score, and each
+/// group's choice (the first of equal scores).
+fn search_scales(
+    base: BodyDims,
+    search: &ScaleSearch,
+    mut score: impl FnMut(BodyDims) -> Result<f64>,
+) -> Result<(BodyDims, Vec<ScaleScore>, Vec<ScaleScore>)> {
+    let (mut dims, mut table, mut chosen) = (base, Vec::new(), Vec::new());
     for &(group, fields) in search.groups {
         let mut best: Option<ScaleScore> = None;
         for &scale in search.scales {
-            let iou = tracked_iou(capture, dims.with_scaled(fields, scale), levels, cfg, &mut make)?;
-            let s = ScaleScore { group, scale, iou };
+            let s = ScaleScore { group, scale, iou: score(dims.with_scaled(fields, scale))? };
             table.push(s);
-            if best.map_or(true, |b| iou > b.iou) {
+            if best.map_or(true, |b| s.iou > b.iou) {
                 best = Some(s);
             }
         }
-        dims = dims.with_scaled(fields, best.expect("scales").scale);
+        let best = best.expect("scales");
+        dims = dims.with_scaled(fields, best.scale);
+        chosen.push(best);
     }
-    Ok((dims, table))
+    Ok((dims, table, chosen))
 }
 
 /// What [`fit_scales_posed`] chose, as poses.json keeps it.
@@ -188,16 +208,6 @@ pub struct GroupScale {
 }
 
 impl ShapeFit {
-    /// The choice made from `table` (as [`fit_scales_posed`] returns it, over `frames` frames):
-    /// each group's best, the first row the body as tracked.
-    pub fn new(frames: usize, search: &ScaleSearch, table: &[ScaleScore]) -> ShapeFit {
-        let best = |g: &str| *table.iter().filter(|s| s.group == g).max_by(|a, b| a.iou.total_cmp(&b.iou)).expect("scored");
-        let scales: Vec<GroupScale> =
-            search.groups.iter().map(|&(g, _)| GroupScale { group: g.to_string(), scale: best(g).scale }).collect();
-        let last = search.groups.last().map_or(table[0], |&(g, _)| best(g));
-        ShapeFit { frames, iou_before: table[0].iou, iou_after: last.iou, scales }
-    }
-
     /// One line for the user.
     pub fn describe(&self) -> String {
         let scales: Vec<String> = self.scales.iter().map(|s| format!("{} x {:.2}", s.group, s.scale)).collect();
@@ -213,8 +223,8 @@ impl ShapeFit {
 
 /// The body `base` with each group of `search` in turn scaled to the scale whose body best
 /// explains `views` (`[frame][camera]`, for the cameras `cams`) in the poses `poses`, tracked
-/// before with `base`: no tracking, so a candidate costs a render of those frames. The table
-/// holds every candidate's mean IoU per view, and `base`'s own first.
+/// before with `base`: no tracking, so a candidate costs a render of those frames. Also what was
+/// chosen, and every candidate's mean IoU per view.
 pub fn fit_scales_posed(
     cams: &[Camera],
     views: &[Vec<Bitmask>],
@@ -223,21 +233,13 @@ pub fn fit_scales_posed(
     search: &ScaleSearch,
     levels: u32,
     cfg: PsoConfig,
-) -> Result<(BodyDims, Vec<ScaleScore>)> {
-    let mut dims = base;
-    let mut table = vec![ScaleScore { group: "as tracked", scale: 1.0, iou: posed_iou(cams, views, poses, base, levels, cfg)? }];
-    for &(group, fields) in search.groups {
-        let mut best: Option<ScaleScore> = None;
-        for &scale in search.scales {
-            let s = ScaleScore { group, scale, iou: posed_iou(cams, views, poses, dims.with_scaled(fields, scale), levels, cfg)? };
-            table.push(s);
-            if best.map_or(true, |b| s.iou > b.iou) {
-                best = Some(s);
-            }
-        }
-        dims = dims.with_scaled(fields, best.expect("scales").scale);
-    }
-    Ok((dims, table))
+) -> Result<(BodyDims, ShapeFit, Vec<ScaleScore>)> {
+    let score = |d| posed_iou(cams, poses, d, levels, cfg, |f| Ok(Cow::Borrowed(&views[f][..])));
+    let before = score(base)?;
+    let (dims, table, chosen) = search_scales(base, search, score)?;
+    let scales = chosen.iter().map(|c| GroupScale { group: c.group.to_string(), scale: c.scale }).collect();
+    let after = chosen.last().map_or(before, |c| c.iou);
+    Ok((dims, ShapeFit { frames: poses.len(), iou_before: before, iou_after: after, scales }, table))
 }
 
 #[cfg(test)]
@@ -296,12 +298,11 @@ mod tests {
             poses[1][18] = 1.2;
             let cpu = CpuBackend::new(BodyModel::new(truth, 2), &cams, PsoConfig::default());
             let views: Vec<Vec<Bitmask>> = poses.iter().map(|p| cpu.render(p)).collect();
-            let (fit, table) = fit_scales_posed(&cams, &views, &poses, base, &SHAPE, 1, PsoConfig::default()).unwrap();
+            let (fit, shape, table) = fit_scales_posed(&cams, &views, &poses, base, &SHAPE, 1, PsoConfig::default()).unwrap();
             let (g, h) = (fit.thigh_radius / base.thigh_radius, fit.head_top / base.head_top);
             assert!((g - girth).abs() <= 0.031 && (h - head).abs() <= 0.031, "girths x {g} for {girth}, head x {h} for {head}; {table:?}");
             assert_eq!((fit.thigh, fit.upper_arm, fit.head_radius / base.head_radius), (base.thigh, base.upper_arm, h), "lengths stay");
-            // The table starts with the body as tracked; its choice is the best of each group.
-            let shape = ShapeFit::new(poses.len(), &SHAPE, &table);
+            // What was chosen is what the body has.
             assert_eq!(shape.scales.iter().map(|s| s.scale).collect::<Vec<_>>(), [g, h]);
             assert!(shape.iou_after >= shape.iou_before && shape.iou_after > 0.9, "{shape:?}");
             assert!(shape.describe().contains("girths x") && shape.describe().contains("2 frames"));

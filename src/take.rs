@@ -393,8 +393,7 @@ fn fit_shape(
     }
     let poses: Vec<_> = fitted.iter().map(|&f| r.frames[f].pose).collect();
     let views = fitted.iter().map(|&f| Ok(few.views(f)?.into_owned())).collect::<Result<Vec<_>>>()?;
-    let (fit, table) = crate::fit::fit_scales_posed(&capture.cameras, &views, &poses, dims, &crate::fit::SHAPE, opts.levels, opts.cfg)?;
-    let shape = crate::fit::ShapeFit::new(poses.len(), &crate::fit::SHAPE, &table);
+    let (fit, shape, _) = crate::fit::fit_scales_posed(&capture.cameras, &views, &poses, dims, &crate::fit::SHAPE, opts.levels, opts.cfg)?;
     events.message(&shape.describe());
     Ok((fit, Some(shape)))
 }

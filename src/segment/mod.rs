@@ -179,7 +179,7 @@ pub fn difference(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, per
             let near = !likely && cfg.person_colours > 0.0 && person.is_some_and(|a| a.near.get(x as u32, y as u32));
             let t = if likely { cfg.person_threshold * t } else { t };
             if dist2(p, lit, 1.0) <= t * t {
-                if (likely || near) && cfg.person_colours > 0.0 {
+                if near || (likely && cfg.person_colours > 0.0) {
                     unsure.push((x as u32, y as u32, p, lit, t * colours::NOISE_PER_THRESHOLD));
                 }
                 continue;
@@ -365,7 +365,8 @@ mod tests {
 
     #[test]
     fn near_his_area_his_colours_call_what_looks_like_a_shadow() {
-        // A pale wall, most of the picture (the lighting's gain is its median). His area is columns 0..24, the band around it reaches to 48.
+        // A pale wall, most of the picture (the lighting's gain is its median). His area is
+        // columns 0..24, the band around it reaches to 48.
         let wall = [200, 190, 180];
         let mut img = flat(160, 48, wall);
         let bg = BackgroundModel::from_plates(std::slice::from_ref(&img), Path::new("p")).unwrap();
