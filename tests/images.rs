@@ -32,6 +32,28 @@ fn images_only_tracking_is_within_one_and_a_half_times_the_masks_error() {
     // Measured 3.69 cm from the masks and 3.73 cm from the images (2026-12-15).
     assert!(images <= 1.5 * masks, "images {images} cm, masks {masks} cm");
 
+    // eval --masks against the capture's masks scores the run tracked from them as `track` did
+    // (the same frames, renderer and masks), and the images' run against them too.
+    let mask_scores = |run_dir: &Path| {
+        let o = run(&["eval", run_dir.to_str().unwrap(), "--capture", c, "--masks", "--json"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v[0]["score"]["cameras"].as_array().unwrap().iter().map(|c| c["mean"].as_f64().unwrap()).collect::<Vec<f64>>()
+    };
+    let poses: serde_json::Value = serde_json::from_slice(&std::fs::read(masks_run.join("poses.json")).unwrap()).unwrap();
+    let tracked: Vec<f64> = poses["view_fit"].as_array().unwrap().iter().map(|c| c["iou"].as_f64().unwrap()).collect();
+    assert_eq!(mask_scores(&masks_run), tracked);
+    assert!(mask_scores(&images_run).iter().all(|&x| x > 0.6), "{:?}", mask_scores(&images_run));
+    // Masks without one of the calibration's cameras are refused, naming the folder.
+    let partial = d.path().join("partial");
+    std::fs::create_dir_all(partial.join("cam_01")).unwrap();
+    for f in std::fs::read_dir(cap.join("silhouettes/cam_01")).unwrap() {
+        let f = f.unwrap().path();
+        std::fs::copy(&f, partial.join("cam_01").join(f.file_name().unwrap())).unwrap();
+    }
+    let o = run(&["eval", masks_run.to_str().unwrap(), "--capture", c, "--masks", partial.to_str().unwrap()]);
+    assert_clean_failure(&o, &["cam_02", "missing"]);
+
     // The overlays are drawn on the camera images: away from the subject, the overlay's pixel is
     // the image's.
     let overlay = image::open(images_run.join("overlays/cam_01/000000.png")).unwrap().to_rgb8();

@@ -173,7 +173,7 @@ fn person_hints(cameras: &[Camera], opts: &LoadOptions) -> Result<Vec<Option<Per
 
 /// The cameras of a capture's calibration (`calibration.toml`, else EasyMocap's files), in the
 /// units and subset that `opts` asks for.
-fn load_cameras(dir: &Path, opts: &LoadOptions) -> Result<Vec<Camera>> {
+pub fn load_cameras(dir: &Path, opts: &LoadOptions) -> Result<Vec<Camera>> {
     let mut calib = dir.join("calibration.toml");
     let mut cameras = if !calib.exists() && dir.join("intri.yml").exists() {
         // EasyMocap's calibration has no image sizes: the silhouettes or images give them.
@@ -401,6 +401,33 @@ impl Capture {
             images: None,
             ground_truth: None,
             fps: Some(fps),
+            offsets: None,
+            keypoints: None,
+        })
+    }
+
+    /// The masks in `dir` (`<camera>/<frame>.png`, as `segment --out` writes them) for `cameras`,
+    /// each checked against its camera's size: a capture to score a run against (`eval::masks`),
+    /// not one to track (a camera may see nothing in it).
+    pub fn from_mask_folder(dir: &Path, cameras: Vec<Camera>) -> Result<Capture> {
+        if !dir.is_dir() {
+            return Err(Error::invalid(dir, "not a folder of masks (<camera>/<frame>.png)"));
+        }
+        let (names, files) = frame_table(dir, &cameras, &MASK_FILES)?;
+        let counts = (0..names.len())
+            .into_par_iter()
+            .map(|f| files.iter().zip(&cameras).map(|(c, cam)| Ok(load_mask(&c[f], cam)?.count())).collect())
+            .collect::<Result<Vec<Vec<u64>>>>()?;
+        let paths = (0..names.len()).map(|f| files.iter().map(|c| c[f].clone()).collect()).collect();
+        Ok(Capture {
+            dir: dir.to_path_buf(),
+            cameras,
+            frame_names: names,
+            silhouettes: Silhouettes::Files { paths, counts },
+            source: Source::Masks,
+            images: None,
+            ground_truth: None,
+            fps: None,
             offsets: None,
             keypoints: None,
         })

@@ -1,5 +1,6 @@
 use std::path::{Path, PathBuf};
-use vk_posetrack::capture::GroundTruth;
+use vk_posetrack::capture::{load_cameras, Capture, GroundTruth, LoadOptions};
+use vk_posetrack::eval::masks::{report as mask_report, score};
 use vk_posetrack::eval::{evaluate, report, Evaluation};
 use vk_posetrack::track::TrackResult;
 
@@ -20,6 +21,14 @@ pub struct Args {
     /// Replace existing plots in --plots
     #[arg(long)]
     pub force: bool,
+    /// Score each run against masks instead of the ground truth: per camera, the IoU of the
+    /// tracked model's silhouette with the mask (DIR/<camera>/<frame>.png, as `segment --out`
+    /// writes them, or another segmenter's; default CAPTURE/silhouettes) over the fitted frames,
+    /// with the run's body, offsets and (where it refined them) its cameras
+    #[arg(long, value_name = "DIR", num_args = 0..=1)]
+    pub masks: Option<Option<PathBuf>>,
+    #[command(flatten)]
+    pub cams: crate::cli::capture_args::CameraArgs,
 }
 
 pub fn evaluate_paths(runs: &[PathBuf], capture: &Path) -> anyhow::Result<(Evaluation, bool)> {
@@ -39,7 +48,39 @@ pub fn evaluate_paths(runs: &[PathBuf], capture: &Path) -> anyhow::Result<(Evalu
     Ok((evaluate(&loaded, gt.as_ref())?, gt.is_some()))
 }
 
+/// `--masks`: each run's model scored against the masks, a table (or JSON object) per run.
+fn score_masks(a: &Args, dir: Option<&Path>) -> anyhow::Result<()> {
+    let dir = dir.map_or_else(|| a.capture.join(vk_posetrack::capture::SILHOUETTES), Path::to_path_buf);
+    let opts = LoadOptions { cameras: a.cams.cameras.clone(), units: a.cams.units, ..LoadOptions::default() };
+    let mut scores = Vec::new();
+    for r in &a.runs {
+        let (folder, p) =
+            if r.is_dir() { (r.clone(), r.join("poses.json")) } else { (r.parent().unwrap_or(Path::new(".")).to_path_buf(), r.clone()) };
+        let run = TrackResult::load(&p)?;
+        let refined = folder.join(vk_posetrack::take::REFINED_CALIBRATION);
+        let (cameras, from) = match refined.is_file() {
+            true => (vk_posetrack::camera::calibration::load(&refined)?, refined),
+            false => (load_cameras(&a.capture, &opts)?, a.capture.clone()),
+        };
+        let masks = Capture::from_mask_folder(&dir, cameras)?;
+        let s = score(&run, &p.display().to_string(), &masks)?;
+        if !a.json {
+            println!("{}: the model against {} (cameras of {})", p.display(), dir.display(), from.display());
+            print!("{}", mask_report(&s));
+        }
+        scores.push(serde_json::json!({ "run": p.display().to_string(), "masks": dir.display().to_string(), "score": s }));
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&scores)?);
+    }
+    Ok(())
+}
+
 pub fn run(a: Args) -> anyhow::Result<()> {
+    if let Some(dir) = &a.masks {
+        anyhow::ensure!(a.plots.is_none(), "--plots draws the error against the ground truth; --masks scores against masks: give one");
+        return score_masks(&a, dir.as_deref());
+    }
     let (e, has_truth) = evaluate_paths(&a.runs, &a.capture)?;
     if let Some(dir) = &a.plots {
         anyhow::ensure!(has_truth, "--plots: {} has no ground_truth.json, so there is no error to plot", a.capture.display());

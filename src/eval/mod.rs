@@ -1,6 +1,8 @@
 //! Evaluation of tracked runs: error per joint (mean and max) and per frame against the ground
 //! truth, and the run-to-run spread per joint (the paper's Table 3 sigma) when given several runs.
 
+pub mod masks;
+
 use crate::body::skeleton::{JOINT_NAMES, TABLE3_JOINTS};
 use crate::capture::GroundTruth;
 use crate::error::{Error, Result};
