@@ -266,12 +266,14 @@ fn solve(mut a: Vec<Vec<f64>>, mut g: Vec<f64>) -> Option<Vec<f64>> {
         }
         a.swap(col, piv);
         g.swap(col, piv);
-        for row in col + 1..n {
-            let m = a[row][col] / a[col][col];
-            for k in col..n {
-                a[row][k] -= m * a[col][k];
+        let (done, below) = a.split_at_mut(col + 1);
+        let pivot = &done[col];
+        for (i, row) in below.iter_mut().enumerate() {
+            let m = row[col] / pivot[col];
+            for (x, p) in row[col..].iter_mut().zip(&pivot[col..]) {
+                *x -= m * p;
             }
-            g[row] -= m * g[col];
+            g[col + 1 + i] -= m * g[col];
         }
     }
     let mut x = vec![0.0; n];

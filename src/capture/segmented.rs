@@ -34,7 +34,8 @@ pub(crate) struct CameraFrames {
 
 enum FrameSource {
     Images(Vec<PathBuf>),
-    Video { path: PathBuf, cursor: Mutex<Option<Cursor>> },
+    // Boxed: an open decoder is large, and the image files' variant holds only a list.
+    Video { path: PathBuf, cursor: Mutex<Option<Box<Cursor>>> },
 }
 
 /// An open decoder, the number of the frame it gives next, and the last frame it gave (asked for
@@ -96,7 +97,7 @@ impl CameraFrames {
                     *cur = None;
                     let video = Video::open(path)?;
                     check_size(path, (video.width, video.height), &self.cam)?;
-                    *cur = Some(Cursor { video, next: 0, last: None });
+                    *cur = Some(Box::new(Cursor { video, next: 0, last: None }));
                 }
                 let c = cur.as_mut().expect("opened above");
                 loop {

@@ -7,7 +7,8 @@ For each VIDEOS_DIR/<cam>.<ext> it writes OUT_DIR/<cam>/<frame>.png for every ST
 (default 1): MediaPipe's segmentation mask (a learnt person segmenter, independent of the colour
 model of `segment`) thresholded at 0.5, white on black, the layout of a capture's `silhouettes/`.
 Copy or link OUT_DIR as a capture's `silhouettes/` and `segment CAPTURE --out X` reports its IoU
-per camera against it. mediapipe==0.10.14 from PyPI (the model ships in the wheel; offline). Not
+per camera against it; `vk-posetrack eval RUN --capture CAPTURE --masks OUT_DIR` scores a run's
+model against it. mediapipe==0.10.14 from PyPI (the model ships in the wheel; offline). Not
 part of CI: it measures the real recording (BENCHMARKS.md, "A background from the recording").
 """
 import os
