@@ -243,11 +243,17 @@ impl Capture {
     /// A capture held in memory: `silhouettes[frame][camera]` for `cameras`, frames named by
     /// their index, no ground truth (for programs that segment or render their own masks).
     pub fn from_masks(cameras: Vec<Camera>, silhouettes: Vec<Vec<Bitmask>>) -> Capture {
+        let names = (0..silhouettes.len()).map(|f| f.to_string()).collect();
+        Capture::of_masks(PathBuf::from("in memory"), cameras, names, Silhouettes::Memory(silhouettes))
+    }
+
+    /// Masks alone: no pictures, ground truth, frame rate, offsets or keypoints.
+    fn of_masks(dir: PathBuf, cameras: Vec<Camera>, frame_names: Vec<String>, silhouettes: Silhouettes) -> Capture {
         Capture {
-            dir: PathBuf::from("in memory"),
+            dir,
             cameras,
-            frame_names: (0..silhouettes.len()).map(|f| f.to_string()).collect(),
-            silhouettes: Silhouettes::Memory(silhouettes),
+            frame_names,
+            silhouettes,
             source: Source::Masks,
             images: None,
             ground_truth: None,
@@ -419,18 +425,7 @@ impl Capture {
             .map(|f| files.iter().zip(&cameras).map(|(c, cam)| Ok(load_mask(&c[f], cam)?.count())).collect())
             .collect::<Result<Vec<Vec<u64>>>>()?;
         let paths = (0..names.len()).map(|f| files.iter().map(|c| c[f].clone()).collect()).collect();
-        Ok(Capture {
-            dir: dir.to_path_buf(),
-            cameras,
-            frame_names: names,
-            silhouettes: Silhouettes::Files { paths, counts },
-            source: Source::Masks,
-            images: None,
-            ground_truth: None,
-            fps: None,
-            offsets: None,
-            keypoints: None,
-        })
+        Ok(Capture::of_masks(dir.to_path_buf(), cameras, names, Silhouettes::Files { paths, counts }))
     }
 
     pub fn num_frames(&self) -> usize {

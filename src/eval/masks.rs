@@ -111,7 +111,9 @@ pub fn report(s: &MaskScore) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::body::skeleton::JOINT_NAMES;
     use crate::body::BodyDims;
+    use crate::capture::{GroundTruth, TruthFrame};
     use crate::pso::PsoConfig;
     use crate::synth::studio_rig;
 
@@ -128,37 +130,12 @@ mod tests {
         let mut other = cpu.render(&moved);
         other[2] = crate::silhouette::Bitmask::new(96, 80);
         let masks = Capture::from_masks(cams, vec![own, other]);
-        let frame = |name: &str| crate::track::FrameResult {
-            frame: name.into(),
-            pose,
-            joints: vec![[0.0; 3]; 21],
-            fitness: 1.0,
-            iterations: 1,
-            seconds: 0.0,
-            recovered: false,
-            views: 3,
-            carried: false,
-            cut: Vec::new(),
-        };
-        let mut run = TrackResult {
-            capture: "c".into(),
-            commit: String::new(),
-            backend: "cpu".into(),
-            pso: PsoConfig::default(),
-            levels: 2,
-            joint_names: vec![],
-            dof_names: vec![],
-            frames: vec![frame("0"), frame("1")],
-            fps: 25.0,
-            body: Some(dims),
-            offsets: None,
-            world: crate::track::World::default(),
-            view_fit: None,
-            keypoints: None,
-            cameras_refined: None,
-            body_measured: None,
-            shape_fit: None,
-        };
+        // The run: these poses in frames "0" and "1", as a ground truth turned into a run.
+        let truth = |name: &str| TruthFrame { frame: name.into(), pose, joints: vec![[0.0; 3]; 21] };
+        let names = JOINT_NAMES.iter().map(|s| s.to_string()).collect();
+        let gt = GroundTruth { fps: 25.0, joint_names: names, frames: vec![truth("0"), truth("1")] };
+        let mut run = TrackResult::from_truth(&gt, Some(dims), std::path::Path::new("poses.json")).unwrap();
+        run.levels = 2;
         let s = score(&run, "poses.json", &masks).unwrap();
         assert_eq!(s.cameras[0].frames, 2);
         assert_eq!(s.cameras[2].frames, 1, "an empty mask is not scored");
@@ -169,8 +146,17 @@ mod tests {
         }
         assert!(report(&s).contains("mean over the cameras"));
         // A frame the masks do not have is named.
-        run.frames.push(frame("7"));
+        let mut seventh = run.frames[0].clone();
+        seventh.frame = "7".into();
+        run.frames.push(seventh);
         let e = score(&run, "poses.json", &masks).unwrap_err().to_string();
         assert!(e.contains("poses.json") && e.contains("`7`"), "{e}");
+        // A carried frame is not scored; a run without its body cannot be.
+        run.frames.truncate(2);
+        run.frames[1].carried = true;
+        let s = score(&run, "poses.json", &masks).unwrap();
+        assert_eq!((s.cameras[0].frames, s.carried, s.cameras[0].mean), (1, 1, Some(1.0)));
+        run.body = None;
+        assert!(score(&run, "poses.json", &masks).unwrap_err().to_string().contains("no body"));
     }
 }

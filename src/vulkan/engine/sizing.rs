@@ -126,12 +126,12 @@ impl Dims {
         // at least the default's words or one row of the widest image, whichever is more.
         let shared = limits.max_compute_shared_memory_size;
         let most = cfg.band_words.unwrap_or(abi::RASTER_BAND_WORDS_MAX).min(abi::RASTER_BAND_WORDS_MAX);
-        let queue = if cfg.front_queue { model.faces.len() as u32 } else { 1 };
+        let queue = queue_faces(cfg.front_queue, model.faces.len() as u32);
         let band_for = |verts: u32| (shared.saturating_sub(abi::raster_shared_extra_bytes(verts, queue)) / 4).min(most);
         let refined = model.num_refined_vertices() as u32;
         let least = abi::RASTER_BAND_WORDS.min(most).max(max_wpr);
         let raster_projects = cfg.raster_projects && band_for(refined) >= least;
-        let band_words = if raster_projects { band_for(refined) } else { band_for(1) };
+        let band_words = band_for(shared_verts(raster_projects, refined));
         if band_words < max_wpr {
             return Err(GpuError::Unsupported(format!(
                 "images {} pixels wide do not fit one raster band ({band_words} words{})",
@@ -161,20 +161,12 @@ impl Dims {
     /// raster's specialization constant `abi::RASTER_VERTS_ID`: the vertices it holds in shared
     /// memory.
     pub fn raster_verts(&self) -> u32 {
-        if self.raster_projects {
-            self.refined
-        } else {
-            1
-        }
+        shared_verts(self.raster_projects, self.refined)
     }
 
     /// raster's specialization constant `abi::RASTER_QUEUE_ID`: the faces its queue holds.
     pub fn raster_queue(&self) -> u32 {
-        if self.front_queue {
-            self.faces
-        } else {
-            1
-        }
+        queue_faces(self.front_queue, self.faces)
     }
 
     /// The workgroup grid of stage `s`.
@@ -187,6 +179,25 @@ impl Dims {
             Stage::Fitness => [self.particles, 1, 1],
             Stage::BestUpdate => [1, 1, 1],
         }
+    }
+}
+
+/// The vertices raster holds in shared memory: the refined mesh where it projects them itself,
+/// else one (an array of none cannot be declared).
+fn shared_verts(raster_projects: bool, refined: u32) -> u32 {
+    if raster_projects {
+        refined
+    } else {
+        1
+    }
+}
+
+/// The faces raster's queue holds: every face with the front queue, else one (as above).
+fn queue_faces(front_queue: bool, faces: u32) -> u32 {
+    if front_queue {
+        faces
+    } else {
+        1
     }
 }
 
