@@ -73,7 +73,10 @@ fn record_commit() {
         .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
         .unwrap_or_else(|| "unknown".into());
     println!("cargo:rustc-env=VK_POSETRACK_COMMIT={commit}");
-    // Re-run when HEAD or the index moves (new commit, staged change).
+    // Re-run when HEAD or the index moves (new commit, staged change), and when the sources do:
+    // an edit after a clean build must make the binary say `-dirty`.
+    println!("cargo:rerun-if-changed=src");
+    println!("cargo:rerun-if-changed=Cargo.toml");
     for p in [".git/HEAD", ".git/index"] {
         if Path::new(p).exists() {
             println!("cargo:rerun-if-changed={p}");

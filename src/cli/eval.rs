@@ -1,6 +1,6 @@
 use std::path::{Path, PathBuf};
-use vk_posetrack::capture::{load_cameras, Capture, GroundTruth, LoadOptions};
-use vk_posetrack::eval::masks::{report as mask_report, score};
+use vk_posetrack::capture::{GroundTruth, LoadOptions};
+use vk_posetrack::eval::masks::{report as mask_report, score_paths};
 use vk_posetrack::eval::{evaluate, report, Evaluation};
 use vk_posetrack::track::TrackResult;
 
@@ -48,30 +48,20 @@ pub fn evaluate_paths(runs: &[PathBuf], capture: &Path) -> anyhow::Result<(Evalu
     Ok((evaluate(&loaded, gt.as_ref())?, gt.is_some()))
 }
 
-/// `--masks`: each run's model scored against the masks, a table (or JSON object) per run.
+/// `--masks`: each run's model scored against the masks, a table (or JSON list) per run.
 fn score_masks(a: &Args, dir: Option<&Path>) -> anyhow::Result<()> {
-    let dir = dir.map_or_else(|| a.capture.join(vk_posetrack::capture::SILHOUETTES), Path::to_path_buf);
     let opts = LoadOptions { cameras: a.cams.cameras.clone(), units: a.cams.units, ..LoadOptions::default() };
-    let mut scores = Vec::new();
+    let mut all = Vec::new();
     for r in &a.runs {
-        let (folder, p) =
-            if r.is_dir() { (r.clone(), r.join("poses.json")) } else { (r.parent().unwrap_or(Path::new(".")).to_path_buf(), r.clone()) };
-        let run = TrackResult::load(&p)?;
-        let refined = folder.join(vk_posetrack::take::REFINED_CALIBRATION);
-        let (cameras, from) = match refined.is_file() {
-            true => (vk_posetrack::camera::calibration::load(&refined)?, refined),
-            false => (load_cameras(&a.capture, &opts)?, a.capture.clone()),
-        };
-        let masks = Capture::from_mask_folder(&dir, cameras)?;
-        let s = score(&run, &p.display().to_string(), &masks)?;
+        let s = score_paths(r, &a.capture, dir, &opts)?;
         if !a.json {
-            println!("{}: the model against {} (cameras of {})", p.display(), dir.display(), from.display());
-            print!("{}", mask_report(&s));
+            println!("{}: the model against {} (cameras of {})", s.run.display(), s.masks.display(), s.cameras.display());
+            print!("{}", mask_report(&s.score));
         }
-        scores.push(serde_json::json!({ "run": p.display().to_string(), "masks": dir.display().to_string(), "score": s }));
+        all.push(s);
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&scores)?);
+        println!("{}", serde_json::to_string_pretty(&all)?);
     }
     Ok(())
 }

@@ -4,11 +4,12 @@
 //! (`take::view_check`) against its own silhouettes only.
 
 use crate::body::BodyModel;
-use crate::capture::Capture;
+use crate::capture::{Capture, LoadOptions};
 use crate::cpu::CpuBackend;
 use crate::error::{Error, Result};
 use crate::track::TrackResult;
 use serde::Serialize;
+use std::path::{Path, PathBuf};
 
 /// One camera's score.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -30,6 +31,35 @@ pub struct MaskScore {
     pub mean: Option<f64>,
     /// The run's frames carried from the frame before (fewer than two views): not scored.
     pub carried: usize,
+}
+
+/// A run on disk scored ([`score_paths`]), with the files it was scored from.
+#[derive(Debug, Clone, Serialize)]
+pub struct Scored {
+    /// The run's poses.json, the masks' folder, and the calibration its cameras came from.
+    pub run: PathBuf,
+    pub masks: PathBuf,
+    pub cameras: PathBuf,
+    pub score: MaskScore,
+}
+
+/// The run `run` (its folder or its poses.json) scored against the masks in `masks` (default the
+/// capture's `silhouettes/`), with the cameras of the run's `calibration.refined.toml` where it
+/// refined them, else the capture's calibration (in `opts`' units and subset of cameras).
+pub fn score_paths(run: &Path, capture: &Path, masks: Option<&Path>, opts: &LoadOptions) -> Result<Scored> {
+    let (folder, poses) = match run.is_dir() {
+        true => (run.to_path_buf(), run.join("poses.json")),
+        false => (run.parent().unwrap_or(Path::new(".")).to_path_buf(), run.to_path_buf()),
+    };
+    let result = TrackResult::load(&poses)?;
+    let masks = masks.map_or_else(|| capture.join(crate::capture::SILHOUETTES), Path::to_path_buf);
+    let refined = folder.join(crate::take::REFINED_CALIBRATION);
+    let (cameras, from) = match refined.is_file() {
+        true => (crate::camera::calibration::load(&refined)?, refined),
+        false => (crate::capture::load_cameras(capture, opts)?, capture.to_path_buf()),
+    };
+    let score = score(&result, &poses.display().to_string(), &Capture::from_mask_folder(&masks, cameras)?)?;
+    Ok(Scored { run: poses, masks, cameras: from, score })
 }
 
 /// Scores `run` (named `run_name` in errors) against `masks`, whose cameras are the ones to render

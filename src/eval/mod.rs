@@ -1,5 +1,6 @@
 //! Evaluation of tracked runs: error per joint (mean and max) and per frame against the ground
-//! truth, and the run-to-run spread per joint (the paper's Table 3 sigma) when given several runs.
+//! truth, and the run-to-run spread per joint (the paper's Table 3 sigma) when given several runs;
+//! where there is no ground truth, the model's overlap with masks ([`masks`]).
 
 pub mod masks;
 
