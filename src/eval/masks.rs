@@ -9,6 +9,7 @@ use crate::cpu::CpuBackend;
 use crate::error::{Error, Result};
 use crate::track::TrackResult;
 use serde::Serialize;
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// One camera's score.
@@ -67,12 +68,17 @@ pub fn score_paths(run: &Path, capture: &Path, masks: Option<&Path>, opts: &Load
 /// masks' frames first; each run frame is found in them by name.
 pub fn score(run: &TrackResult, run_name: &str, masks: &Capture) -> Result<MaskScore> {
     let dims = run.body.ok_or_else(|| Error::invalid(run_name, "names no body (written by a tracker older than its `body` field)"))?;
+    let shifted;
     let masks = match &run.offsets {
         Some(o) => {
-            crate::offsets::apply(masks, o).map_err(|e| Error::invalid(run_name, format!("its offsets do not fit the masks: {e}")))?
+            let e = |e| Error::invalid(run_name, format!("its offsets do not fit the masks: {e}"));
+            shifted = crate::offsets::apply(masks, o).map_err(e)?;
+            &shifted
         }
-        None => masks.clone(),
+        None => masks,
     };
+    // By name, once: a long take's frames are not searched for each of its frames.
+    let index: HashMap<&str, usize> = masks.frame_names.iter().enumerate().map(|(f, name)| (name.as_str(), f)).collect();
     let cpu = CpuBackend::new(BodyModel::new(dims, run.levels), &masks.cameras, run.pso);
     let n = masks.cameras.len();
     let mut per_cam: Vec<Vec<(f64, &str)>> = vec![Vec::new(); n];
@@ -82,7 +88,7 @@ pub fn score(run: &TrackResult, run_name: &str, masks: &Capture) -> Result<MaskS
             carried += 1;
             continue;
         }
-        let Some(f) = masks.frame_names.iter().position(|name| *name == fr.frame) else {
+        let Some(&f) = index.get(fr.frame.as_str()) else {
             return Err(Error::invalid(
                 run_name,
                 format!("frame `{}` is not among the masks' frames in {}", fr.frame, masks.dir.display()),
