@@ -15,8 +15,8 @@
 //!                              # measure-body, fit-shape
 //! ```
 
-use crate::backend::Choice;
 use crate::error::{Error, Result};
+use crate::select::Choice;
 use crate::take::{self, BackendSpec, Events, TakeOptions};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};

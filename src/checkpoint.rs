@@ -8,7 +8,7 @@
 //! a torn last line is dropped on resuming. The file goes once the run's outputs are committed.
 
 use crate::error::{Error, Result};
-use crate::track::FrameResult;
+use crate::record::FrameResult;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 

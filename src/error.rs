@@ -21,8 +21,40 @@ pub enum Error {
     Usage(String),
     /// The Vulkan backend failed (no loader, no device, a device limit, a failed call).
     #[error(transparent)]
-    Gpu(#[from] crate::vulkan::GpuError),
+    Gpu(#[from] GpuError),
 }
+
+/// What can go wrong on the GPU side. Messages say what to do about it where there is something.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    #[error(
+        "no Vulkan loader ({0}). Install one (Debian/Ubuntu: `apt install libvulkan1 mesa-vulkan-drivers`, which \
+         also gives the CPU device lavapipe; or your GPU's driver), or use the cpu backend"
+    )]
+    NoLoader(String),
+    #[error(
+        "{0}. Install a Vulkan driver (Debian/Ubuntu: `apt install mesa-vulkan-drivers` gives the CPU device \
+         lavapipe), or use the cpu backend"
+    )]
+    NoDevice(String),
+    #[error("{call}: out of {} memory", if *.device { "device" } else { "host" })]
+    OutOfMemory { call: &'static str, device: bool },
+    #[error("{0}: the device was lost (driver reset or crash)")]
+    DeviceLost(&'static str),
+    /// The device lacks a feature or a limit is too small for the capture.
+    #[error("{0}")]
+    Unsupported(String),
+    #[error("{call} failed: {result}")]
+    Call { call: &'static str, result: ash::vk::Result },
+    #[error("memory allocation for {what}: {source}")]
+    Alloc {
+        what: &'static str,
+        #[source]
+        source: gpu_allocator::AllocationError,
+    },
+}
+
+pub type GpuResult<T> = std::result::Result<T, GpuError>;
 
 impl Error {
     pub fn io(path: impl AsRef<Path>, source: std::io::Error) -> Self {

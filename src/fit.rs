@@ -10,6 +10,7 @@ use crate::capture::Capture;
 use crate::cpu::CpuBackend;
 use crate::pso::fitness::FitnessKind;
 use crate::pso::PsoConfig;
+use crate::record::{GroupScale, ShapeFit};
 use crate::silhouette::Bitmask;
 use crate::track::Tracker;
 use crate::Result;
@@ -186,39 +187,6 @@ fn search_scales(
         chosen.push(best);
     }
     Ok((dims, table, chosen))
-}
-
-/// What [`fit_scales_posed`] chose, as poses.json keeps it.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct ShapeFit {
-    /// The tracked frames fitted on.
-    pub frames: usize,
-    /// The mean IoU per view of those frames' poses with the body they were tracked with, and
-    /// with the fitted one.
-    pub iou_before: f64,
-    pub iou_after: f64,
-    /// Each group's chosen scale, in the search's order.
-    pub scales: Vec<GroupScale>,
-}
-
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct GroupScale {
-    pub group: String,
-    pub scale: f32,
-}
-
-impl ShapeFit {
-    /// One line for the user.
-    pub fn describe(&self) -> String {
-        let scales: Vec<String> = self.scales.iter().map(|s| format!("{} x {:.2}", s.group, s.scale)).collect();
-        format!(
-            "build and head fitted to the first {} frames' silhouettes: {} (IoU {:.3} -> {:.3})",
-            self.frames,
-            scales.join(", "),
-            self.iou_before,
-            self.iou_after
-        )
-    }
 }
 
 /// The body `base` with each group of `search` in turn scaled to the scale whose body best

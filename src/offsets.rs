@@ -1,6 +1,6 @@
 //! Camera time offsets: cameras started by hand are a few frames apart. Each camera's offset is
 //! found from the silhouettes alone: for a trial shift, the subject's 3-D centre is triangulated
-//! from the other cameras' silhouette centroids (`track::triangulate_centre`) and projected into
+//! from the other cameras' silhouette centroids (`geometry::triangulate_centre`) and projected into
 //! this camera, and the shift whose centroids lie nearest those projections over the clip wins.
 //! The offsets are found one camera at a time against the others' current ones, a few rounds, so
 //! that several shifted cameras do not mislead each other. They need the subject to move: a
@@ -12,31 +12,11 @@
 use crate::camera::Camera;
 use crate::capture::Capture;
 use crate::error::{Error, Result};
+use crate::geometry::triangulate_centroids;
 use crate::keypoints::Keypoints;
-use crate::track::triangulate_centroids;
 use glam::Vec3;
 
-/// What the search found: per camera (capture order) the frame of that camera that shows the
-/// first camera's frame 0, and the mean reprojection distance of its centroids at that offset.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct CameraOffset {
-    pub camera: String,
-    pub offset: i32,
-    /// Mean distance in pixels between the camera's centroids and the projected centres (`None`
-    /// where the offset was given, not found).
-    pub error_px: Option<f64>,
-    /// How much worse the next-best offset is, in pixels (near 0: the clip cannot tell; `None`
-    /// for the first camera, the reference).
-    pub margin_px: Option<f64>,
-    /// Whether the search could tell: the best offset beat the next best by at least
-    /// [`MIN_MARGIN`] of its error. An offset it could not tell is kept at 0.
-    #[serde(default = "yes")]
-    pub decided: bool,
-}
-
-fn yes() -> bool {
-    true
-}
+pub use crate::capture::CameraOffset;
 
 /// The least margin, as a share of the best offset's error, that the search trusts. Measured: 0.8
 /// to 2.4 on a synthetic run (tests/offsets.rs); under 0.02 on the Pose2Sim demo's masks from a
@@ -149,7 +129,7 @@ fn score(cams: &[Camera], pts: &Tracks, offsets: &[i32], c: usize, min_frames: u
 
 /// Each limb joint's keypoint (shoulders, elbows, wrists, hips, knees, ankles) per camera and frame.
 fn keypoint_tracks(kp: &Keypoints, cameras: usize, frames: usize) -> Tracks {
-    use crate::export::markers::{L, R};
+    use crate::body::joints::{L, R};
     L.iter()
         .chain(&R)
         .map(|&j| {

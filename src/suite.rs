@@ -15,9 +15,10 @@ use crate::body::{BodyDims, BodyModel};
 use crate::capture::Capture;
 use crate::error::{Error, Result};
 use crate::pso::PsoConfig;
+use crate::record::TrackResult;
 use crate::synth::keypoints::KeypointNoise;
 use crate::synth::{Motion, SynthConfig};
-use crate::track::{TrackResult, Tracker};
+use crate::track::Tracker;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 

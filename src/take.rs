@@ -6,7 +6,7 @@
 //! ([`crate::outdir`]). Finished frames go to a checkpoint as they complete
 //! ([`crate::checkpoint`]); [`TakeOptions::resume`] goes on from an interrupted run's last one.
 
-use crate::backend::{Backend, Choice};
+use crate::backend::Backend;
 use crate::body::{BodyDims, BodyModel};
 use crate::capture::{Capture, LoadOptions};
 use crate::checkpoint::Checkpoint;
@@ -15,7 +15,9 @@ use crate::error::{Error, Result};
 use crate::offsets::OffsetChoice;
 use crate::outdir::OutDir;
 use crate::pso::PsoConfig;
-use crate::track::{FrameResult, TrackResult, Tracker, ViewFit};
+use crate::record::{FrameResult, TrackResult, ViewFit};
+use crate::select::Choice;
+use crate::track::Tracker;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -46,7 +48,7 @@ pub struct TakeOptions {
     /// from the keypoints where there are any and `measure_body`).
     pub body: Option<PathBuf>,
     /// Where no body file is given and there are keypoints, set the adult default's limbs, widths
-    /// and trunk to what the keypoints measure (`body::measure`).
+    /// and trunk to what the keypoints measure (`keypoints::measure`).
     pub measure_body: bool,
     /// Then fit the measured body's build and head to the silhouettes of the take's first frames
     /// (`fit::SHAPE`, `fit::SHAPE_FRAMES`).
@@ -64,7 +66,7 @@ pub struct TakeOptions {
     /// A folder of 2-D keypoint JSON per camera (`crate::keypoints::read`), added to the fitness
     /// with weight `cfg.keypoint_weight`.
     pub keypoints: Option<PathBuf>,
-    /// Refine the cameras' poses from the keypoints before tracking (`camera::refine`); needs
+    /// Refine the cameras' poses from the keypoints before tracking (`keypoints::refine`); needs
     /// `keypoints`.
     pub refine_cameras: bool,
 }
@@ -174,7 +176,7 @@ pub fn load_with_keypoints(
 ) -> Result<(Capture, Option<Vec<Option<crate::keypoints::Layout>>>)> {
     let mut capture = Capture::load_with(capture_dir, load)?;
     let Some(dir) = keypoints else { return Ok((capture, None)) };
-    let loaded = crate::keypoints::load(dir, &capture)?;
+    let loaded = crate::keypoints::load(dir, &capture.cameras, &capture.frame_names)?;
     let names: Vec<String> = capture.cameras.iter().map(|c| c.name.clone()).collect();
     for line in loaded.summary(&names) {
         events.message(&line);
@@ -261,9 +263,9 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
         (Some(d), _) => (d, None),
         (None, None) => (BodyDims::default(), None),
         (None, Some(k)) => {
-            let (d, measured) = crate::body::measure::measure(BodyDims::default(), &capture.cameras, k);
+            let (d, measured) = crate::keypoints::measure::measure(BodyDims::default(), &capture.cameras, k);
             events.message(&format!("body measured from the keypoints (standing height {:.2} m):", d.height()));
-            for line in crate::body::measure::describe(&measured) {
+            for line in crate::keypoints::measure::describe(&measured) {
                 events.message(&format!("  {line}"));
             }
             (d, Some(measured))
@@ -281,7 +283,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
             .iter()
             .zip(seen)
             .zip(layouts)
-            .map(|((cam, frames), l)| crate::track::KeypointsUsed {
+            .map(|((cam, frames), l)| crate::record::KeypointsUsed {
                 camera: cam.name.clone(),
                 frames,
                 layout: l.map(|l| l.name().to_string()),
@@ -307,7 +309,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
 
     let t_track = Instant::now();
     let model = BodyModel::new(dims, opts.levels);
-    let opened = crate::backend::open(opts.backend.choice, &opts.backend.context, &model, &capture.cameras, opts.cfg, opts.backend.batch)?;
+    let opened = crate::select::open(opts.backend.choice, &opts.backend.context, &model, &capture.cameras, opts.cfg, opts.backend.batch)?;
     events.message(&opened.why);
     let mut backend = opened.backend;
     // Made once tracking can start, so that a run that fails before leaves no checkpoint.
@@ -378,10 +380,10 @@ fn fit_shape(
     dims: BodyDims,
     opts: &TakeOptions,
     events: &mut dyn Events,
-) -> Result<(BodyDims, Option<crate::fit::ShapeFit>)> {
+) -> Result<(BodyDims, Option<crate::record::ShapeFit>)> {
     let few = capture.first(crate::fit::SHAPE_FRAMES);
     let model = BodyModel::new(dims, opts.levels);
-    let opened = crate::backend::open(opts.backend.choice, &opts.backend.context, &model, &capture.cameras, opts.cfg, opts.backend.batch)?;
+    let opened = crate::select::open(opts.backend.choice, &opts.backend.context, &model, &capture.cameras, opts.cfg, opts.backend.batch)?;
     let mut backend = opened.backend;
     let mut tracker = Tracker { backend: backend.as_mut(), skeleton: model.skeleton.clone(), cfg: opts.cfg, levels: opts.levels };
     let r = tracker.track(&few, |_, _, _| {})?;
@@ -401,11 +403,15 @@ fn fit_shape(
 /// The capture's cameras refined from its keypoints (after the time offsets, so that each frame's
 /// keypoints are of one instant), with a line per camera for the user. A refinement that cannot be
 /// done or is refused leaves the calibration as it is, with a warning: the run goes on.
-fn refine_cameras(capture: &mut Capture, capture_dir: &Path, events: &mut dyn Events) -> Option<Vec<crate::camera::refine::CameraChange>> {
-    match crate::camera::refine::refine(&capture.cameras, capture.keypoints.as_ref()?) {
+fn refine_cameras(
+    capture: &mut Capture,
+    capture_dir: &Path,
+    events: &mut dyn Events,
+) -> Option<Vec<crate::keypoints::refine::CameraChange>> {
+    match crate::keypoints::refine::refine(&capture.cameras, capture.keypoints.as_ref()?) {
         Ok((cams, changes)) => {
             events.message("cameras refined from the keypoints:");
-            for line in crate::camera::refine::describe(&changes) {
+            for line in crate::keypoints::refine::describe(&changes) {
                 events.message(&format!("  {line}"));
             }
             capture.cameras = cams;

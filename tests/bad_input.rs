@@ -78,7 +78,7 @@ fn empty_silhouettes() {
     let (o, poses) = track(&cap);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("camera `cam_01`: no subject in 1 of 2 frames"), "{}", stderr(&o));
-    let r = vk_posetrack::track::TrackResult::load(&poses).unwrap();
+    let r = vk_posetrack::record::TrackResult::load(&poses).unwrap();
     let seen: Vec<(u32, bool)> = r.frames.iter().map(|f| (f.views, f.carried)).collect();
     assert_eq!(seen, [(3, false), (2, false)]);
     let left_out: Vec<usize> = r.view_fit.as_ref().unwrap().iter().map(|v| v.left_out).collect();
@@ -87,7 +87,7 @@ fn empty_silhouettes() {
     std::fs::write(cap.join("silhouettes/cam_02/000001.png"), png(96, 80, false)).unwrap();
     let (o, poses) = track(&cap);
     assert!(o.status.success(), "{}", stderr(&o));
-    let r = vk_posetrack::track::TrackResult::load(&poses).unwrap();
+    let r = vk_posetrack::record::TrackResult::load(&poses).unwrap();
     assert!(r.frames[1].carried && r.frames[1].views == 1 && r.frames[1].pose == r.frames[0].pose);
     // ...but the first frame needs two views.
     let cap = small_capture(d.path(), "c2");

@@ -3,8 +3,8 @@
 mod common;
 use common::*;
 use vk_posetrack::export::y_up;
+use vk_posetrack::record::TrackResult;
 use vk_posetrack::synth::bvh::Bvh;
-use vk_posetrack::track::TrackResult;
 
 /// The markers of Pose2Sim's HALPE_26 that we give, in its TRC order.
 const HALPE26_MARKERS: [&str; 15] = [

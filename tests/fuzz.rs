@@ -12,9 +12,9 @@
 use proptest::prelude::*;
 use std::path::Path;
 use vk_posetrack::camera::{calibration, easymocap};
+use vk_posetrack::record::TrackResult;
 use vk_posetrack::silhouette::Bitmask;
 use vk_posetrack::synth::{bvh::Bvh, studio_rig};
-use vk_posetrack::track::TrackResult;
 
 /// Pieces of text that have broken parsers before: numbers past f32 or usize, separators, the
 /// formats' own keywords.

@@ -97,14 +97,14 @@ fn track_finds_the_offsets_says_them_and_records_them() {
     let o = run_s(args(&["--offsets", "auto"]));
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("cam_02 +0") && stderr(&o).contains("cam_03 -2"), "{}", stderr(&o));
-    let r = vk_posetrack::track::TrackResult::load(&out.join("poses.json")).unwrap();
+    let r = vk_posetrack::record::TrackResult::load(&out.join("poses.json")).unwrap();
     let offsets: Vec<i32> = r.offsets.unwrap().iter().map(|o| o.offset).collect();
     assert_eq!(offsets, [0, 0, -2, 0]);
     assert_eq!(r.frames.len(), n - 4, "the frames every camera has");
     // Masks are taken to be in step unless asked; a bad list is a clean error.
     let o = run_s(args(&[]));
     assert!(o.status.success() && !stderr(&o).contains("time offsets"), "{}", stderr(&o));
-    assert!(vk_posetrack::track::TrackResult::load(&out.join("poses.json")).unwrap().offsets.is_none());
+    assert!(vk_posetrack::record::TrackResult::load(&out.join("poses.json")).unwrap().offsets.is_none());
     assert_clean_failure(&run_s(args(&["--offsets", "cam_09=1"])), &["no camera `cam_09`"]);
     assert_clean_failure(&run_s(args(&["--offsets", "cam_02=x"])), &["whole number of frames"]);
 }

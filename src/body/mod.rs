@@ -4,7 +4,7 @@
 pub mod basis;
 pub mod cage;
 pub mod dims;
-pub mod measure;
+pub mod joints;
 pub mod skeleton;
 pub mod subdiv;
 

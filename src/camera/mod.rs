@@ -2,7 +2,6 @@
 
 pub mod calibration;
 pub mod easymocap;
-pub mod refine;
 
 use glam::{Mat3, Vec2, Vec3};
 

@@ -8,6 +8,11 @@ use crate::segment::person::PersonHints;
 use crate::segment::{BackgroundChoice, BackgroundModel, SegmentConfig};
 use std::path::{Path, PathBuf};
 
+/// Frames kept for a background from the recording, at least (the sampling keeps 16 to 31, and
+/// holds at most 32 at once: 200 MB of 1088x1920 RGB): enough for a median that a subject who
+/// moves through fewer than half of them does not shift.
+pub const BACKGROUND_SAMPLES: usize = 16;
+
 /// One kind of per-camera file: its folder, the extensions it may have, and what it is, for errors.
 pub(super) struct FileKind {
     pub folder: &'static str,
@@ -135,7 +140,7 @@ pub fn images_background(
     if uses_plates(dir, cam, cfg.background) {
         return background_model(dir, cam);
     }
-    let (n, k) = (images.len(), images.len().min(2 * super::videos::BACKGROUND_SAMPLES));
+    let (n, k) = (images.len(), images.len().min(2 * BACKGROUND_SAMPLES));
     let (mut frames, mut left_out) = (Vec::with_capacity(k), Vec::new());
     for i in 0..k {
         let p = &images[i * n / k];

@@ -19,6 +19,7 @@ pub mod segmented;
 pub mod silhouettes;
 mod videos;
 mod warnings;
+pub mod write;
 
 use crate::segment::person::PersonHints;
 pub use files::{background_model, images_background};
@@ -74,7 +75,7 @@ pub struct Capture {
     /// Frames per second where the capture says (its videos'); `None` for folders of frames.
     pub fps: Option<f64>,
     /// The cameras' time offsets applied to the frames (`crate::offsets::apply`), if any.
-    pub offsets: Option<Vec<crate::offsets::CameraOffset>>,
+    pub offsets: Option<Vec<CameraOffset>>,
     /// 2-D keypoints per frame and camera, where given (`crate::keypoints::load`, before the
     /// offsets are applied: `offsets::apply` moves them with the silhouettes).
     pub keypoints: Option<Arc<crate::keypoints::Keypoints>>,
@@ -468,4 +469,26 @@ impl Capture {
             _ => Ok(None),
         }
     }
+}
+
+/// A camera's time offset, as `crate::offsets` found or was given it: per camera (capture order) the frame of that camera that shows the
+/// first camera's frame 0, and the mean reprojection distance of its centroids at that offset.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CameraOffset {
+    pub camera: String,
+    pub offset: i32,
+    /// Mean distance in pixels between the camera's centroids and the projected centres (`None`
+    /// where the offset was given, not found).
+    pub error_px: Option<f64>,
+    /// How much worse the next-best offset is, in pixels (near 0: the clip cannot tell; `None`
+    /// for the first camera, the reference).
+    pub margin_px: Option<f64>,
+    /// Whether the search could tell: the best offset beat the next best by at least
+    /// [`crate::offsets::MIN_MARGIN`] of its error. An offset it could not tell is kept at 0.
+    #[serde(default = "yes")]
+    pub decided: bool,
+}
+
+fn yes() -> bool {
+    true
 }

@@ -4,7 +4,7 @@
 //! the second segments the frames asked for against it, to count and check them (tracking
 //! segments them again, `segmented`). Only the counts stay in memory.
 
-use super::files::{background_model, check_size};
+use super::files::{background_model, check_size, BACKGROUND_SAMPLES};
 use crate::camera::Camera;
 use crate::error::Result;
 use crate::segment::person::PersonHints;
@@ -12,11 +12,6 @@ use crate::segment::{BackgroundModel, SegmentConfig};
 use crate::video::Video;
 use std::ops::Range;
 use std::path::Path;
-
-/// Frames kept for a background from the recording, at least (the sampling keeps 16 to 31, and
-/// holds at most 32 at once: 200 MB of 1088x1920 RGB): enough for a median that a subject who
-/// moves through fewer than half of them does not shift.
-pub const BACKGROUND_SAMPLES: usize = 16;
 
 /// One camera's background, the foreground pixels of its masks for the frames in `range` (all
 /// when `None`), its frame count and frame rate.

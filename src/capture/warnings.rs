@@ -55,11 +55,11 @@ fn empty_view_warnings(capture: &Capture) -> Vec<String> {
             (empty > 0).then(|| format!("camera `{}`: no subject in {empty} of {n} frames (left out of those frames' fitness)", cam.name))
         })
         .collect();
-    let few = counts.iter().filter(|v| v.iter().filter(|&&m| m > 0).count() < crate::track::MIN_VIEWS).count();
+    let few = counts.iter().filter(|v| v.iter().filter(|&&m| m > 0).count() < crate::geometry::MIN_VIEWS).count();
     if few > 0 {
         out.push(format!(
             "{few} of {n} frames are seen by fewer than {} views: they keep the frame before's pose",
-            crate::track::MIN_VIEWS
+            crate::geometry::MIN_VIEWS
         ));
     }
     out
@@ -100,7 +100,7 @@ fn placement_warnings(capture: &Capture) -> Vec<String> {
 /// How the centre triangulated from cameras `from` disagrees with each camera of `check`.
 fn disagreements(cams: &[Camera], views: &[Bitmask], from: &[usize], check: &[usize]) -> Vec<String> {
     let (c, v): (Vec<Camera>, Vec<Bitmask>) = from.iter().map(|&i| (cams[i].clone(), views[i].clone())).unzip();
-    let Some(centre) = crate::track::triangulate_centre(&c, &v) else { return Vec::new() };
+    let Some(centre) = crate::geometry::triangulate_centre(&c, &v) else { return Vec::new() };
     let mut out = Vec::new();
     for &i in check {
         let (cam, m) = (&cams[i], &views[i]);

@@ -2,7 +2,7 @@ use std::path::{Path, PathBuf};
 use vk_posetrack::capture::{GroundTruth, LoadOptions};
 use vk_posetrack::eval::masks::{report as mask_report, score_paths};
 use vk_posetrack::eval::{evaluate, report, Evaluation};
-use vk_posetrack::track::TrackResult;
+use vk_posetrack::record::TrackResult;
 
 #[derive(clap::Args, Clone)]
 pub struct Args {

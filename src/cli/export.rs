@@ -1,5 +1,5 @@
 use std::path::PathBuf;
-use vk_posetrack::track::TrackResult;
+use vk_posetrack::record::TrackResult;
 
 #[derive(clap::Args, Clone)]
 pub struct Args {

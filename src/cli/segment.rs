@@ -66,7 +66,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     } else {
         None
     };
-    let n = vk_posetrack::segment::write::write_masks(&capture, &out, a.force, &settings)?;
+    let n = vk_posetrack::capture::write::write_masks(&capture, &out, a.force, &settings)?;
     let pixels: f64 = capture.cameras.iter().map(|c| c.width as f64 * c.height as f64).sum();
     let mean: f64 = (0..capture.num_frames()).map(|f| capture.silhouettes.counts(f).iter().sum::<u64>() as f64 / pixels).sum::<f64>()
         / capture.num_frames() as f64;

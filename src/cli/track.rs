@@ -1,10 +1,11 @@
 use std::path::{Path, PathBuf};
-use vk_posetrack::backend::{Backend, Choice};
+use vk_posetrack::backend::Backend;
 use vk_posetrack::body::{BodyDims, BodyModel};
 use vk_posetrack::camera::Camera;
 use vk_posetrack::pso::PsoConfig;
+use vk_posetrack::record::FrameResult;
+use vk_posetrack::select::Choice;
 use vk_posetrack::take::{BackendSpec, Events, TakeOptions, TakeReport};
-use vk_posetrack::track::FrameResult;
 use vk_posetrack::vulkan::ContextOptions;
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -47,7 +48,7 @@ impl EngineArgs {
     /// The chosen backend for `model` and `cameras` (`default` where `--backend` is not given);
     /// which it is, and why, is printed on stderr first.
     pub fn backend(&self, default: BackendKind, model: &BodyModel, cameras: &[Camera], cfg: PsoConfig) -> anyhow::Result<Box<dyn Backend>> {
-        let opened = vk_posetrack::backend::open(self.choice(default), &self.context_options(), model, cameras, cfg, self.batch)?;
+        let opened = vk_posetrack::select::open(self.choice(default), &self.context_options(), model, cameras, cfg, self.batch)?;
         eprintln!("{}", opened.why);
         Ok(opened.backend)
     }

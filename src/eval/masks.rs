@@ -7,7 +7,7 @@ use crate::body::BodyModel;
 use crate::capture::{Capture, LoadOptions};
 use crate::cpu::CpuBackend;
 use crate::error::{Error, Result};
-use crate::track::TrackResult;
+use crate::record::TrackResult;
 use serde::Serialize;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};

@@ -7,7 +7,7 @@ pub mod masks;
 use crate::body::skeleton::{JOINT_NAMES, TABLE3_JOINTS};
 use crate::capture::GroundTruth;
 use crate::error::{Error, Result};
-use crate::track::TrackResult;
+use crate::record::TrackResult;
 use glam::Vec3;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -139,7 +139,7 @@ mod tests {
     use super::*;
     use crate::capture::TruthFrame;
     use crate::pso::PsoConfig;
-    use crate::track::FrameResult;
+    use crate::record::FrameResult;
 
     fn run(dx: f32) -> TrackResult {
         let frames = (0..2)
@@ -168,7 +168,7 @@ mod tests {
             fps: 25.0,
             body: None,
             offsets: None,
-            world: crate::track::World::default(),
+            world: crate::record::World::default(),
             view_fit: None,
             keypoints: None,
             cameras_refined: None,

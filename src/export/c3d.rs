@@ -5,7 +5,7 @@
 use super::markers::{position, MarkerSet};
 use super::y_up;
 use crate::error::{Error, Result};
-use crate::track::TrackResult;
+use crate::record::TrackResult;
 use std::path::Path;
 
 /// C3D counts frames in 16 bits.

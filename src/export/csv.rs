@@ -1,7 +1,7 @@
 //! CSV of the tracked 3-D joints: one row per frame, `frame,time_s` then `x,y,z` of every joint in
 //! metres, in the tracker's world (Z up).
 
-use crate::track::TrackResult;
+use crate::record::TrackResult;
 use std::fmt::Write;
 
 pub fn to_csv(r: &TrackResult, fps: f64) -> String {

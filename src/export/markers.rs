@@ -7,15 +7,10 @@
 //! our skeleton, and none is made up: those markers are left out and [`MarkerSet::missing`] names
 //! them.
 
+use crate::body::joints::{Source, HEAD_TOP, L, NECK, R};
 use crate::body::skeleton::JOINT_NAMES;
 
-/// Where a marker's position comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Source {
-    Joint(usize),
-    /// The midpoint of two joints.
-    Mid(usize, usize),
-}
+pub use crate::body::joints::position;
 
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum MarkerSet {
@@ -30,12 +25,6 @@ pub enum MarkerSet {
     /// (`Model_Pose2Sim_Coco17`).
     Coco17,
 }
-
-// Our joints by index (body::skeleton::JOINT_NAMES).
-pub(crate) const NECK: usize = 2;
-pub(crate) const HEAD_TOP: usize = 4;
-pub(crate) const L: [usize; 6] = [6, 7, 8, 14, 15, 16]; // shoulder, elbow, wrist, hip, knee, ankle
-pub(crate) const R: [usize; 6] = [10, 11, 12, 18, 19, 20];
 
 impl MarkerSet {
     pub const ALL: [MarkerSet; 4] = [MarkerSet::Native, MarkerSet::Halpe26, MarkerSet::Body25, MarkerSet::Coco17];
@@ -115,14 +104,6 @@ impl std::str::FromStr for MarkerSet {
             .into_iter()
             .find(|m| m.name() == s)
             .ok_or_else(|| format!("unknown marker set `{s}` (choose native, halpe26, body25 or coco17)"))
-    }
-}
-
-/// A marker's position in a frame's joints (metres, the tracker's world).
-pub fn position(src: Source, joints: &[[f32; 3]]) -> glam::Vec3 {
-    match src {
-        Source::Joint(j) => glam::Vec3::from_array(joints[j]),
-        Source::Mid(a, b) => (glam::Vec3::from_array(joints[a]) + glam::Vec3::from_array(joints[b])) / 2.0,
     }
 }
 

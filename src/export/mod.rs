@@ -28,7 +28,7 @@ pub const FILES: [&str; 6] = ["motion.bvh", "joints.csv", "joints.trc", "joints.
 
 /// Writes the exports of `r` into `dir` (each through a temporary file and a rename), the TRC
 /// with the markers of `set`.
-pub fn write_all(r: &crate::track::TrackResult, dir: &std::path::Path, set: MarkerSet) -> crate::Result<()> {
+pub fn write_all(r: &crate::record::TrackResult, dir: &std::path::Path, set: MarkerSet) -> crate::Result<()> {
     let dims = r.body.unwrap_or_default();
     let skel = crate::body::Skeleton::new(dims);
     let poses: Vec<_> = r.frames.iter().map(|f| f.pose).collect();
@@ -43,7 +43,7 @@ pub fn write_all(r: &crate::track::TrackResult, dir: &std::path::Path, set: Mark
 
 /// `joints.json`: the units and axes of every export, the joints that are one point, the TRC's
 /// markers and the ones its set has that the tracker cannot give.
-pub fn describe(r: &crate::track::TrackResult, set: MarkerSet) -> String {
+pub fn describe(r: &crate::record::TrackResult, set: MarkerSet) -> String {
     let markers: Vec<&str> = set.markers().iter().map(|(n, _)| *n).collect();
     let v = serde_json::json!({
         "fps": r.fps,

@@ -4,7 +4,7 @@
 //! not the joint coordinates of an OpenSim model.
 
 use crate::body::skeleton::{Param, DOFS};
-use crate::track::TrackResult;
+use crate::record::TrackResult;
 use std::fmt::Write;
 
 pub fn to_mot(r: &TrackResult, fps: f64, file_name: &str) -> String {

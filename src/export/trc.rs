@@ -2,7 +2,7 @@
 
 use super::markers::{position, MarkerSet};
 use super::y_up;
-use crate::track::TrackResult;
+use crate::record::TrackResult;
 use std::fmt::Write;
 
 pub fn to_trc(r: &TrackResult, fps: f64, file_name: &str, set: MarkerSet) -> String {

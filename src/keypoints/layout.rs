@@ -4,7 +4,7 @@
 //! Indices are those of OpenPose's BODY_25, COCO's 17 (also the first 17 of COCO-WholeBody's 133,
 //! Pose2Sim's default with RTMPose), AlphaPose's HALPE_26 and MediaPipe's BlazePose 33.
 
-use crate::export::markers::{Source, HEAD_TOP, L, NECK, R};
+use crate::body::joints::{Source, HEAD_TOP, L, NECK, R};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Layout {

@@ -8,13 +8,15 @@
 //! of the head and the mid-hip. Face and feet keypoints have no joint in our skeleton.
 
 pub mod layout;
+pub mod measure;
 pub mod read;
+pub mod refine;
 pub mod triangulate;
 
 pub use layout::Layout;
 pub use read::{load, Loaded};
 
-use crate::export::markers::Source;
+use crate::body::joints::Source;
 use crate::shared::MAX_VIEW_KEYPOINTS;
 
 /// Keypoints whose confidence is below this are left out (Pose2Sim's default likelihood

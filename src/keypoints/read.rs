@@ -7,7 +7,7 @@
 //! our joints is taken.
 
 use super::{Keypoints, Layout, ViewKeypoints};
-use crate::capture::Capture;
+use crate::camera::Camera;
 use crate::error::{Error, Result};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -65,25 +65,22 @@ pub fn last_number(s: &str) -> Option<i64> {
     s[start..end].parse().ok()
 }
 
-/// The keypoints of every frame and camera of `capture` (as loaded, no offsets applied) from `dir`. A camera without a folder
-/// has none (the summary says so); no camera with one is an error.
-pub fn load(dir: &Path, capture: &Capture) -> Result<Loaded> {
+/// The keypoints of every frame (named `frame_names`) and camera (`cameras`) of a capture, from
+/// `dir`, matched by the frames' numbers (as loaded: before any time offset moves them). A camera
+/// without a folder has none (the summary says so); no camera with one is an error.
+pub fn load(dir: &Path, cameras: &[Camera], frame_names: &[String]) -> Result<Loaded> {
     if !dir.is_dir() {
         return Err(Error::invalid(dir, "no such keypoint folder"));
     }
-    if capture.offsets.is_some() {
-        return Err(Error::Usage("keypoints are matched to a capture's frames before its time offsets are applied".into()));
-    }
-    let numbers: Vec<i64> = capture
-        .frame_names
+    let numbers: Vec<i64> = frame_names
         .iter()
         .map(|n| last_number(n).ok_or_else(|| Error::Usage(format!("frame `{n}` has no number to match keypoint files by"))))
         .collect::<Result<_>>()?;
-    let mut frames = vec![vec![ViewKeypoints::default(); capture.cameras.len()]; numbers.len()];
-    let mut cameras = Vec::new();
-    for (c, cam) in capture.cameras.iter().enumerate() {
+    let mut frames = vec![vec![ViewKeypoints::default(); cameras.len()]; numbers.len()];
+    let mut found_per_camera = Vec::new();
+    for (c, cam) in cameras.iter().enumerate() {
         let Some(folder) = camera_folder(dir, &cam.name) else {
-            cameras.push((None, 0, None));
+            found_per_camera.push((None, 0, None));
             continue;
         };
         // Capture frame of each wanted file number.
@@ -98,13 +95,13 @@ pub fn load(dir: &Path, capture: &Capture) -> Result<Loaded> {
             layout = layout.or(l);
             frames[k][c] = view;
         }
-        cameras.push((Some(folder), found, layout));
+        found_per_camera.push((Some(folder), found, layout));
     }
-    if cameras.iter().all(|c| c.0.is_none()) {
-        let names: Vec<&str> = capture.cameras.iter().map(|c| c.name.as_str()).collect();
+    if found_per_camera.iter().all(|c| c.0.is_none()) {
+        let names: Vec<&str> = cameras.iter().map(|c| c.name.as_str()).collect();
         return Err(Error::invalid(dir, format!("no folder for any camera (looked for {} and the same with _json)", names.join(", "))));
     }
-    Ok(Loaded { keypoints: Keypoints { frames }, cameras })
+    Ok(Loaded { keypoints: Keypoints { frames }, cameras: found_per_camera })
 }
 
 /// Camera `name`'s folder in a keypoint folder `dir`: `<name>/`, else Pose2Sim's `<name>_json/`.

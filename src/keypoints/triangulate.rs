@@ -1,6 +1,6 @@
 //! The keypoints of a frame triangulated from the views that saw them: what the cameras'
-//! refinement (`camera::refine`) fits the cameras to, and what the subject's proportions are
-//! measured from (`body::measure`).
+//! refinement (`keypoints::refine`) fits the cameras to, and what the subject's proportions are
+//! measured from (`keypoints::measure`).
 //!
 //! A group is one joint (or midpoint) in one frame, seen by 3 or more views. Its point is the one
 //! nearest every view's ray; while a view misses it by more than [`OUTLIER_PX`] and more than 2
@@ -108,7 +108,7 @@ pub fn ray(pose: Pose, xy: DVec2) -> (DVec3, DVec3) {
 pub fn triangulate(cams: &[Camera], pose: &[Pose], mut obs: Vec<Obs>) -> Option<(DVec3, Vec<Obs>)> {
     loop {
         let rays: Vec<(DVec3, DVec3)> = obs.iter().map(|o| ray(pose[o.cam], o.xy)).collect();
-        let x = crate::track::nearest_point(&rays)?;
+        let x = crate::geometry::nearest_point(&rays)?;
         let (worst, err) = obs.iter().enumerate().map(|(i, o)| (i, pixels(cams, pose, o, x))).max_by(|a, b| a.1.total_cmp(&b.1))?;
         if err <= OUTLIER_PX {
             return Some((x, obs));

@@ -13,7 +13,6 @@ pub mod components;
 pub mod fill;
 pub mod morph;
 pub mod person;
-pub mod write;
 
 pub use background::{BackgroundChoice, BackgroundModel};
 

@@ -11,8 +11,8 @@
 //! the frame is segmented: leaving out too much only costs free frames, leaving out too little
 //! keeps him in the background.
 
+use crate::body::joints::{L, R};
 use crate::error::{Error, Result};
-use crate::export::markers::{L, R};
 use crate::keypoints::{read, ViewKeypoints};
 use crate::silhouette::Bitmask;
 use std::collections::HashMap;

@@ -53,8 +53,8 @@ pub fn detect(cam: &Camera, joints: &[Vec3], noise: KeypointNoise, seed: u32) ->
     let mut at: Vec<(usize, [f32; 3])> = Vec::new();
     for (k, _, src) in &slots {
         let p = match *src {
-            crate::export::markers::Source::Joint(j) => joints[j],
-            crate::export::markers::Source::Mid(a, b) => (joints[a] + joints[b]) * 0.5,
+            crate::body::joints::Source::Joint(j) => joints[j],
+            crate::body::joints::Source::Mid(a, b) => (joints[a] + joints[b]) * 0.5,
         };
         let Some(uv) = pr.project(p) else { continue };
         let mut x = uv.x + noise.sigma_px * normal(&mut rng);

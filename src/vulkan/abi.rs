@@ -129,7 +129,7 @@ gpu_struct! {
         c2: f32,
         /// The keypoint term's weight (`PsoConfig::keypoint_weight`).
         kp_weight: f32,
-        /// `camera::NEAR` and `cpu::raster::GUARD_PX`.
+        /// `camera::NEAR` and `shared::GUARD_PX`.
         near: f32,
         guard_px: f32,
         joint_parent: [u32; NUM_JOINTS],

@@ -1,36 +1,8 @@
-//! The Vulkan backend's errors, and the named helpers that map `vk::Result` codes onto them.
+//! The named helpers that map `vk::Result` codes onto the Vulkan backend's errors
+//! ([`GpuError`], owned by [`crate::error`] so that the library's error sits below every backend).
 
+pub use crate::error::{GpuError, GpuResult};
 use ash::vk;
-
-/// What can go wrong on the GPU side. Messages say what to do about it where there is something.
-#[derive(Debug, thiserror::Error)]
-pub enum GpuError {
-    #[error(
-        "no Vulkan loader ({0}). Install one (Debian/Ubuntu: `apt install libvulkan1 mesa-vulkan-drivers`, which \
-         also gives the CPU device lavapipe; or your GPU's driver), or run with `--backend cpu`"
-    )]
-    NoLoader(String),
-    #[error(
-        "{0}. Install a Vulkan driver (Debian/Ubuntu: `apt install mesa-vulkan-drivers` gives the CPU device \
-         lavapipe), or run with `--backend cpu`"
-    )]
-    NoDevice(String),
-    #[error("{call}: out of {} memory", if *.device { "device" } else { "host" })]
-    OutOfMemory { call: &'static str, device: bool },
-    #[error("{0}: the device was lost (driver reset or crash)")]
-    DeviceLost(&'static str),
-    /// The device lacks a feature or a limit is too small for the capture.
-    #[error("{0}")]
-    Unsupported(String),
-    #[error("{call} failed: {result}")]
-    Call { call: &'static str, result: vk::Result },
-    #[error("memory allocation for {what}: {source}")]
-    Alloc {
-        what: &'static str,
-        #[source]
-        source: gpu_allocator::AllocationError,
-    },
-}
 
 /// `map_err` helper for a Vulkan call: `device.create_fence(..).map_err(vk_err("vkCreateFence"))`.
 pub(crate) fn vk_err(call: &'static str) -> impl Fn(vk::Result) -> GpuError {
@@ -46,5 +18,3 @@ pub(crate) fn vk_err(call: &'static str) -> impl Fn(vk::Result) -> GpuError {
 pub(crate) fn vk_err_pair<T>(call: &'static str) -> impl Fn((T, vk::Result)) -> GpuError {
     move |(_, r)| vk_err(call)(r)
 }
-
-pub type GpuResult<T> = std::result::Result<T, GpuError>;

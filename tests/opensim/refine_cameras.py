@@ -1,5 +1,5 @@
 """A first try at refining a recording's camera poses from 2-D keypoints, kept as the reference
-for BENCHMARKS.md ("Cameras refined from the keypoints"); the tracker's own is `camera::refine`.
+for BENCHMARKS.md ("Cameras refined from the keypoints"); the tracker's own is `keypoints::refine`.
 Every body keypoint (MediaPipe-33 or any layout; hands left out) of confidence >= 0.5 seen by 3 or
 more views is triangulated (the worst view left out while it misses by more than 25 px), then
 each camera's pose is fitted to its keypoints of those points with OpenCV's solvePnP, and the

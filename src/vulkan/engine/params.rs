@@ -5,8 +5,8 @@ use super::sizing::Dims;
 use crate::body::skeleton::{Param, DOFS, PARENT};
 use crate::body::BodyModel;
 use crate::camera::{Camera, NEAR};
-use crate::cpu::raster::GUARD_PX;
 use crate::pso::PsoConfig;
+use crate::shared::GUARD_PX;
 
 /// The skeleton, DOF table and sizes as the shaders read them.
 pub fn params(model: &BodyModel, pso: &PsoConfig, d: &Dims, write_intermediates: bool) -> Params {

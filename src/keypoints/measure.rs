@@ -9,9 +9,9 @@
 //! one straight does); the keypoints measure them. What they measure is the detector's joints:
 //! a detector whose hips or shoulders sit elsewhere than ours gives widths and a trunk of its own.
 
-use super::skeleton::{t_pose, Skeleton};
-use super::BodyDims;
-use crate::export::markers::{Source, L, R};
+use crate::body::joints::{Source, L, R};
+use crate::body::skeleton::{t_pose, Skeleton};
+use crate::body::BodyDims;
 use crate::keypoints::Keypoints;
 use std::collections::HashMap;
 

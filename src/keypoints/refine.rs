@@ -19,7 +19,7 @@
 //! [`MAX_TURN_DEG`] is refused: keypoints that disagree with a calibration that much point to a
 //! wrong file or another person, not to a calibration error.
 
-use super::Camera;
+use crate::camera::Camera;
 use crate::keypoints::triangulate::{centre, groups, pixels, poses, project, ray, triangulate_all, Group, Obs, Pose, OUTLIER_PX};
 use crate::keypoints::Keypoints;
 use glam::{DMat3, DVec2, DVec3};
@@ -91,10 +91,10 @@ pub fn refine(cams: &[Camera], keypoints: &Keypoints) -> Result<(Vec<Camera>, Ve
     let mut changes = Vec::new();
     for (k, cam) in out.iter_mut().enumerate() {
         if refined[k] {
-            cam.rotation = super::matrix_to_rodrigues(pose[k].0);
+            cam.rotation = crate::camera::matrix_to_rodrigues(pose[k].0);
             cam.translation = pose[k].1.into();
         }
-        let turned = super::matrix_to_rodrigues(pose[k].0 * original[k].0.transpose());
+        let turned = crate::camera::matrix_to_rodrigues(pose[k].0 * original[k].0.transpose());
         changes.push(CameraChange {
             camera: cam.name.clone(),
             points: after[k].len(),
@@ -180,13 +180,13 @@ fn residuals(cams: &[Camera], pose: &[Pose], original: &[Pose], inliers: &[Vec<(
     // The prior: each camera's turn and move from its calibrated pose, in units of what the
     // calibration is good to, as pixels of keypoint noise.
     for (p, o) in pose.iter().zip(original) {
-        let turn = DVec3::from(super::matrix_to_rodrigues(p.0 * o.0.transpose())) * (PRIOR_PX / CALIBRATION_TURN_DEG.to_radians());
+        let turn = DVec3::from(crate::camera::matrix_to_rodrigues(p.0 * o.0.transpose())) * (PRIOR_PX / CALIBRATION_TURN_DEG.to_radians());
         let shift = (centre(*p) - centre(*o)) * (PRIOR_PX / CALIBRATION_MOVE_M);
         r.extend([turn.x, turn.y, turn.z, shift.x, shift.y, shift.z]);
     }
     for g in inliers {
         let rays: Vec<(DVec3, DVec3)> = g.iter().map(|(o, _)| ray(pose[o.cam], o.xy)).collect();
-        let x = crate::track::nearest_point(&rays);
+        let x = crate::geometry::nearest_point(&rays);
         for (o, w) in g {
             // A point that no longer triangulates, or falls behind the camera, keeps a constant
             // residual: the residual vector keeps its length, and such a step gains nothing.
@@ -339,7 +339,7 @@ mod tests {
         let turn = DMat3::from_axis_angle(DVec3::new(1.0, 2.0, 0.5).normalize(), turn_deg.to_radians());
         let centre = cam.centre() + shift;
         let r = turn * cam.rotation_matrix();
-        cam.rotation = super::super::matrix_to_rodrigues(r);
+        cam.rotation = crate::camera::matrix_to_rodrigues(r);
         cam.translation = (-(r * centre)).into();
     }
 

@@ -1,0 +1,250 @@
+//! The run record: what `poses.json` holds (a [`TrackResult`] of [`FrameResult`]s) and the
+//! satellites a take adds to it (how each view fitted, the keypoints used, the body's shape fit),
+//! with the checks that eval and export rely on when a file is read back.
+
+use crate::body::skeleton::{Pose, DOFS, JOINT_NAMES};
+use crate::pso::PsoConfig;
+use crate::Result;
+use serde::{Deserialize, Serialize};
+
+/// One tracked frame, as written to `poses.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FrameResult {
+    pub frame: String,
+    pub pose: Pose,
+    /// Joint positions in metres, in `joint_names` order.
+    pub joints: Vec<[f32; 3]>,
+    pub fitness: f64,
+    /// PSO iterations over the 11 steps (swarm evaluations, initial ones included).
+    pub iterations: u32,
+    pub seconds: f64,
+    /// Whether the recovery search replaced the first fit (see [`PsoConfig::recover_drop`]).
+    #[serde(default)]
+    pub recovered: bool,
+    /// Views whose silhouette held the subject in this frame (the others are left out of the
+    /// fitness); 0 in files written before this was recorded.
+    #[serde(default)]
+    pub views: u32,
+    /// Fewer than two views saw the subject: the pose is the previous frame's, not a fit.
+    #[serde(default)]
+    pub carried: bool,
+    /// Views (calibration order) whose silhouette was cut by the image border in this frame, so
+    /// that they counted less in its fitness (`pso::fitness::view_weight`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cut: Vec<u32>,
+}
+
+/// The farthest a joint in a poses.json may lie from the world origin, in metres.
+pub const MAX_JOINT_M: f32 = 10_000.0;
+
+/// The content of `poses.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct TrackResult {
+    pub capture: String,
+    /// The commit of the tracker that wrote this file.
+    #[serde(default)]
+    pub commit: String,
+    pub backend: String,
+    pub pso: PsoConfig,
+    pub levels: u32,
+    pub joint_names: Vec<String>,
+    pub dof_names: Vec<String>,
+    pub frames: Vec<FrameResult>,
+    /// Frames per second of the capture (its ground truth's, else 25 unless `track --fps`).
+    #[serde(default = "default_fps")]
+    pub fps: f64,
+    /// The body the tracker used (what BVH export needs for the bone lengths).
+    #[serde(default)]
+    pub body: Option<crate::body::BodyDims>,
+    /// The cameras' time offsets the frames were tracked with, where there were any
+    /// (`crate::offsets`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offsets: Option<Vec<crate::offsets::CameraOffset>>,
+    /// The units and the up axis of the root positions and joints: the tracker's world (metres,
+    /// Z up, X forward, Y left).
+    #[serde(default)]
+    pub world: World,
+    /// How well the tracked model explains each camera's silhouettes (`take::view_check`), where
+    /// it was checked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub view_fit: Option<Vec<ViewFit>>,
+    /// The 2-D keypoints the fitness used, per camera, where there were any (`--keypoints`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub keypoints: Option<Vec<KeypointsUsed>>,
+    /// How each camera's pose was refined from the keypoints before tracking, where it was
+    /// (`track --refine-cameras`; the cameras are in the output's `calibration.refined.toml`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cameras_refined: Option<Vec<crate::keypoints::refine::CameraChange>>,
+    /// What the keypoints measured of the body, where it was measured from them (`track
+    /// --keypoints` without a body file; `keypoints::measure`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body_measured: Option<Vec<crate::keypoints::measure::Measured>>,
+    /// The measured body's build and head as fitted to the silhouettes (`take`'s `fit_shape`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shape_fit: Option<ShapeFit>,
+}
+
+/// One camera's keypoints: the frames that had a detection, and the layout read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KeypointsUsed {
+    pub camera: String,
+    pub frames: usize,
+    pub layout: Option<String>,
+}
+
+/// One camera's fit: the mean IoU of the tracked model's silhouette with the observed one over
+/// the `frames` checked where the camera saw the subject (`None` where it never did), and the
+/// tracked frames whose silhouette in it was empty, so that it was left out of their fitness.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ViewFit {
+    pub camera: String,
+    pub frames: usize,
+    pub iou: Option<f64>,
+    #[serde(default)]
+    pub left_out: usize,
+    /// Tracked frames whose silhouette in this camera was cut by the image border (down-weighted).
+    #[serde(default)]
+    pub cut: usize,
+}
+
+/// How a file's coordinates are to be read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct World {
+    pub units: String,
+    pub up: String,
+    pub forward: String,
+}
+
+impl Default for World {
+    fn default() -> Self {
+        World { units: "m".into(), up: "+Z".into(), forward: "+X".into() }
+    }
+}
+
+pub(crate) fn default_fps() -> f64 {
+    25.0
+}
+
+impl TrackResult {
+    /// Reads a poses.json and checks what eval and export rely on: at least one frame, a
+    /// positive finite frame rate, finite poses and joints, one joint per name.
+    pub fn load(path: &std::path::Path) -> Result<TrackResult> {
+        Self::parse(&crate::error::read_text(path)?, path)
+    }
+
+    /// [`TrackResult::load`] of a file's text; `path` names it in errors.
+    pub fn parse(text: &str, path: &std::path::Path) -> Result<TrackResult> {
+        let r: TrackResult = serde_json::from_str(text).map_err(|e| crate::Error::invalid(path, format!("not a poses.json: {e}")))?;
+        r.checked(path)
+    }
+
+    /// A synthetic capture's ground truth (`path`, its ground_truth.json) as a run, so that it is
+    /// exported in the same files and marker sets as a tracked run and compared in other tools.
+    /// It has no fitness (0), no iterations and no backend (`"ground truth"`); it is checked as a
+    /// poses.json is.
+    pub fn from_truth(
+        gt: &crate::capture::GroundTruth,
+        body: Option<crate::body::BodyDims>,
+        path: &std::path::Path,
+    ) -> Result<TrackResult> {
+        let frames = gt
+            .frames
+            .iter()
+            .map(|f| FrameResult {
+                frame: f.frame.clone(),
+                pose: f.pose,
+                joints: f.joints.clone(),
+                fitness: 0.0,
+                iterations: 0,
+                seconds: 0.0,
+                recovered: false,
+                views: 0,
+                carried: false,
+                cut: Vec::new(),
+            })
+            .collect();
+        TrackResult {
+            capture: path.parent().unwrap_or(path).display().to_string(),
+            commit: crate::COMMIT.to_string(),
+            backend: "ground truth".into(),
+            pso: PsoConfig::default(),
+            levels: 0,
+            joint_names: gt.joint_names.clone(),
+            dof_names: DOFS.iter().map(|d| d.name.to_string()).collect(),
+            frames,
+            fps: gt.fps,
+            body,
+            offsets: None,
+            world: World::default(),
+            view_fit: None,
+            keypoints: None,
+            cameras_refined: None,
+            body_measured: None,
+            shape_fit: None,
+        }
+        .checked(path)
+    }
+
+    fn checked(self, path: &std::path::Path) -> Result<TrackResult> {
+        let r = self;
+        let bad = |what: String| Err(crate::Error::invalid(path, what));
+        if r.frames.is_empty() {
+            return bad("no frames".into());
+        }
+        if !(r.fps.is_finite() && r.fps > 0.0) {
+            return bad(format!("fps {}: must be positive and finite", r.fps));
+        }
+        for f in &r.frames {
+            if f.joints.len() != r.joint_names.len() || r.joint_names.len() != JOINT_NAMES.len() {
+                return bad(format!(
+                    "frame {}: {} joints for {} names (expected {})",
+                    f.frame,
+                    f.joints.len(),
+                    r.joint_names.len(),
+                    JOINT_NAMES.len()
+                ));
+            }
+            if !f.pose.iter().chain(f.joints.iter().flatten()).all(|x| x.is_finite()) {
+                return bad(format!("frame {}: a pose or joint value that is not a finite number", f.frame));
+            }
+            // A joint kilometres away is no tracked person (and would stretch plots and exports).
+            if f.joints.iter().flatten().any(|x| x.abs() > MAX_JOINT_M) {
+                return bad(format!("frame {}: a joint more than {MAX_JOINT_M} m from the origin", f.frame));
+            }
+        }
+        Ok(r)
+    }
+}
+
+/// What [`crate::fit::fit_scales_posed`] chose, as poses.json keeps it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ShapeFit {
+    /// The tracked frames fitted on.
+    pub frames: usize,
+    /// The mean IoU per view of those frames' poses with the body they were tracked with, and
+    /// with the fitted one.
+    pub iou_before: f64,
+    pub iou_after: f64,
+    /// Each group's chosen scale, in the search's order.
+    pub scales: Vec<GroupScale>,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct GroupScale {
+    pub group: String,
+    pub scale: f32,
+}
+
+impl ShapeFit {
+    /// One line for the user.
+    pub fn describe(&self) -> String {
+        let scales: Vec<String> = self.scales.iter().map(|s| format!("{} x {:.2}", s.group, s.scale)).collect();
+        format!(
+            "build and head fitted to the first {} frames' silhouettes: {} (IoU {:.3} -> {:.3})",
+            self.frames,
+            scales.join(", "),
+            self.iou_before,
+            self.iou_after
+        )
+    }
+}

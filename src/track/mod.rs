@@ -1,0 +1,299 @@
+//! Tracking: the hierarchical PSO over a whole capture, frame by frame. Frame 0 starts from a T-pose
+//! placed at the silhouettes' triangulated centre and searches widely (`first`); every later frame
+//! starts from the previous frame's estimate.
+
+mod first;
+#[cfg(test)]
+mod tests;
+
+pub use first::{whole_window, FIRST_WINDOW};
+
+use crate::backend::Backend;
+use crate::body::basis::Basis;
+use crate::body::skeleton::{Pose, DOFS, JOINT_NAMES};
+use crate::body::Skeleton;
+use crate::capture::Capture;
+use crate::geometry::MIN_VIEWS;
+use crate::pso::hierarchy::{first_frame_spread, pass_steps};
+use crate::pso::swarm::StepJob;
+use crate::pso::PsoConfig;
+use crate::record::{FrameResult, TrackResult, World};
+use crate::silhouette::Bitmask;
+use crate::Result;
+
+/// Runs the tracker over a capture.
+pub struct Tracker<'a> {
+    pub backend: &'a mut dyn Backend,
+    pub skeleton: Skeleton,
+    pub cfg: PsoConfig,
+    pub levels: u32,
+}
+
+impl Tracker<'_> {
+    /// Tracks one frame through the 11 steps, `search` saying where and how widely the first pass
+    /// looks; later passes refine around the estimate as on a later frame. Each step starts from
+    /// the best of the one before; the backend chains them (the Vulkan one on the device, the
+    /// whole frame at once). The pose comes back in absolute angles.
+    pub fn track_frame(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32)> {
+        let (first_pass, later) =
+            (pass_steps(search.torso_root, self.cfg.limb_steps), pass_steps(self.cfg.torso_root, self.cfg.limb_steps));
+        let jobs = first_pass
+            .iter()
+            .chain(later.iter().cycle().take(later.len() * (search.passes as usize).saturating_sub(1)))
+            .enumerate()
+            .map(|(k, step)| {
+                let first = k < first_pass.len();
+                StepJob {
+                    frame: index,
+                    // Recovery searches draw other random numbers than the first try at the frame.
+                    step: k as u32 + search.stream_offset,
+                    dofs: step.dofs.clone(),
+                    estimate: search.start,
+                    spread: step.dofs.iter().map(|&d| if first { search.spread[d] } else { DOFS[d].spread }).collect(),
+                    x0: if first { search.x0 } else { self.cfg.x_later },
+                    alt: if first { search.alt } else { None },
+                    basis: search.basis.rot,
+                    beside: step.beside,
+                }
+            })
+            .collect();
+        let (pose, iterations) = self.backend.run_steps(jobs)?;
+        Ok((search.basis.absolute(&pose), iterations))
+    }
+
+    /// [`Tracker::track_frame`] and the fitness of its result.
+    fn fit(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32, f64)> {
+        let (pose, iterations) = self.track_frame(index, search)?;
+        Ok((pose, iterations, self.backend.score(&pose)?))
+    }
+
+    /// The basis a search around `pose` turns the trunk from: `pose`'s own trunk
+    /// ([`PsoConfig::rebase`]), or none.
+    fn basis_at(&self, pose: &Pose) -> Basis {
+        if self.cfg.rebase {
+            Basis::at(pose)
+        } else {
+            Basis::IDENTITY
+        }
+    }
+
+    /// A later frame's search, from the last two estimates (`before` is `None` on frame 1): around
+    /// the last pose, with a second start at the constant-velocity prediction (`cfg.predict`) and
+    /// spreads widened to the last frame's motion (`cfg.motion_spread`), the trunk as a turn from
+    /// the last pose's (`cfg.rebase`).
+    pub fn follow_search(&self, last: &Pose, before: Option<&Pose>) -> FrameSearch {
+        let basis = self.basis_at(last);
+        let last = &basis.rebase(last);
+        let before = before.map(|b| basis.rebase(b));
+        let motion: Pose = match before {
+            Some(b) => std::array::from_fn(|d| last[d] - b[d]),
+            None => [0.0; DOFS.len()],
+        };
+        let spread = std::array::from_fn(|d| {
+            let s = DOFS[d].spread.max(self.cfg.motion_spread * motion[d].abs());
+            s.min(first_frame_spread(d).max(DOFS[d].spread))
+        });
+        let predicted: Pose = std::array::from_fn(|d| (last[d] + motion[d]).clamp(DOFS[d].lo, DOFS[d].hi));
+        FrameSearch {
+            start: *last,
+            spread,
+            x0: self.cfg.x_later,
+            alt: (self.cfg.predict && before.is_some()).then_some(predicted),
+            passes: self.cfg.passes,
+            stream_offset: 0,
+            basis,
+            torso_root: self.cfg.torso_root,
+        }
+    }
+
+    /// Tracks every frame of `capture`; `progress(done, total, last)` after each frame.
+    pub fn track(&mut self, capture: &Capture, progress: impl FnMut(usize, usize, &FrameResult)) -> Result<TrackResult> {
+        self.track_from(capture, None, progress)
+    }
+
+    /// [`Tracker::track`], with the first frame searched around `known` (as a later frame is
+    /// around the last one) instead of found from nothing: for following the middle of a take
+    /// whose previous pose is known (the accuracy suite's stretches).
+    pub fn track_from(
+        &mut self,
+        capture: &Capture,
+        known: Option<Pose>,
+        mut progress: impl FnMut(usize, usize, &FrameResult),
+    ) -> Result<TrackResult> {
+        self.track_resumed(capture, known, Vec::new(), |d, t, r| {
+            progress(d, t, r);
+            Ok(())
+        })
+    }
+
+    /// [`Tracker::track_from`], continuing after `done`, the first frames of an earlier run of
+    /// the same capture with the same settings (an interrupted run's checkpoint). The poses are
+    /// those of an uninterrupted run: a frame's search depends only on the frames before it and
+    /// its own random streams. `progress` may fail (a checkpoint that cannot be written), which
+    /// ends the run.
+    pub fn track_resumed(
+        &mut self,
+        capture: &Capture,
+        known: Option<Pose>,
+        done: Vec<FrameResult>,
+        mut progress: impl FnMut(usize, usize, &FrameResult) -> Result<()>,
+    ) -> Result<TrackResult> {
+        if done.len() > capture.num_frames() {
+            return Err(crate::Error::Usage(format!("{} frames done of a capture of {}", done.len(), capture.num_frames())));
+        }
+        let mut frames = whole_window(&self.cfg, known.as_ref(), capture.num_frames(), done);
+        frames.reserve(capture.num_frames() - frames.len());
+        if frames.is_empty() && known.is_none() && self.cfg.first_keep > 1 && capture.num_frames() > 0 {
+            for r in self.first_window(capture)? {
+                progress(frames.len() + 1, capture.num_frames(), &r)?;
+                frames.push(r);
+            }
+        }
+        for f in frames.len()..capture.num_frames() {
+            // Read frame by frame: no capture from files is ever held whole.
+            let views = capture.views(f)?;
+            let r = self.frame_result(capture, f, &views, &frames, known, None)?;
+            progress(f + 1, capture.num_frames(), &r)?;
+            frames.push(r);
+        }
+        Ok(TrackResult {
+            capture: capture.dir.display().to_string(),
+            commit: crate::COMMIT.to_string(),
+            backend: self.backend.name(),
+            pso: self.cfg,
+            levels: self.levels,
+            joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+            dof_names: DOFS.iter().map(|d| d.name.to_string()).collect(),
+            frames,
+            fps: capture.ground_truth.as_ref().map(|g| g.fps).or(capture.fps).unwrap_or_else(crate::record::default_fps),
+            body: Some(self.skeleton.dims),
+            offsets: capture.offsets.clone(),
+            world: World::default(),
+            view_fit: None,
+            keypoints: None,
+            cameras_refined: None,
+            body_measured: None,
+            shape_fit: None,
+        })
+    }
+
+    /// Tracks frame `f` of `capture`, whose silhouettes are `views`, after `frames` (the frames
+    /// before it): from `known` or from nothing where there are none (from `first`, a first
+    /// frame's fit already found, where given), then the recovery search where the fit dropped.
+    /// A frame seen by too few views carries the last pose.
+    fn frame_result(
+        &mut self,
+        capture: &Capture,
+        f: usize,
+        views: &[Bitmask],
+        frames: &[FrameResult],
+        known: Option<Pose>,
+        first: Option<(Pose, u32, f64)>,
+    ) -> Result<FrameResult> {
+        let t0 = std::time::Instant::now();
+        let seen = views.iter().filter(|m| m.count() > 0).count();
+        if seen < MIN_VIEWS {
+            let Some(pose) = frames.last().map(|l| l.pose).or(known) else {
+                return Err(crate::Error::Usage(format!(
+                    "frame {}: the subject is in {seen} view(s); the first frame needs at least {MIN_VIEWS}",
+                    capture.frame_names[f]
+                )));
+            };
+            return Ok(FrameResult {
+                frame: capture.frame_names[f].clone(),
+                pose,
+                joints: self.skeleton.joints(&pose).iter().map(|j| j.to_array()).collect(),
+                fitness: 0.0,
+                iterations: 0,
+                seconds: t0.elapsed().as_secs_f64(),
+                recovered: false,
+                views: seen as u32,
+                carried: true,
+                cut: Vec::new(),
+            });
+        }
+        let views_n = seen as f64;
+        self.backend.load_frame(views)?;
+        self.backend.load_keypoints(capture.keypoints(f))?;
+        let search = match frames {
+            [] => match &known {
+                Some(k) => self.follow_search(k, None),
+                None => self.initial_search(&capture.cameras, views),
+            },
+            [.., b, l] => self.follow_search(&l.pose, Some(&b.pose)),
+            [.., l] => self.follow_search(&l.pose, None),
+        };
+        let (mut pose, mut iterations, mut fitness) = match (frames.is_empty() && known.is_none(), first) {
+            (true, Some(found)) => found,
+            (true, None) => self.initialise(f as u32, &search)?,
+            (false, _) => self.fit(f as u32, &search)?,
+        };
+        let mut recovered = false;
+        if let Some(reference) = recovery_reference(frames, self.cfg.recover_drop) {
+            if fitness / views_n < reference - self.cfg.recover_drop as f64 {
+                let wide = FrameSearch {
+                    spread: std::array::from_fn(|d| {
+                        (search.spread[d] * crate::pso::RECOVERY_SPREAD).min(first_frame_spread(d).max(search.spread[d]))
+                    }),
+                    x0: self.cfg.x_first,
+                    stream_offset: 1000,
+                    ..search
+                };
+                let (p2, it2, f2) = self.fit(f as u32, &wide)?;
+                iterations += it2;
+                if f2 > fitness {
+                    (pose, fitness, recovered) = (p2, f2, true);
+                }
+            }
+        }
+        Ok(FrameResult {
+            frame: capture.frame_names[f].clone(),
+            pose,
+            joints: self.skeleton.joints(&pose).iter().map(|j| j.to_array()).collect(),
+            fitness,
+            iterations,
+            seconds: t0.elapsed().as_secs_f64(),
+            recovered,
+            views: seen as u32,
+            carried: false,
+            cut: (0..views.len() as u32).filter(|&v| views[v as usize].touches_border()).collect(),
+        })
+    }
+}
+
+/// Where and how widely one frame's first pass searches.
+#[derive(Debug, Clone, Copy)]
+pub struct FrameSearch {
+    /// The estimate the swarm starts around (particle 0 exactly there).
+    pub start: Pose,
+    /// Per DOF (all 32), the half-width of the first pass's scatter and its velocity limit.
+    pub spread: Pose,
+    /// Initial `x` of the first pass's inertia schedule.
+    pub x0: f32,
+    /// A second start for half the swarm (see [`StepJob::alt`]).
+    pub alt: Option<Pose>,
+    pub passes: u32,
+    /// Added to the step number that seeds the random streams.
+    pub stream_offset: u32,
+    /// The root's orientation during the search: `start` and `alt` hold the trunk's angles as a
+    /// turn from it.
+    pub basis: Basis,
+    /// Whether the first pass's torso step moves the root too ([`PsoConfig::torso_root`]; later
+    /// passes follow the setting).
+    pub torso_root: bool,
+}
+
+/// Frames whose fitness per view the recovery test compares a new frame with.
+const RECOVERY_WINDOW: usize = 10;
+
+/// The fitness per view (of the views that saw the subject) a new frame is expected to reach: the
+/// median over the last fitted frames; `None` when recovery is off or there is no such frame.
+fn recovery_reference(frames: &[FrameResult], drop: f32) -> Option<f64> {
+    let fitted: Vec<&FrameResult> = frames.iter().rev().filter(|f| !f.carried && f.views > 0).take(RECOVERY_WINDOW).collect();
+    if drop <= 0.0 || fitted.is_empty() {
+        return None;
+    }
+    let mut q: Vec<f64> = fitted.iter().map(|f| f.fitness / f.views as f64).collect();
+    q.sort_by(f64::total_cmp);
+    Some(q[q.len() / 2])
+}
