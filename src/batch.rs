@@ -16,8 +16,9 @@
 //! ```
 
 use crate::error::{Error, Result};
+use crate::select::BackendSpec;
 use crate::select::Choice;
-use crate::take::{self, BackendSpec, Events, TakeOptions};
+use crate::take::{self, Events, TakeOptions};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;

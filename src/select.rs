@@ -48,6 +48,28 @@ pub struct Opened {
     pub why: String,
 }
 
+/// Which backend runs the PSO, and how the Vulkan one is set up.
+#[derive(Debug, Clone)]
+pub struct BackendSpec {
+    pub choice: Choice,
+    pub context: crate::vulkan::ContextOptions,
+    /// PSO iterations per GPU submission.
+    pub batch: u32,
+}
+
+impl Default for BackendSpec {
+    fn default() -> Self {
+        BackendSpec { choice: Choice::Auto, context: Default::default(), batch: crate::vulkan::backend::DEFAULT_BATCH }
+    }
+}
+
+impl BackendSpec {
+    /// Opens the backend this asks for, for `model` seen by `cameras` under `cfg` ([`open`]).
+    pub fn open(&self, model: &crate::body::BodyModel, cameras: &[crate::camera::Camera], cfg: crate::pso::PsoConfig) -> Result<Opened> {
+        open(self.choice, &self.context, model, cameras, cfg, self.batch)
+    }
+}
+
 /// Opens the backend `choice` asks for: `opts` picks the Vulkan device, `batch` is the Vulkan
 /// engine's iterations per submission.
 pub fn open(

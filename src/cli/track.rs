@@ -4,8 +4,9 @@ use vk_posetrack::body::{BodyDims, BodyModel};
 use vk_posetrack::camera::Camera;
 use vk_posetrack::pso::PsoConfig;
 use vk_posetrack::record::FrameResult;
+use vk_posetrack::select::BackendSpec;
 use vk_posetrack::select::Choice;
-use vk_posetrack::take::{BackendSpec, Events, TakeOptions, TakeReport};
+use vk_posetrack::take::{Events, TakeOptions, TakeReport};
 use vk_posetrack::vulkan::ContextOptions;
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
