@@ -23,7 +23,7 @@ pub trait Backend {
     /// DOFs) and evaluations.
     fn run_group(&mut self, jobs: Vec<StepJob>) -> Result<Vec<StepResult>> {
         let _ = jobs;
-        Err(crate::Error::Usage(format!("{}: side-by-side limbs are not built on this backend (use --backend cpu)", self.name())))
+        Err(crate::Error::Usage(format!("{}: side-by-side limbs are not built on this backend (use `backend` cpu)", self.name())))
     }
     /// Runs `jobs` in order, each from the best of the one before (the first from its own
     /// estimate; the others' estimates are not read), a job marked `beside` with the one before

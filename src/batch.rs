@@ -185,14 +185,14 @@ impl Shard {
             return match (count, min, max) {
                 (Some(c), Some(0) | None, m) if m.map_or(true, |m| m + 1 == c) => task(id, c, "Slurm array task"),
                 _ => Err(Error::Usage(
-                    "this Slurm array does not run ids 0 to count - 1 (a task submitted again?): give --shards N, the whole array's size"
+                    "this Slurm array does not run ids 0 to count - 1 (a task submitted again?): give `shards` N, the whole array's size"
                         .into(),
                 )),
             };
         }
         match (num("JOB_COMPLETION_INDEX")?, shards) {
             (Some(i), Some(n)) => task(i, n, "JOB_COMPLETION_INDEX"),
-            (Some(_), None) => Err(Error::Usage("JOB_COMPLETION_INDEX is set: give --shards N (the job's completions)".into())),
+            (Some(_), None) => Err(Error::Usage("JOB_COMPLETION_INDEX is set: give `shards` N (the job's completions)".into())),
             _ => Ok(None),
         }
     }
@@ -234,25 +234,31 @@ impl Outcome {
     }
 }
 
-/// A take's messages, on stderr, prefixed with its name.
-struct Prefixed<'a>(&'a str);
+/// Where a batch's lines for the user go: each with the name of the take it is about.
+pub type Lines<'a> = &'a (dyn Fn(&str, &str) + Sync);
+
+/// A take's messages, to the batch's [`Lines`] with its name.
+struct Prefixed<'a> {
+    take: &'a str,
+    lines: Lines<'a>,
+}
 
 impl Events for Prefixed<'_> {
     fn message(&mut self, line: &str) {
-        eprintln!("[{}] {line}", self.0);
+        (self.lines)(self.take, line);
     }
 }
 
 /// Runs one take into `dir/<name>/`: skipped when complete, resumed when interrupted, else
 /// tracked afresh (over whatever an earlier failure left).
-pub fn run_take(take: &Take, dir: &Path, backend: &BackendSpec) -> Outcome {
+pub fn run_take(take: &Take, dir: &Path, backend: &BackendSpec, lines: Lines) -> Outcome {
     let out = dir.join(&take.name);
     if take::is_complete(&out) {
         return Outcome::empty(&take.name, "skipped");
     }
     let resume = crate::checkpoint::Checkpoint::exists(&out);
     let opts = TakeOptions { resume, force: !resume, backend: backend.clone(), ..take.opts.clone() };
-    match take::track_take(&take.capture, &out, &opts, &mut Prefixed(&take.name)) {
+    match take::track_take(&take.capture, &out, &opts, &mut Prefixed { take: &take.name, lines }) {
         Ok(r) => {
             let n = r.result.frames.len();
             Outcome {
@@ -277,10 +283,10 @@ pub fn worker_backends(base: &BackendSpec, devices: Option<&[usize]>, workers: u
     match devices {
         Some(d) => {
             if base.choice == Choice::Cpu {
-                return Err(Error::Usage("--devices picks Vulkan devices; the CPU backend takes --workers".into()));
+                return Err(Error::Usage("`devices` picks Vulkan devices; the CPU backend takes `workers`".into()));
             }
             if d.is_empty() {
-                return Err(Error::Usage("--devices: no usable Vulkan device".into()));
+                return Err(Error::Usage("`devices`: no usable Vulkan device".into()));
             }
             Ok(d.iter()
                 .map(|i| {
@@ -292,12 +298,12 @@ pub fn worker_backends(base: &BackendSpec, devices: Option<&[usize]>, workers: u
                 .collect())
         }
         None if (1..=256).contains(&workers) => Ok(vec![base.clone(); workers]),
-        None => Err(Error::Usage(format!("--workers {workers}: need 1 to 256"))),
+        None => Err(Error::Usage(format!("`workers` {workers}: need 1 to 256"))),
     }
 }
 
 /// Runs the takes of `shard` (all without one) into `dir`, each worker taking the next take from
-/// a queue; `done` is told of each take as it ends. Returns the outcomes in manifest order. The
+/// a queue; `lines` gets the takes' messages, `done` is told of each take as it ends. Returns the outcomes in manifest order. The
 /// outputs do not depend on the number of workers: a take's poses depend only on its own
 /// capture, settings and seed.
 pub fn run_batch(
@@ -305,6 +311,7 @@ pub fn run_batch(
     dir: &Path,
     workers: &[BackendSpec],
     shard: Option<Shard>,
+    lines: Lines,
     done: &(dyn Fn(&Outcome) + Sync),
 ) -> Result<Vec<Outcome>> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
@@ -316,7 +323,7 @@ pub fn run_batch(
             s.spawn(|| loop {
                 let next = queue.lock().expect("no worker panics holding the queue").pop_front();
                 let Some(i) = next else { break };
-                let o = run_take(&takes[i], dir, spec);
+                let o = run_take(&takes[i], dir, spec, lines);
                 done(&o);
                 results.lock().expect("no worker panics holding the results").push((i, o));
             });
@@ -373,7 +380,7 @@ mod tests {
         // Task 1 submitted again on its own: its array says 1 of 1, so --shards is needed.
         let again =
             [("SLURM_ARRAY_TASK_ID", "1"), ("SLURM_ARRAY_TASK_MIN", "1"), ("SLURM_ARRAY_TASK_MAX", "1"), ("SLURM_ARRAY_TASK_COUNT", "1")];
-        assert!(Shard::from_env(env(&again), None).err().unwrap().to_string().contains("--shards"));
+        assert!(Shard::from_env(env(&again), None).err().unwrap().to_string().contains("`shards`"));
         assert_eq!(Shard::from_env(env(&again), Some(3)).unwrap(), Some(Shard { index: 1, count: 3 }));
         let k8s = [("JOB_COMPLETION_INDEX", "2")];
         assert_eq!(Shard::from_env(env(&k8s), Some(4)).unwrap(), Some(Shard { index: 2, count: 4 }));

@@ -68,7 +68,7 @@ impl Checkpoint {
             return Err(Error::invalid(
                 &path,
                 "the interrupted run had other settings (capture, frames, cameras, body or PSO); \
-                 give the same ones to resume it, or --force to start again",
+                 give the same ones to resume it, or `force` to start again",
             ));
         }
         let mut frames = Vec::new();

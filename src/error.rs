@@ -29,12 +29,12 @@ pub enum Error {
 pub enum GpuError {
     #[error(
         "no Vulkan loader ({0}). Install one (Debian/Ubuntu: `apt install libvulkan1 mesa-vulkan-drivers`, which \
-         also gives the CPU device lavapipe; or your GPU's driver), or use the cpu backend"
+         also gives the CPU device lavapipe; or your GPU's driver), or run with `backend` cpu"
     )]
     NoLoader(String),
     #[error(
         "{0}. Install a Vulkan driver (Debian/Ubuntu: `apt install mesa-vulkan-drivers` gives the CPU device \
-         lavapipe), or use the cpu backend"
+         lavapipe), or run with `backend` cpu"
     )]
     NoDevice(String),
     #[error("{call}: out of {} memory", if *.device { "device" } else { "host" })]

@@ -26,7 +26,7 @@ pub fn height_warning(height: f32) -> Option<String> {
     (height <= HEIGHTS.start() + 0.045 || height >= HEIGHTS.end() - 0.045).then(|| {
         format!(
             "the fitted height {height:.2} m is at an end of the {:.2} to {:.2} m sweep: a child or a very tall subject, \
-             or a calibration in the wrong units (--units mm)?",
+             or a calibration in the wrong units (`units` mm)?",
             HEIGHTS.start(),
             HEIGHTS.end()
         )
@@ -229,7 +229,7 @@ mod tests {
             fit_height(&capture, BodyDims::default(), 1, cfg, |m| Ok(Box::new(CpuBackend::new(m.clone(), &cams, cfg)))).unwrap();
         assert!((fit.height() - 1.62).abs() <= 0.04, "fitted {} m; table {table:?}", fit.height());
         assert!(height_warning(fit.height()).is_none());
-        assert!(height_warning(2.10).unwrap().contains("--units mm") && height_warning(1.43).is_some());
+        assert!(height_warning(2.10).unwrap().contains("`units` mm") && height_warning(1.43).is_some());
     }
 
     #[test]

@@ -72,7 +72,7 @@ pub fn resolve(capture: &Capture, choice: &OffsetChoice) -> Result<Option<Vec<Ca
         OffsetChoice::Given(list) => {
             for (name, _) in list {
                 if !capture.cameras.iter().any(|c| &c.name == name) {
-                    return Err(Error::Usage(format!("--offsets: no camera `{name}` in the capture")));
+                    return Err(Error::Usage(format!("`offsets`: no camera `{name}` in the capture")));
                 }
             }
             Ok(Some(
@@ -178,7 +178,7 @@ pub fn estimate(capture: &Capture, max_shift: u32) -> Result<Vec<CameraOffset>> 
         let need = 4 * max_shift.max(1) + 4;
         return Err(Error::Usage(format!(
             "finding the cameras' time offsets (up to {} frames) needs at least {need} frames, and the capture has {n}: \
-             pass --offsets none (or CAMERA=FRAMES) to track without the search",
+             pass `offsets` none (or CAMERA=FRAMES) to track without the search",
             max_shift.max(1)
         )));
     }

@@ -86,7 +86,7 @@ fn take_lock(path: &Path, lock: &Path) -> Result<()> {
                     Some(who) => {
                         return Err(Error::invalid(
                             path,
-                            format!("another run ({who}) is writing here; wait for it, or choose another --out"),
+                            format!("another run ({who}) is writing here; wait for it, or choose another `out`"),
                         ))
                     }
                     None => {
@@ -95,7 +95,7 @@ fn take_lock(path: &Path, lock: &Path) -> Result<()> {
                     }
                 }
             }
-            Err(e) => return Err(Error::invalid(path, format!("cannot write in --out: {e}"))),
+            Err(e) => return Err(Error::invalid(path, format!("cannot write in `out`: {e}"))),
         }
     }
     Err(Error::invalid(path, "cannot take the output folder's lock"))
@@ -106,7 +106,7 @@ impl OutDir {
     pub fn open(path: &Path) -> Result<OutDir> {
         let created = !path.exists();
         if !created && !path.is_dir() {
-            return Err(Error::invalid(path, "--out exists and is not a folder"));
+            return Err(Error::invalid(path, "`out` exists and is not a folder"));
         }
         std::fs::create_dir_all(path).map_err(|e| Error::io(path, e))?;
         let lock = path.join(LOCK);

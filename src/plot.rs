@@ -142,7 +142,7 @@ pub fn write_plots(e: &Evaluation, dir: &Path, force: bool) -> Result<Vec<PathBu
     }
     let paths: Vec<PathBuf> = FILES.iter().map(|f| dir.join(f)).collect();
     if let Some(p) = paths.iter().find(|p| p.exists() && !force) {
-        return Err(Error::invalid(p, "already exists (pass --force to replace it)"));
+        return Err(Error::invalid(p, "already exists (pass `force` to replace it)"));
     }
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     for (p, img) in paths.iter().zip([error_per_joint(e), error_per_frame(e)]) {

@@ -30,12 +30,12 @@ pub fn auto_without_gpu(device: &str, records: Result<Option<Vec<crate::speed::S
         Err(e) => (false, format!("{no_gpu}; its speed records cannot be read ({e}), so the CPU backend")),
         Ok(records) => match crate::speed::find(records.as_deref().unwrap_or_default(), device, threads) {
             Some(r) if r.vulkan_is_faster() => (true, format!("{no_gpu}, measured faster here: {}", r.summary())),
-            Some(r) => (false, format!("{no_gpu}, measured slower here: {}; --backend vulkan forces it", r.summary())),
+            Some(r) => (false, format!("{no_gpu}, measured slower here: {}; `backend` vulkan forces it", r.summary())),
             None => (
                 false,
                 format!(
                     "{no_gpu}, not yet compared with this backend here by this build: `vk-posetrack bench CAPTURE` \
-                     measures both and lets auto take the faster; --backend vulkan forces it"
+                     measures both and lets auto take the faster; `backend` vulkan forces it"
                 ),
             ),
         },
@@ -85,13 +85,13 @@ pub fn open(
         // Before any work, not at the first frame's first group.
         Choice::Vulkan if side_by_side => {
             return Err(crate::Error::Usage(
-                "--limb-steps side-by-side is not built on the Vulkan backend yet: use --backend cpu or auto".into(),
+                "`limb_steps` side-by-side is not built on the Vulkan backend yet: use `backend` cpu or auto".into(),
             ))
         }
-        Choice::Vulkan => (true, "--backend vulkan".to_string()),
-        Choice::Cpu => (false, "--backend cpu".to_string()),
-        Choice::Auto if side_by_side => (false, "auto: --limb-steps side-by-side runs on the CPU backend only".to_string()),
-        Choice::Auto if opts.device.is_some() => (true, "auto: --device names a Vulkan device".to_string()),
+        Choice::Vulkan => (true, "`backend` vulkan".to_string()),
+        Choice::Cpu => (false, "`backend` cpu".to_string()),
+        Choice::Auto if side_by_side => (false, "auto: `limb_steps` side-by-side runs on the CPU backend only".to_string()),
+        Choice::Auto if opts.device.is_some() => (true, "auto: `device` names a Vulkan device".to_string()),
         Choice::Auto => match crate::vulkan::list_devices() {
             Ok(d) if d.iter().any(|d| d.unsuitable.is_none() && !d.is_cpu()) => (true, "auto: a Vulkan GPU is present".to_string()),
             Ok(d) if d.iter().any(|d| d.unsuitable.is_none()) => {

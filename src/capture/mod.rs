@@ -207,7 +207,7 @@ pub fn load_cameras(dir: &Path, opts: &LoadOptions) -> Result<Vec<Camera>> {
             }
         }
         if picked.is_empty() {
-            return Err(Error::Usage("--cameras: name at least one camera".into()));
+            return Err(Error::Usage("`cameras`: name at least one camera".into()));
         }
         cameras = picked;
     }
@@ -230,7 +230,7 @@ fn check_seen(cameras: &[Camera], counts: &[Vec<u64>], source: Source, what: imp
             let why = match source {
                 Source::Masks => format!("camera `{}`: every silhouette is empty (no foreground pixel): the subject is in no frame of it", cam.name),
                 _ => format!(
-                    "camera `{}`: segmentation found no foreground in any frame: the subject matches the background (check the plates, or lower --seg-threshold)",
+                    "camera `{}`: segmentation found no foreground in any frame: the subject matches the background (check the plates, or lower `seg_threshold`)",
                     cam.name
                 ),
             };

@@ -17,10 +17,10 @@ pub fn calibration_warnings(cams: &[Camera]) -> Vec<String> {
     let mid = centres.iter().copied().sum::<glam::DVec3>() / centres.len() as f64;
     let spread = centres.iter().map(|c| (*c - mid).length()).sum::<f64>() / centres.len() as f64;
     if spread > 100.0 {
-        out.push(format!("the cameras are {spread:.0} m from their centre on average: are the translations in millimetres (--units mm)?"));
+        out.push(format!("the cameras are {spread:.0} m from their centre on average: are the translations in millimetres (`units` mm)?"));
     } else if spread < 0.2 {
         out.push(format!(
-            "the cameras are {:.1} mm from their centre on average: are the translations in metres (--units m)?",
+            "the cameras are {:.1} mm from their centre on average: are the translations in metres (`units` m)?",
             spread * 1000.0
         ));
     }
@@ -156,7 +156,7 @@ mod calibration_tests {
         assert!(calibration_warnings(&rig).is_empty());
         let mm: Vec<Camera> = rig.iter().map(|c| Camera { translation: c.translation.map(|t| t * 1000.0), ..c.clone() }).collect();
         let w = calibration_warnings(&mm);
-        assert!(w.len() == 1 && w[0].contains("--units mm"), "{w:?}");
+        assert!(w.len() == 1 && w[0].contains("`units` mm"), "{w:?}");
         let mut turned = rig.clone();
         // Turn camera 2 half round its own vertical axis: it now faces outwards.
         let r = glam::DMat3::from_rotation_y(std::f64::consts::PI) * turned[2].rotation_matrix();

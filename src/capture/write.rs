@@ -18,11 +18,11 @@ pub fn write_masks(capture: &Capture, out: &Path, replace: bool, settings: &str)
         if !out.join(MARKER).is_file() {
             return Err(Error::invalid(
                 out,
-                "already exists and was not written by `segment`; it is never replaced (choose another --out)",
+                "already exists and was not written by `segment`; it is never replaced (choose another `out`)",
             ));
         }
         if !replace {
-            return Err(Error::invalid(out, "already exists (an earlier `segment`; pass --force to replace it)"));
+            return Err(Error::invalid(out, "already exists (an earlier `segment`; pass `force` to replace it)"));
         }
     }
     let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));

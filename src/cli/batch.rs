@@ -69,8 +69,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(s) = shard {
         eprintln!("shard {} of {}: every {}-th take from take {}", s.index, s.count, s.count, s.index);
     }
-    let outcomes = batch::run_batch(&takes, &a.out, &workers, shard, &|o| match &o.error {
-        Some(e) => eprintln!("[{}] failed: {e}", o.take),
+    let lines = |take: &str, line: &str| eprintln!("[{take}] {}", super::flags_in(line));
+    let outcomes = batch::run_batch(&takes, &a.out, &workers, shard, &lines, &|o| match &o.error {
+        Some(e) => eprintln!("[{}] failed: {}", o.take, super::flags_in(e)),
         None => eprintln!("[{}] {}: {} frames", o.take, o.status, o.frames),
     })?;
     print!("{}", batch::table(&outcomes));

@@ -10,12 +10,8 @@ pub struct Args {
     pub capture_args: super::capture_args::CaptureArgs,
     #[command(flatten)]
     pub pso: super::pso_args::PsoArgs,
-    /// Vulkan device (index or part of the name)
-    #[arg(long)]
-    pub device: Option<String>,
-    /// PSO iterations per GPU submission for the frame timing
-    #[arg(long, default_value_t = vk_posetrack::vulkan::backend::DEFAULT_BATCH)]
-    pub batch: u32,
+    #[command(flatten)]
+    pub device: super::track::DeviceArgs,
     /// Backends to measure, in one run (cpu, vulkan)
     #[arg(long, value_delimiter = ',', default_value = "cpu,vulkan")]
     pub backends: Vec<super::track::BackendKind>,
@@ -62,11 +58,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         None
     };
     let gpu = if a.backends.contains(&BackendKind::Vulkan) {
-        let opts = vk_posetrack::vulkan::ContextOptions {
-            device: a.device.clone(),
-            validation: std::env::var("VK_POSETRACK_VALIDATION").is_ok_and(|v| v == "1"),
-        };
-        Some(vk_posetrack::bench::bench_vulkan(&capture, &model, cfg, &opts, a.batch, &a.batches, a.raster(), a.reps, a.track_frames)?)
+        let opts = a.device.context_options();
+        Some(vk_posetrack::bench::bench_vulkan(
+            &capture,
+            &model,
+            cfg,
+            &opts,
+            a.device.batch,
+            &a.batches,
+            a.raster(),
+            a.reps,
+            a.track_frames,
+        )?)
     } else {
         None
     };
@@ -101,7 +104,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let (Some(c), Some(g)) = (&cpu, &gpu) {
         // Only the engine as `track` runs it: `--backend auto` takes lavapipe on this record.
         if a.raster().is_default() {
-            record_speed(c, g);
+            match vk_posetrack::bench::record_speed(c, g) {
+                None => {}
+                Some(Ok(r)) => {
+                    let faster = if r.vulkan_is_faster { "Vulkan" } else { "the CPU backend" };
+                    eprintln!("recorded for --backend auto: {faster} is the faster here ({})", r.path.display());
+                }
+                Some(Err(e)) => eprintln!("warning: the speed record for --backend auto was not written: {e}"),
+            }
         }
     }
     Ok(())
@@ -115,29 +125,5 @@ impl Args {
             band_words: self.band_words,
             front_queue: self.front_queue,
         }
-    }
-}
-
-/// Keeps the comparison for `--backend auto` (`vk_posetrack::speed`); a cache that cannot be
-/// written costs only a warning.
-fn record_speed(c: &vk_posetrack::bench::CpuBench, g: &vk_posetrack::bench::VulkanBench) {
-    use vk_posetrack::speed;
-    let Some(path) = speed::default_path() else { return };
-    let rec = speed::SpeedRecord {
-        device: g.device.clone(),
-        threads: rayon::current_num_threads(),
-        commit: vk_posetrack::COMMIT.into(),
-        measured: speed::now(),
-        particles: g.particles,
-        views: g.views,
-        width: c.width,
-        height: c.height,
-        cpu_per_s: c.pose_views_per_s,
-        vulkan_per_s: g.pose_views_per_s,
-    };
-    let faster = if rec.vulkan_is_faster() { "Vulkan" } else { "the CPU backend" };
-    match speed::save(&path, rec) {
-        Ok(()) => eprintln!("recorded for --backend auto: {faster} is the faster here ({})", path.display()),
-        Err(e) => eprintln!("warning: the speed record for --backend auto was not written: {e}"),
     }
 }

@@ -46,7 +46,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let opts =
         vk_posetrack::take::TakeOptions { load: LoadOptions { source, ..LoadOptions::default() }, overlays: true, ..Default::default() };
     super::track::track(&capture, &run, &a.pso, &engine, opts)?;
-    let (e, _) = super::eval::evaluate_paths(std::slice::from_ref(&run), &capture)?;
+    let (e, _) = vk_posetrack::eval::evaluate_paths(std::slice::from_ref(&run), &capture)?;
     print!("{}", vk_posetrack::eval::report(&e, true));
     let plots = vk_posetrack::plot::write_plots(&e, &a.out.join("plots"), false)?;
     println!(

@@ -1,8 +1,7 @@
 use std::path::{Path, PathBuf};
-use vk_posetrack::capture::{GroundTruth, LoadOptions};
+use vk_posetrack::capture::LoadOptions;
 use vk_posetrack::eval::masks::{report as mask_report, score_paths};
-use vk_posetrack::eval::{evaluate, report, Evaluation};
-use vk_posetrack::record::TrackResult;
+use vk_posetrack::eval::{evaluate_paths, report};
 
 #[derive(clap::Args, Clone)]
 pub struct Args {
@@ -29,23 +28,6 @@ pub struct Args {
     pub masks: Option<Option<PathBuf>>,
     #[command(flatten)]
     pub cams: crate::cli::capture_args::CameraArgs,
-}
-
-pub fn evaluate_paths(runs: &[PathBuf], capture: &Path) -> anyhow::Result<(Evaluation, bool)> {
-    let mut loaded = Vec::new();
-    for r in runs {
-        let p = if r.is_dir() { r.join("poses.json") } else { r.clone() };
-        loaded.push((p.display().to_string(), TrackResult::load(&p)?));
-    }
-    if !capture.is_dir() {
-        anyhow::bail!("{}: not a capture directory", capture.display());
-    }
-    let gt_path = capture.join("ground_truth.json");
-    let gt = if gt_path.exists() { Some(GroundTruth::load(&gt_path)?) } else { None };
-    if gt.is_none() && loaded.len() < 2 {
-        anyhow::bail!("{}: missing, and a single run has no spread to report; give the ground truth or several runs", gt_path.display());
-    }
-    Ok((evaluate(&loaded, gt.as_ref())?, gt.is_some()))
 }
 
 /// `--masks`: each run's model scored against the masks, a table (or JSON list) per run.

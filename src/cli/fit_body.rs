@@ -7,7 +7,7 @@ struct Lines;
 
 impl vk_posetrack::take::Events for Lines {
     fn message(&mut self, line: &str) {
-        eprintln!("{line}");
+        eprintln!("{}", super::flags_in(line));
     }
 }
 
@@ -83,7 +83,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     vk_posetrack::error::write_atomic(&a.out, dims.to_toml_string().as_bytes())?;
     println!("fitted height {:.2} m -> {}", dims.height(), a.out.display());
     if let Some(w) = vk_posetrack::fit::height_warning(dims.height()) {
-        eprintln!("warning: {w}");
+        eprintln!("warning: {}", super::flags_in(&w));
     }
     Ok(())
 }

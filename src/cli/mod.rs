@@ -74,6 +74,49 @@ pub fn run() -> anyhow::Result<()> {
     }
 }
 
+/// The library's settings that its messages name in backticks (`refine_cameras`), each set by
+/// the flag of the same name (`--refine-cameras`): the one place where settings meet flags.
+const SETTINGS: &[&str] = &[
+    "backend",
+    "cameras",
+    "device",
+    "devices",
+    "force",
+    "fps",
+    "keypoints",
+    "levels",
+    "limb_steps",
+    "offsets",
+    "out",
+    "refine_cameras",
+    "resume",
+    "seg_threshold",
+    "shards",
+    "units",
+    "workers",
+];
+
+/// `message` (the library's) with each setting of [`SETTINGS`] it names in backticks written as
+/// its flag, for a user of the command line.
+pub fn flags_in(message: &str) -> String {
+    let mut out = String::with_capacity(message.len());
+    let mut rest = message;
+    while let Some(start) = rest.find('`') {
+        let Some(len) = rest[start + 1..].find('`') else { break };
+        let name = &rest[start + 1..start + 1 + len];
+        out.push_str(&rest[..start]);
+        if SETTINGS.contains(&name) {
+            out.push_str("--");
+            out.push_str(&name.replace('_', "-"));
+        } else {
+            out.push_str(&rest[start..start + len + 2]);
+        }
+        rest = &rest[start + len + 2..];
+    }
+    out.push_str(rest);
+    out
+}
+
 /// Parses a frame range `A..B` (end exclusive).
 pub fn parse_range(s: &str) -> Result<std::ops::Range<usize>, String> {
     vk_posetrack::capture::parse_range(s)
@@ -89,4 +132,15 @@ pub fn bar(len: usize, what: &str) -> indicatif::ProgressBar {
     );
     b.set_prefix(what.to_string());
     b
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn settings_named_by_the_library_are_written_as_flags() {
+        assert_eq!(super::flags_in("`refine_cameras` needs `keypoints` DIR"), "--refine-cameras needs --keypoints DIR");
+        // Other names in backticks (cameras, commands) and a lone backtick stay as they are.
+        assert_eq!(super::flags_in("camera `cam01`: see `segment`, and ` alone"), "camera `cam01`: see `segment`, and ` alone");
+        assert_eq!(super::flags_in("(pass `force` to replace it)"), "(pass --force to replace it)");
+    }
 }

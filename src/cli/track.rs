@@ -28,6 +28,13 @@ pub struct EngineArgs {
     /// (the CPU backend until it has); bench: both]
     #[arg(long, value_enum)]
     pub backend: Option<BackendKind>,
+    #[command(flatten)]
+    pub device: DeviceArgs,
+}
+
+/// The Vulkan device and how it is driven (`track`'s and `bench`'s).
+#[derive(clap::Args, Clone)]
+pub struct DeviceArgs {
     /// Vulkan device: index or part of its name, as `vk-posetrack devices` lists them (default: the
     /// first discrete GPU, else any GPU, else lavapipe)
     #[arg(long)]
@@ -40,23 +47,25 @@ pub struct EngineArgs {
     pub validation: bool,
 }
 
-impl EngineArgs {
+impl DeviceArgs {
     pub fn context_options(&self) -> ContextOptions {
         let env = std::env::var("VK_POSETRACK_VALIDATION").is_ok_and(|v| v == "1");
         ContextOptions { device: self.device.clone(), validation: self.validation || env }
     }
+}
 
+impl EngineArgs {
     /// The chosen backend for `model` and `cameras` (`default` where `--backend` is not given);
     /// which it is, and why, is printed on stderr first.
     pub fn backend(&self, default: BackendKind, model: &BodyModel, cameras: &[Camera], cfg: PsoConfig) -> anyhow::Result<Box<dyn Backend>> {
-        let opened = vk_posetrack::select::open(self.choice(default), &self.context_options(), model, cameras, cfg, self.batch)?;
-        eprintln!("{}", opened.why);
+        let opened = self.spec(default).open(model, cameras, cfg)?;
+        eprintln!("{}", super::flags_in(&opened.why));
         Ok(opened.backend)
     }
 
     /// The backend the flags ask for (`default` where `--backend` is not given), for the library.
     pub fn spec(&self, default: BackendKind) -> BackendSpec {
-        BackendSpec { choice: self.choice(default), context: self.context_options(), batch: self.batch }
+        BackendSpec { choice: self.choice(default), context: self.device.context_options(), batch: self.device.batch }
     }
 
     fn choice(&self, default: BackendKind) -> Choice {
@@ -154,6 +163,7 @@ impl Terminal {
 
 impl Events for Terminal {
     fn message(&mut self, line: &str) {
+        let line = &super::flags_in(line);
         match &self.bar {
             // Above the bar; a hidden bar (no terminal) prints nothing, so then plainly.
             Some(b) if !b.is_hidden() => b.println(line),

@@ -11,6 +11,7 @@ use crate::record::TrackResult;
 use glam::Vec3;
 use serde::Serialize;
 use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
 #[derive(Debug, Clone, Copy, Serialize, PartialEq)]
 pub struct JointError {
@@ -105,6 +106,26 @@ pub fn evaluate(runs: &[(String, TrackResult)], truth: Option<&GroundTruth>) -> 
         }
     }
     Ok(Evaluation { mean_cm, joints, frames, sigma_cm, runs: runs.len() })
+}
+
+/// [`evaluate`] of the runs at `runs` (poses.json files, or folders holding one) against the
+/// ground truth of the capture at `capture`, or, without one, for the spread over two runs or
+/// more; also whether there was a ground truth.
+pub fn evaluate_paths(runs: &[PathBuf], capture: &Path) -> Result<(Evaluation, bool)> {
+    let mut loaded = Vec::new();
+    for r in runs {
+        let p = if r.is_dir() { r.join("poses.json") } else { r.clone() };
+        loaded.push((p.display().to_string(), TrackResult::load(&p)?));
+    }
+    if !capture.is_dir() {
+        return Err(Error::invalid(capture, "not a capture directory"));
+    }
+    let gt_path = capture.join("ground_truth.json");
+    let gt = if gt_path.exists() { Some(GroundTruth::load(&gt_path)?) } else { None };
+    if gt.is_none() && loaded.len() < 2 {
+        return Err(Error::invalid(&gt_path, "missing, and a single run has no spread to report; give the ground truth or several runs"));
+    }
+    Ok((evaluate(&loaded, gt.as_ref())?, gt.is_some()))
 }
 
 /// The human-readable report.

@@ -123,13 +123,13 @@ pub const MAX_FPS: f64 = 1000.0;
 /// Checks the sizes of `cfg` against the limits above.
 fn check_limits(cfg: &SynthConfig) -> Result<()> {
     if cfg.cameras == 0 || cfg.cameras > MAX_CAMERAS {
-        return Err(Error::Usage(format!("--cameras {}: need 1 to {MAX_CAMERAS}", cfg.cameras)));
+        return Err(Error::Usage(format!("`cameras` {}: need 1 to {MAX_CAMERAS}", cfg.cameras)));
     }
     if !(16..=MAX_SIDE).contains(&cfg.width) || !(16..=MAX_SIDE).contains(&cfg.height) {
         return Err(Error::Usage(format!("{}x{} pixels: each side must be 16 to {MAX_SIDE}", cfg.width, cfg.height)));
     }
     if !(cfg.fps > 0.0 && cfg.fps <= MAX_FPS) {
-        return Err(Error::Usage(format!("--fps {}: need more than 0 and at most {MAX_FPS}", cfg.fps)));
+        return Err(Error::Usage(format!("`fps` {}: need more than 0 and at most {MAX_FPS}", cfg.fps)));
     }
     Ok(())
 }

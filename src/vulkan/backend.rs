@@ -62,7 +62,7 @@ impl VulkanBackend {
         for job in jobs {
             if job.beside {
                 return Err(Error::Usage(
-                    "side-by-side limbs (--limb-steps side-by-side) are not built on the Vulkan backend yet: use --backend cpu".into(),
+                    "side-by-side limbs (`limb_steps` side-by-side) are not built on the Vulkan backend yet: use `backend` cpu".into(),
                 ));
             }
             let d = job.dofs.len();

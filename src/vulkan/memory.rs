@@ -69,7 +69,7 @@ impl Buffer {
         if size > limit {
             return Err(GpuError::Unsupported(format!(
                 "the `{name}` buffer needs {} MiB, over this device's {} MiB storage-buffer limit: use fewer particles, \
-                 views or pixels (or a lower --levels)",
+                 views or pixels (or a lower `levels`)",
                 size >> 20,
                 limit >> 20
             )));
