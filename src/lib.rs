@@ -42,6 +42,8 @@ pub mod batch;
 pub mod bench;
 pub mod capture;
 pub mod checkpoint;
+pub mod choices;
+pub mod demo;
 pub mod eval;
 pub mod export;
 pub mod fit;

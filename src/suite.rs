@@ -40,17 +40,9 @@ pub enum Form {
     Small,
 }
 
+crate::choices::named_choices!(Form, "form", { Full => "full", Quick => "quick", Small => "small" });
+
 impl Form {
-    pub const ALL: [Form; 3] = [Form::Full, Form::Quick, Form::Small];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Form::Full => "full",
-            Form::Quick => "quick",
-            Form::Small => "small",
-        }
-    }
-
     /// Cameras, width and height of the rig.
     pub fn rig(self) -> (usize, u32, u32) {
         match self {
@@ -67,13 +59,6 @@ impl Form {
             Form::Quick => Some(QUICK_FRAMES),
             Form::Small => Some(SMALL_FRAMES),
         }
-    }
-}
-
-impl std::str::FromStr for Form {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        Form::ALL.into_iter().find(|f| f.name() == s).ok_or_else(|| format!("unknown form `{s}` (choose full, quick or small)"))
     }
 }
 

@@ -68,9 +68,8 @@ fn engine(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoConfig, raste
 /// `engine`, with raster projecting its own vertices (`projects`, the default) or raster_project
 /// running before it.
 fn engine_projecting(ctx: &Arc<Context>, s: &Setup, particles: usize, cfg: PsoConfig, raster_wg: u32, projects: bool) -> Engine {
+    let cfg = PsoConfig { particles, ..cfg };
     let ecfg = EngineConfig {
-        particles,
-        max_step_dofs: cfg.max_step_dofs(),
         batch: 4,
         raster_wg,
         raster_projects: projects,
@@ -398,16 +397,7 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
     let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
     cpu.load_frame(&s.observed).unwrap();
     let c = cpu.run_step(job.clone()).unwrap();
-    let ecfg = EngineConfig {
-        particles: cfg.particles,
-        max_step_dofs: cfg.max_step_dofs(),
-        batch: 4,
-        raster_wg: 512,
-        raster_projects: true,
-        band_words: None,
-        front_queue: false,
-        readback: false,
-    };
+    let ecfg = EngineConfig { batch: 4, raster_wg: 512, raster_projects: true, band_words: None, front_queue: false, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let g = gpu.run_step(job.clone()).unwrap();
@@ -477,16 +467,7 @@ fn whole_frame_parity(torso_root: bool) {
     let (c, c_iter) = cpu.run_steps(jobs.clone()).unwrap();
     // A batch of 4 iterations per submission: steps start and end inside submissions. Bands of
     // 128 words: each silhouette's box is filled a few bands at a time.
-    let ecfg = EngineConfig {
-        particles: cfg.particles,
-        max_step_dofs: cfg.max_step_dofs(),
-        batch: 4,
-        raster_wg: 256,
-        raster_projects: true,
-        band_words: Some(128),
-        front_queue: true,
-        readback: false,
-    };
+    let ecfg = EngineConfig { batch: 4, raster_wg: 256, raster_projects: true, band_words: Some(128), front_queue: true, readback: false };
     let mut gpu = VulkanBackend::with_context(ctx.clone(), &s.model, &s.cameras, cfg, ecfg).unwrap();
     gpu.load_frame(&s.observed).unwrap();
     let (g, g_iter) = gpu.run_steps(jobs.clone()).unwrap();

@@ -1,27 +1,27 @@
 // MT19937, one generator per invocation, the same streams as `rand_mt::Mt19937GenRand32`.
 // The state of generator g of G is interleaved (word i at rng[i * G + g]) so that neighbouring
-// invocations touch neighbouring words; its index is at rng[624 * G + g]. The twist is done one
-// word per draw, which yields exactly the reference's block twist (each word is replaced using
+// invocations touch neighbouring words; its index is at rng[MT_STATE_WORDS * G + g]. The twist is
+// done one word per draw, which yields exactly the reference's block twist (each word is replaced using
 // the words after it, the already replaced ones where the index wraps).
 
 void mt_seed(uint g, uint G, uint seed) {
     uint x = seed;
     rng[g] = x;
-    for (uint i = 1u; i < 624u; i++) {
+    for (uint i = 1u; i < MT_STATE_WORDS; i++) {
         x = 1812433253u * (x ^ (x >> 30)) + i;
         rng[i * G + g] = x;
     }
-    rng[624u * G + g] = 0u;
+    rng[MT_STATE_WORDS * G + g] = 0u;
 }
 
 uint mt_next(uint g, uint G) {
-    uint i = rng[624u * G + g];
-    uint j = i + 1u == 624u ? 0u : i + 1u;
-    uint m = i + 397u >= 624u ? i + 397u - 624u : i + 397u;
+    uint i = rng[MT_STATE_WORDS * G + g];
+    uint j = i + 1u == MT_STATE_WORDS ? 0u : i + 1u;
+    uint m = i + 397u >= MT_STATE_WORDS ? i + 397u - MT_STATE_WORDS : i + 397u;
     uint y = (rng[i * G + g] & 0x80000000u) | (rng[j * G + g] & 0x7fffffffu);
     uint v = rng[m * G + g] ^ (y >> 1) ^ ((y & 1u) * 0x9908b0dfu);
     rng[i * G + g] = v;
-    rng[624u * G + g] = j;
+    rng[MT_STATE_WORDS * G + g] = j;
     v ^= v >> 11;
     v ^= (v << 7) & 0x9d2c5680u;
     v ^= (v << 15) & 0xefc60000u;

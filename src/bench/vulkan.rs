@@ -100,8 +100,6 @@ pub fn bench_vulkan(
     let ctx = std::sync::Arc::new(Context::new(opts)?);
     let raster_wg = raster.wg.unwrap_or_else(|| EngineConfig::default_raster_wg(&ctx.info));
     let ecfg = |batch| EngineConfig {
-        particles: cfg.particles,
-        max_step_dofs: cfg.max_step_dofs(),
         batch,
         raster_wg,
         raster_projects: raster.projects,

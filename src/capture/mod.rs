@@ -19,6 +19,7 @@ pub mod segmented;
 pub mod silhouettes;
 mod videos;
 mod warnings;
+mod with_keypoints;
 pub mod write;
 
 use crate::segment::person::PersonHints;
@@ -28,6 +29,7 @@ use segmented::{CameraFrames, Segmenter};
 pub use silhouettes::Silhouettes;
 use std::sync::Arc;
 pub use warnings::{calibration_warnings, silhouette_warnings};
+pub use with_keypoints::{load_with_keypoints, WithKeypoints};
 
 /// Ground truth of a synthetic capture.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -102,18 +104,7 @@ pub enum Source {
     Videos,
 }
 
-impl std::str::FromStr for Source {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "auto" => Ok(Source::Auto),
-            "masks" => Ok(Source::Masks),
-            "images" => Ok(Source::Images),
-            "videos" => Ok(Source::Videos),
-            _ => Err(format!("unknown silhouette source `{s}` (choose auto, masks, images or videos)")),
-        }
-    }
-}
+crate::choices::named_choices!(Source, "silhouette source", { Auto => "auto", Masks => "masks", Images => "images", Videos => "videos" });
 
 /// Parses a frame range `A..B` (end exclusive).
 pub fn parse_range(s: &str) -> Result<std::ops::Range<usize>, String> {
@@ -136,16 +127,7 @@ pub enum Units {
     Mm,
 }
 
-impl std::str::FromStr for Units {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "m" => Ok(Units::M),
-            "mm" => Ok(Units::Mm),
-            _ => Err(format!("unknown units `{s}` (choose m or mm)")),
-        }
-    }
-}
+crate::choices::named_choices!(Units, "units", { M => "m", Mm => "mm" });
 
 /// Which part of a capture to load.
 #[derive(Debug, Clone, Default)]

@@ -1,5 +1,6 @@
 use std::path::PathBuf;
-use vk_posetrack::capture::{LoadOptions, Source};
+use vk_posetrack::capture::Source;
+use vk_posetrack::demo::DemoOptions;
 
 #[derive(clap::Args, Clone)]
 pub struct Args {
@@ -8,9 +9,9 @@ pub struct Args {
     pub out: PathBuf,
     #[command(flatten)]
     pub rig: super::synth::RigArgs,
-    /// Frames of the built-in walk at 25 fps
-    #[arg(long, value_parser = super::parse_range, default_value = "0..10")]
-    pub frames: std::ops::Range<usize>,
+    /// Frames of the built-in walk at 25 fps [default: the library's `demo::FRAMES`, 0..10]
+    #[arg(long, value_parser = super::parse_range)]
+    pub frames: Option<std::ops::Range<usize>>,
     #[command(flatten)]
     pub engine: super::track::EngineArgs,
     #[command(flatten)]
@@ -21,38 +22,27 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    if a.out.exists() {
-        anyhow::bail!("{}: already exists; choose another --out", a.out.display());
+    let mut opts = DemoOptions::default();
+    let s = &mut opts.synth;
+    (s.cameras, s.width, s.height, s.seed) = (a.rig.cameras, a.rig.width, a.rig.height, a.pso.seed());
+    s.frames = a.frames.or(s.frames.take());
+    if a.masks {
+        opts.take.load.source = Source::Masks;
     }
-    let capture = a.out.join("capture");
-    let synth = super::synth::Args {
-        motion: "builtin".into(),
-        out: capture.clone(),
-        rig: a.rig,
-        fps: 25.0,
-        frames: Some(a.frames.clone()),
-        noise: 0.2,
-        body: None,
-        levels: None,
-        seed: a.pso.seed(),
-        images: true,
-        keypoints: Default::default(),
-    };
-    super::synth::run(synth)?;
-    let run = a.out.join("run");
-    let mut engine = a.engine.clone();
-    engine.backend.get_or_insert(super::track::BackendKind::Auto);
-    let source = if a.masks { Source::Masks } else { Source::Images };
-    let opts =
-        vk_posetrack::take::TakeOptions { load: LoadOptions { source, ..LoadOptions::default() }, overlays: true, ..Default::default() };
-    super::track::track(&capture, &run, &a.pso, &engine, opts)?;
-    let (e, _) = vk_posetrack::eval::evaluate_paths(std::slice::from_ref(&run), &capture)?;
-    print!("{}", vk_posetrack::eval::report(&e, true));
-    let plots = vk_posetrack::plot::write_plots(&e, &a.out.join("plots"), false)?;
+    (opts.take.cfg, opts.take.levels) = (a.pso.config()?, a.pso.levels());
+    opts.take.backend = a.engine.spec(super::track::BackendKind::Auto);
+    let demo = vk_posetrack::demo::run(&a.out, &opts, &mut super::track::Terminal::new("track"))?;
+    let s = &opts.synth;
+    println!("wrote {} ({} frames, {} cameras, {}x{})", demo.capture.display(), demo.frames, s.cameras, s.width, s.height);
+    if demo.clamped > 0 {
+        println!("note: {} DOF values of the clip (all frames) lay outside the anatomical bounds and were clamped", demo.clamped);
+    }
+    super::track::print_summary(&demo.capture, &demo.run, &demo.take);
+    print!("{}", vk_posetrack::eval::report(&demo.evaluation, true));
     println!(
         "pictures: {} (model and skeleton over each camera image), {}",
-        run.join("overlays").display(),
-        plots.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+        demo.run.join("overlays").display(),
+        demo.plots.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
     );
     Ok(())
 }

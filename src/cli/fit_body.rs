@@ -1,15 +1,5 @@
 use std::path::PathBuf;
-use vk_posetrack::body::BodyModel;
-use vk_posetrack::capture::LoadOptions;
-
-/// The loading's lines for the user, on stderr.
-struct Lines;
-
-impl vk_posetrack::take::Events for Lines {
-    fn message(&mut self, line: &str) {
-        eprintln!("{}", super::flags_in(line));
-    }
-}
+use vk_posetrack::fit::body::{fit_body, BodyFitOptions};
 
 #[derive(clap::Args, Clone)]
 pub struct Args {
@@ -18,9 +8,9 @@ pub struct Args {
     /// Where to write the fitted body file (track reads it with --body, or as CAPTURE/body.toml)
     #[arg(long)]
     pub out: PathBuf,
-    /// Frames to fit on
-    #[arg(long, value_parser = super::parse_range, default_value = "0..1")]
-    pub frames: std::ops::Range<usize>,
+    /// Frames to fit on [default: the first]
+    #[arg(long, value_parser = super::parse_range)]
+    pub frames: Option<std::ops::Range<usize>>,
     /// Body file to scale (default: the adult default)
     #[arg(long)]
     pub body: Option<PathBuf>,
@@ -47,42 +37,37 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    anyhow::ensure!(a.force || !a.out.exists(), "{}: already exists (pass --force to replace it)", a.out.display());
-    let cfg = a.pso.config()?;
-    let load = LoadOptions { person: a.keypoints.clone(), ..a.capture_args.options(Some(a.frames.clone())) };
-    let (capture, _) = vk_posetrack::take::load_with_keypoints(&a.capture, &load, a.keypoints.as_deref(), &mut Lines)?;
-    let base = match &a.body {
-        Some(b) => vk_posetrack::body::BodyDims::load(b)?,
-        None => vk_posetrack::body::BodyDims::default(),
+    let defaults = BodyFitOptions::default();
+    let frames = a.frames.clone().or(defaults.load.frames.clone());
+    let opts = BodyFitOptions {
+        load: a.capture_args.options(frames),
+        base: a.body.clone(),
+        limbs: a.limbs,
+        girths: a.girths,
+        keypoints: a.keypoints.clone(),
+        cfg: a.pso.config()?,
+        levels: a.pso.levels(),
+        backend: a.engine.spec(super::track::BackendKind::Auto),
+        force: a.force,
     };
-    let cams = capture.cameras.clone();
-    let engine = a.engine.clone();
-    let make = |m: &BodyModel| {
-        engine.backend(super::track::BackendKind::Auto, m, &cams, cfg).map_err(|e| vk_posetrack::Error::Usage(format!("{e:#}")))
-    };
-    let (mut dims, table) = vk_posetrack::fit::fit_height(&capture, base, a.pso.levels(), cfg, make)?;
-    for s in &table {
+    let fit = fit_body(&a.capture, &a.out, &opts, &mut |line| eprintln!("{}", super::flags_in(line)))?;
+    for s in &fit.heights {
         println!("height {:.2} m: IoU {:.4}", s.height, s.iou);
     }
-    if a.limbs {
-        let (limbs, table) = vk_posetrack::fit::fit_scales(&capture, dims, &vk_posetrack::fit::LIMBS, a.pso.levels(), cfg, make)?;
-        for s in &table {
+    if let Some((table, legs, arms)) = &fit.limbs {
+        for s in table {
             println!("{} x {:.2}: IoU {:.4}", s.group, s.scale, s.iou);
         }
-        println!("legs x {:.2}, arms x {:.2} of the fitted height's body", limbs.thigh / dims.thigh, limbs.forearm / dims.forearm);
-        dims = limbs;
+        println!("legs x {legs:.2}, arms x {arms:.2} of the fitted height's body");
     }
-    if a.girths {
-        let (girths, table) = vk_posetrack::fit::fit_scales(&capture, dims, &vk_posetrack::fit::GIRTHS, a.pso.levels(), cfg, make)?;
-        for s in &table {
+    if let Some((table, girths)) = &fit.girths {
+        for s in table {
             println!("{} x {:.2}: IoU {:.4}", s.group, s.scale, s.iou);
         }
-        println!("girths x {:.2} of the fitted body", girths.thigh_radius / dims.thigh_radius);
-        dims = girths;
+        println!("girths x {girths:.2} of the fitted body");
     }
-    vk_posetrack::error::write_atomic(&a.out, dims.to_toml_string().as_bytes())?;
-    println!("fitted height {:.2} m -> {}", dims.height(), a.out.display());
-    if let Some(w) = vk_posetrack::fit::height_warning(dims.height()) {
+    println!("fitted height {:.2} m -> {}", fit.dims.height(), a.out.display());
+    if let Some(w) = fit.warning {
         eprintln!("warning: {}", super::flags_in(&w));
     }
     Ok(())

@@ -86,6 +86,7 @@ const SETTINGS: &[&str] = &[
     "keypoints",
     "levels",
     "limb_steps",
+    "noise",
     "offsets",
     "out",
     "refine_cameras",

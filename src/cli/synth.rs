@@ -14,13 +14,13 @@ pub struct Args {
     pub out: PathBuf,
     #[command(flatten)]
     pub rig: RigArgs,
-    #[arg(long, default_value_t = 25.0)]
+    #[arg(long, default_value_t = SynthConfig::default().fps)]
     pub fps: f64,
     /// Frame range of the motion at --fps, e.g. 0..10 (default: all)
     #[arg(long, value_parser = super::parse_range)]
     pub frames: Option<std::ops::Range<usize>>,
     /// Probability that a silhouette boundary pixel flips (0 = the renderer's exact masks)
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = SynthConfig::default().noise)]
     pub noise: f32,
     /// Body file of the synthetic subject (default: the adult default)
     #[arg(long)]
@@ -28,7 +28,7 @@ pub struct Args {
     /// Subdivision levels of the rendering model (default: one finer than the tracker's)
     #[arg(long)]
     pub levels: Option<u32>,
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = SynthConfig::default().seed)]
     pub seed: u32,
     /// Also write camera images (images/, JPEG) over a textured studio, with a lighting change
     /// and sensor noise, and 3 background plates per camera (background/)
@@ -70,6 +70,7 @@ impl KeypointArgs {
             return Ok(None);
         }
         let k = KeypointNoise { sigma_px: self.keypoint_noise, outliers: self.keypoint_outliers, swaps: self.keypoint_swaps };
+        // Checked here too: eval-suite takes them without a synthetic capture's other settings.
         k.validate().map_err(anyhow::Error::msg)?;
         Ok(Some(k))
     }
@@ -78,11 +79,11 @@ impl KeypointArgs {
 /// The studio rig: the paper's 10 cameras at 720x576 by default.
 #[derive(clap::Args, Clone)]
 pub struct RigArgs {
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = SynthConfig::default().cameras)]
     pub cameras: usize,
-    #[arg(long, default_value_t = 720)]
+    #[arg(long, default_value_t = SynthConfig::default().width)]
     pub width: u32,
-    #[arg(long, default_value_t = 576)]
+    #[arg(long, default_value_t = SynthConfig::default().height)]
     pub height: u32,
 }
 
@@ -105,11 +106,8 @@ impl Args {
             c.body = BodyDims::load(b)?;
         }
         if let Some(l) = self.levels {
-            anyhow::ensure!(l <= 4, "--levels {l}: at most 4");
             c.levels = l;
         }
-        anyhow::ensure!((0.0..=1.0).contains(&self.noise), "--noise {} must be within 0..1", self.noise);
-        anyhow::ensure!(self.fps > 0.0 && self.fps <= 1000.0, "--fps {} must be within 0..1000", self.fps);
         Ok(c)
     }
 }

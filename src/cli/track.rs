@@ -207,6 +207,12 @@ pub fn track(
     opts.levels = pso.levels();
     opts.backend = engine.spec(BackendKind::Auto);
     let report = vk_posetrack::take::track_take(capture_dir, out, &opts, &mut Terminal::new("track"))?;
+    print_summary(capture_dir, out, &report);
+    Ok(report)
+}
+
+/// The line that ends a take: frames, backend, time and iterations per frame, and the outputs.
+pub fn print_summary(capture_dir: &Path, out: &Path, report: &TakeReport) {
     let r = &report.result;
     let secs: f64 = r.frames.iter().map(|f| f.seconds).sum();
     println!(
@@ -219,7 +225,6 @@ pub fn track(
         out.join("poses.json").display(),
         vk_posetrack::export::FILES.join(", ")
     );
-    Ok(report)
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {

@@ -26,18 +26,9 @@ pub enum MarkerSet {
     Coco17,
 }
 
+crate::choices::named_choices!(MarkerSet, "marker set", { Native => "native", Halpe26 => "halpe26", Body25 => "body25", Coco17 => "coco17" });
+
 impl MarkerSet {
-    pub const ALL: [MarkerSet; 4] = [MarkerSet::Native, MarkerSet::Halpe26, MarkerSet::Body25, MarkerSet::Coco17];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            MarkerSet::Native => "native",
-            MarkerSet::Halpe26 => "halpe26",
-            MarkerSet::Body25 => "body25",
-            MarkerSet::Coco17 => "coco17",
-        }
-    }
-
     /// The markers written, in the set's order, with where each comes from.
     pub fn markers(self) -> Vec<(&'static str, Source)> {
         use Source::{Joint, Mid};
@@ -94,16 +85,6 @@ impl MarkerSet {
             // COCO's eyes and ears are not among the markers of Pose2Sim's Coco17 model.
             MarkerSet::Coco17 => &["Nose"],
         }
-    }
-}
-
-impl std::str::FromStr for MarkerSet {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        MarkerSet::ALL
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| format!("unknown marker set `{s}` (choose native, halpe26, body25 or coco17)"))
     }
 }
 

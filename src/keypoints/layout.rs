@@ -15,9 +15,9 @@ pub enum Layout {
     CocoWholeBody133,
 }
 
-impl Layout {
-    pub const ALL: [Layout; 5] = [Layout::Body25, Layout::Coco17, Layout::Halpe26, Layout::MediaPipe33, Layout::CocoWholeBody133];
+crate::choices::named_choices!(Layout, "keypoint layout", { Body25 => "BODY_25", Coco17 => "COCO_17", Halpe26 => "HALPE_26", MediaPipe33 => "MediaPipe-33", CocoWholeBody133 => "COCO_133" });
 
+impl Layout {
     /// Keypoints per person.
     pub fn count(self) -> usize {
         match self {
@@ -26,16 +26,6 @@ impl Layout {
             Layout::Halpe26 => 26,
             Layout::MediaPipe33 => 33,
             Layout::CocoWholeBody133 => 133,
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Layout::Body25 => "BODY_25",
-            Layout::Coco17 => "COCO_17",
-            Layout::Halpe26 => "HALPE_26",
-            Layout::MediaPipe33 => "MediaPipe-33",
-            Layout::CocoWholeBody133 => "COCO_133",
         }
     }
 

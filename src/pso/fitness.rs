@@ -35,23 +35,15 @@ pub enum FitnessKind {
     Iou,
 }
 
-impl FitnessKind {
-    pub const ALL: [FitnessKind; 3] = [FitnessKind::Overlap, FitnessKind::Dice, FitnessKind::Iou];
+crate::choices::named_choices!(FitnessKind, "fitness", { Overlap => "overlap", Dice => "dice", Iou => "iou" });
 
+impl FitnessKind {
     /// The code `Params::fitness_kind` carries to the GPU.
     pub fn code(self) -> u32 {
         match self {
             FitnessKind::Overlap => crate::shared::FITNESS_OVERLAP,
             FitnessKind::Dice => crate::shared::FITNESS_DICE,
             FitnessKind::Iou => crate::shared::FITNESS_IOU,
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            FitnessKind::Overlap => "overlap",
-            FitnessKind::Dice => "dice",
-            FitnessKind::Iou => "iou",
         }
     }
 
@@ -83,12 +75,5 @@ impl FitnessKind {
     /// The fitness over all views, each view's term times its weight ([`view_weight`]).
     pub fn score_weighted(self, counts: &[Counts], z: &[u32], weights: &[f32]) -> f64 {
         counts.iter().zip(z).zip(weights).map(|((&c, &z), &w)| self.term(c, z) * w as f64).sum()
-    }
-}
-
-impl std::str::FromStr for FitnessKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        FitnessKind::from_name(s).ok_or_else(|| format!("unknown fitness `{s}` (choose overlap, dice or iou)"))
     }
 }

@@ -25,26 +25,7 @@ pub enum LimbSteps {
     SideBySide,
 }
 
-impl LimbSteps {
-    pub const ALL: [LimbSteps; 2] = [LimbSteps::InTurn, LimbSteps::SideBySide];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            LimbSteps::InTurn => "in-turn",
-            LimbSteps::SideBySide => "side-by-side",
-        }
-    }
-}
-
-impl std::str::FromStr for LimbSteps {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        LimbSteps::ALL
-            .into_iter()
-            .find(|l| l.name() == s)
-            .ok_or_else(|| format!("unknown limb steps `{s}` (choose in-turn or side-by-side)"))
-    }
-}
+crate::choices::named_choices!(LimbSteps, "limb steps", { InTurn => "in-turn", SideBySide => "side-by-side" });
 
 /// Side by side, the steps of the table in the order they run and whether each runs beside the
 /// one before: the head and the upper limbs (the clavicles, shoulders and hips), then the lower

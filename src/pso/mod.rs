@@ -105,17 +105,9 @@ pub enum FirstSteps {
     Both,
 }
 
+crate::choices::named_choices!(FirstSteps, "first steps", { Paper => "paper", Root => "root", Both => "both" });
+
 impl FirstSteps {
-    pub const ALL: [FirstSteps; 3] = [FirstSteps::Paper, FirstSteps::Root, FirstSteps::Both];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            FirstSteps::Paper => "paper",
-            FirstSteps::Root => "root",
-            FirstSteps::Both => "both",
-        }
-    }
-
     /// The `torso_root` of each search a start gets, in the order they run.
     pub fn forms(self) -> &'static [bool] {
         match self {
@@ -123,13 +115,6 @@ impl FirstSteps {
             FirstSteps::Root => &[true],
             FirstSteps::Both => &[false, true],
         }
-    }
-}
-
-impl std::str::FromStr for FirstSteps {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        FirstSteps::ALL.into_iter().find(|p| p.name() == s).ok_or_else(|| format!("unknown first steps `{s}` (choose paper, root or both)"))
     }
 }
 
@@ -147,17 +132,9 @@ pub enum Preset {
     Accurate,
 }
 
+crate::choices::named_choices!(Preset, "preset", { Default => "default", Realtime => "realtime", Accurate => "accurate" });
+
 impl Preset {
-    pub const ALL: [Preset; 3] = [Preset::Default, Preset::Realtime, Preset::Accurate];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Preset::Default => "default",
-            Preset::Realtime => "realtime",
-            Preset::Accurate => "accurate",
-        }
-    }
-
     /// The preset's settings.
     pub fn config(self) -> PsoConfig {
         let d = PsoConfig::default();
@@ -171,16 +148,6 @@ impl Preset {
             // the first frame's searches; BENCHMARKS.md, "The first frame from several searches").
             Preset::Accurate => PsoConfig { particles: 30, first_starts: 12, first_keep: 3, ..d },
         }
-    }
-}
-
-impl std::str::FromStr for Preset {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        Preset::ALL
-            .into_iter()
-            .find(|p| p.name() == s)
-            .ok_or_else(|| format!("unknown preset `{s}` (choose default, realtime or accurate)"))
     }
 }
 

@@ -172,28 +172,7 @@ pub enum BackgroundChoice {
     Median,
 }
 
-impl BackgroundChoice {
-    pub const ALL: [BackgroundChoice; 4] = [Self::Auto, Self::Plates, Self::Mode, Self::Median];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Auto => "auto",
-            Self::Plates => "plates",
-            Self::Mode => "mode",
-            Self::Median => "median",
-        }
-    }
-}
-
-impl std::str::FromStr for BackgroundChoice {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        Self::ALL
-            .into_iter()
-            .find(|c| c.name() == s)
-            .ok_or_else(|| format!("unknown background `{s}` (choose auto, plates, mode or median)"))
-    }
-}
+crate::choices::named_choices!(BackgroundChoice, "background", { Auto => "auto", Plates => "plates", Mode => "mode", Median => "median" });
 
 /// The default radius (Euclidean, 8-bit RGB) within which colours are one cluster in
 /// [`BackgroundChoice::Mode`] (`--seg-mode-radius`): a few times the sensor and compression noise

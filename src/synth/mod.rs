@@ -119,8 +119,10 @@ pub const MAX_SIDE: u32 = 8192;
 /// The longest motion it resamples, in seconds, and the highest frame rate.
 pub const MAX_SECONDS: f64 = 3600.0;
 pub const MAX_FPS: f64 = 1000.0;
+/// The finest rendering model (level 4 is what `bench --levels-table` compares against).
+pub const MAX_LEVELS: u32 = 4;
 
-/// Checks the sizes of `cfg` against the limits above.
+/// Checks the sizes of `cfg` against the limits above, and its noise and faults.
 fn check_limits(cfg: &SynthConfig) -> Result<()> {
     if cfg.cameras == 0 || cfg.cameras > MAX_CAMERAS {
         return Err(Error::Usage(format!("`cameras` {}: need 1 to {MAX_CAMERAS}", cfg.cameras)));
@@ -130,6 +132,15 @@ fn check_limits(cfg: &SynthConfig) -> Result<()> {
     }
     if !(cfg.fps > 0.0 && cfg.fps <= MAX_FPS) {
         return Err(Error::Usage(format!("`fps` {}: need more than 0 and at most {MAX_FPS}", cfg.fps)));
+    }
+    if !(0.0..=1.0).contains(&cfg.noise) {
+        return Err(Error::Usage(format!("`noise` {}: must be within 0..1", cfg.noise)));
+    }
+    if cfg.levels > MAX_LEVELS {
+        return Err(Error::Usage(format!("`levels` {}: at most {MAX_LEVELS}", cfg.levels)));
+    }
+    if let Some(k) = &cfg.keypoints {
+        k.validate().map_err(Error::Usage)?;
     }
     Ok(())
 }

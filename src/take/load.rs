@@ -40,7 +40,11 @@ impl Loaded {
 pub(super) fn load(capture_dir: &Path, opts: &TakeOptions, events: &mut dyn Events) -> Result<Loaded> {
     let file_dims = body_file(capture_dir, opts.body.as_deref())?;
     // Before the offsets: the search uses the keypoints where there are any, and `apply` moves them.
-    let (mut capture, layouts) = load_with_keypoints(capture_dir, &load_options(opts), opts.keypoints.as_deref(), events)?;
+    let loaded = crate::capture::load_with_keypoints(capture_dir, &load_options(opts), opts.keypoints.as_deref())?;
+    for line in &loaded.summary {
+        events.message(line);
+    }
+    let (mut capture, layouts) = (loaded.capture, loaded.layouts);
     if let Some(found) = crate::offsets::resolve(&capture, &opts.offsets)? {
         events.message(&crate::offsets::describe(&capture, &found));
         capture = crate::offsets::apply(&capture, &found)?;
@@ -115,27 +119,6 @@ fn body_file(capture: &Path, body: Option<&Path>) -> Result<Option<BodyDims>> {
 /// out of a background learnt from the recording unless `opts.load.person` names other keypoints.
 pub fn load_options(opts: &TakeOptions) -> LoadOptions {
     LoadOptions { person: opts.load.person.clone().or_else(|| opts.keypoints.clone()), ..opts.load.clone() }
-}
-
-/// The capture in `capture_dir` loaded by `load`, with the keypoints in `keypoints` (where
-/// given; their summary goes to `events`), and each camera's keypoint layout (`None` without
-/// keypoints). No time offsets are applied yet.
-pub fn load_with_keypoints(
-    capture_dir: &Path,
-    load: &LoadOptions,
-    keypoints: Option<&Path>,
-    events: &mut dyn Events,
-) -> Result<(Capture, Option<Vec<Option<crate::keypoints::Layout>>>)> {
-    let mut capture = Capture::load_with(capture_dir, load)?;
-    let Some(dir) = keypoints else { return Ok((capture, None)) };
-    let loaded = crate::keypoints::load(dir, &capture.cameras, &capture.frame_names)?;
-    let names: Vec<String> = capture.cameras.iter().map(|c| c.name.clone()).collect();
-    for line in loaded.summary(&names) {
-        events.message(&line);
-    }
-    let layouts = loaded.cameras.iter().map(|c| c.2).collect();
-    capture.keypoints = Some(std::sync::Arc::new(loaded.keypoints));
-    Ok((capture, Some(layouts)))
 }
 
 /// What the poses of a run depend on, as the checkpoint's fingerprint: a resumed run must have

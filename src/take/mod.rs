@@ -16,7 +16,7 @@ mod track;
 mod write;
 
 pub use check::{view_check, VIEW_CHECK_FRAMES};
-pub use load::{body_for, load_options, load_with_keypoints};
+pub use load::{body_for, load_options};
 pub use track::check_validation;
 
 use crate::body::BodyModel;

@@ -314,6 +314,8 @@ pub fn glsl_header() -> String {
     ] {
         s += &format!("#define {name} {v}\n");
     }
+    // Unsigned, as the generator's indices are.
+    s += &format!("#define MT_STATE_WORDS {}u\n", crate::shared::MT_STATE_WORDS);
     // i32::MIN has no literal form in GLSL.
     const _: () = assert!(UNPROJECTED == -2147483647 - 1);
     s += "#define UNPROJECTED (-2147483647 - 1)\n";

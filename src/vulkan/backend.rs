@@ -66,8 +66,11 @@ impl VulkanBackend {
                 ));
             }
             let d = job.dofs.len();
-            if d == 0 || d > self.engine.cfg.max_step_dofs || d > MAX_DOFS || job.spread.len() != d {
-                return Err(Error::Usage(format!("a step of {d} DOFs: the engine was made for 1 to {}", self.engine.cfg.max_step_dofs)));
+            if d == 0 || d > self.engine.dims.max_step_dofs as usize || d > MAX_DOFS || job.spread.len() != d {
+                return Err(Error::Usage(format!(
+                    "a step of {d} DOFs: the engine was made for 1 to {}",
+                    self.engine.dims.max_step_dofs as usize
+                )));
             }
             let (w, stop_k) = inertia_table(&self.cfg, job.x0);
             let mut step = step_params(&self.cfg, job);
@@ -87,16 +90,7 @@ impl VulkanBackend {
             model,
             cameras,
             cfg,
-            EngineConfig {
-                particles: cfg.particles,
-                max_step_dofs: cfg.max_step_dofs(),
-                batch,
-                raster_wg,
-                raster_projects: true,
-                band_words: None,
-                front_queue: false,
-                readback: false,
-            },
+            EngineConfig { batch, raster_wg, raster_projects: true, band_words: None, front_queue: false, readback: false },
         )
     }
 

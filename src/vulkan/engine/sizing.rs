@@ -9,12 +9,10 @@ use crate::camera::Camera;
 use crate::pso::PsoConfig;
 use ash::vk;
 
-/// What the caller chooses: the swarm and how it is run.
+/// What the caller chooses of how the swarm is run (its size and steps are the `PsoConfig`'s:
+/// `particles`, and `max_step_dofs` sizing the random-number state).
 #[derive(Debug, Clone)]
 pub struct EngineConfig {
-    pub particles: usize,
-    /// The most DOFs one step moves (sizes the random-number state).
-    pub max_step_dofs: usize,
     /// PSO iterations recorded per submission.
     pub batch: u32,
     /// Invocations per raster workgroup (a power of two, 32 to the device's limit).
@@ -93,10 +91,10 @@ impl Dims {
             )));
         }
         let max_groups = limits.max_compute_work_group_count;
-        if cfg.particles as u64 > max_groups[0].min(max_groups[1]) as u64 {
+        if pso.particles as u64 > max_groups[0].min(max_groups[1]) as u64 {
             return Err(GpuError::Unsupported(format!(
                 "{} particles: this device dispatches at most {} workgroups along x and y",
-                cfg.particles,
+                pso.particles,
                 max_groups[0].min(max_groups[1])
             ))
             .into());
@@ -141,7 +139,7 @@ impl Dims {
             .into());
         }
         let dims = Dims {
-            particles: cfg.particles as u32,
+            particles: pso.particles as u32,
             views: cameras.len() as u32,
             cage: model.cage.local.len() as u32,
             refined: model.num_refined_vertices() as u32,
@@ -150,7 +148,7 @@ impl Dims {
             band_words,
             raster_projects,
             front_queue: cfg.front_queue,
-            max_step_dofs: cfg.max_step_dofs as u32,
+            max_step_dofs: pso.max_step_dofs() as u32,
             w_table: pso.max_iterations + 1,
             stencil_offsets: model.stencil.offsets.len() as u32,
             stencil_entries: model.stencil.indices.len() as u32,

@@ -16,6 +16,8 @@ use crate::track::Tracker;
 use crate::Result;
 use std::borrow::Cow;
 
+pub mod body;
+
 /// The coarse sweep's range of standing heights (m).
 pub const HEIGHTS: std::ops::RangeInclusive<f32> = 1.40..=2.10;
 
