@@ -370,6 +370,42 @@ pub fn table(s: &SuiteReport) -> String {
     out
 }
 
+/// Where a suite writes its outputs: every clip's poses (`<clip>.poses.json`), `suite.json` and
+/// `suite.md`, in one folder.
+pub struct SuiteOutput {
+    dir: PathBuf,
+}
+
+impl SuiteOutput {
+    /// The folder `dir` for the clips of `motions`, checked before the hours of tracking: none of
+    /// its files may exist unless `force`. Made if missing.
+    pub fn prepare(dir: &Path, motions: &Path, force: bool) -> Result<SuiteOutput> {
+        let names =
+            clips(motions)?.iter().filter_map(|p| p.file_stem()).map(|s| format!("{}.poses.json", s.to_string_lossy())).collect::<Vec<_>>();
+        for n in names.iter().map(String::as_str).chain(["suite.json", "suite.md"]) {
+            let p = dir.join(n);
+            if !force && p.exists() {
+                return Err(Error::invalid(&p, "already exists (pass `force` to replace it)"));
+            }
+        }
+        std::fs::create_dir_all(dir).map_err(|e| Error::invalid(dir, format!("cannot create: {e}")))?;
+        Ok(SuiteOutput { dir: dir.to_path_buf() })
+    }
+
+    /// One clip's poses.
+    pub fn write_clip(&self, clip: &str, run: &TrackResult) -> Result<()> {
+        let bytes = serde_json::to_vec_pretty(run).map_err(|e| Error::Usage(format!("{clip}.poses.json: {e}")))?;
+        crate::error::write_atomic(&self.dir.join(format!("{clip}.poses.json")), &bytes)
+    }
+
+    /// The suite's report, as JSON and as its table.
+    pub fn write_report(&self, report: &SuiteReport) -> Result<()> {
+        let json = serde_json::to_vec_pretty(report).map_err(|e| Error::Usage(format!("suite.json: {e}")))?;
+        crate::error::write_atomic(&self.dir.join("suite.json"), &json)?;
+        crate::error::write_atomic(&self.dir.join("suite.md"), table(report).as_bytes())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 mod files;
+pub mod segment_take;
 pub mod segmented;
 pub mod silhouettes;
 mod videos;

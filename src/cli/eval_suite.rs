@@ -1,9 +1,8 @@
 //! `eval-suite`: the accuracy suite (`vk_posetrack::suite`) over a folder of motion clips.
 
 use super::track::{BackendKind, EngineArgs};
-use anyhow::Context;
 use std::path::PathBuf;
-use vk_posetrack::suite::{self, Form};
+use vk_posetrack::suite::{self, Form, SuiteOutput};
 
 #[derive(clap::Args, Clone)]
 pub struct Args {
@@ -35,16 +34,7 @@ pub struct Args {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let cfg = a.pso.config()?;
-    let clips = suite::clips(&a.motions)?;
-    // Checked before the hours of tracking, not after.
-    if let Some(out) = &a.out {
-        let names = clips.iter().filter_map(|p| p.file_stem()).map(|s| format!("{}.poses.json", s.to_string_lossy()));
-        for n in names.chain(["suite.json".to_string(), "suite.md".to_string()]) {
-            let p = out.join(n);
-            anyhow::ensure!(a.force || !p.exists(), "{}: already exists (pass --force to replace it)", p.display());
-        }
-        std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
-    }
+    let out = a.out.as_deref().map(|o| SuiteOutput::prepare(o, &a.motions, a.force)).transpose()?;
     let engine = a.engine.clone();
     let make = |model: &vk_posetrack::body::BodyModel, cams: &[vk_posetrack::camera::Camera]| {
         engine.backend(BackendKind::Auto, model, cams, cfg).map_err(|e| vk_posetrack::Error::Usage(format!("{e:#}")))
@@ -54,22 +44,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let filming = suite::Filming { form: a.form, cold: a.cold, keypoints: a.keypoints.noise()? };
     let report = suite::run(&a.motions, filming, cfg, a.pso.levels(), make, |r, run| {
         eprintln!("{}", suite::table_row(r));
-        if let Some(out) = &a.out {
-            let p = out.join(format!("{}.poses.json", r.clip));
-            let bytes = serde_json::to_vec_pretty(run).expect("poses serialise");
-            if let Err(e) = vk_posetrack::error::write_atomic(&p, &bytes) {
-                write_err.get_or_insert(e);
-            }
+        if let Some(e) = out.as_ref().and_then(|o| o.write_clip(&r.clip, run).err()) {
+            write_err.get_or_insert(e);
         }
     })?;
     if let Some(e) = write_err {
         return Err(e.into());
     }
-    let table = suite::table(&report);
-    println!("{table}");
-    if let Some(out) = &a.out {
-        vk_posetrack::error::write_atomic(&out.join("suite.json"), &serde_json::to_vec_pretty(&report)?)?;
-        vk_posetrack::error::write_atomic(&out.join("suite.md"), table.as_bytes())?;
+    println!("{}", suite::table(&report));
+    if let Some(out) = &out {
+        out.write_report(&report)?;
     }
     Ok(())
 }

@@ -1,5 +1,5 @@
 use std::path::PathBuf;
-use vk_posetrack::record::TrackResult;
+use vk_posetrack::export::rewrite::{export_run, ExportOptions};
 
 #[derive(clap::Args, Clone)]
 pub struct Args {
@@ -26,38 +26,12 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let (dir, path) = if a.run.is_dir() {
-        (a.run.clone(), a.run.join(if a.truth { "ground_truth.json" } else { "poses.json" }))
-    } else {
-        (a.run.parent().unwrap_or(".".as_ref()).to_path_buf(), a.run.clone())
-    };
-    let mut r = if a.truth {
-        let gt = vk_posetrack::capture::GroundTruth::load(&path)?;
-        let body_file = dir.join("body.toml");
-        let body = body_file.exists().then(|| vk_posetrack::body::BodyDims::load(&body_file)).transpose()?;
-        TrackResult::from_truth(&gt, body, &path)?
-    } else {
-        TrackResult::load(&path)?
-    };
-    let dir = match a.out {
-        Some(out) => out,
-        None if a.truth => anyhow::bail!("--truth needs --out (the capture is not written into)"),
-        None => dir,
-    };
-    if let Some(f) = a.fps {
-        anyhow::ensure!(f.is_finite() && f > 0.0, "--fps {f}: must be a positive number");
-        r.fps = f;
+    let opts = ExportOptions { fps: a.fps, markers: a.markers, truth: a.truth, out: a.out.clone(), force: a.force };
+    let e = export_run(&a.run, &opts)?;
+    if e.run.body.is_none() {
+        eprintln!("warning: {} records no body; the BVH uses the default body's bone lengths", e.source.display());
     }
-    if r.body.is_none() {
-        eprintln!("warning: {} records no body; the BVH uses the default body's bone lengths", path.display());
-    }
-    for name in vk_posetrack::export::FILES {
-        let p = dir.join(name);
-        anyhow::ensure!(a.force || !p.exists(), "{}: already exists (pass --force to replace it)", p.display());
-    }
-    // Made only once everything is checked, so that a refused export leaves no folder behind.
-    std::fs::create_dir_all(&dir).map_err(|e| anyhow::anyhow!("{}: cannot make the folder: {e}", dir.display()))?;
-    vk_posetrack::export::write_all(&r, &dir, a.markers)?;
-    println!("wrote {} frames at {} fps to {}: {}", r.frames.len(), r.fps, dir.display(), vk_posetrack::export::FILES.join(", "));
+    let files = vk_posetrack::export::FILES.join(", ");
+    println!("wrote {} frames at {} fps to {}: {files}", e.run.frames.len(), e.run.fps, e.dir.display());
     Ok(())
 }

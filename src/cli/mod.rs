@@ -93,6 +93,7 @@ const SETTINGS: &[&str] = &[
     "resume",
     "seg_threshold",
     "shards",
+    "truth",
     "units",
     "workers",
 ];

@@ -8,6 +8,7 @@ pub mod c3d;
 pub mod csv;
 pub mod markers;
 pub mod mot;
+pub mod rewrite;
 pub mod trc;
 
 pub use markers::MarkerSet;
