@@ -343,6 +343,16 @@ pub fn summary_path(dir: &Path, shard: Option<Shard>) -> PathBuf {
     }
 }
 
+/// Writes the batch's summary (the commit, the shard, every take's outcome) as JSON into
+/// [`summary_path`], and returns that path.
+pub fn write_summary(dir: &Path, shard: Option<Shard>, outcomes: &[Outcome]) -> Result<PathBuf> {
+    let summary = serde_json::json!({ "commit": crate::COMMIT, "shard": shard, "takes": outcomes });
+    let path = summary_path(dir, shard);
+    let bytes = serde_json::to_vec_pretty(&summary).map_err(|e| Error::Usage(format!("{}: {e}", path.display())))?;
+    crate::error::write_atomic(&path, &bytes)?;
+    Ok(path)
+}
+
 /// The summary as a Markdown table.
 pub fn table(outcomes: &[Outcome]) -> String {
     let mut s = String::from(

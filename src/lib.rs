@@ -21,42 +21,67 @@
 //!
 //! Then [`export::write_all`] writes the run as BVH, CSV and TRC, [`eval::evaluate`] scores it
 //! against a ground truth, [`plot::write_plots`] and [`overlay::overlay`] draw it.
-
-pub mod backend;
-pub mod body;
-pub mod camera;
-pub mod cpu;
-pub mod error;
-pub mod keypoints;
-pub mod pso;
-pub mod shared;
-pub mod silhouette;
-pub mod speed;
-pub mod vulkan;
+//!
+//! A take from start to finish is [`take::track_take`]; `batch`, `demo` and an embedding program
+//! call it as `track` does.
+//!
+//! ## The house, floor by floor
+//!
+//! Each module uses only modules on floors below its own (`tests/architecture.rs` checks every
+//! import against this table, and that no two modules import each other round a circle):
+//!
+//! | floor | modules | what they are |
+//! |---|---|---|
+//! | 13 | `demo` | the demo, start to finish |
+//! | 12 | `plot`, `suite` | pictures of an evaluation; the accuracy suite |
+//! | 11 | `batch`, `eval` | many takes; a run scored against the truth or against masks |
+//! | 10 | `take` | one take: prepare, load, track, check, write |
+//! | 9 | `bench`, `fit`, `outdir` | profiling; the subject's size; the output folder |
+//! | 8 | `checkpoint`, `export`, `track` | an interrupted run's frames; BVH/CSV/TRC/C3D/.mot; the tracker |
+//! | 7 | `record` | the run record (`poses.json`) |
+//! | 6 | `offsets`, `select`, `synth` | cameras' time offsets; which backend; synthetic captures |
+//! | 5 | `capture`, `cpu`, `vulkan` | a capture on disk or in memory; the two backends |
+//! | 4 | `backend`, `segment` | what a backend does; silhouettes from images |
+//! | 3 | `keypoints` | 2-D keypoints: read, triangulated, the cameras refined, the body measured |
+//! | 2 | `geometry`, `overlay`, `pso` | rays and centres; drawings over images; the swarm and its steps |
+//! | 1 | `body`, `camera`, `silhouette`, `speed`, `video` | the body model; cameras; bitmasks; `bench`'s speed records; decoding |
+//! | 0 | `choices`, `error`, `shared` | named choices; errors; the constants shaders and twins share |
 
 pub use error::{Error, Result};
 
 /// The commit this library was built from (`git describe`), or `unknown`.
 pub const COMMIT: &str = env!("VK_POSETRACK_COMMIT");
+
+pub mod backend;
 pub mod batch;
 pub mod bench;
+pub mod body;
+pub mod camera;
 pub mod capture;
 pub mod checkpoint;
 pub mod choices;
+pub mod cpu;
 pub mod demo;
+pub mod error;
 pub mod eval;
 pub mod export;
 pub mod fit;
 pub mod geometry;
+pub mod keypoints;
 pub mod offsets;
 pub mod outdir;
 pub mod overlay;
 pub mod plot;
+pub mod pso;
 pub mod record;
 pub mod segment;
 pub mod select;
+pub mod shared;
+pub mod silhouette;
+pub mod speed;
 pub mod suite;
 pub mod synth;
 pub mod take;
 pub mod track;
 pub mod video;
+pub mod vulkan;

@@ -75,9 +75,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         None => eprintln!("[{}] {}: {} frames", o.take, o.status, o.frames),
     })?;
     print!("{}", batch::table(&outcomes));
-    let summary = serde_json::json!({ "commit": vk_posetrack::COMMIT, "shard": shard, "takes": outcomes });
-    let path = batch::summary_path(&a.out, shard);
-    vk_posetrack::error::write_atomic(&path, &serde_json::to_vec_pretty(&summary)?)?;
+    let path = batch::write_summary(&a.out, shard, &outcomes)?;
     let failed = outcomes.iter().filter(|o| o.error.is_some()).count();
     anyhow::ensure!(failed == 0, "{failed} of {} takes failed (above; summary in {})", outcomes.len(), path.display());
     Ok(())
