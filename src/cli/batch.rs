@@ -26,18 +26,18 @@ pub struct Args {
     /// job's completions
     #[arg(long)]
     pub shards: Option<usize>,
-    #[command(flatten)]
-    pub engine: super::track::EngineArgs,
-    #[command(flatten)]
-    pub pso: super::pso_args::PsoArgs,
-    #[command(flatten)]
-    pub capture_args: super::capture_args::CaptureArgs,
     /// Also write each take's overlays
     #[arg(long)]
     pub overlays: bool,
     /// Marker names and order of each take's joints.trc and joints.c3d: native, halpe26, body25 or coco17
     #[arg(long, default_value = "native")]
     pub markers: vk_posetrack::export::MarkerSet,
+    #[command(flatten)]
+    pub engine: super::track::EngineArgs,
+    #[command(flatten)]
+    pub pso: super::pso_args::PsoArgs,
+    #[command(flatten)]
+    pub capture_args: super::capture_args::CaptureArgs,
 }
 
 /// The device indices `--devices` names: every usable GPU for `all`.

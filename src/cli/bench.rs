@@ -6,12 +6,6 @@ use vk_posetrack::capture::Capture;
 pub struct Args {
     /// The capture to measure on (its first frames)
     pub capture: PathBuf,
-    #[command(flatten)]
-    pub capture_args: super::capture_args::CaptureArgs,
-    #[command(flatten)]
-    pub pso: super::pso_args::PsoArgs,
-    #[command(flatten)]
-    pub device: super::track::DeviceArgs,
     /// Backends to measure, in one run (cpu, vulkan)
     #[arg(long, value_delimiter = ',', default_value = "cpu,vulkan")]
     pub backends: Vec<super::track::BackendKind>,
@@ -43,6 +37,12 @@ pub struct Args {
     /// Print JSON instead of tables
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub capture_args: super::capture_args::CaptureArgs,
+    #[command(flatten)]
+    pub pso: super::pso_args::PsoArgs,
+    #[command(flatten)]
+    pub device: super::track::DeviceArgs,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {

@@ -4,20 +4,22 @@ use vk_posetrack::capture::{LoadOptions, Source, Units};
 use vk_posetrack::segment::SegmentConfig;
 
 #[derive(clap::Args, Clone)]
+#[command(next_help_heading = "Capture")]
 pub struct CaptureArgs {
-    #[command(flatten)]
-    pub cams: CameraArgs,
     /// Silhouettes from: masks (silhouettes/), images (images/, segmented against the plates in
     /// background/), videos (videos/<camera>.mp4, segmented against plates where there are any,
     /// else against a background from the videos), or auto (the first of these the capture has)
     #[arg(long, default_value = "auto")]
     pub silhouettes: Source,
     #[command(flatten)]
+    pub cams: CameraArgs,
+    #[command(flatten)]
     pub seg: SegmentArgs,
 }
 
 /// Which cameras, and the units of their calibration.
 #[derive(clap::Args, Clone)]
+#[command(next_help_heading = "Capture")]
 pub struct CameraArgs {
     /// Only these cameras of the calibration, by name (e.g. cam_01,cam_03)
     #[arg(long, value_delimiter = ',')]
@@ -29,6 +31,7 @@ pub struct CameraArgs {
 
 /// Thresholds of the background subtraction (see `vk-posetrack segment`).
 #[derive(clap::Args, Clone)]
+#[command(next_help_heading = "Segmentation")]
 pub struct SegmentArgs {
     /// Foreground: colour distance to the lit background above this (RGB, 8-bit units)
     #[arg(long, default_value_t = SegmentConfig::default().threshold)]

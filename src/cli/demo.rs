@@ -7,18 +7,18 @@ pub struct Args {
     /// Folder for the capture (OUT/capture), the run (OUT/run, with overlays) and the plots (OUT/plots); must not exist
     #[arg(long, default_value = "demo")]
     pub out: PathBuf,
-    #[command(flatten)]
-    pub rig: super::synth::RigArgs,
     /// Frames of the built-in walk at 25 fps [default: the library's `demo::FRAMES`, 0..10]
     #[arg(long, value_parser = super::parse_range)]
     pub frames: Option<std::ops::Range<usize>>,
+    /// Track the rendered masks instead of segmenting the camera images
+    #[arg(long)]
+    pub masks: bool,
+    #[command(flatten)]
+    pub rig: super::synth::RigArgs,
     #[command(flatten)]
     pub engine: super::track::EngineArgs,
     #[command(flatten)]
     pub pso: super::pso_args::PsoArgs,
-    /// Track the rendered masks instead of segmenting the camera images
-    #[arg(long)]
-    pub masks: bool,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {

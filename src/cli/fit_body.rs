@@ -14,12 +14,6 @@ pub struct Args {
     /// Body file to scale (default: the adult default)
     #[arg(long)]
     pub body: Option<PathBuf>,
-    #[command(flatten)]
-    pub engine: super::track::EngineArgs,
-    #[command(flatten)]
-    pub capture_args: super::capture_args::CaptureArgs,
-    #[command(flatten)]
-    pub pso: super::pso_args::PsoArgs,
     /// Then fit the legs' and the arms' lengths too (each scaled 0.88 to 1.12 in 4 % steps)
     #[arg(long)]
     pub limbs: bool,
@@ -34,6 +28,12 @@ pub struct Args {
     /// Replace an existing --out
     #[arg(long)]
     pub force: bool,
+    #[command(flatten)]
+    pub engine: super::track::EngineArgs,
+    #[command(flatten)]
+    pub capture_args: super::capture_args::CaptureArgs,
+    #[command(flatten)]
+    pub pso: super::pso_args::PsoArgs,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {

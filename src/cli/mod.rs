@@ -8,6 +8,7 @@ mod eval;
 mod eval_suite;
 mod export;
 mod fit_body;
+mod guide;
 mod pso_args;
 mod segment;
 mod synth;
@@ -51,6 +52,9 @@ enum Command {
     Export(export::Args),
     /// List the Vulkan devices (the index or a part of the name goes to --device)
     Devices,
+    /// The long explanations, by topic (setup, commands, batch, library, capture, method, engine,
+    /// numbers): what each setting does and why
+    Guide(guide::Args),
 }
 
 pub fn run() -> anyhow::Result<()> {
@@ -65,6 +69,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Export(a) => export::run(a),
         Command::FitBody(a) => fit_body::run(a),
         Command::Segment(a) => segment::run(a),
+        Command::Guide(a) => guide::run(a),
         Command::Devices => {
             for d in vk_posetrack::vulkan::list_devices()? {
                 println!("{d}");

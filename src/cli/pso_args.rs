@@ -6,6 +6,7 @@ use vk_posetrack::pso::fitness::FitnessKind;
 use vk_posetrack::pso::{Preset, PsoConfig};
 
 #[derive(clap::Args, Clone, Default)]
+#[command(next_help_heading = "Search")]
 pub struct PsoArgs {
     /// Settings to start from: default, realtime (fewer evaluations per frame) or accurate (more);
     /// the flags below override single values

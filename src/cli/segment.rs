@@ -15,10 +15,6 @@ pub struct Args {
     /// Frame range, e.g. 0..10 (default: all)
     #[arg(long, value_parser = super::parse_range)]
     pub frames: Option<std::ops::Range<usize>>,
-    #[command(flatten)]
-    pub cams: super::capture_args::CameraArgs,
-    #[command(flatten)]
-    pub seg: super::capture_args::SegmentArgs,
     /// A folder of 2-D keypoints (as track --keypoints takes): the person they show is left out of
     /// a background learnt from the recording, as track does with them
     #[arg(long)]
@@ -26,6 +22,10 @@ pub struct Args {
     /// Replace the masks of an earlier `segment` (masks it did not write are never replaced)
     #[arg(long)]
     pub force: bool,
+    #[command(flatten)]
+    pub cams: super::capture_args::CameraArgs,
+    #[command(flatten)]
+    pub seg: super::capture_args::SegmentArgs,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {

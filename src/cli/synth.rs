@@ -12,8 +12,6 @@ pub struct Args {
     /// The capture folder to create (must not exist)
     #[arg(long)]
     pub out: PathBuf,
-    #[command(flatten)]
-    pub rig: RigArgs,
     #[arg(long, default_value_t = SynthConfig::default().fps)]
     pub fps: f64,
     /// Frame range of the motion at --fps, e.g. 0..10 (default: all)
@@ -35,11 +33,14 @@ pub struct Args {
     #[arg(long)]
     pub images: bool,
     #[command(flatten)]
+    pub rig: RigArgs,
+    #[command(flatten)]
     pub keypoints: KeypointArgs,
 }
 
 /// Synthetic keypoints and their faults.
 #[derive(clap::Args, Clone)]
+#[command(next_help_heading = "Synthetic keypoints")]
 pub struct KeypointArgs {
     /// Also write 2-D keypoints of the ground truth (keypoints/<camera>_json/, HALPE_26 in
     /// OpenPose JSON) as a detector would give them: position noise, outliers, swapped sides
@@ -78,6 +79,7 @@ impl KeypointArgs {
 
 /// The studio rig: the paper's 10 cameras at 720x576 by default.
 #[derive(clap::Args, Clone)]
+#[command(next_help_heading = "Rig")]
 pub struct RigArgs {
     #[arg(long, default_value_t = SynthConfig::default().cameras)]
     pub cameras: usize,

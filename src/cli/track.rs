@@ -23,6 +23,7 @@ pub enum BackendKind {
 
 /// Which backend and device run the PSO.
 #[derive(clap::Args, Clone)]
+#[command(next_help_heading = "Engine")]
 pub struct EngineArgs {
     /// vulkan, cpu or auto [default: auto: Vulkan on a GPU, else the faster that `bench` measured
     /// (the CPU backend until it has); bench: both]
@@ -34,6 +35,7 @@ pub struct EngineArgs {
 
 /// The Vulkan device and how it is driven (`track`'s and `bench`'s).
 #[derive(clap::Args, Clone)]
+#[command(next_help_heading = "Engine")]
 pub struct DeviceArgs {
     /// Vulkan device: index or part of its name, as `vk-posetrack devices` lists them (default: the
     /// first discrete GPU, else any GPU, else lavapipe)
@@ -84,10 +86,6 @@ pub struct Args {
     /// Output folder for poses.json (created if missing)
     #[arg(long)]
     pub out: PathBuf,
-    #[command(flatten)]
-    pub engine: EngineArgs,
-    #[command(flatten)]
-    pub pso: super::pso_args::PsoArgs,
     /// Frame range to track, e.g. 0..10 (default: all)
     #[arg(long, value_parser = super::parse_range)]
     pub frames: Option<std::ops::Range<usize>>,
@@ -103,8 +101,6 @@ pub struct Args {
     /// frames, tracked once with it (true or false)
     #[arg(long, default_value_t = TakeOptions::default().fit_shape, action = clap::ArgAction::Set)]
     pub fit_shape: bool,
-    #[command(flatten)]
-    pub capture_args: super::capture_args::CaptureArgs,
     /// Also write overlays/<camera>/<frame>.png: the model's silhouette and the skeleton over the
     /// camera image (or over the observed silhouette where the capture has no images), as the
     /// paper's Fig. 1
@@ -142,6 +138,12 @@ pub struct Args {
     /// calibration is left as it is
     #[arg(long)]
     pub refine_cameras: bool,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
+    pub pso: super::pso_args::PsoArgs,
+    #[command(flatten)]
+    pub capture_args: super::capture_args::CaptureArgs,
 }
 
 /// The body of a capture: `--body`, else the capture's own body.toml, else the default.
