@@ -27,7 +27,8 @@ fn examples() -> (Vec<String>, String) {
 }
 
 /// `recording/` as a user has one: the calibration, one video per camera, and a detector's
-/// keypoints (`synth --keypoints`: noise, outliers, swapped sides), but no masks and no plates.
+/// keypoints (`synth --keypoints`: noise, outliers, swapped sides), but no masks and no plates;
+/// 8 frames, the fewest the search for the cameras' time offsets takes.
 fn recording(dir: &Path) {
     let src = dir.join("recording-src");
     let o = common::run(&[
@@ -41,7 +42,7 @@ fn recording(dir: &Path) {
         "--height",
         "192",
         "--frames",
-        "0..3",
+        "0..8",
         "--images",
         "--keypoints",
     ]);
