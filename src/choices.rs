@@ -1,6 +1,6 @@
 //! Enums of named choices (a fitness kind, a marker set, a suite's form, ...): their `ALL`, their
 //! `name` and their `FromStr`, whose error names every choice, written once by
-//! [`named_choices!`](crate::choices::named_choices).
+//! `named_choices!`.
 
 /// `a, b or c`: the choices an error lists.
 pub fn list(names: &[&str]) -> String {

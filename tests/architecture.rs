@@ -165,9 +165,12 @@ fn resolve<'a>(path: &[String], modules: &'a BTreeMap<Vec<String>, String>) -> O
     (1..=path.len()).rev().find_map(|k| modules.get_key_value(&path[..k]).map(|(m, _)| m))
 }
 
+/// Imports between top-level modules, and between modules (paths from the crate's root).
+type Edges = (BTreeSet<(String, String)>, BTreeSet<(Vec<String>, Vec<String>)>);
+
 /// Edges between modules of the library at two grains: between top-level modules, and between
 /// modules none of which holds the other (a parent and its children are one room).
-fn edges(modules: &BTreeMap<Vec<String>, String>) -> (BTreeSet<(String, String)>, BTreeSet<(Vec<String>, Vec<String>)>) {
+fn edges(modules: &BTreeMap<Vec<String>, String>) -> Edges {
     let (mut top, mut files) = (BTreeSet::new(), BTreeSet::new());
     for (m, code) in modules {
         for p in paths_named(m, code) {
