@@ -138,6 +138,31 @@ impl TrackResult {
         r.checked(path)
     }
 
+    /// A run of `frames` of `capture` on `backend` with nothing else known: the default settings
+    /// and frame rate, the tracker's joints and DOFs, no body, offsets or take's notes. Callers set
+    /// what they know on top (`..TrackResult::bare(..)`).
+    pub fn bare(capture: String, backend: String, frames: Vec<FrameResult>) -> TrackResult {
+        TrackResult {
+            capture,
+            commit: crate::COMMIT.to_string(),
+            backend,
+            pso: PsoConfig::default(),
+            levels: 0,
+            joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+            dof_names: DOFS.iter().map(|d| d.name.to_string()).collect(),
+            frames,
+            fps: default_fps(),
+            body: None,
+            offsets: None,
+            world: World::default(),
+            view_fit: None,
+            keypoints: None,
+            cameras_refined: None,
+            body_measured: None,
+            shape_fit: None,
+        }
+    }
+
     /// A synthetic capture's ground truth (`path`, its ground_truth.json) as a run, so that it is
     /// exported in the same files and marker sets as a tracked run and compared in other tools.
     /// It has no fitness (0), no iterations and no backend (`"ground truth"`); it is checked as a
@@ -163,26 +188,9 @@ impl TrackResult {
                 cut: Vec::new(),
             })
             .collect();
-        TrackResult {
-            capture: path.parent().unwrap_or(path).display().to_string(),
-            commit: crate::COMMIT.to_string(),
-            backend: "ground truth".into(),
-            pso: PsoConfig::default(),
-            levels: 0,
-            joint_names: gt.joint_names.clone(),
-            dof_names: DOFS.iter().map(|d| d.name.to_string()).collect(),
-            frames,
-            fps: gt.fps,
-            body,
-            offsets: None,
-            world: World::default(),
-            view_fit: None,
-            keypoints: None,
-            cameras_refined: None,
-            body_measured: None,
-            shape_fit: None,
-        }
-        .checked(path)
+        let capture = path.parent().unwrap_or(path).display().to_string();
+        TrackResult { joint_names: gt.joint_names.clone(), fps: gt.fps, body, ..TrackResult::bare(capture, "ground truth".into(), frames) }
+            .checked(path)
     }
 
     fn checked(self, path: &std::path::Path) -> Result<TrackResult> {

@@ -30,23 +30,7 @@ fn examples() -> (Vec<String>, String) {
 /// keypoints (`synth --keypoints`: noise, outliers, swapped sides), but no masks and no plates;
 /// 8 frames, the fewest the search for the cameras' time offsets takes.
 fn recording(dir: &Path) {
-    let src = dir.join("recording-src");
-    let o = common::run(&[
-        "synth",
-        "--out",
-        src.to_str().unwrap(),
-        "--cameras",
-        "3",
-        "--width",
-        "240",
-        "--height",
-        "192",
-        "--frames",
-        "0..8",
-        "--images",
-        "--keypoints",
-    ]);
-    assert!(o.status.success(), "synth: {}", common::stderr(&o));
+    let src = common::image_capture_with(dir, "recording-src", "0..8", &["--keypoints"]);
     let rec = dir.join("recording");
     std::fs::create_dir_all(rec.join("videos")).unwrap();
     std::fs::copy(src.join("calibration.toml"), rec.join("calibration.toml")).unwrap();

@@ -10,14 +10,14 @@ pub use first::{whole_window, FIRST_WINDOW};
 
 use crate::backend::Backend;
 use crate::body::basis::Basis;
-use crate::body::skeleton::{Pose, DOFS, JOINT_NAMES};
+use crate::body::skeleton::{Pose, DOFS};
 use crate::body::Skeleton;
 use crate::capture::Capture;
 use crate::geometry::MIN_VIEWS;
 use crate::pso::hierarchy::{first_frame_spread, pass_steps};
 use crate::pso::swarm::StepJob;
 use crate::pso::PsoConfig;
-use crate::record::{FrameResult, TrackResult, World};
+use crate::record::{FrameResult, TrackResult};
 use crate::silhouette::Bitmask;
 use crate::Result;
 
@@ -156,24 +156,14 @@ impl Tracker<'_> {
             progress(f + 1, capture.num_frames(), &r)?;
             frames.push(r);
         }
+        let fps = capture.ground_truth.as_ref().map(|g| g.fps).or(capture.fps).unwrap_or_else(crate::record::default_fps);
         Ok(TrackResult {
-            capture: capture.dir.display().to_string(),
-            commit: crate::COMMIT.to_string(),
-            backend: self.backend.name(),
             pso: self.cfg,
             levels: self.levels,
-            joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
-            dof_names: DOFS.iter().map(|d| d.name.to_string()).collect(),
-            frames,
-            fps: capture.ground_truth.as_ref().map(|g| g.fps).or(capture.fps).unwrap_or_else(crate::record::default_fps),
+            fps,
             body: Some(self.skeleton.dims),
             offsets: capture.offsets.clone(),
-            world: World::default(),
-            view_fit: None,
-            keypoints: None,
-            cameras_refined: None,
-            body_measured: None,
-            shape_fit: None,
+            ..TrackResult::bare(capture.dir.display().to_string(), self.backend.name(), frames)
         })
     }
 

@@ -41,21 +41,15 @@ pub fn small_capture_with(dir: &Path, name: &str, frames: &str, extra: &[&str]) 
 /// A capture of 3 cameras at 240x192, 2 frames, with camera images and background plates as well
 /// as masks.
 pub fn image_capture(dir: &Path, name: &str) -> PathBuf {
+    image_capture_with(dir, name, "0..2", &[])
+}
+
+/// [`image_capture`] of `frames`, with more synth flags.
+pub fn image_capture_with(dir: &Path, name: &str, frames: &str, extra: &[&str]) -> PathBuf {
     let out = dir.join(name);
-    let o = run(&[
-        "synth",
-        "--out",
-        out.to_str().unwrap(),
-        "--cameras",
-        "3",
-        "--width",
-        "240",
-        "--height",
-        "192",
-        "--frames",
-        "0..2",
-        "--images",
-    ]);
+    let args =
+        ["synth", "--out", out.to_str().unwrap(), "--cameras", "3", "--width", "240", "--height", "192", "--frames", frames, "--images"];
+    let o = run(&[&args[..], extra].concat());
     assert!(o.status.success(), "synth failed: {}", stderr(&o));
     out
 }
