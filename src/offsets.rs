@@ -186,16 +186,7 @@ pub fn estimate(capture: &Capture, max_shift: u32) -> Result<Vec<CameraOffset>> 
     let cap = if keypoints.is_some() { 0.05 } else { f64::INFINITY };
     let cents: Tracks = match keypoints {
         Some(kp) => keypoint_tracks(kp, cams.len(), n),
-        None => {
-            // Frame by frame (a capture of mask files is read once here, never held whole).
-            let mut cents: Vec<Vec<Option<(f64, f64)>>> = vec![Vec::with_capacity(n); cams.len()];
-            for f in 0..n {
-                for (c, m) in capture.views(f)?.iter().enumerate() {
-                    cents[c].push(m.centroid());
-                }
-            }
-            vec![cents]
-        }
+        None => vec![centroid_track(capture)?],
     };
     let min_frames = n / 2;
     let mut offsets = vec![0i32; cams.len()];
@@ -227,6 +218,19 @@ pub fn estimate(capture: &Capture, max_shift: u32) -> Result<Vec<CameraOffset>> 
             CameraOffset { camera: cam.name.clone(), offset: if decided { offset } else { 0 }, error_px, margin_px, decided }
         })
         .collect())
+}
+
+/// Each camera's silhouette centroid per frame, read frame by frame (a capture of mask files is
+/// read once here, never held whole).
+fn centroid_track(capture: &Capture) -> Result<Vec<Vec<Option<(f64, f64)>>>> {
+    let n = capture.num_frames();
+    let mut cents: Vec<Vec<Option<(f64, f64)>>> = vec![Vec::with_capacity(n); capture.cameras.len()];
+    for f in 0..n {
+        for (c, m) in capture.views(f)?.iter().enumerate() {
+            cents[c].push(m.centroid());
+        }
+    }
+    Ok(cents)
 }
 
 /// The capture with camera `c`'s frame `t + offsets[c]` as common frame `t`, over the frames every

@@ -282,34 +282,8 @@ impl Capture {
             )));
         }
         // Images are segmented by the same `Segmenter` that tracking reads them through.
-        let seg = if source == Source::Images {
-            opts.segment.validate().map_err(Error::Usage)?;
-            let hints = person_hints(&cameras, opts)?;
-            let bgs = cameras
-                .par_iter()
-                .zip(&files)
-                .zip(&hints)
-                .map(|((c, f), p)| files::images_background(dir, c, f, &opts.segment, p.as_ref()))
-                .collect::<Result<Vec<_>>>()?;
-            let cams = cameras.iter().zip(bgs).zip(&files).zip(hints);
-            let cams = cams.map(|(((c, bg), f), h)| CameraFrames::images(c.clone(), bg, f.clone(), h)).collect();
-            Some(Arc::new(Segmenter::new(cams, opts.segment)))
-        } else {
-            None
-        };
-        // Every view is read (and segmented) and checked now, then let go: tracking reads (and
-        // segments) it again frame by frame, so memory stays flat with the take.
-        let mut counts = Vec::with_capacity(range.len());
-        for f in range.clone() {
-            let views = (0..cameras.len())
-                .into_par_iter()
-                .map(|v| match &seg {
-                    Some(seg) => seg.view(v, f),
-                    None => load_mask(&files[v][f], &cameras[v]),
-                })
-                .collect::<Result<Vec<_>>>()?;
-            counts.push(views.iter().map(Bitmask::count).collect::<Vec<u64>>());
-        }
+        let seg = if source == Source::Images { Some(images_segmenter(dir, &cameras, &files, opts)?) } else { None };
+        let counts = view_counts(&cameras, &files, seg.as_deref(), range.clone())?;
         let folder = if source == Source::Masks { SILHOUETTES } else { IMAGES };
         check_seen(&cameras, &counts, source, |c| dir.join(folder).join(&cameras[c].name))?;
         let silhouettes = match seg {
@@ -323,17 +297,7 @@ impl Capture {
             _ => None,
         }
         .map(|per_cam| range.clone().map(|f| per_cam.iter().map(|c| c[f].clone()).collect()).collect());
-        let gt_path = dir.join("ground_truth.json");
-        let ground_truth = if gt_path.exists() {
-            let mut gt = GroundTruth::load(&gt_path)?;
-            if gt.frames.len() != all_names.len() {
-                return Err(Error::invalid(&gt_path, format!("{} frames, but the silhouettes have {}", gt.frames.len(), all_names.len())));
-            }
-            gt.frames = gt.frames[range.clone()].to_vec();
-            Some(gt)
-        } else {
-            None
-        };
+        let ground_truth = ground_truth_of(dir, all_names.len(), range.clone())?;
         Ok(Capture {
             dir: dir.to_path_buf(),
             cameras,
@@ -452,6 +416,59 @@ impl Capture {
             _ => Ok(None),
         }
     }
+}
+
+/// The segmenter of a capture of images: each camera's background (its plates, or one learnt
+/// from its images, the person of `opts.person` left out) learnt in parallel.
+fn images_segmenter(dir: &Path, cameras: &[Camera], files: &[Vec<PathBuf>], opts: &LoadOptions) -> Result<Arc<Segmenter>> {
+    opts.segment.validate().map_err(Error::Usage)?;
+    let hints = person_hints(cameras, opts)?;
+    let bgs = cameras
+        .par_iter()
+        .zip(files)
+        .zip(&hints)
+        .map(|((c, f), p)| files::images_background(dir, c, f, &opts.segment, p.as_ref()))
+        .collect::<Result<Vec<_>>>()?;
+    let cams = cameras.iter().zip(bgs).zip(files).zip(hints);
+    let cams = cams.map(|(((c, bg), f), h)| CameraFrames::images(c.clone(), bg, f.clone(), h)).collect();
+    Ok(Arc::new(Segmenter::new(cams, opts.segment)))
+}
+
+/// Each frame's silhouette pixel count per camera over `range`: every view read (segmented by
+/// `seg` where given, else a mask of `files`) and checked now, then let go: tracking reads (and
+/// segments) it again frame by frame, so memory stays flat with the take.
+fn view_counts(
+    cameras: &[Camera],
+    files: &[Vec<PathBuf>],
+    seg: Option<&Segmenter>,
+    range: std::ops::Range<usize>,
+) -> Result<Vec<Vec<u64>>> {
+    let mut counts = Vec::with_capacity(range.len());
+    for f in range {
+        let views = (0..cameras.len())
+            .into_par_iter()
+            .map(|v| match seg {
+                Some(seg) => seg.view(v, f),
+                None => load_mask(&files[v][f], &cameras[v]),
+            })
+            .collect::<Result<Vec<_>>>()?;
+        counts.push(views.iter().map(Bitmask::count).collect::<Vec<u64>>());
+    }
+    Ok(counts)
+}
+
+/// The capture's `ground_truth.json` cut to `range`, where it has one; it must cover all `frames`.
+fn ground_truth_of(dir: &Path, frames: usize, range: std::ops::Range<usize>) -> Result<Option<GroundTruth>> {
+    let gt_path = dir.join("ground_truth.json");
+    if !gt_path.exists() {
+        return Ok(None);
+    }
+    let mut gt = GroundTruth::load(&gt_path)?;
+    if gt.frames.len() != frames {
+        return Err(Error::invalid(&gt_path, format!("{} frames, but the silhouettes have {}", gt.frames.len(), frames)));
+    }
+    gt.frames = gt.frames[range].to_vec();
+    Ok(Some(gt))
 }
 
 /// A camera's time offset, as `crate::offsets` found or was given it: per camera (capture order) the frame of that camera that shows the

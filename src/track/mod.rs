@@ -189,18 +189,8 @@ impl Tracker<'_> {
                     capture.frame_names[f]
                 )));
             };
-            return Ok(FrameResult {
-                frame: capture.frame_names[f].clone(),
-                pose,
-                joints: self.skeleton.joints(&pose).iter().map(|j| j.to_array()).collect(),
-                fitness: 0.0,
-                iterations: 0,
-                seconds: t0.elapsed().as_secs_f64(),
-                recovered: false,
-                views: seen as u32,
-                carried: true,
-                cut: Vec::new(),
-            });
+            let carried = self.result(&capture.frame_names[f], pose, (0.0, 0), t0, seen);
+            return Ok(FrameResult { carried: true, ..carried });
         }
         let views_n = seen as f64;
         self.backend.load_frame(views)?;
@@ -219,35 +209,48 @@ impl Tracker<'_> {
             (false, _) => self.fit(f as u32, &search)?,
         };
         let mut recovered = false;
-        if let Some(reference) = recovery_reference(frames, self.cfg.recover_drop) {
-            if fitness / views_n < reference - self.cfg.recover_drop as f64 {
-                let wide = FrameSearch {
-                    spread: std::array::from_fn(|d| {
-                        (search.spread[d] * crate::pso::RECOVERY_SPREAD).min(first_frame_spread(d).max(search.spread[d]))
-                    }),
-                    x0: self.cfg.x_first,
-                    stream_offset: 1000,
-                    ..search
-                };
-                let (p2, it2, f2) = self.fit(f as u32, &wide)?;
-                iterations += it2;
-                if f2 > fitness {
-                    (pose, fitness, recovered) = (p2, f2, true);
-                }
+        let dropped =
+            recovery_reference(frames, self.cfg.recover_drop).is_some_and(|r| fitness / views_n < r - self.cfg.recover_drop as f64);
+        if dropped {
+            let (p2, it2, f2) = self.fit(f as u32, &self.recovery_search(&search))?;
+            iterations += it2;
+            if f2 > fitness {
+                (pose, fitness, recovered) = (p2, f2, true);
             }
         }
-        Ok(FrameResult {
-            frame: capture.frame_names[f].clone(),
+        let r = self.result(&capture.frame_names[f], pose, (fitness, iterations), t0, seen);
+        let cut = (0..views.len() as u32).filter(|&v| views[v as usize].touches_border()).collect();
+        Ok(FrameResult { recovered, cut, ..r })
+    }
+
+    /// The recovery search of a frame whose fit dropped: `search` five times wider (at most the
+    /// first frame's spreads), on the first frame's inertia schedule, with its own random streams.
+    fn recovery_search(&self, search: &FrameSearch) -> FrameSearch {
+        FrameSearch {
+            spread: std::array::from_fn(|d| {
+                (search.spread[d] * crate::pso::RECOVERY_SPREAD).min(first_frame_spread(d).max(search.spread[d]))
+            }),
+            x0: self.cfg.x_first,
+            stream_offset: 1000,
+            ..*search
+        }
+    }
+
+    /// Frame `name`'s result at `pose` with its (fitness, iterations), timed from `t0`, seen by
+    /// `seen` views: not carried, not recovered, cut by no border.
+    fn result(&self, name: &str, pose: Pose, (fitness, iterations): (f64, u32), t0: std::time::Instant, seen: usize) -> FrameResult {
+        FrameResult {
+            frame: name.to_string(),
             pose,
             joints: self.skeleton.joints(&pose).iter().map(|j| j.to_array()).collect(),
             fitness,
             iterations,
             seconds: t0.elapsed().as_secs_f64(),
-            recovered,
+            recovered: false,
             views: seen as u32,
             carried: false,
-            cut: (0..views.len() as u32).filter(|&v| views[v as usize].touches_border()).collect(),
-        })
+            cut: Vec::new(),
+        }
     }
 }
 
