@@ -99,7 +99,10 @@ fn max_shift_for(n: usize) -> u32 {
 
 /// Per point, camera and frame: where the point was seen (a silhouette's centroid, or one joint's
 /// keypoint).
-type Tracks = Vec<Vec<Vec<Option<(f64, f64)>>>>;
+type Tracks = Vec<Track>;
+
+/// One point's track: per camera and frame, where it was seen.
+type Track = Vec<Vec<Option<(f64, f64)>>>;
 
 /// Mean distance (px) between camera `c`'s points at frames `t + offsets[c]` and the same points
 /// triangulated from the other cameras at `t + offsets[k]`, over the common frames and all points,
@@ -222,9 +225,9 @@ pub fn estimate(capture: &Capture, max_shift: u32) -> Result<Vec<CameraOffset>> 
 
 /// Each camera's silhouette centroid per frame, read frame by frame (a capture of mask files is
 /// read once here, never held whole).
-fn centroid_track(capture: &Capture) -> Result<Vec<Vec<Option<(f64, f64)>>>> {
+fn centroid_track(capture: &Capture) -> Result<Track> {
     let n = capture.num_frames();
-    let mut cents: Vec<Vec<Option<(f64, f64)>>> = vec![Vec::with_capacity(n); capture.cameras.len()];
+    let mut cents: Track = vec![Vec::with_capacity(n); capture.cameras.len()];
     for f in 0..n {
         for (c, m) in capture.views(f)?.iter().enumerate() {
             cents[c].push(m.centroid());

@@ -64,53 +64,43 @@ impl Default for BackendSpec {
 }
 
 impl BackendSpec {
-    /// Opens the backend this asks for, for `model` seen by `cameras` under `cfg` ([`open`]).
+    /// Opens the backend `choice` asks for, for `model` seen by `cameras` under `cfg`: `context`
+    /// picks the Vulkan device, `batch` is the Vulkan engine's iterations per submission.
     pub fn open(&self, model: &crate::body::BodyModel, cameras: &[crate::camera::Camera], cfg: crate::pso::PsoConfig) -> Result<Opened> {
-        open(self.choice, &self.context, model, cameras, cfg, self.batch)
-    }
-}
-
-/// Opens the backend `choice` asks for: `opts` picks the Vulkan device, `batch` is the Vulkan
-/// engine's iterations per submission.
-pub fn open(
-    choice: Choice,
-    opts: &crate::vulkan::ContextOptions,
-    model: &crate::body::BodyModel,
-    cameras: &[crate::camera::Camera],
-    cfg: crate::pso::PsoConfig,
-    batch: u32,
-) -> Result<Opened> {
-    let side_by_side = cfg.limb_steps == crate::pso::LimbSteps::SideBySide;
-    let (vulkan, reason) = match choice {
-        // Before any work, not at the first frame's first group.
-        Choice::Vulkan if side_by_side => {
-            return Err(crate::Error::Usage(
-                "`limb_steps` side-by-side is not built on the Vulkan backend yet: use `backend` cpu or auto".into(),
-            ))
-        }
-        Choice::Vulkan => (true, "`backend` vulkan".to_string()),
-        Choice::Cpu => (false, "`backend` cpu".to_string()),
-        Choice::Auto if side_by_side => (false, "auto: `limb_steps` side-by-side runs on the CPU backend only".to_string()),
-        Choice::Auto if opts.device.is_some() => (true, "auto: `device` names a Vulkan device".to_string()),
-        Choice::Auto => match crate::vulkan::list_devices() {
-            Ok(d) if d.iter().any(|d| d.unsuitable.is_none() && !d.is_cpu()) => (true, "auto: a Vulkan GPU is present".to_string()),
-            Ok(d) if d.iter().any(|d| d.unsuitable.is_none()) => {
-                let lavapipe = d.iter().find(|d| d.unsuitable.is_none()).expect("checked just above");
-                let records = crate::speed::default_path().map(|p| crate::speed::load(&p)).transpose();
-                auto_without_gpu(&lavapipe.to_string(), records, rayon::current_num_threads())
+        let BackendSpec { choice, context: opts, batch } = self;
+        let (choice, batch) = (*choice, *batch);
+        let side_by_side = cfg.limb_steps == crate::pso::LimbSteps::SideBySide;
+        let (vulkan, reason) = match choice {
+            // Before any work, not at the first frame's first group.
+            Choice::Vulkan if side_by_side => {
+                return Err(crate::Error::Usage(
+                    "`limb_steps` side-by-side is not built on the Vulkan backend yet: use `backend` cpu or auto".into(),
+                ))
             }
-            Ok(_) => (false, "auto: no usable Vulkan device".to_string()),
-            Err(e) => (false, format!("auto: no Vulkan ({e})")),
-        },
-    };
-    Ok(if vulkan {
-        let b = crate::vulkan::VulkanBackend::new(opts, model, cameras, cfg, batch)?;
-        let why = format!("backend vulkan on {} ({reason})", b.engine.ctx.info);
-        Opened { backend: Box::new(b), why }
-    } else {
-        let why = format!("backend cpu, {} threads ({reason})", rayon::current_num_threads());
-        Opened { backend: Box::new(crate::cpu::CpuBackend::new(model.clone(), cameras, cfg)), why }
-    })
+            Choice::Vulkan => (true, "`backend` vulkan".to_string()),
+            Choice::Cpu => (false, "`backend` cpu".to_string()),
+            Choice::Auto if side_by_side => (false, "auto: `limb_steps` side-by-side runs on the CPU backend only".to_string()),
+            Choice::Auto if opts.device.is_some() => (true, "auto: `device` names a Vulkan device".to_string()),
+            Choice::Auto => match crate::vulkan::list_devices() {
+                Ok(d) if d.iter().any(|d| d.unsuitable.is_none() && !d.is_cpu()) => (true, "auto: a Vulkan GPU is present".to_string()),
+                Ok(d) if d.iter().any(|d| d.unsuitable.is_none()) => {
+                    let lavapipe = d.iter().find(|d| d.unsuitable.is_none()).expect("checked just above");
+                    let records = crate::speed::default_path().map(|p| crate::speed::load(&p)).transpose();
+                    auto_without_gpu(&lavapipe.to_string(), records, rayon::current_num_threads())
+                }
+                Ok(_) => (false, "auto: no usable Vulkan device".to_string()),
+                Err(e) => (false, format!("auto: no Vulkan ({e})")),
+            },
+        };
+        Ok(if vulkan {
+            let b = crate::vulkan::VulkanBackend::new(opts, model, cameras, cfg, batch)?;
+            let why = format!("backend vulkan on {} ({reason})", b.engine.ctx.info);
+            Opened { backend: Box::new(b), why }
+        } else {
+            let why = format!("backend cpu, {} threads ({reason})", rayon::current_num_threads());
+            Opened { backend: Box::new(crate::cpu::CpuBackend::new(model.clone(), cameras, cfg)), why }
+        })
+    }
 }
 
 #[cfg(test)]

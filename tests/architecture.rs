@@ -277,6 +277,7 @@ fn no_file_of_src_is_over_600_lines() {
 
 #[test]
 fn a_takes_steps_are_short() {
+    let mut measured = 0;
     for f in rust_files(&root().join("src/take")) {
         let text = std::fs::read_to_string(&f).unwrap();
         let lines: Vec<&str> = text.lines().collect();
@@ -287,18 +288,26 @@ fn a_takes_steps_are_short() {
             let is_fn =
                 t.starts_with("fn ") || t.starts_with("pub fn ") || t.starts_with("pub(super) fn ") || t.starts_with("pub(crate) fn ");
             if is_fn && indent <= 4 && open.is_none() {
+                // A function on one line (`fn message(&mut self, _line: &str) {}`) is short.
+                if l.trim_end().ends_with('}') {
+                    measured += 1;
+                    continue;
+                }
                 open = Some((i, l));
             }
             if let Some((start, head)) = open {
-                let closes = l.trim_end() == "}" && indent == head.len() - head.trim_start().len();
+                let closes = l.trim() == "}" && indent == head.len() - head.trim_start().len();
                 if closes {
                     let n = i - start + 1;
                     assert!(n <= MAX_TAKE_FN_LINES, "{}:{}: {n} lines: {}", f.display(), start + 1, head.trim());
+                    measured += 1;
                     open = None;
                 }
             }
         }
     }
+    // The take's steps were found and measured (track_take, prepare, load, track, check, write, ...).
+    assert!(measured >= 20, "only {measured} functions of src/take measured");
 }
 
 #[test]
