@@ -5,6 +5,9 @@
 // frame's table on: its best goes into the running estimate, and the next iteration starts the
 // next step (`pso::hierarchy`'s chaining, which the CPU backend does on the host).
 #include "common.glsl"
+#include "trig.glsl"
+#include "rotation.glsl"
+#include "carry.glsl"
 layout(local_size_x = BEST_WG_SIZE) in;
 
 shared double s_fit[BEST_WG_SIZE];
@@ -69,7 +72,18 @@ void main() {
     if (s_stop == 0u) return;
     // The global best is complete before the estimate takes it.
     barrier();
-    for (uint k = lid; k < D; k += BEST_WG_SIZE) state.estimate[steps[slot].dof_index[k]] = state.gbest[k];
+    if (steps[slot].carry != 0u) {
+        // A carried step's best also sets the limbs it held (carry.glsl): one invocation, from
+        // the estimate as the step found it.
+        if (lid == 0u) {
+            float p_best[MAX_DOFS] = state.estimate;
+            for (uint k = 0u; k < D; k++) p_best[steps[slot].dof_index[k]] = state.gbest[k];
+            carry_pose(state.estimate, p_best, step_basis_of(slot));
+            state.estimate = p_best;
+        }
+    } else {
+        for (uint k = lid; k < D; k += BEST_WG_SIZE) state.estimate[steps[slot].dof_index[k]] = state.gbest[k];
+    }
     if (lid == 0u) {
         state.frame_iterations += state.iterations;
         state.slot = slot + 1u;

@@ -9,6 +9,8 @@
 #include "project.glsl"
 layout(local_size_x = SUBDIVIDE_WG_SIZE) in;
 
+#include "rotation.glsl"
+#include "carry.glsl"
 #include "pose.glsl"
 #include "keypoints.glsl"
 

@@ -23,3 +23,7 @@ pub const FITNESS_DICE: u32 = 1;
 pub const FITNESS_IOU: u32 = 2;
 /// Keypoints one view can hold in a frame (the most that any layout maps to our joints is 15).
 pub const MAX_VIEW_KEYPOINTS: usize = 16;
+
+/// The joints a torso step that carries the limbs holds in the world: the shoulders and the hips
+/// (`body::carry`, carry.glsl).
+pub const CARRIED: [usize; 4] = [6, 10, 14, 18];

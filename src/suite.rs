@@ -96,6 +96,9 @@ pub struct ClipReport {
     pub truth_fitness: Vec<f64>,
     /// Frames where the true pose fits the silhouettes better than the tracked one.
     pub truth_fits_better: usize,
+    /// The mean over frames of the truth's fitness minus the tracked pose's: what the search
+    /// left of what the fitness already prefers (negative where it found better than the truth).
+    pub fitness_gap: f64,
 }
 
 /// The whole suite's result.
@@ -194,6 +197,7 @@ pub fn clip_report(clip: &str, first_frame: usize, capture: &Capture, run: &Trac
         iterations_per_frame: run.frames.iter().map(|f| f.iterations as f64).sum::<f64>() / n,
         per_frame_cm: e.frames,
         truth_fits_better: truth_fitness.iter().zip(&run.frames).filter(|(t, f)| **t > f.fitness).count(),
+        fitness_gap: truth_fitness.iter().zip(&run.frames).map(|(t, f)| t - f.fitness).sum::<f64>() / n,
         truth_fitness,
     })
 }
@@ -301,13 +305,13 @@ pub fn run(
 }
 
 /// The header of [`table`]'s rows.
-pub const TABLE_HEADER: &str = "| clip | frames | mean cm | worst joint (mean cm) | worst frame cm | frames > 10 cm | frames to recover | frame 0 cm | last frame cm | re-searched | truth fits better | s/frame |\n|---|---|---|---|---|---|---|---|---|---|---|---|";
+pub const TABLE_HEADER: &str = "| clip | frames | mean cm | worst joint (mean cm) | worst frame cm | frames > 10 cm | frames to recover | frame 0 cm | last frame cm | re-searched | truth fits better | fitness gap | evaluations/frame | s/frame |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|";
 
 /// One clip as a row of the Markdown table.
 pub fn table_row(r: &ClipReport) -> String {
     let recover = r.frames_to_recover.map_or("**lost at the end**".to_string(), |n| n.to_string());
     format!(
-        "| {} | {}..{} | {:.2} | {} {:.1} | {:.1} | {} | {} | {:.1} | {:.1} | {} | {} | {:.2} |",
+        "| {} | {}..{} | {:.2} | {} {:.1} | {:.1} | {} | {} | {:.1} | {:.1} | {} | {} | {:.3} | {:.0} | {:.2} |",
         r.clip,
         r.first_frame,
         r.first_frame + r.frames,
@@ -321,6 +325,8 @@ pub fn table_row(r: &ClipReport) -> String {
         r.last_frame_cm,
         r.recovered,
         r.truth_fits_better,
+        r.fitness_gap,
+        r.iterations_per_frame,
         r.seconds_per_frame
     )
 }
@@ -328,7 +334,7 @@ pub fn table_row(r: &ClipReport) -> String {
 /// The suite as a Markdown table, with its settings and the suite's mean.
 pub fn table(s: &SuiteReport) -> String {
     let mut out = format!(
-        "suite ({} form{}: {} views, {}x{}, 25 fps) on {}, commit {}; {} particles, {} fitness, passes {}/{}, predict {}, motion spread {}, recover drop {}, first starts {}, first steps {}, first keep {}, torso root {}, limb steps {}{}\n\n{TABLE_HEADER}\n",
+        "suite ({} form{}: {} views, {}x{}, 25 fps) on {}, commit {}; {} particles, {} fitness, passes {}/{}, predict {}, motion spread {}, recover drop {}, first starts {}, first steps {}, first keep {}, torso root {}, limb steps {}, carry {}{}\n\n{TABLE_HEADER}\n",
         s.form.name(),
         if s.cold { ", cold starts" } else { ", from the true first pose" },
         s.cameras,
@@ -348,6 +354,7 @@ pub fn table(s: &SuiteReport) -> String {
         s.pso.first_keep,
         s.pso.torso_root,
         s.pso.limb_steps.name(),
+        s.pso.carry.name(),
         match &s.keypoints {
             Some(k) => format!(
                 "; keypoints (noise {} px, outliers {}, swaps {}) at weight {}",
@@ -361,10 +368,12 @@ pub fn table(s: &SuiteReport) -> String {
         out.push('\n');
     }
     out.push_str(&format!(
-        "| **suite mean** | {} clips | **{:.2}** | | | | | | | | {} | {:.2} |\n",
+        "| **suite mean** | {} clips | **{:.2}** | | | | | | | | {} | {:.3} | {:.0} | {:.2} |\n",
         s.clips.len(),
         s.mean_cm,
         s.clips.iter().map(|c| c.truth_fits_better).sum::<usize>(),
+        s.clips.iter().map(|c| c.fitness_gap).sum::<f64>() / s.clips.len().max(1) as f64,
+        s.clips.iter().map(|c| c.iterations_per_frame * c.frames as f64).sum::<f64>() / s.clips.iter().map(|c| c.frames).sum::<usize>().max(1) as f64,
         s.seconds_per_frame
     ));
     out

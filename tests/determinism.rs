@@ -32,6 +32,7 @@ fn job(truth: &vk_posetrack::body::Pose, step: usize) -> StepJob {
         alt: None,
         basis: glam::Mat3::IDENTITY,
         beside: false,
+        carry: false,
     }
 }
 

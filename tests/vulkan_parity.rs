@@ -324,6 +324,7 @@ fn rng_streams_initial_swarm_and_position_update_are_bit_exact() {
         alt: Some(poses(2, 3)[1]),
         basis: glam::Mat3::IDENTITY,
         beside: false,
+        carry: false,
     };
     let (w, stop_k) = inertia_table(&cfg, job.x0);
     let mut step = step_params(&cfg, &job);
@@ -393,6 +394,7 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
         alt: None,
         basis: glam::Mat3::IDENTITY,
         beside: false,
+        carry: false,
     };
     let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
     cpu.load_frame(&s.observed).unwrap();
@@ -420,18 +422,25 @@ fn one_pso_step_reaches_the_same_best_on_both_backends() {
 
 #[test]
 fn a_whole_frame_on_the_device_ends_where_the_cpu_ends() {
-    whole_frame_parity(false);
+    whole_frame_parity(false, false);
 }
 
 /// The same with the torso step moving the root too, 6 DOFs (`--torso-root`).
 #[test]
 fn a_whole_frame_with_the_root_in_the_torso_step_ends_where_the_cpu_ends() {
-    whole_frame_parity(true);
+    whole_frame_parity(true, false);
+}
+
+/// The same with both torso steps carrying the limbs (`--carry all`): the shoulders' and hips'
+/// angles set by carry.glsl in every particle and at the step's end, as `body::carry` sets them.
+#[test]
+fn a_whole_frame_with_the_limbs_carried_ends_where_the_cpu_ends() {
+    whole_frame_parity(true, true);
 }
 
 /// Two passes of a frame's steps, chained on the device (each step from the best of the one
 /// before, no read-back between them) against the CPU backend running them one by one.
-fn whole_frame_parity(torso_root: bool) {
+fn whole_frame_parity(torso_root: bool, carry: bool) {
     let ctx = context();
     let cfg = PsoConfig { particles: 8, torso_root, ..PsoConfig::default() };
     let steps = pass_steps(torso_root, LimbSteps::InTurn);
@@ -460,11 +469,21 @@ fn whole_frame_parity(torso_root: bool) {
             alt: (k < steps.len()).then(|| basis.rebase(&poses(3, 5)[2])),
             basis: basis.rot,
             beside: false,
+            carry: carry && k % steps.len() == 1,
         })
         .collect();
     let mut cpu = CpuBackend::new(s.model.clone(), &s.cameras, cfg);
     cpu.load_frame(&s.observed).unwrap();
     let (c, c_iter) = cpu.run_steps(jobs.clone()).unwrap();
+    if carry {
+        // The carry moved the limbs: the shoulders' angles left the start before their own step.
+        let (mut first_torso, mut cpu2) = (jobs[1].clone(), CpuBackend::new(s.model.clone(), &s.cameras, cfg));
+        cpu2.load_frame(&s.observed).unwrap();
+        first_torso.estimate = cpu2.run_step(jobs[0].clone()).unwrap().best;
+        let after = cpu2.run_step(first_torso.clone()).unwrap().best;
+        let shoulder = vk_posetrack::body::skeleton::dof_index("l_shoulder_gamma").unwrap();
+        assert_ne!(after[shoulder], first_torso.estimate[shoulder], "the torso step carried the arm");
+    }
     // A batch of 4 iterations per submission: steps start and end inside submissions. Bands of
     // 128 words: each silhouette's box is filled a few bands at a time.
     let ecfg = EngineConfig { batch: 4, raster_wg: 256, raster_projects: true, band_words: Some(128), front_queue: true, readback: false };
@@ -474,7 +493,9 @@ fn whole_frame_parity(torso_root: bool) {
     assert!(c_iter >= 2 * steps.len() as u32 * 21, "every step runs its schedule: {c_iter} evaluations");
     // On lavapipe the two are identical to the bit (779 evaluations each, 2026-12-16); a GPU may
     // tip a near tie on a boundary pixel, so there the check leaves a little room.
-    if gpu.engine.ctx.info.kind == "CPU" {
+    // The carry's asin and atan2 are GLSL's built-ins against the CPU's libm: the same to a few
+    // ulps, not to the bit, so a carried frame is held to the tolerance below.
+    if gpu.engine.ctx.info.kind == "CPU" && !carry {
         assert_eq!((g, g_iter), (c, c_iter), "lavapipe follows the CPU to the bit");
     }
     let worst = (0..DOFS.len()).map(|k| (g[k] - c[k]).abs()).fold(0.0f32, f32::max);

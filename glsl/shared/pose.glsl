@@ -1,30 +1,12 @@
 // Forward kinematics of one particle's pose into shared memory (`g_rot`, `g_pos`: each joint's
 // world rotation and position), for the workgroup that holds the particle; the CPU twin is
-// `Skeleton::forward_in`. Needs trig.glsl; the including stage's workgroup is POSE_WG wide.
+// `Skeleton::forward_in`. Needs rotation.glsl and carry.glsl; the including stage's workgroup is
+// POSE_WG wide.
 
 shared mat3 g_rot[NUM_JOINTS];
 shared vec3 g_pos[NUM_JOINTS];
 shared mat3 local_rot[NUM_JOINTS];
 shared float pose[MAX_DOFS];
-
-mat3 dof_frame(uint j) {
-    uint b = 9u * j;
-    return mat3(params.joint_frame[b], params.joint_frame[b + 1u], params.joint_frame[b + 2u],
-                params.joint_frame[b + 3u], params.joint_frame[b + 4u], params.joint_frame[b + 5u],
-                params.joint_frame[b + 6u], params.joint_frame[b + 7u], params.joint_frame[b + 8u]);
-}
-
-// `skeleton::euler`: Rz(gamma) Rx(alpha) Ry(beta), the matrices as glam builds them.
-mat3 euler(float a, float b, float g) {
-    float sa, ca, sb, cb, sg, cg;
-    sin_cos(a, sa, ca);
-    sin_cos(b, sb, cb);
-    sin_cos(g, sg, cg);
-    mat3 rx = mat3(1.0, 0.0, 0.0, 0.0, ca, sa, 0.0, -sa, ca);
-    mat3 ry = mat3(cb, 0.0, -sb, 0.0, 1.0, 0.0, sb, 0.0, cb);
-    mat3 rz = mat3(cg, sg, 0.0, -sg, cg, 0.0, 0.0, 0.0, 1.0);
-    return rz * rx * ry;
-}
 
 // Particle p's joints into g_rot and g_pos; every invocation of the workgroup calls it (it holds
 // barriers), and on return every joint is in place for all of them.
@@ -35,8 +17,18 @@ void posed_joints(uint p, uint lid) {
     barrier();
     uint D = step.n_dofs;
     if (lid < D) pose[step.dof_index[lid]] = pos[p * D + lid];
-    // The pose is complete before the joints read it.
+    // The pose is complete before the joints read it (and before a carried step's limbs are set
+    // from it).
     barrier();
+    if (step.carry != 0u) {
+        if (lid == 0u) {
+            float p_carried[MAX_DOFS] = pose;
+            carry_pose(state.estimate, p_carried, step_basis());
+            pose = p_carried;
+        }
+        // The carried angles are in before the joints read them.
+        barrier();
+    }
     // Each joint's local rotation in parallel: F E(alpha, beta, gamma) F^T.
     if (lid < NUM_JOINTS) {
         vec3 abg = vec3(0.0);
@@ -54,9 +46,7 @@ void posed_joints(uint p, uint lid) {
     uint depth = lid < NUM_JOINTS ? params.joint_depth[lid] : 0u;
     if (lid == 0u) {
         // The root turned by the step's basis (`body::basis`).
-        mat3 basis = mat3(step.basis[0], step.basis[1], step.basis[2], step.basis[3], step.basis[4], step.basis[5],
-                          step.basis[6], step.basis[7], step.basis[8]);
-        g_rot[0] = basis * local_rot[0];
+        g_rot[0] = step_basis() * local_rot[0];
         g_pos[0] = vec3(pose[0], pose[1], pose[2]);
     }
     for (uint level = 1u; level <= MAX_JOINT_DEPTH; level++) {

@@ -74,6 +74,7 @@ pub(crate) fn bench_job(cfg: &PsoConfig, pose: Pose) -> StepJob {
         alt: None,
         basis: glam::Mat3::IDENTITY,
         beside: false,
+        carry: false,
     }
 }
 

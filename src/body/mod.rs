@@ -3,6 +3,7 @@
 
 pub mod basis;
 pub mod cage;
+pub mod carry;
 pub mod dims;
 pub mod joints;
 pub mod skeleton;

@@ -85,6 +85,10 @@ pub struct PsoArgs {
     /// false; false is the paper's)
     #[arg(long)]
     pub torso_root: Option<bool>,
+    /// Which torso steps carry the limbs (the shoulders and hips keep their directions in the
+    /// world while the trunk turns): off, later (a frame's passes after its first) or all
+    #[arg(long)]
+    pub carry: Option<vk_posetrack::pso::Carry>,
     /// Weight of the 2-D keypoint term against the silhouettes' (with track --keypoints)
     #[arg(long)]
     pub keypoint_weight: Option<f32>,
@@ -98,7 +102,7 @@ impl PsoArgs {
             ($($f:ident),*) => { $(if let Some(v) = self.$f { c.$f = v; })* };
         }
         set!(particles, seed, fitness, c1, c2, x_first, x_later, x_step, w_stop, w_scale, max_iterations, first_passes, passes);
-        set!(predict, motion_spread, recover_drop, first_starts, first_steps, first_keep, rebase, keypoint_weight, torso_root, limb_steps);
+        set!(predict, motion_spread, recover_drop, first_starts, first_steps, first_keep, rebase, keypoint_weight, torso_root, limb_steps, carry);
         c.validate().map_err(anyhow::Error::msg)?;
         anyhow::ensure!(self.levels() <= 4, "--levels {}: at most 4", self.levels());
         Ok(c)

@@ -53,6 +53,7 @@ mod tests {
             alt: None,
             basis: glam::Mat3::IDENTITY,
             beside: false,
+            carry: false,
         };
         crate::cpu::swarm_init::swarm_init(cfg, job)
     }

@@ -258,6 +258,7 @@ mod tests {
             alt: None,
             basis: Mat3::IDENTITY,
             beside: false,
+            carry: false,
         }
     }
 

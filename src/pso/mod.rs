@@ -91,7 +91,26 @@ pub struct PsoConfig {
     /// files written before it existed.
     #[serde(default)]
     pub limb_steps: LimbSteps,
+    /// Which torso steps carry the limbs ([`crate::body::carry`], [`Carry`]): correcting the trunk
+    /// keeps the shoulders' and hips' world directions. Off in files written before it existed.
+    #[serde(default)]
+    pub carry: Carry,
 }
+
+/// Which torso steps carry the limbs ([`crate::body::carry`]). A first frame's wide first pass
+/// never does: its limbs are not fitted yet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Carry {
+    #[default]
+    Off,
+    /// The passes after a frame's first, whose limbs were fitted to this frame.
+    Later,
+    /// Every pass, the first of a later frame too (its limbs are the last frame's).
+    All,
+}
+
+crate::choices::named_choices!(Carry, "carry", { Off => "off", Later => "later", All => "all" });
 
 /// The torso step of the first frame's wide search, where nothing is known yet: the paper's
 /// (position, then the trunk), the one that moves the root too, or both, each start searched
@@ -195,6 +214,7 @@ impl Default for PsoConfig {
             // Side by side tied on the quick suite's mean over two seeds (4.52 against 4.58 cm)
             // but was worse on five clips (BENCHMARKS.md, "The limbs' steps side by side").
             limb_steps: LimbSteps::InTurn,
+            carry: Carry::Off,
         }
     }
 }

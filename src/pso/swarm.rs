@@ -28,6 +28,9 @@ pub struct StepJob {
     /// Runs beside the job before it ([`crate::pso::Step::beside`]): from the same estimate, in
     /// lockstep with it, on DOFs of its own.
     pub beside: bool,
+    /// A trunk step that carries the limbs ([`crate::body::carry`]): each particle's shoulders and
+    /// hips keep the world directions they have in the estimate.
+    pub carry: bool,
 }
 
 impl StepJob {
@@ -86,6 +89,9 @@ impl Swarm {
         let mut pose = self.job.estimate;
         for (&dof, &v) in self.job.dofs.iter().zip(values) {
             pose[dof] = v;
+        }
+        if self.job.carry {
+            crate::body::carry::carry(&self.job.estimate, self.job.basis, &mut pose);
         }
         pose
     }

@@ -97,6 +97,7 @@ impl Tracker<'_> {
                 // the refinement reuses a random stream of the first pass.
                 stream_offset: search.stream_offset + pass_steps(search.torso_root, self.cfg.limb_steps).len() as u32,
                 torso_root: self.cfg.torso_root,
+                carry: true,
             };
             let (p, it, f) = self.fit(index, &refine)?;
             iterations += it;
@@ -121,6 +122,7 @@ impl Tracker<'_> {
             // heading) the 6-DOF step alone settled the walk's first frame 13 cm off
             // (BENCHMARKS.md, "The torso step moves the root too").
             torso_root: self.cfg.first_steps.forms()[0],
+            carry: false,
         }
     }
 

@@ -54,11 +54,22 @@ impl Tracker<'_> {
                     alt: if first { search.alt } else { None },
                     basis: search.basis.rot,
                     beside: step.beside,
+                    carry: step.dofs.contains(&crate::body::basis::TRUNK_DOFS[1]) && self.carries(first && search.carry, !first),
                 }
             })
             .collect();
         let (pose, iterations) = self.backend.run_steps(jobs)?;
         Ok((search.basis.absolute(&pose), iterations))
+    }
+
+    /// Whether a torso step carries the limbs ([`PsoConfig::carry`]): in a later pass, or in the
+    /// first pass of a search that allows it ([`FrameSearch::carry`]).
+    fn carries(&self, first_allowed: bool, later_pass: bool) -> bool {
+        match self.cfg.carry {
+            crate::pso::Carry::Off => false,
+            crate::pso::Carry::Later => later_pass,
+            crate::pso::Carry::All => later_pass || first_allowed,
+        }
     }
 
     /// [`Tracker::track_frame`] and the fitness of its result.
@@ -103,6 +114,7 @@ impl Tracker<'_> {
             stream_offset: 0,
             basis,
             torso_root: self.cfg.torso_root,
+            carry: true,
         }
     }
 
@@ -274,6 +286,9 @@ pub struct FrameSearch {
     /// Whether the first pass's torso step moves the root too ([`PsoConfig::torso_root`]; later
     /// passes follow the setting).
     pub torso_root: bool,
+    /// Whether the first pass's torso step may carry the limbs ([`PsoConfig::carry`]): not on a
+    /// first frame's wide search, whose limbs are not fitted yet.
+    pub carry: bool,
 }
 
 /// Frames whose fitness per view the recovery test compares a new frame with.

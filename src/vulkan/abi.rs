@@ -165,6 +165,8 @@ gpu_struct! {
         alt: [f32; MAX_DOFS],
         /// The root's orientation, column-major (`pso::swarm::StepJob::basis`).
         basis: [f32; BASIS_FLOATS],
+        /// 1: a torso step that carries the limbs (`pso::swarm::StepJob::carry`, carry.glsl).
+        carry: u32,
     }
 }
 
@@ -316,6 +318,9 @@ pub fn glsl_header() -> String {
     }
     // Unsigned, as the generator's indices are.
     s += &format!("#define MT_STATE_WORDS {}u\n", crate::shared::MT_STATE_WORDS);
+    // The joints a carried step holds in the world (`shared::CARRIED`).
+    let carried: Vec<String> = crate::shared::CARRIED.iter().map(|j| format!("{j}u")).collect();
+    s += &format!("const uint CARRIED[{}] = uint[]({});\n", carried.len(), carried.join(", "));
     // i32::MIN has no literal form in GLSL.
     const _: () = assert!(UNPROJECTED == -2147483647 - 1);
     s += "#define UNPROJECTED (-2147483647 - 1)\n";

@@ -51,6 +51,7 @@ pub fn step_params(cfg: &PsoConfig, job: &StepJob) -> Step {
     s.alt_from = job.alt_from(cfg.particles) as u32;
     s.alt = job.alt.unwrap_or(job.estimate);
     s.basis = job.basis.to_cols_array();
+    s.carry = job.carry as u32;
     s
 }
 
