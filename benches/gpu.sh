@@ -31,6 +31,10 @@
 #   sigma       repeatability: the quick form of SIGMA_CLIPS (default the walk and the spin)
 #               at seeds 1 to 10, every run's poses under $OUT/sigma for `eval` to compare
 #   batch       takes per hour: benches/batch.sh on every GPU (--devices all)
+#   search      the searches of issue 35 ("Out of the trap"): the quick suite on the Vulkan
+#               backend for SEARCH_VARIANTS of accuracy.sh at seeds 1 and 2 (each cut off after
+#               QUICK_S; SEEDS, default 1 2), then each variant's frame time at 10 particles after the first frames'
+#               window
 # Each part is cut off after its share of a 10-minute call (QUICK_S and FULL_S per suite variant),
 # so that what finished comes back; name fewer parts to give each more.
 # Output under $OUT.
@@ -151,6 +155,26 @@ for part in "${parts[@]}"; do
     ;;
   batch)
     timeout 120 bash "$here/batch.sh" "$bin" /tmp/batch "devices:--devices all" 2>&1 | tee "$out/batch.txt"
+    ;;
+  search)
+    capture
+    variants=(${SEARCH_VARIANTS:-carry-off carry-later carry-all})
+    runs=()
+    for v in "${variants[@]}"; do
+      f=$(grep -o "\[$v\]=\"[^\"]*" "$here/accuracy.sh" | cut -d'"' -f2)
+      for s in ${SEEDS:-1 2}; do runs+=("$v-s$s:$f --seed $s"); done
+    done
+    OUT=$out/search LIMIT_S=${QUICK_S:-70} bash "$here/accuracy.sh" "$bin" "$motions" quick "${runs[@]}" >/dev/null
+    # One line per run: the suite's mean, lost clips, fitness gap, evaluations, then each clip's mean.
+    awk -F'|' '/^== /{name=$0} /^\| deepmimic_/{m=m sprintf(" %.2f", $4); if ($8 ~ /lost/) l++}
+      /suite mean/{print name " :: mean" $4 "gap" $13 "evals" $14 "lost " l+0 " ::" m; m=""; l=0}' \
+      "$out/search/accuracy.md" | sed 's/\*\*//g' | tee "$out/search_summary.txt"
+    for v in "${variants[@]}"; do
+      f=$(grep -o "\[$v\]=\"[^\"]*" "$here/accuracy.sh" | cut -d'"' -f2)
+      # shellcheck disable=SC2086
+      timeout 60 "$bin" bench "$cap" --backends vulkan --particles 10 --reps 10 --track-frames 8 --batches 32 $f \
+        2>&1 | tee "$out/search_bench_$v.txt" | grep -E 'frame \(wall' | sed "s/^/$v: /"
+    done
     ;;
   *) echo "unknown part $part" >&2 ;;
   esac

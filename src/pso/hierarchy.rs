@@ -23,9 +23,17 @@ pub enum LimbSteps {
     #[default]
     InTurn,
     SideBySide,
+    /// Each limb as one step (its upper and lower limb's DOFs together, 6), in turn: the swing,
+    /// the twist and the bend that trade off against each other searched together. A pass has 7
+    /// steps instead of 11.
+    Whole,
 }
 
-crate::choices::named_choices!(LimbSteps, "limb steps", { InTurn => "in-turn", SideBySide => "side-by-side" });
+crate::choices::named_choices!(LimbSteps, "limb steps", { InTurn => "in-turn", SideBySide => "side-by-side", Whole => "whole" });
+
+/// Whole limbs: the steps of the table that each limb's step joins (upper, then lower).
+const WHOLE: [(&str, usize, usize); 4] =
+    [("left arm", 3, 5), ("right arm", 4, 6), ("left leg", 7, 9), ("right leg", 8, 10)];
 
 /// Side by side, the steps of the table in the order they run and whether each runs beside the
 /// one before: the head and the upper limbs (the clavicles, shoulders and hips), then the lower
@@ -68,12 +76,21 @@ pub fn pass_steps(torso_root: bool, limb_steps: LimbSteps) -> Vec<Step> {
     match limb_steps {
         LimbSteps::InTurn => steps,
         LimbSteps::SideBySide => SIDE_BY_SIDE.iter().map(|&(k, beside)| Step { beside, ..steps[k].clone() }).collect(),
+        LimbSteps::Whole => steps[..3]
+            .iter()
+            .cloned()
+            .chain(WHOLE.iter().map(|&(name, upper, lower)| Step {
+                name,
+                dofs: steps[upper].dofs.iter().chain(&steps[lower].dofs).copied().collect(),
+                beside: false,
+            }))
+            .collect(),
     }
 }
 
 /// The most DOFs any step of a pass moves (what the GPU's random streams are sized for).
-pub fn max_step_dofs(torso_root: bool) -> usize {
-    pass_steps(torso_root, LimbSteps::InTurn).iter().map(|s| s.dofs.len()).max().unwrap_or(1)
+pub fn max_step_dofs(torso_root: bool, limb_steps: LimbSteps) -> usize {
+    pass_steps(torso_root, limb_steps).iter().map(|s| s.dofs.len()).max().unwrap_or(1)
 }
 
 /// Half-width of the first frame's search for a DOF: the person may stand in any orientation and
@@ -144,6 +161,17 @@ mod tests {
         assert!(pass_steps(true, LimbSteps::InTurn).iter().all(|s| !s.beside));
     }
 
+    /// Whole limbs: 7 steps, each limb's upper and lower DOFs in one, every DOF once.
+    #[test]
+    fn whole_limbs_join_each_limbs_two_steps() {
+        let steps = pass_steps(false, LimbSteps::Whole);
+        assert_eq!(steps.len(), 7);
+        let mut all: Vec<usize> = steps.iter().flat_map(|s| s.dofs.clone()).collect();
+        all.sort();
+        assert_eq!(all, (0..32).collect::<Vec<_>>());
+        assert_eq!(steps[3].dofs, [STEPS[3].dofs.clone(), STEPS[5].dofs.clone()].concat(), "the left arm: upper, then lower");
+    }
+
     #[test]
     fn the_torso_step_can_move_the_root_too() {
         let steps = pass_steps(true, LimbSteps::InTurn);
@@ -155,7 +183,8 @@ mod tests {
             pass_steps(false, LimbSteps::InTurn).iter().map(|s| s.dofs.clone()).collect::<Vec<_>>(),
             STEPS.iter().map(|s| s.dofs.clone()).collect::<Vec<_>>()
         );
-        assert_eq!((max_step_dofs(false), max_step_dofs(true)), (4, 6));
+        assert_eq!((max_step_dofs(false, LimbSteps::InTurn), max_step_dofs(true, LimbSteps::InTurn)), (4, 6));
+        assert_eq!(max_step_dofs(false, LimbSteps::Whole), 6);
         // The GPU's streams are sized for the first frame's steps too.
         use crate::pso::{FirstSteps, PsoConfig};
         let sized = |torso_root, first_steps| PsoConfig { torso_root, first_steps, ..PsoConfig::default() }.max_step_dofs();

@@ -108,9 +108,12 @@ pub enum Carry {
     Later,
     /// Every pass, the first of a later frame too (its limbs are the last frame's).
     All,
+    /// As `All`, the first pass's carried torso step after an uncarried one: the trunk first
+    /// followed with its limbs (a turn of the whole body), then corrected under them.
+    Both,
 }
 
-crate::choices::named_choices!(Carry, "carry", { Off => "off", Later => "later", All => "all" });
+crate::choices::named_choices!(Carry, "carry", { Off => "off", Later => "later", All => "all", Both => "both" });
 
 /// The torso step of the first frame's wide search, where nothing is known yet: the paper's
 /// (position, then the trunk), the one that moves the root too, or both, each start searched
@@ -194,7 +197,10 @@ impl Default for PsoConfig {
             fitness: FitnessKind::Iou,
             seed: 1,
             first_passes: 2,
-            passes: 2,
+            // Three passes with whole limbs and the carried trunk: the quick suite 2.23 cm over
+            // seeds 1 to 3 against 2.50 with two, at 680 swarm evaluations per frame against the
+            // 890 of the 11-step table's two passes (H200; BENCHMARKS.md, "Out of the trap").
+            passes: 3,
             predict: true,
             motion_spread: 1.5,
             recover_drop: 0.05,
@@ -211,10 +217,13 @@ impl Default for PsoConfig {
             // (BENCHMARKS.md, "The first frame from several searches").
             first_steps: FirstSteps::Both,
             first_keep: 2,
-            // Side by side tied on the quick suite's mean over two seeds (4.52 against 4.58 cm)
-            // but was worse on five clips (BENCHMARKS.md, "The limbs' steps side by side").
-            limb_steps: LimbSteps::InTurn,
-            carry: Carry::Off,
+            // Each limb as one step of 6 DOFs, the torso step run free and then carrying the
+            // limbs: the quick suite 4.52 to 2.50 cm at two passes (seeds 1 to 3, H200), no clip
+            // lost; each alone 3.89 (whole limbs) and 3.81 (carried in every pass), and
+            // together with the carry in every pass but not the free step first 3.15, in later
+            // passes only 3.26 (BENCHMARKS.md, "Out of the trap").
+            limb_steps: LimbSteps::Whole,
+            carry: Carry::Both,
         }
     }
 }
@@ -229,7 +238,7 @@ impl PsoConfig {
     /// GPU's random streams are sized for).
     pub fn max_step_dofs(&self) -> usize {
         let moves_root = self.torso_root || self.first_steps.forms().contains(&true);
-        hierarchy::max_step_dofs(moves_root)
+        hierarchy::max_step_dofs(moves_root, self.limb_steps)
     }
 
     /// Checks the settings; the message names the offending one.

@@ -37,25 +37,36 @@ impl Tracker<'_> {
     pub fn track_frame(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32)> {
         let (first_pass, later) =
             (pass_steps(search.torso_root, self.cfg.limb_steps), pass_steps(self.cfg.torso_root, self.cfg.limb_steps));
-        let jobs = first_pass
-            .iter()
-            .chain(later.iter().cycle().take(later.len() * (search.passes as usize).saturating_sub(1)))
+        let torso = |step: &crate::pso::Step| step.dofs.contains(&crate::body::basis::TRUNK_DOFS[1]);
+        // (step, in the first pass, carries the limbs); with `Carry::Both` a carried first-pass
+        // torso step is run uncarried first, so that a trunk turning with its limbs is followed
+        // before the limbs are held.
+        let mut plan: Vec<(&crate::pso::Step, bool, bool)> = Vec::new();
+        for step in &first_pass {
+            let carry = torso(step) && self.carries(search.carry, false);
+            if carry && self.cfg.carry == crate::pso::Carry::Both {
+                plan.push((step, true, false));
+            }
+            plan.push((step, true, carry));
+        }
+        for step in later.iter().cycle().take(later.len() * (search.passes as usize).saturating_sub(1)) {
+            plan.push((step, false, torso(step) && self.carries(false, true)));
+        }
+        let jobs = plan
+            .into_iter()
             .enumerate()
-            .map(|(k, step)| {
-                let first = k < first_pass.len();
-                StepJob {
-                    frame: index,
-                    // Recovery searches draw other random numbers than the first try at the frame.
-                    step: k as u32 + search.stream_offset,
-                    dofs: step.dofs.clone(),
-                    estimate: search.start,
-                    spread: step.dofs.iter().map(|&d| if first { search.spread[d] } else { DOFS[d].spread }).collect(),
-                    x0: if first { search.x0 } else { self.cfg.x_later },
-                    alt: if first { search.alt } else { None },
-                    basis: search.basis.rot,
-                    beside: step.beside,
-                    carry: step.dofs.contains(&crate::body::basis::TRUNK_DOFS[1]) && self.carries(first && search.carry, !first),
-                }
+            .map(|(k, (step, first, carry))| StepJob {
+                frame: index,
+                // Recovery searches draw other random numbers than the first try at the frame.
+                step: k as u32 + search.stream_offset,
+                dofs: step.dofs.clone(),
+                estimate: search.start,
+                spread: step.dofs.iter().map(|&d| if first { search.spread[d] } else { DOFS[d].spread }).collect(),
+                x0: if first { search.x0 } else { self.cfg.x_later },
+                alt: if first { search.alt } else { None },
+                basis: search.basis.rot,
+                beside: step.beside,
+                carry,
             })
             .collect();
         let (pose, iterations) = self.backend.run_steps(jobs)?;
@@ -68,7 +79,7 @@ impl Tracker<'_> {
         match self.cfg.carry {
             crate::pso::Carry::Off => false,
             crate::pso::Carry::Later => later_pass,
-            crate::pso::Carry::All => later_pass || first_allowed,
+            crate::pso::Carry::All | crate::pso::Carry::Both => later_pass || first_allowed,
         }
     }
 
