@@ -32,7 +32,18 @@ fn setup(views: usize) -> Setup {
 fn job(pose: Pose) -> StepJob {
     let dofs = STEPS[3].dofs.clone();
     let spread = dofs.iter().map(|&d| vk_posetrack::body::skeleton::DOFS[d].spread).collect();
-    StepJob { frame: 1, step: 3, dofs, estimate: pose, spread, x0: 2.0, alt: None, basis: glam::Mat3::IDENTITY, beside: false, carry: false }
+    StepJob {
+        frame: 1,
+        step: 3,
+        dofs,
+        estimate: pose,
+        spread,
+        x0: 2.0,
+        alt: None,
+        basis: glam::Mat3::IDENTITY,
+        beside: false,
+        carry: false,
+    }
 }
 
 fn cpu_benches(c: &mut Criterion) {

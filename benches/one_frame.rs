@@ -24,6 +24,10 @@ fn main() {
     let d = PsoConfig::default();
     let variants = [
         ("default", d),
+        (
+            "11 steps, no carry, 2 passes",
+            PsoConfig { limb_steps: vk_posetrack::pso::LimbSteps::InTurn, carry: vk_posetrack::pso::Carry::Off, passes: 2, ..d },
+        ),
         ("30 particles", PsoConfig { particles: 30, ..d }),
         ("3 passes", PsoConfig { passes: 3, ..d }),
         ("x step 0.02", PsoConfig { x_step: 0.02, ..d }),

@@ -373,7 +373,8 @@ pub fn table(s: &SuiteReport) -> String {
         s.mean_cm,
         s.clips.iter().map(|c| c.truth_fits_better).sum::<usize>(),
         s.clips.iter().map(|c| c.fitness_gap).sum::<f64>() / s.clips.len().max(1) as f64,
-        s.clips.iter().map(|c| c.iterations_per_frame * c.frames as f64).sum::<f64>() / s.clips.iter().map(|c| c.frames).sum::<usize>().max(1) as f64,
+        s.clips.iter().map(|c| c.iterations_per_frame * c.frames as f64).sum::<f64>()
+            / s.clips.iter().map(|c| c.frames).sum::<usize>().max(1) as f64,
         s.seconds_per_frame
     ));
     out

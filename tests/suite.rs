@@ -38,15 +38,17 @@ fn small_suite_within_bounds_at_the_defaults() {
         assert!(truth[0].as_f64().unwrap() <= tracked[0], "{name}: frame 0, truth {} tracked {}", truth[0], tracked[0]);
         let mean = c["mean_cm"].as_f64().unwrap();
         // Every clip followed: no frame lost, none worse than 6 cm, the clip's mean under 4 cm
-        // (measured at most 2.55 cm, worst frame 4.2 cm, 2026-12-17). The spin was lost here
+        // (measured at most 1.74 cm, worst frame 3.3 cm, 2026-12-21; seed 2: 4.38 and 7.7 cm,
+        // the spin, which the CI's seed 1 does not run). The spin was lost here
         // (12.7 cm) until the torso step moved the root too (`PsoConfig::torso_root`).
         assert_eq!(c["frames_lost"], 0, "{name}: {c}");
         assert!(c["worst_frame_cm"].as_f64().unwrap() < 6.0, "{name}: {c}");
         assert!(mean < 4.0, "{name}: {c}");
     }
     let mean = s["mean_cm"].as_f64().unwrap();
-    // Measured 1.93 cm (4.60 with the paper's torso step).
-    assert!(mean < 3.0, "suite mean {mean} cm");
+    // Measured 1.35 cm (seed 2: 2.09), 1.93 with the 11-step table and no carry, 4.60 with the
+    // paper's torso step too (2026-12-21).
+    assert!(mean < 2.5, "suite mean {mean} cm");
     // The suite does not overwrite its own earlier output without --force.
     let o = run(&["eval-suite", motions, "--form", "small", "--backend", "cpu", "--out", out.to_str().unwrap()]);
     assert_clean_failure(&o, &["already exists"]);

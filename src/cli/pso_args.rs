@@ -102,7 +102,19 @@ impl PsoArgs {
             ($($f:ident),*) => { $(if let Some(v) = self.$f { c.$f = v; })* };
         }
         set!(particles, seed, fitness, c1, c2, x_first, x_later, x_step, w_stop, w_scale, max_iterations, first_passes, passes);
-        set!(predict, motion_spread, recover_drop, first_starts, first_steps, first_keep, rebase, keypoint_weight, torso_root, limb_steps, carry);
+        set!(
+            predict,
+            motion_spread,
+            recover_drop,
+            first_starts,
+            first_steps,
+            first_keep,
+            rebase,
+            keypoint_weight,
+            torso_root,
+            limb_steps,
+            carry
+        );
         c.validate().map_err(anyhow::Error::msg)?;
         anyhow::ensure!(self.levels() <= 4, "--levels {}: at most 4", self.levels());
         Ok(c)

@@ -32,8 +32,7 @@ pub enum LimbSteps {
 crate::choices::named_choices!(LimbSteps, "limb steps", { InTurn => "in-turn", SideBySide => "side-by-side", Whole => "whole" });
 
 /// Whole limbs: the steps of the table that each limb's step joins (upper, then lower).
-const WHOLE: [(&str, usize, usize); 4] =
-    [("left arm", 3, 5), ("right arm", 4, 6), ("left leg", 7, 9), ("right leg", 8, 10)];
+const WHOLE: [(&str, usize, usize); 4] = [("left arm", 3, 5), ("right arm", 4, 6), ("left leg", 7, 9), ("right leg", 8, 10)];
 
 /// Side by side, the steps of the table in the order they run and whether each runs beside the
 /// one before: the head and the upper limbs (the clavicles, shoulders and hips), then the lower
@@ -187,8 +186,12 @@ mod tests {
         assert_eq!(max_step_dofs(false, LimbSteps::Whole), 6);
         // The GPU's streams are sized for the first frame's steps too.
         use crate::pso::{FirstSteps, PsoConfig};
-        let sized = |torso_root, first_steps| PsoConfig { torso_root, first_steps, ..PsoConfig::default() }.max_step_dofs();
+        let sized = |torso_root, first_steps| {
+            PsoConfig { torso_root, first_steps, limb_steps: LimbSteps::InTurn, ..PsoConfig::default() }.max_step_dofs()
+        };
         assert_eq!(sized(false, FirstSteps::Paper), 4);
+        let whole = PsoConfig { torso_root: false, first_steps: FirstSteps::Paper, ..PsoConfig::default() };
+        assert_eq!((whole.limb_steps, whole.max_step_dofs()), (LimbSteps::Whole, 6), "whole limbs: 6 DOFs a step");
         assert_eq!((sized(false, FirstSteps::Root), sized(false, FirstSteps::Both), sized(true, FirstSteps::Paper)), (6, 6, 6));
     }
 }

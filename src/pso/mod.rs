@@ -162,9 +162,12 @@ impl Preset {
         let d = PsoConfig::default();
         match self {
             Preset::Default => d,
-            // One pass of the hierarchy on later frames: about half the evaluations per frame.
+            // One pass of the hierarchy on later frames: about half the evaluations per frame (the
+            // quick suite 2.83 cm over seeds 1 to 3 at 360 evaluations a frame, against the
+            // default's 2.23 at 680; H200, BENCHMARKS.md, "Out of the trap").
             Preset::Realtime => PsoConfig { passes: 1, ..d },
-            // Three times the swarm: three times the evaluations, for offline work; and the first
+            // Three times the swarm: three times the evaluations, for offline work (the quick suite
+            // 2.11 cm against the default's 2.23, seeds 1 to 3, H200); and the first
             // frame from 12 starts with both torso steps, three fits followed (the small suite
             // with cold starts 16.9 cm against the default's 26.9, no clip worse, at 12 times
             // the first frame's searches; BENCHMARKS.md, "The first frame from several searches").
