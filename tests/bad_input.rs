@@ -249,7 +249,10 @@ fn side_by_side_limb_steps_run_on_the_cpu_backend() {
     assert_clean_failure(&o, &["--limb-steps side-by-side", "Vulkan", "--backend cpu"]);
     assert!(!out.exists(), "nothing written");
     let o = track(&["--limb-steps", "sideways"]);
-    assert_clean_failure(&o, &["sideways", "in-turn or side-by-side"]);
+    assert_clean_failure(&o, &["sideways", "in-turn, side-by-side or whole"]);
+    let o = track(&["--carry", "sideways"]);
+    assert_clean_failure(&o, &["sideways", "off, later, all or both"]);
+    assert!(!out.exists(), "nothing written");
     let o = track(&["--backend", "auto", "--limb-steps", "side-by-side"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let said = format!("{}{}", stderr(&o), String::from_utf8_lossy(&o.stdout));

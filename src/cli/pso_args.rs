@@ -72,9 +72,9 @@ pub struct PsoArgs {
     /// through the first 4 frames and keep the one that fits them best
     #[arg(long)]
     pub first_keep: Option<u32>,
-    /// How each pass's limb steps run once the trunk is placed: in-turn (the paper's) or
-    /// side-by-side (the head and upper limbs as one group of swarms, then the lower limbs; CPU
-    /// backend only for now)
+    /// How each pass's limb steps run once the trunk is placed: whole (each limb one step of 6
+    /// DOFs), in-turn (the paper's upper and lower steps) or side-by-side (the head and upper
+    /// limbs as one group of swarms, then the lower limbs; CPU backend only for now)
     #[arg(long)]
     pub limb_steps: Option<vk_posetrack::pso::LimbSteps>,
     /// Later frames search the trunk as a turn from the last frame's, not in absolute angles
@@ -86,7 +86,8 @@ pub struct PsoArgs {
     #[arg(long)]
     pub torso_root: Option<bool>,
     /// Which torso steps carry the limbs (the shoulders and hips keep their directions in the
-    /// world while the trunk turns): off, later (a frame's passes after its first) or all
+    /// world while the trunk turns): off, later (a frame's passes after its first), all, or both
+    /// (as all, the first pass's torso step run free first)
     #[arg(long)]
     pub carry: Option<vk_posetrack::pso::Carry>,
     /// Weight of the 2-D keypoint term against the silhouettes' (with track --keypoints)
