@@ -8,7 +8,7 @@
 //! are clamped. The elbows and knees are hinges relative to their upper limbs and ride along; the
 //! head, clavicles and hip roots keep their local angles.
 
-use super::skeleton::{dof_frame, euler, euler_angles, Param, Pose, DOFS, NUM_JOINTS, PARENT};
+use super::skeleton::{dof_frame, euler, euler_angles, joint_angles, Param, Pose, DOFS, NUM_JOINTS, PARENT};
 use glam::Mat3;
 use std::f32::consts::{PI, TAU};
 
@@ -17,15 +17,7 @@ pub use crate::shared::CARRIED;
 /// The world rotation of every joint of `pose`, the root turned by `basis` (rotations only: no
 /// body's sizes are needed).
 pub fn world_rotations(pose: &Pose, basis: Mat3) -> [Mat3; NUM_JOINTS] {
-    let mut abg = [[0.0f32; 3]; NUM_JOINTS];
-    for (d, v) in DOFS.iter().zip(pose) {
-        match d.param {
-            Param::Translate(_) => {}
-            Param::Alpha => abg[d.joint][0] = *v,
-            Param::Beta => abg[d.joint][1] = *v,
-            Param::Gamma => abg[d.joint][2] = *v,
-        }
-    }
+    let abg = joint_angles(pose);
     let local = |j: usize| {
         let [a, b, g] = abg[j];
         let f = dof_frame(j);

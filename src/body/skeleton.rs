@@ -184,6 +184,20 @@ pub fn euler_angles(e: Mat3) -> (f32, f32, f32) {
     (alpha, beta, gamma)
 }
 
+/// Each joint's (alpha, beta, gamma) in `pose`, 0 where the joint has no such DOF.
+pub fn joint_angles(pose: &Pose) -> [[f32; 3]; NUM_JOINTS] {
+    let mut abg = [[0.0f32; 3]; NUM_JOINTS];
+    for (d, v) in DOFS.iter().zip(pose) {
+        match d.param {
+            Param::Translate(_) => {}
+            Param::Alpha => abg[d.joint][0] = *v,
+            Param::Beta => abg[d.joint][1] = *v,
+            Param::Gamma => abg[d.joint][2] = *v,
+        }
+    }
+    abg
+}
+
 /// Rest offsets of each joint from its parent, in rest (world-aligned) coordinates.
 pub fn rest_offsets(d: &BodyDims) -> [Vec3; NUM_JOINTS] {
     let mut o = [Vec3::ZERO; NUM_JOINTS];
@@ -242,15 +256,7 @@ impl Skeleton {
 
     /// The local rotation of each joint for `pose`, relative to its parent.
     pub fn local_rotations(&self, pose: &Pose) -> [Mat3; NUM_JOINTS] {
-        let mut abg = [[0.0f32; 3]; NUM_JOINTS];
-        for (d, v) in DOFS.iter().zip(pose) {
-            match d.param {
-                Param::Translate(_) => {}
-                Param::Alpha => abg[d.joint][0] = *v,
-                Param::Beta => abg[d.joint][1] = *v,
-                Param::Gamma => abg[d.joint][2] = *v,
-            }
-        }
+        let abg = joint_angles(pose);
         std::array::from_fn(|j| {
             let [a, b, g] = abg[j];
             if a == 0.0 && b == 0.0 && g == 0.0 {

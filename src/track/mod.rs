@@ -61,7 +61,7 @@ impl Tracker<'_> {
                 step: k as u32 + search.stream_offset,
                 dofs: step.dofs.clone(),
                 estimate: search.start,
-                spread: step.dofs.iter().map(|&d| if first { search.spread[d] } else { DOFS[d].spread * exp_refine() }).collect(),
+                spread: step.dofs.iter().map(|&d| if first { search.spread[d] } else { DOFS[d].spread }).collect(),
                 x0: if first { search.x0 } else { self.cfg.x_later },
                 alt: if first { search.alt } else { None },
                 basis: search.basis.rot,
@@ -315,8 +315,4 @@ fn recovery_reference(frames: &[FrameResult], drop: f32) -> Option<f64> {
     let mut q: Vec<f64> = fitted.iter().map(|f| f.fitness / f.views as f64).collect();
     q.sort_by(f64::total_cmp);
     Some(q[q.len() / 2])
-}
-
-fn exp_refine() -> f32 {
-    std::env::var("VKP_REFINE_SPREAD").ok().and_then(|v| v.parse().ok()).unwrap_or(1.0)
 }
