@@ -8,7 +8,7 @@ use crate::body::skeleton::{t_pose, Pose, DOFS};
 use crate::camera::Camera;
 use crate::capture::Capture;
 use crate::geometry::{triangulate_centre, MIN_VIEWS};
-use crate::pso::hierarchy::{first_frame_spread, pass_steps};
+use crate::pso::hierarchy::{first_frame_spread, pass_steps, LimbSteps};
 use crate::pso::PsoConfig;
 use crate::record::FrameResult;
 use crate::silhouette::Bitmask;
@@ -95,8 +95,9 @@ impl Tracker<'_> {
                 passes: search.passes - 1,
                 // Numbered after the first pass's steps, as in `track_frame`, so that no step of
                 // the refinement reuses a random stream of the first pass.
-                stream_offset: search.stream_offset + pass_steps(search.torso_root, self.cfg.limb_steps).len() as u32,
+                stream_offset: search.stream_offset + pass_steps(search.torso_root, search.limb_steps).len() as u32,
                 torso_root: self.cfg.torso_root,
+                limb_steps: self.cfg.limb_steps,
                 carry: true,
             };
             let (p, it, f) = self.fit(index, &refine)?;
@@ -122,6 +123,13 @@ impl Tracker<'_> {
             // heading) the 6-DOF step alone settled the walk's first frame 13 cm off
             // (BENCHMARKS.md, "The torso step moves the root too").
             torso_root: self.cfg.first_steps.forms()[0],
+            // From nothing each limb is searched as the paper's two steps: at the first frame's
+            // spreads (every rotation over its whole range) one step of 6 DOFs left a walk's
+            // left arm 14 cm off (`tests/end_to_end.rs`; BENCHMARKS.md, "Out of the trap").
+            limb_steps: match self.cfg.limb_steps {
+                LimbSteps::Whole => LimbSteps::InTurn,
+                other => other,
+            },
             carry: false,
         }
     }

@@ -14,7 +14,7 @@ use crate::body::skeleton::{Pose, DOFS};
 use crate::body::Skeleton;
 use crate::capture::Capture;
 use crate::geometry::MIN_VIEWS;
-use crate::pso::hierarchy::{first_frame_spread, pass_steps};
+use crate::pso::hierarchy::{first_frame_spread, pass_steps, LimbSteps};
 use crate::pso::swarm::StepJob;
 use crate::pso::PsoConfig;
 use crate::record::{FrameResult, TrackResult};
@@ -35,8 +35,7 @@ impl Tracker<'_> {
     /// the best of the one before; the backend chains them (the Vulkan one on the device, the
     /// whole frame at once). The pose comes back in absolute angles.
     pub fn track_frame(&mut self, index: u32, search: &FrameSearch) -> Result<(Pose, u32)> {
-        let (first_pass, later) =
-            (pass_steps(search.torso_root, self.cfg.limb_steps), pass_steps(self.cfg.torso_root, self.cfg.limb_steps));
+        let (first_pass, later) = (pass_steps(search.torso_root, search.limb_steps), pass_steps(self.cfg.torso_root, self.cfg.limb_steps));
         let torso = |step: &crate::pso::Step| step.dofs.contains(&crate::body::basis::TRUNK_DOFS[1]);
         // (step, in the first pass, carries the limbs); with `Carry::Both` a carried first-pass
         // torso step is run uncarried first, so that a trunk turning with its limbs is followed
@@ -125,6 +124,7 @@ impl Tracker<'_> {
             stream_offset: 0,
             basis,
             torso_root: self.cfg.torso_root,
+            limb_steps: self.cfg.limb_steps,
             carry: true,
         }
     }
@@ -297,6 +297,8 @@ pub struct FrameSearch {
     /// Whether the first pass's torso step moves the root too ([`PsoConfig::torso_root`]; later
     /// passes follow the setting).
     pub torso_root: bool,
+    /// How the first pass's limb steps run (later passes follow [`PsoConfig::limb_steps`]).
+    pub limb_steps: LimbSteps,
     /// Whether the first pass's torso step may carry the limbs ([`PsoConfig::carry`]): not on a
     /// first frame's wide search, whose limbs are not fitted yet.
     pub carry: bool,
