@@ -109,7 +109,9 @@ mod tests {
             frame: format!("{i:06}"),
             pose: [0.1 * i as f32; 32],
             joints: vec![[1.0 / 3.0, 2.0, 3.0]; 21],
-            fitness: 1.0 / 7.0,
+            // Frame 1's came back one ulp off (…5666 as …566) before serde_json's float_roundtrip:
+            // a resumed batch take then differed from the serial one (tests/slurm/run.sh).
+            fitness: if i == 1 { 2.0531860749185666 } else { 1.0 / 7.0 },
             iterations: 100 + i,
             seconds: 0.5,
             recovered: false,
@@ -131,6 +133,7 @@ mod tests {
         let got = Checkpoint::load(d.path(), "s", 10).unwrap();
         assert_eq!(got.len(), 2);
         assert_eq!((got[1].pose, got[1].fitness, got[1].joints[0]), (frame(1).pose, frame(1).fitness, frame(1).joints[0]));
+        assert_eq!(got[1].fitness.to_bits(), 2.0531860749185666f64.to_bits());
         let e = Checkpoint::load(d.path(), "other", 10).err().unwrap().to_string();
         assert!(e.contains(FILE) && e.contains("other settings"), "{e}");
         let e = Checkpoint::load(d.path(), "s", 1).err().unwrap().to_string();
