@@ -173,7 +173,8 @@ fn bvh_csv_and_trc_round_trip() {
     let mut j = json.clone();
     j["frames"][1]["joints"][3][0] = serde_json::json!(1e39);
     std::fs::write(bad.join("poses.json"), serde_json::to_string(&j).unwrap()).unwrap();
-    assert_clean_failure(&run(&["export", bad.to_str().unwrap(), "--force"]), &["bad/poses.json", "not a finite number"]);
+    // Past f32's range: the exact float parser (serde_json's float_roundtrip) refuses it as read.
+    assert_clean_failure(&run(&["export", bad.to_str().unwrap(), "--force"]), &["bad/poses.json", "number out of range"]);
     j["frames"][1]["joints"][3][0] = serde_json::json!(1e20);
     std::fs::write(bad.join("poses.json"), serde_json::to_string(&j).unwrap()).unwrap();
     let o = run(&["eval", bad.to_str().unwrap(), "--capture", cap.to_str().unwrap(), "--plots", d.path().join("plots").to_str().unwrap()]);
