@@ -21,10 +21,19 @@ void posed_joints(uint p, uint lid) {
     // from it).
     barrier();
     if (step.carry != 0u) {
-        if (lid == 0u) {
-            float p_carried[MAX_DOFS] = pose;
-            carry_pose(state.estimate, p_carried, step_basis());
-            pose = p_carried;
+        // One invocation per carried joint: the four chains side by side, not one after another.
+        vec3 v = vec3(0.0);
+        if (lid < CARRIED.length()) {
+            float p_now[MAX_DOFS] = pose;
+            v = carried_angles(lid, state.estimate, p_now, step_basis());
+        }
+        // Every carried joint has read the pose before any of them writes into it.
+        barrier();
+        if (lid < CARRIED.length()) {
+            uvec3 d = carried_dofs(lid);
+            pose[d.x] = v.x;
+            pose[d.y] = v.y;
+            pose[d.z] = v.z;
         }
         // The carried angles are in before the joints read them.
         barrier();
