@@ -158,7 +158,7 @@ for part in "${parts[@]}"; do
     ;;
   search)
     capture
-    variants=(${SEARCH_VARIANTS:-carry-off carry-later carry-all})
+    variants=(${SEARCH_VARIANTS:-old-search carry-later carry-all whole whole-both whole-p3-both default})
     runs=()
     for v in "${variants[@]}"; do
       f=$(grep -o "\[$v\]=\"[^\"]*" "$here/accuracy.sh" | cut -d'"' -f2)

@@ -35,6 +35,9 @@ fn small_suite_within_bounds_at_the_defaults() {
         let tracked: Vec<f64> = poses["frames"].as_array().unwrap().iter().map(|f| f["fitness"].as_f64().unwrap()).collect();
         let better = truth.iter().zip(&tracked).filter(|(t, f)| t.as_f64().unwrap() > **f).count();
         assert_eq!(c["truth_fits_better"].as_u64().unwrap() as usize, better, "{name}");
+        // The gap column: the mean over frames of the truth's fitness minus the tracked pose's.
+        let gap = truth.iter().zip(&tracked).map(|(t, f)| t.as_f64().unwrap() - f).sum::<f64>() / 4.0;
+        assert!((c["fitness_gap"].as_f64().unwrap() - gap).abs() < 1e-9, "{name}: gap {} against {gap}", c["fitness_gap"]);
         assert!(truth[0].as_f64().unwrap() <= tracked[0], "{name}: frame 0, truth {} tracked {}", truth[0], tracked[0]);
         let mean = c["mean_cm"].as_f64().unwrap();
         // Every clip followed: no frame lost, none worse than 6 cm, the clip's mean under 4 cm
