@@ -32,9 +32,9 @@
 #               at seeds 1 to 10, every run's poses under $OUT/sigma for `eval` to compare
 #   batch       takes per hour: benches/batch.sh on every GPU (--devices all)
 #   search      the searches of issue 35 ("Out of the trap"): the quick suite on the Vulkan
-#               backend for SEARCH_VARIANTS of accuracy.sh at seeds 1 and 2 (each cut off after
-#               QUICK_S; SEEDS, default 1 2), then each variant's frame time at 10 particles after the first frames'
-#               window
+#               backend for SEARCH_VARIANTS of accuracy.sh at each of SEEDS (default 1 2), each
+#               run cut off after QUICK_S, one summary line per run; then each variant's frame
+#               time at 10 particles after the first frames' window
 # Each part is cut off after its share of a 10-minute call (QUICK_S and FULL_S per suite variant),
 # so that what finished comes back; name fewer parts to give each more.
 # Output under $OUT.
