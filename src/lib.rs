@@ -39,7 +39,7 @@
 //! | 9 | `bench`, `fit`, `outdir` | profiling; the subject's size; the output folder |
 //! | 8 | `checkpoint`, `export`, `track` | an interrupted run's frames; BVH/CSV/TRC/C3D/.mot; the tracker |
 //! | 7 | `record` | the run record (`poses.json`) |
-//! | 6 | `offsets`, `select`, `synth` | cameras' time offsets; which backend; synthetic captures |
+//! | 6 | `detect`, `offsets`, `select`, `synth` | the built-in person detector; cameras' time offsets; which backend; synthetic captures |
 //! | 5 | `capture`, `cpu`, `vulkan` | a capture on disk or in memory; the two backends |
 //! | 4 | `backend`, `segment` | what a backend does; silhouettes from images |
 //! | 3 | `keypoints` | 2-D keypoints: read, triangulated, the cameras refined, the body measured |
@@ -62,6 +62,7 @@ pub mod checkpoint;
 pub mod choices;
 pub mod cpu;
 pub mod demo;
+pub mod detect;
 pub mod error;
 pub mod eval;
 pub mod export;

@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 mod files;
+mod pictures;
 pub mod segment_take;
 pub mod segmented;
 pub mod silhouettes;
@@ -26,6 +27,7 @@ pub mod write;
 use crate::segment::person::PersonHints;
 pub use files::{background_model, images_background};
 use files::{check_size, frame_table, list_frames, FileKind, IMAGE_FILES, MASK_FILES};
+pub use pictures::Pictures;
 use segmented::{CameraFrames, Segmenter};
 pub use silhouettes::Silhouettes;
 use std::sync::Arc;

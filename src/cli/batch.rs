@@ -38,6 +38,8 @@ pub struct Args {
     pub pso: super::pso_args::PsoArgs,
     #[command(flatten)]
     pub capture_args: super::capture_args::CaptureArgs,
+    #[command(flatten)]
+    pub detect: super::capture_args::DetectArgs,
 }
 
 /// The device indices `--devices` names: every usable GPU for `all`.
@@ -57,6 +59,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         overlays: a.overlays,
         markers: a.markers,
         backend: a.engine.spec(super::track::BackendKind::Auto),
+        detector: a.detect.detector,
+        person: a.detect.person,
         ..TakeOptions::default()
     };
     let takes = batch::load_manifest(&a.manifest, &base)?;

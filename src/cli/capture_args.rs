@@ -114,3 +114,19 @@ impl CaptureArgs {
         }
     }
 }
+
+/// The built-in person detector, where no --keypoints folder is given.
+#[derive(clap::Args, Clone)]
+#[command(next_help_heading = "Person detector")]
+pub struct DetectArgs {
+    /// Find the person's 2-D keypoints and mask in every frame with the built-in detector
+    /// (MediaPipe Pose, inside the program) where no --keypoints are given: auto (where the
+    /// silhouettes come from images or videos), builtin (wherever there are pictures) or none;
+    /// written to --out's pose/ and reused by a later run of the same pictures
+    #[arg(long, default_value = "auto")]
+    pub detector: vk_posetrack::detect::DetectorChoice,
+    /// Which person the detector follows: 0 the one most cameras see in the first frame, 1 the
+    /// next, ...
+    #[arg(long, default_value_t = 0)]
+    pub person: usize,
+}

@@ -139,6 +139,8 @@ pub struct Args {
     #[arg(long)]
     pub refine_cameras: bool,
     #[command(flatten)]
+    pub detect: super::capture_args::DetectArgs,
+    #[command(flatten)]
     pub engine: EngineArgs,
     #[command(flatten)]
     pub pso: super::pso_args::PsoArgs,
@@ -231,7 +233,11 @@ pub fn print_summary(capture_dir: &Path, out: &Path, report: &TakeReport) {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     // A weight for keypoints that are not there would be silently ignored.
-    anyhow::ensure!(a.pso.keypoint_weight.is_none() || a.keypoints.is_some(), "--keypoint-weight needs --keypoints DIR");
+    let detector = a.detect.detector != vk_posetrack::detect::DetectorChoice::None;
+    anyhow::ensure!(
+        a.pso.keypoint_weight.is_none() || a.keypoints.is_some() || detector,
+        "--keypoint-weight needs --keypoints DIR or the detector"
+    );
     let opts = TakeOptions {
         load: a.capture_args.options(a.frames),
         fps: a.fps,
@@ -243,6 +249,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         offsets: a.offsets.clone().unwrap_or_default(),
         keypoints: a.keypoints.clone(),
         refine_cameras: a.refine_cameras,
+        detector: a.detect.detector,
+        person: a.detect.person,
         measure_body: a.measure_body,
         fit_shape: a.fit_shape,
         ..TakeOptions::default()

@@ -10,6 +10,7 @@
 //! ([`crate::checkpoint`]); [`TakeOptions::resume`] goes on from an interrupted run's last one.
 
 mod check;
+mod detect;
 mod load;
 mod prepare;
 mod track;
@@ -61,8 +62,13 @@ pub struct TakeOptions {
     /// with weight `cfg.keypoint_weight`.
     pub keypoints: Option<PathBuf>,
     /// Refine the cameras' poses from the keypoints before tracking (`keypoints::refine`); needs
-    /// `keypoints`.
+    /// `keypoints` (or the built-in detector's).
     pub refine_cameras: bool,
+    /// Whether the built-in person detector finds the keypoints where `keypoints` is not given
+    /// (`crate::detect`), into the output folder's `pose/`.
+    pub detector: crate::detect::DetectorChoice,
+    /// Which person the detector follows: 0 the one most cameras see, 1 the next.
+    pub person: usize,
 }
 
 impl Default for TakeOptions {
@@ -83,6 +89,8 @@ impl Default for TakeOptions {
             markers: Default::default(),
             keypoints: None,
             refine_cameras: false,
+            detector: Default::default(),
+            person: 0,
         }
     }
 }
@@ -141,6 +149,7 @@ pub fn is_complete(out: &Path) -> bool {
 pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &mut dyn Events) -> Result<TakeReport> {
     let outdir = prepare::prepare(out, opts)?;
     let t_load = Instant::now();
+    let opts = &detect::with_detector(capture_dir, out, opts, events)?;
     let mut loaded = load::load(capture_dir, opts, events)?;
     let load_s = t_load.elapsed().as_secs_f64();
     let done = track::resumed(out, &loaded, opts)?;

@@ -39,7 +39,7 @@ fn check_options(opts: &TakeOptions) -> Result<()> {
         }
     }
     opts.cfg.validate().map_err(Error::Usage)?;
-    if opts.refine_cameras && opts.keypoints.is_none() {
+    if opts.refine_cameras && opts.keypoints.is_none() && opts.detector == crate::detect::DetectorChoice::None {
         return Err(Error::Usage("`refine_cameras` refines the cameras from 2-D keypoints: give them with `keypoints` DIR".into()));
     }
     if opts.resume && opts.force {

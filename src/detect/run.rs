@@ -1,0 +1,176 @@
+//! The detector over a capture's pictures: the person chosen across views in the first frame
+//! (`choose`), then followed in each camera (`follow`, cameras in parallel), written as a keypoint
+//! folder that everything reading `--keypoints` reads: `<camera>_json/<camera>_<frame>.json`
+//! (OpenPose JSON, MediaPipe-33 keypoints, as Pose2Sim lays out its `pose/`), and beside each a
+//! `<camera>_mask/<camera>_<frame>.png`, the network's person mask over its square (whose place
+//! the JSON's `mask_square` gives: centre x, centre y, side, angle). The folder is made under a
+//! random name beside its place and moved there when complete, with a `detector.json` that says
+//! what it was made from, so that a later run of the same take and settings reuses it.
+
+use super::blazepose::{Square, LANDMARK_SIDE};
+use super::choose::choose;
+use super::follow::{detect_all, Follower, Found};
+use super::model::{Networks, DETECTOR, LANDMARK};
+use crate::camera::Camera;
+use crate::capture::Pictures;
+use crate::error::{Error, Result};
+use image::RgbImage;
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// The file in a detector's folder that says what it was made from.
+pub const MANIFEST: &str = "detector.json";
+
+/// What a folder was made from: the networks, the pictures and the person asked for.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Manifest {
+    pub networks: Vec<String>,
+    /// Per camera: the pictures' file (or folder), its size in bytes and modification time (s).
+    pub pictures: Vec<(String, u64, u64)>,
+    pub person: usize,
+    /// Per camera: frames, frames with the person, frames the detector ran on.
+    pub found: Vec<(usize, usize, usize)>,
+}
+
+/// The detector's run over one capture.
+#[derive(Debug, Clone)]
+pub struct Detected {
+    /// The keypoint folder.
+    pub dir: PathBuf,
+    /// Whether it was made now (not reused).
+    pub made: bool,
+    /// Cameras that agreed on the person in the first frame.
+    pub views: usize,
+    pub manifest: Manifest,
+    /// Lines for the user.
+    pub summary: Vec<String>,
+}
+
+/// The person `person` (0: the one most cameras see) of the capture's `pictures`, found in every
+/// frame of every camera and written to the keypoint folder `dir` (reused where `dir` holds one
+/// made from the same pictures and person; refused where `dir` holds anything else).
+pub fn detect_into(pictures: &Pictures, cams: &[Camera], dir: &Path, person: usize) -> Result<Detected> {
+    let stamp =
+        Manifest { networks: vec![DETECTOR.sha256.into(), LANDMARK.sha256.into()], pictures: stamps(pictures)?, person, found: vec![] };
+    if let Some(old) = reusable(dir, &stamp)? {
+        let summary = describe(cams, &old, 0, false);
+        return Ok(Detected { dir: dir.to_path_buf(), made: false, views: 0, manifest: old, summary });
+    }
+    let nets = Networks::get()?;
+    let first: Vec<Vec<_>> = (0..cams.len()).into_par_iter().map(|c| detect_all(nets, &pictures.frame(c, 0)?)).collect::<Result<_>>()?;
+    let chosen = choose(cams, &first, person).ok_or_else(|| {
+        let seen: Vec<String> = cams.iter().zip(&first).map(|(c, f)| format!("{} {}", c.name, f.len())).collect();
+        Error::Usage(format!("the built-in detector found no person {person} in the first frame (people per camera: {})", seen.join(", ")))
+    })?;
+    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
+    let tmp = tempfile::Builder::new().prefix(".detect.partial-").tempdir_in(parent).map_err(|e| Error::io(parent, e))?;
+    let found = (0..cams.len())
+        .into_par_iter()
+        .map(|c| follow_camera(nets, pictures, c, &cams[c], chosen.expected[c], tmp.path()))
+        .collect::<Result<Vec<_>>>()?;
+    let manifest = Manifest { found, ..stamp };
+    let text = serde_json::to_string_pretty(&manifest).expect("a manifest serialises");
+    crate::error::write_new(&tmp.path().join(MANIFEST), text.as_bytes())?;
+    if dir.exists() {
+        // Only a folder of ours (`reusable` checked) is replaced.
+        std::fs::remove_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    }
+    let kept = tmp.keep();
+    std::fs::rename(&kept, dir).map_err(|e| Error::io(dir, e))?;
+    let summary = describe(cams, &manifest, chosen.views, true);
+    Ok(Detected { dir: dir.to_path_buf(), made: true, views: chosen.views, manifest, summary })
+}
+
+/// The old manifest of `dir` if it matches `stamp` (its findings kept); `None` where there is no
+/// folder or one made from other pictures; an error where `dir` is not a detector's folder.
+fn reusable(dir: &Path, stamp: &Manifest) -> Result<Option<Manifest>> {
+    if !dir.exists() {
+        return Ok(None);
+    }
+    let path = dir.join(MANIFEST);
+    if !dir.is_dir() || !path.is_file() {
+        return Err(Error::invalid(dir, format!("exists and is not the built-in detector's folder (no {MANIFEST}): move it away")));
+    }
+    let text = crate::error::read_text(&path)?;
+    let old: Manifest = serde_json::from_str(&text).map_err(|e| Error::invalid(&path, format!("not a detector manifest: {e}")))?;
+    let same = old.networks == stamp.networks && old.pictures == stamp.pictures && old.person == stamp.person;
+    Ok(same.then_some(old))
+}
+
+/// Each camera's pictures, by size and modification time.
+fn stamps(pictures: &Pictures) -> Result<Vec<(String, u64, u64)>> {
+    pictures
+        .sources()
+        .iter()
+        .map(|p| {
+            let m = std::fs::metadata(p).map_err(|e| Error::io(p, e))?;
+            let t = m.modified().ok().and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok()).map_or(0, |d| d.as_secs());
+            Ok((p.display().to_string(), m.len(), t))
+        })
+        .collect()
+}
+
+/// One camera's frames followed and written into `dir`: frames, frames found, detector runs.
+fn follow_camera(
+    nets: &Networks,
+    pictures: &Pictures,
+    cam_index: usize,
+    cam: &Camera,
+    expected: Option<[f32; 2]>,
+    dir: &Path,
+) -> Result<(usize, usize, usize)> {
+    let (json, masks) = (dir.join(format!("{}_json", cam.name)), dir.join(format!("{}_mask", cam.name)));
+    for d in [&json, &masks] {
+        std::fs::create_dir(d).map_err(|e| Error::io(d, e))?;
+    }
+    let mut follower = Follower::expecting(expected);
+    let (mut frames, mut seen) = (0, 0);
+    pictures.each_frame(cam_index, |number, img: &RgbImage| {
+        let found = follower.step(nets, img)?;
+        let name = format!("{}_{number:06}", cam.name);
+        if let Some(f) = &found {
+            write_mask(&masks.join(format!("{name}.png")), f)?;
+            seen += 1;
+        }
+        crate::error::write_new(&json.join(format!("{name}.json")), keypoint_json(found.as_ref()).as_bytes())?;
+        frames += 1;
+        Ok(())
+    })?;
+    Ok((frames, seen, follower.detector_runs))
+}
+
+/// OpenPose JSON of one frame: the person's 33 keypoints (x, y, visibility) and mask square.
+pub fn keypoint_json(found: Option<&Found>) -> String {
+    let people: Vec<serde_json::Value> = found
+        .map(|f| {
+            let kp: Vec<f32> = f.landmarks.points.iter().flat_map(|p| [p[0], p[1], p[2]]).collect();
+            let Square { cx, cy, side, angle } = f.square;
+            serde_json::json!({ "person_id": [-1], "pose_keypoints_2d": kp, "mask_square": [cx, cy, side, angle] })
+        })
+        .into_iter()
+        .collect();
+    serde_json::json!({ "version": 1.3, "people": people }).to_string()
+}
+
+fn write_mask(path: &Path, f: &Found) -> Result<()> {
+    let n = LANDMARK_SIDE as u32;
+    let px: Vec<u8> = f.mask.iter().map(|&l| (super::blazepose::sigmoid(l) * 255.0).round() as u8).collect();
+    let img = image::GrayImage::from_raw(n, n, px).expect("the mask is LANDMARK_SIDE squared");
+    let mut bytes = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png).map_err(|e| Error::invalid(path, e.to_string()))?;
+    crate::error::write_new(path, &bytes)
+}
+
+/// One line per camera: frames with the person, and how often the detector ran.
+fn describe(cams: &[Camera], m: &Manifest, views: usize, made: bool) -> Vec<String> {
+    let mut v = vec![if made {
+        format!("built-in detector: person {} chosen, seen by {views} of {} cameras in the first frame", m.person, cams.len())
+    } else {
+        format!("built-in detector: person {} reused from an earlier run", m.person)
+    }];
+    for (c, (frames, seen, runs)) in cams.iter().zip(&m.found) {
+        v.push(format!("built-in detector: {}: the person in {seen} of {frames} frames (full detector on {runs})", c.name));
+    }
+    v
+}

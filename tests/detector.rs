@@ -1,0 +1,106 @@
+//! The built-in person detector (`vk_posetrack::detect`) on frames of a real recording the
+//! project ships (`tests/data/pose2sim_frames`, two frames of each of Pose2Sim's demo cameras):
+//! the person chosen across views is the subject (not the bystander two cameras see), his
+//! keypoints agree with MediaPipe's own pipeline, his mask covers him, a second run reuses the
+//! folder, and a folder that is not the detector's is never replaced.
+
+use std::path::{Path, PathBuf};
+use vk_posetrack::camera::Camera;
+use vk_posetrack::capture::{load_cameras, LoadOptions, Pictures};
+use vk_posetrack::detect::detect_into;
+
+/// The keypoints that are our joints, in MediaPipe-33 order: shoulders, elbows, wrists, hips,
+/// knees, ankles (left, right).
+const JOINTS: [usize; 12] = [11, 12, 13, 14, 15, 16, 23, 24, 25, 26, 27, 28];
+
+fn fixture() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/pose2sim_frames")
+}
+
+fn keypoints(path: &Path) -> Option<Vec<[f32; 3]>> {
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let p = v["people"].as_array().unwrap().first()?;
+    let k: Vec<f32> = p["pose_keypoints_2d"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect();
+    Some(k.chunks(3).map(|c| [c[0], c[1], c[2]]).collect())
+}
+
+/// The median distance (pixels) of our joints, the sides of the arms and of the legs each taken
+/// either way (a detector swaps a limb pair's sides, and the fitness scores a pair both ways).
+fn median_miss(a: &[[f32; 3]], b: &[[f32; 3]]) -> f32 {
+    let with = |arms: bool, legs: bool| {
+        let mut d: Vec<f32> = JOINTS
+            .iter()
+            .map(|&j| {
+                let swap = if j < 23 { arms } else { legs };
+                let k = if !swap {
+                    j
+                } else if j % 2 == 1 {
+                    j + 1
+                } else {
+                    j - 1
+                };
+                (a[j][0] - b[k][0]).hypot(a[j][1] - b[k][1])
+            })
+            .collect();
+        d.sort_by(f32::total_cmp);
+        d[d.len() / 2]
+    };
+    [with(false, false), with(true, false), with(false, true), with(true, true)].into_iter().fold(f32::INFINITY, f32::min)
+}
+
+fn cameras(dir: &Path) -> Vec<Camera> {
+    load_cameras(dir, &LoadOptions::default()).unwrap()
+}
+
+#[test]
+fn the_subject_is_found_in_every_camera_and_agrees_with_mediapipe() {
+    let dir = fixture();
+    let cams = cameras(&dir);
+    let pictures = Pictures::of(&dir, &cams).unwrap().expect("images");
+    let out = tempfile::tempdir().unwrap();
+    let pose = out.path().join("pose");
+    let found = detect_into(&pictures, &cams, &pose, 0).unwrap();
+    assert!(found.made);
+    assert_eq!(found.views, 4, "every camera agrees on the subject: {:?}", found.summary);
+    let mut misses = Vec::new();
+    for cam in &cams {
+        for f in [0, 59, 60] {
+            let name = format!("{}_json/{}_{f:06}.json", cam.name, cam.name);
+            let ours = keypoints(&pose.join(&name)).unwrap_or_else(|| panic!("no person in {name}"));
+            let theirs = keypoints(&dir.join("mediapipe").join(&name)).unwrap();
+            let miss = median_miss(&ours, &theirs);
+            misses.push((name, miss));
+            let mask = pose.join(format!("{}_mask/{}_{f:06}.png", cam.name, cam.name));
+            assert!(mask.is_file(), "{}", mask.display());
+        }
+    }
+    eprintln!("median miss against MediaPipe (px): {misses:?}");
+    // 1920-pixel-tall pictures, the person about 1,000 px tall. Measured: 4.6 to 13 px on each
+    // camera's frame 0, up to 46 px where he lunges (frames 59 and 60: MediaPipe refines its
+    // landmarks from heatmaps and smooths them over the whole video's frames; on the whole videos
+    // the median per camera is 10 to 13 px).
+    let mut all: Vec<f32> = misses.iter().map(|m| m.1).collect();
+    all.sort_by(f32::total_cmp);
+    assert!(all[all.len() / 2] < 25.0, "median {} px from MediaPipe's", all[all.len() / 2]);
+    for (name, miss) in &misses {
+        assert!(*miss < 60.0, "{name}: {miss} px from MediaPipe's");
+    }
+
+    // The same pictures and person: the folder is reused, not made again.
+    let again = detect_into(&pictures, &cams, &pose, 0).unwrap();
+    assert!(!again.made && again.manifest == found.manifest);
+}
+
+#[test]
+fn a_folder_that_is_not_the_detectors_is_refused_and_left_alone() {
+    let dir = fixture();
+    let cams = cameras(&dir);
+    let pictures = Pictures::of(&dir, &cams).unwrap().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let theirs = out.path().join("pose");
+    std::fs::create_dir(&theirs).unwrap();
+    std::fs::write(theirs.join("mine.txt"), "a user's file").unwrap();
+    let e = detect_into(&pictures, &cams, &theirs, 0).unwrap_err().to_string();
+    assert!(e.contains("not the built-in detector's folder") && e.contains("pose"), "{e}");
+    assert_eq!(std::fs::read_to_string(theirs.join("mine.txt")).unwrap(), "a user's file");
+}
