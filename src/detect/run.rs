@@ -18,6 +18,9 @@ use image::RgbImage;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
+/// How the error where the first frame shows no such person begins.
+pub const NO_PERSON: &str = "the built-in detector found no person";
+
 /// The file in a detector's folder that says what it was made from.
 pub const MANIFEST: &str = "detector.json";
 
@@ -48,7 +51,8 @@ pub struct Detected {
 
 /// The person `person` (0: the one most cameras see) of the capture's `pictures`, found in every
 /// frame of every camera and written to the keypoint folder `dir` (reused where `dir` holds one
-/// made from the same pictures and person; refused where `dir` holds anything else).
+/// made from the same pictures and person; refused where `dir` holds anything else). `Err` beginning
+/// [`NO_PERSON`] where the first frame shows no such person.
 pub fn detect_into(pictures: &Pictures, cams: &[Camera], dir: &Path, person: usize) -> Result<Detected> {
     let stamp =
         Manifest { networks: vec![DETECTOR.sha256.into(), LANDMARK.sha256.into()], pictures: stamps(pictures)?, person, found: vec![] };
@@ -60,7 +64,7 @@ pub fn detect_into(pictures: &Pictures, cams: &[Camera], dir: &Path, person: usi
     let first: Vec<Vec<_>> = (0..cams.len()).into_par_iter().map(|c| detect_all(nets, &pictures.frame(c, 0)?)).collect::<Result<_>>()?;
     let chosen = choose(cams, &first, person).ok_or_else(|| {
         let seen: Vec<String> = cams.iter().zip(&first).map(|(c, f)| format!("{} {}", c.name, f.len())).collect();
-        Error::Usage(format!("the built-in detector found no person {person} in the first frame (people per camera: {})", seen.join(", ")))
+        Error::Usage(format!("{NO_PERSON} {person} in the first frame (people per camera: {})", seen.join(", ")))
     })?;
     let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;

@@ -17,7 +17,14 @@ pub(super) fn with_detector(capture_dir: &Path, out: &Path, opts: &TakeOptions, 
     let cams = crate::capture::load_cameras(capture_dir, &opts.load)?;
     let Some(pictures) = Pictures::of(capture_dir, &cams)? else { return Ok(opts) };
     events.message("built-in detector: finding the person in every frame (no --keypoints given)");
-    let found = crate::detect::detect_into(&pictures, &cams, &out.join(crate::detect::FOLDER), opts.person)?;
+    let found = match crate::detect::detect_into(&pictures, &cams, &out.join(crate::detect::FOLDER), opts.person) {
+        // `auto` goes on without keypoints (a rendered or unusual subject); `builtin` was asked for.
+        Err(e) if opts.detector == DetectorChoice::Auto && e.to_string().starts_with(crate::detect::run::NO_PERSON) => {
+            events.message(&format!("{e}: tracking without keypoints"));
+            return Ok(opts);
+        }
+        r => r?,
+    };
     for line in &found.summary {
         events.message(line);
     }
