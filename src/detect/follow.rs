@@ -66,7 +66,7 @@ fn settled(nets: &Networks, img: &RgbImage, mut f: Found) -> Result<Found> {
     Ok(f)
 }
 
-/// The most times [`settled`] runs the network again on one frame.
+/// The most times `settled` runs the network again on one frame.
 pub const SETTLE_RUNS: usize = 3;
 
 impl Follower {
