@@ -18,16 +18,17 @@ pub mod run;
 pub use blazepose::anchors_cached as anchors;
 pub use run::{detect_into, Detected, Manifest, MANIFEST};
 
-/// Whether the built-in detector runs.
+/// Whether the built-in detector runs. `None` is the default until the whole test suite has
+/// run with `Auto` (every synthetic capture of the tests would then go through the detector).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum DetectorChoice {
     /// Where the silhouettes come from pictures (images or videos) and no keypoint folder is
     /// given.
-    #[default]
     Auto,
     /// Wherever the capture has pictures and no keypoint folder is given, masks or not.
     Builtin,
     /// Never.
+    #[default]
     None,
 }
 
