@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 use vk_posetrack::camera::Camera;
-use vk_posetrack::capture::{load_cameras, LoadOptions, Pictures};
+use vk_posetrack::capture::{load_cameras, LoadOptions, Pictures, Source};
 use vk_posetrack::detect::detect_into;
 
 /// The keypoints that are our joints, in MediaPipe-33 order: shoulders, elbows, wrists, hips,
@@ -56,12 +56,12 @@ fn cameras(dir: &Path) -> Vec<Camera> {
 fn the_subject_is_found_in_every_camera_and_agrees_with_mediapipe() {
     let dir = fixture();
     let cams = cameras(&dir);
-    let pictures = Pictures::of(&dir, &cams).unwrap().expect("images");
+    let pictures = Pictures::of(&dir, &cams, Source::Auto).unwrap().expect("images");
     let out = tempfile::tempdir().unwrap();
     let pose = out.path().join("pose");
-    let found = detect_into(&pictures, &cams, &pose, 0).unwrap();
+    let found = detect_into(&pictures, &cams, &pose, 0).unwrap().expect("a person");
     assert!(found.made);
-    assert_eq!(found.views, 4, "every camera agrees on the subject: {:?}", found.summary);
+    assert_eq!(found.manifest.views, 4, "every camera agrees on the subject: {:?}", found.summary);
     let mut misses = Vec::new();
     for cam in &cams {
         for f in [0, 59, 60] {
@@ -87,7 +87,7 @@ fn the_subject_is_found_in_every_camera_and_agrees_with_mediapipe() {
     }
 
     // The same pictures and person: the folder is reused, not made again.
-    let again = detect_into(&pictures, &cams, &pose, 0).unwrap();
+    let again = detect_into(&pictures, &cams, &pose, 0).unwrap().expect("a person");
     assert!(!again.made && again.manifest == found.manifest);
 }
 
@@ -95,7 +95,7 @@ fn the_subject_is_found_in_every_camera_and_agrees_with_mediapipe() {
 fn a_folder_that_is_not_the_detectors_is_refused_and_left_alone() {
     let dir = fixture();
     let cams = cameras(&dir);
-    let pictures = Pictures::of(&dir, &cams).unwrap().unwrap();
+    let pictures = Pictures::of(&dir, &cams, Source::Auto).unwrap().unwrap();
     let out = tempfile::tempdir().unwrap();
     let theirs = out.path().join("pose");
     std::fs::create_dir(&theirs).unwrap();

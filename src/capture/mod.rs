@@ -148,6 +148,20 @@ pub struct LoadOptions {
     pub person: Option<std::path::PathBuf>,
 }
 
+impl Source {
+    /// The source a capture in `dir` is read from: this one, or for `Auto` the first of masks,
+    /// images and videos that `dir` has (`None` where it has none).
+    pub fn resolved(self, dir: &Path) -> Option<Source> {
+        match self {
+            Source::Auto => [(SILHOUETTES, Source::Masks), (IMAGES, Source::Images), (VIDEOS, Source::Videos)]
+                .into_iter()
+                .find(|(folder, _)| dir.join(folder).is_dir())
+                .map(|(_, s)| s),
+            s => Some(s),
+        }
+    }
+}
+
 /// Per camera, the detections to leave out of a background learnt from the recording; all `None`
 /// without `opts.person`.
 fn person_hints(cameras: &[Camera], opts: &LoadOptions) -> Result<Vec<Option<PersonHints>>> {
@@ -262,13 +276,10 @@ impl Capture {
             return Err(Error::invalid(dir, "not a capture directory"));
         }
         let cameras = load_cameras(dir, opts)?;
-        let source = match opts.source {
-            Source::Auto if dir.join(SILHOUETTES).is_dir() => Source::Masks,
-            Source::Auto if dir.join(IMAGES).is_dir() => Source::Images,
-            Source::Auto if dir.join(VIDEOS).is_dir() => Source::Videos,
-            Source::Auto => return Err(Error::invalid(dir, "neither silhouettes/ (masks), images/ (with background/ plates) nor videos/")),
-            s => s,
-        };
+        let source = opts
+            .source
+            .resolved(dir)
+            .ok_or_else(|| Error::invalid(dir, "neither silhouettes/ (masks), images/ (with background/ plates) nor videos/"))?;
         if source == Source::Videos {
             return Capture::load_videos(dir, cameras, opts);
         }

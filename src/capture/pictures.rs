@@ -3,7 +3,7 @@
 //! of it is named by (the video frame's index, or the last number of the image's name).
 
 use super::files::{frame_table, IMAGE_FILES};
-use super::{IMAGES, VIDEOS};
+use super::{Source, IMAGES, VIDEOS};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::keypoints::read::last_number;
@@ -20,14 +20,15 @@ pub enum Pictures {
 }
 
 impl Pictures {
-    /// The pictures of the capture in `dir` for `cameras`: its videos, else its images; `None`
-    /// where it has neither.
-    pub fn of(dir: &Path, cameras: &[Camera]) -> Result<Option<Pictures>> {
-        let vdir = dir.join(VIDEOS);
-        if vdir.is_dir() {
+    /// The pictures of the capture in `dir` for `cameras`: the videos where the silhouettes come
+    /// from them (`source`, resolved as [`Source::resolved`]), else the images, else the videos;
+    /// `None` where it has neither.
+    pub fn of(dir: &Path, cameras: &[Camera], source: Source) -> Result<Option<Pictures>> {
+        let (vdir, images) = (dir.join(VIDEOS), dir.join(IMAGES).is_dir());
+        if vdir.is_dir() && (source.resolved(dir) == Some(Source::Videos) || !images) {
             return Ok(Some(Pictures::Videos(cameras.iter().map(|c| crate::video::find(&vdir, &c.name)).collect::<Result<_>>()?)));
         }
-        if !dir.join(IMAGES).is_dir() {
+        if !images {
             return Ok(None);
         }
         let (names, files) = frame_table(&dir.join(IMAGES), cameras, &IMAGE_FILES)?;
@@ -38,28 +39,26 @@ impl Pictures {
         Ok(Some(Pictures::Images(files.into_iter().map(|f| numbers.iter().copied().zip(f).collect()).collect())))
     }
 
-    /// Each camera's file (video) or folder (images).
-    pub fn sources(&self) -> Vec<PathBuf> {
+    /// Each camera's source (its video, or its images' folder) and the files it reads.
+    pub fn files(&self) -> Vec<(PathBuf, Vec<PathBuf>)> {
         match self {
-            Pictures::Videos(v) => v.clone(),
-            Pictures::Images(f) => {
-                f.iter().map(|c| c.first().and_then(|p| p.1.parent()).map(Path::to_path_buf).unwrap_or_default()).collect()
-            }
+            Pictures::Videos(v) => v.iter().map(|p| (p.clone(), vec![p.clone()])).collect(),
+            Pictures::Images(f) => f
+                .iter()
+                .map(|c| {
+                    let folder = c.first().and_then(|p| p.1.parent()).map(Path::to_path_buf).unwrap_or_default();
+                    (folder, c.iter().map(|p| p.1.clone()).collect())
+                })
+                .collect(),
         }
     }
 
-    /// Camera `c`'s picture of frame index `k`.
-    pub fn frame(&self, c: usize, k: usize) -> Result<RgbImage> {
+    /// Camera `c`'s first picture.
+    pub fn first_frame(&self, c: usize) -> Result<RgbImage> {
         match self {
-            Pictures::Videos(v) => {
-                let mut video = crate::video::Video::open(&v[c])?;
-                for _ in 0..k {
-                    video.next_frame().transpose()?;
-                }
-                video.next_frame().ok_or_else(|| Error::invalid(&v[c], format!("no frame {k}")))?
-            }
+            Pictures::Videos(v) => crate::video::Video::open(&v[c])?.next_frame().ok_or_else(|| Error::invalid(&v[c], "no frames"))?,
             Pictures::Images(f) => {
-                let (_, p) = f[c].get(k).ok_or_else(|| Error::Usage(format!("no image {k}")))?;
+                let (_, p) = f[c].first().ok_or_else(|| Error::Usage("no images".into()))?;
                 crate::segment::load_rgb(p)
             }
         }

@@ -239,34 +239,6 @@ pub fn decode_landmarks(raw: &[f32], presence: f32, square: &Square) -> Landmark
     Landmarks { points: points.collect(), next: Square::aligned(at(33), at(34)), presence }
 }
 
-/// The person mask for the picture (`width` x `height`, row-major, 0..1) from the landmark
-/// network's mask logits (`LANDMARK_SIDE` squared) of `square`; 0 outside it.
-pub fn mask_in_picture(logits: &[f32], square: &Square, width: u32, height: u32) -> Vec<f32> {
-    let n = LANDMARK_SIDE;
-    let prob: Vec<f32> = logits.iter().map(|&l| sigmoid(l)).collect();
-    let mut out = vec![0f32; width as usize * height as usize];
-    // Only the square's bounding box can be inside it.
-    let r = square.side * std::f32::consts::FRAC_1_SQRT_2;
-    let (x0, x1) = (((square.cx - r).floor().max(0.0)) as u32, ((square.cx + r).ceil().max(0.0) as u32).min(width));
-    let (y0, y1) = (((square.cy - r).floor().max(0.0)) as u32, ((square.cy + r).ceil().max(0.0) as u32).min(height));
-    for y in y0..y1 {
-        for x in x0..x1 {
-            let uv = square.from_picture([x as f32 + 0.5, y as f32 + 0.5]);
-            let (fx, fy) = (uv[0] * n as f32 - 0.5, uv[1] * n as f32 - 0.5);
-            if !(-0.5..n as f32 - 0.5).contains(&fx) || !(-0.5..n as f32 - 0.5).contains(&fy) {
-                continue;
-            }
-            let (cx, cy) = (fx.clamp(0.0, (n - 1) as f32), fy.clamp(0.0, (n - 1) as f32));
-            let (ix, iy) = ((cx as usize).min(n - 2), (cy as usize).min(n - 2));
-            let (tx, ty) = (cx - ix as f32, cy - iy as f32);
-            let g = |a: usize, b: usize| prob[(iy + b) * n + ix + a];
-            let v = (1.0 - ty) * ((1.0 - tx) * g(0, 0) + tx * g(1, 0)) + ty * ((1.0 - tx) * g(0, 1) + tx * g(1, 1));
-            out[(y * width + x) as usize] = v;
-        }
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -318,15 +290,5 @@ mod tests {
         assert_eq!(d[0].score, sigmoid(3.0));
         assert!((d[1].bbox[0] - 22.4).abs() < 1e-3);
         assert!(decode_detections(&boxes, &[-1.0; 3], &anchors, &sq).is_empty(), "under the score");
-    }
-
-    #[test]
-    fn the_mask_lands_where_its_square_is() {
-        let sq = Square { cx: 50.0, cy: 40.0, side: 20.0, angle: 0.0 };
-        let logits = vec![20.0; LANDMARK_SIDE * LANDMARK_SIDE];
-        let m = mask_in_picture(&logits, &sq, 100, 80);
-        let on: usize = m.iter().filter(|&&v| v > 0.5).count();
-        assert_eq!(on, 400, "a 20 x 20 square");
-        assert!(m[40 * 100 + 50] > 0.99 && m[40 * 100 + 61] == 0.0);
     }
 }

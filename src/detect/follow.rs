@@ -33,13 +33,16 @@ pub struct Follower {
     pub expected: Option<[f32; 2]>,
     /// Frames on which the detector ran.
     pub detector_runs: usize,
+    /// The detections of the next frame where they are known already (the first frame's, which
+    /// chose the person), so that the detector does not run on it again.
+    known: Option<Vec<Detection>>,
 }
 
 /// Every person the detector finds in `img`, best first.
 pub fn detect_all(nets: &Networks, img: &RgbImage) -> Result<Vec<Detection>> {
     let sq = Square::letterbox(img.width(), img.height());
     let out = nets.detect(sq.crop(img, DETECTOR_SIDE, 1.0 / 127.5, -1.0))?;
-    Ok(decode_detections(&out.boxes, &out.scores, &super::anchors(), &sq))
+    Ok(decode_detections(&out.boxes, &out.scores, super::blazepose::anchors_cached(), &sq))
 }
 
 /// The landmark network on `square` of `img`.
@@ -48,31 +51,24 @@ pub fn landmarks_in(nets: &Networks, img: &RgbImage, square: Square) -> Result<F
     Ok(Found { landmarks: decode_landmarks(&out.raw, out.presence, &square), square, mask: out.mask })
 }
 
-/// `f`, or the landmarks found again (up to [`SETTLE_RUNS`] times) in the square the last ones
-/// place him in, while that is more than [`RESQUARE`] from the one they were found in.
-fn settled(nets: &Networks, img: &RgbImage, mut f: Found) -> Result<Found> {
-    for _ in 0..SETTLE_RUNS {
-        let (a, b) = (f.square, f.landmarks.next);
-        let moved = (a.cx - b.cx).hypot(a.cy - b.cy).max((a.side - b.side).abs()) / a.side;
-        if f.landmarks.presence < MIN_PRESENCE || moved <= RESQUARE {
-            break;
-        }
-        let again = landmarks_in(nets, img, b)?;
-        if again.landmarks.presence < MIN_PRESENCE {
-            break;
-        }
-        f = again;
+/// `f`, or the landmarks found again in the square `f` places him in where that is more than
+/// [`RESQUARE`] from the one `f` was found in. (Once: on the shipped frames of
+/// `tests/detector.rs` a second and third run changed no keypoint.)
+fn settled(nets: &Networks, img: &RgbImage, f: Found) -> Result<Found> {
+    let (a, b) = (f.square, f.landmarks.next);
+    let moved = (a.cx - b.cx).hypot(a.cy - b.cy).max((a.side - b.side).abs()) / a.side;
+    if f.landmarks.presence < MIN_PRESENCE || moved <= RESQUARE {
+        return Ok(f);
     }
-    Ok(f)
+    let again = landmarks_in(nets, img, b)?;
+    Ok(if again.landmarks.presence >= MIN_PRESENCE { again } else { f })
 }
 
-/// The most times `settled` runs the network again on one frame.
-pub const SETTLE_RUNS: usize = 3;
-
 impl Follower {
-    /// A follower that looks first for the person whose hips are at `expected`.
-    pub fn expecting(expected: Option<[f32; 2]>) -> Follower {
-        Follower { expected, ..Default::default() }
+    /// A follower that looks first for the person whose hips are at `expected` among the
+    /// detections `first` of the first frame.
+    pub fn expecting(expected: Option<[f32; 2]>, first: Vec<Detection>) -> Follower {
+        Follower { expected, known: Some(first), ..Default::default() }
     }
 
     /// The person in the next frame `img`, or `None` where he is not found.
@@ -85,7 +81,10 @@ impl Follower {
         }
         self.square = None;
         self.detector_runs += 1;
-        let found = detect_all(nets, img)?;
+        let found = match self.known.take() {
+            Some(found) => found,
+            None => detect_all(nets, img)?,
+        };
         let Some(d) = pick(&found, self.expected) else { return Ok(None) };
         let f = settled(nets, img, landmarks_in(nets, img, d.square())?)?;
         Ok((f.landmarks.presence >= MIN_PRESENCE).then(|| self.keep(f)))

@@ -15,7 +15,6 @@ pub mod follow;
 pub mod model;
 pub mod run;
 
-pub use blazepose::anchors_cached as anchors;
 pub use run::{detect_into, Detected, Manifest, MANIFEST};
 
 /// Whether the built-in detector runs. `None` is the default until the whole test suite has

@@ -18,11 +18,11 @@ use image::RgbImage;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
-/// How the error where the first frame shows no such person begins.
-pub const NO_PERSON: &str = "the built-in detector found no person";
-
 /// The file in a detector's folder that says what it was made from.
 pub const MANIFEST: &str = "detector.json";
+
+/// A manifest larger than this is not one (a take of 64 cameras is a few kB).
+pub const MAX_MANIFEST_BYTES: u64 = 1 << 20;
 
 /// What a folder was made from: the networks, the pictures and the person asked for.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -31,6 +31,8 @@ pub struct Manifest {
     /// Per camera: the pictures' file (or folder), its size in bytes and modification time (s).
     pub pictures: Vec<(String, u64, u64)>,
     pub person: usize,
+    /// Cameras that agreed on the person in the first frame.
+    pub views: usize,
     /// Per camera: frames, frames with the person, frames the detector ran on.
     pub found: Vec<(usize, usize, usize)>,
 }
@@ -42,8 +44,6 @@ pub struct Detected {
     pub dir: PathBuf,
     /// Whether it was made now (not reused).
     pub made: bool,
-    /// Cameras that agreed on the person in the first frame.
-    pub views: usize,
     pub manifest: Manifest,
     /// Lines for the user.
     pub summary: Vec<String>,
@@ -51,29 +51,33 @@ pub struct Detected {
 
 /// The person `person` (0: the one most cameras see) of the capture's `pictures`, found in every
 /// frame of every camera and written to the keypoint folder `dir` (reused where `dir` holds one
-/// made from the same pictures and person; refused where `dir` holds anything else). `Err` beginning
-/// [`NO_PERSON`] where the first frame shows no such person.
-pub fn detect_into(pictures: &Pictures, cams: &[Camera], dir: &Path, person: usize) -> Result<Detected> {
-    let stamp =
-        Manifest { networks: vec![DETECTOR.sha256.into(), LANDMARK.sha256.into()], pictures: stamps(pictures)?, person, found: vec![] };
+/// made from the same pictures and person; refused where `dir` holds anything else). `Ok(None)`,
+/// with a line saying what the detector saw, where the first frame shows no such person.
+pub fn detect_into(pictures: &Pictures, cams: &[Camera], dir: &Path, person: usize) -> Result<std::result::Result<Detected, String>> {
+    let networks = vec![DETECTOR.sha256.into(), LANDMARK.sha256.into()];
+    let stamp = Manifest { networks, pictures: stamps(pictures)?, person, views: 0, found: vec![] };
     if let Some(old) = reusable(dir, &stamp)? {
-        let summary = describe(cams, &old, 0, false);
-        return Ok(Detected { dir: dir.to_path_buf(), made: false, views: 0, manifest: old, summary });
+        let summary = describe(cams, &old, false);
+        return Ok(Ok(Detected { dir: dir.to_path_buf(), made: false, manifest: old, summary }));
     }
     let nets = Networks::get()?;
-    let first: Vec<Vec<_>> = (0..cams.len()).into_par_iter().map(|c| detect_all(nets, &pictures.frame(c, 0)?)).collect::<Result<_>>()?;
-    let chosen = choose(cams, &first, person).ok_or_else(|| {
+    let first: Vec<Vec<_>> = (0..cams.len()).into_par_iter().map(|c| detect_all(nets, &pictures.first_frame(c)?)).collect::<Result<_>>()?;
+    let Some(chosen) = choose(cams, &first, person) else {
         let seen: Vec<String> = cams.iter().zip(&first).map(|(c, f)| format!("{} {}", c.name, f.len())).collect();
-        Error::Usage(format!("{NO_PERSON} {person} in the first frame (people per camera: {})", seen.join(", ")))
-    })?;
+        return Ok(Err(format!(
+            "the built-in detector found no person {person} in the first frame (people per camera: {})",
+            seen.join(", ")
+        )));
+    };
     let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
     let tmp = tempfile::Builder::new().prefix(".detect.partial-").tempdir_in(parent).map_err(|e| Error::io(parent, e))?;
-    let found = (0..cams.len())
+    let found = first
         .into_par_iter()
-        .map(|c| follow_camera(nets, pictures, c, &cams[c], chosen.expected[c], tmp.path()))
+        .enumerate()
+        .map(|(c, seen)| follow_camera(nets, pictures, c, &cams[c], Follower::expecting(chosen.expected[c], seen), tmp.path()))
         .collect::<Result<Vec<_>>>()?;
-    let manifest = Manifest { found, ..stamp };
+    let manifest = Manifest { found, views: chosen.views, ..stamp };
     let text = serde_json::to_string_pretty(&manifest).expect("a manifest serialises");
     crate::error::write_new(&tmp.path().join(MANIFEST), text.as_bytes())?;
     if dir.exists() {
@@ -82,8 +86,8 @@ pub fn detect_into(pictures: &Pictures, cams: &[Camera], dir: &Path, person: usi
     }
     let kept = tmp.keep();
     std::fs::rename(&kept, dir).map_err(|e| Error::io(dir, e))?;
-    let summary = describe(cams, &manifest, chosen.views, true);
-    Ok(Detected { dir: dir.to_path_buf(), made: true, views: chosen.views, manifest, summary })
+    let summary = describe(cams, &manifest, true);
+    Ok(Ok(Detected { dir: dir.to_path_buf(), made: true, manifest, summary }))
 }
 
 /// The old manifest of `dir` if it matches `stamp` (its findings kept); `None` where there is no
@@ -93,7 +97,11 @@ fn reusable(dir: &Path, stamp: &Manifest) -> Result<Option<Manifest>> {
         return Ok(None);
     }
     let path = dir.join(MANIFEST);
-    if !dir.is_dir() || !path.is_file() {
+    // Not through a link, and a plain file of a manifest's size (a FIFO or a device would hang).
+    let plain = |p: &Path, dir: bool| {
+        std::fs::symlink_metadata(p).is_ok_and(|m| if dir { m.is_dir() } else { m.is_file() && m.len() <= MAX_MANIFEST_BYTES })
+    };
+    if !plain(dir, true) || !plain(&path, false) {
         return Err(Error::invalid(dir, format!("exists and is not the built-in detector's folder (no {MANIFEST}): move it away")));
     }
     let text = crate::error::read_text(&path)?;
@@ -102,15 +110,20 @@ fn reusable(dir: &Path, stamp: &Manifest) -> Result<Option<Manifest>> {
     Ok(same.then_some(old))
 }
 
-/// Each camera's pictures, by size and modification time.
+/// Each camera's pictures (its video, or its images' folder), by their bytes and latest
+/// modification time (s).
 fn stamps(pictures: &Pictures) -> Result<Vec<(String, u64, u64)>> {
     pictures
-        .sources()
+        .files()
         .iter()
-        .map(|p| {
-            let m = std::fs::metadata(p).map_err(|e| Error::io(p, e))?;
-            let t = m.modified().ok().and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok()).map_or(0, |d| d.as_secs());
-            Ok((p.display().to_string(), m.len(), t))
+        .map(|(source, files)| {
+            let (mut bytes, mut latest) = (0u64, 0u64);
+            for p in files {
+                let m = std::fs::metadata(p).map_err(|e| Error::io(p, e))?;
+                let t = m.modified().ok().and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok()).map_or(0, |d| d.as_secs());
+                (bytes, latest) = (bytes.saturating_add(m.len()), latest.max(t));
+            }
+            Ok((source.display().to_string(), bytes, latest))
         })
         .collect()
 }
@@ -121,14 +134,13 @@ fn follow_camera(
     pictures: &Pictures,
     cam_index: usize,
     cam: &Camera,
-    expected: Option<[f32; 2]>,
+    mut follower: Follower,
     dir: &Path,
 ) -> Result<(usize, usize, usize)> {
     let (json, masks) = (dir.join(format!("{}_json", cam.name)), dir.join(format!("{}_mask", cam.name)));
     for d in [&json, &masks] {
         std::fs::create_dir(d).map_err(|e| Error::io(d, e))?;
     }
-    let mut follower = Follower::expecting(expected);
     let (mut frames, mut seen) = (0, 0);
     pictures.each_frame(cam_index, |number, img: &RgbImage| {
         let found = follower.step(nets, img)?;
@@ -167,12 +179,10 @@ fn write_mask(path: &Path, f: &Found) -> Result<()> {
 }
 
 /// One line per camera: frames with the person, and how often the detector ran.
-fn describe(cams: &[Camera], m: &Manifest, views: usize, made: bool) -> Vec<String> {
-    let mut v = vec![if made {
-        format!("built-in detector: person {} chosen, seen by {views} of {} cameras in the first frame", m.person, cams.len())
-    } else {
-        format!("built-in detector: person {} reused from an earlier run", m.person)
-    }];
+fn describe(cams: &[Camera], m: &Manifest, made: bool) -> Vec<String> {
+    let how = if made { "chosen," } else { "reused from an earlier run," };
+    let mut v =
+        vec![format!("built-in detector: person {} {how} seen by {} of {} cameras in the first frame", m.person, m.views, cams.len())];
     for (c, (frames, seen, runs)) in cams.iter().zip(&m.found) {
         v.push(format!("built-in detector: {}: the person in {seen} of {frames} frames (full detector on {runs})", c.name));
     }

@@ -3,7 +3,7 @@
 //! reused from an earlier run of the same pictures) and then read as `keypoints` is.
 
 use super::{Events, TakeOptions};
-use crate::capture::{Pictures, Source, IMAGES, SILHOUETTES, VIDEOS};
+use crate::capture::{Pictures, Source, IMAGES, VIDEOS};
 use crate::detect::DetectorChoice;
 use crate::error::Result;
 use std::path::Path;
@@ -15,15 +15,16 @@ pub(super) fn with_detector(capture_dir: &Path, out: &Path, opts: &TakeOptions, 
         return Ok(opts);
     }
     let cams = crate::capture::load_cameras(capture_dir, &opts.load)?;
-    let Some(pictures) = Pictures::of(capture_dir, &cams)? else { return Ok(opts) };
+    let Some(pictures) = Pictures::of(capture_dir, &cams, opts.load.source)? else { return Ok(opts) };
     events.message("built-in detector: finding the person in every frame (no --keypoints given)");
-    let found = match crate::detect::detect_into(&pictures, &cams, &out.join(crate::detect::FOLDER), opts.person) {
-        // `auto` goes on without keypoints (a rendered or unusual subject); `builtin` was asked for.
-        Err(e) if opts.detector == DetectorChoice::Auto && e.to_string().starts_with(crate::detect::run::NO_PERSON) => {
-            events.message(&format!("{e}: tracking without keypoints"));
+    let found = match crate::detect::detect_into(&pictures, &cams, &out.join(crate::detect::FOLDER), opts.person)? {
+        Ok(found) => found,
+        // `builtin` was asked for; `auto` goes on without keypoints (a rendered or unusual subject).
+        Err(nobody) if opts.detector == DetectorChoice::Builtin => return Err(crate::error::Error::Usage(nobody)),
+        Err(nobody) => {
+            events.message(&format!("{nobody}: tracking without keypoints"));
             return Ok(opts);
         }
-        r => r?,
     };
     for line in &found.summary {
         events.message(line);
@@ -35,14 +36,9 @@ pub(super) fn with_detector(capture_dir: &Path, out: &Path, opts: &TakeOptions, 
 /// Whether the detector runs for this capture: `builtin` wherever there are pictures, `auto`
 /// where the silhouettes come from them.
 fn runs(dir: &Path, opts: &TakeOptions) -> bool {
-    let pictures = dir.join(VIDEOS).is_dir() || dir.join(IMAGES).is_dir();
     match opts.detector {
         DetectorChoice::None => false,
-        DetectorChoice::Builtin => pictures,
-        DetectorChoice::Auto => match opts.load.source {
-            Source::Auto => pictures && !dir.join(SILHOUETTES).is_dir(),
-            Source::Masks => false,
-            Source::Images | Source::Videos => pictures,
-        },
+        DetectorChoice::Builtin => dir.join(VIDEOS).is_dir() || dir.join(IMAGES).is_dir(),
+        DetectorChoice::Auto => matches!(opts.load.source.resolved(dir), Some(Source::Images | Source::Videos)),
     }
 }
