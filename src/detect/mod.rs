@@ -17,17 +17,16 @@ pub mod run;
 
 pub use run::{detect_into, Detected, Manifest, MANIFEST};
 
-/// Whether the built-in detector runs. `None` is the default until the whole test suite has
-/// run with `Auto` (every synthetic capture of the tests would then go through the detector).
+/// Whether the built-in detector runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum DetectorChoice {
     /// Where the silhouettes come from pictures (images or videos) and no keypoint folder is
-    /// given.
+    /// given: the default, so that a recording's videos and calibration are enough.
+    #[default]
     Auto,
     /// Wherever the capture has pictures and no keypoint folder is given, masks or not.
     Builtin,
     /// Never.
-    #[default]
     None,
 }
 
