@@ -59,7 +59,7 @@ fn the_subject_is_found_in_every_camera_and_agrees_with_mediapipe() {
     let pictures = Pictures::of(&dir, &cams, Source::Auto).unwrap().expect("images");
     let out = tempfile::tempdir().unwrap();
     let pose = out.path().join("pose");
-    let found = detect_into(&pictures, &cams, &pose, 0).unwrap().expect("a person");
+    let found = detect_into(&pictures, &cams, &pose, 0, None).unwrap().expect("a person");
     assert!(found.made);
     assert_eq!(found.manifest.views, 4, "every camera agrees on the subject: {:?}", found.summary);
     let mut misses = Vec::new();
@@ -69,9 +69,15 @@ fn the_subject_is_found_in_every_camera_and_agrees_with_mediapipe() {
             let ours = keypoints(&pose.join(&name)).unwrap_or_else(|| panic!("no person in {name}"));
             let theirs = keypoints(&dir.join("mediapipe").join(&name)).unwrap();
             let miss = median_miss(&ours, &theirs);
-            misses.push((name, miss));
+            misses.push((name.clone(), miss));
+            // His mask, in the picture: MediaPipe's joints (inside his body) fall in it, and it
+            // is a person's size, not the picture's.
             let mask = pose.join(format!("{}_mask/{}_{f:06}.png", cam.name, cam.name));
-            assert!(mask.is_file(), "{}", mask.display());
+            let m = vk_posetrack::segment::mask::read(&mask, cam.width, cam.height).unwrap();
+            let within = |p: [f32; 3]| p[0] >= 0.0 && p[1] >= 0.0 && m.get((p[0] as u32).min(cam.width - 1), (p[1] as u32).min(cam.height - 1));
+            let inside = JOINTS.iter().filter(|&&j| within(theirs[j])).count();
+            let share = m.count() as f64 / (cam.width as f64 * cam.height as f64);
+            assert!(inside >= 10 && (0.02..0.3).contains(&share), "{name}: {inside} of 12 joints in the mask, {share:.3} of the picture");
         }
     }
     eprintln!("median miss against MediaPipe (px): {misses:?}");
@@ -86,9 +92,27 @@ fn the_subject_is_found_in_every_camera_and_agrees_with_mediapipe() {
         assert!(*miss < 60.0, "{name}: {miss} px from MediaPipe's");
     }
 
-    // The same pictures and person: the folder is reused, not made again.
-    let again = detect_into(&pictures, &cams, &pose, 0).unwrap().expect("a person");
+    // The same pictures and person: the folder is reused, not made again; also for fewer
+    // frames, and not for another person.
+    let again = detect_into(&pictures, &cams, &pose, 0, None).unwrap().expect("a person");
     assert!(!again.made && again.manifest == found.manifest);
+    assert!(!detect_into(&pictures, &cams, &pose, 0, Some(1)).unwrap().expect("a person").made);
+}
+
+#[test]
+fn the_first_frames_only_where_asked_and_all_of_them_later() {
+    let dir = fixture();
+    let cams = cameras(&dir);
+    let pictures = Pictures::of(&dir, &cams, Source::Auto).unwrap().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let pose = out.path().join("pose");
+    let first = detect_into(&pictures, &cams, &pose, 0, Some(1)).unwrap().expect("a person");
+    assert!(first.manifest.found.iter().all(|&(frames, seen, _)| (frames, seen) == (1, 1)), "{:?}", first.manifest.found);
+    assert!(!pose.join("cam01_json/cam01_000059.json").exists());
+    // All frames asked for later: made again, over all of them.
+    let all = detect_into(&pictures, &cams, &pose, 0, None).unwrap().expect("a person");
+    assert!(all.made && all.manifest.found.iter().all(|&(frames, _, _)| frames == 3));
+    assert!(pose.join("cam01_json/cam01_000059.json").is_file());
 }
 
 #[test]
@@ -100,7 +124,7 @@ fn a_folder_that_is_not_the_detectors_is_refused_and_left_alone() {
     let theirs = out.path().join("pose");
     std::fs::create_dir(&theirs).unwrap();
     std::fs::write(theirs.join("mine.txt"), "a user's file").unwrap();
-    let e = detect_into(&pictures, &cams, &theirs, 0).unwrap_err().to_string();
+    let e = detect_into(&pictures, &cams, &theirs, 0, None).unwrap_err().to_string();
     assert!(e.contains("not the built-in detector's folder") && e.contains("pose"), "{e}");
     assert_eq!(std::fs::read_to_string(theirs.join("mine.txt")).unwrap(), "a user's file");
 }

@@ -150,7 +150,7 @@ pub fn images_background(
         if let Some(hints) = person {
             let number = crate::keypoints::read::file_number(p);
             left_out.push(match number {
-                Some(n) => hints.area(n, cam.width, cam.height, cfg.left_out_radius)?,
+                Some(n) => hints.left_out(n, cam.width, cam.height, cfg)?,
                 None => None,
             });
         }

@@ -64,19 +64,22 @@ impl Pictures {
         }
     }
 
-    /// Calls `f` with each of camera `c`'s frames in order, with its number.
-    pub fn each_frame(&self, c: usize, mut f: impl FnMut(i64, &RgbImage) -> Result<()>) -> Result<()> {
+    /// Calls `f` with each of camera `c`'s frames in order (the first `upto`, or all), with its
+    /// number.
+    pub fn each_frame(&self, c: usize, upto: Option<usize>, mut f: impl FnMut(i64, &RgbImage) -> Result<()>) -> Result<()> {
+        let upto = upto.unwrap_or(usize::MAX);
         match self {
             Pictures::Videos(v) => {
                 let mut video = crate::video::Video::open(&v[c])?;
                 let mut n = 0;
-                while let Some(img) = video.next_frame() {
+                while n < upto as i64 {
+                    let Some(img) = video.next_frame() else { break };
                     f(n, &img?)?;
                     n += 1;
                 }
                 Ok(())
             }
-            Pictures::Images(files) => files[c].iter().try_for_each(|(n, p)| f(*n, &crate::segment::load_rgb(p)?)),
+            Pictures::Images(files) => files[c].iter().take(upto).try_for_each(|(n, p)| f(*n, &crate::segment::load_rgb(p)?)),
         }
     }
 }

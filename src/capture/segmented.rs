@@ -57,10 +57,10 @@ impl CameraFrames {
         CameraFrames { cam, bg, from: FrameSource::Video { path, cursor: Mutex::new(None) }, person }
     }
 
-    /// Where the detector saw the person in frame `n`, bones of `radius` and of `near` for the
-    /// band around them (`None` without detections for it). An image's keypoint file is the one
-    /// of its name's last number, as for the background; a video's frame is its index.
-    fn person(&self, n: usize, radius: f32, near: f32) -> Result<Option<PersonArea>> {
+    /// Where the detector saw the person in frame `n`, as `cfg` draws it (`None` without
+    /// detections for it). An image's keypoint file is the one of its name's last number, as for
+    /// the background; a video's frame is its index.
+    fn person(&self, n: usize, cfg: &crate::segment::SegmentConfig) -> Result<Option<PersonArea>> {
         let Some(hints) = &self.person else { return Ok(None) };
         let number = match &self.from {
             FrameSource::Images(files) => match files.get(n).and_then(|p| crate::keypoints::read::file_number(p)) {
@@ -69,7 +69,7 @@ impl CameraFrames {
             },
             FrameSource::Video { .. } => n as i64,
         };
-        hints.person(number, self.cam.width, self.cam.height, radius, near)
+        hints.person(number, self.cam.width, self.cam.height, cfg)
     }
 
     /// The camera's picture `n`, checked against its calibrated size.
@@ -128,7 +128,7 @@ impl Segmenter {
     /// are keypoints).
     pub fn view(&self, c: usize, n: usize) -> Result<Bitmask> {
         let cam = &self.cams[c];
-        let person = cam.person(n, self.cfg.person_radius, self.cfg.person_near)?;
+        let person = cam.person(n, &self.cfg)?;
         Ok(crate::segment::segment(&cam.bg, &*cam.picture(n)?, &self.cfg, person.as_ref()))
     }
 

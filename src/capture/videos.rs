@@ -52,7 +52,7 @@ pub fn background_from_video(
         n += 1;
     }
     let left_out = match person {
-        Some(p) => kept.iter().map(|(i, _)| p.area(*i as i64, cam.width, cam.height, cfg.left_out_radius)).collect::<Result<Vec<_>>>()?,
+        Some(p) => kept.iter().map(|(i, _)| p.left_out(*i as i64, cam.width, cam.height, cfg)).collect::<Result<Vec<_>>>()?,
         None => Vec::new(),
     };
     let frames: Vec<_> = kept.into_iter().map(|(_, f)| f).collect();
@@ -84,7 +84,7 @@ pub fn video_counts(
         let Some(frame) = v.next_frame() else { break };
         let frame = frame?;
         if n >= want.start {
-            let area = person.map(|p| p.person(n as i64, cam.width, cam.height, cfg.person_radius, cfg.person_near)).transpose()?.flatten();
+            let area = person.map(|p| p.person(n as i64, cam.width, cam.height, cfg)).transpose()?.flatten();
             counts.push(crate::segment::segment(&bg, &frame, cfg, area.as_ref()).count());
         }
         n += 1;

@@ -78,6 +78,11 @@ pub struct SegmentArgs {
     /// With keypoints, a pixel of the person's area under the threshold is his where his colours in that frame explain it better than its background, at these prior odds (0: off)
     #[arg(long, default_value_t = SegmentConfig::default().person_colours)]
     pub seg_person_colours: f32,
+    /// Where the keypoint folder has person masks (`<camera>_mask/`, as the built-in detector
+    /// writes them): none, area (where his area is), within (the silhouette cut to them), union
+    /// (joined to them) or only (they are the silhouette)
+    #[arg(long, default_value = SegmentConfig::default().person_mask.name())]
+    pub seg_person_mask: vk_posetrack::segment::MaskUse,
 }
 
 impl SegmentArgs {
@@ -96,6 +101,7 @@ impl SegmentArgs {
             person_near: self.seg_person_near,
             person_threshold: self.seg_person_threshold,
             person_colours: self.seg_person_colours,
+            person_mask: self.seg_person_mask,
         }
     }
 }

@@ -34,6 +34,8 @@ pub struct Args {
     pub capture_args: super::capture_args::CaptureArgs,
     #[command(flatten)]
     pub pso: super::pso_args::PsoArgs,
+    #[command(flatten)]
+    pub detect: super::capture_args::DetectArgs,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
@@ -45,6 +47,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         limbs: a.limbs,
         girths: a.girths,
         keypoints: a.keypoints.clone(),
+        detector: a.detect.detector,
+        person: a.detect.person,
         cfg: a.pso.config()?,
         levels: a.pso.levels(),
         backend: a.engine.spec(super::track::BackendKind::Auto),

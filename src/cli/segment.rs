@@ -1,5 +1,4 @@
 use std::path::PathBuf;
-use vk_posetrack::capture::segment_take::segment_take;
 use vk_posetrack::capture::LoadOptions;
 
 #[derive(clap::Args, Clone)]
@@ -16,7 +15,8 @@ pub struct Args {
     #[arg(long, value_parser = super::parse_range)]
     pub frames: Option<std::ops::Range<usize>>,
     /// A folder of 2-D keypoints (as track --keypoints takes): the person they show is left out of
-    /// a background learnt from the recording, as track does with them
+    /// a background learnt from the recording, as track does with them [default: the built-in
+    /// detector's, made in pose/ beside --out]
     #[arg(long)]
     pub keypoints: Option<PathBuf>,
     /// Replace the masks of an earlier `segment` (masks it did not write are never replaced)
@@ -26,6 +26,8 @@ pub struct Args {
     pub cams: super::capture_args::CameraArgs,
     #[command(flatten)]
     pub seg: super::capture_args::SegmentArgs,
+    #[command(flatten)]
+    pub detect: super::capture_args::DetectArgs,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
@@ -38,7 +40,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         person: a.keypoints.clone(),
         ..LoadOptions::default()
     };
-    let s = segment_take(&a.capture, &out, &opts, a.force)?;
+    let detector = (a.detect.detector, a.detect.person);
+    let s = vk_posetrack::take::segment::segment_take(&a.capture, &out, &opts, detector, a.force, &mut |l| eprintln!("{l}"))?;
     println!(
         "segmented {} frames x {} cameras in {:.2} s ({:.1} ms per image, loading included); foreground {:.1} % of the pixels on average -> {}",
         s.frames,

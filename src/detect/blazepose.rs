@@ -113,6 +113,37 @@ fn bilinear(img: &RgbImage, x: f32, y: f32) -> [f32; 3] {
     acc
 }
 
+/// The landmark network's person mask (`LANDMARK_SIDE` squared logits over `square`) in the
+/// picture of `width` x `height`: each pixel's probability (0..255) that it is the person, the
+/// logits interpolated bilinearly at its centre (MediaPipe's mask is projected the same way);
+/// 0 outside the square.
+pub fn mask_in_picture(logits: &[f32], square: &Square, width: u32, height: u32) -> image::GrayImage {
+    let n = LANDMARK_SIDE;
+    let mut out = image::GrayImage::new(width, height);
+    // The rotated square's bounding box: only those pixels can be inside it.
+    let (s, c) = square.angle.sin_cos();
+    let half = square.side / 2.0 * (s.abs() + c.abs());
+    let span = |centre: f32, size: u32| ((centre - half).floor().max(0.0) as u32, ((centre + half).ceil().max(0.0) as u32).min(size));
+    let ((x0, x1), (y0, y1)) = (span(square.cx, width), span(square.cy, height));
+    let at = |i: i64, j: i64| logits[j.clamp(0, n as i64 - 1) as usize * n + i.clamp(0, n as i64 - 1) as usize];
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let [u, v] = square.from_picture([x as f32 + 0.5, y as f32 + 0.5]);
+            if !((0.0..1.0).contains(&u) && (0.0..1.0).contains(&v)) {
+                continue;
+            }
+            let (mx, my) = (u * n as f32 - 0.5, v * n as f32 - 0.5);
+            let (i, j) = (mx.floor() as i64, my.floor() as i64);
+            let (fx, fy) = (mx - i as f32, my - j as f32);
+            let top = at(i, j) * (1.0 - fx) + at(i + 1, j) * fx;
+            let bottom = at(i, j + 1) * (1.0 - fx) + at(i + 1, j + 1) * fx;
+            let l = top * (1.0 - fy) + bottom * fy;
+            out.put_pixel(x, y, image::Luma([(sigmoid(l.clamp(-100.0, 100.0)) * 255.0).round() as u8]));
+        }
+    }
+    out
+}
+
 /// The logistic function.
 pub fn sigmoid(x: f32) -> f32 {
     1.0 / (1.0 + (-x).exp())
@@ -266,6 +297,26 @@ mod tests {
         let uv = r.from_picture([150.0, 280.0]);
         let back = r.to_picture(uv[0], uv[1]);
         assert!((back[0] - 150.0).abs() < 1e-3 && (back[1] - 280.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn the_mask_lands_in_its_square_turned_as_the_square_is() {
+        // A mask whose left half (u < 0.5) is the person, over a square turned a quarter: the
+        // square's left is the picture's top (to_picture(0, 0.5) is above the centre).
+        let n = LANDMARK_SIDE;
+        let logits: Vec<f32> = (0..n * n).map(|k| if k % n < n / 2 { 10.0 } else { -10.0 }).collect();
+        let sq = Square { cx: 50.0, cy: 40.0, side: 40.0, angle: std::f32::consts::FRAC_PI_2 };
+        let m = mask_in_picture(&logits, &sq, 100, 80);
+        assert_eq!(m.get_pixel(50, 25).0[0], 255, "the square's left half, above its centre");
+        assert_eq!(m.get_pixel(50, 55).0[0], 0, "its right half, below");
+        assert_eq!(m.get_pixel(10, 25).0[0], 0, "outside the square");
+        let lit = m.pixels().filter(|p| p.0[0] > 127).count();
+        assert!((lit as i64 - 800).abs() <= 40, "half of the 40x40 square: {lit}");
+        // A square reaching past the picture's corner sets the part inside it, and no more.
+        let edge = Square { cx: 0.0, cy: 0.0, side: 40.0, angle: 0.0 };
+        let m = mask_in_picture(&vec![10.0; n * n], &edge, 100, 80);
+        assert_eq!((m.get_pixel(0, 0).0[0], m.get_pixel(19, 19).0[0], m.get_pixel(21, 5).0[0]), (255, 255, 0));
+        assert_eq!(m.pixels().filter(|p| p.0[0] > 0).count(), 400);
     }
 
     #[test]

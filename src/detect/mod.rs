@@ -17,6 +17,10 @@ pub mod run;
 
 pub use run::{detect_into, Detected, Manifest, MANIFEST};
 
+use crate::capture::{LoadOptions, Pictures, Source, IMAGES, VIDEOS};
+use crate::error::{Error, Result};
+use std::path::{Path, PathBuf};
+
 /// Whether the built-in detector runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum DetectorChoice {
@@ -35,3 +39,45 @@ crate::choices::named_choices!(DetectorChoice, "detector", { Auto => "auto", Bui
 /// The name of the detector's keypoint folder in a run's output folder (Pose2Sim's name for its
 /// 2-D poses).
 pub const FOLDER: &str = "pose";
+
+/// The keypoint folder the detector gives the capture in `capture_dir` as `load` reads it (the
+/// frames up to its range's end), made in (or reused from) `dir`; `None` where it does not run
+/// (`choice`, or silhouettes that do not come from pictures) or, with `auto`, where the first
+/// frame shows no such person (then said in `lines`, which also gets what it found).
+pub fn keypoints_for(
+    capture_dir: &Path,
+    load: &LoadOptions,
+    choice: DetectorChoice,
+    person: usize,
+    dir: &Path,
+    lines: &mut dyn FnMut(&str),
+) -> Result<Option<PathBuf>> {
+    if !runs(capture_dir, load, choice) {
+        return Ok(None);
+    }
+    let cams = crate::capture::load_cameras(capture_dir, load)?;
+    let Some(pictures) = Pictures::of(capture_dir, &cams, load.source)? else { return Ok(None) };
+    lines("built-in detector: finding the person in every frame (no keypoints given)");
+    match detect_into(&pictures, &cams, dir, person, load.frames.as_ref().map(|r| r.end))? {
+        Ok(found) => {
+            found.summary.iter().for_each(|l| lines(l));
+            Ok(Some(found.dir))
+        }
+        // `builtin` was asked for; `auto` goes on without keypoints (a rendered or unusual subject).
+        Err(nobody) if choice == DetectorChoice::Builtin => Err(Error::Usage(nobody)),
+        Err(nobody) => {
+            lines(&format!("{nobody}: going on without keypoints"));
+            Ok(None)
+        }
+    }
+}
+
+/// Whether the detector runs for this capture: `builtin` wherever there are pictures, `auto`
+/// where the silhouettes come from them.
+fn runs(dir: &Path, load: &LoadOptions, choice: DetectorChoice) -> bool {
+    match choice {
+        DetectorChoice::None => false,
+        DetectorChoice::Builtin => dir.join(VIDEOS).is_dir() || dir.join(IMAGES).is_dir(),
+        DetectorChoice::Auto => matches!(load.source.resolved(dir), Some(Source::Images | Source::Videos)),
+    }
+}

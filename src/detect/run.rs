@@ -2,12 +2,13 @@
 //! (`choose`), then followed in each camera (`follow`, cameras in parallel), written as a keypoint
 //! folder that everything reading `--keypoints` reads: `<camera>_json/<camera>_<frame>.json`
 //! (OpenPose JSON, MediaPipe-33 keypoints, as Pose2Sim lays out its `pose/`), and beside each a
-//! `<camera>_mask/<camera>_<frame>.png`, the network's person mask over its square (whose place
-//! the JSON's `mask_square` gives: centre x, centre y, side, angle). The folder is made under a
+//! `<camera>_mask/<camera>_<frame>.png`, the network's person mask in the picture (8-bit grey of
+//! the picture's size, the probability that a pixel is the person; the JSON's `mask_square` says
+//! which square of the picture the network saw: centre x, centre y, side, angle). The folder is made under a
 //! random name beside its place and moved there when complete, with a `detector.json` that says
 //! what it was made from, so that a later run of the same take and settings reuses it.
 
-use super::blazepose::{Square, LANDMARK_SIDE};
+use super::blazepose::Square;
 use super::choose::choose;
 use super::follow::{detect_all, Follower, Found};
 use super::model::{Networks, DETECTOR, LANDMARK};
@@ -24,17 +25,31 @@ pub const MANIFEST: &str = "detector.json";
 /// A manifest larger than this is not one (a take of 64 cameras is a few kB).
 pub const MAX_MANIFEST_BYTES: u64 = 1 << 20;
 
+/// The layout of the folder this code writes; a folder of another is made again. 2: the masks
+/// in the picture (1: over their square).
+pub const FORMAT: u32 = 2;
+
 /// What a folder was made from: the networks, the pictures and the person asked for.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Manifest {
+    /// [`FORMAT`] when it was made (absent: 1).
+    #[serde(default = "first_format")]
+    pub format: u32,
     pub networks: Vec<String>,
     /// Per camera: the pictures' file (or folder), its size in bytes and modification time (s).
     pub pictures: Vec<(String, u64, u64)>,
     pub person: usize,
+    /// The frames looked at: the first this many of each camera (`None`: all).
+    #[serde(default)]
+    pub frames: Option<usize>,
     /// Cameras that agreed on the person in the first frame.
     pub views: usize,
     /// Per camera: frames, frames with the person, frames the detector ran on.
     pub found: Vec<(usize, usize, usize)>,
+}
+
+fn first_format() -> u32 {
+    1
 }
 
 /// The detector's run over one capture.
@@ -49,13 +64,20 @@ pub struct Detected {
     pub summary: Vec<String>,
 }
 
-/// The person `person` (0: the one most cameras see) of the capture's `pictures`, found in every
-/// frame of every camera and written to the keypoint folder `dir` (reused where `dir` holds one
-/// made from the same pictures and person; refused where `dir` holds anything else). `Ok(None)`,
-/// with a line saying what the detector saw, where the first frame shows no such person.
-pub fn detect_into(pictures: &Pictures, cams: &[Camera], dir: &Path, person: usize) -> Result<std::result::Result<Detected, String>> {
+/// The person `person` (0: the one most cameras see) of the capture's `pictures`, found in the
+/// first `upto` frames (or all) of every camera and written to the keypoint folder `dir` (reused
+/// where `dir` holds one made from the same pictures and person over as many frames or more;
+/// refused where `dir` holds anything else). `Err` inside, with a line saying what the detector
+/// saw, where the first frame shows no such person.
+pub fn detect_into(
+    pictures: &Pictures,
+    cams: &[Camera],
+    dir: &Path,
+    person: usize,
+    upto: Option<usize>,
+) -> Result<std::result::Result<Detected, String>> {
     let networks = vec![DETECTOR.sha256.into(), LANDMARK.sha256.into()];
-    let stamp = Manifest { networks, pictures: stamps(pictures)?, person, views: 0, found: vec![] };
+    let stamp = Manifest { format: FORMAT, networks, pictures: stamps(pictures)?, person, frames: upto, views: 0, found: vec![] };
     if let Some(old) = reusable(dir, &stamp)? {
         let summary = describe(cams, &old, false);
         return Ok(Ok(Detected { dir: dir.to_path_buf(), made: false, manifest: old, summary }));
@@ -75,7 +97,7 @@ pub fn detect_into(pictures: &Pictures, cams: &[Camera], dir: &Path, person: usi
     let found = first
         .into_par_iter()
         .enumerate()
-        .map(|(c, seen)| follow_camera(nets, pictures, c, &cams[c], Follower::expecting(chosen.expected[c], seen), tmp.path()))
+        .map(|(c, seen)| follow_camera(nets, pictures, (c, &cams[c]), upto, Follower::expecting(chosen.expected[c], seen), tmp.path()))
         .collect::<Result<Vec<_>>>()?;
     let manifest = Manifest { found, views: chosen.views, ..stamp };
     let text = serde_json::to_string_pretty(&manifest).expect("a manifest serialises");
@@ -106,7 +128,13 @@ fn reusable(dir: &Path, stamp: &Manifest) -> Result<Option<Manifest>> {
     }
     let text = crate::error::read_text(&path)?;
     let old: Manifest = serde_json::from_str(&text).map_err(|e| Error::invalid(&path, format!("not a detector manifest: {e}")))?;
-    let same = old.networks == stamp.networks && old.pictures == stamp.pictures && old.person == stamp.person;
+    let covers = match (old.frames, stamp.frames) {
+        (None, _) => true,
+        (Some(had), Some(want)) => had >= want,
+        (Some(_), None) => false,
+    };
+    let same = old.format == stamp.format && old.networks == stamp.networks && old.pictures == stamp.pictures && old.person == stamp.person;
+    let same = same && covers;
     Ok(same.then_some(old))
 }
 
@@ -132,8 +160,8 @@ fn stamps(pictures: &Pictures) -> Result<Vec<(String, u64, u64)>> {
 fn follow_camera(
     nets: &Networks,
     pictures: &Pictures,
-    cam_index: usize,
-    cam: &Camera,
+    (cam_index, cam): (usize, &Camera),
+    upto: Option<usize>,
     mut follower: Follower,
     dir: &Path,
 ) -> Result<(usize, usize, usize)> {
@@ -142,11 +170,11 @@ fn follow_camera(
         std::fs::create_dir(d).map_err(|e| Error::io(d, e))?;
     }
     let (mut frames, mut seen) = (0, 0);
-    pictures.each_frame(cam_index, |number, img: &RgbImage| {
+    pictures.each_frame(cam_index, upto, |number, img: &RgbImage| {
         let found = follower.step(nets, img)?;
         let name = format!("{}_{number:06}", cam.name);
         if let Some(f) = &found {
-            write_mask(&masks.join(format!("{name}.png")), f)?;
+            write_mask(&masks.join(format!("{name}.png")), f, img.width(), img.height())?;
             seen += 1;
         }
         crate::error::write_new(&json.join(format!("{name}.json")), keypoint_json(found.as_ref()).as_bytes())?;
@@ -169,10 +197,8 @@ pub fn keypoint_json(found: Option<&Found>) -> String {
     serde_json::json!({ "version": 1.3, "people": people }).to_string()
 }
 
-fn write_mask(path: &Path, f: &Found) -> Result<()> {
-    let n = LANDMARK_SIDE as u32;
-    let px: Vec<u8> = f.mask.iter().map(|&l| (super::blazepose::sigmoid(l) * 255.0).round() as u8).collect();
-    let img = image::GrayImage::from_raw(n, n, px).expect("the mask is LANDMARK_SIDE squared");
+fn write_mask(path: &Path, f: &Found, width: u32, height: u32) -> Result<()> {
+    let img = super::blazepose::mask_in_picture(&f.mask, &f.square, width, height);
     let mut bytes = Vec::new();
     img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png).map_err(|e| Error::invalid(path, e.to_string()))?;
     crate::error::write_new(path, &bytes)

@@ -23,6 +23,10 @@ pub struct BodyFitOptions {
     /// 2-D keypoints: their person is left out of a background learnt from the recording, and
     /// they are in the fitness of the fitting runs.
     pub keypoints: Option<PathBuf>,
+    /// Where `keypoints` is not given: the built-in detector, and whom it follows (its folder is
+    /// a temporary one, for the frames fitted on).
+    pub detector: crate::detect::DetectorChoice,
+    pub person: usize,
     pub cfg: PsoConfig,
     pub levels: u32,
     pub backend: BackendSpec,
@@ -38,6 +42,8 @@ impl Default for BodyFitOptions {
             limbs: false,
             girths: false,
             keypoints: None,
+            detector: Default::default(),
+            person: 0,
             cfg: PsoConfig::default(),
             levels: crate::body::DEFAULT_LEVELS,
             backend: BackendSpec::default(),
@@ -65,8 +71,17 @@ pub fn fit_body(capture_dir: &Path, out: &Path, opts: &BodyFitOptions, lines: &m
     if !opts.force && out.exists() {
         return Err(Error::invalid(out, "already exists (pass `force` to replace it)"));
     }
-    let load = LoadOptions { person: opts.keypoints.clone(), ..opts.load.clone() };
-    let loaded = crate::capture::load_with_keypoints(capture_dir, &load, opts.keypoints.as_deref())?;
+    // The detector's folder lives as long as the load that reads it.
+    let scratch = tempfile::Builder::new().prefix("vk-posetrack-fit-body-").tempdir().map_err(|e| Error::io(&std::env::temp_dir(), e))?;
+    let keypoints = match &opts.keypoints {
+        Some(k) => Some(k.clone()),
+        None => {
+            let dir = scratch.path().join(crate::detect::FOLDER);
+            crate::detect::keypoints_for(capture_dir, &opts.load, opts.detector, opts.person, &dir, lines)?
+        }
+    };
+    let load = LoadOptions { person: keypoints.clone(), ..opts.load.clone() };
+    let loaded = crate::capture::load_with_keypoints(capture_dir, &load, keypoints.as_deref())?;
     loaded.summary.iter().for_each(|l| lines(l));
     let capture = loaded.capture;
     let base = opts.base.as_deref().map(BodyDims::load).transpose()?.unwrap_or_default();

@@ -112,10 +112,15 @@ pub fn camera_folder(dir: &Path, name: &str) -> Option<PathBuf> {
 /// The `.json` files of one camera's folder by frame number (the last number in the name); a
 /// file without a number, or a number twice, is an error that names the file.
 pub fn files_by_number(folder: &Path) -> Result<HashMap<i64, PathBuf>> {
+    files_by_number_of(folder, "json")
+}
+
+/// [`files_by_number`] of the files named `*.<extension>`.
+pub fn files_by_number_of(folder: &Path, extension: &str) -> Result<HashMap<i64, PathBuf>> {
     let mut seen: HashMap<i64, PathBuf> = HashMap::new();
     for entry in std::fs::read_dir(folder).map_err(|e| Error::io(folder, e))? {
         let path = entry.map_err(|e| Error::io(folder, e))?.path();
-        if path.extension().and_then(|e| e.to_str()) != Some("json") {
+        if path.extension().and_then(|e| e.to_str()) != Some(extension) {
             continue;
         }
         let Some(n) = file_number(&path) else {

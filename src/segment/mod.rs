@@ -11,10 +11,12 @@ pub mod background;
 pub mod colours;
 pub mod components;
 pub mod fill;
+pub mod mask;
 pub mod morph;
 pub mod person;
 
 pub use background::{BackgroundChoice, BackgroundModel};
+pub use mask::MaskUse;
 
 use crate::error::{Error, Result};
 use crate::silhouette::Bitmask;
@@ -61,6 +63,8 @@ pub struct SegmentConfig {
     /// ... and a pixel under the threshold is his where his own colours in that frame explain it
     /// better than its background, at these prior odds for him (`colours`; 0 turns it off).
     pub person_colours: f32,
+    /// How a person mask beside the keypoints is taken (`mask`).
+    pub person_mask: MaskUse,
 }
 
 impl Default for SegmentConfig {
@@ -79,6 +83,7 @@ impl Default for SegmentConfig {
             person_near: person::NEAR_RADIUS,
             person_threshold: person::PERSON_THRESHOLD,
             person_colours: person::PERSON_COLOURS,
+            person_mask: MaskUse::default(),
         }
     }
 }
@@ -225,11 +230,24 @@ pub fn clean(raw: &Bitmask, cfg: &SegmentConfig) -> Bitmask {
 /// if anywhere), [`clean`]ed, its holes in his area filled, and cut to its large components
 /// (with `person`, those that reach into his area).
 pub fn segment(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, person: Option<&PersonArea>) -> Bitmask {
+    let mask = person.and_then(|p| p.mask.as_ref());
+    if let (MaskUse::Only, Some(mask)) = (cfg.person_mask, mask) {
+        return components::keep_large(mask, cfg.min_component);
+    }
     let m = clean(&difference(bg, img, cfg, person), cfg);
     // A hole in his area is a patch of him that matches the background, not a gap in him.
-    match person.map(|p| &p.his) {
+    let m = match person.map(|p| &p.his) {
         Some(p) => components::keep_large_near(&components::fill_holes(&m, p), cfg.min_component, p),
         None => components::keep_large(&m, cfg.min_component),
+    };
+    match (cfg.person_mask, mask) {
+        (MaskUse::Within, Some(mask)) => {
+            let mut cut = m;
+            cut.words.iter_mut().zip(&mask.words).for_each(|(o, w)| *o &= w);
+            cut
+        }
+        (MaskUse::Union, Some(mask)) => person::union(&m, mask),
+        _ => m,
     }
 }
 
@@ -262,7 +280,7 @@ mod tests {
 
     /// His area `his`, with no band around it.
     fn only(his: Bitmask) -> PersonArea {
-        PersonArea { near: his.clone(), his }
+        PersonArea { near: his.clone(), his, mask: None }
     }
 
     /// The columns `x0..x1` of a `w` x `h` picture.
@@ -383,7 +401,7 @@ mod tests {
         }
         let (his, near) = (columns(160, 48, 0, 24), columns(160, 48, 0, 48));
         let cfg = SegmentConfig { min_component: 0.0, ..Default::default() };
-        let m = difference(&bg, &img, &cfg, Some(&PersonArea { his: his.clone(), near }));
+        let m = difference(&bg, &img, &cfg, Some(&PersonArea { his: his.clone(), near, mask: None }));
         assert!(m.get(10, 5) && m.get(22, 5), "his back in his area, where there is no shadow rule");
         assert!(m.get(27, 5), "his back in the band, by his colours");
         assert!(!m.get(38, 5) && !m.get(55, 5), "the shadow on the wall, in the band and beyond it");
@@ -414,4 +432,33 @@ mod tests {
         assert!(SegmentConfig { person_colours: f32::NAN, ..Default::default() }.validate().is_err());
         assert!(SegmentConfig { person_colours: 0.0, ..Default::default() }.validate().is_ok());
     }
+    #[test]
+    fn a_person_mask_cuts_joins_or_is_the_silhouette_as_asked() {
+        // Him in columns 10..20, a bystander in 40..50 (as large), his mask over 8..22: its left
+        // edge two columns past him (the band widens nothing here: near = radius).
+        let bg = BackgroundModel::from_plates(&[flat(64, 48, [120, 140, 100])], Path::new("p")).unwrap();
+        let mut img = flat(64, 48, [120, 140, 100]);
+        for y in 0..48 {
+            for x in (10..20).chain(40..50) {
+                img.put_pixel(x, y, image::Rgb([20, 30, 200]));
+            }
+        }
+        let his = columns(64, 48, 10, 20);
+        let mask = columns(64, 48, 8, 22);
+        let cfg = |person_mask| SegmentConfig { person_mask, person_near: 0.1, person_radius: 0.1, min_component: 0.0, ..SegmentConfig::default() };
+        let person = |use_| only(his.clone()).with_mask(mask.clone(), 10.0, &cfg(use_));
+        let both = segment(&bg, &img, &cfg(MaskUse::None), Some(&person(MaskUse::None)));
+        assert_eq!(both.count(), 2 * 10 * 48, "without the mask, both people");
+        let within = segment(&bg, &img, &cfg(MaskUse::Within), Some(&person(MaskUse::Within)));
+        assert!(within.words == his.words, "cut to the mask: him alone");
+        let union = segment(&bg, &img, &cfg(MaskUse::Union), Some(&person(MaskUse::Union)));
+        assert_eq!(union.count(), (14 + 10) * 48, "the mask and the bystander");
+        let alone = segment(&bg, &img, &cfg(MaskUse::Only), Some(&person(MaskUse::Only)));
+        assert!(alone.words == mask.words, "the mask itself");
+        // As his area: the mask's columns are his where the background agrees, so the result is
+        // as without it here; his area grows to the mask.
+        let area = person(MaskUse::Area);
+        assert!(area.his.words == mask.words && area.mask.is_none());
+    }
+
 }

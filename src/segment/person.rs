@@ -15,6 +15,7 @@ use crate::body::joints::{L, R};
 use crate::error::{Error, Result};
 use crate::keypoints::{read, ViewKeypoints};
 use crate::silhouette::Bitmask;
+use super::{mask::MaskUse, SegmentConfig};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -81,12 +82,7 @@ pub fn body_area(view: &ViewKeypoints, width: u32, height: u32, radius: f32) -> 
     let at = |j: usize| view.points.iter().find(|p| p.a as usize == j && p.b as usize == j).map(|p| [p.x, p.y]);
     let bone = |&(a, b): &(usize, usize)| at(a).zip(at(b)).map(|(p, q)| (a, b, p, q, (q[0] - p[0]).hypot(q[1] - p[1])));
     let limbs: Vec<_> = LIMBS.iter().filter_map(bone).collect();
-    if limbs.len() < 2 {
-        return m;
-    }
-    let mut lengths: Vec<f32> = limbs.iter().map(|l| l.4).collect();
-    lengths.sort_by(f32::total_cmp);
-    let median = lengths[lengths.len() / 2];
+    let Some(median) = limb_size(view) else { return m };
     let r = (radius * median).max(1.0);
     let trunk: Vec<_> = TRUNK.iter().filter_map(bone).filter(|t| t.4 <= 2.0 * MAX_BONE * median).collect();
     let kept: Vec<_> = limbs.into_iter().filter(|l| l.4 <= MAX_BONE * median).chain(trunk.iter().copied()).collect();
@@ -114,6 +110,16 @@ pub fn body_area(view: &ViewKeypoints, width: u32, height: u32, radius: f32) -> 
     m
 }
 
+/// The median length (px) of `view`'s limb bones, the size every radius here is a fraction of;
+/// `None` with fewer than two to tell it by.
+pub fn limb_size(view: &ViewKeypoints) -> Option<f32> {
+    let at = |j: usize| view.points.iter().find(|p| p.a as usize == j && p.b as usize == j).map(|p| [p.x, p.y]);
+    let mut lengths: Vec<f32> =
+        LIMBS.iter().filter_map(|&(a, b)| at(a).zip(at(b)).map(|(p, q)| (q[0] - p[0]).hypot(q[1] - p[1]))).collect();
+    lengths.sort_by(f32::total_cmp);
+    (lengths.len() >= 2).then(|| lengths[lengths.len() / 2])
+}
+
 /// Where the person is in the frame being segmented: his area (bones of the config's
 /// `person_radius`, where there is no shadow rule) and the band around it (out to bones of
 /// `person_near`) where his colours may call a pixel his.
@@ -121,14 +127,45 @@ pub fn body_area(view: &ViewKeypoints, width: u32, height: u32, radius: f32) -> 
 pub struct PersonArea {
     pub his: Bitmask,
     pub near: Bitmask,
+    /// The person mask of the frame, widened by the band, where there is one and the config
+    /// cuts the silhouette to it or joins it (`MaskUse::Within`, `Union`, `Only`: `segment`).
+    pub mask: Option<Bitmask>,
 }
 
 impl PersonArea {
     /// `view`'s person in a picture of `width` x `height`, as [`body_area`] draws it at `radius`
     /// and at `near`.
     pub fn new(view: &ViewKeypoints, width: u32, height: u32, radius: f32, near: f32) -> PersonArea {
-        PersonArea { his: body_area(view, width, height, radius), near: body_area(view, width, height, near.max(radius)) }
+        PersonArea { his: body_area(view, width, height, radius), near: body_area(view, width, height, near.max(radius)), mask: None }
     }
+
+    /// With the frame's person `mask`, taken as `cfg.person_mask` says; `size` is the view's
+    /// [`limb_size`], by which the mask is widened into the band.
+    pub fn with_mask(mut self, mask: Bitmask, size: f32, cfg: &SegmentConfig) -> PersonArea {
+        let wide = widened(&mask, size, cfg.person_near - cfg.person_radius);
+        match cfg.person_mask {
+            MaskUse::None => {}
+            MaskUse::Area => {
+                self.his = union(&self.his, &mask);
+                self.near = union(&self.near, &wide);
+            }
+            MaskUse::Within => self.mask = Some(wide),
+            MaskUse::Union | MaskUse::Only => self.mask = Some(mask),
+        }
+        self
+    }
+}
+
+/// `m` widened by `share` of the limb `size` (at most the morphology's 31 px).
+fn widened(m: &Bitmask, size: f32, share: f32) -> Bitmask {
+    super::morph::dilate(m, (share.max(0.0) * size).round().clamp(0.0, 31.0) as u32)
+}
+
+/// The pixels of `a` or `b` (of one size).
+pub fn union(a: &Bitmask, b: &Bitmask) -> Bitmask {
+    let mut out = a.clone();
+    out.words.iter_mut().zip(&b.words).for_each(|(o, w)| *o |= w);
+    out
 }
 
 fn lerp(a: [f32; 2], b: [f32; 2], t: f32) -> [f32; 2] {
@@ -159,32 +196,58 @@ fn fill_capsule(m: &mut Bitmask, p: [f32; 2], q: [f32; 2], r: f32) {
     }
 }
 
-/// One camera's detections for the background: its keypoint files by frame number.
+/// One camera's detections for the background: its keypoint files by frame number, and its
+/// person masks where the folder has them (`mask`).
 #[derive(Debug, Clone)]
 pub struct PersonHints {
     files: HashMap<i64, PathBuf>,
+    masks: HashMap<i64, PathBuf>,
 }
 
 impl PersonHints {
     /// Camera `name`'s files in the keypoint folder `dir` (`<name>/` or `<name>_json/`, as
-    /// `--keypoints` reads them); `None` where the folder has none for this camera.
+    /// `--keypoints` reads them, and `<name>_mask/`); `None` where the folder has none for this
+    /// camera.
     pub fn for_camera(dir: &Path, name: &str) -> Result<Option<PersonHints>> {
         if !dir.is_dir() {
             return Err(Error::invalid(dir, "no such keypoint folder"));
         }
-        read::camera_folder(dir, name).map(|f| Ok(PersonHints { files: read::files_by_number(&f)? })).transpose()
+        let Some(folder) = read::camera_folder(dir, name) else { return Ok(None) };
+        let masks = dir.join(format!("{name}_mask"));
+        let masks = if masks.is_dir() { read::files_by_number_of(&masks, "png")? } else { HashMap::new() };
+        Ok(Some(PersonHints { files: read::files_by_number(&folder)?, masks }))
     }
 
-    /// The person's area in frame `number` (`width` x `height`, bones of `radius`, as in
-    /// [`body_area`]); `None` where that frame has no file or no person in it.
-    pub fn area(&self, number: i64, width: u32, height: u32, radius: f32) -> Result<Option<Bitmask>> {
-        Ok(self.view(number)?.map(|v| body_area(&v, width, height, radius)))
+    /// The area of frame `number` (`width` x `height`) to leave out of a background learnt from
+    /// the recording: bones of `cfg.left_out_radius`, as in [`body_area`], and the person mask
+    /// widened as far (unless `cfg.person_mask` is `none`); `None` where that frame has no file or
+    /// no person in it.
+    pub fn left_out(&self, number: i64, width: u32, height: u32, cfg: &SegmentConfig) -> Result<Option<Bitmask>> {
+        let Some(view) = self.view(number)? else { return Ok(None) };
+        let area = body_area(&view, width, height, cfg.left_out_radius);
+        Ok(Some(match (self.mask(number, width, height, cfg)?, limb_size(&view)) {
+            (Some(mask), Some(size)) => union(&area, &widened(&mask, size, cfg.left_out_radius)),
+            _ => area,
+        }))
     }
 
-    /// The person's [`PersonArea`] in frame `number` (bones of `radius`, and `near` for the band
-    /// around them); `None` where that frame has no file or no person in it.
-    pub fn person(&self, number: i64, width: u32, height: u32, radius: f32, near: f32) -> Result<Option<PersonArea>> {
-        Ok(self.view(number)?.map(|v| PersonArea::new(&v, width, height, radius, near)))
+    /// The person's [`PersonArea`] in frame `number` (bones of `cfg.person_radius`, the band out
+    /// to `cfg.person_near`, the person mask as `cfg.person_mask` says); `None` where that frame
+    /// has no file or no person in it.
+    pub fn person(&self, number: i64, width: u32, height: u32, cfg: &SegmentConfig) -> Result<Option<PersonArea>> {
+        let Some(view) = self.view(number)? else { return Ok(None) };
+        let area = PersonArea::new(&view, width, height, cfg.person_radius, cfg.person_near);
+        Ok(Some(match (self.mask(number, width, height, cfg)?, limb_size(&view)) {
+            (Some(mask), Some(size)) => area.with_mask(mask, size, cfg),
+            _ => area,
+        }))
+    }
+
+    fn mask(&self, number: i64, width: u32, height: u32, cfg: &SegmentConfig) -> Result<Option<Bitmask>> {
+        match self.masks.get(&number) {
+            Some(path) if cfg.person_mask != MaskUse::None => super::mask::read(path, width, height).map(Some),
+            _ => Ok(None),
+        }
     }
 
     fn view(&self, number: i64) -> Result<Option<ViewKeypoints>> {
@@ -235,7 +298,7 @@ mod tests {
         assert!(body_area(&v, 100, 160, 2.0 * r).get(9, 40));
         // A person's area and its band; a band narrower than the area is the area.
         let a = PersonArea::new(&v, 100, 160, r, 2.0 * r);
-        assert!(a.his.words == m.words && a.near.get(9, 40) && !a.his.get(9, 40));
+        assert!(a.his.words == m.words && a.near.get(9, 40) && !a.his.get(9, 40) && a.mask.is_none());
         assert!(PersonArea::new(&v, 100, 160, r, 0.0).near.words == m.words);
     }
 

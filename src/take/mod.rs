@@ -13,6 +13,7 @@ mod check;
 mod detect;
 mod load;
 mod prepare;
+pub mod segment;
 mod track;
 mod write;
 
