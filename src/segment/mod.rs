@@ -434,12 +434,12 @@ mod tests {
     }
     #[test]
     fn a_person_mask_cuts_joins_or_is_the_silhouette_as_asked() {
-        // Him in columns 10..20, a bystander in 40..50 (as large), his mask over 8..22: its left
-        // edge two columns past him (the band widens nothing here: near = radius).
+        // Him in columns 10..20 and a spill joined to him in 20..30 (a shadow, a bag), his mask
+        // over 8..22 (the band widens nothing here: near = radius).
         let bg = BackgroundModel::from_plates(&[flat(64, 48, [120, 140, 100])], Path::new("p")).unwrap();
         let mut img = flat(64, 48, [120, 140, 100]);
         for y in 0..48 {
-            for x in (10..20).chain(40..50) {
+            for x in 10..30 {
                 img.put_pixel(x, y, image::Rgb([20, 30, 200]));
             }
         }
@@ -447,18 +447,15 @@ mod tests {
         let mask = columns(64, 48, 8, 22);
         let cfg = |person_mask| SegmentConfig { person_mask, person_near: 0.1, person_radius: 0.1, min_component: 0.0, ..SegmentConfig::default() };
         let person = |use_| only(his.clone()).with_mask(mask.clone(), 10.0, &cfg(use_));
-        let both = segment(&bg, &img, &cfg(MaskUse::None), Some(&person(MaskUse::None)));
-        assert_eq!(both.count(), 2 * 10 * 48, "without the mask, both people");
-        let within = segment(&bg, &img, &cfg(MaskUse::Within), Some(&person(MaskUse::Within)));
-        assert!(within.words == his.words, "cut to the mask: him alone");
-        let union = segment(&bg, &img, &cfg(MaskUse::Union), Some(&person(MaskUse::Union)));
-        assert_eq!(union.count(), (14 + 10) * 48, "the mask and the bystander");
-        let alone = segment(&bg, &img, &cfg(MaskUse::Only), Some(&person(MaskUse::Only)));
-        assert!(alone.words == mask.words, "the mask itself");
-        // As his area: the mask's columns are his where the background agrees, so the result is
-        // as without it here; his area grows to the mask.
+        let seg = |use_| segment(&bg, &img, &cfg(use_), Some(&person(use_)));
+        assert!(seg(MaskUse::None).words == columns(64, 48, 10, 30).words, "without the mask, him and the spill");
+        assert!(seg(MaskUse::Within).words == columns(64, 48, 10, 22).words, "cut to the mask");
+        assert!(seg(MaskUse::Union).words == columns(64, 48, 8, 30).words, "joined to the mask");
+        assert!(seg(MaskUse::Only).words == mask.words, "the mask itself");
+        // As his area: his area grows to the mask, and the silhouette is the background's.
         let area = person(MaskUse::Area);
         assert!(area.his.words == mask.words && area.mask.is_none());
+        assert!(seg(MaskUse::Area).words == columns(64, 48, 10, 30).words);
     }
 
 }
