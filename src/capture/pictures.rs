@@ -71,11 +71,9 @@ impl Pictures {
         match self {
             Pictures::Videos(v) => {
                 let mut video = crate::video::Video::open(&v[c])?;
-                let mut n = 0;
-                while n < upto as i64 {
+                for n in 0..upto {
                     let Some(img) = video.next_frame() else { break };
-                    f(n, &img?)?;
-                    n += 1;
+                    f(n as i64, &img?)?;
                 }
                 Ok(())
             }

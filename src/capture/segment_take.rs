@@ -28,12 +28,20 @@ pub struct Agreement {
     pub per_camera: Vec<(String, f64)>,
 }
 
+/// The pictures `segment` reads in `capture_dir`: its images if it has them, else its videos.
+pub fn pictures_of(capture_dir: &Path) -> Source {
+    if capture_dir.join(IMAGES).is_dir() {
+        Source::Images
+    } else {
+        Source::Videos
+    }
+}
+
 /// Segments the capture in `capture_dir` (its images if it has them, else its videos) as `load`
 /// asks (its `source` is set here) into `out`, replacing an earlier `segment`'s masks only with
 /// `replace`; the masks' record keeps the settings and whose keypoints were left out.
 pub fn segment_take(capture_dir: &Path, out: &Path, load: &LoadOptions, replace: bool) -> Result<Segmented> {
-    let source = if capture_dir.join(IMAGES).is_dir() { Source::Images } else { Source::Videos };
-    let opts = LoadOptions { source, ..load.clone() };
+    let opts = LoadOptions { source: pictures_of(capture_dir), ..load.clone() };
     let start = std::time::Instant::now();
     let capture = Capture::load_with(capture_dir, &opts)?;
     let seconds = start.elapsed().as_secs_f64();

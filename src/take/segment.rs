@@ -20,7 +20,7 @@ pub fn segment_take(
     replace: bool,
     lines: &mut dyn FnMut(&str),
 ) -> Result<Segmented> {
-    let mut load = load.clone();
+    let mut load = LoadOptions { source: crate::capture::segment_take::pictures_of(capture_dir), ..load.clone() };
     if load.person.is_none() {
         let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
         let dir = parent.join(crate::detect::FOLDER);

@@ -93,3 +93,29 @@ pub fn run_outputs(run: &Path) -> (Vec<serde_json::Value>, Vec<Vec<u8>>) {
         .collect();
     (frames, files)
 }
+
+/// Encodes `images/<camera>/*.jpg` of `from` into `to/videos/<camera>.mkv` at 25 fps, with the
+/// calibration (and the plates when `plates`); `vf` an optional ffmpeg filter (scaling).
+pub fn videos_from_images(from: &Path, to: &Path, plates: bool, vf: Option<&str>) -> PathBuf {
+    assert!(vk_posetrack::video::ffmpeg_available(), "these tests need ffmpeg (Debian/Ubuntu: apt install ffmpeg; .ci/setup installs it)");
+    std::fs::create_dir_all(to.join("videos")).unwrap();
+    std::fs::copy(from.join("calibration.toml"), to.join("calibration.toml")).unwrap();
+    for cam in ["cam_01", "cam_02", "cam_03"] {
+        let mut c = Command::new("ffmpeg");
+        c.args(["-v", "error", "-y", "-framerate", "25", "-i"]).arg(from.join("images").join(cam).join("%06d.jpg"));
+        if let Some(vf) = vf {
+            c.args(["-vf", vf]);
+        }
+        let o = c.args(["-c:v", "ffv1"]).arg(to.join("videos").join(format!("{cam}.mkv"))).output().unwrap();
+        assert!(o.status.success(), "ffmpeg: {}", String::from_utf8_lossy(&o.stderr));
+        if plates {
+            let (src, dst) = (from.join("background").join(cam), to.join("background").join(cam));
+            std::fs::create_dir_all(&dst).unwrap();
+            for f in std::fs::read_dir(src).unwrap() {
+                let f = f.unwrap().path();
+                std::fs::copy(&f, dst.join(f.file_name().unwrap())).unwrap();
+            }
+        }
+    }
+    to.to_path_buf()
+}
