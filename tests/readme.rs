@@ -26,11 +26,11 @@ fn examples() -> (Vec<String>, String) {
     (commands, manifest)
 }
 
-/// `recording/` as a user has one: the calibration, one video per camera, and a detector's
-/// keypoints (`synth --keypoints`: noise, outliers, swapped sides), but no masks and no plates;
-/// 8 frames, the fewest the search for the cameras' time offsets takes.
+/// `recording/` as a user has one: the calibration and one video per camera, but no keypoints
+/// (the built-in detector finds the person), no masks and no plates; 8 frames, the fewest the
+/// search for the cameras' time offsets takes.
 fn recording(dir: &Path) {
-    let src = common::image_capture_with(dir, "recording-src", "0..8", &["--keypoints"]);
+    let src = common::image_capture_with(dir, "recording-src", "0..8", &[]);
     let rec = dir.join("recording");
     std::fs::create_dir_all(rec.join("videos")).unwrap();
     std::fs::copy(src.join("calibration.toml"), rec.join("calibration.toml")).unwrap();
@@ -44,7 +44,6 @@ fn recording(dir: &Path) {
             .expect("these tests need ffmpeg (.ci/setup installs it)");
         assert!(o.status.success(), "ffmpeg: {}", String::from_utf8_lossy(&o.stderr));
     }
-    std::fs::rename(src.join("keypoints"), rec.join("keypoints")).unwrap();
 }
 
 #[test]
@@ -65,7 +64,9 @@ fn every_command_of_the_readme_runs_as_written() {
         "run/overlays",
         "plots/error_per_joint.png",
         "recording-masks",
+        "pose/detector.json",
         "recording-run/joints.trc",
+        "recording-run/pose/detector.json",
         "runs/walk/poses.json",
     ] {
         assert!(d.path().join(made).exists(), "{made} was not made");

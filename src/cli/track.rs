@@ -232,12 +232,6 @@ pub fn print_summary(capture_dir: &Path, out: &Path, report: &TakeReport) {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    // A weight for keypoints that are not there would be silently ignored.
-    let detector = a.detect.detector != vk_posetrack::detect::DetectorChoice::None;
-    anyhow::ensure!(
-        a.pso.keypoint_weight.is_none() || a.keypoints.is_some() || detector,
-        "--keypoint-weight needs --keypoints DIR or the detector"
-    );
     let opts = TakeOptions {
         load: a.capture_args.options(a.frames),
         fps: a.fps,
@@ -255,5 +249,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         fit_shape: a.fit_shape,
         ..TakeOptions::default()
     };
+    // A weight for keypoints that are not there would be silently ignored.
+    let detector = vk_posetrack::detect::runs(&a.capture, &opts.load, opts.detector);
+    anyhow::ensure!(
+        a.pso.keypoint_weight.is_none() || a.keypoints.is_some() || detector,
+        "--keypoint-weight needs --keypoints DIR (or pictures for the built-in detector)"
+    );
     track(&a.capture, &a.out, &a.pso, &a.engine, opts).map(|_| ())
 }

@@ -74,7 +74,7 @@ pub fn keypoints_for(
 
 /// Whether the detector runs for this capture: `builtin` wherever there are pictures, `auto`
 /// where the silhouettes come from them.
-fn runs(dir: &Path, load: &LoadOptions, choice: DetectorChoice) -> bool {
+pub fn runs(dir: &Path, load: &LoadOptions, choice: DetectorChoice) -> bool {
     match choice {
         DetectorChoice::None => false,
         DetectorChoice::Builtin => dir.join(VIDEOS).is_dir() || dir.join(IMAGES).is_dir(),

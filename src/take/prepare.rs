@@ -8,8 +8,8 @@ use crate::outdir::OutDir;
 use std::path::Path;
 
 /// The output folder `out`, opened for this run once `opts` are found consistent.
-pub(super) fn prepare(out: &Path, opts: &TakeOptions) -> Result<OutDir> {
-    check_options(opts)?;
+pub(super) fn prepare(capture_dir: &Path, out: &Path, opts: &TakeOptions) -> Result<OutDir> {
+    check_options(capture_dir, opts)?;
     // `out` is checked before its checkpoint is read: a live run's checkpoint is not an
     // interrupted one.
     let outdir = OutDir::open(out)?;
@@ -32,14 +32,14 @@ pub(super) fn prepare(out: &Path, opts: &TakeOptions) -> Result<OutDir> {
 }
 
 /// The settings each valid, and none asking for what another rules out.
-fn check_options(opts: &TakeOptions) -> Result<()> {
+fn check_options(capture_dir: &Path, opts: &TakeOptions) -> Result<()> {
     if let Some(f) = opts.fps {
         if !(f.is_finite() && f > 0.0) {
             return Err(Error::Usage(format!("`fps` {f}: must be a positive number")));
         }
     }
     opts.cfg.validate().map_err(Error::Usage)?;
-    if opts.refine_cameras && opts.keypoints.is_none() && opts.detector == crate::detect::DetectorChoice::None {
+    if opts.refine_cameras && opts.keypoints.is_none() && !crate::detect::runs(capture_dir, &opts.load, opts.detector) {
         return Err(Error::Usage("`refine_cameras` refines the cameras from 2-D keypoints: give them with `keypoints` DIR".into()));
     }
     if opts.resume && opts.force {
