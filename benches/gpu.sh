@@ -30,6 +30,10 @@
 #               steps) with and without three of them followed
 #   sigma       repeatability: the quick form of SIGMA_CLIPS (default the walk and the spin)
 #               at seeds 1 to 10, every run's poses under $OUT/sigma for `eval` to compare
+#   demo        the Pose2Sim demo (DEMO, default .dev/demo: calibration and videos, no keypoints)
+#               tracked from its videos with the defaults, the built-in detector included: the
+#               wall time of each step and the model's IoU per camera; then the detector alone
+#               (`segment --frames 0..25`, the detector's folder made afresh) for its cost per image
 #   batch       takes per hour: benches/batch.sh on every GPU (--devices all)
 #   search      the searches of issue 35 ("Out of the trap"): the quick suite on the Vulkan
 #               backend for SEARCH_VARIANTS of accuracy.sh at each of SEEDS (default 1 2), each
@@ -152,6 +156,15 @@ for part in "${parts[@]}"; do
         tail -1 "$out/sigma/$clip/s$s.txt"
       done
     done
+    ;;
+  demo)
+    demo=${DEMO:-.dev/demo}
+    rm -rf /tmp/demo_run /tmp/demo_seg /tmp/pose
+    /usr/bin/time -v timeout 420 "$bin" track "$demo" --out /tmp/demo_run --markers halpe26 2>&1 | tee "$out/demo.txt" |
+      grep -E 'detector|IoU|tracked|Elapsed|Maximum resident'
+    cp /tmp/demo_run/poses.json "$out/demo_poses.json" 2>/dev/null
+    /usr/bin/time -v timeout 120 "$bin" segment "$demo" --out /tmp/demo_seg --frames 0..25 2>&1 | tee "$out/demo_segment.txt" |
+      grep -E 'detector|segmented|Elapsed'
     ;;
   batch)
     timeout 120 bash "$here/batch.sh" "$bin" /tmp/batch "devices:--devices all" 2>&1 | tee "$out/batch.txt"

@@ -21,14 +21,16 @@ pub enum MaskUse {
     None,
     /// As the person's area, beside the capsules: no shadow rule, the lower threshold, his
     /// colours and the hole fill there; and left out of a background learnt from the recording.
-    #[default]
     Area,
     /// The silhouette is the background's, cut to the mask widened by the band (where a
     /// bystander, a shadow or a gap the background model kept is not him).
     Within,
     /// The silhouette is the background's and the mask's together.
     Union,
-    /// The silhouette is the mask (the background model only where a frame has none).
+    /// The silhouette is the mask (the background model only where a frame has none): the
+    /// default, the best of the five on every synthetic clip, with plates or without
+    /// (BENCHMARKS.md, "The person mask").
+    #[default]
     Only,
 }
 
