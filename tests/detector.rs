@@ -179,4 +179,12 @@ fn a_synthetic_person_filmed_as_videos_is_found_where_he_is() {
     // Measured: a median of 2.3 px (1.2 to 4.1) and IoUs of 0.87 to 0.92.
     assert!(misses[misses.len() / 2] < 4.0 && misses[misses.len() - 1] < 8.0, "{misses:?}");
     assert!(ious[ious.len() / 2] > 0.8 && ious[0] > 0.7, "{ious:?}");
+
+    // `fit-body` on the videos alone finds him too (in a folder of its own, for its first frame)
+    // and measures him from the keypoints.
+    let body = d.path().join("body.toml");
+    let o = common::run(&["fit-body", vid.to_str().unwrap(), "--out", body.to_str().unwrap(), "--backend", "cpu"]);
+    let err = common::stderr(&o);
+    assert!(o.status.success() && body.is_file(), "fit-body: {err}");
+    assert!(err.contains("person 0 chosen, seen by 3 of 3") && err.contains("keypoints: cam_01: 1 of 1 frames"), "{err}");
 }

@@ -128,7 +128,8 @@ pub struct DetectArgs {
     /// Find the person's 2-D keypoints and mask in every frame with the built-in detector
     /// (MediaPipe Pose, inside the program) where no --keypoints are given: auto (where the
     /// silhouettes come from images or videos), builtin (wherever there are pictures) or none;
-    /// written to --out's pose/ and reused by a later run of the same pictures
+    /// written to pose/ (in --out; beside it for segment; a temporary one for fit-body) and
+    /// reused by a later run of the same pictures
     #[arg(long, default_value = vk_posetrack::detect::DetectorChoice::default().name())]
     pub detector: vk_posetrack::detect::DetectorChoice,
     /// Which person the detector follows: 0 the one most cameras see in the first frame, 1 the
