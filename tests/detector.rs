@@ -75,7 +75,8 @@ fn the_subject_is_found_in_every_camera_and_agrees_with_mediapipe() {
             // is a person's size, not the picture's.
             let mask = pose.join(format!("{}_mask/{}_{f:06}.png", cam.name, cam.name));
             let m = vk_posetrack::segment::mask::read(&mask, cam.width, cam.height).unwrap();
-            let within = |p: [f32; 3]| p[0] >= 0.0 && p[1] >= 0.0 && m.get((p[0] as u32).min(cam.width - 1), (p[1] as u32).min(cam.height - 1));
+            let within =
+                |p: [f32; 3]| p[0] >= 0.0 && p[1] >= 0.0 && m.get((p[0] as u32).min(cam.width - 1), (p[1] as u32).min(cam.height - 1));
             let inside = JOINTS.iter().filter(|&&j| within(theirs[j])).count();
             let share = m.count() as f64 / (cam.width as f64 * cam.height as f64);
             eprintln!("{name}: {inside} of 12 of MediaPipe's joints in the mask, {share:.3} of the picture");
@@ -142,7 +143,20 @@ fn a_synthetic_person_filmed_as_videos_is_found_where_he_is() {
     // about 120 px tall, dressed in the renderer's shirt, trousers and skin.
     let d = tempfile::tempdir().unwrap();
     let img = d.path().join("img");
-    let o = common::run(&["synth", "--out", img.to_str().unwrap(), "--cameras", "3", "--width", "240", "--height", "192", "--images", "--frames", "0..8"]);
+    let o = common::run(&[
+        "synth",
+        "--out",
+        img.to_str().unwrap(),
+        "--cameras",
+        "3",
+        "--width",
+        "240",
+        "--height",
+        "192",
+        "--images",
+        "--frames",
+        "0..8",
+    ]);
     assert!(o.status.success(), "synth: {}", common::stderr(&o));
     let vid = common::videos_from_images(&img, &d.path().join("vid"), false, None);
     let cams = cameras(&vid);
@@ -168,8 +182,10 @@ fn a_synthetic_person_filmed_as_videos_is_found_where_he_is() {
                 theirs[j] = [q.x, q.y, 1.0];
             }
             misses.push(median_miss(&ours, &theirs));
-            let mask = vk_posetrack::segment::mask::read(&pose.join(format!("{}_mask/{name}.png", cam.name)), cam.width, cam.height).unwrap();
-            let rendered = vk_posetrack::silhouette::Bitmask::load_png(&img.join("silhouettes").join(&cam.name).join(format!("{f:06}.png"))).unwrap();
+            let mask =
+                vk_posetrack::segment::mask::read(&pose.join(format!("{}_mask/{name}.png", cam.name)), cam.width, cam.height).unwrap();
+            let rendered =
+                vk_posetrack::silhouette::Bitmask::load_png(&img.join("silhouettes").join(&cam.name).join(format!("{f:06}.png"))).unwrap();
             ious.push(mask.iou(&rendered));
         }
     }

@@ -54,7 +54,10 @@ pub fn read(path: &Path, width: u32, height: u32) -> Result<Bitmask> {
     reader.limits(limits);
     let img = reader.decode().map_err(|e| Error::invalid(path, format!("unreadable person mask (a grey PNG of {width}x{height}): {e}")))?;
     if (img.width(), img.height()) != (width, height) {
-        return Err(Error::invalid(path, format!("a person mask of {}x{}, the camera's pictures are {width}x{height}", img.width(), img.height())));
+        return Err(Error::invalid(
+            path,
+            format!("a person mask of {}x{}, the camera's pictures are {width}x{height}", img.width(), img.height()),
+        ));
     }
     let grey = img.to_luma8();
     let mut m = Bitmask::new(width, height);

@@ -445,7 +445,13 @@ mod tests {
         }
         let his = columns(64, 48, 10, 20);
         let mask = columns(64, 48, 8, 22);
-        let cfg = |person_mask| SegmentConfig { person_mask, person_near: 0.1, person_radius: 0.1, min_component: 0.0, ..SegmentConfig::default() };
+        let cfg = |person_mask| SegmentConfig {
+            person_mask,
+            person_near: 0.1,
+            person_radius: 0.1,
+            min_component: 0.0,
+            ..SegmentConfig::default()
+        };
         let person = |use_| only(his.clone()).with_mask(mask.clone(), 10.0, &cfg(use_));
         let seg = |use_| segment(&bg, &img, &cfg(use_), Some(&person(use_)));
         assert!(seg(MaskUse::None).words == columns(64, 48, 10, 30).words, "without the mask, him and the spill");
@@ -457,5 +463,4 @@ mod tests {
         assert!(area.his.words == mask.words && area.mask.is_none());
         assert!(seg(MaskUse::Area).words == columns(64, 48, 10, 30).words);
     }
-
 }

@@ -11,11 +11,11 @@
 //! the frame is segmented: leaving out too much only costs free frames, leaving out too little
 //! keeps him in the background.
 
+use super::{mask::MaskUse, SegmentConfig};
 use crate::body::joints::{L, R};
 use crate::error::{Error, Result};
 use crate::keypoints::{read, ViewKeypoints};
 use crate::silhouette::Bitmask;
-use super::{mask::MaskUse, SegmentConfig};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
