@@ -118,6 +118,20 @@ impl Bitmask {
         (n > 0).then(|| (sx / n as f64, sy / n as f64))
     }
 
+    /// The pixels set in `self` or in `other` (of one size).
+    pub fn union(&self, other: &Bitmask) -> Bitmask {
+        let mut out = self.clone();
+        out.words.iter_mut().zip(&other.words).for_each(|(o, w)| *o |= w);
+        out
+    }
+
+    /// The pixels set in both `self` and `other` (of one size).
+    pub fn intersection(&self, other: &Bitmask) -> Bitmask {
+        let mut out = self.clone();
+        out.words.iter_mut().zip(&other.words).for_each(|(o, w)| *o &= w);
+        out
+    }
+
     /// Packs a grey image: nonzero is foreground.
     pub fn from_luma(img: &image::GrayImage) -> Bitmask {
         let mut m = Bitmask::new(img.width(), img.height());

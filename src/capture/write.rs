@@ -25,7 +25,7 @@ pub fn write_masks(capture: &Capture, out: &Path, replace: bool, settings: &str)
             return Err(Error::invalid(out, "already exists (an earlier `segment`; pass `force` to replace it)"));
         }
     }
-    let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let parent = crate::error::folder_of(out);
     std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
     let name = out.file_name().unwrap_or_default().to_string_lossy().into_owned();
     let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));

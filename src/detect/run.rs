@@ -91,7 +91,7 @@ pub fn detect_into(
             seen.join(", ")
         )));
     };
-    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let parent = crate::error::folder_of(dir);
     std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
     let tmp = tempfile::Builder::new().prefix(".detect.partial-").tempdir_in(parent).map_err(|e| Error::io(parent, e))?;
     let found = first

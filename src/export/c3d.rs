@@ -65,7 +65,7 @@ pub fn to_c3d(r: &TrackResult, fps: f64, set: MarkerSet) -> Result<c3dio::C3d> {
 /// Writes the C3D to `path` through a temporary file in the same folder and a rename.
 pub fn write_c3d(r: &TrackResult, fps: f64, set: MarkerSet, path: &Path) -> Result<()> {
     let c3d = to_c3d(r, fps, set)?;
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = crate::error::folder_of(path);
     // c3dio wants the extension .c3d.
     let tmp = dir.join(format!(".tmp{}.c3d", std::process::id()));
     // c3dio indexes its tables where a malformed value would make it panic; that becomes this

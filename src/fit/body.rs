@@ -72,13 +72,16 @@ pub fn fit_body(capture_dir: &Path, out: &Path, opts: &BodyFitOptions, lines: &m
         return Err(Error::invalid(out, "already exists (pass `force` to replace it)"));
     }
     // The detector's folder lives as long as the load that reads it.
-    let scratch = tempfile::Builder::new().prefix("vk-posetrack-fit-body-").tempdir().map_err(|e| Error::io(&std::env::temp_dir(), e))?;
+    let mut scratch = None;
     let keypoints = match &opts.keypoints {
         Some(k) => Some(k.clone()),
-        None => {
-            let dir = scratch.path().join(crate::detect::FOLDER);
+        None if crate::detect::runs(capture_dir, &opts.load, opts.detector) => {
+            let tmp =
+                tempfile::Builder::new().prefix("vk-posetrack-fit-body-").tempdir().map_err(|e| Error::io(std::env::temp_dir(), e))?;
+            let dir = scratch.insert(tmp).path().join(crate::detect::FOLDER);
             crate::detect::keypoints_for(capture_dir, &opts.load, opts.detector, opts.person, &dir, lines)?
         }
+        None => None,
     };
     let load = LoadOptions { person: keypoints.clone(), ..opts.load.clone() };
     let loaded = crate::capture::load_with_keypoints(capture_dir, &load, keypoints.as_deref())?;

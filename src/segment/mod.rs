@@ -241,12 +241,8 @@ pub fn segment(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, person
         None => components::keep_large(&m, cfg.min_component),
     };
     match (cfg.person_mask, mask) {
-        (MaskUse::Within, Some(mask)) => {
-            let mut cut = m;
-            cut.words.iter_mut().zip(&mask.words).for_each(|(o, w)| *o &= w);
-            cut
-        }
-        (MaskUse::Union, Some(mask)) => person::union(&m, mask),
+        (MaskUse::Within, Some(mask)) => m.intersection(mask),
+        (MaskUse::Union, Some(mask)) => m.union(mask),
         _ => m,
     }
 }

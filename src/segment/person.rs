@@ -142,14 +142,14 @@ impl PersonArea {
     /// With the frame's person `mask`, taken as `cfg.person_mask` says; `size` is the view's
     /// [`limb_size`], by which the mask is widened into the band.
     pub fn with_mask(mut self, mask: Bitmask, size: f32, cfg: &SegmentConfig) -> PersonArea {
-        let wide = widened(&mask, size, cfg.person_near - cfg.person_radius);
+        let band = |m: &Bitmask| widened(m, size, cfg.person_near - cfg.person_radius);
         match cfg.person_mask {
             MaskUse::None => {}
             MaskUse::Area => {
-                self.his = union(&self.his, &mask);
-                self.near = union(&self.near, &wide);
+                self.near = self.near.union(&band(&mask));
+                self.his = self.his.union(&mask);
             }
-            MaskUse::Within => self.mask = Some(wide),
+            MaskUse::Within => self.mask = Some(band(&mask)),
             MaskUse::Union | MaskUse::Only => self.mask = Some(mask),
         }
         self
@@ -159,13 +159,6 @@ impl PersonArea {
 /// `m` widened by `share` of the limb `size` (at most the morphology's 31 px).
 fn widened(m: &Bitmask, size: f32, share: f32) -> Bitmask {
     super::morph::dilate(m, (share.max(0.0) * size).round().clamp(0.0, 31.0) as u32)
-}
-
-/// The pixels of `a` or `b` (of one size).
-pub fn union(a: &Bitmask, b: &Bitmask) -> Bitmask {
-    let mut out = a.clone();
-    out.words.iter_mut().zip(&b.words).for_each(|(o, w)| *o |= w);
-    out
 }
 
 fn lerp(a: [f32; 2], b: [f32; 2], t: f32) -> [f32; 2] {
@@ -226,7 +219,7 @@ impl PersonHints {
         let Some(view) = self.view(number)? else { return Ok(None) };
         let area = body_area(&view, width, height, cfg.left_out_radius);
         Ok(Some(match (self.mask(number, width, height, cfg)?, limb_size(&view)) {
-            (Some(mask), Some(size)) => union(&area, &widened(&mask, size, cfg.left_out_radius)),
+            (Some(mask), Some(size)) => area.union(&widened(&mask, size, cfg.left_out_radius)),
             _ => area,
         }))
     }

@@ -184,7 +184,7 @@ pub fn write_capture(cfg: &SynthConfig, out: &Path, mut progress: impl FnMut(usi
     check_limits(cfg)?;
     let (poses, clamped) = motion(cfg)?;
     let cams = studio_rig(cfg.cameras, cfg.width, cfg.height);
-    let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let parent = crate::error::folder_of(out);
     std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
     let tmp = parent.join(format!(".{}.partial-{}", out.file_name().unwrap_or_default().to_string_lossy(), std::process::id()));
     let result = write_into(cfg, &poses, &cams, &tmp, &mut progress);

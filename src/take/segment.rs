@@ -22,7 +22,7 @@ pub fn segment_take(
 ) -> Result<Segmented> {
     let mut load = LoadOptions { source: crate::capture::segment_take::pictures_of(capture_dir), ..load.clone() };
     if load.person.is_none() {
-        let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let parent = crate::error::folder_of(out);
         let dir = parent.join(crate::detect::FOLDER);
         load.person = crate::detect::keypoints_for(capture_dir, &load, detector, person, &dir, lines)?;
     }
