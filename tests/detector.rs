@@ -2,13 +2,14 @@
 //! project ships (`tests/data/pose2sim_frames`, two frames of each of Pose2Sim's demo cameras):
 //! the person chosen across views is the subject (not the bystander two cameras see), his
 //! keypoints agree with MediaPipe's own pipeline, his mask covers him, a second run reuses the
-//! folder, and a folder that is not the detector's is never replaced.
+//! folder, a box drawn around someone picks him, and a folder that is not the detector's is never
+//! replaced.
 
 mod common;
 use std::path::{Path, PathBuf};
 use vk_posetrack::camera::Camera;
 use vk_posetrack::capture::{load_cameras, LoadOptions, Pictures, Source};
-use vk_posetrack::detect::detect_into;
+use vk_posetrack::detect::{detect_into, Person, SeedBox};
 
 /// The keypoints that are our joints, in MediaPipe-33 order: shoulders, elbows, wrists, hips,
 /// knees, ankles (left, right).
@@ -60,7 +61,7 @@ fn the_subject_is_found_in_every_camera_and_agrees_with_mediapipe() {
     let pictures = Pictures::of(&dir, &cams, Source::Auto).unwrap().expect("images");
     let out = tempfile::tempdir().unwrap();
     let pose = out.path().join("pose");
-    let found = detect_into(&pictures, &cams, &pose, 0, None).unwrap().expect("a person");
+    let found = detect_into(&pictures, &cams, &pose, &Person::ranked(0), None).unwrap().expect("a person");
     assert!(found.made);
     assert_eq!(found.manifest.views, 4, "every camera agrees on the subject: {:?}", found.summary);
     let mut misses = Vec::new();
@@ -98,9 +99,9 @@ fn the_subject_is_found_in_every_camera_and_agrees_with_mediapipe() {
 
     // The same pictures and person: the folder is reused, not made again; also for fewer
     // frames, and not for another person.
-    let again = detect_into(&pictures, &cams, &pose, 0, None).unwrap().expect("a person");
+    let again = detect_into(&pictures, &cams, &pose, &Person::ranked(0), None).unwrap().expect("a person");
     assert!(!again.made && again.manifest == found.manifest);
-    assert!(!detect_into(&pictures, &cams, &pose, 0, Some(1)).unwrap().expect("a person").made);
+    assert!(!detect_into(&pictures, &cams, &pose, &Person::ranked(0), Some(1)).unwrap().expect("a person").made);
 }
 
 #[test]
@@ -110,11 +111,11 @@ fn the_first_frames_only_where_asked_and_all_of_them_later() {
     let pictures = Pictures::of(&dir, &cams, Source::Auto).unwrap().unwrap();
     let out = tempfile::tempdir().unwrap();
     let pose = out.path().join("pose");
-    let first = detect_into(&pictures, &cams, &pose, 0, Some(1)).unwrap().expect("a person");
+    let first = detect_into(&pictures, &cams, &pose, &Person::ranked(0), Some(1)).unwrap().expect("a person");
     assert!(first.manifest.found.iter().all(|&(frames, seen, _)| (frames, seen) == (1, 1)), "{:?}", first.manifest.found);
     assert!(!pose.join("cam01_json/cam01_000059.json").exists());
     // All frames asked for later: made again, over all of them.
-    let all = detect_into(&pictures, &cams, &pose, 0, None).unwrap().expect("a person");
+    let all = detect_into(&pictures, &cams, &pose, &Person::ranked(0), None).unwrap().expect("a person");
     assert!(all.made && all.manifest.found.iter().all(|&(frames, _, _)| frames == 3));
     assert!(pose.join("cam01_json/cam01_000059.json").is_file());
 }
@@ -128,9 +129,59 @@ fn a_folder_that_is_not_the_detectors_is_refused_and_left_alone() {
     let theirs = out.path().join("pose");
     std::fs::create_dir(&theirs).unwrap();
     std::fs::write(theirs.join("mine.txt"), "a user's file").unwrap();
-    let e = detect_into(&pictures, &cams, &theirs, 0, None).unwrap_err().to_string();
+    let e = detect_into(&pictures, &cams, &theirs, &Person::ranked(0), None).unwrap_err().to_string();
     assert!(e.contains("not the built-in detector's folder") && e.contains("pose"), "{e}");
     assert_eq!(std::fs::read_to_string(theirs.join("mine.txt")).unwrap(), "a user's file");
+}
+
+#[test]
+fn a_box_drawn_around_someone_picks_him_not_the_most_confident() {
+    // Two people in one picture: two shipped frames side by side, one camera.
+    let dir = fixture().join("images");
+    let (left, right) =
+        (image::open(dir.join("cam03/000000.jpg")).unwrap().to_rgb8(), image::open(dir.join("cam04/000000.jpg")).unwrap().to_rgb8());
+    let (w, h) = (left.width(), left.height());
+    let mut pair = image::RgbImage::new(2 * w, h);
+    image::imageops::replace(&mut pair, &left, 0, 0);
+    image::imageops::replace(&mut pair, &right, w as i64, 0);
+    let cap = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(cap.path().join("images/pair")).unwrap();
+    pair.save(cap.path().join("images/pair/000000.png")).unwrap();
+    let f = 1700.0;
+    std::fs::write(
+        cap.path().join("calibration.toml"),
+        format!(
+            "[pair]\nname = \"pair\"\nsize = [{}.0, {h}.0]\nmatrix = [[{f}, 0.0, {w}.0], [0.0, {f}, {}.0], [0.0, 0.0, 1.0]]\n\
+             distortions = [0.0, 0.0, 0.0, 0.0]\nrotation = [1.57, 0.0, 0.0]\ntranslation = [0.0, 1.0, 3.0]\nfisheye = false\n",
+            2 * w,
+            h / 2
+        ),
+    )
+    .unwrap();
+    let cams = cameras(cap.path());
+    let pictures = Pictures::of(cap.path(), &cams, Source::Auto).unwrap().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    // The person's median x in the picture, as the detector found him.
+    let median_x = |who: &Person, name: &str| {
+        detect_into(&pictures, &cams, &out.path().join(name), who, None).unwrap().expect("a person");
+        let mut xs: Vec<f32> = keypoints(&out.path().join(name).join("pair_json/pair_000000.json")).unwrap().iter().map(|p| p[0]).collect();
+        xs.sort_by(f32::total_cmp);
+        xs[xs.len() / 2]
+    };
+    let boxed =
+        |l: u32, r: u32| Person { rank: 0, seed: Some(SeedBox { camera: "pair".into(), rect: [l as f32, 0.0, r as f32, h as f32] }) };
+    let (p0, p1) = (median_x(&Person::ranked(0), "p0"), median_x(&Person::ranked(1), "p1"));
+    assert!((p0 < w as f32) != (p1 < w as f32), "persons 0 and 1 are the two halves' people: {p0}, {p1}");
+    // Whichever of them the detector is surer of, a box picks the one inside it.
+    assert!(median_x(&boxed(0, w), "left") < w as f32);
+    assert!(median_x(&boxed(w, 2 * w), "right") > w as f32);
+    // On nobody, or on a camera the rig has not: said, nothing made.
+    let corner = Person { rank: 0, seed: Some(SeedBox { camera: "pair".into(), rect: [0.0, 0.0, 40.0, 40.0] }) };
+    assert!(detect_into(&pictures, &cams, &out.path().join("corner"), &corner, None).unwrap().is_err());
+    let other = Person { rank: 0, seed: Some(SeedBox { camera: "cam09".into(), rect: [0.0, 0.0, 40.0, 40.0] }) };
+    let e = detect_into(&pictures, &cams, &out.path().join("other"), &other, None).unwrap_err().to_string();
+    assert!(e.contains("cam09") && e.contains("pair"), "{e}");
+    assert!(!out.path().join("corner").exists() && !out.path().join("other").exists());
 }
 
 /// Our joints' names in the ground truth, in [`JOINTS`]' order.
@@ -162,7 +213,7 @@ fn a_synthetic_person_filmed_as_videos_is_found_where_he_is() {
     let cams = cameras(&vid);
     let pictures = Pictures::of(&vid, &cams, Source::Videos).unwrap().unwrap();
     let pose = d.path().join("pose");
-    let found = detect_into(&pictures, &cams, &pose, 0, None).unwrap().expect("a person");
+    let found = detect_into(&pictures, &cams, &pose, &Person::ranked(0), None).unwrap().expect("a person");
     assert_eq!(found.manifest.views, 3, "{:?}", found.summary);
     assert!(found.manifest.found.iter().all(|&(frames, seen, _)| frames == 8 && seen == 8), "{:?}", found.manifest.found);
     let truth: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(img.join("ground_truth.json")).unwrap()).unwrap();

@@ -60,7 +60,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         markers: a.markers,
         backend: a.engine.spec(super::track::BackendKind::Auto),
         detector: a.detect.detector,
-        person: a.detect.person,
+        person: a.detect.person(),
         ..TakeOptions::default()
     };
     let takes = batch::load_manifest(&a.manifest, &base)?;

@@ -136,4 +136,15 @@ pub struct DetectArgs {
     /// next, ...
     #[arg(long, default_value_t = 0)]
     pub person: usize,
+    /// Follow instead the person inside this box on one camera's first picture, in its pixels:
+    /// CAMERA:LEFT,TOP,RIGHT,BOTTOM (at least half of his detection inside it)
+    #[arg(long, value_name = "CAMERA:L,T,R,B", conflicts_with = "person")]
+    pub person_box: Option<vk_posetrack::detect::SeedBox>,
+}
+
+impl DetectArgs {
+    /// The person the detector follows.
+    pub fn person(&self) -> vk_posetrack::detect::Person {
+        vk_posetrack::detect::Person { rank: self.person, seed: self.person_box.clone() }
+    }
 }

@@ -48,7 +48,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         girths: a.girths,
         keypoints: a.keypoints.clone(),
         detector: a.detect.detector,
-        person: a.detect.person,
+        person: a.detect.person(),
         cfg: a.pso.config()?,
         levels: a.pso.levels(),
         backend: a.engine.spec(super::track::BackendKind::Auto),

@@ -40,7 +40,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         person: a.keypoints.clone(),
         ..LoadOptions::default()
     };
-    let detector = (a.detect.detector, a.detect.person);
+    let person = a.detect.person();
+    let detector = (a.detect.detector, &person);
     let s = vk_posetrack::take::segment::segment_take(&a.capture, &out, &opts, detector, a.force, &mut |l| eprintln!("{l}"))?;
     println!(
         "segmented {} frames x {} cameras in {:.2} s ({:.1} ms per image, loading included); foreground {:.1} % of the pixels on average -> {}",

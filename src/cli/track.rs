@@ -244,7 +244,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         keypoints: a.keypoints.clone(),
         refine_cameras: a.refine_cameras,
         detector: a.detect.detector,
-        person: a.detect.person,
+        person: a.detect.person(),
         measure_body: a.measure_body,
         fit_shape: a.fit_shape,
         ..TakeOptions::default()

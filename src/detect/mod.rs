@@ -7,14 +7,17 @@
 //! Pose2Sim's.
 //!
 //! `blazepose` is what MediaPipe's graphs do around the networks, `model` the networks, `follow`
-//! one camera's person from frame to frame, `choose` the person across views.
+//! one camera's person from frame to frame, `choose` the person across views, `person` whom to
+//! choose.
 
 pub mod blazepose;
 pub mod choose;
 pub mod follow;
 pub mod model;
+pub mod person;
 pub mod run;
 
+pub use person::{Person, SeedBox};
 pub use run::{detect_into, Detected, Manifest, MANIFEST};
 
 use crate::capture::{LoadOptions, Pictures, Source, IMAGES, VIDEOS};
@@ -48,7 +51,7 @@ pub fn keypoints_for(
     capture_dir: &Path,
     load: &LoadOptions,
     choice: DetectorChoice,
-    person: usize,
+    person: &Person,
     dir: &Path,
     lines: &mut dyn FnMut(&str),
 ) -> Result<Option<PathBuf>> {

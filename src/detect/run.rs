@@ -9,9 +9,10 @@
 //! what it was made from, so that a later run of the same take and settings reuses it.
 
 use super::blazepose::Square;
-use super::choose::choose;
+use super::choose::choose_person;
 use super::follow::{detect_all, Follower, Found};
 use super::model::{Networks, DETECTOR, LANDMARK};
+use super::person::{Person, SeedBox};
 use crate::camera::Camera;
 use crate::capture::Pictures;
 use crate::error::{Error, Result};
@@ -38,7 +39,10 @@ pub struct Manifest {
     pub networks: Vec<String>,
     /// Per camera: the pictures' file (or folder), its size in bytes and modification time (s).
     pub pictures: Vec<(String, u64, u64)>,
+    /// The person asked for: [`Person::rank`], and its seed box where one was given.
     pub person: usize,
+    #[serde(default)]
+    pub seed: Option<SeedBox>,
     /// The frames looked at: the first this many of each camera (`None`: all).
     #[serde(default)]
     pub frames: Option<usize>,
@@ -46,6 +50,13 @@ pub struct Manifest {
     pub views: usize,
     /// Per camera: frames, frames with the person, frames the detector ran on.
     pub found: Vec<(usize, usize, usize)>,
+}
+
+impl Manifest {
+    /// The person asked for.
+    pub fn asked(&self) -> Person {
+        Person { rank: self.person, seed: self.seed.clone() }
+    }
 }
 
 fn first_format() -> u32 {
@@ -73,23 +84,29 @@ pub fn detect_into(
     pictures: &Pictures,
     cams: &[Camera],
     dir: &Path,
-    person: usize,
+    person: &Person,
     upto: Option<usize>,
 ) -> Result<std::result::Result<Detected, String>> {
     let networks = vec![DETECTOR.sha256.into(), LANDMARK.sha256.into()];
-    let stamp = Manifest { format: FORMAT, networks, pictures: stamps(pictures)?, person, frames: upto, views: 0, found: vec![] };
+    let stamp = Manifest {
+        format: FORMAT,
+        networks,
+        pictures: stamps(pictures)?,
+        person: person.rank,
+        seed: person.seed.clone(),
+        frames: upto,
+        views: 0,
+        found: vec![],
+    };
     if let Some(old) = reusable(dir, &stamp)? {
         let summary = describe(cams, &old, false);
         return Ok(Ok(Detected { dir: dir.to_path_buf(), made: false, manifest: old, summary }));
     }
     let nets = Networks::get()?;
     let first: Vec<Vec<_>> = (0..cams.len()).into_par_iter().map(|c| detect_all(nets, &pictures.first_frame(c)?)).collect::<Result<_>>()?;
-    let Some(chosen) = choose(cams, &first, person) else {
+    let Some(chosen) = choose_person(cams, &first, person).map_err(Error::Usage)? else {
         let seen: Vec<String> = cams.iter().zip(&first).map(|(c, f)| format!("{} {}", c.name, f.len())).collect();
-        return Ok(Err(format!(
-            "the built-in detector found no person {person} in the first frame (people per camera: {})",
-            seen.join(", ")
-        )));
+        return Ok(Err(format!("the built-in detector found no {person} in the first frame (people per camera: {})", seen.join(", "))));
     };
     let parent = crate::error::folder_of(dir);
     std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
@@ -133,7 +150,11 @@ fn reusable(dir: &Path, stamp: &Manifest) -> Result<Option<Manifest>> {
         (Some(had), Some(want)) => had >= want,
         (Some(_), None) => false,
     };
-    let same = old.format == stamp.format && old.networks == stamp.networks && old.pictures == stamp.pictures && old.person == stamp.person;
+    let same = old.format == stamp.format
+        && old.networks == stamp.networks
+        && old.pictures == stamp.pictures
+        && old.person == stamp.person
+        && old.seed == stamp.seed;
     let same = same && covers;
     Ok(same.then_some(old))
 }
@@ -207,8 +228,7 @@ fn write_mask(path: &Path, f: &Found, width: u32, height: u32) -> Result<()> {
 /// One line per camera: frames with the person, and how often the detector ran.
 fn describe(cams: &[Camera], m: &Manifest, made: bool) -> Vec<String> {
     let how = if made { "chosen," } else { "reused from an earlier run," };
-    let mut v =
-        vec![format!("built-in detector: person {} {how} seen by {} of {} cameras in the first frame", m.person, m.views, cams.len())];
+    let mut v = vec![format!("built-in detector: {} {how} seen by {} of {} cameras in the first frame", m.asked(), m.views, cams.len())];
     for (c, (frames, seen, runs)) in cams.iter().zip(&m.found) {
         v.push(format!("built-in detector: {}: the person in {seen} of {frames} frames (full detector on {runs})", c.name));
     }

@@ -26,7 +26,7 @@ pub struct BodyFitOptions {
     /// Where `keypoints` is not given: the built-in detector, and whom it follows (its folder is
     /// a temporary one, for the frames fitted on).
     pub detector: crate::detect::DetectorChoice,
-    pub person: usize,
+    pub person: crate::detect::Person,
     pub cfg: PsoConfig,
     pub levels: u32,
     pub backend: BackendSpec,
@@ -43,7 +43,7 @@ impl Default for BodyFitOptions {
             girths: false,
             keypoints: None,
             detector: Default::default(),
-            person: 0,
+            person: Default::default(),
             cfg: PsoConfig::default(),
             levels: crate::body::DEFAULT_LEVELS,
             backend: BackendSpec::default(),
@@ -79,7 +79,7 @@ pub fn fit_body(capture_dir: &Path, out: &Path, opts: &BodyFitOptions, lines: &m
             let tmp =
                 tempfile::Builder::new().prefix("vk-posetrack-fit-body-").tempdir().map_err(|e| Error::io(std::env::temp_dir(), e))?;
             let dir = scratch.insert(tmp).path().join(crate::detect::FOLDER);
-            crate::detect::keypoints_for(capture_dir, &opts.load, opts.detector, opts.person, &dir, lines)?
+            crate::detect::keypoints_for(capture_dir, &opts.load, opts.detector, &opts.person, &dir, lines)?
         }
         None => None,
     };

@@ -12,7 +12,7 @@ pub(super) fn with_detector(capture_dir: &Path, out: &Path, opts: &TakeOptions, 
     if opts.keypoints.is_none() {
         let dir = out.join(crate::detect::FOLDER);
         opts.keypoints =
-            crate::detect::keypoints_for(capture_dir, &opts.load, opts.detector, opts.person, &dir, &mut |l| events.message(l))?;
+            crate::detect::keypoints_for(capture_dir, &opts.load, opts.detector, &opts.person, &dir, &mut |l| events.message(l))?;
     }
     Ok(opts)
 }

@@ -68,8 +68,8 @@ pub struct TakeOptions {
     /// Whether the built-in person detector finds the keypoints where `keypoints` is not given
     /// (`crate::detect`), into the output folder's `pose/`.
     pub detector: crate::detect::DetectorChoice,
-    /// Which person the detector follows: 0 the one most cameras see, 1 the next.
-    pub person: usize,
+    /// Which person the detector follows: by default the one most cameras see.
+    pub person: crate::detect::Person,
 }
 
 impl Default for TakeOptions {
@@ -91,7 +91,7 @@ impl Default for TakeOptions {
             keypoints: None,
             refine_cameras: false,
             detector: Default::default(),
-            person: 0,
+            person: Default::default(),
         }
     }
 }

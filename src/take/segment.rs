@@ -5,7 +5,7 @@
 
 use crate::capture::segment_take::Segmented;
 use crate::capture::LoadOptions;
-use crate::detect::DetectorChoice;
+use crate::detect::{DetectorChoice, Person};
 use crate::error::Result;
 use std::path::Path;
 
@@ -16,7 +16,7 @@ pub fn segment_take(
     capture_dir: &Path,
     out: &Path,
     load: &LoadOptions,
-    (detector, person): (DetectorChoice, usize),
+    (detector, person): (DetectorChoice, &Person),
     replace: bool,
     lines: &mut dyn FnMut(&str),
 ) -> Result<Segmented> {
