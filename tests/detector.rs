@@ -9,7 +9,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use vk_posetrack::camera::Camera;
 use vk_posetrack::capture::{load_cameras, LoadOptions, Pictures, Source};
-use vk_posetrack::detect::{detect_into, Person, SeedBox};
+use vk_posetrack::detect::{detect_into, keypoints_for, DetectorChoice, Person, SeedBox};
 
 /// The keypoints that are our joints, in MediaPipe-33 order: shoulders, elbows, wrists, hips,
 /// knees, ankles (left, right).
@@ -182,6 +182,39 @@ fn a_box_drawn_around_someone_picks_him_not_the_most_confident() {
     let e = detect_into(&pictures, &cams, &out.path().join("other"), &other, None).unwrap_err().to_string();
     assert!(e.contains("cam09") && e.contains("pair"), "{e}");
     assert!(!out.path().join("corner").exists() && !out.path().join("other").exists());
+}
+
+#[test]
+fn the_folder_segment_left_in_the_capture_is_used_by_a_later_take() {
+    // The shipped frames as a capture of the user's, with the detector's folder where `segment
+    // CAPTURE` leaves it.
+    let cap = tempfile::tempdir().unwrap();
+    std::fs::copy(fixture().join("calibration.toml"), cap.path().join("calibration.toml")).unwrap();
+    for cam in ["cam01", "cam02", "cam03", "cam04"] {
+        let (from, to) = (fixture().join("images").join(cam), cap.path().join("images").join(cam));
+        std::fs::create_dir_all(&to).unwrap();
+        for f in std::fs::read_dir(&from).unwrap() {
+            let f = f.unwrap().path();
+            std::fs::copy(&f, to.join(f.file_name().unwrap())).unwrap();
+        }
+    }
+    let cams = cameras(cap.path());
+    let pictures = Pictures::of(cap.path(), &cams, Source::Auto).unwrap().unwrap();
+    let own = cap.path().join(vk_posetrack::detect::FOLDER);
+    detect_into(&pictures, &cams, &own, &Person::ranked(0), Some(1)).unwrap().expect("a person");
+    let run = tempfile::tempdir().unwrap();
+    let dir = run.path().join("pose");
+    let take = |frames: usize, choice: DetectorChoice, lines: &mut Vec<String>| {
+        let load = LoadOptions { frames: Some(0..frames), ..LoadOptions::default() };
+        keypoints_for(cap.path(), &load, choice, &Person::ranked(0), &dir, &mut |l| lines.push(l.to_string())).unwrap()
+    };
+    let mut lines = Vec::new();
+    assert_eq!(take(1, DetectorChoice::Auto, &mut lines), Some(own.clone()), "{lines:?}");
+    assert!(lines.iter().any(|l| l.contains("made by segment")) && !dir.exists(), "{lines:?}");
+    assert_eq!(take(1, DetectorChoice::None, &mut lines), None);
+    // More frames than it covers: the take finds the person itself, in its own folder.
+    assert_eq!(take(2, DetectorChoice::Auto, &mut lines), Some(dir.clone()));
+    assert!(dir.join(vk_posetrack::detect::MANIFEST).is_file());
 }
 
 /// Our joints' names in the ground truth, in [`JOINTS`]' order.

@@ -46,7 +46,9 @@ pub const FOLDER: &str = "pose";
 /// The keypoint folder the detector gives the capture in `capture_dir` as `load` reads it (the
 /// frames up to its range's end), made in (or reused from) `dir`; `None` where it does not run
 /// (`choice`, or silhouettes that do not come from pictures) or, with `auto`, where the first
-/// frame shows no such person (then said in `lines`, which also gets what it found).
+/// frame shows no such person (then said in `lines`, which also gets what it found). A folder the
+/// detector made in the capture's own `pose/` (by `segment`) for these pictures is used instead,
+/// wherever the detector is not `none`: also for the masks `segment` made.
 pub fn keypoints_for(
     capture_dir: &Path,
     load: &LoadOptions,
@@ -55,13 +57,25 @@ pub fn keypoints_for(
     dir: &Path,
     lines: &mut dyn FnMut(&str),
 ) -> Result<Option<PathBuf>> {
-    if !runs(capture_dir, load, choice) {
+    if choice == DetectorChoice::None || !(capture_dir.join(VIDEOS).is_dir() || capture_dir.join(IMAGES).is_dir()) {
         return Ok(None);
     }
     let cams = crate::capture::load_cameras(capture_dir, load)?;
     let Some(pictures) = Pictures::of(capture_dir, &cams, load.source)? else { return Ok(None) };
+    let upto = load.frames.as_ref().map(|r| r.end);
+    // `segment CAPTURE` left its detector's folder in the capture: a take of the masks it made
+    // (or of the same pictures) uses its keypoints rather than finding the person again.
+    let own = capture_dir.join(FOLDER);
+    if let Some(found) = run::made_before(&pictures, &cams, &own, person, upto)? {
+        lines(&format!("built-in detector: its folder {} (made by segment) used", own.display()));
+        found.summary.iter().for_each(|l| lines(l));
+        return Ok(Some(found.dir));
+    }
+    if !runs(capture_dir, load, choice) {
+        return Ok(None);
+    }
     lines("built-in detector: finding the person in every frame (no keypoints given)");
-    match detect_into(&pictures, &cams, dir, person, load.frames.as_ref().map(|r| r.end))? {
+    match detect_into(&pictures, &cams, dir, person, upto)? {
         Ok(found) => {
             found.summary.iter().for_each(|l| lines(l));
             Ok(Some(found.dir))

@@ -87,17 +87,7 @@ pub fn detect_into(
     person: &Person,
     upto: Option<usize>,
 ) -> Result<std::result::Result<Detected, String>> {
-    let networks = vec![DETECTOR.sha256.into(), LANDMARK.sha256.into()];
-    let stamp = Manifest {
-        format: FORMAT,
-        networks,
-        pictures: stamps(pictures)?,
-        person: person.rank,
-        seed: person.seed.clone(),
-        frames: upto,
-        views: 0,
-        found: vec![],
-    };
+    let stamp = stamp_of(pictures, person, upto)?;
     if let Some(old) = reusable(dir, &stamp)? {
         let summary = describe(cams, &old, false);
         return Ok(Ok(Detected { dir: dir.to_path_buf(), made: false, manifest: old, summary }));
@@ -129,6 +119,42 @@ pub fn detect_into(
     Ok(Ok(Detected { dir: dir.to_path_buf(), made: true, manifest, summary }))
 }
 
+/// The detector's folder `dir` made earlier (the capture's own `pose/`, where `segment` puts it)
+/// from these `pictures` for `person` over the first `upto` frames or more; `None` where `dir`
+/// is absent, someone else's (Pose2Sim's `pose/`, say), unreadable or made from other pictures.
+pub fn made_before(pictures: &Pictures, cams: &[Camera], dir: &Path, person: &Person, upto: Option<usize>) -> Result<Option<Detected>> {
+    if !ours(dir) {
+        return Ok(None);
+    }
+    let old = reusable(dir, &stamp_of(pictures, person, upto)?).ok().flatten();
+    Ok(old.map(|m| Detected { dir: dir.to_path_buf(), made: false, summary: describe(cams, &m, false), manifest: m }))
+}
+
+/// What a folder made now from `pictures` for `person` would say it was made from.
+fn stamp_of(pictures: &Pictures, person: &Person, upto: Option<usize>) -> Result<Manifest> {
+    let networks = vec![DETECTOR.sha256.into(), LANDMARK.sha256.into()];
+    let pictures = stamps(pictures)?;
+    Ok(Manifest {
+        format: FORMAT,
+        networks,
+        pictures,
+        person: person.rank,
+        seed: person.seed.clone(),
+        frames: upto,
+        views: 0,
+        found: vec![],
+    })
+}
+
+/// Whether `dir` is a folder (not a link) with a manifest that is a plain file of a manifest's
+/// size (a FIFO or a device would hang the read).
+fn ours(dir: &Path) -> bool {
+    let plain = |p: &Path, dir: bool| {
+        std::fs::symlink_metadata(p).is_ok_and(|m| if dir { m.is_dir() } else { m.is_file() && m.len() <= MAX_MANIFEST_BYTES })
+    };
+    plain(dir, true) && plain(&dir.join(MANIFEST), false)
+}
+
 /// The old manifest of `dir` if it matches `stamp` (its findings kept); `None` where there is no
 /// folder or one made from other pictures; an error where `dir` is not a detector's folder.
 fn reusable(dir: &Path, stamp: &Manifest) -> Result<Option<Manifest>> {
@@ -136,11 +162,7 @@ fn reusable(dir: &Path, stamp: &Manifest) -> Result<Option<Manifest>> {
         return Ok(None);
     }
     let path = dir.join(MANIFEST);
-    // Not through a link, and a plain file of a manifest's size (a FIFO or a device would hang).
-    let plain = |p: &Path, dir: bool| {
-        std::fs::symlink_metadata(p).is_ok_and(|m| if dir { m.is_dir() } else { m.is_file() && m.len() <= MAX_MANIFEST_BYTES })
-    };
-    if !plain(dir, true) || !plain(&path, false) {
+    if !ours(dir) {
         return Err(Error::invalid(dir, format!("exists and is not the built-in detector's folder (no {MANIFEST}): move it away")));
     }
     let text = crate::error::read_text(&path)?;
