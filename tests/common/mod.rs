@@ -65,9 +65,7 @@ pub fn assert_clean_failure(o: &Output, needles: &[&str]) {
 }
 
 /// A run's outputs as a comparison of two runs needs them: poses.json's frames without their wall
-/// times, and every export file's bytes (`export::FILES`); for the C3D, what it holds (labels,
-/// rate, units, samples), since c3dio writes its parameters in hash-map order, which differs from
-/// run to run.
+/// times, and every export file's bytes (`export::FILES`).
 pub fn run_outputs(run: &Path) -> (Vec<serde_json::Value>, Vec<Vec<u8>>) {
     let v: serde_json::Value = serde_json::from_slice(&std::fs::read(run.join("poses.json")).unwrap()).unwrap();
     let frames = v["frames"]
@@ -80,17 +78,7 @@ pub fn run_outputs(run: &Path) -> (Vec<serde_json::Value>, Vec<Vec<u8>>) {
             f
         })
         .collect();
-    let files = vk_posetrack::export::FILES
-        .iter()
-        .map(|f| match *f {
-            "joints.c3d" => {
-                let c = c3dio::C3d::load_path(run.join(f)).unwrap();
-                let samples: Vec<[f32; 3]> = c.points.iter().map(|m| m.point).collect();
-                format!("{:?} {} {:?} {samples:?}", c.points.labels, c.points.frame_rate, c.points.units).into_bytes()
-            }
-            _ => std::fs::read(run.join(f)).unwrap_or_else(|e| panic!("{f}: {e}")),
-        })
-        .collect();
+    let files = vk_posetrack::export::FILES.iter().map(|f| std::fs::read(run.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"))).collect();
     (frames, files)
 }
 
