@@ -60,7 +60,7 @@ pub fn run(out: &Path, opts: &DemoOptions, events: &mut dyn Events) -> Result<De
     let (frames, clamped) = crate::synth::write_capture(&opts.synth, &capture, |_, _| {})?;
     let run = out.join("run");
     let take = crate::take::track_take(&capture, &run, &opts.take, events)?;
-    let (evaluation, _) = crate::eval::evaluate_paths(std::slice::from_ref(&run), &capture)?;
+    let (evaluation, _) = crate::eval::evaluate_paths(std::slice::from_ref(&run), &capture, false)?;
     let plots = crate::plot::write_plots(&evaluation, &out.join("plots"), false)?;
     Ok(Demo { capture, frames, clamped, run, take, evaluation, plots })
 }

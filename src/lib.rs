@@ -43,7 +43,7 @@
 //! | 5 | `capture`, `cpu`, `vulkan` | a capture on disk or in memory; the two backends |
 //! | 4 | `backend`, `segment` | what a backend does; silhouettes from images |
 //! | 3 | `keypoints` | 2-D keypoints: read, triangulated, the cameras refined, the body measured |
-//! | 2 | `geometry`, `overlay`, `pso` | rays and centres; drawings over images; the swarm and its steps |
+//! | 2 | `filter`, `geometry`, `overlay`, `pso` | smoothing a motion; rays and centres; drawings over images; the swarm and its steps |
 //! | 1 | `body`, `camera`, `silhouette`, `speed`, `video` | the body model; cameras; bitmasks; `bench`'s speed records; decoding |
 //! | 0 | `choices`, `error`, `shared` | named choices; errors; the constants shaders and twins share |
 
@@ -66,6 +66,7 @@ pub mod detect;
 pub mod error;
 pub mod eval;
 pub mod export;
+pub mod filter;
 pub mod fit;
 pub mod geometry;
 pub mod keypoints;

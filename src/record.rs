@@ -82,6 +82,20 @@ pub struct TrackResult {
     /// The measured body's build and head as fitted to the silhouettes (`take`'s `fit_shape`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shape_fit: Option<ShapeFit>,
+    /// The smoothed poses the exports were made from, where a filter made them
+    /// ([`TrackResult::filter_with`]); the tracked ones stay in `frames`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub filtered: Option<Filtered>,
+}
+
+/// A run's poses smoothed by `filter` (one per frame) and the joints recomputed from them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Filtered {
+    pub filter: crate::filter::Filter,
+    /// The filter in words.
+    pub description: String,
+    pub poses: Vec<Pose>,
+    pub joints: Vec<Vec<[f32; 3]>>,
 }
 
 /// One camera's keypoints: the frames that had a detection, and the layout read.
@@ -160,7 +174,45 @@ impl TrackResult {
             cameras_refined: None,
             body_measured: None,
             shape_fit: None,
+            filtered: None,
         }
+    }
+
+    /// Smooths the run's poses with `filter` (checked against its frame rate) for its exports,
+    /// the joints recomputed from them with its body's bones; a take shorter than
+    /// [`crate::filter::Filter::min_frames`] is left as tracked. A line saying what was done.
+    pub fn filter_with(&mut self, filter: &crate::filter::Filter) -> Result<String> {
+        filter.check(self.fps).map_err(crate::Error::Usage)?;
+        self.filtered = None;
+        let poses: Vec<Pose> = self.frames.iter().map(|f| f.pose).collect();
+        let Some(smooth) = filter.apply(&poses, self.fps) else {
+            return Ok(match filter.kind {
+                crate::filter::FilterKind::None => "exports not filtered (filter none)".into(),
+                _ => format!(
+                    "exports not filtered: {} frames, fewer than {} ({})",
+                    poses.len(),
+                    filter.min_frames(self.fps),
+                    filter.describe()
+                ),
+            });
+        };
+        let skeleton = crate::body::Skeleton::new(self.body.unwrap_or_default());
+        let joints = smooth.iter().map(|p| skeleton.joints(p).iter().map(|j| j.to_array()).collect()).collect();
+        let description = filter.describe();
+        let line = format!("exports filtered: {description}");
+        self.filtered = Some(Filtered { filter: *filter, description, poses: smooth, joints });
+        Ok(line)
+    }
+
+    /// The run as its exports show it: the filtered poses and joints in place of the tracked
+    /// ones, where there are any.
+    pub fn exported(&self) -> std::borrow::Cow<'_, TrackResult> {
+        let Some(f) = &self.filtered else { return std::borrow::Cow::Borrowed(self) };
+        let mut r = self.clone();
+        for ((fr, pose), joints) in r.frames.iter_mut().zip(&f.poses).zip(&f.joints) {
+            (fr.pose, fr.joints) = (*pose, joints.clone());
+        }
+        std::borrow::Cow::Owned(r)
     }
 
     /// A synthetic capture's ground truth (`path`, its ground_truth.json) as a run, so that it is
@@ -219,6 +271,17 @@ impl TrackResult {
             if f.joints.iter().flatten().any(|x| x.abs() > MAX_JOINT_M) {
                 return bad(format!("frame {}: a joint more than {MAX_JOINT_M} m from the origin", f.frame));
             }
+        }
+        if let Some(f) = &r.filtered {
+            let n = r.frames.len();
+            if f.poses.len() != n || f.joints.len() != n || f.joints.iter().any(|j| j.len() != r.joint_names.len()) {
+                return bad(format!("filtered: {} poses and {} frames of joints for {n} frames", f.poses.len(), f.joints.len()));
+            }
+            let values = f.poses.iter().flatten().chain(f.joints.iter().flatten().flatten());
+            if !values.copied().all(|x| x.is_finite() && x.abs() <= MAX_JOINT_M) {
+                return bad("filtered: a pose or joint value that is not a finite number in range".into());
+            }
+            f.filter.check(r.fps).map_err(|e| crate::Error::invalid(path, format!("filtered: {e}")))?;
         }
         Ok(r)
     }

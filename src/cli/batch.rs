@@ -33,6 +33,8 @@ pub struct Args {
     #[arg(long, default_value = "native")]
     pub markers: vk_posetrack::export::MarkerSet,
     #[command(flatten)]
+    pub smooth: super::filter_args::FilterArgs,
+    #[command(flatten)]
     pub engine: super::track::EngineArgs,
     #[command(flatten)]
     pub pso: super::pso_args::PsoArgs,
@@ -61,6 +63,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         backend: a.engine.spec(super::track::BackendKind::Auto),
         detector: a.detect.detector,
         person: a.detect.person(),
+        filter: a.smooth.filter(Default::default()),
         ..TakeOptions::default()
     };
     let takes = batch::load_manifest(&a.manifest, &base)?;

@@ -26,6 +26,10 @@ pub struct Args {
     /// with the run's body, offsets and (where it refined them) its cameras
     #[arg(long, value_name = "DIR", num_args = 0..=1)]
     pub masks: Option<Option<PathBuf>>,
+    /// Score each run as its exports show it: its filtered poses (`track --filter`), where it
+    /// has them, not the tracked ones
+    #[arg(long)]
+    pub exported: bool,
     #[command(flatten)]
     pub cams: crate::cli::capture_args::CameraArgs,
 }
@@ -53,7 +57,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         anyhow::ensure!(a.plots.is_none(), "--plots draws the error against the ground truth; --masks scores against masks: give one");
         return score_masks(&a, dir.as_deref());
     }
-    let (e, has_truth) = evaluate_paths(&a.runs, &a.capture)?;
+    let (e, has_truth) = evaluate_paths(&a.runs, &a.capture, a.exported)?;
     if let Some(dir) = &a.plots {
         anyhow::ensure!(has_truth, "--plots: {} has no ground_truth.json, so there is no error to plot", a.capture.display());
         for p in vk_posetrack::plot::write_plots(&e, dir, a.force)? {

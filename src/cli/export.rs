@@ -23,10 +23,13 @@ pub struct Args {
     /// Replace existing exports (motion.bvh, joints.csv, joints.trc, joints.c3d, angles.mot, joints.json)
     #[arg(long)]
     pub force: bool,
+    #[command(flatten)]
+    pub smooth: super::filter_args::FilterArgs,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let opts = ExportOptions { fps: a.fps, markers: a.markers, truth: a.truth, out: a.out.clone(), force: a.force };
+    let filter = a.smooth.any().then(|| a.smooth.filter(Default::default()));
+    let opts = ExportOptions { fps: a.fps, markers: a.markers, truth: a.truth, out: a.out.clone(), force: a.force, filter };
     let e = export_run(&a.run, &opts)?;
     if e.run.body.is_none() {
         eprintln!("warning: {} records no body; the BVH uses the default body's bone lengths", e.source.display());

@@ -7,6 +7,7 @@ mod demo;
 mod eval;
 mod eval_suite;
 mod export;
+mod filter_args;
 mod fit_body;
 mod guide;
 mod pso_args;

@@ -123,6 +123,8 @@ pub struct Args {
     /// OpenSim models)
     #[arg(long, default_value = "native")]
     pub markers: vk_posetrack::export::MarkerSet,
+    #[command(flatten)]
+    pub smooth: super::filter_args::FilterArgs,
     /// Go on with the interrupted run in --out from its last finished frame (same capture and
     /// settings); the poses are those of an uninterrupted run
     #[arg(long)]
@@ -245,6 +247,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         refine_cameras: a.refine_cameras,
         detector: a.detect.detector,
         person: a.detect.person(),
+        filter: a.smooth.filter(Default::default()),
         measure_body: a.measure_body,
         fit_shape: a.fit_shape,
         ..TakeOptions::default()

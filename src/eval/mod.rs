@@ -32,6 +32,28 @@ pub struct Evaluation {
     /// empty for a single run.
     pub sigma_cm: BTreeMap<String, f64>,
     pub runs: usize,
+    /// Jitter: the mean of the 16 joints' frame-to-frame acceleration, |p(f+1) - 2 p(f) +
+    /// p(f-1)|, over the frames and runs (cm per frame squared; 0 for fewer than 3 frames).
+    #[serde(default)]
+    pub jitter_cm: f64,
+}
+
+/// The runs' jitter ([`Evaluation::jitter_cm`]).
+pub fn jitter_cm(runs: &[(String, TrackResult)]) -> f64 {
+    let (mut sum, mut count) = (0.0, 0usize);
+    for (_, r) in runs {
+        for w in r.frames.windows(3) {
+            for &j in &TABLE3_JOINTS {
+                sum += (v(w[2].joints[j]) - 2.0 * v(w[1].joints[j]) + v(w[0].joints[j])).length() as f64 * 100.0;
+                count += 1;
+            }
+        }
+    }
+    if count == 0 {
+        0.0
+    } else {
+        sum / count as f64
+    }
 }
 
 fn v(a: [f32; 3]) -> Vec3 {
@@ -105,17 +127,20 @@ pub fn evaluate(runs: &[(String, TrackResult)], truth: Option<&GroundTruth>) -> 
             sigma_cm.insert(name.to_string(), s / n as f64);
         }
     }
-    Ok(Evaluation { mean_cm, joints, frames, sigma_cm, runs: runs.len() })
+    Ok(Evaluation { mean_cm, joints, frames, sigma_cm, runs: runs.len(), jitter_cm: jitter_cm(runs) })
 }
 
 /// [`evaluate`] of the runs at `runs` (poses.json files, or folders holding one) against the
 /// ground truth of the capture at `capture`, or, without one, for the spread over two runs or
-/// more; also whether there was a ground truth.
-pub fn evaluate_paths(runs: &[PathBuf], capture: &Path) -> Result<(Evaluation, bool)> {
+/// more; also whether there was a ground truth. With `exported`, each run as its exports show it
+/// (its filtered poses, where it has them).
+pub fn evaluate_paths(runs: &[PathBuf], capture: &Path, exported: bool) -> Result<(Evaluation, bool)> {
     let mut loaded = Vec::new();
     for r in runs {
         let p = if r.is_dir() { r.join("poses.json") } else { r.clone() };
-        loaded.push((p.display().to_string(), TrackResult::load(&p)?));
+        let run = TrackResult::load(&p)?;
+        let run = if exported { run.exported().into_owned() } else { run };
+        loaded.push((p.display().to_string(), run));
     }
     if !capture.is_dir() {
         return Err(Error::invalid(capture, "not a capture directory"));
@@ -142,6 +167,7 @@ pub fn report(e: &Evaluation, has_truth: bool) -> String {
             let _ = writeln!(s, "{name:<12} {:>8.2} {:>8.2}{sig}{mark}", je.mean_cm, je.max_cm);
         }
         let _ = writeln!(s, "mean over the 16 joints of Table 3: {:.2} cm", e.mean_cm);
+        let _ = writeln!(s, "jitter (their mean frame-to-frame acceleration): {:.3} cm/frame^2", e.jitter_cm);
         let _ = writeln!(s, "\nerror per frame (mean of the 16 joints), cm");
         for (i, x) in e.frames.iter().enumerate() {
             let _ = writeln!(s, "{i:>5} {x:>8.2}");
@@ -195,6 +221,7 @@ mod tests {
             cameras_refined: None,
             body_measured: None,
             shape_fit: None,
+            filtered: None,
         }
     }
 

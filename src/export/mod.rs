@@ -28,8 +28,10 @@ pub fn y_up(p: Vec3) -> Vec3 {
 pub const FILES: [&str; 6] = ["motion.bvh", "joints.csv", "joints.trc", "joints.c3d", "angles.mot", "joints.json"];
 
 /// Writes the exports of `r` into `dir` (each through a temporary file and a rename), the TRC
-/// with the markers of `set`.
+/// with the markers of `set`, from its filtered poses where it has them.
 pub fn write_all(r: &crate::record::TrackResult, dir: &std::path::Path, set: MarkerSet) -> crate::Result<()> {
+    // The filtered poses where a filter made them (`TrackResult::filter_with`).
+    let r = &*r.exported();
     let dims = r.body.unwrap_or_default();
     let skel = crate::body::Skeleton::new(dims);
     let poses: Vec<_> = r.frames.iter().map(|f| f.pose).collect();
@@ -49,6 +51,7 @@ pub fn describe(r: &crate::record::TrackResult, set: MarkerSet) -> String {
     let v = serde_json::json!({
         "fps": r.fps,
         "frames": r.frames.len(),
+        "filter": r.filtered.as_ref().map_or("none: the poses as tracked".to_string(), |f| f.description.clone()),
         "world": { "units": "m", "up": "+Z", "forward": "+X", "left": "+Y", "note": "the tracker's world: poses.json, joints.csv, angles.mot" },
         "joints.csv": { "units": "m", "up": "+Z", "columns": "frame, time_s, then <joint>_x, <joint>_y, <joint>_z per joint", "joints": r.joint_names },
         "same_point": [["torso", "root"]],

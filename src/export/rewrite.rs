@@ -19,6 +19,9 @@ pub struct ExportOptions {
     pub out: Option<PathBuf>,
     /// Replace existing exports.
     pub force: bool,
+    /// The smoothing: `None`, the one the run's poses.json records (none for a ground truth),
+    /// made again at the export's frame rate.
+    pub filter: Option<crate::filter::Filter>,
 }
 
 /// A finished export: the run as exported, where, and the file it was read from.
@@ -52,6 +55,10 @@ pub fn export_run(run: &Path, opts: &ExportOptions) -> Result<Exported> {
             return Err(Error::Usage(format!("`fps` {f}: must be a positive number")));
         }
         r.fps = f;
+    }
+    let recorded = r.filtered.as_ref().map(|f| f.filter);
+    if let Some(f) = opts.filter.or(recorded) {
+        r.filter_with(&f)?;
     }
     for name in FILES {
         let p = dir.join(name);

@@ -70,6 +70,8 @@ pub struct TakeOptions {
     pub detector: crate::detect::DetectorChoice,
     /// Which person the detector follows: by default the one most cameras see.
     pub person: crate::detect::Person,
+    /// The smoothing of the exports (`crate::filter`; poses.json keeps the tracked poses too).
+    pub filter: crate::filter::Filter,
 }
 
 impl Default for TakeOptions {
@@ -92,6 +94,7 @@ impl Default for TakeOptions {
             refine_cameras: false,
             detector: Default::default(),
             person: Default::default(),
+            filter: Default::default(),
         }
     }
 }
@@ -152,6 +155,9 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     let t_load = Instant::now();
     let opts = &detect::with_detector(capture_dir, out, opts, events)?;
     let mut loaded = load::load(capture_dir, opts, events)?;
+    // The filter's cut-off against the frame rate before any tracking.
+    let fps = opts.fps.unwrap_or_else(|| crate::track::frame_rate(&loaded.capture));
+    opts.filter.check(fps).map_err(crate::Error::Usage)?;
     let load_s = t_load.elapsed().as_secs_f64();
     let done = track::resumed(out, &loaded, opts)?;
     let resumed = done.len();
@@ -161,6 +167,8 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     let (mut result, checkpoint) = track::track(&loaded, &model, out, done, opts, events)?;
     check::check(&loaded.capture, &model, opts.cfg, &mut result, capture_dir, events)?;
     loaded.annotate(&mut result);
+    result.fps = opts.fps.unwrap_or(result.fps);
+    events.message(&result.filter_with(&opts.filter)?);
     let track_s = t_track.elapsed().as_secs_f64();
 
     let t_write = Instant::now();

@@ -12,7 +12,8 @@ use crate::pso::PsoConfig;
 use crate::record::TrackResult;
 use std::path::Path;
 
-/// Writes `result` (its frame rate set to `opts.fps` where given) and its exports into `outdir`.
+/// Writes `result` (its frame rate set to `opts.fps` where given) and its exports (from its
+/// filtered poses, where `result` has them) into `outdir`.
 pub(super) fn write(outdir: OutDir, capture: &Capture, model: &BodyModel, result: &mut TrackResult, opts: &TakeOptions) -> Result<()> {
     if let Some(fps) = opts.fps {
         result.fps = fps;

@@ -179,7 +179,7 @@ impl Tracker<'_> {
             progress(f + 1, capture.num_frames(), &r)?;
             frames.push(r);
         }
-        let fps = capture.ground_truth.as_ref().map(|g| g.fps).or(capture.fps).unwrap_or_else(crate::record::default_fps);
+        let fps = frame_rate(capture);
         Ok(TrackResult {
             pso: self.cfg,
             levels: self.levels,
@@ -317,4 +317,9 @@ fn recovery_reference(frames: &[FrameResult], drop: f32) -> Option<f64> {
     let mut q: Vec<f64> = fitted.iter().map(|f| f.fitness / f.views as f64).collect();
     q.sort_by(f64::total_cmp);
     Some(q[q.len() / 2])
+}
+
+/// The frame rate a run of `capture` records: its ground truth's, else its videos', else 25.
+pub fn frame_rate(capture: &Capture) -> f64 {
+    capture.ground_truth.as_ref().map(|g| g.fps).or(capture.fps).unwrap_or_else(crate::record::default_fps)
 }
