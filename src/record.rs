@@ -68,6 +68,9 @@ pub struct TrackResult {
     /// it was checked.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub view_fit: Option<Vec<ViewFit>>,
+    /// What `view_fit` says of the run as a whole ([`Verdict::of`]), where it was checked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub verdict: Option<Verdict>,
     /// The 2-D keypoints the fitness used, per camera, where there were any (`--keypoints`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub keypoints: Option<Vec<KeypointsUsed>>,
@@ -121,6 +124,49 @@ pub struct ViewFit {
     pub cut: usize,
 }
 
+/// A run's verdict from how well the model explains each camera's silhouettes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    /// Every camera that saw the subject at [`Verdict::GOOD_IOU`] or more.
+    Good,
+    /// The mean over the cameras at [`Verdict::FAILED_IOU`] or more, but not good.
+    Poor,
+    /// The mean under [`Verdict::FAILED_IOU`], or no camera saw the subject: the model is not
+    /// where the person is.
+    Failed,
+}
+
+impl Verdict {
+    /// Measured: 0.74 to 0.83 per camera on the Pose2Sim demo, 0.76 to 0.80 on CI's 96x80
+    /// synthetic captures; a model beside the subject overlaps nothing.
+    pub const GOOD_IOU: f64 = 0.7;
+    pub const FAILED_IOU: f64 = 0.3;
+
+    /// The verdict of `fits`, and the mean IoU over the cameras that saw the subject (0 where none
+    /// did).
+    pub fn of(fits: &[ViewFit]) -> (Verdict, f64) {
+        let seen: Vec<f64> = fits.iter().filter_map(|v| v.iou).collect();
+        let mean = if seen.is_empty() { 0.0 } else { seen.iter().sum::<f64>() / seen.len() as f64 };
+        let verdict = if seen.is_empty() || mean < Verdict::FAILED_IOU {
+            Verdict::Failed
+        } else if seen.iter().all(|&x| x >= Verdict::GOOD_IOU) {
+            Verdict::Good
+        } else {
+            Verdict::Poor
+        };
+        (verdict, mean)
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::Good => "good",
+            Verdict::Poor => "poor",
+            Verdict::Failed => "failed",
+        }
+    }
+}
+
 /// How a file's coordinates are to be read.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct World {
@@ -170,6 +216,7 @@ impl TrackResult {
             offsets: None,
             world: World::default(),
             view_fit: None,
+            verdict: None,
             keypoints: None,
             cameras_refined: None,
             body_measured: None,
@@ -317,5 +364,24 @@ impl ShapeFit {
             self.iou_before,
             self.iou_after
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fit(iou: Option<f64>) -> ViewFit {
+        ViewFit { camera: "c".into(), frames: 2, iou, left_out: 0, cut: 0 }
+    }
+
+    #[test]
+    fn a_verdict_from_the_cameras_fits() {
+        assert_eq!(Verdict::of(&[fit(Some(0.8)), fit(Some(0.75))]).0, Verdict::Good);
+        assert_eq!(Verdict::of(&[fit(Some(0.8)), fit(Some(0.5))]).0, Verdict::Poor);
+        assert_eq!(Verdict::of(&[fit(Some(0.0)), fit(Some(0.0)), fit(None)]), (Verdict::Failed, 0.0));
+        assert_eq!(Verdict::of(&[]).0, Verdict::Failed, "no camera saw him");
+        // A camera that never saw the subject does not count in the mean.
+        assert_eq!(Verdict::of(&[fit(Some(0.9)), fit(None)]), (Verdict::Good, 0.9));
     }
 }

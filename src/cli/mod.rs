@@ -152,3 +152,43 @@ mod tests {
         assert_eq!(super::flags_in("(pass `force` to replace it)"), "(pass --force to replace it)");
     }
 }
+
+/// The exit status of a run whose model fits the silhouettes worse than `--min-iou`.
+pub const EXIT_BELOW_MIN_IOU: u8 = 3;
+
+/// The error of a finished run under `--min-iou`: its outputs are written, its status is
+/// [`EXIT_BELOW_MIN_IOU`].
+#[derive(Debug)]
+pub struct BelowMinIou(pub String);
+
+impl std::fmt::Display for BelowMinIou {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BelowMinIou {}
+
+/// `Err(BelowMinIou)` where `r`'s model IoU (the mean over the cameras) is under `min`.
+pub fn check_min_iou(r: &vk_posetrack::record::TrackResult, min: Option<f64>) -> anyhow::Result<()> {
+    let Some(min) = min else { return Ok(()) };
+    let (verdict, mean) = vk_posetrack::record::Verdict::of(r.view_fit.as_deref().unwrap_or_default());
+    if mean < min {
+        return Err(BelowMinIou(format!(
+            "model IoU {mean:.2} (the mean over the cameras, verdict {}) is under --min-iou {min}",
+            verdict.name()
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+/// A number from 0 to 1.
+pub fn unit_interval(s: &str) -> Result<f64, String> {
+    let x: f64 = s.trim().parse().map_err(|_| format!("`{s}`: not a number"))?;
+    if x.is_finite() && (0.0..=1.0).contains(&x) {
+        Ok(x)
+    } else {
+        Err(format!("`{s}`: must lie between 0 and 1"))
+    }
+}

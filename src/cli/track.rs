@@ -125,6 +125,11 @@ pub struct Args {
     pub markers: vk_posetrack::export::MarkerSet,
     #[command(flatten)]
     pub smooth: super::filter_args::FilterArgs,
+    /// Exit with status 3 (after writing the outputs) where the model's IoU with the
+    /// silhouettes, the mean over the cameras, is under this (0 to 1): for scripts and batches
+    /// to tell a failed fit from a good one
+    #[arg(long, value_name = "IOU", value_parser = super::unit_interval)]
+    pub min_iou: Option<f64>,
     /// Go on with the interrupted run in --out from its last finished frame (same capture and
     /// settings); the poses are those of an uninterrupted run
     #[arg(long)]
@@ -258,5 +263,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         a.pso.keypoint_weight.is_none() || a.keypoints.is_some() || detector,
         "--keypoint-weight needs --keypoints DIR (or pictures for the built-in detector)"
     );
-    track(&a.capture, &a.out, &a.pso, &a.engine, opts).map(|_| ())
+    let report = track(&a.capture, &a.out, &a.pso, &a.engine, opts)?;
+    super::check_min_iou(&report.result, a.min_iou)
 }

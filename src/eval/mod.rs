@@ -217,6 +217,7 @@ mod tests {
             offsets: None,
             world: crate::record::World::default(),
             view_fit: None,
+            verdict: None,
             keypoints: None,
             cameras_refined: None,
             body_measured: None,

@@ -7,7 +7,7 @@ use crate::capture::Capture;
 use crate::cpu::CpuBackend;
 use crate::error::Result;
 use crate::pso::PsoConfig;
-use crate::record::{TrackResult, ViewFit};
+use crate::record::{TrackResult, Verdict, ViewFit};
 use std::path::Path;
 
 /// [`view_check`] of `result`, said to `events` and kept in `result.view_fit`.
@@ -36,7 +36,15 @@ pub(super) fn check(
     for w in warnings {
         events.message(&format!("warning: {}: {w}", capture_dir.display()));
     }
+    let (verdict, mean) = Verdict::of(&fits);
+    events.message(&format!(
+        "verdict: {} (model IoU {mean:.2}, the mean over the cameras; good: {} or more in each, failed: under {} on average)",
+        verdict.name(),
+        Verdict::GOOD_IOU,
+        Verdict::FAILED_IOU
+    ));
     result.view_fit = Some(fits);
+    result.verdict = Some(verdict);
     Ok(())
 }
 
