@@ -138,35 +138,6 @@ fn bvh_csv_and_trc_round_trip() {
     }
     // The C3D is read by ezc3d and the `c3d` package: tests/c3d_readers.rs.
     let desc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("joints.json")).unwrap()).unwrap();
-    assert_eq!((desc["joints.csv"]["units"].as_str(), desc["joints.csv"]["up"].as_str()), (Some("m"), Some("+Z")));
-    assert_eq!((desc["joints.trc"]["up"].as_str(), desc["motion.bvh"]["units"].as_str()), (Some("+Y"), Some("cm")));
-    assert_eq!((r.world.units.as_str(), r.world.up.as_str()), ("m", "+Z"));
-
-    // export rewrites them from poses.json, refusing to replace without --force.
-    let o = run(&["export", out.to_str().unwrap()]);
-    assert_clean_failure(&o, &["motion.bvh", "already exists"]);
-    let before = std::fs::read_to_string(out.join("motion.bvh")).unwrap();
-    let o = run(&["export", out.to_str().unwrap(), "--force"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert_eq!(std::fs::read_to_string(out.join("motion.bvh")).unwrap(), before);
-
-    // Pose2Sim's HALPE_26 markers: its names in its order, the mid-hip between our hips, the
-    // markers we cannot give (feet, nose) left out and named in joints.json.
-    let o = run(&["export", out.to_str().unwrap(), "--force", "--markers", "halpe26"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let trc = std::fs::read_to_string(out.join("joints.trc")).unwrap();
-    let lines: Vec<&str> = trc.lines().collect();
-    let want = HALPE26_MARKERS;
-    assert_eq!(trc_markers(&lines), want);
-    let v = numbers(lines[6], '\t');
-    let j = |name: &str| y_up(glam::Vec3::from_array(r.frames[0].joints[r.joint_names.iter().position(|n| n == name).unwrap()]));
-    let mid = (j("l_hip") + j("r_hip")) / 2.0;
-    for a in 0..3 {
-        assert!((v[2 + a] - mid[a] as f64).abs() < 1e-5, "Hip is the hips' midpoint");
-        assert!((v[2 + 3 * 8 + a] - j("head_top")[a] as f64).abs() < 1e-5, "Head is the top of the head");
-    }
-    // The C3D is read by ezc3d and the `c3d` package: tests/c3d_readers.rs.
-    let desc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("joints.json")).unwrap()).unwrap();
     assert_eq!(desc["joints.trc"]["marker_set"], "halpe26");
     assert!(desc["joints.trc"]["not_given"].as_array().unwrap().iter().any(|m| m == "LHeel"));
 
