@@ -44,8 +44,6 @@ impl Default for Filter {
 }
 
 impl Filter {
-    pub const NONE: Filter = Filter { kind: FilterKind::None, cutoff_hz: 6.0, order: 4, window: 5 };
-
     /// Checks the settings against the motion's frame rate: a cut-off below its Nyquist rate, an
     /// order of 2 or 4, an odd window of 3 to 99 frames.
     pub fn check(&self, fps: f64) -> Result<(), String> {

@@ -157,15 +157,9 @@ impl Verdict {
         };
         (verdict, mean)
     }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Verdict::Good => "good",
-            Verdict::Poor => "poor",
-            Verdict::Failed => "failed",
-        }
-    }
 }
+
+crate::choices::named_choices!(Verdict, "verdict", { Good => "good", Poor => "poor", Failed => "failed" });
 
 /// How a file's coordinates are to be read.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -57,7 +57,7 @@ pub fn keypoints_for(
     dir: &Path,
     lines: &mut dyn FnMut(&str),
 ) -> Result<Option<PathBuf>> {
-    if choice == DetectorChoice::None || !(capture_dir.join(VIDEOS).is_dir() || capture_dir.join(IMAGES).is_dir()) {
+    if choice == DetectorChoice::None || !has_pictures(capture_dir) {
         return Ok(None);
     }
     let cams = crate::capture::load_cameras(capture_dir, load)?;
@@ -94,7 +94,12 @@ pub fn keypoints_for(
 pub fn runs(dir: &Path, load: &LoadOptions, choice: DetectorChoice) -> bool {
     match choice {
         DetectorChoice::None => false,
-        DetectorChoice::Builtin => dir.join(VIDEOS).is_dir() || dir.join(IMAGES).is_dir(),
+        DetectorChoice::Builtin => has_pictures(dir),
         DetectorChoice::Auto => matches!(load.source.resolved(dir), Some(Source::Images | Source::Videos)),
     }
+}
+
+/// Whether the capture in `dir` has pictures to detect in: videos or images.
+fn has_pictures(dir: &Path) -> bool {
+    dir.join(VIDEOS).is_dir() || dir.join(IMAGES).is_dir()
 }
