@@ -215,6 +215,10 @@ pub struct Outcome {
     pub load_s: f64,
     pub track_s: f64,
     pub write_s: f64,
+    /// The take's verdict and model IoU (the mean over the cameras), where it was checked; for a
+    /// skipped take, what its poses.json says.
+    pub verdict: Option<crate::record::Verdict>,
+    pub iou: Option<f64>,
     pub error: Option<String>,
 }
 
@@ -229,8 +233,15 @@ impl Outcome {
             load_s: 0.0,
             track_s: 0.0,
             write_s: 0.0,
+            verdict: None,
+            iou: None,
             error: None,
         }
+    }
+
+    /// With the verdict and IoU of `r`.
+    fn judged(self, r: &crate::record::TrackResult) -> Outcome {
+        Outcome { verdict: r.verdict, iou: r.model_iou(), ..self }
     }
 }
 
@@ -254,7 +265,11 @@ impl Events for Prefixed<'_> {
 pub fn run_take(take: &Take, dir: &Path, backend: &BackendSpec, lines: Lines) -> Outcome {
     let out = dir.join(&take.name);
     if take::is_complete(&out) {
-        return Outcome::empty(&take.name, "skipped");
+        let skipped = Outcome::empty(&take.name, "skipped");
+        return match crate::record::TrackResult::load(&out.join("poses.json")) {
+            Ok(r) => skipped.judged(&r),
+            Err(_) => skipped,
+        };
     }
     let resume = crate::checkpoint::Checkpoint::exists(&out);
     let opts = TakeOptions { resume, force: !resume, backend: backend.clone(), ..take.opts.clone() };
@@ -272,6 +287,7 @@ pub fn run_take(take: &Take, dir: &Path, backend: &BackendSpec, lines: Lines) ->
                 write_s: r.write_s,
                 ..Outcome::empty(&take.name, "tracked")
             }
+            .judged(&r.result)
         }
         Err(e) => Outcome { error: Some(e.to_string()), ..Outcome::empty(&take.name, "failed") },
     }
@@ -356,15 +372,17 @@ pub fn write_summary(dir: &Path, shard: Option<Shard>, outcomes: &[Outcome]) -> 
 /// The summary as a Markdown table.
 pub fn table(outcomes: &[Outcome]) -> String {
     let mut s = String::from(
-        "| take | status | frames | s/frame | mean fitness | load s | track s | write s |\n|---|---|---|---|---|---|---|---|\n",
+        "| take | status | frames | s/frame | mean fitness | verdict | model IoU | load s | track s | write s |\n|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for o in outcomes {
+        let verdict = o.verdict.map_or("-", |v| v.name());
+        let iou = o.iou.map_or("-".to_string(), |x| format!("{x:.2}"));
         s += &format!(
-            "| {} | {} | {} | {:.3} | {:.4} | {:.1} | {:.1} | {:.1} |\n",
+            "| {} | {} | {} | {:.3} | {:.4} | {verdict} | {iou} | {:.1} | {:.1} | {:.1} |\n",
             o.take, o.status, o.frames, o.seconds_per_frame, o.mean_fitness, o.load_s, o.track_s, o.write_s
         );
         if let Some(e) = &o.error {
-            s += &format!("|   {} | error: {} | | | | | | |\n", o.take, e.replace('|', "/"));
+            s += &format!("|   {} | error: {} | | | | | | | | |\n", o.take, e.replace('|', "/"));
         }
     }
     s

@@ -111,6 +111,18 @@ pub fn write_new(path: &Path, bytes: &[u8]) -> Result<()> {
     f.write_all(bytes).map_err(|e| Error::io(path, e))
 }
 
+/// Writes each `(name, bytes)` into the folder `dir` (made where absent), each atomically; where
+/// one exists and not `replace`, nothing is written and the error names it.
+pub fn write_files(dir: &Path, files: &[(String, Vec<u8>)], replace: bool) -> Result<()> {
+    if !replace {
+        if let Some((name, _)) = files.iter().find(|(n, _)| dir.join(n).exists()) {
+            return Err(Error::invalid(dir.join(name), "already exists (pass `force` to replace it)"));
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    files.iter().try_for_each(|(name, bytes)| write_atomic(&dir.join(name), bytes))
+}
+
 #[cfg(test)]
 mod tests {
     #[test]

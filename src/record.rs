@@ -78,6 +78,10 @@ pub struct TrackResult {
     /// (`track --refine-cameras`; the cameras are in the output's `calibration.refined.toml`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cameras_refined: Option<Vec<crate::keypoints::refine::CameraChange>>,
+    /// What bringing the refined rig back onto the lab's calibration took out, where the cameras
+    /// were refined (`camera::align`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lab_frame: Option<crate::keypoints::refine::LabFrame>,
     /// What the keypoints measured of the body, where it was measured from them (`track
     /// --keypoints` without a body file; `keypoints::measure`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -117,6 +121,10 @@ pub struct ViewFit {
     pub camera: String,
     pub frames: usize,
     pub iou: Option<f64>,
+    /// How well the model's joints project onto the view's 2-D keypoints (`cpu::keypoints`'s
+    /// term, 0 to 1: 1/2 where they miss by 5 % of the person's size), where it had any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub keypoints: Option<f64>,
     #[serde(default)]
     pub left_out: usize,
     /// Tracked frames whose silhouette in this camera was cut by the image border (down-weighted).
@@ -142,20 +150,34 @@ impl Verdict {
     /// synthetic captures; a model beside the subject overlaps nothing.
     pub const GOOD_IOU: f64 = 0.7;
     pub const FAILED_IOU: f64 = 0.3;
+    /// The keypoint agreement (`ViewFit::keypoints`) that is good in a camera: the model's joints
+    /// within the keypoint term's half-weight distance (5 % of the person's size) on average;
+    /// under the failed one on average they miss by 2 or more times that: another place or person.
+    pub const GOOD_KEYPOINTS: f64 = 0.5;
+    pub const FAILED_KEYPOINTS: f64 = 0.2;
 
     /// The verdict of `fits`, and the mean IoU over the cameras that saw the subject (0 where none
-    /// did).
+    /// did). Where views had keypoints, their agreement counts too: good needs it in each of them,
+    /// and a mean under [`Verdict::FAILED_KEYPOINTS`] fails the run.
     pub fn of(fits: &[ViewFit]) -> (Verdict, f64) {
         let seen: Vec<f64> = fits.iter().filter_map(|v| v.iou).collect();
         let mean = if seen.is_empty() { 0.0 } else { seen.iter().sum::<f64>() / seen.len() as f64 };
-        let verdict = if seen.is_empty() || mean < Verdict::FAILED_IOU {
+        let kp: Vec<f64> = fits.iter().filter_map(|v| v.keypoints).collect();
+        let kp_failed = Verdict::keypoints_mean(fits).is_some_and(|k| k < Verdict::FAILED_KEYPOINTS);
+        let verdict = if seen.is_empty() || mean < Verdict::FAILED_IOU || kp_failed {
             Verdict::Failed
-        } else if seen.iter().all(|&x| x >= Verdict::GOOD_IOU) {
+        } else if seen.iter().all(|&x| x >= Verdict::GOOD_IOU) && kp.iter().all(|&k| k >= Verdict::GOOD_KEYPOINTS) {
             Verdict::Good
         } else {
             Verdict::Poor
         };
         (verdict, mean)
+    }
+
+    /// The mean keypoint agreement over the cameras that had keypoints; `None` without any.
+    pub fn keypoints_mean(fits: &[ViewFit]) -> Option<f64> {
+        let kp: Vec<f64> = fits.iter().filter_map(|v| v.keypoints).collect();
+        (!kp.is_empty()).then(|| kp.iter().sum::<f64>() / kp.len() as f64)
     }
 }
 
@@ -180,6 +202,12 @@ pub(crate) fn default_fps() -> f64 {
 }
 
 impl TrackResult {
+    /// The model's IoU with the silhouettes, the mean over the cameras ([`Verdict::of`]), where
+    /// the run was checked.
+    pub fn model_iou(&self) -> Option<f64> {
+        self.view_fit.as_ref().map(|f| Verdict::of(f).1)
+    }
+
     /// Reads a poses.json and checks what eval and export rely on: at least one frame, a
     /// positive finite frame rate, finite poses and joints, one joint per name.
     pub fn load(path: &std::path::Path) -> Result<TrackResult> {
@@ -213,6 +241,7 @@ impl TrackResult {
             verdict: None,
             keypoints: None,
             cameras_refined: None,
+            lab_frame: None,
             body_measured: None,
             shape_fit: None,
             filtered: None,
@@ -366,7 +395,11 @@ mod tests {
     use super::*;
 
     fn fit(iou: Option<f64>) -> ViewFit {
-        ViewFit { camera: "c".into(), frames: 2, iou, left_out: 0, cut: 0 }
+        ViewFit { camera: "c".into(), frames: 2, iou, keypoints: None, left_out: 0, cut: 0 }
+    }
+
+    fn with_kp(iou: f64, kp: f64) -> ViewFit {
+        ViewFit { keypoints: Some(kp), ..fit(Some(iou)) }
     }
 
     #[test]
@@ -377,5 +410,11 @@ mod tests {
         assert_eq!(Verdict::of(&[]).0, Verdict::Failed, "no camera saw him");
         // A camera that never saw the subject does not count in the mean.
         assert_eq!(Verdict::of(&[fit(Some(0.9)), fit(None)]), (Verdict::Good, 0.9));
+        // The keypoints: good needs them in each camera that has them; far off, the run failed
+        // however well the silhouettes overlap (a model on another person's outline).
+        assert_eq!(Verdict::of(&[with_kp(0.8, 0.6), with_kp(0.8, 0.55), fit(Some(0.8))]).0, Verdict::Good);
+        assert_eq!(Verdict::of(&[with_kp(0.8, 0.6), with_kp(0.8, 0.4)]).0, Verdict::Poor);
+        assert_eq!(Verdict::of(&[with_kp(0.8, 0.1), with_kp(0.8, 0.2)]).0, Verdict::Failed);
+        assert_eq!(Verdict::keypoints_mean(&[with_kp(0.8, 0.1), with_kp(0.8, 0.2), fit(None)]), Some(0.15000000000000002));
     }
 }

@@ -25,7 +25,10 @@ fn missing_calibration() {
     let d = tempfile::tempdir().unwrap();
     let cap = small_capture(d.path(), "c");
     std::fs::remove_file(cap.join("calibration.toml")).unwrap();
-    track_fails(&cap, &["calibration.toml", "No such file"]);
+    // Every kind of calibration looked for is named, and the OS's "No such file" is not said.
+    let o = run(&["track", cap.to_str().unwrap(), "--out", d.path().join("run").to_str().unwrap(), "--backend", "cpu"]);
+    assert_clean_failure(&o, &["no calibration: expected calibration.toml", "intri.yml and extri.yml", "calibration/*.qca.txt"]);
+    assert!(!stderr(&o).contains("No such file"), "{}", stderr(&o));
 }
 
 #[test]
@@ -44,8 +47,9 @@ fn malformed_calibration() {
 fn camera_without_silhouettes() {
     let d = tempfile::tempdir().unwrap();
     let cap = small_capture(d.path(), "c");
-    std::fs::remove_dir_all(cap.join("silhouettes/cam_02")).unwrap();
-    track_fails(&cap, &["silhouettes/cam_02", "camera `cam_02`", "no silhouettes"]);
+    std::fs::rename(cap.join("silhouettes/cam_02"), cap.join("silhouettes/cam02")).unwrap();
+    // The error says what it wanted and what it found.
+    track_fails(&cap, &["silhouettes/cam_02", "camera `cam_02`", "no silhouettes", "(silhouettes has `cam02`, `cam_01`, `cam_03`"]);
 }
 
 #[test]
@@ -416,8 +420,24 @@ fn calibration_with_nan_a_singular_matrix_or_millimetres_read_as_metres() {
         cams.iter().map(|c| vk_posetrack::camera::Camera { translation: c.translation.map(|x| x * 1000.0), ..c.clone() }).collect();
     vk_posetrack::camera::calibration::save(&p, &mm).unwrap();
     let out = d.path().join("run");
-    let o =
-        run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--frames", "0..1", "--particles", "2"]);
+    let o = run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--frames", "0..1"]);
+    assert_clean_failure(&o, &["calibration.toml: the cameras are", "(--units mm)?", "--units m tracks it in metres as it is"]);
+    assert!(!out.exists(), "nothing is made");
+    // Said to be metres, it is tracked, with the warning.
+    let o = run(&[
+        "track",
+        cap.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--frames",
+        "0..1",
+        "--particles",
+        "2",
+        "--units",
+        "m",
+    ]);
     assert!(stderr(&o).contains("calibration.toml: the cameras are") && stderr(&o).contains("(--units mm)?"), "{}", stderr(&o));
     assert!(!stderr(&o).contains("panicked"));
 }

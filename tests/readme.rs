@@ -1,7 +1,7 @@
 //! The README's examples run as written: every `vk-posetrack` line of its `sh` blocks, in order, in
 //! one scratch folder, with its `toml` block as `takes.toml`. The one thing a reader brings
-//! themselves, a recording (`recording/`: a calibration, videos, keypoints), is made first from a
-//! synthetic capture.
+//! themselves, a recording (`recording/`: a calibration, videos, keypoints; and the same as a
+//! Pose2Sim project, `Demo_SinglePerson/`), is made first from a synthetic capture.
 
 mod common;
 
@@ -44,6 +44,15 @@ fn recording(dir: &Path) {
             .expect("these tests need ffmpeg (.ci/setup installs it)");
         assert!(o.status.success(), "ffmpeg: {}", String::from_utf8_lossy(&o.stderr));
     }
+    // The same recording as a Pose2Sim project has it: calibration/Calib_scene.toml and videos/.
+    let p2s = dir.join("Demo_SinglePerson");
+    std::fs::create_dir_all(p2s.join("calibration")).unwrap();
+    std::fs::copy(src.join("calibration.toml"), p2s.join("calibration/Calib_scene.toml")).unwrap();
+    std::fs::create_dir_all(p2s.join("videos")).unwrap();
+    for cam in ["cam_01", "cam_02", "cam_03"] {
+        let video = format!("videos/{cam}.mkv");
+        std::fs::copy(rec.join(&video), p2s.join(&video)).unwrap();
+    }
 }
 
 #[test]
@@ -66,6 +75,8 @@ fn every_command_of_the_readme_runs_as_written() {
         "recording-masks",
         "pose/detector.json",
         "recording-run/joints.trc",
+        "p2s-run/joints.c3d",
+        "p2s-run/calibration.refined.toml",
         "recording-run/pose/detector.json",
         "runs/walk/poses.json",
     ] {

@@ -1,7 +1,9 @@
 //! Pinhole cameras with OpenCV distortion, and the calibration file that lists them.
 
+pub mod align;
 pub mod calibration;
 pub mod easymocap;
+pub mod qualisys;
 
 use glam::{Mat3, Vec2, Vec3};
 
@@ -71,7 +73,10 @@ pub fn rodrigues_to_matrix(r: [f64; 3]) -> glam::DMat3 {
 
 /// Rodrigues vector of a rotation matrix.
 pub fn matrix_to_rodrigues(m: glam::DMat3) -> [f64; 3] {
-    let (axis, angle) = glam::DQuat::from_mat3(&m).normalize().to_axis_angle();
+    // Of the quaternion's two signs, the one with w >= 0 gives the angle in [0, pi], as OpenCV's
+    // `Rodrigues` does (so a file we write reads as the same numbers in the field's tools).
+    let q = glam::DQuat::from_mat3(&m).normalize();
+    let (axis, angle) = if q.w < 0.0 { -q } else { q }.to_axis_angle();
     (axis * angle).into()
 }
 
@@ -94,6 +99,26 @@ impl Camera {
             translation: t.into(),
             fisheye: false,
         }
+    }
+
+    /// This camera for pictures of `w`x`h` that show its whole frame scaled alike in both
+    /// directions and centred (letterboxed or pillarboxed, as `ffmpeg -vf scale,pad` makes), and
+    /// the scale; `None` where the two sizes' shapes differ by more than a pixel on each side.
+    pub fn fitted(&self, w: u32, h: u32) -> Option<(Camera, f64)> {
+        let (sw, sh) = (w as f64 / self.width as f64, h as f64 / self.height as f64);
+        let s = sw.min(sh);
+        let pad = ((w as f64 - s * self.width as f64) / 2.0, (h as f64 - s * self.height as f64) / 2.0);
+        // The smaller scale fills one direction; the other may have at most a border of
+        // 1 % of its size on each side (the demo's cam01: 7 rows of 1920).
+        if !(s > 0.0) || pad.0 > 0.01 * w as f64 + 1.0 || pad.1 > 0.01 * h as f64 + 1.0 {
+            return None;
+        }
+        let mut c = self.clone();
+        let [[fx, sk, cx], [_, fy, cy], _] = self.matrix;
+        // OpenCV's pixel centres lie on whole coordinates: the frame's edge is at -0.5.
+        c.matrix = [[fx * s, sk * s, (cx + 0.5) * s - 0.5 + pad.0], [0.0, fy * s, (cy + 0.5) * s - 0.5 + pad.1], [0.0, 0.0, 1.0]];
+        (c.width, c.height) = (w, h);
+        Some((c, s))
     }
 
     pub fn rotation_matrix(&self) -> glam::DMat3 {

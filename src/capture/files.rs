@@ -59,6 +59,24 @@ pub(super) fn list_frames(dir: &Path, kind: &FileKind) -> Result<Vec<(String, Pa
     Ok(out)
 }
 
+/// The folders in `root`, by name, for an error that says what was found instead: "none" where
+/// there are none.
+fn folders_in(root: &Path) -> String {
+    let mut names: Vec<String> = std::fs::read_dir(root)
+        .map(|rd| {
+            rd.flatten().filter(|e| e.file_type().is_ok_and(|t| t.is_dir())).map(|e| e.file_name().to_string_lossy().into_owned()).collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    if names.is_empty() {
+        return "none".into();
+    }
+    let more = names.len().saturating_sub(12);
+    names.truncate(12);
+    names.iter().map(|n| format!("`{}`", n.escape_default())).collect::<Vec<_>>().join(", ")
+        + &if more > 0 { format!(" and {more} more") } else { String::new() }
+}
+
 /// The frames under `root/<camera>/` for every camera, checked to agree from camera to camera:
 /// the frame names, and per camera the files in frame order.
 pub(super) fn frame_table(root: &Path, cameras: &[Camera], kind: &FileKind) -> Result<(Vec<String>, Vec<Vec<PathBuf>>)> {
@@ -67,7 +85,16 @@ pub(super) fn frame_table(root: &Path, cameras: &[Camera], kind: &FileKind) -> R
     for cam in cameras {
         let cdir = root.join(&cam.name);
         if !cdir.is_dir() {
-            return Err(Error::invalid(&cdir, format!("missing: camera `{}` of the calibration has no {} folder", cam.name, kind.folder)));
+            return Err(Error::invalid(
+                &cdir,
+                format!(
+                    "missing: camera `{}` of the calibration has no {} folder ({} has {})",
+                    cam.name,
+                    kind.folder,
+                    kind.folder,
+                    folders_in(root)
+                ),
+            ));
         }
         let list = list_frames(&cdir, kind)?;
         if list.is_empty() {

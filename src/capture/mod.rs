@@ -16,6 +16,7 @@ use std::path::{Path, PathBuf};
 
 mod files;
 mod pictures;
+pub mod project;
 pub mod segment_take;
 pub mod segmented;
 pub mod silhouettes;
@@ -123,14 +124,17 @@ pub fn parse_range(s: &str) -> Result<std::ops::Range<usize>, String> {
 /// Units of the calibration's translations.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Units {
-    /// Metres (Pose2Sim, anipose)
+    /// Metres, where the rig's size says so: a rig of cameras over 100 m or within 20 cm of their
+    /// centre is refused (`warnings::implausible_scale`), naming the units it looks like.
     #[default]
+    Auto,
+    /// Metres (Pose2Sim, anipose), whatever the rig's size (then only warned about)
     M,
     /// Millimetres (FreeMoCap)
     Mm,
 }
 
-crate::choices::named_choices!(Units, "units", { M => "m", Mm => "mm" });
+crate::choices::named_choices!(Units, "units", { Auto => "auto", M => "m", Mm => "mm" });
 
 /// Which part of a capture to load.
 #[derive(Debug, Clone, Default)]
@@ -171,27 +175,47 @@ fn person_hints(cameras: &[Camera], opts: &LoadOptions) -> Result<Vec<Option<Per
     }
 }
 
-/// The cameras of a capture's calibration (`calibration.toml`, else EasyMocap's files), in the
-/// units and subset that `opts` asks for.
+/// The cameras of a capture's calibration (`project::calibration_file`: ours, EasyMocap's, or a
+/// Pose2Sim project's), in the units and subset that `opts` asks for.
 pub fn load_cameras(dir: &Path, opts: &LoadOptions) -> Result<Vec<Camera>> {
-    let mut calib = dir.join("calibration.toml");
-    let mut cameras = if !calib.exists() && dir.join("intri.yml").exists() {
+    Ok(load_calibration(dir, opts)?.0)
+}
+
+/// [`load_cameras`], and the lines for the user of how the calibration was read.
+pub fn load_calibration(dir: &Path, opts: &LoadOptions) -> Result<(Vec<Camera>, Vec<String>)> {
+    let file = project::calibration_file(dir)?;
+    let calib = file.path().to_path_buf();
+    let mut lines = Vec::new();
+    let mut cameras = match &file {
+        project::CalibrationFile::Toml(p) => calibration::load(p)?,
         // EasyMocap's calibration has no image sizes: the silhouettes or images give them.
-        calib = dir.join("intri.yml");
-        let kind = if dir.join(SILHOUETTES).is_dir() { &MASK_FILES } else { &IMAGE_FILES };
-        crate::camera::easymocap::load(dir, |name| {
-            let cdir = dir.join(kind.folder).join(name);
-            let first = list_frames(&cdir, kind)?.into_iter().next().ok_or_else(|| {
-                Error::invalid(&cdir, format!("no {} (needed for the image size EasyMocap's calibration lacks)", kind.folder))
-            })?;
-            image::image_dimensions(&first.1).map_err(|e| Error::invalid(&first.1, format!("cannot read the image size: {e}")))
-        })?
-    } else {
-        calibration::load(&calib)?
+        project::CalibrationFile::EasyMocap(_) => {
+            let kind = if dir.join(SILHOUETTES).is_dir() { &MASK_FILES } else { &IMAGE_FILES };
+            crate::camera::easymocap::load(dir, |name| {
+                let cdir = dir.join(kind.folder).join(name);
+                let first = list_frames(&cdir, kind)?.into_iter().next().ok_or_else(|| {
+                    Error::invalid(&cdir, format!("no {} (needed for the image size EasyMocap's calibration lacks)", kind.folder))
+                })?;
+                image::image_dimensions(&first.1).map_err(|e| Error::invalid(&first.1, format!("cannot read the image size: {e}")))
+            })?
+        }
+        project::CalibrationFile::Qualisys(p) => {
+            let mut cams = crate::camera::qualisys::load(p)?;
+            lines = project::fit_to_pictures(dir, &mut cams)?;
+            cams
+        }
     };
+    if file != project::CalibrationFile::Toml(dir.join("calibration.toml")) {
+        lines.insert(0, format!("calibration: {}", calib.display()));
+    }
     if opts.units == Units::Mm {
         for c in &mut cameras {
             c.translation = c.translation.map(|t| t / 1000.0);
+        }
+    }
+    if opts.units == Units::Auto {
+        if let Some(why) = warnings::implausible_scale(&cameras, Units::Auto) {
+            return Err(Error::invalid(&calib, format!("{why}; `units` m tracks it in metres as it is")));
         }
     }
     if let Some(want) = &opts.cameras {
@@ -210,7 +234,7 @@ pub fn load_cameras(dir: &Path, opts: &LoadOptions) -> Result<Vec<Camera>> {
         }
         cameras = picked;
     }
-    Ok(cameras)
+    Ok((cameras, lines))
 }
 
 /// One view's mask at `path`, checked against its camera's size. It may be empty (the subject out

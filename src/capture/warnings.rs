@@ -1,29 +1,20 @@
 //! Checks of a loaded capture that warn rather than fail: a calibration in the wrong units or
 //! with a camera facing away, and silhouettes that disagree with the calibration.
 
-use super::Capture;
+use super::{Capture, Units};
 use crate::camera::Camera;
 use crate::silhouette::Bitmask;
 
 /// Signs that a calibration is not what the tracker expects, as sentences for the user: the
 /// cameras spread over more than 100 m or less than 20 cm (translations in the wrong units), or a
 /// camera that looks away from the rig's centre (a world-to-camera transform given inverted).
-pub fn calibration_warnings(cams: &[Camera]) -> Vec<String> {
-    let mut out = Vec::new();
+pub fn calibration_warnings(cams: &[Camera], units: Units) -> Vec<String> {
+    let mut out: Vec<String> = implausible_scale(cams, units).into_iter().collect();
     if cams.len() < 2 {
         return out;
     }
     let centres: Vec<glam::DVec3> = cams.iter().map(|c| c.centre()).collect();
     let mid = centres.iter().copied().sum::<glam::DVec3>() / centres.len() as f64;
-    let spread = centres.iter().map(|c| (*c - mid).length()).sum::<f64>() / centres.len() as f64;
-    if spread > 100.0 {
-        out.push(format!("the cameras are {spread:.0} m from their centre on average: are the translations in millimetres (`units` mm)?"));
-    } else if spread < 0.2 {
-        out.push(format!(
-            "the cameras are {:.1} mm from their centre on average: are the translations in metres (`units` m)?",
-            spread * 1000.0
-        ));
-    }
     for (c, centre) in cams.iter().zip(&centres) {
         let forward = c.rotation_matrix().transpose() * glam::DVec3::Z;
         if forward.dot(mid - *centre) <= 0.0 {
@@ -31,6 +22,28 @@ pub fn calibration_warnings(cams: &[Camera]) -> Vec<String> {
         }
     }
     out
+}
+
+/// What is implausible of a rig's size: its cameras more than 100 m from their centre on average
+/// (translations in millimetres read as metres) or less than 20 cm (metres read as millimetres,
+/// or translations that are not a rig's); `None` for one camera.
+pub fn implausible_scale(cams: &[Camera], units: Units) -> Option<String> {
+    if cams.len() < 2 {
+        return None;
+    }
+    let centres: Vec<glam::DVec3> = cams.iter().map(|c| c.centre()).collect();
+    let mid = centres.iter().copied().sum::<glam::DVec3>() / centres.len() as f64;
+    let spread = centres.iter().map(|c| (*c - mid).length()).sum::<f64>() / centres.len() as f64;
+    let small = || format!("the cameras are {:.1} mm from their centre on average", spread * 1000.0);
+    if spread > 100.0 {
+        Some(format!("the cameras are {spread:.0} m from their centre on average: are the translations in millimetres (`units` mm)?"))
+    } else if spread < 0.2 && units == Units::Mm {
+        Some(format!("{}: are the translations in metres (`units` m)?", small()))
+    } else if spread < 0.2 {
+        Some(format!("{}: no motion-capture rig is that small (check the calibration's translations)", small()))
+    } else {
+        None
+    }
 }
 
 /// What the silhouettes say is amiss: views without the subject in some frames, and signs that the
@@ -153,9 +166,9 @@ mod calibration_tests {
     #[test]
     fn warnings_for_units_and_cameras_that_look_away() {
         let rig = crate::synth::studio_rig(6, 240, 192);
-        assert!(calibration_warnings(&rig).is_empty());
+        assert!(calibration_warnings(&rig, Units::M).is_empty());
         let mm: Vec<Camera> = rig.iter().map(|c| Camera { translation: c.translation.map(|t| t * 1000.0), ..c.clone() }).collect();
-        let w = calibration_warnings(&mm);
+        let w = calibration_warnings(&mm, Units::M);
         assert!(w.len() == 1 && w[0].contains("`units` mm"), "{w:?}");
         let mut turned = rig.clone();
         // Turn camera 2 half round its own vertical axis: it now faces outwards.
@@ -163,7 +176,7 @@ mod calibration_tests {
         let centre = turned[2].centre();
         turned[2].rotation = crate::camera::matrix_to_rodrigues(r);
         turned[2].translation = (-(r * centre)).into();
-        let w = calibration_warnings(&turned);
+        let w = calibration_warnings(&turned, Units::M);
         assert!(w.len() == 1 && w[0].contains("cam_03"), "{w:?}");
     }
 }

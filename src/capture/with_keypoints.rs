@@ -19,10 +19,12 @@ pub struct WithKeypoints {
 /// The capture in `capture_dir` loaded by `load`, with the keypoints in `keypoints` where given.
 pub fn load_with_keypoints(capture_dir: &Path, load: &LoadOptions, keypoints: Option<&Path>) -> Result<WithKeypoints> {
     let mut capture = Capture::load_with(capture_dir, load)?;
-    let Some(dir) = keypoints else { return Ok(WithKeypoints { capture, layouts: None, summary: Vec::new() }) };
+    // How the calibration was read, where that is not plain `calibration.toml`.
+    let mut summary = super::load_calibration(capture_dir, load)?.1;
+    let Some(dir) = keypoints else { return Ok(WithKeypoints { capture, layouts: None, summary }) };
     let loaded = crate::keypoints::load(dir, &capture.cameras, &capture.frame_names)?;
     let names: Vec<String> = capture.cameras.iter().map(|c| c.name.clone()).collect();
-    let summary = loaded.summary(&names);
+    summary.extend(loaded.summary(&names));
     let layouts = loaded.cameras.iter().map(|c| c.2).collect();
     capture.keypoints = Some(std::sync::Arc::new(loaded.keypoints));
     Ok(WithKeypoints { capture, layouts: Some(layouts), summary })

@@ -9,29 +9,33 @@ pub struct Args {
     /// refine-cameras)
     pub manifest: PathBuf,
     /// The batch folder: one folder per take (track's outputs) and the summary, batch.json
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     pub out: PathBuf,
     /// One worker per Vulkan device: all (every GPU) or indices as `devices` lists them (0,2)
-    #[arg(long)]
+    #[arg(long, help_heading = "Workers")]
     pub devices: Option<String>,
     /// Workers sharing the machine (CPU backend, or one device)
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, help_heading = "Workers")]
     pub workers: usize,
     /// Only every N-th take from I (I/N); default: from SLURM_ARRAY_TASK_ID (of --shards, else
     /// of the array's size) or JOB_COMPLETION_INDEX (of --shards), where set
-    #[arg(long)]
+    #[arg(long, help_heading = "Workers")]
     pub shard: Option<Shard>,
     /// How many shards the batch is split into, for a scheduler's task index: the Slurm array's
     /// whole size (needed when a task is submitted again on its own), or a Kubernetes indexed
     /// job's completions
-    #[arg(long)]
+    #[arg(long, help_heading = "Workers")]
     pub shards: Option<usize>,
     /// Also write each take's overlays
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     pub overlays: bool,
     /// Marker names and order of each take's joints.trc and joints.c3d: native, halpe26, body25 or coco17
-    #[arg(long, default_value = "native")]
+    #[arg(long, default_value = "native", help_heading = "Output")]
     pub markers: vk_posetrack::export::MarkerSet,
+    /// Exit with status 3 (after every take ran and the summary is written) where a take's model
+    /// IoU, the mean over its cameras, is under this (0 to 1); failed takes exit 1 before that
+    #[arg(long, value_name = "IOU", value_parser = super::unit_interval, help_heading = "Output")]
+    pub min_iou: Option<f64>,
     #[command(flatten)]
     pub smooth: super::filter_args::FilterArgs,
     #[command(flatten)]
@@ -85,5 +89,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let path = batch::write_summary(&a.out, shard, &outcomes)?;
     let failed = outcomes.iter().filter(|o| o.error.is_some()).count();
     anyhow::ensure!(failed == 0, "{failed} of {} takes failed (above; summary in {})", outcomes.len(), path.display());
+    let Some(min) = a.min_iou else { return Ok(()) };
+    let low: Vec<String> =
+        outcomes.iter().filter(|o| o.iou.is_some_and(|x| x < min)).map(|o| format!("{} ({:.2})", o.take, o.iou.unwrap_or(0.0))).collect();
+    if !low.is_empty() {
+        return Err(super::BelowMinIou(format!(
+            "{} of {} takes have a model IoU under --min-iou {min}: {} (summary in {})",
+            low.len(),
+            outcomes.len(),
+            low.join(", "),
+            path.display()
+        ))
+        .into());
+    }
     Ok(())
 }

@@ -24,8 +24,10 @@ pub struct CameraArgs {
     /// Only these cameras of the calibration, by name (e.g. cam_01,cam_03)
     #[arg(long, value_delimiter = ',')]
     pub cameras: Option<Vec<String>>,
-    /// Units of the calibration's translations: m (Pose2Sim, anipose) or mm (FreeMoCap)
-    #[arg(long, default_value = "m")]
+    /// Units of the calibration's translations: m (Pose2Sim, anipose) or mm (FreeMoCap); auto
+    /// reads metres and refuses a rig whose size says otherwise (cameras over 100 m or within
+    /// 20 cm of their centre)
+    #[arg(long, default_value = "auto")]
     pub units: Units,
 }
 

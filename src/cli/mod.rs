@@ -13,9 +13,10 @@ mod guide;
 mod pso_args;
 mod segment;
 mod synth;
+mod terminal;
 mod track;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 #[derive(Parser)]
 #[command(name = "vk-posetrack", version = concat!(env!("CARGO_PKG_VERSION"), " (", env!("VK_POSETRACK_COMMIT"), ")"), about = "Markerless multi-view human-body tracking by hierarchical PSO", long_about = None)]
@@ -56,6 +57,23 @@ enum Command {
     /// The long explanations, by topic (setup, commands, batch, library, capture, method, engine,
     /// numbers): what each setting does and why
     Guide(guide::Args),
+    /// Print a shell's completion script (bash, zsh, fish, elvish, powershell) to stdout, e.g.
+    /// `vk-posetrack completions bash > ~/.local/share/bash-completion/completions/vk-posetrack`
+    Completions {
+        /// The shell
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff) to stdout, or write one page per command into a folder, e.g.
+    /// `vk-posetrack man | man -l -`
+    Man {
+        /// Write vk-posetrack.1 and vk-posetrack-<command>.1 into this folder (made if absent;
+        /// existing pages are refused unless --force)
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+        /// Replace pages that exist in --out
+        #[arg(long)]
+        force: bool,
+    },
 }
 
 pub fn run() -> anyhow::Result<()> {
@@ -71,6 +89,13 @@ pub fn run() -> anyhow::Result<()> {
         Command::FitBody(a) => fit_body::run(a),
         Command::Segment(a) => segment::run(a),
         Command::Guide(a) => guide::run(a),
+        Command::Completions { shell } => {
+            // Into memory first: clap_complete panics where its writer fails (a closed pipe).
+            let mut script = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "vk-posetrack", &mut script);
+            to_stdout(&script)
+        }
+        Command::Man { out, force } => man(out.as_deref(), force),
         Command::Devices => {
             for d in vk_posetrack::vulkan::list_devices()? {
                 println!("{d}");
@@ -78,6 +103,42 @@ pub fn run() -> anyhow::Result<()> {
             Ok(())
         }
     }
+}
+
+/// Writes `bytes` to stdout; a reader that stopped early (`| head`) is not an error.
+fn to_stdout(bytes: &[u8]) -> anyhow::Result<()> {
+    use std::io::Write;
+    match std::io::stdout().lock().write_all(bytes) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(()),
+    }
+}
+
+/// `man`: the page of the program to stdout, or every command's page into `out`.
+fn man(out: Option<&std::path::Path>, force: bool) -> anyhow::Result<()> {
+    let cmd = Cli::command();
+    let Some(dir) = out else {
+        let mut page = Vec::new();
+        clap_mangen::Man::new(cmd).render(&mut page)?;
+        return to_stdout(&page);
+    };
+    let mut commands = vec![("vk-posetrack.1".to_string(), cmd.clone())];
+    for sub in cmd.get_subcommands().filter(|s| s.get_name() != "help") {
+        let name = sub.get_name();
+        commands.push((
+            format!("vk-posetrack-{name}.1"),
+            sub.clone().display_name(format!("vk-posetrack-{name}")).bin_name(format!("vk-posetrack {name}")),
+        ));
+    }
+    let mut pages = Vec::new();
+    for (name, page) in commands {
+        let mut bytes = Vec::new();
+        clap_mangen::Man::new(page).render(&mut bytes)?;
+        pages.push((name, bytes));
+    }
+    vk_posetrack::error::write_files(dir, &pages, force)?;
+    println!("manual pages -> {}", dir.display());
+    Ok(())
 }
 
 /// The library's settings that its messages name in backticks (`refine_cameras`), each set by
@@ -140,6 +201,31 @@ pub fn bar(len: usize, what: &str) -> indicatif::ProgressBar {
     );
     b.set_prefix(what.to_string());
     b
+}
+
+#[cfg(test)]
+mod help_tests {
+    use super::*;
+
+    /// Every flag of every command says what it does, and the long commands' flags sit under
+    /// headings (engine, search, capture, segmentation, keypoints, output, ...).
+    #[test]
+    fn every_flag_is_described_and_track_and_batch_have_headings() {
+        let mut missing = Vec::new();
+        let mut unheaded = Vec::new();
+        for sub in Cli::command().get_subcommands() {
+            for arg in sub.get_arguments().filter(|a| !matches!(a.get_id().as_str(), "help" | "version")) {
+                if arg.get_help().is_none_or(|h| h.to_string().trim().is_empty()) {
+                    missing.push(format!("{} {}", sub.get_name(), arg.get_id()));
+                }
+                if ["track", "batch"].contains(&sub.get_name()) && !arg.is_positional() && arg.get_help_heading().is_none() {
+                    unheaded.push(format!("{} --{}", sub.get_name(), arg.get_id()));
+                }
+            }
+        }
+        assert!(missing.is_empty(), "flags without a help text: {missing:?}");
+        assert!(unheaded.is_empty(), "flags without a heading: {unheaded:?}");
+    }
 }
 
 #[cfg(test)]

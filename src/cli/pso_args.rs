@@ -12,8 +12,11 @@ pub struct PsoArgs {
     /// the flags below override single values
     #[arg(long, default_value = "default")]
     pub preset: Preset,
+    /// Particles of each PSO step's swarm (more search more per iteration, and cost as much more)
     #[arg(long)]
     pub particles: Option<usize>,
+    /// Seed of the random numbers (Mersenne Twister): the same seed, settings and capture give the
+    /// same poses again
     #[arg(long)]
     pub seed: Option<u32>,
     /// overlap (the paper's Eq. 5), dice or iou
@@ -22,8 +25,10 @@ pub struct PsoArgs {
     /// Subdivision levels of the body model [default: 1]
     #[arg(long)]
     pub levels: Option<u32>,
+    /// Cognitive weight: the pull of each particle towards its own best position
     #[arg(long)]
     pub c1: Option<f32>,
+    /// Social weight: the pull of each particle towards the swarm's best position
     #[arg(long)]
     pub c2: Option<f32>,
     /// Initial x of w = 2/e^x on the first frame

@@ -12,6 +12,7 @@ pub struct Args {
     /// The capture folder to create (must not exist)
     #[arg(long)]
     pub out: PathBuf,
+    /// Frames per second the motion is sampled at
     #[arg(long, default_value_t = SynthConfig::default().fps)]
     pub fps: f64,
     /// Frame range of the motion at --fps, e.g. 0..10 (default: all)
@@ -26,6 +27,7 @@ pub struct Args {
     /// Subdivision levels of the rendering model (default: one finer than the tracker's)
     #[arg(long)]
     pub levels: Option<u32>,
+    /// Seed of the pixel noise and the keypoints' noise
     #[arg(long, default_value_t = SynthConfig::default().seed)]
     pub seed: u32,
     /// Also write camera images (images/, JPEG) over a textured studio, with a lighting change
@@ -81,10 +83,13 @@ impl KeypointArgs {
 #[derive(clap::Args, Clone)]
 #[command(next_help_heading = "Rig")]
 pub struct RigArgs {
+    /// Cameras of the studio ring
     #[arg(long, default_value_t = SynthConfig::default().cameras)]
     pub cameras: usize,
+    /// Each camera's image width, pixels
     #[arg(long, default_value_t = SynthConfig::default().width)]
     pub width: u32,
+    /// Each camera's image height, pixels
     #[arg(long, default_value_t = SynthConfig::default().height)]
     pub height: u32,
 }

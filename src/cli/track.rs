@@ -1,12 +1,12 @@
+pub use super::terminal::Terminal;
 use std::path::{Path, PathBuf};
 use vk_posetrack::backend::Backend;
 use vk_posetrack::body::{BodyDims, BodyModel};
 use vk_posetrack::camera::Camera;
 use vk_posetrack::pso::PsoConfig;
-use vk_posetrack::record::FrameResult;
 use vk_posetrack::select::BackendSpec;
 use vk_posetrack::select::Choice;
-use vk_posetrack::take::{Events, TakeOptions, TakeReport};
+use vk_posetrack::take::{TakeOptions, TakeReport};
 use vk_posetrack::vulkan::ContextOptions;
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -84,66 +84,73 @@ pub struct Args {
     /// The capture folder (calibration.toml, silhouettes/)
     pub capture: PathBuf,
     /// Output folder for poses.json (created if missing)
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     pub out: PathBuf,
     /// Frame range to track, e.g. 0..10 (default: all)
-    #[arg(long, value_parser = super::parse_range)]
+    #[arg(long, value_parser = super::parse_range, help_heading = "Capture")]
     pub frames: Option<std::ops::Range<usize>>,
     /// Body file of the subject (default: the capture's body.toml if present, else the adult
     /// default, its limbs, widths and trunk measured from the --keypoints where given)
-    #[arg(long)]
+    #[arg(long, help_heading = "Body")]
     pub body: Option<PathBuf>,
     /// Without a body file, measure the adult default's limbs, widths and trunk from the
     /// --keypoints (true or false)
-    #[arg(long, default_value_t = TakeOptions::default().measure_body, action = clap::ArgAction::Set)]
+    #[arg(long, default_value_t = TakeOptions::default().measure_body, action = clap::ArgAction::Set, help_heading = "Body")]
     pub measure_body: bool,
     /// Then fit the measured body's build and head to the silhouettes of the take's first
     /// frames, tracked once with it (true or false)
-    #[arg(long, default_value_t = TakeOptions::default().fit_shape, action = clap::ArgAction::Set)]
+    #[arg(long, default_value_t = TakeOptions::default().fit_shape, action = clap::ArgAction::Set, help_heading = "Body")]
     pub fit_shape: bool,
     /// Also write overlays/<camera>/<frame>.png: the model's silhouette and the skeleton over the
     /// camera image (or over the observed silhouette where the capture has no images), as the
     /// paper's Fig. 1
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     pub overlays: bool,
     /// Frame rate written to the BVH and TRC (default: the capture's ground truth's, else its
     /// videos', else 25)
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     pub fps: Option<f64>,
     /// Camera time offsets in frames: auto (found from the silhouettes), none, or CAMERA=FRAMES,...
     /// (the frame of that camera that shows the first camera's frame 0; others 0) [default: auto
     /// for captures from videos, none otherwise]
-    #[arg(long)]
+    #[arg(long, help_heading = "Capture")]
     pub offsets: Option<vk_posetrack::offsets::OffsetChoice>,
     /// Replace an existing poses.json (and its exports) in --out, or start
     /// an interrupted run there again
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     pub force: bool,
     /// Marker names and order of joints.trc: native (our joints), halpe26, body25 or coco17 (Pose2Sim's
     /// OpenSim models)
-    #[arg(long, default_value = "native")]
+    #[arg(long, default_value = "native", help_heading = "Output")]
     pub markers: vk_posetrack::export::MarkerSet,
     #[command(flatten)]
     pub smooth: super::filter_args::FilterArgs,
     /// Exit with status 3 (after writing the outputs) where the model's IoU with the
     /// silhouettes, the mean over the cameras, is under this (0 to 1): for scripts and batches
     /// to tell a failed fit from a good one
-    #[arg(long, value_name = "IOU", value_parser = super::unit_interval)]
+    #[arg(long, value_name = "IOU", value_parser = super::unit_interval, help_heading = "Output")]
     pub min_iou: Option<f64>,
     /// Go on with the interrupted run in --out from its last finished frame (same capture and
     /// settings); the poses are those of an uninterrupted run
-    #[arg(long)]
+    #[arg(long, help_heading = "Output")]
     pub resume: bool,
+    /// Say only warnings and errors on stderr (no progress, no lines of what was found)
+    #[arg(long, help_heading = "Output")]
+    pub quiet: bool,
+    /// Print the run's summary as JSON on stdout instead of its line: frames, backend, speed,
+    /// verdict, each camera's fit, the files written
+    #[arg(long, help_heading = "Output")]
+    pub json: bool,
     /// A folder of 2-D keypoints, one subfolder per camera (<camera>/ or <camera>_json/) of
     /// OpenPose JSON per frame (people[].pose_keypoints_2d in BODY_25, COCO_17, HALPE_26, COCO_133
     /// or MediaPipe-33 order), as Pose2Sim, OpenPose and EasyMocap write them: added to the
     /// fitness with --keypoint-weight
-    #[arg(long)]
+    #[arg(long, help_heading = "Keypoints")]
     pub keypoints: Option<PathBuf>,
     /// Refine the cameras' poses from the --keypoints before tracking (a calibration good to a
     /// few pixels only); the refined cameras go to --out's calibration.refined.toml, the capture's
     /// calibration is left as it is
-    #[arg(long)]
+    #[arg(long, help_heading = "Keypoints")]
     pub refine_cameras: bool,
     #[command(flatten)]
     pub detect: super::capture_args::DetectArgs,
@@ -160,65 +167,33 @@ pub fn body_for(capture: &Path, body: Option<&Path>) -> anyhow::Result<BodyDims>
     Ok(vk_posetrack::take::body_for(capture, body)?)
 }
 
-/// The progress bar and the messages of a take on the terminal.
-pub struct Terminal {
-    bar: Option<indicatif::ProgressBar>,
-    what: String,
-}
-
-impl Terminal {
-    pub fn new(what: &str) -> Terminal {
-        Terminal { bar: None, what: what.to_string() }
-    }
-}
-
-impl Events for Terminal {
-    fn message(&mut self, line: &str) {
-        let line = &super::flags_in(line);
-        match &self.bar {
-            // Above the bar; a hidden bar (no terminal) prints nothing, so then plainly.
-            Some(b) if !b.is_hidden() => b.println(line),
-            _ => eprintln!("{line}"),
-        }
-    }
-    fn start(&mut self, total: usize, resumed: usize) {
-        let b = super::bar(total, &self.what);
-        b.set_position(resumed as u64);
-        self.bar = Some(b);
-        if resumed > 0 {
-            self.message(&format!("resuming after frame {resumed} of {total}"));
-        }
-    }
-    fn frame(&mut self, done: usize, _total: usize, r: &FrameResult) {
-        if let Some(b) = &self.bar {
-            b.set_position(done as u64);
-            b.set_message(format!("fitness {:.3}, {} it, {:.2} s", r.fitness, r.iterations, r.seconds));
-        }
-    }
-}
-
-impl Drop for Terminal {
-    fn drop(&mut self) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
-        }
-    }
+/// How a run reports: `quiet` says only warnings on stderr, `json` prints the summary as JSON.
+#[derive(Clone, Copy, Default)]
+pub struct Report {
+    pub quiet: bool,
+    pub json: bool,
 }
 
 /// Tracks `capture_dir` into `out` with the flags' settings (`opts.cfg` and the backend are set
-/// from `pso` and `engine`) and prints the summary line.
+/// from `pso` and `engine`) and prints the summary, as a line or as JSON.
 pub fn track(
     capture_dir: &Path,
     out: &Path,
     pso: &super::pso_args::PsoArgs,
     engine: &EngineArgs,
     mut opts: TakeOptions,
+    report_as: Report,
 ) -> anyhow::Result<TakeReport> {
     opts.cfg = pso.config()?;
     opts.levels = pso.levels();
     opts.backend = engine.spec(BackendKind::Auto);
-    let report = vk_posetrack::take::track_take(capture_dir, out, &opts, &mut Terminal::new("track"))?;
-    print_summary(capture_dir, out, &report);
+    let report = vk_posetrack::take::track_take(capture_dir, out, &opts, &mut Terminal::with("track", report_as.quiet))?;
+    if report_as.json {
+        let summary = vk_posetrack::take::TakeSummary::of(capture_dir, out, &report);
+        println!("{}", serde_json::to_string_pretty(&summary).expect("a summary serialises"));
+    } else {
+        print_summary(capture_dir, out, &report);
+    }
     Ok(report)
 }
 
@@ -263,6 +238,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         a.pso.keypoint_weight.is_none() || a.keypoints.is_some() || detector,
         "--keypoint-weight needs --keypoints DIR (or pictures for the built-in detector)"
     );
-    let report = track(&a.capture, &a.out, &a.pso, &a.engine, opts)?;
+    let report = track(&a.capture, &a.out, &a.pso, &a.engine, opts, Report { quiet: a.quiet, json: a.json })?;
     super::check_min_iou(&report.result, a.min_iou)
 }

@@ -20,6 +20,7 @@ pub mod run;
 pub use person::{Person, SeedBox};
 pub use run::{detect_into, Detected, Manifest, MANIFEST};
 
+use crate::camera::Camera;
 use crate::capture::{LoadOptions, Pictures, Source, IMAGES, VIDEOS};
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
@@ -48,7 +49,8 @@ pub const FOLDER: &str = "pose";
 /// (`choice`, or silhouettes that do not come from pictures) or, with `auto`, where the first
 /// frame shows no such person (then said in `lines`, which also gets what it found). A folder the
 /// detector made in the capture's own `pose/` (by `segment`) for these pictures is used instead,
-/// wherever the detector is not `none`: also for the masks `segment` made.
+/// wherever the detector is not `none`: also for the masks `segment` made. A Pose2Sim project's
+/// own keypoints (`capture::project::keypoints_dir`) are used unless `choice` is `builtin`.
 pub fn keypoints_for(
     capture_dir: &Path,
     load: &LoadOptions,
@@ -57,10 +59,18 @@ pub fn keypoints_for(
     dir: &Path,
     lines: &mut dyn FnMut(&str),
 ) -> Result<Option<PathBuf>> {
-    if choice == DetectorChoice::None || !has_pictures(capture_dir) {
+    if choice == DetectorChoice::None {
         return Ok(None);
     }
     let cams = crate::capture::load_cameras(capture_dir, load)?;
+    // A Pose2Sim project's own 2-D poses are the user's: used unless the built-in detector is asked for.
+    if let Some(own) = project_keypoints(capture_dir, &cams).filter(|_| choice != DetectorChoice::Builtin) {
+        lines(&format!("keypoints: the project's {} used (--detector builtin finds them again)", own.display()));
+        return Ok(Some(own));
+    }
+    if !has_pictures(capture_dir) {
+        return Ok(None);
+    }
     let Some(pictures) = Pictures::of(capture_dir, &cams, load.source)? else { return Ok(None) };
     let upto = load.frames.as_ref().map(|r| r.end);
     // `segment CAPTURE` left its detector's folder in the capture: a take of the masks it made
@@ -97,6 +107,16 @@ pub fn runs(dir: &Path, load: &LoadOptions, choice: DetectorChoice) -> bool {
         DetectorChoice::Builtin => has_pictures(dir),
         DetectorChoice::Auto => matches!(load.source.resolved(dir), Some(Source::Images | Source::Videos)),
     }
+}
+
+/// A Pose2Sim project's own keypoint folder (`capture::project::KEYPOINT_DIRS`: `pose-associated/`,
+/// else `pose/`) where it has one for at least one of `cameras` (`<camera>/` or `<camera>_json/`)
+/// and it is not this detector's (which [`keypoints_for`] checks against its pictures itself).
+pub fn project_keypoints(dir: &Path, cameras: &[Camera]) -> Option<PathBuf> {
+    crate::capture::project::KEYPOINT_DIRS.iter().map(|k| dir.join(k)).find(|k| {
+        let folder = std::fs::symlink_metadata(k).is_ok_and(|m| m.is_dir());
+        folder && !k.join(MANIFEST).exists() && cameras.iter().any(|c| crate::keypoints::read::camera_folder(k, &c.name).is_some())
+    })
 }
 
 /// Whether the capture in `dir` has pictures to detect in: videos or images.

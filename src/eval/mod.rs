@@ -220,6 +220,7 @@ mod tests {
             verdict: None,
             keypoints: None,
             cameras_refined: None,
+            lab_frame: None,
             body_measured: None,
             shape_fit: None,
             filtered: None,

@@ -19,7 +19,7 @@
 //! [`MAX_TURN_DEG`] is refused: keypoints that disagree with a calibration that much point to a
 //! wrong file or another person, not to a calibration error.
 
-use crate::camera::Camera;
+use crate::camera::{align, Camera};
 use crate::keypoints::triangulate::{centre, groups, pixels, poses, project, ray, triangulate_all, Group, Obs, Pose, OUTLIER_PX};
 use crate::keypoints::Keypoints;
 use glam::{DMat3, DVec2, DVec3};
@@ -53,15 +53,37 @@ pub struct CameraChange {
     /// the refined ones.
     pub before_px: f64,
     pub after_px: f64,
+    /// How far the camera is from its calibration in the lab's frame (after the refined rig is
+    /// brought back onto it): the residual.
     pub moved_m: f64,
     pub turned_deg: f64,
     /// False where it had too few points and kept its calibrated pose.
     pub refined: bool,
 }
 
-/// The cameras refined from `keypoints` (`[frame][camera]`, in `cams`' order), and how each
-/// changed; an error (for the user, naming what is wrong) where it cannot or must not be done.
-pub fn refine(cams: &[Camera], keypoints: &Keypoints) -> Result<(Vec<Camera>, Vec<CameraChange>), String> {
+/// What bringing the refined rig back onto the calibration's frame took out
+/// (`camera::align`): the similarity's scale and turn, and how far it moved the refined cameras
+/// on average.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LabFrame {
+    pub scale: f64,
+    pub turned_deg: f64,
+    pub moved_m: f64,
+}
+
+/// A refined rig.
+#[derive(Debug, Clone)]
+pub struct Refined {
+    pub cameras: Vec<Camera>,
+    /// Per camera, how it differs from its calibration in the lab's frame: the residual.
+    pub changes: Vec<CameraChange>,
+    pub lab: LabFrame,
+}
+
+/// The cameras refined from `keypoints` (`[frame][camera]`, in `cams`' order) in the
+/// calibration's frame, and how each changed; an error (for the user, naming what is wrong)
+/// where it cannot or must not be done.
+pub fn refine(cams: &[Camera], keypoints: &Keypoints) -> Result<Refined, String> {
     if cams.len() < 3 {
         return Err(format!("refining the cameras needs 3 or more, and there are {}", cams.len()));
     }
@@ -88,13 +110,27 @@ pub fn refine(cams: &[Camera], keypoints: &Keypoints) -> Result<(Vec<Camera>, Ve
     }
     let after = errors(cams, &pose, &groups);
     let mut out = cams.to_vec();
-    let mut changes = Vec::new();
     for (k, cam) in out.iter_mut().enumerate() {
-        if refined[k] {
-            cam.rotation = crate::camera::matrix_to_rodrigues(pose[k].0);
-            cam.translation = pose[k].1.into();
+        if !refined[k] {
+            continue;
         }
-        let turned = crate::camera::matrix_to_rodrigues(pose[k].0 * original[k].0.transpose());
+        cam.rotation = crate::camera::matrix_to_rodrigues(pose[k].0);
+        cam.translation = pose[k].1.into();
+    }
+    // Back onto the lab's frame: a similarity of the whole rig changes no reprojection, so the
+    // one that best maps the refined cameras onto the calibrated ones is taken out (the cameras
+    // kept as calibrated stay as they are).
+    let sim = align::similarity(&out.iter().collect::<Vec<_>>(), &cams.iter().collect::<Vec<_>>());
+    let mut shifted = 0.0;
+    for (_, cam) in out.iter_mut().enumerate().filter(|(k, _)| refined[*k]) {
+        let back = sim.apply(cam);
+        shifted += (back.centre() - cam.centre()).length() / refined.iter().filter(|&&r| r).count() as f64;
+        *cam = back;
+    }
+    let lab = LabFrame { scale: sim.scale, turned_deg: sim.turned_deg(), moved_m: shifted };
+    let mut changes = Vec::new();
+    for (k, cam) in out.iter().enumerate() {
+        let turned = crate::camera::matrix_to_rodrigues(cam.rotation_matrix() * original[k].0.transpose());
         changes.push(CameraChange {
             camera: cam.name.clone(),
             points: after[k].len(),
@@ -117,7 +153,7 @@ pub fn refine(cams: &[Camera], keypoints: &Keypoints) -> Result<(Vec<Camera>, Ve
             MAX_MOVE_M * 100.0
         ));
     }
-    Ok((out, changes))
+    Ok(Refined { cameras: out, changes, lab })
 }
 
 /// One line per camera for the user.
@@ -306,6 +342,12 @@ mod tests {
     /// `frames` frames of 12 points in the volume, seen by every camera of `truth`, `noise` px
     /// of deterministic jitter on each.
     fn keypoints(truth: &[Camera], frames: usize, noise: f32) -> Keypoints {
+        keypoints_of(truth, frames, noise).0
+    }
+
+    /// [`keypoints`], and the points they show (`[frame][point]`).
+    fn keypoints_of(truth: &[Camera], frames: usize, noise: f32) -> (Keypoints, Vec<Vec<Vec3>>) {
+        let mut shown = Vec::new();
         let mut seed = 7u32;
         let mut rnd = move || {
             seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
@@ -314,6 +356,7 @@ mod tests {
         let frames = (0..frames)
             .map(|_| {
                 let xs: Vec<Vec3> = (0..12).map(|_| Vec3::new(rnd() * 1.2, rnd() * 1.2, 1.0 + rnd() * 1.6)).collect();
+                shown.push(xs.clone());
                 truth
                     .iter()
                     .map(|c| {
@@ -332,7 +375,7 @@ mod tests {
                     .collect()
             })
             .collect();
-        Keypoints { frames }
+        (Keypoints { frames }, shown)
     }
 
     fn off_by(cam: &mut Camera, turn_deg: f64, shift: DVec3) {
@@ -367,7 +410,7 @@ mod tests {
         let mut cams = truth.clone();
         off_by(&mut cams[1], 0.6, DVec3::new(0.03, -0.02, 0.02));
         assert!(image_gap(&cams[1], &truth[1]) > 12.0);
-        let (refined, changes) = refine(&cams, &kp).unwrap();
+        let Refined { cameras: refined, changes, .. } = refine(&cams, &kp).unwrap();
         assert!(changes[1].before_px > 4.0 * changes[1].after_px, "{changes:?}");
         assert!(changes.iter().all(|c| c.refined && c.points == 120 && c.after_px < 1.0), "{changes:?}");
         assert!(image_gap(&refined[1], &truth[1]) < 3.5, "{changes:?}");
@@ -384,12 +427,42 @@ mod tests {
     #[test]
     fn exact_cameras_stay_where_they_are() {
         let truth = studio();
-        let (refined, changes) = refine(&truth, &keypoints(&truth, 10, 3.0)).unwrap();
+        let Refined { cameras: refined, changes, .. } = refine(&truth, &keypoints(&truth, 10, 3.0)).unwrap();
         for (k, (r, t)) in refined.iter().zip(&truth).enumerate() {
             assert!(image_gap(r, t) < 1.0, "{k}: {} px {changes:?}", image_gap(r, t));
             assert!(changes[k].after_px <= changes[k].before_px, "{changes:?}");
         }
         assert!(describe(&changes)[0].starts_with("c0: median reprojection error"), "{:?}", describe(&changes));
+    }
+
+    /// Every camera off its calibration by what a calibration is good to (2 to 4 cm, 0.4 to
+    /// 0.5°): the refined rig is brought back onto the lab's frame, so the points triangulated
+    /// with it (what the tracked joints follow) stay within 1 cm of where they are in the lab, on
+    /// average and each; the residual per camera is what the refinement corrected.
+    #[test]
+    fn the_refined_rig_stays_in_the_labs_frame() {
+        let truth = studio();
+        let (kp, shown) = keypoints_of(&truth, 10, 1.5);
+        let mut cams = truth.clone();
+        // Errors about the lab's frame, not a shift of it: their mean is zero.
+        let off = [(0.4, [0.02, 0.03, -0.015]), (-0.4, [-0.02, -0.03, 0.015]), (0.5, [0.03, -0.02, 0.01]), (-0.5, [-0.03, 0.02, -0.01])];
+        for (cam, (turn, shift)) in cams.iter_mut().zip(off) {
+            off_by(cam, turn, DVec3::from(shift));
+        }
+        let r = refine(&cams, &kp).unwrap();
+        let (pose, groups) = (poses(&r.cameras), groups(&r.cameras, &kp));
+        let mut mean = DVec3::ZERO;
+        let mut worst: f64 = 0.0;
+        for g in &groups {
+            let (x, _) = crate::keypoints::triangulate::triangulate(&r.cameras, &pose, g.obs.clone()).unwrap();
+            let d = x - shown[g.frame][g.a as usize].as_dvec3();
+            mean += d / groups.len() as f64;
+            worst = worst.max(d.length());
+        }
+        eprintln!("shift {:.2} cm, worst {:.2} cm, {:?}", mean.length() * 100.0, worst * 100.0, r.lab);
+        assert!(mean.length() < 0.01 && worst < 0.03, "shift {:.2} cm, worst {:.2} cm, {:?}", mean.length() * 100.0, worst * 100.0, r.lab);
+        assert!(r.changes.iter().all(|c| c.refined && c.moved_m < 0.06), "{:?}", r.changes);
+        assert!((r.lab.scale - 1.0).abs() < 0.02, "{:?}", r.lab);
     }
 
     /// A camera whose keypoints are of something else (here: another place) is outvoted in every
@@ -403,7 +476,7 @@ mod tests {
                 p.x += 200.0;
             }
         }
-        let (refined, changes) = refine(&truth, &kp).unwrap();
+        let Refined { cameras: refined, changes, .. } = refine(&truth, &kp).unwrap();
         assert!(!changes[2].refined && changes[2].points < MIN_POINTS, "{changes:?}");
         assert_eq!(refined[2], truth[2]);
         assert!(describe(&changes)[2].contains("kept as calibrated"));

@@ -1,5 +1,5 @@
-//! The check after tracking: how well the tracked model explains each camera's silhouettes, one
-//! line for the user, and the warnings that follow (a camera whose calibration looks wrong).
+//! The check after tracking: how well the tracked model explains each camera's silhouettes (and
+//! its keypoints, where there are any), one line for the user, and the warnings that follow (a camera whose calibration looks wrong).
 
 use super::Events;
 use crate::body::BodyModel;
@@ -25,7 +25,8 @@ pub(super) fn check(
         .iter()
         .map(|v| {
             let cut = if v.cut > 0 { format!(" (cut by the border in {} frames, down-weighted)", v.cut) } else { String::new() };
-            format!("{} {}{cut}", v.camera, v.iou.map_or("-".to_string(), |x| format!("{x:.2}")))
+            let kp = v.keypoints.map_or(String::new(), |k| format!(" (keypoints {k:.2})"));
+            format!("{} {}{kp}{cut}", v.camera, v.iou.map_or("-".to_string(), |x| format!("{x:.2}")))
         })
         .collect();
     events.message(&format!(
@@ -37,8 +38,16 @@ pub(super) fn check(
         events.message(&format!("warning: {}: {w}", capture_dir.display()));
     }
     let (verdict, mean) = Verdict::of(&fits);
+    let kp = match Verdict::keypoints_mean(&fits) {
+        Some(k) => format!(
+            "; keypoint agreement {k:.2} (good: {} or more in each, failed: under {} on average)",
+            Verdict::GOOD_KEYPOINTS,
+            Verdict::FAILED_KEYPOINTS
+        ),
+        None => String::new(),
+    };
     events.message(&format!(
-        "verdict: {} (model IoU {mean:.2}, the mean over the cameras; good: {} or more in each, failed: under {} on average)",
+        "verdict: {} (model IoU {mean:.2}, the mean over the cameras; good: {} or more in each, failed: under {} on average{kp})",
         verdict.name(),
         Verdict::GOOD_IOU,
         Verdict::FAILED_IOU
@@ -52,7 +61,8 @@ pub(super) fn check(
 pub const VIEW_CHECK_FRAMES: usize = 50;
 
 /// How well the tracked model explains each camera's silhouettes: the mean IoU of the model's
-/// silhouette with the observed one, over up to [`VIEW_CHECK_FRAMES`] fitted frames spread over the
+/// silhouette with the observed one (and, where the view has keypoints, the mean of the fitness's
+/// keypoint term, `cpu::keypoints`: 1 on the spot, 1/2 at 5 % of the person's size), over up to [`VIEW_CHECK_FRAMES`] fitted frames spread over the
 /// take (the model rendered on the CPU), and the warnings that follow from it: a camera whose
 /// silhouettes the model never overlaps (its calibration is wrong, or it is another camera's),
 /// which the fitness alone does not tell as long as the other views fit.
@@ -76,6 +86,7 @@ pub fn view_check(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &Trac
             }
         }
     }
+    let agreement = keypoint_agreement(capture, r, &sample);
     let mut left_out = vec![0usize; n];
     for f in 0..r.frames.len() {
         for (v, &z) in capture.silhouettes.counts(f).iter().enumerate() {
@@ -87,6 +98,7 @@ pub fn view_check(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &Trac
             camera: capture.cameras[v].name.clone(),
             frames: seen[v],
             iou: (seen[v] > 0).then(|| iou[v] / seen[v] as f64),
+            keypoints: agreement[v],
             left_out: left_out[v],
             cut: r.frames.iter().filter(|f| f.cut.contains(&(v as u32))).count(),
         })
@@ -112,4 +124,20 @@ pub fn view_check(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &Trac
         })
         .collect();
     Ok((fits, warnings))
+}
+
+/// Per camera, the mean over the `sample` frames that have keypoints in it of the fitness's
+/// keypoint term for the tracked joints (`cpu::keypoints`); `None` for a camera without any.
+fn keypoint_agreement(capture: &Capture, r: &TrackResult, sample: &[usize]) -> Vec<Option<f64>> {
+    let n = capture.cameras.len();
+    let (mut with_kp, mut sum) = (vec![0usize; n], vec![0f64; n]);
+    let projectors: Vec<_> = capture.cameras.iter().map(|c| c.projector()).collect();
+    for &f in sample {
+        let joints: Vec<glam::Vec3> = r.frames[f].joints.iter().map(|&j| glam::Vec3::from(j)).collect();
+        for (v, k) in capture.keypoints(f).iter().enumerate().filter(|(_, k)| !k.points.is_empty()) {
+            with_kp[v] += 1;
+            sum[v] += crate::cpu::keypoints::keypoint_term(&projectors[v], &joints, k) as f64;
+        }
+    }
+    (0..n).map(|v| (with_kp[v] > 0).then(|| sum[v] / with_kp[v] as f64)).collect()
 }

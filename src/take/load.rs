@@ -7,7 +7,7 @@ use crate::body::{BodyDims, BodyModel};
 use crate::capture::{Capture, LoadOptions};
 use crate::error::Result;
 use crate::keypoints::measure::Measured;
-use crate::keypoints::refine::CameraChange;
+use crate::keypoints::refine::{CameraChange, LabFrame};
 use crate::record::{KeypointsUsed, ShapeFit, TrackResult};
 use crate::track::Tracker;
 use std::path::Path;
@@ -21,7 +21,7 @@ pub(super) struct Loaded {
     /// What the poses depend on ([`fingerprint`]): a resumed run must have the same.
     pub settings: String,
     keypoints_used: Option<Vec<KeypointsUsed>>,
-    cameras_refined: Option<Vec<CameraChange>>,
+    cameras_refined: Option<(Vec<CameraChange>, LabFrame)>,
     body_measured: Option<Vec<Measured>>,
     shape_fit: Option<ShapeFit>,
 }
@@ -30,7 +30,7 @@ impl Loaded {
     /// Records in `result` how the capture and the body came about.
     pub fn annotate(&mut self, result: &mut TrackResult) {
         result.keypoints = self.keypoints_used.take();
-        result.cameras_refined = self.cameras_refined.take();
+        (result.cameras_refined, result.lab_frame) = self.cameras_refined.take().unzip();
         result.body_measured = self.body_measured.take();
         result.shape_fit = self.shape_fit.take();
     }
@@ -61,7 +61,7 @@ pub(super) fn load(capture_dir: &Path, opts: &TakeOptions, events: &mut dyn Even
     };
     let settings = fingerprint(capture_dir, opts, &dims);
     let keypoints_used = keypoints_used(&capture, layouts);
-    warn(&capture, capture_dir, events);
+    warn(&capture, capture_dir, opts.load.units, events);
     Ok(Loaded { capture, dims, settings, keypoints_used, cameras_refined, body_measured, shape_fit })
 }
 
@@ -90,9 +90,9 @@ fn keypoints_used(capture: &Capture, layouts: Option<Vec<Option<crate::keypoints
 }
 
 /// The load's warnings about the calibration and the silhouettes, to `events`.
-fn warn(capture: &Capture, capture_dir: &Path, events: &mut dyn Events) {
-    for w in crate::capture::calibration_warnings(&capture.cameras) {
-        events.message(&format!("warning: {}: {w}", capture_dir.join("calibration.toml").display()));
+fn warn(capture: &Capture, capture_dir: &Path, units: crate::capture::Units, events: &mut dyn Events) {
+    for w in crate::capture::calibration_warnings(&capture.cameras, units) {
+        events.message(&format!("warning: {}: {w}", calibration_path(capture_dir).display()));
     }
     for w in crate::capture::silhouette_warnings(capture) {
         events.message(&format!("warning: {}: {w}", capture_dir.display()));
@@ -168,19 +168,30 @@ fn fit_shape(capture: &Capture, dims: BodyDims, opts: &TakeOptions, events: &mut
 /// The capture's cameras refined from its keypoints (after the time offsets, so that each frame's
 /// keypoints are of one instant), with a line per camera for the user. A refinement that cannot be
 /// done or is refused leaves the calibration as it is, with a warning: the run goes on.
-fn refine_cameras(capture: &mut Capture, capture_dir: &Path, events: &mut dyn Events) -> Option<Vec<CameraChange>> {
+fn refine_cameras(capture: &mut Capture, capture_dir: &Path, events: &mut dyn Events) -> Option<(Vec<CameraChange>, LabFrame)> {
     match crate::keypoints::refine::refine(&capture.cameras, capture.keypoints.as_ref()?) {
-        Ok((cams, changes)) => {
-            events.message("cameras refined from the keypoints:");
-            for line in crate::keypoints::refine::describe(&changes) {
+        Ok(r) => {
+            events.message("cameras refined from the keypoints, in the lab's frame (the residual per camera):");
+            for line in crate::keypoints::refine::describe(&r.changes) {
                 events.message(&format!("  {line}"));
             }
-            capture.cameras = cams;
-            Some(changes)
+            events.message(&format!(
+                "  the refined rig brought back onto the calibration: scale {:.4}, turned {:.2}°, cameras moved {:.1} cm on average",
+                r.lab.scale,
+                r.lab.turned_deg,
+                r.lab.moved_m * 100.0
+            ));
+            capture.cameras = r.cameras;
+            Some((r.changes, r.lab))
         }
         Err(why) => {
-            events.message(&format!("warning: {}: cameras not refined: {why}", capture_dir.join("calibration.toml").display()));
+            events.message(&format!("warning: {}: cameras not refined: {why}", calibration_path(capture_dir).display()));
             None
         }
     }
+}
+
+/// The capture's calibration file, for warnings (it was read, so it is there).
+fn calibration_path(capture_dir: &Path) -> std::path::PathBuf {
+    crate::capture::project::calibration_file(capture_dir).map_or_else(|_| capture_dir.join("calibration.toml"), |f| f.path().to_path_buf())
 }

@@ -14,8 +14,11 @@ mod detect;
 mod load;
 mod prepare;
 pub mod segment;
+mod summary;
 mod track;
 mod write;
+
+pub use summary::TakeSummary;
 
 pub use check::{view_check, VIEW_CHECK_FRAMES};
 pub use load::{body_for, load_options};
