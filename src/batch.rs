@@ -49,6 +49,8 @@ struct TakeEntry {
     keypoints: Option<PathBuf>,
     #[serde(rename = "refine-cameras")]
     refine_cameras: Option<bool>,
+    #[serde(rename = "lab-frame")]
+    lab_frame: Option<String>,
     #[serde(rename = "measure-body")]
     measure_body: Option<bool>,
     #[serde(rename = "fit-shape")]
@@ -116,6 +118,9 @@ pub fn load_manifest(path: &Path, base: &TakeOptions) -> Result<Vec<Take>> {
         }
         if let Some(r) = e.refine_cameras {
             opts.refine_cameras = r;
+        }
+        if let Some(a) = &e.lab_frame {
+            opts.lab_frame = a.parse().map_err(|m| bad(format!("lab-frame: {m}")))?;
         }
         if let Some(m) = e.measure_body {
             opts.measure_body = m;

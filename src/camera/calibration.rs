@@ -33,53 +33,61 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Camera>> {
             }
             continue;
         }
-        let bad = |what: String| Error::invalid(path, format!("camera [{key}]: {what}"));
-        let field = |f: &str| t.get(f).ok_or_else(|| bad(format!("missing `{f}`")));
-        let name = match t.get("name") {
-            Some(v) => v.as_str().ok_or_else(|| bad("`name` must be a string".into()))?.to_string(),
-            None => key.clone(),
-        };
-        super::check_name(&name).map_err(&bad)?;
-        let size = numbers(field("size")?).filter(|s| s.len() == 2 && s.iter().all(|&x| x >= 1.0 && x.fract() == 0.0 && x < 1e5));
-        let size = size.ok_or_else(|| bad("`size` must be [width, height] in whole pixels".into()))?;
-        let rows = field("matrix")?.as_array().filter(|r| r.len() == 3).ok_or_else(|| bad("`matrix` must be 3x3".into()))?;
-        let mut matrix = [[0.0; 3]; 3];
-        for (r, row) in rows.iter().enumerate() {
-            let row = numbers(row).filter(|x| x.len() == 3).ok_or_else(|| bad("`matrix` must be 3x3 numbers".into()))?;
-            matrix[r].copy_from_slice(&row);
+        let cam = camera(key, t, path)?;
+        if cams.iter().any(|c| c.name == cam.name) {
+            return Err(Error::invalid(path, format!("camera [{key}]: camera name `{}` appears twice", cam.name)));
         }
-        if !(matrix[0][0] > 0.0 && matrix[1][1] > 0.0) || matrix[1][0] != 0.0 || matrix[2] != [0.0, 0.0, 1.0] {
-            return Err(bad("`matrix` must be [[fx, s, cx], [0, fy, cy], [0, 0, 1]] with fx, fy > 0".into()));
-        }
-        let fisheye = match t.get("fisheye") {
-            None => false,
-            Some(v) => v.as_bool().ok_or_else(|| bad("`fisheye` must be true or false".into()))?,
-        };
-        let distortions = numbers(field("distortions")?).ok_or_else(|| bad("`distortions` must be numbers".into()))?;
-        let ok_len = if fisheye { distortions.len() == 4 } else { matches!(distortions.len(), 4 | 5) };
-        if !ok_len {
-            return Err(bad(format!(
-                "`distortions` has {} values; expected {}",
-                distortions.len(),
-                if fisheye { "4 (fisheye k1..k4)" } else { "4 or 5 (k1 k2 p1 p2 [k3])" }
-            )));
-        }
-        let vec3 = |f: &str| -> Result<[f64; 3]> {
-            let v = numbers(field(f)?)
-                .filter(|v| v.len() == 3)
-                .ok_or_else(|| bad(format!("`{f}` must be 3 numbers (finite, within f32's range)")))?;
-            Ok([v[0], v[1], v[2]])
-        };
-        let (rotation, translation) = (vec3("rotation")?, vec3("translation")?);
-        if cams.iter().any(|c| c.name == name) {
-            return Err(bad(format!("camera name `{name}` appears twice")));
-        }
-        cams.push(Camera { name, width: size[0] as u32, height: size[1] as u32, matrix, distortions, rotation, translation, fisheye });
+        cams.push(cam);
     }
     if cams.is_empty() {
         return Err(Error::invalid(path, "no camera tables (a camera table has name, size, matrix, distortions, rotation, translation)"));
     }
     Ok(cams)
+}
+
+/// One camera table of the Pose2Sim/anipose layout (see the module docs), `key` its table name
+/// (its name where it has no `name`); shared with the formats that hold the same fields
+/// (`super::caliscope`).
+pub(super) fn camera(key: &str, t: &toml::Table, path: &Path) -> Result<Camera> {
+    let bad = |what: String| Error::invalid(path, format!("camera [{key}]: {what}"));
+    let field = |f: &str| t.get(f).ok_or_else(|| bad(format!("missing `{f}`")));
+    let name = match t.get("name") {
+        Some(v) => v.as_str().ok_or_else(|| bad("`name` must be a string".into()))?.to_string(),
+        None => key.to_string(),
+    };
+    super::check_name(&name).map_err(&bad)?;
+    let size = numbers(field("size")?).filter(|s| s.len() == 2 && s.iter().all(|&x| x >= 1.0 && x.fract() == 0.0 && x < 1e5));
+    let size = size.ok_or_else(|| bad("`size` must be [width, height] in whole pixels".into()))?;
+    let rows = field("matrix")?.as_array().filter(|r| r.len() == 3).ok_or_else(|| bad("`matrix` must be 3x3".into()))?;
+    let mut matrix = [[0.0; 3]; 3];
+    for (r, row) in rows.iter().enumerate() {
+        let row = numbers(row).filter(|x| x.len() == 3).ok_or_else(|| bad("`matrix` must be 3x3 numbers".into()))?;
+        matrix[r].copy_from_slice(&row);
+    }
+    if !(matrix[0][0] > 0.0 && matrix[1][1] > 0.0) || matrix[1][0] != 0.0 || matrix[2] != [0.0, 0.0, 1.0] {
+        return Err(bad("`matrix` must be [[fx, s, cx], [0, fy, cy], [0, 0, 1]] with fx, fy > 0".into()));
+    }
+    let fisheye = match t.get("fisheye") {
+        None => false,
+        Some(v) => v.as_bool().ok_or_else(|| bad("`fisheye` must be true or false".into()))?,
+    };
+    let distortions = numbers(field("distortions")?).ok_or_else(|| bad("`distortions` must be numbers".into()))?;
+    let ok_len = if fisheye { distortions.len() == 4 } else { matches!(distortions.len(), 4 | 5) };
+    if !ok_len {
+        return Err(bad(format!(
+            "`distortions` has {} values; expected {}",
+            distortions.len(),
+            if fisheye { "4 (fisheye k1..k4)" } else { "4 or 5 (k1 k2 p1 p2 [k3])" }
+        )));
+    }
+    let vec3 = |f: &str| -> Result<[f64; 3]> {
+        let v = numbers(field(f)?)
+            .filter(|v| v.len() == 3)
+            .ok_or_else(|| bad(format!("`{f}` must be 3 numbers (finite, within f32's range)")))?;
+        Ok([v[0], v[1], v[2]])
+    };
+    let (rotation, translation) = (vec3("rotation")?, vec3("translation")?);
+    Ok(Camera { name, width: size[0] as u32, height: size[1] as u32, matrix, distortions, rotation, translation, fisheye })
 }
 
 /// Reads a calibration file.

@@ -2,6 +2,7 @@
 
 pub mod align;
 pub mod calibration;
+pub mod caliscope;
 pub mod easymocap;
 pub mod qualisys;
 

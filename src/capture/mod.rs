@@ -188,6 +188,7 @@ pub fn load_calibration(dir: &Path, opts: &LoadOptions) -> Result<(Vec<Camera>, 
     let mut lines = Vec::new();
     let mut cameras = match &file {
         project::CalibrationFile::Toml(p) => calibration::load(p)?,
+        project::CalibrationFile::Caliscope(p) => crate::camera::caliscope::load(p)?,
         // EasyMocap's calibration has no image sizes: the silhouettes or images give them.
         project::CalibrationFile::EasyMocap(_) => {
             let kind = if dir.join(SILHOUETTES).is_dir() { &MASK_FILES } else { &IMAGE_FILES };

@@ -23,18 +23,20 @@ pub enum CalibrationFile {
     EasyMocap(PathBuf),
     /// Qualisys' `.qca.txt`.
     Qualisys(PathBuf),
+    /// Caliscope's `camera_array.toml`.
+    Caliscope(PathBuf),
 }
 
 impl CalibrationFile {
     pub fn path(&self) -> &Path {
         match self {
-            CalibrationFile::Toml(p) | CalibrationFile::EasyMocap(p) | CalibrationFile::Qualisys(p) => p,
+            CalibrationFile::Toml(p) | CalibrationFile::EasyMocap(p) | CalibrationFile::Qualisys(p) | CalibrationFile::Caliscope(p) => p,
         }
     }
 }
 
 /// The calibration of the capture in `dir`: `calibration.toml`, else EasyMocap's `intri.yml`,
-/// else a Pose2Sim project's `calibration/Calib*.toml` (the one Pose2Sim's calibration step
+/// else Caliscope's `camera_array.toml`, else a Pose2Sim project's `calibration/Calib*.toml` (the one Pose2Sim's calibration step
 /// writes, the lab's own format converted), else its `calibration/*.qca.txt`. Several candidates
 /// of one kind are an error that names them: which one is meant is the user's to say.
 pub fn calibration_file(dir: &Path) -> Result<CalibrationFile> {
@@ -44,6 +46,9 @@ pub fn calibration_file(dir: &Path) -> Result<CalibrationFile> {
     }
     if let Some(p) = plain(dir.join("intri.yml")) {
         return Ok(CalibrationFile::EasyMocap(p));
+    }
+    if let Some(p) = plain(dir.join(crate::camera::caliscope::FILE)) {
+        return Ok(CalibrationFile::Caliscope(p));
     }
     let cdir = dir.join(CALIBRATION_DIR);
     if cdir.is_dir() {
@@ -69,7 +74,7 @@ pub fn calibration_file(dir: &Path) -> Result<CalibrationFile> {
     Err(Error::invalid(
         dir,
         "no calibration: expected calibration.toml (Pose2Sim/anipose), intri.yml and extri.yml (EasyMocap), \
-         or a Pose2Sim project's calibration/Calib*.toml or calibration/*.qca.txt (Qualisys)",
+         camera_array.toml (Caliscope), or a Pose2Sim project's calibration/Calib*.toml or calibration/*.qca.txt (Qualisys)",
     ))
 }
 

@@ -6,7 +6,7 @@ use vk_posetrack::take::TakeOptions;
 pub struct Args {
     /// The manifest: TOML, one [[take]] table per take (name, capture, and track's options by
     /// their long names: cameras, units, frames, body, fps, offsets, particles, seed, keypoints,
-    /// refine-cameras)
+    /// refine-cameras, lab-frame)
     pub manifest: PathBuf,
     /// The batch folder: one folder per take (track's outputs) and the summary, batch.json
     #[arg(long, help_heading = "Output")]

@@ -20,7 +20,7 @@ pub struct Args {
     /// written into a capture). Made if missing
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Replace existing exports (motion.bvh, joints.csv, joints.trc, joints.c3d, angles.mot, joints.json)
+    /// Replace existing exports (motion.bvh, joints.csv, joints.trc, joints.c3d, angles.mot, opensim.mot, joints.json)
     #[arg(long)]
     pub force: bool,
     #[command(flatten)]

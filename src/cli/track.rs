@@ -152,6 +152,12 @@ pub struct Args {
     /// calibration is left as it is
     #[arg(long, help_heading = "Keypoints")]
     pub refine_cameras: bool,
+    /// What --refine-cameras brings the refined rig back onto: cameras (the similarity that best
+    /// maps them onto their calibration: the lab's frame as its calibration set it up) or subject
+    /// (then also shifted so that the subject stays where the calibrated cameras triangulate him)
+    /// [default: cameras]
+    #[arg(long, help_heading = "Keypoints")]
+    pub lab_frame: Option<vk_posetrack::keypoints::refine::Anchor>,
     #[command(flatten)]
     pub detect: super::capture_args::DetectArgs,
     #[command(flatten)]
@@ -225,6 +231,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         offsets: a.offsets.clone().unwrap_or_default(),
         keypoints: a.keypoints.clone(),
         refine_cameras: a.refine_cameras,
+        lab_frame: a.lab_frame.unwrap_or_default(),
         detector: a.detect.detector,
         person: a.detect.person(),
         filter: a.smooth.filter(Default::default()),

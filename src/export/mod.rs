@@ -1,6 +1,7 @@
 //! Tracked motion in the formats other tools read: BVH (Blender, MotionBuilder), CSV of the 3-D
-//! joints, TRC (OpenSim, Pose2Sim) under a chosen marker set, and the DOF angles as OpenSim's
-//! `.mot`. BVH and TRC are Y up, as those tools expect; the CSV and the `.mot` keep the tracker's
+//! joints, TRC (OpenSim, Pose2Sim) under a chosen marker set, the DOF angles as OpenSim's `.mot`,
+//! and the same motion in the coordinates of Pose2Sim's OpenSim model (`opensim.mot`). BVH, TRC
+//! and `opensim.mot` are Y up, as those tools expect; the CSV and `angles.mot` keep the tracker's
 //! own frame (Z up, metres). `joints.json` says so for every file: units, axes, markers.
 
 pub mod bvh;
@@ -8,6 +9,7 @@ pub mod c3d;
 pub mod csv;
 pub mod markers;
 pub mod mot;
+pub mod opensim;
 pub mod rewrite;
 pub mod trc;
 
@@ -25,7 +27,7 @@ pub fn y_up(p: Vec3) -> Vec3 {
 }
 
 /// The files `track` and `export` write beside `poses.json`.
-pub const FILES: [&str; 6] = ["motion.bvh", "joints.csv", "joints.trc", "joints.c3d", "angles.mot", "joints.json"];
+pub const FILES: [&str; 7] = ["motion.bvh", "joints.csv", "joints.trc", "joints.c3d", "angles.mot", "opensim.mot", "joints.json"];
 
 /// Writes the exports of `r` into `dir` (each through a temporary file and a rename), the TRC
 /// with the markers of `set`, from its filtered poses where it has them.
@@ -41,7 +43,8 @@ pub fn write_all(r: &crate::record::TrackResult, dir: &std::path::Path, set: Mar
     write(FILES[2], trc::to_trc(r, r.fps, FILES[2], set))?;
     c3d::write_c3d(r, r.fps, set, &dir.join(FILES[3]))?;
     write(FILES[4], mot::to_mot(r, r.fps, FILES[4]))?;
-    write(FILES[5], describe(r, set))
+    write(FILES[5], opensim::to_opensim_mot(r, r.fps, FILES[5]))?;
+    write(FILES[6], describe(r, set))
 }
 
 /// `joints.json`: the units and axes of every export, the joints that are one point, the TRC's
@@ -58,6 +61,7 @@ pub fn describe(r: &crate::record::TrackResult, set: MarkerSet) -> String {
         "joints.trc": { "units": "m", "up": "+Y", "axes": "X = world Y (left), Y = world Z (up), Z = world X (forward)", "marker_set": set.name(), "markers": markers, "not_given": set.missing() },
         "joints.c3d": { "units": "m", "up": "+Y", "axes": "as joints.trc", "markers": "as joints.trc" },
         "motion.bvh": { "units": "cm", "up": "+Y", "rotations": "ZXY Euler angles in degrees" },
+        "opensim.mot": { "model": opensim::MODEL, "how": "a mapping of the tracker's DOFs onto the model's coordinates (export::opensim), not inverse kinematics", "rotations": "degrees", "translations": "m, in the axes of joints.trc", "columns": opensim::columns(), "left_at_the_models_defaults": opensim::left_out() },
         "angles.mot": { "rotations": "degrees", "translations": "m (root_x, root_y, root_z, the world's axes)", "columns": "time, then the 32 DOFs of poses.json's dof_names" },
     });
     serde_json::to_string_pretty(&v).expect("a JSON value serialises")

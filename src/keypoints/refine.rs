@@ -20,7 +20,9 @@
 //! wrong file or another person, not to a calibration error.
 
 use crate::camera::{align, Camera};
-use crate::keypoints::triangulate::{centre, groups, pixels, poses, project, ray, triangulate_all, Group, Obs, Pose, OUTLIER_PX};
+use crate::keypoints::triangulate::{
+    centre, groups, pixels, poses, project, ray, triangulate, triangulate_all, Group, Obs, Pose, OUTLIER_PX,
+};
 use crate::keypoints::Keypoints;
 use glam::{DMat3, DVec2, DVec3};
 
@@ -61,6 +63,22 @@ pub struct CameraChange {
     pub refined: bool,
 }
 
+/// What the refined rig is brought back onto (`track --lab-frame`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Anchor {
+    /// The calibrated cameras: the similarity that best maps the refined centres and axes onto
+    /// them, so that the lab's frame is the one its calibration set up (its floor, its force
+    /// plates); the subject lands where the corrected cameras see him.
+    #[default]
+    Cameras,
+    /// Then also the subject: shifted back where the calibrated cameras triangulate his keypoints
+    /// (`subject_shift`), so that the joints stay where a run without refining puts them, errors
+    /// of the calibration at the subject included.
+    Subject,
+}
+crate::choices::named_choices!(Anchor, "lab frame", { Cameras => "cameras", Subject => "subject" });
+
 /// What bringing the refined rig back onto the calibration's frame took out
 /// (`camera::align`): the similarity's scale and turn, and how far it moved the refined cameras
 /// on average.
@@ -69,6 +87,10 @@ pub struct LabFrame {
     pub scale: f64,
     pub turned_deg: f64,
     pub moved_m: f64,
+    /// How far the subject's points were shifted after the cameras' similarity (metres; 0 with
+    /// [`Anchor::Cameras`]).
+    #[serde(default)]
+    pub subject_shift_m: f64,
 }
 
 /// A refined rig.
@@ -83,7 +105,7 @@ pub struct Refined {
 /// The cameras refined from `keypoints` (`[frame][camera]`, in `cams`' order) in the
 /// calibration's frame, and how each changed; an error (for the user, naming what is wrong)
 /// where it cannot or must not be done.
-pub fn refine(cams: &[Camera], keypoints: &Keypoints) -> Result<Refined, String> {
+pub fn refine(cams: &[Camera], keypoints: &Keypoints, anchor: Anchor) -> Result<Refined, String> {
     if cams.len() < 3 {
         return Err(format!("refining the cameras needs 3 or more, and there are {}", cams.len()));
     }
@@ -119,15 +141,21 @@ pub fn refine(cams: &[Camera], keypoints: &Keypoints) -> Result<Refined, String>
     }
     // Back onto the lab's frame: a similarity of the whole rig changes no reprojection, so the
     // one that best maps the refined cameras onto the calibrated ones is taken out (the cameras
-    // kept as calibrated stay as they are).
+    // kept as calibrated stay as they are), then, with `Anchor::Subject`, the shift that brings
+    // the subject's points back where the calibration puts them.
     let sim = align::similarity(&out.iter().collect::<Vec<_>>(), &cams.iter().collect::<Vec<_>>());
-    let mut shifted = 0.0;
-    for (_, cam) in out.iter_mut().enumerate().filter(|(k, _)| refined[*k]) {
-        let back = sim.apply(cam);
-        shifted += (back.centre() - cam.centre()).length() / refined.iter().filter(|&&r| r).count() as f64;
+    let aligned: Vec<Camera> = out.iter().enumerate().map(|(k, c)| if refined[k] { sim.apply(c) } else { c.clone() }).collect();
+    let shift = match anchor {
+        Anchor::Cameras => DVec3::ZERO,
+        Anchor::Subject => subject_shift(cams, &original, &poses(&aligned), &groups),
+    };
+    let mut moved = 0.0;
+    for (k, cam) in out.iter_mut().enumerate().filter(|(k, _)| refined[*k]) {
+        let back = align::Similarity { scale: 1.0, turn: DMat3::IDENTITY, shift }.apply(&aligned[k]);
+        moved += (back.centre() - cam.centre()).length() / refined.iter().filter(|&&r| r).count() as f64;
         *cam = back;
     }
-    let lab = LabFrame { scale: sim.scale, turned_deg: sim.turned_deg(), moved_m: shifted };
+    let lab = LabFrame { scale: sim.scale, turned_deg: sim.turned_deg(), moved_m: moved, subject_shift_m: shift.length() };
     let mut changes = Vec::new();
     for (k, cam) in out.iter().enumerate() {
         let turned = crate::camera::matrix_to_rodrigues(cam.rotation_matrix() * original[k].0.transpose());
@@ -154,6 +182,28 @@ pub fn refine(cams: &[Camera], keypoints: &Keypoints) -> Result<Refined, String>
         ));
     }
     Ok(Refined { cameras: out, changes, lab })
+}
+
+/// The shift that brings the points triangulated with the rig `refined` onto those triangulated
+/// with the calibration (`original`), per axis the median of their differences (a group one rig
+/// triangulates from other views than the other must not pull it). The cameras' similarity is
+/// not the same: a turn of 1° of a camera 4 m away moves its rays 7 cm at the subject and its
+/// centre not at all, so the subject moves while the cameras barely do (the demo's joints came
+/// out 5.9 cm off the calibrated run's with the cameras' similarity alone). Zero where no group
+/// triangulates with both.
+fn subject_shift(cams: &[Camera], original: &[Pose], refined: &[Pose], groups: &[Group]) -> DVec3 {
+    let mut d: [Vec<f64>; 3] = Default::default();
+    for g in groups {
+        let given = triangulate(cams, original, g.obs.clone());
+        let ours = triangulate(cams, refined, g.obs.clone());
+        if let (Some((a, _)), Some((b, _))) = (given, ours) {
+            (0..3).for_each(|i| d[i].push(a[i] - b[i]));
+        }
+    }
+    if d[0].is_empty() {
+        return DVec3::ZERO;
+    }
+    DVec3::new(median(&d[0]), median(&d[1]), median(&d[2]))
 }
 
 /// One line per camera for the user.
@@ -410,7 +460,7 @@ mod tests {
         let mut cams = truth.clone();
         off_by(&mut cams[1], 0.6, DVec3::new(0.03, -0.02, 0.02));
         assert!(image_gap(&cams[1], &truth[1]) > 12.0);
-        let Refined { cameras: refined, changes, .. } = refine(&cams, &kp).unwrap();
+        let Refined { cameras: refined, changes, .. } = refine(&cams, &kp, Anchor::Cameras).unwrap();
         assert!(changes[1].before_px > 4.0 * changes[1].after_px, "{changes:?}");
         assert!(changes.iter().all(|c| c.refined && c.points == 120 && c.after_px < 1.0), "{changes:?}");
         assert!(image_gap(&refined[1], &truth[1]) < 3.5, "{changes:?}");
@@ -427,7 +477,7 @@ mod tests {
     #[test]
     fn exact_cameras_stay_where_they_are() {
         let truth = studio();
-        let Refined { cameras: refined, changes, .. } = refine(&truth, &keypoints(&truth, 10, 3.0)).unwrap();
+        let Refined { cameras: refined, changes, .. } = refine(&truth, &keypoints(&truth, 10, 3.0), Anchor::Cameras).unwrap();
         for (k, (r, t)) in refined.iter().zip(&truth).enumerate() {
             assert!(image_gap(r, t) < 1.0, "{k}: {} px {changes:?}", image_gap(r, t));
             assert!(changes[k].after_px <= changes[k].before_px, "{changes:?}");
@@ -449,7 +499,7 @@ mod tests {
         for (cam, (turn, shift)) in cams.iter_mut().zip(off) {
             off_by(cam, turn, DVec3::from(shift));
         }
-        let r = refine(&cams, &kp).unwrap();
+        let r = refine(&cams, &kp, Anchor::Cameras).unwrap();
         let (pose, groups) = (poses(&r.cameras), groups(&r.cameras, &kp));
         let mut mean = DVec3::ZERO;
         let mut worst: f64 = 0.0;
@@ -465,6 +515,28 @@ mod tests {
         assert!((r.lab.scale - 1.0).abs() < 0.02, "{:?}", r.lab);
     }
 
+    /// With [`Anchor::Subject`], the same rig's subject stays where the calibrated cameras
+    /// triangulate him: the points triangulated with the refined rig are, per axis, within 2 mm of
+    /// theirs in the median (the cameras' similarity alone leaves them 1.5 to 2 cm apart here).
+    #[test]
+    fn the_subject_anchor_keeps_the_calibrated_subject() {
+        let truth = studio();
+        let (kp, _) = keypoints_of(&truth, 10, 1.5);
+        let mut cams = truth.clone();
+        let off = [(0.4, [0.02, 0.03, -0.015]), (-0.4, [-0.02, -0.03, 0.015]), (0.5, [0.03, -0.02, 0.01]), (-0.5, [-0.03, 0.02, -0.01])];
+        for (cam, (turn, shift)) in cams.iter_mut().zip(off) {
+            off_by(cam, turn, DVec3::from(shift));
+        }
+        let gap = |anchor| {
+            let r = refine(&cams, &kp, anchor).unwrap();
+            let groups = groups(&cams, &kp);
+            subject_shift(&cams, &poses(&cams), &poses(&r.cameras), &groups).length()
+        };
+        let (subject, cameras) = (gap(Anchor::Subject), gap(Anchor::Cameras));
+        eprintln!("subject anchor {:.2} cm, cameras anchor {:.2} cm", subject * 100.0, cameras * 100.0);
+        assert!(subject < 0.002 && cameras > 0.005, "{subject} {cameras}");
+    }
+
     /// A camera whose keypoints are of something else (here: another place) is outvoted in every
     /// point, keeps its calibration and is said to; with fewer than 3 cameras nothing is tried.
     #[test]
@@ -476,11 +548,11 @@ mod tests {
                 p.x += 200.0;
             }
         }
-        let Refined { cameras: refined, changes, .. } = refine(&truth, &kp).unwrap();
+        let Refined { cameras: refined, changes, .. } = refine(&truth, &kp, Anchor::Cameras).unwrap();
         assert!(!changes[2].refined && changes[2].points < MIN_POINTS, "{changes:?}");
         assert_eq!(refined[2], truth[2]);
         assert!(describe(&changes)[2].contains("kept as calibrated"));
-        assert!(refine(&truth[..2], &kp).unwrap_err().contains("needs 3 or more"));
+        assert!(refine(&truth[..2], &kp, Anchor::Cameras).unwrap_err().contains("needs 3 or more"));
     }
 
     #[test]

@@ -49,7 +49,7 @@ pub(super) fn load(capture_dir: &Path, opts: &TakeOptions, events: &mut dyn Even
         events.message(&crate::offsets::describe(&capture, &found));
         capture = crate::offsets::apply(&capture, &found)?;
     }
-    let cameras_refined = if opts.refine_cameras { refine_cameras(&mut capture, capture_dir, events) } else { None };
+    let cameras_refined = if opts.refine_cameras { refine_cameras(&mut capture, capture_dir, opts.lab_frame, events) } else { None };
     // After the refinement: the keypoints are triangulated with the cameras tracked with.
     let (dims, body_measured) = match file_dims {
         Some(d) => (d, None),
@@ -126,7 +126,7 @@ pub fn load_options(opts: &TakeOptions) -> LoadOptions {
 fn fingerprint(capture_dir: &Path, opts: &TakeOptions, dims: &BodyDims) -> String {
     let dir = capture_dir.canonicalize().unwrap_or_else(|_| capture_dir.to_path_buf());
     format!(
-        "capture {}; frames {:?}; cameras {:?}; units {:?}; source {:?}; segment {:?}; offsets {:?}; pso {:?}; levels {}; body {:?}; keypoints {:?}; person {:?}; refine cameras {}",
+        "capture {}; frames {:?}; cameras {:?}; units {:?}; source {:?}; segment {:?}; offsets {:?}; pso {:?}; levels {}; body {:?}; keypoints {:?}; person {:?}; refine cameras {} onto the {}",
         dir.display(),
         opts.load.frames,
         opts.load.cameras,
@@ -139,7 +139,8 @@ fn fingerprint(capture_dir: &Path, opts: &TakeOptions, dims: &BodyDims) -> Strin
         dims,
         opts.keypoints,
         load_options(opts).person,
-        opts.refine_cameras
+        opts.refine_cameras,
+        opts.lab_frame.name()
     )
 }
 
@@ -168,17 +169,23 @@ fn fit_shape(capture: &Capture, dims: BodyDims, opts: &TakeOptions, events: &mut
 /// The capture's cameras refined from its keypoints (after the time offsets, so that each frame's
 /// keypoints are of one instant), with a line per camera for the user. A refinement that cannot be
 /// done or is refused leaves the calibration as it is, with a warning: the run goes on.
-fn refine_cameras(capture: &mut Capture, capture_dir: &Path, events: &mut dyn Events) -> Option<(Vec<CameraChange>, LabFrame)> {
-    match crate::keypoints::refine::refine(&capture.cameras, capture.keypoints.as_ref()?) {
+fn refine_cameras(
+    capture: &mut Capture,
+    capture_dir: &Path,
+    anchor: crate::keypoints::refine::Anchor,
+    events: &mut dyn Events,
+) -> Option<(Vec<CameraChange>, LabFrame)> {
+    match crate::keypoints::refine::refine(&capture.cameras, capture.keypoints.as_ref()?, anchor) {
         Ok(r) => {
             events.message("cameras refined from the keypoints, in the lab's frame (the residual per camera):");
             for line in crate::keypoints::refine::describe(&r.changes) {
                 events.message(&format!("  {line}"));
             }
             events.message(&format!(
-                "  the refined rig brought back onto the calibration: scale {:.4}, turned {:.2}°, cameras moved {:.1} cm on average",
+                "  the refined rig brought back onto the calibration: scale {:.4}, turned {:.2}°, the subject shifted {:.1} cm, cameras moved {:.1} cm on average",
                 r.lab.scale,
                 r.lab.turned_deg,
+                r.lab.subject_shift_m * 100.0,
                 r.lab.moved_m * 100.0
             ));
             capture.cameras = r.cameras;

@@ -68,6 +68,8 @@ pub struct TakeOptions {
     /// Refine the cameras' poses from the keypoints before tracking (`keypoints::refine`); needs
     /// `keypoints` (or the built-in detector's).
     pub refine_cameras: bool,
+    /// What the refined rig is brought back onto (`keypoints::refine::Anchor`).
+    pub lab_frame: crate::keypoints::refine::Anchor,
     /// Whether the built-in person detector finds the keypoints where `keypoints` is not given
     /// (`crate::detect`), into the output folder's `pose/`.
     pub detector: crate::detect::DetectorChoice,
@@ -95,6 +97,7 @@ impl Default for TakeOptions {
             markers: Default::default(),
             keypoints: None,
             refine_cameras: false,
+            lab_frame: Default::default(),
             detector: Default::default(),
             person: Default::default(),
             filter: Default::default(),
