@@ -45,8 +45,7 @@ impl Checkpoint {
             text += &serde_json::to_string(f).map_err(|e| Error::invalid(&path, e.to_string()))?;
             text.push('\n');
         }
-        crate::error::write_atomic(&path, text.as_bytes())?;
-        let file = std::fs::OpenOptions::new().append(true).open(&path).map_err(|e| Error::io(&path, e))?;
+        let file = crate::error::write_atomic_open(&path, text.as_bytes())?;
         Ok(Checkpoint { path, file })
     }
 

@@ -86,22 +86,82 @@ pub fn folder_of(path: &Path) -> &Path {
     path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."))
 }
 
-/// Reads a whole file as text, naming the file on failure.
+/// The most a file read whole may hold: more is not a capture's file but a mistake (a link to a
+/// disk image, a log), and reading it would only exhaust memory.
+pub const MAX_READ: u64 = 1 << 30;
+
+/// Reads a whole regular file (a link to one is followed), naming the file on failure. A
+/// folder, a FIFO or a device is refused before anything is read from it: the file is opened
+/// without blocking (a FIFO with no writer would block forever) and checked on its handle, so
+/// that nothing can be swapped in between the check and the read. So is a file over
+/// [`MAX_READ`] bytes.
+pub fn read_bytes(path: &Path) -> Result<Vec<u8>> {
+    use std::io::Read;
+    let mut opts = std::fs::OpenOptions::new();
+    opts.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        opts.custom_flags(libc::O_NONBLOCK);
+    }
+    let file = opts.open(path).map_err(|e| Error::io(path, e))?;
+    let meta = file.metadata().map_err(|e| Error::io(path, e))?;
+    if !meta.is_file() {
+        let what = if meta.is_dir() { "a folder" } else { "a FIFO, a socket or a device" };
+        return Err(Error::invalid(path, format!("is {what}, not a regular file")));
+    }
+    let too_big = || Error::invalid(path, format!("more than {} MiB: not a file of a capture or a run", MAX_READ >> 20));
+    if meta.len() > MAX_READ {
+        return Err(too_big());
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(MAX_READ + 1).read_to_end(&mut bytes).map_err(|e| Error::io(path, e))?;
+    if bytes.len() as u64 > MAX_READ {
+        return Err(too_big());
+    }
+    Ok(bytes)
+}
+
+/// [`read_bytes`] as UTF-8 text.
 pub fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
+    String::from_utf8(read_bytes(path)?)
+        .map_err(|e| Error::invalid(path, format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so that a
-/// reader (or a crash) never sees a half-written file.
+/// reader (or a crash) never sees a half-written file. The temporary file is created exclusively
+/// under an unpredictable name (`tempfile`), so no link planted in the folder is written through,
+/// and the rename replaces a link at `path` itself, never its target.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomic_open(path, bytes).map(drop)
+}
+
+/// [`write_atomic`], and the written file, open for writing after `bytes` (the checkpoint grows
+/// by frames: reopening it by name could open a link planted in between).
+pub fn write_atomic_open(path: &Path, bytes: &[u8]) -> Result<std::fs::File> {
+    use std::io::Write;
     let dir = folder_of(path);
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::io(path, e)
-    })
+    let prefix = format!(".{name}.");
+    let mut b = tempfile::Builder::new();
+    b.prefix(&prefix).suffix(".tmp");
+    #[cfg(unix)]
+    {
+        // What `std::fs::write` gives (less the umask), not tempfile's owner-only 0600: the
+        // outputs are the user's files, read by other tools and users.
+        use std::os::unix::fs::PermissionsExt;
+        b.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let mut tmp = b.tempfile_in(dir).map_err(|e| Error::io(dir, e))?;
+    tmp.write_all(bytes).map_err(|e| Error::io(tmp.path(), e))?;
+    // Its cursor is at the end: what is written to it next follows `bytes`.
+    tmp.persist(path).map_err(|e| Error::io(path, e.error))
+}
+
+/// A new empty folder in `dir`, made exclusively under `prefix` and a random suffix, kept: the
+/// caller renames it into place or removes it.
+pub fn temp_dir_in(dir: &Path, prefix: &str) -> Result<std::path::PathBuf> {
+    Ok(tempfile::Builder::new().prefix(prefix).tempdir_in(dir).map_err(|e| Error::io(dir, e))?.keep())
 }
 
 /// Writes `bytes` to a new file `path` (never through an existing file or a link planted there).

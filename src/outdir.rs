@@ -81,7 +81,7 @@ fn take_lock(path: &Path, lock: &Path) -> Result<()> {
                 });
             }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                let text = std::fs::read_to_string(lock).unwrap_or_default();
+                let text = crate::error::read_text(lock).unwrap_or_default();
                 match holder(&text, path, lock) {
                     Some(who) => {
                         return Err(Error::invalid(
@@ -104,6 +104,11 @@ fn take_lock(path: &Path, lock: &Path) -> Result<()> {
 impl OutDir {
     /// Creates `path` if missing, checks it can be written, and takes its lock.
     pub fn open(path: &Path) -> Result<OutDir> {
+        // Not through a link: a link planted as the output folder (a take's in a batch) would
+        // send the whole set elsewhere.
+        if std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
+            return Err(Error::invalid(path, "`out` is a symbolic link; give the folder itself"));
+        }
         let created = !path.exists();
         if !created && !path.is_dir() {
             return Err(Error::invalid(path, "`out` exists and is not a folder"));
@@ -128,6 +133,15 @@ impl OutDir {
     /// Finishes or undoes what an interrupted commit left (see the module docs).
     fn recover(&self) -> Result<()> {
         let staging = self.path.join(STAGING);
+        // Ours are real folders: anything else under their names (a planted link, whose target
+        // a move-in would empty into `out`) is removed itself, never followed.
+        for name in [STAGING, TRASH] {
+            let p = self.path.join(name);
+            if std::fs::symlink_metadata(&p).is_ok_and(|m| !m.is_dir()) {
+                eprintln!("warning: {}: not a folder this program made; removed, not followed", p.display());
+                std::fs::remove_file(&p).map_err(|e| Error::io(&p, e))?;
+            }
+        }
         if staging.join(COMPLETE).exists() {
             eprintln!("warning: {}: finishing the output set an interrupted run had completed", self.path.display());
             self.move_in()?;

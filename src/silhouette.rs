@@ -150,7 +150,7 @@ impl Bitmask {
 
     /// Reads a PNG mask (any pixel format; a pixel is foreground if any channel but alpha is nonzero).
     pub fn load_png(path: &Path) -> Result<Bitmask> {
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let bytes = crate::error::read_bytes(path)?;
         Self::from_png_bytes(&bytes, path)
     }
 

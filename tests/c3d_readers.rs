@@ -14,14 +14,7 @@ use std::path::Path;
 use std::process::Command;
 
 fn python() -> Option<String> {
-    let has = |py: &str| Command::new(py).args(["-c", "import ezc3d, c3d"]).output().is_ok_and(|o| o.status.success());
-    let found = std::env::var("VK_POSETRACK_C3D_PYTHON").ok().into_iter().chain(["python3".to_string()]).find(|p| has(p));
-    if found.is_none() {
-        let required = std::env::var("VK_POSETRACK_REQUIRE_READERS").is_ok_and(|v| v == "1");
-        assert!(!required, "VK_POSETRACK_REQUIRE_READERS=1 but no Python with ezc3d and c3d (VK_POSETRACK_C3D_PYTHON)");
-        eprintln!("skipped: no Python with ezc3d and c3d (pip install ezc3d==1.7.2 c3d==0.6.0; .ci/run does)");
-    }
-    found
+    reader_python("VK_POSETRACK_C3D_PYTHON", "ezc3d, c3d", "pip install ezc3d==1.7.2 c3d==0.6.0")
 }
 
 /// What both readers saw, as `read.py` prints it.

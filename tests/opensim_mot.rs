@@ -13,14 +13,7 @@ use std::path::Path;
 use std::process::Command;
 
 fn python() -> Option<String> {
-    let has = |py: &str| Command::new(py).args(["-c", "import opensim"]).output().is_ok_and(|o| o.status.success());
-    let found = std::env::var("VK_POSETRACK_OPENSIM_PYTHON").ok().into_iter().chain(["python3".to_string()]).find(|p| has(p));
-    if found.is_none() {
-        let required = std::env::var("VK_POSETRACK_REQUIRE_READERS").is_ok_and(|v| v == "1");
-        assert!(!required, "VK_POSETRACK_REQUIRE_READERS=1 but no Python with opensim (VK_POSETRACK_OPENSIM_PYTHON)");
-        eprintln!("skipped: no Python with opensim (pip install opensim==4.6; .ci/run does)");
-    }
-    found
+    reader_python("VK_POSETRACK_OPENSIM_PYTHON", "opensim", "pip install opensim==4.6")
 }
 
 #[test]

@@ -40,14 +40,21 @@ impl CalibrationFile {
 /// writes, the lab's own format converted), else its `calibration/*.qca.txt`. Several candidates
 /// of one kind are an error that names them: which one is meant is the user's to say.
 pub fn calibration_file(dir: &Path) -> Result<CalibrationFile> {
-    let plain = |p: PathBuf| p.is_file().then_some(p);
-    if let Some(p) = plain(dir.join("calibration.toml")) {
+    // A FIFO or a device under a calibration's name is refused here, never opened.
+    let plain = |p: PathBuf| -> Result<Option<PathBuf>> {
+        match std::fs::metadata(&p) {
+            Ok(m) if m.is_file() => Ok(Some(p)),
+            Ok(m) if !m.is_dir() => Err(Error::invalid(&p, "is a FIFO, a socket or a device, not a regular file")),
+            _ => Ok(None),
+        }
+    };
+    if let Some(p) = plain(dir.join("calibration.toml"))? {
         return Ok(CalibrationFile::Toml(p));
     }
-    if let Some(p) = plain(dir.join("intri.yml")) {
+    if let Some(p) = plain(dir.join("intri.yml"))? {
         return Ok(CalibrationFile::EasyMocap(p));
     }
-    if let Some(p) = plain(dir.join(crate::camera::caliscope::FILE)) {
+    if let Some(p) = plain(dir.join(crate::camera::caliscope::FILE))? {
         return Ok(CalibrationFile::Caliscope(p));
     }
     let cdir = dir.join(CALIBRATION_DIR);

@@ -485,20 +485,25 @@ mod tests {
         assert!(describe(&changes)[0].starts_with("c0: median reprojection error"), "{:?}", describe(&changes));
     }
 
-    /// Every camera off its calibration by what a calibration is good to (2 to 4 cm, 0.4 to
-    /// 0.5°): the refined rig is brought back onto the lab's frame, so the points triangulated
+    /// The four cameras of `truth` off by what a calibration is good to (2 to 4 cm, 0.4 to 0.5°),
+    /// errors about the lab's frame, not a shift of it: their mean is zero.
+    fn off_calibration(truth: &[Camera]) -> Vec<Camera> {
+        let off = [(0.4, [0.02, 0.03, -0.015]), (-0.4, [-0.02, -0.03, 0.015]), (0.5, [0.03, -0.02, 0.01]), (-0.5, [-0.03, 0.02, -0.01])];
+        let mut cams = truth.to_vec();
+        for (cam, (turn, shift)) in cams.iter_mut().zip(off) {
+            off_by(cam, turn, DVec3::from(shift));
+        }
+        cams
+    }
+
+    /// Every camera off its calibration ([`off_calibration`]): the refined rig is brought back onto the lab's frame, so the points triangulated
     /// with it (what the tracked joints follow) stay within 1 cm of where they are in the lab, on
     /// average and each; the residual per camera is what the refinement corrected.
     #[test]
     fn the_refined_rig_stays_in_the_labs_frame() {
         let truth = studio();
         let (kp, shown) = keypoints_of(&truth, 10, 1.5);
-        let mut cams = truth.clone();
-        // Errors about the lab's frame, not a shift of it: their mean is zero.
-        let off = [(0.4, [0.02, 0.03, -0.015]), (-0.4, [-0.02, -0.03, 0.015]), (0.5, [0.03, -0.02, 0.01]), (-0.5, [-0.03, 0.02, -0.01])];
-        for (cam, (turn, shift)) in cams.iter_mut().zip(off) {
-            off_by(cam, turn, DVec3::from(shift));
-        }
+        let cams = off_calibration(&truth);
         let r = refine(&cams, &kp, Anchor::Cameras).unwrap();
         let (pose, groups) = (poses(&r.cameras), groups(&r.cameras, &kp));
         let mut mean = DVec3::ZERO;
@@ -522,11 +527,7 @@ mod tests {
     fn the_subject_anchor_keeps_the_calibrated_subject() {
         let truth = studio();
         let (kp, _) = keypoints_of(&truth, 10, 1.5);
-        let mut cams = truth.clone();
-        let off = [(0.4, [0.02, 0.03, -0.015]), (-0.4, [-0.02, -0.03, 0.015]), (0.5, [0.03, -0.02, 0.01]), (-0.5, [-0.03, 0.02, -0.01])];
-        for (cam, (turn, shift)) in cams.iter_mut().zip(off) {
-            off_by(cam, turn, DVec3::from(shift));
-        }
+        let cams = off_calibration(&truth);
         let gap = |anchor| {
             let r = refine(&cams, &kp, anchor).unwrap();
             let groups = groups(&cams, &kp);

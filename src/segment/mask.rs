@@ -42,7 +42,7 @@ pub fn read(path: &Path, width: u32, height: u32) -> Result<Bitmask> {
     if !meta.is_file() || meta.len() > MAX_MASK_BYTES {
         return Err(Error::invalid(path, format!("not a person mask: a PNG file of at most {MAX_MASK_BYTES} bytes")));
     }
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = crate::error::read_bytes(path)?;
     if !bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
         return Err(Error::invalid(path, "not a PNG file"));
     }

@@ -250,7 +250,7 @@ pub fn segment(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, person
 /// Reads a camera image or plate (PNG or JPEG, any pixel format) as 8-bit RGB, naming the file on
 /// failure.
 pub fn load_rgb(path: &Path) -> Result<RgbImage> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = crate::error::read_bytes(path)?;
     let format = image::guess_format(&bytes).map_err(|_| Error::invalid(path, "not a PNG or JPEG image"))?;
     if !matches!(format, image::ImageFormat::Png | image::ImageFormat::Jpeg) {
         return Err(Error::invalid(path, format!("a {format:?} image; images and plates must be PNG or JPEG")));

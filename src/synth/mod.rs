@@ -186,7 +186,7 @@ pub fn write_capture(cfg: &SynthConfig, out: &Path, mut progress: impl FnMut(usi
     let cams = studio_rig(cfg.cameras, cfg.width, cfg.height);
     let parent = crate::error::folder_of(out);
     std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
-    let tmp = parent.join(format!(".{}.partial-{}", out.file_name().unwrap_or_default().to_string_lossy(), std::process::id()));
+    let tmp = crate::error::temp_dir_in(parent, &format!(".{}.partial-", out.file_name().unwrap_or_default().to_string_lossy()))?;
     let result = write_into(cfg, &poses, &cams, &tmp, &mut progress);
     match result {
         Ok(()) => std::fs::rename(&tmp, out).map_err(|e| Error::io(out, e)).map(|_| (poses.len(), clamped)),

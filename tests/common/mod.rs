@@ -107,3 +107,18 @@ pub fn videos_from_images(from: &Path, to: &Path, plates: bool, vf: Option<&str>
     }
     to.to_path_buf()
 }
+
+/// A Python that imports `modules` (the field's own readers, as PyPI has them): `$env_var`, else
+/// `python3`, where it has them. Where neither does, it says so (with `install`, the pip line
+/// that gets them) and gives `None`, unless `VK_POSETRACK_REQUIRE_READERS=1` (set by `.ci/run`),
+/// when it fails the test: CI always reads the files with them.
+pub fn reader_python(env_var: &str, modules: &str, install: &str) -> Option<String> {
+    let has = |py: &str| Command::new(py).args(["-c", &format!("import {modules}")]).output().is_ok_and(|o| o.status.success());
+    let found = std::env::var(env_var).ok().into_iter().chain(["python3".to_string()]).find(|p| has(p));
+    if found.is_none() {
+        let required = std::env::var("VK_POSETRACK_REQUIRE_READERS").is_ok_and(|v| v == "1");
+        assert!(!required, "VK_POSETRACK_REQUIRE_READERS=1 but no Python with {modules} ({env_var})");
+        eprintln!("skipped: no Python with {modules} ({install}; .ci/run does)");
+    }
+    found
+}
