@@ -101,9 +101,7 @@ pub fn load_manifest(path: &Path, base: &TakeOptions) -> Result<Vec<Take>> {
             opts.body = Some(here.join(b));
         }
         if let Some(f) = e.fps {
-            if !(f.is_finite() && f > 0.0 && f <= 1000.0) {
-                return Err(bad(format!("fps {f}: need more than 0, at most 1000")));
-            }
+            crate::limits::fps(f).map_err(|e| bad(format!("fps {e}")))?;
             opts.fps = Some(f);
         }
         if let Some(o) = &e.offsets {

@@ -74,7 +74,10 @@ impl Checkpoint {
         for (i, line) in lines {
             let torn = !line.ends_with('\n');
             match serde_json::from_str::<FrameResult>(line) {
-                Ok(f) => frames.push(f),
+                Ok(f) => {
+                    f.check().map_err(|e| Error::invalid(&path, format!("line {}: {e}", i + 1)))?;
+                    frames.push(f)
+                }
                 Err(_) if torn => break,
                 Err(e) => return Err(Error::invalid(&path, format!("line {}: {e}", i + 1))),
             }

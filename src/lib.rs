@@ -45,7 +45,7 @@
 //! | 3 | `keypoints` | 2-D keypoints: read, triangulated, the cameras refined, the body measured |
 //! | 2 | `filter`, `geometry`, `overlay`, `pso` | smoothing a motion; rays and centres; drawings over images; the swarm and its steps |
 //! | 1 | `body`, `camera`, `silhouette`, `speed`, `video` | the body model; cameras; bitmasks; `bench`'s speed records; decoding |
-//! | 0 | `choices`, `error`, `shared` | named choices; errors; the constants shaders and twins share |
+//! | 0 | `choices`, `error`, `limits`, `shared` | named choices; errors; the ranges numbers must lie in; the constants shaders and twins share |
 
 pub use error::{Error, Result};
 
@@ -70,6 +70,7 @@ pub mod filter;
 pub mod fit;
 pub mod geometry;
 pub mod keypoints;
+pub mod limits;
 pub mod offsets;
 pub mod outdir;
 pub mod overlay;

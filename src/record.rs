@@ -34,6 +34,29 @@ pub struct FrameResult {
     pub cut: Vec<u32>,
 }
 
+impl FrameResult {
+    /// What a frame read back (from poses.json or a checkpoint) must hold before it is used:
+    /// one joint per tracker joint, finite poses and joints within [`MAX_JOINT_M`], finite
+    /// fitness and seconds.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        let frame = &self.frame;
+        if self.joints.len() != JOINT_NAMES.len() {
+            return Err(format!("frame {frame}: {} joints (expected {})", self.joints.len(), JOINT_NAMES.len()));
+        }
+        if !self.pose.iter().chain(self.joints.iter().flatten()).all(|x| x.is_finite()) {
+            return Err(format!("frame {frame}: a pose or joint value that is not a finite number"));
+        }
+        // A joint kilometres away is no tracked person (and would stretch plots and exports).
+        if self.joints.iter().flatten().any(|x| x.abs() > MAX_JOINT_M) {
+            return Err(format!("frame {frame}: a joint more than {MAX_JOINT_M} m from the origin"));
+        }
+        if !(self.fitness.is_finite() && self.seconds.is_finite() && self.seconds >= 0.0) {
+            return Err(format!("frame {frame}: fitness {} or seconds {} not a finite number", self.fitness, self.seconds));
+        }
+        Ok(())
+    }
+}
+
 /// The farthest a joint in a poses.json may lie from the world origin, in metres.
 pub const MAX_JOINT_M: f32 = 10_000.0;
 
@@ -321,25 +344,20 @@ impl TrackResult {
         if r.frames.is_empty() {
             return bad("no frames".into());
         }
-        if !(r.fps.is_finite() && r.fps > 0.0) {
-            return bad(format!("fps {}: must be positive and finite", r.fps));
+        if let Err(e) = crate::limits::fps(r.fps) {
+            return bad(format!("fps {e}"));
         }
+        if let Some(b) = &r.body {
+            b.check().map_err(|e| crate::Error::invalid(path, format!("body: {e}")))?;
+        }
+        if r.joint_names.iter().map(String::as_str).ne(JOINT_NAMES) {
+            return bad(format!("joint_names must be the tracker's, in its order ({})", JOINT_NAMES.join(", ")));
+        }
+        let mut seen = std::collections::HashSet::new();
         for f in &r.frames {
-            if f.joints.len() != r.joint_names.len() || r.joint_names.len() != JOINT_NAMES.len() {
-                return bad(format!(
-                    "frame {}: {} joints for {} names (expected {})",
-                    f.frame,
-                    f.joints.len(),
-                    r.joint_names.len(),
-                    JOINT_NAMES.len()
-                ));
-            }
-            if !f.pose.iter().chain(f.joints.iter().flatten()).all(|x| x.is_finite()) {
-                return bad(format!("frame {}: a pose or joint value that is not a finite number", f.frame));
-            }
-            // A joint kilometres away is no tracked person (and would stretch plots and exports).
-            if f.joints.iter().flatten().any(|x| x.abs() > MAX_JOINT_M) {
-                return bad(format!("frame {}: a joint more than {MAX_JOINT_M} m from the origin", f.frame));
+            f.check().map_err(|e| crate::Error::invalid(path, e))?;
+            if !seen.insert(f.frame.as_str()) {
+                return bad(format!("frame {} appears twice", f.frame));
             }
         }
         if let Some(f) = &r.filtered {

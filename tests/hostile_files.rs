@@ -118,3 +118,78 @@ fn links_planted_in_an_output_folder_are_never_written_through() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(std::fs::read_to_string(&secret).unwrap(), "keep me");
 }
+
+/// Numbers that are not numbers, or not in their physical range, from flags and files: each
+/// refused by name before any work (they gave nulls in poses.json with exit 0 before).
+#[test]
+fn numbers_out_of_their_range_are_refused_by_name() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let out = d.path().join("run");
+    let track = |extra: &[&str]| {
+        let args =
+            [&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--frames", "0..1"][..], extra].concat();
+        run(&args)
+    };
+    for (flag, value) in [
+        ("--c2=-1", ""),
+        ("--c1", "1e39"),
+        ("--c1", "inf"),
+        ("--w-scale", "inf"),
+        ("--x-first", "nan"),
+        ("--x-first=-1e30", ""),
+        ("--x-later", "nan"),
+        ("--fps", "1e-320"),
+        ("--fps", "1e308"),
+    ] {
+        let o = if value.is_empty() { track(&[flag]) } else { track(&[flag, value]) };
+        assert_clean_failure(&o, &[flag.split('=').next().unwrap()]);
+        assert!(!out.exists(), "{flag} {value}: nothing is made");
+    }
+    // The ground truth's frame rate and a joint of 1e30.
+    let gt = cap.join("ground_truth.json");
+    let text = std::fs::read_to_string(&gt).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["fps"] = serde_json::json!(0.0);
+    std::fs::write(&gt, v.to_string()).unwrap();
+    let o = run(&["export", cap.to_str().unwrap(), "--truth", "--out", d.path().join("t").to_str().unwrap()]);
+    assert_clean_failure(&o, &["ground_truth.json", "fps 0"]);
+    v["fps"] = serde_json::json!(25.0);
+    v["frames"][0]["joints"][3][1] = serde_json::json!(1e30);
+    std::fs::write(&gt, v.to_string()).unwrap();
+    let o = run(&["export", cap.to_str().unwrap(), "--truth", "--out", d.path().join("t").to_str().unwrap()]);
+    assert_clean_failure(&o, &["ground_truth.json", "frame 0", "not a finite number within 10 km"]);
+    std::fs::write(&gt, &text).unwrap();
+    // A calibration's focal length that is 0 in f32, and a distortion no lens has.
+    let calib = cap.join("calibration.toml");
+    let good = std::fs::read_to_string(&calib).unwrap();
+    let cams = vk_posetrack::camera::calibration::load(&calib).unwrap();
+    for (edit, says) in [((0, 0, 1e-300), "fx 1e-300"), ((1, 1, 1e30), "fy 1e30")] {
+        let mut c = cams.clone();
+        c[0].matrix[edit.0][edit.1] = edit.2;
+        vk_posetrack::camera::calibration::save(&calib, &c).unwrap();
+        assert_clean_failure(&track(&[]), &["calibration.toml", says]);
+    }
+    let mut c = cams.clone();
+    c[1].distortions[0] = -1000.0;
+    vk_posetrack::camera::calibration::save(&calib, &c).unwrap();
+    assert_clean_failure(&track(&[]), &["calibration.toml", "`distortions` value 1 is -1000"]);
+    std::fs::write(&calib, good).unwrap();
+    // A run's poses.json with a body of 1e38 m thighs, reordered joints or a frame twice.
+    let o = track(&["--particles", "4"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let poses = out.join("poses.json");
+    let good: serde_json::Value = serde_json::from_slice(&std::fs::read(&poses).unwrap()).unwrap();
+    let mut bad = good.clone();
+    bad["body"]["thigh"] = serde_json::json!(1e38);
+    let mut swapped = good.clone();
+    swapped["joint_names"].as_array_mut().unwrap().swap(1, 2);
+    let mut twice = good.clone();
+    let f0 = twice["frames"][0].clone();
+    twice["frames"].as_array_mut().unwrap().push(f0);
+    for (v, says) in [(bad, "body: `thigh` 9.99999968028569"), (swapped, "joint_names must be the tracker's"), (twice, "appears twice")] {
+        std::fs::write(&poses, v.to_string()).unwrap();
+        let o = run(&["export", out.to_str().unwrap(), "--force"]);
+        assert_clean_failure(&o, &["poses.json", says]);
+    }
+}

@@ -150,6 +150,19 @@ impl BodyDims {
         toml::Value::Table(merged).try_into().map_err(|e: toml::de::Error| Error::invalid(path, e.message().to_string()))
     }
 
+    /// Every length in [`crate::limits::BODY_M`]: a body read from elsewhere than a body file
+    /// (a poses.json) before it is used.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        let toml::Value::Table(t) = toml::Value::try_from(*self).expect("BodyDims serialises") else {
+            unreachable!("a struct serialises to a table")
+        };
+        for (k, v) in t {
+            let x = v.as_float().unwrap_or(f64::NAN);
+            crate::limits::check(x, crate::limits::BODY_M).map_err(|e| format!("`{k}` {e} m"))?;
+        }
+        Ok(())
+    }
+
     /// Reads a body file from disk.
     pub fn load(path: &Path) -> Result<BodyDims> {
         BodyDims::from_toml_str(&read_text(path)?, path)

@@ -67,6 +67,12 @@ pub(super) fn camera(key: &str, t: &toml::Table, path: &Path) -> Result<Camera> 
     if !(matrix[0][0] > 0.0 && matrix[1][1] > 0.0) || matrix[1][0] != 0.0 || matrix[2] != [0.0, 0.0, 1.0] {
         return Err(bad("`matrix` must be [[fx, s, cx], [0, fy, cy], [0, 0, 1]] with fx, fy > 0".into()));
     }
+    // A focal length of 1e-300 is positive and 0 in f32; one of 1e30 sees nothing.
+    for (what, v) in [("fx", matrix[0][0]), ("fy", matrix[1][1]), ("cx", matrix[0][2].abs()), ("cy", matrix[1][2].abs())] {
+        if what.starts_with('f') || v != 0.0 {
+            crate::limits::check(v, crate::limits::PIXELS).map_err(|e| bad(format!("`matrix` {what} {e} pixels")))?;
+        }
+    }
     let fisheye = match t.get("fisheye") {
         None => false,
         Some(v) => v.as_bool().ok_or_else(|| bad("`fisheye` must be true or false".into()))?,
@@ -79,6 +85,10 @@ pub(super) fn camera(key: &str, t: &toml::Table, path: &Path) -> Result<Camera> 
             distortions.len(),
             if fisheye { "4 (fisheye k1..k4)" } else { "4 or 5 (k1 k2 p1 p2 [k3])" }
         )));
+    }
+    for (i, &k) in distortions.iter().enumerate() {
+        crate::limits::check(k, crate::limits::DISTORTION)
+            .map_err(|e| bad(format!("`distortions` value {} is {e}: no real lens", i + 1)))?;
     }
     let vec3 = |f: &str| -> Result<[f64; 3]> {
         let v = numbers(field(f)?)

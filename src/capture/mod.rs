@@ -58,6 +58,12 @@ impl GroundTruth {
         if gt.joint_names.len() != JOINT_NAMES.len() || gt.frames.iter().any(|f| f.joints.len() != JOINT_NAMES.len()) {
             return Err(Error::invalid(path, format!("expected {} joints per frame", JOINT_NAMES.len())));
         }
+        crate::limits::fps(gt.fps).map_err(|e| Error::invalid(path, format!("fps {e}")))?;
+        // A joint kilometres away (or not a number) is no subject: scores of it would be NaN.
+        let wild = |x: &f32| crate::limits::check(f64::from(*x), (-1e4, 1e4)).is_err();
+        if let Some(f) = gt.frames.iter().position(|f| f.joints.iter().flatten().any(wild) || f.pose.iter().any(wild)) {
+            return Err(Error::invalid(path, format!("frame {f}: a pose or joint value that is not a finite number within 10 km")));
+        }
         Ok(gt)
     }
 }

@@ -124,8 +124,11 @@ fn disagreements(cams: &[Camera], views: &[Bitmask], from: &[usize], check: &[us
             Some(p) if p.x < 0.0 || p.y < 0.0 || p.x > w || p.y > h => {
                 out.push(said(format!("projects off its image (at {:.0}, {:.0})", p.x, p.y)))
             }
+            Some(_) if m.bounding_box().is_none() => {
+                out.push(format!("camera `{}`: its silhouette is empty in the first frame checked (no subject in its mask)", cam.name))
+            }
             Some(p) => {
-                let (x0, y0, x1, y1) = m.bounding_box().expect("silhouettes are checked to be non-empty");
+                let Some((x0, y0, x1, y1)) = m.bounding_box() else { continue };
                 let (mx, my) = (0.25 * (x1 - x0) as f32, 0.25 * (y1 - y0) as f32);
                 if p.x < x0 as f32 - mx || p.x > x1 as f32 + mx || p.y < y0 as f32 - my || p.y > y1 as f32 + my {
                     out.push(said(format!(

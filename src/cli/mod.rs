@@ -145,6 +145,8 @@ fn man(out: Option<&std::path::Path>, force: bool) -> anyhow::Result<()> {
 /// the flag of the same name (`--refine-cameras`): the one place where settings meet flags.
 const SETTINGS: &[&str] = &[
     "backend",
+    "c1",
+    "c2",
     "cameras",
     "device",
     "devices",
@@ -162,7 +164,11 @@ const SETTINGS: &[&str] = &[
     "shards",
     "truth",
     "units",
+    "w_scale",
+    "w_stop",
     "workers",
+    "x_first",
+    "x_later",
 ];
 
 /// `message` (the library's) with each setting of [`SETTINGS`] it names in backticks written as

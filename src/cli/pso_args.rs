@@ -121,7 +121,7 @@ impl PsoArgs {
             limb_steps,
             carry
         );
-        c.validate().map_err(anyhow::Error::msg)?;
+        c.validate().map_err(|e| anyhow::anyhow!(super::flags_in(&e)))?;
         anyhow::ensure!(self.levels() <= 4, "--levels {}: at most 4", self.levels());
         Ok(c)
     }

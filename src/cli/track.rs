@@ -152,10 +152,9 @@ pub struct Args {
     /// calibration is left as it is
     #[arg(long, help_heading = "Keypoints")]
     pub refine_cameras: bool,
-    /// What --refine-cameras brings the refined rig back onto: cameras (the similarity that best
-    /// maps them onto their calibration: the lab's frame as its calibration set it up) or subject
-    /// (then also shifted so that the subject stays where the calibrated cameras triangulate him)
-    /// [default: cameras]
+    /// What --refine-cameras brings the refined rig back onto: subject (the default: the rig
+    /// shifted so that the subject stays where the calibrated cameras triangulate him) or cameras
+    /// (only the similarity that best maps the cameras onto their calibration)
     #[arg(long, help_heading = "Keypoints")]
     pub lab_frame: Option<vk_posetrack::keypoints::refine::Anchor>,
     #[command(flatten)]

@@ -51,9 +51,7 @@ pub fn export_run(run: &Path, opts: &ExportOptions) -> Result<Exported> {
         None => dir,
     };
     if let Some(f) = opts.fps {
-        if !(f.is_finite() && f > 0.0) {
-            return Err(Error::Usage(format!("`fps` {f}: must be a positive number")));
-        }
+        crate::limits::fps(f).map_err(|e| Error::Usage(format!("`fps` {e}")))?;
         r.fps = f;
     }
     let recorded = r.filtered.as_ref().map(|f| f.filter);

@@ -64,17 +64,24 @@ pub struct CameraChange {
 }
 
 /// What the refined rig is brought back onto (`track --lab-frame`).
+///
+/// The default is the subject: a lab locates its force plates and other sensors with the same
+/// calibration, so the joints belong where it puts the subject, and refining (which corrects
+/// how the views agree, not where the lab is) should not move them. On the Pose2Sim demo the
+/// cameras' similarity alone left the joints 5.9 cm off the calibrated run's, the subject anchor
+/// 0.7 cm (BENCHMARKS.md, "The lab's frame kept after refining"). Where the calibration's errors
+/// are known to be about the truth with no shift of their own (the synthetic test), the cameras
+/// are the better anchor: 0.4 cm from the truth against the subject's 1.8 cm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Anchor {
     /// The calibrated cameras: the similarity that best maps the refined centres and axes onto
-    /// them, so that the lab's frame is the one its calibration set up (its floor, its force
-    /// plates); the subject lands where the corrected cameras see him.
-    #[default]
+    /// them; the subject lands where the corrected cameras see him.
     Cameras,
     /// Then also the subject: shifted back where the calibrated cameras triangulate his keypoints
-    /// (`subject_shift`), so that the joints stay where a run without refining puts them, errors
-    /// of the calibration at the subject included.
+    /// (`subject_shift`), so that the joints stay where a run without refining puts them, the
+    /// calibration's own errors at the subject included.
+    #[default]
     Subject,
 }
 crate::choices::named_choices!(Anchor, "lab frame", { Cameras => "cameras", Subject => "subject" });

@@ -276,9 +276,19 @@ impl PsoConfig {
         if !ok {
             return Err(format!("keypoint_weight = {}: need 0 to 100", self.keypoint_weight));
         }
-        let ok = self.c1 >= 0.0 && self.c2 >= 0.0;
-        if !ok {
-            return Err("c1 and c2 must be non-negative".into());
+        // Every float in its range (a NaN fails every comparison, so it fails here too): the
+        // inertia `w_scale / e^x` and the velocities must stay finite in the GPU's f32.
+        for (name, v, lo, hi) in [
+            ("c1", self.c1, 0.0, 10.0),
+            ("c2", self.c2, 0.0, 10.0),
+            ("w_scale", self.w_scale, 1e-3, 100.0),
+            ("w_stop", self.w_stop, 1e-4, 100.0),
+            ("x_first", self.x_first, -10.0, 50.0),
+            ("x_later", self.x_later, -10.0, 50.0),
+        ] {
+            if !(v >= lo && v <= hi) {
+                return Err(format!("`{name}` = {v}: need {lo} to {hi}"));
+            }
         }
         Ok(())
     }

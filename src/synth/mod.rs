@@ -116,9 +116,8 @@ pub fn studio_rig(n: usize, width: u32, height: u32) -> Vec<Camera> {
 /// 80 MB of masks per frame).
 pub const MAX_CAMERAS: usize = 64;
 pub const MAX_SIDE: u32 = 8192;
-/// The longest motion it resamples, in seconds, and the highest frame rate.
+/// The longest motion it resamples, in seconds (frame rates: `limits::FPS`).
 pub const MAX_SECONDS: f64 = 3600.0;
-pub const MAX_FPS: f64 = 1000.0;
 /// The finest rendering model (level 4 is what `bench --levels-table` compares against).
 pub const MAX_LEVELS: u32 = 4;
 
@@ -130,9 +129,7 @@ fn check_limits(cfg: &SynthConfig) -> Result<()> {
     if !(16..=MAX_SIDE).contains(&cfg.width) || !(16..=MAX_SIDE).contains(&cfg.height) {
         return Err(Error::Usage(format!("{}x{} pixels: each side must be 16 to {MAX_SIDE}", cfg.width, cfg.height)));
     }
-    if !(cfg.fps > 0.0 && cfg.fps <= MAX_FPS) {
-        return Err(Error::Usage(format!("`fps` {}: need more than 0 and at most {MAX_FPS}", cfg.fps)));
-    }
+    crate::limits::fps(cfg.fps).map_err(|e| Error::Usage(format!("`fps` {e}")))?;
     if !(0.0..=1.0).contains(&cfg.noise) {
         return Err(Error::Usage(format!("`noise` {}: must be within 0..1", cfg.noise)));
     }

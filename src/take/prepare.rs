@@ -34,9 +34,7 @@ pub(super) fn prepare(capture_dir: &Path, out: &Path, opts: &TakeOptions) -> Res
 /// The settings each valid, and none asking for what another rules out.
 fn check_options(capture_dir: &Path, opts: &TakeOptions) -> Result<()> {
     if let Some(f) = opts.fps {
-        if !(f.is_finite() && f > 0.0) {
-            return Err(Error::Usage(format!("`fps` {f}: must be a positive number")));
-        }
+        crate::limits::fps(f).map_err(|e| Error::Usage(format!("`fps` {e}")))?;
     }
     opts.cfg.validate().map_err(Error::Usage)?;
     if opts.refine_cameras && opts.keypoints.is_none() && !crate::detect::runs(capture_dir, &opts.load, opts.detector) {
