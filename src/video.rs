@@ -15,6 +15,12 @@ use std::path::{Path, PathBuf};
 /// File extensions read as videos.
 pub const VIDEO_EXTENSIONS: [&str; 4] = ["mp4", "mov", "avi", "mkv"];
 
+/// What ffmpeg may do with a capture's video: open files only (`-protocol_whitelist`), and only
+/// with the demuxers of [`VIDEO_EXTENSIONS`] (`-format_whitelist`: MP4/MOV, AVI, Matroska), so
+/// that a "video" that is an HLS playlist or a concat list cannot make it read other files, and
+/// a capture folder named `concat:...` or `http:...` is a folder (the input is given as `file:`).
+const INPUT_LIMITS: [&str; 4] = ["-protocol_whitelist", "file", "-format_whitelist", "mov,avi,matroska"];
+
 /// An open video: its size and frame rate, and the decoder's frames in order.
 pub struct Video {
     pub path: PathBuf,
@@ -44,9 +50,13 @@ impl Video {
         if !path.is_file() {
             return Err(Error::invalid(path, "missing: no such video file"));
         }
+        let abs = std::path::absolute(path).map_err(|e| Error::io(path, e))?;
+        let mut input = std::ffi::OsString::from("file:");
+        input.push(abs.as_os_str());
         let mut child = FfmpegCommand::new()
             .hide_banner()
-            .input(path.as_os_str())
+            .args(INPUT_LIMITS)
+            .input(input)
             .no_audio()
             .rawvideo()
             .spawn()

@@ -136,6 +136,25 @@ fn bad_videos_are_clean_named_failures() {
     std::fs::write(garbage.join("videos/cam_02.mkv"), b"this is not a video").unwrap();
     assert_clean_failure(&segment(&garbage), &["cam_02.mkv", "not a video"]);
 
+    // A "video" that is a playlist or a concat list of another capture's file: ffmpeg opens
+    // files only, with the video demuxers only, so it reads nothing else (issue 38).
+    let other = videos_from_images(&img, &d.path().join("other"), true, None);
+    let elsewhere = other.join("videos/cam_02.mkv");
+    for (kind, text) in [
+        ("playlist", format!("#EXTM3U\n#EXT-X-TARGETDURATION:1\n#EXTINF:1,\nfile:{}\n#EXT-X-ENDLIST\n", elsewhere.display())),
+        ("concat", format!("ffconcat version 1.0\nfile '{}'\n", elsewhere.display())),
+    ] {
+        let evil = videos_from_images(&img, &d.path().join(kind), true, None);
+        std::fs::write(evil.join("videos/cam_02.mkv"), text).unwrap();
+        assert_clean_failure(&segment(&evil), &["cam_02.mkv"]);
+    }
+    // A capture folder whose name is an ffmpeg protocol, given as a relative path (ffmpeg read
+    // `concat:other/videos/cam_01.mkv` as its concat protocol), is a folder like any other.
+    videos_from_images(&img, &d.path().join("concat:other"), true, None);
+    let o = bin().current_dir(d.path()).args(["segment", "concat:other", "--out", "masks"]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::remove_dir_all(d.path().join("masks")).unwrap();
+
     // Cut short: the decoder ends early or fails, and the camera's frames no longer match.
     let cut = videos_from_images(&img, &d.path().join("cut"), true, None);
     let f = cut.join("videos/cam_03.mkv");
