@@ -193,3 +193,25 @@ fn numbers_out_of_their_range_are_refused_by_name() {
         assert_clean_failure(&o, &["poses.json", says]);
     }
 }
+
+/// `export` writes under the folder's lock, as one set: beside a running `track` (here, a live
+/// process's lock) it is refused and the old set stays whole.
+#[test]
+fn export_takes_the_output_folders_lock() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let out = d.path().join("run");
+    let o =
+        run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--particles", "4", "--frames", "0..1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let before = std::fs::read(out.join("joints.trc")).unwrap();
+    std::fs::write(out.join(vk_posetrack::outdir::LOCK), format!("{} ", std::process::id())).unwrap();
+    let o = run(&["export", out.to_str().unwrap(), "--force", "--fps", "30"]);
+    assert_clean_failure(&o, &["another run", "is writing here"]);
+    assert_eq!(std::fs::read(out.join("joints.trc")).unwrap(), before);
+    std::fs::remove_file(out.join(vk_posetrack::outdir::LOCK)).unwrap();
+    let o = run(&["export", out.to_str().unwrap(), "--force", "--fps", "30"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_ne!(std::fs::read(out.join("joints.trc")).unwrap(), before, "written at 30 fps");
+    assert!(!out.join(vk_posetrack::outdir::STAGING).exists() && !out.join(vk_posetrack::outdir::LOCK).exists());
+}

@@ -1,5 +1,5 @@
 use std::path::PathBuf;
-use vk_posetrack::export::rewrite::{export_run, ExportOptions};
+use vk_posetrack::take::export::{export_run, ExportOptions};
 
 #[derive(clap::Args, Clone)]
 pub struct Args {

@@ -10,7 +10,6 @@ pub mod csv;
 pub mod markers;
 pub mod mot;
 pub mod opensim;
-pub mod rewrite;
 pub mod trc;
 
 pub use markers::MarkerSet;

@@ -11,6 +11,7 @@
 
 mod check;
 mod detect;
+pub mod export;
 mod load;
 mod prepare;
 pub mod segment;

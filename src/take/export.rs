@@ -1,8 +1,10 @@
 //! `export` start to finish: a finished run's (or a synthetic capture's ground truth's) export
-//! set written again, at another frame rate or in another marker set, without tracking.
+//! set written again, at another frame rate or in another marker set, without tracking. Under
+//! the folder's lock and as one set, as `track` writes it (`crate::outdir`): an export beside a
+//! running `track`, or killed half-way, never leaves files of two sets.
 
-use super::{write_all, MarkerSet, FILES};
 use crate::error::{Error, Result};
+use crate::export::{write_all, MarkerSet, FILES};
 use crate::record::TrackResult;
 use std::path::{Path, PathBuf};
 
@@ -64,8 +66,9 @@ pub fn export_run(run: &Path, opts: &ExportOptions) -> Result<Exported> {
             return Err(Error::invalid(&p, "already exists (pass `force` to replace it)"));
         }
     }
-    // Made only once everything is checked, so that a refused export leaves no folder behind.
-    std::fs::create_dir_all(&dir).map_err(|e| Error::invalid(&dir, format!("cannot make the folder: {e}")))?;
-    write_all(&r, &dir, opts.markers)?;
+    // Opened only once everything is checked, so that a refused export leaves no folder behind.
+    let out = crate::outdir::OutDir::open(&dir)?;
+    write_all(&r, &out.staging()?, opts.markers)?;
+    out.commit()?;
     Ok(Exported { run: r, dir, source: path })
 }
