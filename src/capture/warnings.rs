@@ -146,6 +146,21 @@ fn disagreements(cams: &[Camera], views: &[Bitmask], from: &[usize], check: &[us
 mod calibration_tests {
     use super::*;
 
+    /// A real anipose calibration (`tests/data/anipose`): anipose's layout is ours, so it is read
+    /// as it is (fisheye cameras named A, B, C, in file order); its millimetres are refused as
+    /// metres with the hint, and read as millimetres with `--units mm`.
+    #[test]
+    fn a_real_anipose_calibration_is_read_and_its_millimetres_named() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/anipose/calibration.toml");
+        let cams = crate::camera::calibration::load(&path).unwrap();
+        assert_eq!(cams.iter().map(|c| c.name.as_str()).collect::<Vec<_>>(), ["A", "B", "C"]);
+        assert!(cams.iter().all(|c| c.fisheye && c.distortions.len() == 4 && (c.width, c.height) == (1280, 720)));
+        let why = implausible_scale(&cams, Units::Auto).expect("millimetres read as metres are implausible");
+        assert!(why.contains("mm"), "{why}");
+        let mm: Vec<Camera> = cams.iter().map(|c| Camera { translation: c.translation.map(|t| t / 1000.0), ..c.clone() }).collect();
+        assert_eq!(implausible_scale(&mm, Units::Auto), None);
+    }
+
     #[test]
     fn silhouettes_that_disagree_with_the_calibration_are_named() {
         let cams = crate::synth::studio_rig(6, 240, 192);
