@@ -57,7 +57,13 @@ impl std::str::FromStr for OffsetChoice {
                     Ok((k.trim().to_string(), v))
                 })
                 .collect::<std::result::Result<Vec<_>, String>>()
-                .map(OffsetChoice::Given),
+                .and_then(|list| {
+                    // Two offsets for one camera: which one is meant is the user's to say.
+                    match list.iter().enumerate().find(|(i, (k, _))| list[..*i].iter().any(|(j, _)| j == k)) {
+                        Some((_, (k, _))) => Err(format!("camera `{k}` is given two offsets")),
+                        None => Ok(OffsetChoice::Given(list)),
+                    }
+                }),
         }
     }
 }

@@ -145,9 +145,7 @@ fn bvh_csv_and_trc_round_trip() {
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("poses.json")).unwrap()).unwrap();
     let bad = d.path().join("bad");
     std::fs::create_dir(&bad).unwrap();
-    for (edit, want) in
-        [(serde_json::json!({"fps": 0.0}), "fps 0: must be positive and finite"), (serde_json::json!({"frames": []}), "no frames")]
-    {
+    for (edit, want) in [(serde_json::json!({"fps": 0.0}), "fps 0: need 0.1 to 1000"), (serde_json::json!({"frames": []}), "no frames")] {
         let mut j = json.clone();
         for (k, v) in edit.as_object().unwrap() {
             j[k] = v.clone();

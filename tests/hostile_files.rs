@@ -215,3 +215,23 @@ fn export_takes_the_output_folders_lock() {
     assert_ne!(std::fs::read(out.join("joints.trc")).unwrap(), before, "written at 30 fps");
     assert!(!out.join(vk_posetrack::outdir::STAGING).exists() && !out.join(vk_posetrack::outdir::LOCK).exists());
 }
+
+/// What would count a view twice or drop a camera silently is refused by name.
+#[test]
+fn duplicates_and_a_camera_written_as_an_array_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let out = d.path().join("run");
+    let track = |extra: &[&str]| {
+        let args =
+            [&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--frames", "0..1"][..], extra].concat();
+        run(&args)
+    };
+    assert_clean_failure(&track(&["--cameras", "cam_01,cam_02,cam_01"]), &["--cameras", "`cam_01` is named twice"]);
+    assert_clean_failure(&track(&["--offsets", "cam_02=1,cam_02=-1"]), &["camera `cam_02` is given two offsets"]);
+    let calib = cap.join("calibration.toml");
+    let text = std::fs::read_to_string(&calib).unwrap();
+    std::fs::write(&calib, text.replacen("[cam_01]", "[[cam_01]]", 1)).unwrap();
+    assert_clean_failure(&track(&[]), &["calibration.toml", "[[cam_01]] is an array of tables"]);
+    assert!(!out.exists(), "nothing is made");
+}

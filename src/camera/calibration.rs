@@ -24,6 +24,10 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Camera>> {
         toml::from_str(text).map_err(|e| Error::invalid(path, format!("not valid TOML: {}", crate::error::toml_error(text, &e))))?;
     let mut cams: Vec<Camera> = Vec::new();
     for (key, value) in &doc {
+        // `[[cam_01]]` (an array of tables) is a camera written wrongly, not a table to skip.
+        if value.as_array().is_some_and(|a| a.iter().any(|v| v.as_table().is_some_and(|t| t.contains_key("matrix")))) {
+            return Err(Error::invalid(path, format!("[[{key}]] is an array of tables: a camera is one table, [{key}]")));
+        }
         let Some(t) = value.as_table() else { continue };
         if !t.contains_key("matrix") {
             // Pose2Sim's `[metadata]` and the like are skipped; a table with a camera's fields

@@ -227,7 +227,11 @@ pub fn load_calibration(dir: &Path, opts: &LoadOptions) -> Result<(Vec<Camera>, 
     }
     if let Some(want) = &opts.cameras {
         let mut picked = Vec::with_capacity(want.len());
-        for name in want {
+        for (i, name) in want.iter().enumerate() {
+            // A view named twice would count twice in the fitness.
+            if want[..i].contains(name) {
+                return Err(Error::Usage(format!("`cameras`: `{name}` is named twice")));
+            }
             match cameras.iter().find(|c| &c.name == name) {
                 Some(c) => picked.push(c.clone()),
                 None => {
