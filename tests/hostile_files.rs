@@ -235,3 +235,29 @@ fn duplicates_and_a_camera_written_as_an_array_are_refused() {
     assert_clean_failure(&track(&[]), &["calibration.toml", "[[cam_01]] is an array of tables"]);
     assert!(!out.exists(), "nothing is made");
 }
+
+/// synth at its documented maxima with images: refused before allocating, not aborted.
+#[test]
+fn synth_at_its_maxima_is_refused_before_it_allocates() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("big");
+    let o = run_within(
+        &[
+            "synth",
+            "--out",
+            out.to_str().unwrap(),
+            "--cameras",
+            "64",
+            "--width",
+            "8192",
+            "--height",
+            "8192",
+            "--images",
+            "--frames",
+            "0..1",
+        ],
+        Duration::from_secs(60),
+    );
+    assert_clean_failure(&o, &["--images", "48.0 GiB", "fewer cameras or pixels"]);
+    assert!(!out.exists());
+}

@@ -152,6 +152,7 @@ const SETTINGS: &[&str] = &[
     "devices",
     "force",
     "fps",
+    "images",
     "keypoints",
     "levels",
     "limb_steps",

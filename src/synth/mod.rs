@@ -120,6 +120,10 @@ pub const MAX_SIDE: u32 = 8192;
 pub const MAX_SECONDS: f64 = 3600.0;
 /// The finest rendering model (level 4 is what `bench --levels-table` compares against).
 pub const MAX_LEVELS: u32 = 4;
+/// The most memory the studio backgrounds of `--images` may hold (one RGB f32 picture per
+/// camera, kept for the whole capture): 64 cameras at 8192x8192 would need 48 GiB, and the
+/// allocation failed with an abort, not an error.
+pub const MAX_STUDIO_BYTES: u64 = 4 << 30;
 
 /// Checks the sizes of `cfg` against the limits above, and its noise and faults.
 fn check_limits(cfg: &SynthConfig) -> Result<()> {
@@ -132,6 +136,17 @@ fn check_limits(cfg: &SynthConfig) -> Result<()> {
     crate::limits::fps(cfg.fps).map_err(|e| Error::Usage(format!("`fps` {e}")))?;
     if !(0.0..=1.0).contains(&cfg.noise) {
         return Err(Error::Usage(format!("`noise` {}: must be within 0..1", cfg.noise)));
+    }
+    let studio = cfg.cameras as u64 * u64::from(cfg.width) * u64::from(cfg.height) * 12;
+    if cfg.images && studio > MAX_STUDIO_BYTES {
+        return Err(Error::Usage(format!(
+            "`images` of {} cameras at {}x{} need {:.1} GiB of studio backgrounds, more than the {} GiB allowed: fewer cameras or pixels",
+            cfg.cameras,
+            cfg.width,
+            cfg.height,
+            studio as f64 / (1u64 << 30) as f64,
+            MAX_STUDIO_BYTES >> 30
+        )));
     }
     if cfg.levels > MAX_LEVELS {
         return Err(Error::Usage(format!("`levels` {}: at most {MAX_LEVELS}", cfg.levels)));
