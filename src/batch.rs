@@ -83,6 +83,10 @@ pub fn load_manifest(path: &Path, base: &TakeOptions) -> Result<Vec<Take>> {
         if !seen.insert(e.name.clone()) {
             return Err(bad("listed twice".into()));
         }
+        // The take's folder would stand where the batch writes its summary.
+        if e.name == "batch.json" || (e.name.starts_with("batch-shard-") && e.name.ends_with(".json")) {
+            return Err(bad("is the name of the batch's summary file; choose another".into()));
+        }
         let capture = here.join(&e.capture);
         if !capture.is_dir() {
             return Err(bad(format!("capture {}: not a folder", capture.display())));
@@ -438,6 +442,7 @@ mod tests {
         check("[[take]]\nname = \"a\"\ncapture = \"nope\"\n", "not a folder");
         check("[[take]]\nname = \"a\"\ncapture = \"cap\"\n[[take]]\nname = \"a\"\ncapture = \"cap\"\n", "listed twice");
         check("[[take]]\nname = \"../x\"\ncapture = \"cap\"\n", "plain file name");
+        check("[[take]]\nname = \"batch.json\"\ncapture = \"cap\"\n", "the batch's summary file");
         check("[[take]]\nname = \"a\"\ncapture = \"cap\"\nparticles = 1\n", "particles");
         check("[[take]]\nname = \"a\"\ncapture = \"cap\"\nframes = \"5..2\"\n", "frames");
         check("take = []\n", "0 takes");

@@ -76,6 +76,16 @@ impl Checkpoint {
             match serde_json::from_str::<FrameResult>(line) {
                 Ok(f) => {
                     f.check().map_err(|e| Error::invalid(&path, format!("line {}: {e}", i + 1)))?;
+                    // A resumed frame seeds the next one's search: its DOFs must be ones the
+                    // tracker could have found.
+                    if let Some((d, v)) =
+                        crate::body::skeleton::DOFS.iter().zip(f.pose).find(|(d, v)| !(*v >= d.lo - 1e-3 && *v <= d.hi + 1e-3))
+                    {
+                        return Err(Error::invalid(
+                            &path,
+                            format!("line {}: {} = {v} is outside its bounds {} to {}", i + 1, d.name, d.lo, d.hi),
+                        ));
+                    }
                     frames.push(f)
                 }
                 Err(_) if torn => break,
@@ -144,5 +154,21 @@ mod tests {
         std::fs::write(d.path().join(FILE), text.replace("\"frame\":\"000000\"", "\"frame\":")).unwrap();
         let e = Checkpoint::load(d.path(), "s", 10).err().unwrap().to_string();
         assert!(e.contains("line 2"), "{e}");
+    }
+
+    /// A frame that no run could have written (20 joints, a DOF past its bound) is refused by
+    /// its line, not resumed (it indexed out of bounds in the exports before).
+    #[test]
+    fn an_edited_frame_is_refused() {
+        let d = tempfile::tempdir().unwrap();
+        let mut short = frame(0);
+        short.joints.pop();
+        let mut wild = frame(0);
+        wild.pose[3] = 100.0;
+        for (f, says) in [(short, "20 joints"), (wild, "torso_alpha = 100 is outside its bounds")] {
+            drop(Checkpoint::create(d.path(), "s", &[f]).unwrap());
+            let e = Checkpoint::load(d.path(), "s", 10).err().unwrap().to_string();
+            assert!(e.contains("line 2") && e.contains(says), "{e}");
+        }
     }
 }

@@ -152,6 +152,28 @@ impl OutDir {
         if trash.exists() {
             std::fs::remove_dir_all(&trash).map_err(|e| Error::io(&trash, e))?;
         }
+        self.remove_leftovers()
+    }
+
+    /// The temporary files a killed run left beside its outputs (`error::write_atomic`'s
+    /// `.<name>.XXXXXX.tmp`, of a name this program writes here), removed: the run that made
+    /// them is gone, as the lock says. Nothing else is touched.
+    fn remove_leftovers(&self) -> Result<()> {
+        let ours = |name: &str| -> bool {
+            let Some(inner) = name.strip_prefix('.').and_then(|n| n.strip_suffix(".tmp")) else { return false };
+            let Some((base, random)) = inner.rsplit_once('.') else { return false };
+            // The checkpoint is the one file written here directly; the outputs go through
+            // staging, but an older build wrote them here too.
+            let known = base == crate::checkpoint::FILE || base == "poses.json" || crate::export::FILES.contains(&base);
+            known && random.len() == 6 && random.chars().all(|c| c.is_ascii_alphanumeric())
+        };
+        let entries = std::fs::read_dir(&self.path).map_err(|e| Error::io(&self.path, e))?;
+        for e in entries.flatten() {
+            if e.file_name().to_str().is_some_and(ours) && e.file_type().is_ok_and(|t| !t.is_dir()) {
+                let p = e.path();
+                std::fs::remove_file(&p).map_err(|e| Error::io(&p, e))?;
+            }
+        }
         Ok(())
     }
 
@@ -261,6 +283,11 @@ mod tests {
         let old = std::time::SystemTime::now() - std::time::Duration::from_secs(STALE_REMOTE_S + 60);
         std::fs::File::options().write(true).open(out.join(LOCK)).unwrap().set_modified(old).unwrap();
         OutDir::open(&out).unwrap().finish();
+        // A killed run's temporary checkpoint goes; a user's file of the same shape stays.
+        std::fs::write(out.join(format!(".{}.Ab12Cd.tmp", crate::checkpoint::FILE)), "x").unwrap();
+        std::fs::write(out.join(".notes.txt.Ab12Cd.tmp"), "mine").unwrap();
+        OutDir::open(&out).unwrap().finish();
+        assert!(!out.join(format!(".{}.Ab12Cd.tmp", crate::checkpoint::FILE)).exists() && out.join(".notes.txt.Ab12Cd.tmp").exists());
         // A file where the folder should be.
         let f = d.path().join("file");
         std::fs::write(&f, "x").unwrap();
