@@ -23,6 +23,11 @@ fn run_within(args: &[&str], limit: Duration) -> Output {
     child.wait_with_output().unwrap()
 }
 
+/// `track CAP --out OUT` of one frame on the CPU, with `extra` flags.
+fn track_one_frame(cap: &Path, out: &Path, extra: &[&str]) -> Output {
+    run(&[&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--frames", "0..1"][..], extra].concat())
+}
+
 fn mkfifo(p: &Path) {
     assert!(Command::new("mkfifo").arg(p).status().unwrap().success(), "mkfifo {}", p.display());
 }
@@ -48,9 +53,22 @@ fn fifos_and_devices_are_refused_by_name_without_hanging() {
     std::fs::remove_file(&calib).unwrap();
     // A link to a regular file is followed: a user's own links keep working.
     symlink(&kept, &calib).unwrap();
-    let o =
-        run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--particles", "4", "--frames", "0..1"]);
+    let o = track_one_frame(&cap, &out, &["--particles", "4"]);
     assert!(o.status.success(), "{}", stderr(&o));
+    // A FIFO as the capture's body file: an error naming it, not a body left out.
+    let body = cap.join("body.toml");
+    let aside = d.path().join("body.kept");
+    let had = body.exists();
+    if had {
+        std::fs::rename(&body, &aside).unwrap();
+    }
+    mkfifo(&body);
+    let o = run_within(&["track", cap.to_str().unwrap(), "--out", d.path().join("run-body").to_str().unwrap(), "--backend", "cpu"], limit);
+    assert_clean_failure(&o, &["body.toml", "not a regular file"]);
+    std::fs::remove_file(&body).unwrap();
+    if had {
+        std::fs::rename(&aside, &body).unwrap();
+    }
     // The ground truth and a BVH as FIFOs.
     let gt = cap.join("ground_truth.json");
     std::fs::remove_file(&gt).unwrap();
@@ -72,26 +90,7 @@ fn links_planted_in_an_output_folder_are_never_written_through() {
     std::fs::write(victim.join("precious.txt"), "the user's").unwrap();
     let secret = d.path().join("secret.txt");
     std::fs::write(&secret, "keep me").unwrap();
-    let track = |out: &Path, extra: &[&str]| {
-        let args =
-            [
-                &[
-                    "track",
-                    cap.to_str().unwrap(),
-                    "--out",
-                    out.to_str().unwrap(),
-                    "--backend",
-                    "cpu",
-                    "--particles",
-                    "4",
-                    "--frames",
-                    "0..1",
-                ][..],
-                extra,
-            ]
-            .concat();
-        run(&args)
-    };
+    let track = |out: &Path, extra: &[&str]| track_one_frame(&cap, out, &[&["--particles", "4"][..], extra].concat());
     // The output folder itself a link: refused.
     let linked = d.path().join("linked-run");
     symlink(&victim, &linked).unwrap();
@@ -126,11 +125,7 @@ fn numbers_out_of_their_range_are_refused_by_name() {
     let d = tempfile::tempdir().unwrap();
     let cap = small_capture(d.path(), "cap");
     let out = d.path().join("run");
-    let track = |extra: &[&str]| {
-        let args =
-            [&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--frames", "0..1"][..], extra].concat();
-        run(&args)
-    };
+    let track = |extra: &[&str]| track_one_frame(&cap, &out, extra);
     for (flag, value) in [
         ("--c2=-1", ""),
         ("--c1", "1e39"),
@@ -201,8 +196,7 @@ fn export_takes_the_output_folders_lock() {
     let d = tempfile::tempdir().unwrap();
     let cap = small_capture(d.path(), "cap");
     let out = d.path().join("run");
-    let o =
-        run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--particles", "4", "--frames", "0..1"]);
+    let o = track_one_frame(&cap, &out, &["--particles", "4"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let before = std::fs::read(out.join("joints.trc")).unwrap();
     std::fs::write(out.join(vk_posetrack::outdir::LOCK), format!("{} ", std::process::id())).unwrap();
@@ -222,11 +216,7 @@ fn duplicates_and_a_camera_written_as_an_array_are_refused() {
     let d = tempfile::tempdir().unwrap();
     let cap = small_capture(d.path(), "cap");
     let out = d.path().join("run");
-    let track = |extra: &[&str]| {
-        let args =
-            [&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--frames", "0..1"][..], extra].concat();
-        run(&args)
-    };
+    let track = |extra: &[&str]| track_one_frame(&cap, &out, extra);
     assert_clean_failure(&track(&["--cameras", "cam_01,cam_02,cam_01"]), &["--cameras", "`cam_01` is named twice"]);
     assert_clean_failure(&track(&["--offsets", "cam_02=1,cam_02=-1"]), &["camera `cam_02` is given two offsets"]);
     let calib = cap.join("calibration.toml");

@@ -110,7 +110,9 @@ fn body_file(capture: &Path, body: Option<&Path>) -> Result<Option<BodyDims>> {
     let own = capture.join("body.toml");
     Ok(match body {
         Some(b) => Some(BodyDims::load(b)?),
-        None if own.is_file() => Some(BodyDims::load(&own)?),
+        // Anything under its name is read, so that a folder or a FIFO there is an error that
+        // names it, not a body silently left out.
+        None if own.exists() => Some(BodyDims::load(&own)?),
         None => None,
     })
 }
