@@ -251,3 +251,21 @@ fn synth_at_its_maxima_is_refused_before_it_allocates() {
     assert_clean_failure(&o, &["--images", "48.0 GiB", "fewer cameras or pixels"]);
     assert!(!out.exists());
 }
+
+/// Masks that cover the whole picture (inverted, or all foreground) are named, not used silently.
+#[test]
+fn all_foreground_masks_are_named() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let dir = cap.join("silhouettes/cam_02");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        let img = image::open(&p).unwrap().to_luma8();
+        image::GrayImage::from_pixel(img.width(), img.height(), image::Luma([255])).save(&p).unwrap();
+        n += 1;
+    }
+    let o = track_one_frame(&cap, &d.path().join("run"), &["--particles", "4"]);
+    let e = stderr(&o);
+    assert!(e.contains("camera `cam_02`: the silhouette covers 95 % or more of the picture in 1 of 1 frames"), "{n} masks: {e}");
+}

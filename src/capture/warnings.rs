@@ -54,6 +54,10 @@ pub fn silhouette_warnings(capture: &Capture) -> Vec<String> {
     out
 }
 
+/// A silhouette covering this share of its picture or more is no person seen by a camera of a
+/// rig around him (one filling the frame still leaves its corners).
+const FULL_FRAME: f64 = 0.95;
+
 /// Per camera, the frames whose silhouette is empty (left out of those frames' fitness), and the
 /// frames fewer than two views see (carried from the frame before).
 fn empty_view_warnings(capture: &Capture) -> Vec<String> {
@@ -63,9 +67,19 @@ fn empty_view_warnings(capture: &Capture) -> Vec<String> {
         .cameras
         .iter()
         .enumerate()
-        .filter_map(|(c, cam)| {
+        .flat_map(|(c, cam)| {
             let empty = counts.iter().filter(|v| v[c] == 0).count();
-            (empty > 0).then(|| format!("camera `{}`: no subject in {empty} of {n} frames (left out of those frames' fitness)", cam.name))
+            let pixels = u64::from(cam.width) * u64::from(cam.height);
+            let full = counts.iter().filter(|v| v[c] as f64 >= FULL_FRAME * pixels as f64).count();
+            let empty = (empty > 0).then(|| format!("camera `{}`: no subject in {empty} of {n} frames (left out of those frames' fitness)", cam.name));
+            let full = (full > 0).then(|| {
+                format!(
+                    "camera `{}`: the silhouette covers {:.0} % or more of the picture in {full} of {n} frames: an inverted mask, or the plates of another scene?",
+                    cam.name,
+                    FULL_FRAME * 100.0
+                )
+            });
+            empty.into_iter().chain(full)
         })
         .collect();
     let few = counts.iter().filter(|v| v.iter().filter(|&&m| m > 0).count() < crate::geometry::MIN_VIEWS).count();
