@@ -1,4 +1,5 @@
-//! Fuzzing every parser of a file a user hands in: valid files, mutated by proptest (bytes
+//! Fuzzing every parser of a file a user hands in (calibrations of every format, bodies, BVH,
+//! masks, keypoint JSON, manifests, checkpoints, poses.json): valid files, mutated by proptest (bytes
 //! flipped, cut, repeated, and hostile tokens spliced in: huge counts, NaN, 1e309, path
 //! separators), must give `Ok` or an error that names the file: never a panic. An abort (a huge
 //! allocation) or a hang fails the run too. CI runs `FUZZ_CASES` (default 3,000) cases per
@@ -11,7 +12,9 @@
 
 use proptest::prelude::*;
 use std::path::Path;
-use vk_posetrack::camera::{calibration, easymocap};
+use vk_posetrack::body::BodyDims;
+use vk_posetrack::camera::{calibration, caliscope, easymocap, qualisys};
+use vk_posetrack::checkpoint::Checkpoint;
 use vk_posetrack::record::TrackResult;
 use vk_posetrack::silhouette::Bitmask;
 use vk_posetrack::synth::{bvh::Bvh, studio_rig};
@@ -213,6 +216,71 @@ proptest! {
         let text = String::from_utf8_lossy(&apply(poses_seed().as_bytes(), &edits)).into_owned();
         names_file(TrackResult::parse(&text, Path::new("fuzz/poses.json")), "poses.json")?;
     }
+
+    #[test]
+    fn body_toml(edits in prop::collection::vec(edit(), 1..8)) {
+        let text = String::from_utf8_lossy(&apply(BodyDims::default().to_toml_string().as_bytes(), &edits)).into_owned();
+        names_file(BodyDims::from_toml_str(&text, Path::new("fuzz/body.toml")), "body.toml")?;
+    }
+
+    #[test]
+    fn caliscope_camera_array(edits in prop::collection::vec(edit(), 1..8)) {
+        let text = String::from_utf8_lossy(&apply(data("caliscope/camera_array.toml").as_bytes(), &edits)).into_owned();
+        names_file(caliscope::parse(&text, Path::new("fuzz/camera_array.toml")), "camera_array.toml")?;
+    }
+
+    #[test]
+    fn qualisys_qca(edits in prop::collection::vec(edit(), 1..8)) {
+        let text = String::from_utf8_lossy(&apply(data("pose2sim_calibration/Calib.qca.txt").as_bytes(), &edits)).into_owned();
+        names_file(qualisys::parse(&text, Path::new("fuzz/Calib.qca.txt")), "Calib.qca.txt")?;
+    }
+
+    // The parsers that read their files themselves: each case written to a folder of its own.
+    #[test]
+    fn keypoint_json(edits in prop::collection::vec(edit(), 1..8)) {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("cam_01_000000000000_keypoints.json");
+        std::fs::write(&p, apply(keypoints_seed().as_bytes(), &edits)).unwrap();
+        names_file(vk_posetrack::keypoints::read::read_file(&p), "_keypoints.json")?;
+    }
+
+    #[test]
+    fn manifest_toml(edits in prop::collection::vec(edit(), 1..8)) {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::create_dir(d.path().join("cap")).unwrap();
+        let p = d.path().join("takes.toml");
+        let seed = "[[take]]\nname = \"walk\"\ncapture = \"cap\"\nframes = \"0..3\"\nseed = 7\nfps = 25.0\nlab-frame = \"subject\"\n";
+        std::fs::write(&p, apply(seed.as_bytes(), &edits)).unwrap();
+        names_file(vk_posetrack::batch::load_manifest(&p, &Default::default()), "takes.toml")?;
+    }
+
+    #[test]
+    fn checkpoint(edits in prop::collection::vec(edit(), 1..8)) {
+        let d = tempfile::tempdir().unwrap();
+        drop(Checkpoint::create(d.path(), "settings", &checkpoint_frames()).unwrap());
+        let p = d.path().join(vk_posetrack::checkpoint::FILE);
+        let bytes = apply(&std::fs::read(&p).unwrap(), &edits);
+        std::fs::write(&p, bytes).unwrap();
+        names_file(Checkpoint::load(d.path(), "settings", 10), vk_posetrack::checkpoint::FILE)?;
+    }
+}
+
+/// A file of `tests/data`.
+fn data(rel: &str) -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(rel)).unwrap()
+}
+
+/// poses.json's seed frames with every DOF at 0.1 (within every bound, as a checkpoint's must be).
+fn checkpoint_frames() -> Vec<vk_posetrack::record::FrameResult> {
+    let mut f = TrackResult::parse(&poses_seed(), Path::new("poses.json")).unwrap().frames;
+    f.iter_mut().for_each(|f| f.pose = [0.1; 32]);
+    f
+}
+
+/// One person of BODY_25 in OpenPose's JSON.
+fn keypoints_seed() -> String {
+    let v: Vec<f64> = (0..25).flat_map(|i| [100.0 + i as f64, 200.0 + 3.0 * i as f64, 0.9]).collect();
+    serde_json::json!({ "version": 1.3, "people": [{ "person_id": [-1], "pose_keypoints_2d": v }] }).to_string()
 }
 
 /// The seeds themselves are valid: a fuzz run that only ever saw broken files would test little.
@@ -223,6 +291,22 @@ fn the_seeds_parse() {
     easymocap::from_texts((&i, Path::new("intri.yml")), (&e, Path::new("extri.yml")), |_| Ok((96, 80))).unwrap();
     assert_eq!(Bvh::parse(&bvh_seed(), Path::new("m.bvh")).unwrap().frames.len(), 3);
     TrackResult::parse(&poses_seed(), Path::new("poses.json")).unwrap();
+    BodyDims::from_toml_str(&BodyDims::default().to_toml_string(), Path::new("b.toml")).unwrap();
+    assert_eq!(caliscope::parse(&data("caliscope/camera_array.toml"), Path::new("a.toml")).unwrap().len(), 4);
+    assert!(!qualisys::parse(&data("pose2sim_calibration/Calib.qca.txt"), Path::new("c.qca.txt")).unwrap().is_empty());
+    let d = tempfile::tempdir().unwrap();
+    let k = d.path().join("k.json");
+    std::fs::write(&k, keypoints_seed()).unwrap();
+    assert!(vk_posetrack::keypoints::read::read_file(&k).unwrap().1.is_some());
+    std::fs::create_dir(d.path().join("cap")).unwrap();
+    std::fs::write(
+        d.path().join("takes.toml"),
+        "[[take]]\nname = \"walk\"\ncapture = \"cap\"\nframes = \"0..3\"\nseed = 7\nfps = 25.0\nlab-frame = \"subject\"\n",
+    )
+    .unwrap();
+    assert_eq!(vk_posetrack::batch::load_manifest(&d.path().join("takes.toml"), &Default::default()).unwrap().len(), 1);
+    drop(Checkpoint::create(d.path(), "settings", &checkpoint_frames()).unwrap());
+    assert_eq!(Checkpoint::load(d.path(), "settings", 10).unwrap().len(), 2);
     let mut m = Bitmask::new(24, 16);
     m.set(3, 4);
     assert_eq!(Bitmask::from_png_bytes(&m.to_png_bytes(), Path::new("m.png")).unwrap().count(), 1);
