@@ -72,7 +72,7 @@ pub fn columns() -> Vec<&'static str> {
     c
 }
 
-/// The coordinates that are ours ([`columns`]), the rest of the model's being left at its defaults.
+/// The model's coordinates not in [`columns`]: our skeleton has no such joint, so the model keeps its defaults.
 pub fn left_out() -> &'static [&'static str] {
     &[
         "L5_S1_Flex_Ext",
