@@ -91,58 +91,65 @@ pub fn load_manifest(path: &Path, base: &TakeOptions) -> Result<Vec<Take>> {
         if !capture.is_dir() {
             return Err(bad(format!("capture {}: not a folder", capture.display())));
         }
-        let mut opts = base.clone();
-        if let Some(c) = &e.cameras {
-            opts.load.cameras = Some(c.clone());
-        }
-        if let Some(u) = &e.units {
-            opts.load.units = u.parse().map_err(bad)?;
-        }
-        if let Some(f) = &e.frames {
-            opts.load.frames = Some(crate::capture::parse_range(f).map_err(|m| bad(format!("frames {m}")))?);
-        }
-        if let Some(b) = &e.body {
-            opts.body = Some(here.join(b));
-        }
-        if let Some(f) = e.fps {
-            crate::limits::fps(f).map_err(|e| bad(format!("fps {e}")))?;
-            opts.fps = Some(f);
-        }
-        if let Some(o) = &e.offsets {
-            opts.offsets = o.parse().map_err(|m| bad(format!("offsets {m}")))?;
-        }
-        if let Some(k) = &e.keypoints {
-            let dir = here.join(k);
-            if !dir.is_dir() {
-                return Err(bad(format!("keypoints {}: not a folder", dir.display())));
-            }
-            opts.keypoints = Some(dir);
-        }
-        if let Some(r) = e.refine_cameras {
-            opts.refine_cameras = r;
-        }
-        if let Some(a) = &e.lab_frame {
-            opts.lab_frame = a.parse().map_err(|m| bad(format!("lab-frame: {m}")))?;
-        }
-        if let Some(m) = e.measure_body {
-            opts.measure_body = m;
-        }
-        if let Some(f) = e.fit_shape {
-            opts.fit_shape = f;
-        }
-        if opts.refine_cameras && opts.keypoints.is_none() {
-            return Err(bad("refine-cameras needs keypoints (a folder of the take's 2-D keypoints)".into()));
-        }
-        if let Some(p) = e.particles {
-            opts.cfg.particles = p;
-        }
-        if let Some(s) = e.seed {
-            opts.cfg.seed = s;
-        }
-        opts.cfg.validate().map_err(bad)?;
+        let opts = take_options(&e, here, base).map_err(bad)?;
         takes.push(Take { name: e.name, capture, opts });
     }
     Ok(takes)
+}
+
+/// A take's options: `base` with the manifest entry's own on top, each checked; the message
+/// names the key.
+fn take_options(e: &TakeEntry, here: &Path, base: &TakeOptions) -> std::result::Result<TakeOptions, String> {
+    let mut opts = base.clone();
+    if let Some(c) = &e.cameras {
+        opts.load.cameras = Some(c.clone());
+    }
+    if let Some(u) = &e.units {
+        opts.load.units = u.parse()?;
+    }
+    if let Some(f) = &e.frames {
+        opts.load.frames = Some(crate::capture::parse_range(f).map_err(|m| format!("frames {m}"))?);
+    }
+    if let Some(b) = &e.body {
+        opts.body = Some(here.join(b));
+    }
+    if let Some(f) = e.fps {
+        crate::limits::fps(f).map_err(|e| format!("fps {e}"))?;
+        opts.fps = Some(f);
+    }
+    if let Some(o) = &e.offsets {
+        opts.offsets = o.parse().map_err(|m| format!("offsets {m}"))?;
+    }
+    if let Some(k) = &e.keypoints {
+        let dir = here.join(k);
+        if !dir.is_dir() {
+            return Err(format!("keypoints {}: not a folder", dir.display()));
+        }
+        opts.keypoints = Some(dir);
+    }
+    if let Some(r) = e.refine_cameras {
+        opts.refine_cameras = r;
+    }
+    if let Some(a) = &e.lab_frame {
+        opts.lab_frame = a.parse().map_err(|m| format!("lab-frame: {m}"))?;
+    }
+    if let Some(m) = e.measure_body {
+        opts.measure_body = m;
+    }
+    if let Some(f) = e.fit_shape {
+        opts.fit_shape = f;
+    }
+    if opts.refine_cameras && opts.keypoints.is_none() {
+        return Err("refine-cameras needs keypoints (a folder of the take's 2-D keypoints)".into());
+    }
+    if let Some(p) = e.particles {
+        opts.cfg.particles = p;
+    }
+    if let Some(s) = e.seed {
+        opts.cfg.seed = s;
+    }
+    opts.cfg.validate()?;
+    Ok(opts)
 }
 
 /// One shard of a batch split for a scheduler: every `count`-th take from `index`.

@@ -10,7 +10,7 @@ use toml::Value;
 
 /// A value the tracker can use: finite in f64 and in the f32 the shaders and the PSO compute in
 /// (1e39 is a number in TOML and infinity in f32).
-fn number(v: &Value) -> Option<f64> {
+pub(super) fn number(v: &Value) -> Option<f64> {
     v.as_float().or_else(|| v.as_integer().map(|i| i as f64)).filter(|x| x.is_finite() && (*x as f32).is_finite())
 }
 

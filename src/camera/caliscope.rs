@@ -66,12 +66,11 @@ pub fn load(path: &Path) -> Result<Vec<Camera>> {
 
 /// A 3x3 rotation matrix from rows of numbers; `None` where it is not one (to 1e-6).
 fn rotation(rows: &[Value]) -> Option<DMat3> {
-    let num = |v: &Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)).filter(|x| x.is_finite());
     let mut r = [[0.0; 3]; 3];
     for (i, row) in rows.iter().enumerate() {
         let row = row.as_array().filter(|x| x.len() == 3)?;
         for (j, v) in row.iter().enumerate() {
-            r[i][j] = num(v)?;
+            r[i][j] = calibration::number(v)?;
         }
     }
     let m = DMat3::from_cols(DVec3::from(r[0]), DVec3::from(r[1]), DVec3::from(r[2])).transpose();

@@ -146,23 +146,7 @@ pub fn refine(cams: &[Camera], keypoints: &Keypoints, anchor: Anchor) -> Result<
         cam.rotation = crate::camera::matrix_to_rodrigues(pose[k].0);
         cam.translation = pose[k].1.into();
     }
-    // Back onto the lab's frame: a similarity of the whole rig changes no reprojection, so the
-    // one that best maps the refined cameras onto the calibrated ones is taken out (the cameras
-    // kept as calibrated stay as they are), then, with `Anchor::Subject`, the shift that brings
-    // the subject's points back where the calibration puts them.
-    let sim = align::similarity(&out.iter().collect::<Vec<_>>(), &cams.iter().collect::<Vec<_>>());
-    let aligned: Vec<Camera> = out.iter().enumerate().map(|(k, c)| if refined[k] { sim.apply(c) } else { c.clone() }).collect();
-    let shift = match anchor {
-        Anchor::Cameras => DVec3::ZERO,
-        Anchor::Subject => subject_shift(cams, &original, &poses(&aligned), &groups),
-    };
-    let mut moved = 0.0;
-    for (k, cam) in out.iter_mut().enumerate().filter(|(k, _)| refined[*k]) {
-        let back = align::Similarity { scale: 1.0, turn: DMat3::IDENTITY, shift }.apply(&aligned[k]);
-        moved += (back.centre() - cam.centre()).length() / refined.iter().filter(|&&r| r).count() as f64;
-        *cam = back;
-    }
-    let lab = LabFrame { scale: sim.scale, turned_deg: sim.turned_deg(), moved_m: moved, subject_shift_m: shift.length() };
+    let lab = back_onto_lab(cams, &mut out, &refined, &groups, anchor);
     let mut changes = Vec::new();
     for (k, cam) in out.iter().enumerate() {
         let turned = crate::camera::matrix_to_rodrigues(cam.rotation_matrix() * original[k].0.transpose());
@@ -189,6 +173,27 @@ pub fn refine(cams: &[Camera], keypoints: &Keypoints, anchor: Anchor) -> Result<
         ));
     }
     Ok(Refined { cameras: out, changes, lab })
+}
+
+/// Brings the refined rig `out` back onto the lab's frame: a similarity of the whole rig changes
+/// no reprojection, so the one that best maps the refined cameras onto the calibrated `cams` is
+/// taken out (the cameras kept as calibrated stay as they are), then, with `Anchor::Subject`, the
+/// shift that brings the subject's points back where the calibration puts them.
+fn back_onto_lab(cams: &[Camera], out: &mut [Camera], refined: &[bool], groups: &[Group], anchor: Anchor) -> LabFrame {
+    let sim = align::similarity(&out.iter().collect::<Vec<_>>(), &cams.iter().collect::<Vec<_>>());
+    let aligned: Vec<Camera> = out.iter().enumerate().map(|(k, c)| if refined[k] { sim.apply(c) } else { c.clone() }).collect();
+    let shift = match anchor {
+        Anchor::Cameras => DVec3::ZERO,
+        Anchor::Subject => subject_shift(cams, &poses(cams), &poses(&aligned), groups),
+    };
+    let count = refined.iter().filter(|&&r| r).count().max(1) as f64;
+    let mut moved = 0.0;
+    for (k, cam) in out.iter_mut().enumerate().filter(|(k, _)| refined[*k]) {
+        let back = align::Similarity { scale: 1.0, turn: DMat3::IDENTITY, shift }.apply(&aligned[k]);
+        moved += (back.centre() - cam.centre()).length() / count;
+        *cam = back;
+    }
+    LabFrame { scale: sim.scale, turned_deg: sim.turned_deg(), moved_m: moved, subject_shift_m: shift.length() }
 }
 
 /// The shift that brings the points triangulated with the rig `refined` onto those triangulated

@@ -286,9 +286,7 @@ impl PsoConfig {
             ("x_first", self.x_first, -10.0, 50.0),
             ("x_later", self.x_later, -10.0, 50.0),
         ] {
-            if !(v >= lo && v <= hi) {
-                return Err(format!("`{name}` = {v}: need {lo} to {hi}"));
-            }
+            crate::limits::check(f64::from(v), (lo, hi)).map_err(|e| format!("`{name}` = {e}"))?;
         }
         Ok(())
     }
