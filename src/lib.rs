@@ -44,7 +44,7 @@
 //! | 4 | `backend`, `segment` | what a backend does; silhouettes from images |
 //! | 3 | `keypoints` | 2-D keypoints: read, triangulated, the cameras refined, the body measured |
 //! | 2 | `filter`, `geometry`, `overlay`, `pso` | smoothing a motion; rays and centres; drawings over images; the swarm and its steps |
-//! | 1 | `body`, `camera`, `silhouette`, `speed`, `video` | the body model; cameras; bitmasks; `bench`'s speed records; decoding |
+//! | 1 | `body`, `camera`, `partial`, `silhouette`, `speed`, `video` | the body model; cameras; folders written whole and renamed into place; bitmasks; `bench`'s speed records; decoding |
 //! | 0 | `choices`, `error`, `limits`, `shared` | named choices; errors; the ranges numbers must lie in; the constants shaders and twins share |
 
 pub use error::{Error, Result};
@@ -74,6 +74,7 @@ pub mod limits;
 pub mod offsets;
 pub mod outdir;
 pub mod overlay;
+pub mod partial;
 pub mod plot;
 pub mod pso;
 pub mod record;

@@ -18,6 +18,7 @@
 //! moving it into place. Either way the folder ends with one whole set.
 
 use crate::error::{Error, Result};
+use crate::partial::{alive, host};
 use std::path::{Path, PathBuf};
 
 /// The lock file's name inside the output folder.
@@ -38,16 +39,6 @@ pub struct OutDir {
 /// A lock from another machine (a shared file system) is taken to be stale once neither it nor
 /// the run's checkpoint has changed for this long: a run appends a frame well within it.
 pub const STALE_REMOTE_S: u64 = 600;
-
-/// Whether process `pid` still runs (Linux: /proc; elsewhere a lock is never taken to be stale).
-fn alive(pid: u32) -> bool {
-    !Path::new("/proc/self").exists() || Path::new(&format!("/proc/{pid}")).exists()
-}
-
-/// This machine's name, as the lock records it.
-fn host() -> String {
-    std::fs::read_to_string("/proc/sys/kernel/hostname").map(|h| h.trim().to_string()).unwrap_or_default()
-}
 
 /// Seconds since `path` last changed (`None` if it does not exist).
 fn age_s(path: &Path) -> Option<u64> {

@@ -269,3 +269,19 @@ fn all_foreground_masks_are_named() {
     let e = stderr(&o);
     assert!(e.contains("camera `cam_02`: the silhouette covers 95 % or more of the picture in 1 of 1 frames"), "{n} masks: {e}");
 }
+
+#[test]
+fn a_mask_that_changes_size_after_the_load_is_refused_by_name() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let loaded = vk_posetrack::capture::Capture::load(&cap, None).unwrap();
+    assert!(loaded.views(1).is_ok());
+    // Frame 1's mask of cam_02 replaced by one of another size between the load and tracking.
+    let mut files: Vec<_> = std::fs::read_dir(cap.join("silhouettes/cam_02")).unwrap().map(|e| e.unwrap().path()).collect();
+    files.sort();
+    image::GrayImage::from_pixel(40, 30, image::Luma([255])).save(&files[1]).unwrap();
+    let e = loaded.views(1).unwrap_err().to_string();
+    let name = files[1].file_name().unwrap().to_str().unwrap();
+    assert!(e.contains(name) && e.contains("is 40x30, not the calibrated 96x80"), "{e}");
+    assert!(loaded.views(0).is_ok(), "the other frame is untouched");
+}

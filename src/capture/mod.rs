@@ -443,9 +443,27 @@ impl Capture {
         few
     }
 
-    /// Frame `f`'s silhouettes, one per camera ([`Silhouettes::views`]).
+    /// Frame `f`'s silhouettes, one per camera ([`Silhouettes::views`]), each checked against
+    /// its camera's size again: a mask file replaced since the load is an error, not a mask read
+    /// with the wrong stride.
     pub fn views(&self, f: usize) -> Result<std::borrow::Cow<'_, [Bitmask]>> {
-        self.silhouettes.views(f)
+        let views = self.silhouettes.views(f)?;
+        for (c, (m, cam)) in views.iter().zip(&self.cameras).enumerate() {
+            if (m.width, m.height) != (cam.width, cam.height) {
+                let path = match &self.silhouettes {
+                    Silhouettes::Files { paths, .. } => paths[f][c].clone(),
+                    _ => self.dir.clone(),
+                };
+                return Err(Error::invalid(
+                    path,
+                    format!(
+                        "frame {f}'s mask of camera `{}` is {}x{}, not the calibrated {}x{} (the file changed since the capture was loaded?)",
+                        cam.name, m.width, m.height, cam.width, cam.height
+                    ),
+                ));
+            }
+        }
+        Ok(views)
     }
 
     /// Frame `f`'s keypoints per camera; empty where the capture has none.

@@ -26,25 +26,17 @@ pub fn write_masks(capture: &Capture, out: &Path, replace: bool, settings: &str)
         }
     }
     let parent = crate::error::folder_of(out);
-    std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
     let name = out.file_name().unwrap_or_default().to_string_lossy().into_owned();
-    // Made exclusively under a random name: no link planted beside `out` is written through.
-    let tmp = crate::error::temp_dir_in(parent, &format!(".{name}.partial-"))?;
-    let written = write_into(capture, &tmp, settings);
-    let result = written.and_then(|n| {
-        // The old set moves into a fresh folder of its own, removed whole (a link there is
-        // removed, not followed).
-        let old = tempfile::Builder::new().prefix(&format!(".{name}.old-")).tempdir_in(parent).map_err(|e| Error::io(parent, e))?;
-        if out.exists() {
-            std::fs::rename(out, old.path().join("set")).map_err(|e| Error::io(out, e))?;
-        }
-        std::fs::rename(&tmp, out).map_err(|e| Error::io(out, e))?;
-        Ok(n)
-    });
-    if result.is_err() {
-        let _ = std::fs::remove_dir_all(&tmp);
+    let tmp = crate::partial::Partial::beside(out)?;
+    let n = write_into(capture, tmp.path(), settings)?;
+    // The old set moves into a fresh folder of its own, removed whole (a link there is removed,
+    // not followed).
+    let old = tempfile::Builder::new().prefix(&format!(".{name}.old-")).tempdir_in(parent).map_err(|e| Error::io(parent, e))?;
+    if out.exists() {
+        std::fs::rename(out, old.path().join("set")).map_err(|e| Error::io(out, e))?;
     }
-    result
+    tmp.persist(out)?;
+    Ok(n)
 }
 
 fn write_into(capture: &Capture, dir: &Path, settings: &str) -> Result<usize> {

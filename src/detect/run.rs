@@ -98,9 +98,7 @@ pub fn detect_into(
         let seen: Vec<String> = cams.iter().zip(&first).map(|(c, f)| format!("{} {}", c.name, f.len())).collect();
         return Ok(Err(format!("the built-in detector found no {person} in the first frame (people per camera: {})", seen.join(", "))));
     };
-    let parent = crate::error::folder_of(dir);
-    std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
-    let tmp = tempfile::Builder::new().prefix(".detect.partial-").tempdir_in(parent).map_err(|e| Error::io(parent, e))?;
+    let tmp = crate::partial::Partial::beside(dir)?;
     let found = first
         .into_par_iter()
         .enumerate()
@@ -113,8 +111,7 @@ pub fn detect_into(
         // Only a folder of ours (`reusable` checked) is replaced.
         std::fs::remove_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     }
-    let kept = tmp.keep();
-    std::fs::rename(&kept, dir).map_err(|e| Error::io(dir, e))?;
+    tmp.persist(dir)?;
     let summary = describe(cams, &manifest, true);
     Ok(Ok(Detected { dir: dir.to_path_buf(), made: true, manifest, summary }))
 }

@@ -196,17 +196,10 @@ pub fn write_capture(cfg: &SynthConfig, out: &Path, mut progress: impl FnMut(usi
     check_limits(cfg)?;
     let (poses, clamped) = motion(cfg)?;
     let cams = studio_rig(cfg.cameras, cfg.width, cfg.height);
-    let parent = crate::error::folder_of(out);
-    std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
-    let tmp = crate::error::temp_dir_in(parent, &format!(".{}.partial-", out.file_name().unwrap_or_default().to_string_lossy()))?;
-    let result = write_into(cfg, &poses, &cams, &tmp, &mut progress);
-    match result {
-        Ok(()) => std::fs::rename(&tmp, out).map_err(|e| Error::io(out, e)).map(|_| (poses.len(), clamped)),
-        Err(e) => {
-            let _ = std::fs::remove_dir_all(&tmp);
-            Err(e)
-        }
-    }
+    let tmp = crate::partial::Partial::beside(out)?;
+    write_into(cfg, &poses, &cams, tmp.path(), &mut progress)?;
+    tmp.persist(out)?;
+    Ok((poses.len(), clamped))
 }
 
 /// What a camera of the synthetic rig observes of frame `f` in view `v`: the rendered mask with
