@@ -54,7 +54,7 @@ impl Checkpoint {
     /// written) is left out.
     pub fn load(dir: &Path, settings: &str, max_frames: usize) -> Result<Vec<FrameResult>> {
         let path = dir.join(FILE);
-        let text = crate::error::read_text(&path)?;
+        let text = crate::error::read_own_text(&path)?;
         let mut lines = text.split_inclusive('\n').enumerate();
         let header: Header = match lines.next() {
             Some((_, l)) => serde_json::from_str(l).map_err(|e| Error::invalid(&path, format!("line 1: not a checkpoint header ({e})")))?,

@@ -86,6 +86,45 @@ pub fn folder_of(path: &Path) -> &Path {
     path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."))
 }
 
+/// Refuses a folder of inputs (a capture, a keypoint folder) holding a symbolic link that leads
+/// outside it, within `depth` levels (a capture's files lie at most three down: `images/cam/f.png`):
+/// a link planted there is not a way to make a run read another folder's files. Links that stay
+/// inside are followed; hidden entries, which no input is read from, are not looked at; nor is
+/// anything under a folder that is a link itself (refused or inside, as above).
+pub fn links_stay_inside(root: &Path, depth: usize) -> Result<()> {
+    let Ok(inside) = root.canonicalize() else { return Ok(()) };
+    let mut stack = vec![(root.to_path_buf(), depth)];
+    while let Some((dir, left)) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&dir) else { continue };
+        for e in entries.flatten() {
+            if e.file_name().to_string_lossy().starts_with('.') {
+                continue;
+            }
+            let Ok(t) = e.file_type() else { continue };
+            let path = e.path();
+            if t.is_symlink() {
+                match path.canonicalize() {
+                    Ok(to) if !to.starts_with(&inside) => {
+                        return Err(Error::invalid(
+                            &path,
+                            format!(
+                                "a link to {}, outside {}: links out of the folder are not followed (copy the file in, or link the whole folder)",
+                                to.display(),
+                                root.display()
+                            ),
+                        ))
+                    }
+                    // Inside, or dangling (the read that needs it says so).
+                    _ => {}
+                }
+            } else if t.is_dir() && left > 1 {
+                stack.push((path, left - 1));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The most a file read whole may hold: more is not a capture's file but a mistake (a link to a
 /// disk image, a log), and reading it would only exhaust memory.
 pub const MAX_READ: u64 = 1 << 30;
@@ -126,6 +165,16 @@ pub fn read_bytes(path: &Path) -> Result<Vec<u8>> {
 pub fn read_text(path: &Path) -> Result<String> {
     String::from_utf8(read_bytes(path)?)
         .map_err(|e| Error::invalid(path, format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))
+}
+
+/// [`read_text`] of a file this program wrote into an output folder (the checkpoint, the run
+/// record, the lock), refused where it is a symbolic link: every such file is put in place by a
+/// rename, so a link there was planted, and following it would read another folder's file.
+pub fn read_own_text(path: &Path) -> Result<String> {
+    if std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
+        return Err(Error::invalid(path, "a symbolic link where this program writes a file of its own: not followed (remove it)"));
+    }
+    read_text(path)
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so that a

@@ -72,7 +72,7 @@ fn take_lock(path: &Path, lock: &Path) -> Result<()> {
                 });
             }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                let text = crate::error::read_text(lock).unwrap_or_default();
+                let text = crate::error::read_own_text(lock).unwrap_or_default();
                 match holder(&text, path, lock) {
                     Some(who) => {
                         return Err(Error::invalid(

@@ -48,11 +48,13 @@ fn fifos_and_devices_are_refused_by_name_without_hanging() {
     std::fs::remove_file(&calib).unwrap();
     symlink("/dev/zero", &calib).unwrap();
     let o = run_within(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu"], limit);
-    assert_clean_failure(&o, &["calibration.toml", "a FIFO, a socket or a device, not a regular file"]);
+    assert_clean_failure(&o, &["calibration.toml", "a link to /dev/zero", "links out of the folder are not followed"]);
     assert!(!out.exists(), "nothing is made");
     std::fs::remove_file(&calib).unwrap();
-    // A link to a regular file is followed: a user's own links keep working.
-    symlink(&kept, &calib).unwrap();
+    // A link to a regular file inside the capture is followed: a user's own links keep working.
+    let inside = cap.join(".calibration.real");
+    std::fs::rename(&kept, &inside).unwrap();
+    symlink(".calibration.real", &calib).unwrap();
     let o = track_one_frame(&cap, &out, &["--particles", "4"]);
     assert!(o.status.success(), "{}", stderr(&o));
     // A FIFO as the capture's body file: an error naming it, not a body left out.
@@ -284,4 +286,48 @@ fn a_mask_that_changes_size_after_the_load_is_refused_by_name() {
     let name = files[1].file_name().unwrap().to_str().unwrap();
     assert!(e.contains(name) && e.contains("is 40x30, not the calibrated 96x80"), "{e}");
     assert!(loaded.views(0).is_ok(), "the other frame is untouched");
+}
+
+#[test]
+fn links_out_of_a_capture_or_onto_a_checkpoint_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let other = small_capture(d.path(), "other");
+    let out = d.path().join("run");
+    // A mask that is a link to another capture's: refused by name, nothing made.
+    let mask = |c: &Path| {
+        let mut f: Vec<_> = std::fs::read_dir(c.join("silhouettes/cam_01")).unwrap().map(|e| e.unwrap().path()).collect();
+        f.sort();
+        f.remove(0)
+    };
+    let (mine, theirs) = (mask(&cap), mask(&other));
+    let kept = d.path().join("mask.kept");
+    std::fs::rename(&mine, &kept).unwrap();
+    symlink(&theirs, &mine).unwrap();
+    let o = track_one_frame(&cap, &out, &["--particles", "4"]);
+    assert_clean_failure(&o, &[mine.file_name().unwrap().to_str().unwrap(), "outside", "links out of the folder are not followed"]);
+    assert!(!out.exists(), "nothing is made");
+    // A whole camera folder linked out: the same.
+    std::fs::remove_file(&mine).unwrap();
+    std::fs::rename(&kept, &mine).unwrap();
+    let cam = cap.join("silhouettes/cam_02");
+    std::fs::rename(&cam, d.path().join("cam_02.kept")).unwrap();
+    symlink(other.join("silhouettes/cam_02"), &cam).unwrap();
+    let o = track_one_frame(&cap, &out, &["--particles", "4"]);
+    assert_clean_failure(&o, &["cam_02", "links out of the folder are not followed"]);
+    // A link that stays inside the capture is followed.
+    std::fs::remove_file(&cam).unwrap();
+    std::fs::rename(d.path().join("cam_02.kept"), cap.join("silhouettes/.cam_02.real")).unwrap();
+    symlink(".cam_02.real", &cam).unwrap();
+    let o = track_one_frame(&cap, &out, &["--particles", "4"]);
+    assert!(o.status.success(), "a link inside the capture: {}", stderr(&o));
+    // A checkpoint that is a link: not read through on resume.
+    let ck = out.join(vk_posetrack::checkpoint::FILE);
+    let secret = d.path().join("secret.txt");
+    std::fs::write(&secret, "not a checkpoint\n").unwrap();
+    let _ = std::fs::remove_file(&ck);
+    symlink(&secret, &ck).unwrap();
+    let o = track_one_frame(&cap, &out, &["--particles", "4", "--resume"]);
+    assert_clean_failure(&o, &[vk_posetrack::checkpoint::FILE, "a symbolic link where this program writes a file of its own"]);
+    assert_eq!(std::fs::read_to_string(&secret).unwrap(), "not a checkpoint\n");
 }

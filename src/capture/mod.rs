@@ -310,6 +310,7 @@ impl Capture {
         if !dir.is_dir() {
             return Err(Error::invalid(dir, "not a capture directory"));
         }
+        crate::error::links_stay_inside(dir, 3)?;
         let cameras = load_cameras(dir, opts)?;
         let source = opts
             .source

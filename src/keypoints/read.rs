@@ -72,6 +72,7 @@ pub fn load(dir: &Path, cameras: &[Camera], frame_names: &[String]) -> Result<Lo
     if !dir.is_dir() {
         return Err(Error::invalid(dir, "no such keypoint folder"));
     }
+    crate::error::links_stay_inside(dir, 2)?;
     let numbers: Vec<i64> = frame_names
         .iter()
         .map(|n| last_number(n).ok_or_else(|| Error::Usage(format!("frame `{n}` has no number to match keypoint files by"))))

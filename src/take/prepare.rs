@@ -33,6 +33,11 @@ pub(super) fn prepare(capture_dir: &Path, out: &Path, opts: &TakeOptions) -> Res
 
 /// The settings each valid, and none asking for what another rules out.
 fn check_options(capture_dir: &Path, opts: &TakeOptions) -> Result<()> {
+    // Before anything of the capture is read (the calibration, for the detector's choice).
+    crate::error::links_stay_inside(capture_dir, 3)?;
+    if let Some(k) = &opts.keypoints {
+        crate::error::links_stay_inside(k, 2)?;
+    }
     if let Some(f) = opts.fps {
         crate::limits::fps(f).map_err(|e| Error::Usage(format!("`fps` {e}")))?;
     }

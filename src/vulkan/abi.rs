@@ -93,10 +93,15 @@ pub const RASTER_BAND_WORDS_MAX: u32 = 16384;
 pub const RASTER_BAND_WORDS_ID: u32 = 0;
 /// Shared memory of a raster workgroup besides the band, for `verts` shared snapped vertices
 /// (`RASTER_VERTS_ID`) and a queue of `queue` faces (`RASTER_QUEUE_ID`): the workgroup's two
-/// counts, the vertices' box, the queue's length, the vertices and the queue.
+/// counts, the vertices' box, the queue's length, the vertices and the queue, and 16 bytes for
+/// the padding a compiler may put before the 16-byte-aligned box and the 8-byte-aligned vertices
+/// (it lays them out in an order of its own). Without it a band that fills shared memory to its
+/// last word can overrun it: the front queue's run lost the device on an H200 (2026-12-22).
 pub const fn raster_shared_extra_bytes(verts: u32, queue: u32) -> u32 {
-    (2 + 4 + 1) * 4 + verts * 8 + queue * 4
+    (2 + 4 + 1) * 4 + verts * 8 + queue * 4 + RASTER_SHARED_PADDING
 }
+/// See [`raster_shared_extra_bytes`]: 12 bytes at most before an `ivec4`, 4 before an `ivec2`.
+pub const RASTER_SHARED_PADDING: u32 = 16;
 /// Steps of one table (one submission's frame); a longer frame is run as several tables.
 pub const MAX_FRAME_STEPS: usize = 64;
 /// A snapped vertex that could not be projected.
