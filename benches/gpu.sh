@@ -30,7 +30,8 @@
 #               steps) with and without three of them followed
 #   sigma       repeatability: the quick form of SIGMA_CLIPS (default the walk and the spin)
 #               at seeds 1 to 10, every run's poses under $OUT/sigma for `eval` to compare
-#   demo        the Pose2Sim demo (DEMO, default .dev/demo: calibration and videos, no keypoints)
+#   demo        the Pose2Sim demo (DEMO, default .dev/demo: calibration and videos, no keypoints; the
+#               ffmpeg of benches/static_ffmpeg.sh in .dev/ffmpeg.gz where the machine has none)
 #               tracked from its videos with the defaults, the built-in detector included: the
 #               wall time of each step and the model's IoU per camera; then the detector alone
 #               (`segment --frames 0..25`, the detector's folder made afresh) for its cost per image
@@ -52,6 +53,11 @@ motions=${MOTIONS:-.dev/motions}
 here=$(cd "$(dirname "$0")" && pwd)
 mkdir -p "$out"
 cap=/tmp/cap10
+# The GPU machine's image has no ffmpeg: a static one (benches/static_ffmpeg.sh) travels in .dev.
+if ! command -v ffmpeg >/dev/null && [ -f .dev/ffmpeg.gz ]; then
+  mkdir -p /tmp/ffbin && gzip -dc .dev/ffmpeg.gz >/tmp/ffbin/ffmpeg && chmod +x /tmp/ffbin/ffmpeg
+  export PATH=/tmp/ffbin:$PATH
+fi
 "$bin" devices | tee "$out/devices.txt"
 capture() { [ -d "$cap" ] || "$bin" synth --out "$cap" --cameras 10 --width 720 --height 576 --frames 0..8 >/dev/null; }
 # The Vulkan bench at 10 and 1,000 particles with one more flag ($1), into $out/$2.txt.
