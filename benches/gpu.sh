@@ -166,9 +166,13 @@ for part in "${parts[@]}"; do
   demo)
     demo=${DEMO:-.dev/demo}
     rm -rf /tmp/demo_run /tmp/demo_seg /tmp/pose
-    /usr/bin/time -v timeout 420 "$bin" track "$demo" --out /tmp/demo_run --markers halpe26 2>&1 | tee "$out/demo.txt" |
-      grep -E 'detector|IoU|tracked|Elapsed|Maximum resident'
+    /usr/bin/time -v timeout 300 "$bin" track "$demo" --out /tmp/demo_run --markers halpe26 --json 2>&1 | tee "$out/demo.txt" |
+      grep -E 'detector|IoU|tracked|Elapsed|Maximum resident|"(load|track|write)_s"'
     cp /tmp/demo_run/poses.json "$out/demo_poses.json" 2>/dev/null
+    # Again over the same folder: the detector's keypoints are reused, so this is the take without
+    # the detector (decoding, segmentation, tracking, checks, exports).
+    /usr/bin/time -v timeout 200 "$bin" track "$demo" --out /tmp/demo_run --markers halpe26 --json --force 2>&1 | tee -a "$out/demo.txt" |
+      grep -E 'tracked|Elapsed|Maximum resident|"(load|track|write)_s"'
     /usr/bin/time -v timeout 120 "$bin" segment "$demo" --out /tmp/demo_seg --frames 0..25 2>&1 | tee "$out/demo_segment.txt" |
       grep -E 'detector|segmented|Elapsed'
     ;;

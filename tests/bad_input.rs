@@ -511,7 +511,7 @@ fn masks_are_read_frame_by_frame() {
     assert!(capture.silhouettes.in_memory().is_none(), "held as files");
     let want = vk_posetrack::silhouette::Bitmask::load_png(&cap.join("silhouettes/cam_02/000001.png")).unwrap();
     assert_eq!(capture.views(1).unwrap()[1].words, want.words);
-    assert_eq!(capture.silhouettes.counts(1)[1], want.count());
+    assert_eq!(capture.silhouettes.counts(1).unwrap()[1], want.count());
     std::fs::remove_file(cap.join("silhouettes/cam_02/000001.png")).unwrap();
     let e = capture.views(1).err().unwrap().to_string();
     assert!(e.contains("cam_02/000001.png"), "{e}");

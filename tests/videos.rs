@@ -45,7 +45,7 @@ fn videos_with_plates_segment_as_their_images_do() {
         assert!(c.silhouettes.in_memory().is_none(), "{:?} held in memory", c.source);
         for f in [2, 0, 1, 2] {
             let views = c.views(f).unwrap();
-            assert_eq!(views.iter().map(|m| m.count()).collect::<Vec<_>>(), c.silhouettes.counts(f), "{:?} frame {f}", c.source);
+            assert_eq!(views.iter().map(|m| m.count()).collect::<Vec<_>>(), c.silhouettes.counts(f).unwrap(), "{:?} frame {f}", c.source);
         }
     }
     let (first, again) = (b.views(1).unwrap().to_vec(), b.views(1).unwrap().to_vec());
@@ -101,7 +101,7 @@ fn the_person_a_detector_saw_is_left_out_of_the_background() {
     assert!(mean > plain_mean + 0.05, "IoU with the rendered masks: {mean} (worst {worst}) against {plain_mean} without keypoints");
     // Each frame is segmented with its own detection: a threshold near 0 where the person is
     // makes most of his area foreground, in videos and in images alike, and only there.
-    let total = |c: &Capture| (0..c.num_frames()).map(|f| c.silhouettes.counts(f).iter().sum::<u64>()).sum::<u64>();
+    let total = |c: &Capture| (0..c.num_frames()).map(|f| c.silhouettes.counts(f).unwrap().iter().sum::<u64>()).sum::<u64>();
     let low = vk_posetrack::segment::SegmentConfig { person_threshold: 0.05, ..Default::default() };
     for (dir, source) in [(&vid, Source::Videos), (&img, Source::Images)] {
         let person = Some(img.join("keypoints"));

@@ -14,6 +14,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+mod ahead;
 mod files;
 mod pictures;
 pub mod project;
@@ -32,7 +33,7 @@ pub use pictures::Pictures;
 use segmented::{CameraFrames, Segmenter};
 pub use silhouettes::Silhouettes;
 use std::sync::Arc;
-pub use warnings::{calibration_warnings, silhouette_warnings};
+pub use warnings::{calibration_warnings, empty_view_warnings, silhouette_warnings};
 pub use with_keypoints::{load_with_keypoints, WithKeypoints};
 
 /// Ground truth of a synthetic capture.
@@ -264,7 +265,7 @@ fn check_seen(cameras: &[Camera], counts: &[Vec<u64>], source: Source, what: imp
             let why = match source {
                 Source::Masks => format!("camera `{}`: every silhouette is empty (no foreground pixel): the subject is in no frame of it", cam.name),
                 _ => format!(
-                    "camera `{}`: segmentation found no foreground in any frame: the subject matches the background (check the plates, or lower `seg_threshold`)",
+                    "camera `{}`: segmentation found no foreground in any frame it checked (a few, spread over the frames asked for): the subject matches the background (check the plates, or lower `seg_threshold`)",
                     cam.name
                 ),
             };
@@ -272,6 +273,14 @@ fn check_seen(cameras: &[Camera], counts: &[Vec<u64>], source: Source, what: imp
         }
     }
     Ok(())
+}
+
+/// [`check_seen`] of the frames the load segmented per camera (`checked[camera]`: source frame,
+/// count): a camera whose every sampled silhouette is empty is refused.
+fn check_seen_sampled(cameras: &[Camera], checked: &[Vec<(usize, u64)>], source: Source, what: impl Fn(usize) -> PathBuf) -> Result<()> {
+    let rows = checked.iter().map(Vec::len).max().unwrap_or(0);
+    let counts: Vec<Vec<u64>> = (0..rows).map(|k| checked.iter().map(|c| c.get(k).map_or(0, |&(_, n)| n)).collect()).collect();
+    check_seen(cameras, &counts, source, what)
 }
 
 impl Capture {
@@ -331,13 +340,16 @@ impl Capture {
             )));
         }
         // Images are segmented by the same `Segmenter` that tracking reads them through.
-        let seg = if source == Source::Images { Some(images_segmenter(dir, &cameras, &files, opts)?) } else { None };
-        let counts = view_counts(&cameras, &files, seg.as_deref(), range.clone())?;
         let folder = if source == Source::Masks { SILHOUETTES } else { IMAGES };
-        check_seen(&cameras, &counts, source, |c| dir.join(folder).join(&cameras[c].name))?;
-        let silhouettes = match seg {
-            None => Silhouettes::Files { paths: range.clone().map(|f| files.iter().map(|c| c[f].clone()).collect()).collect(), counts },
-            Some(seg) => Silhouettes::Segmented { seg, index: range.clone().map(|f| vec![f; cameras.len()]).collect(), counts },
+        let what = |c: usize| dir.join(folder).join(&cameras[c].name);
+        let silhouettes = if source == Source::Images {
+            let seg = images_segmenter(dir, &cameras, &files, opts)?;
+            check_seen_sampled(&cameras, &sampled_counts(&seg, cameras.len(), range.clone())?, source, what)?;
+            Silhouettes::Segmented { seg, index: range.clone().map(|f| vec![f; cameras.len()]).collect() }
+        } else {
+            let counts = mask_counts(&cameras, &files, range.clone())?;
+            check_seen(&cameras, &counts, source, what)?;
+            Silhouettes::Files { paths: range.clone().map(|f| files.iter().map(|c| c[f].clone()).collect()).collect(), counts }
         };
         // The images, for pictures of the result, wherever they cover the same frames.
         let images = match source {
@@ -378,7 +390,7 @@ impl Capture {
             .par_iter()
             .zip(&paths)
             .zip(&hints)
-            .map(|((c, p), h)| videos::video_counts(dir, p, c, opts.frames.clone(), &opts.segment, h.as_ref()))
+            .map(|((c, p), h)| videos::scan_video(dir, p, c, opts.frames.clone(), &opts.segment, h.as_ref()))
             .collect::<Result<Vec<_>>>()?;
         let frames = per_cam[0].frames;
         if let Some((c, p)) = per_cam.iter().zip(&paths).find(|(c, _)| c.frames != frames) {
@@ -389,12 +401,11 @@ impl Capture {
             return Err(Error::Usage(format!("frame range {}..{} is outside the capture's {frames} frames", range.start, range.end)));
         }
         let fps = per_cam[0].fps;
-        let counts: Vec<Vec<u64>> = (0..range.len()).map(|k| per_cam.iter().map(|c| c.counts[k]).collect()).collect();
-        check_seen(&cameras, &counts, Source::Videos, |c| paths[c].clone())?;
+        let checked: Vec<Vec<(usize, u64)>> = per_cam.iter().map(|v| v.checked.clone()).collect();
+        check_seen_sampled(&cameras, &checked, Source::Videos, |c| paths[c].clone())?;
         let cams = cameras.iter().zip(per_cam).zip(&paths).zip(hints);
         let seg = Segmenter::new(cams.map(|(((c, v), p), h)| CameraFrames::video(c.clone(), v.bg, p.clone(), h)).collect(), opts.segment);
-        let silhouettes =
-            Silhouettes::Segmented { seg: Arc::new(seg), index: range.clone().map(|f| vec![f; cameras.len()]).collect(), counts };
+        let silhouettes = Silhouettes::Segmented { seg: Arc::new(seg), index: range.clone().map(|f| vec![f; cameras.len()]).collect() };
         Ok(Capture {
             dir: dir.to_path_buf(),
             cameras,
@@ -501,27 +512,19 @@ fn images_segmenter(dir: &Path, cameras: &[Camera], files: &[Vec<PathBuf>], opts
     Ok(Arc::new(Segmenter::new(cams, opts.segment)))
 }
 
-/// Each frame's silhouette pixel count per camera over `range`: every view read (segmented by
-/// `seg` where given, else a mask of `files`) and checked now, then let go: tracking reads (and
-/// segments) it again frame by frame, so memory stays flat with the take.
-fn view_counts(
-    cameras: &[Camera],
-    files: &[Vec<PathBuf>],
-    seg: Option<&Segmenter>,
-    range: std::ops::Range<usize>,
-) -> Result<Vec<Vec<u64>>> {
-    let mut counts = Vec::with_capacity(range.len());
-    for f in range {
-        let views = (0..cameras.len())
-            .into_par_iter()
-            .map(|v| match seg {
-                Some(seg) => seg.view(v, f),
-                None => load_mask(&files[v][f], &cameras[v]),
-            })
-            .collect::<Result<Vec<_>>>()?;
-        counts.push(views.iter().map(Bitmask::count).collect::<Vec<u64>>());
-    }
-    Ok(counts)
+/// Each frame's silhouette pixel count per camera over `range`: every mask read and checked now,
+/// then let go: tracking reads it again frame by frame, so memory stays flat with the take.
+fn mask_counts(cameras: &[Camera], files: &[Vec<PathBuf>], range: std::ops::Range<usize>) -> Result<Vec<Vec<u64>>> {
+    range.map(|f| (0..cameras.len()).into_par_iter().map(|v| Ok(load_mask(&files[v][f], &cameras[v])?.count())).collect()).collect()
+}
+
+/// Per camera, the foreground pixels of [`videos::CHECK_FRAMES`] frames of `range` spread
+/// evenly, segmented by `seg` (which keeps the counts): the load's check of an images capture,
+/// at a few segmentations instead of the whole take's.
+fn sampled_counts(seg: &Segmenter, cameras: usize, range: std::ops::Range<usize>) -> Result<Vec<Vec<(usize, u64)>>> {
+    let k = videos::CHECK_FRAMES.min(range.len());
+    let frames: Vec<usize> = (0..k).map(|i| range.start + i * range.len() / k).collect();
+    (0..cameras).into_par_iter().map(|c| frames.iter().map(|&n| Ok((n, seg.view(c, n)?.count()))).collect()).collect()
 }
 
 /// The capture's `ground_truth.json` cut to `range`, where it has one; it must cover all `frames`.

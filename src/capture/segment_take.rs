@@ -57,7 +57,11 @@ pub fn segment_take(capture_dir: &Path, out: &Path, load: &LoadOptions, replace:
     let masks = super::write::write_masks(&capture, out, replace, &settings)?;
     let pixels: f64 = capture.cameras.iter().map(|c| c.width as f64 * c.height as f64).sum();
     let n = capture.num_frames();
-    let foreground = (0..n).map(|f| capture.silhouettes.counts(f).iter().sum::<u64>() as f64 / pixels).sum::<f64>() / n as f64;
+    // Every frame was segmented for its mask: the counts are known.
+    let mut foreground = 0.0;
+    for f in 0..n {
+        foreground += capture.silhouettes.counts(f)?.iter().sum::<u64>() as f64 / pixels / n as f64;
+    }
     Ok(Segmented { frames: n, cameras: capture.cameras.len(), seconds, masks, foreground, agreement })
 }
 

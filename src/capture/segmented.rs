@@ -1,7 +1,8 @@
 //! Silhouettes segmented when a frame is asked for, from a capture's camera images or videos, so
-//! that a take costs memory for one frame, not for the take: the masks are not kept. Loading
-//! segments every frame once, to count and check it; tracking segments each frame again (the cost
-//! of a flat memory: a second segmentation, and for videos a second decode).
+//! that a take costs memory for one frame, not for the take: the masks are not kept, only each
+//! one's count of foreground pixels, as it is made. Loading segments a few frames of each camera
+//! to check it; tracking segments each frame once, a frame or two ahead of the search
+//! (`Capture::views_ahead`).
 //!
 //! A video is read forwards by one decoder per camera, as tracking asks for frames in order; a
 //! frame before the decoder's position starts that camera's decoder again from the beginning.
@@ -14,6 +15,7 @@ use crate::segment::{BackgroundModel, SegmentConfig};
 use crate::silhouette::Bitmask;
 use crate::video::Video;
 use image::RgbImage;
+use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
@@ -21,6 +23,12 @@ use std::sync::{Arc, Mutex};
 pub struct Segmenter {
     cams: Vec<CameraFrames>,
     cfg: SegmentConfig,
+    /// The foreground pixels of each (camera, source frame) segmented so far: a few bytes a
+    /// frame, for the checks after tracking.
+    counts: Mutex<HashMap<(usize, usize), u64>>,
+    /// The (camera, source frame) pairs whose masks are kept once made ([`Segmenter::keep`]),
+    /// and those made so far.
+    kept: Mutex<HashMap<(usize, usize), Option<Bitmask>>>,
 }
 
 /// One camera's frames, numbered from the source's first (image files in order, or the video's),
@@ -121,15 +129,37 @@ impl CameraFrames {
 
 impl Segmenter {
     pub(crate) fn new(cams: Vec<CameraFrames>, cfg: SegmentConfig) -> Segmenter {
-        Segmenter { cams, cfg }
+        Segmenter { cams, cfg, counts: Mutex::new(HashMap::new()), kept: Mutex::new(HashMap::new()) }
     }
 
     /// Camera `c`'s source frame `n`, segmented (with the person's detected area, where there
-    /// are keypoints).
+    /// are keypoints); its count of foreground pixels is kept.
     pub fn view(&self, c: usize, n: usize) -> Result<Bitmask> {
+        if let Some(Some(m)) = self.kept.lock().unwrap_or_else(|p| p.into_inner()).get(&(c, n)) {
+            return Ok(m.clone());
+        }
         let cam = &self.cams[c];
         let person = cam.person(n, &self.cfg)?;
-        Ok(crate::segment::segment(&cam.bg, &*cam.picture(n)?, &self.cfg, person.as_ref()))
+        let m = crate::segment::segment(&cam.bg, &*cam.picture(n)?, &self.cfg, person.as_ref());
+        self.counts.lock().unwrap_or_else(|p| p.into_inner()).insert((c, n), m.count());
+        if let Some(slot) = self.kept.lock().unwrap_or_else(|p| p.into_inner()).get_mut(&(c, n)) {
+            *slot = Some(m.clone());
+        }
+        Ok(m)
+    }
+
+    /// Keeps the masks of these (camera, source frame) pairs once they are made: a bounded set
+    /// (the view check's frames), so memory stays flat with the take.
+    pub fn keep(&self, pairs: impl Iterator<Item = (usize, usize)>) {
+        let mut kept = self.kept.lock().unwrap_or_else(|p| p.into_inner());
+        for p in pairs {
+            kept.entry(p).or_insert(None);
+        }
+    }
+
+    /// The foreground pixels of camera `c`'s source frame `n`, where it was segmented already.
+    pub fn count(&self, c: usize, n: usize) -> Option<u64> {
+        self.counts.lock().unwrap_or_else(|p| p.into_inner()).get(&(c, n)).copied()
     }
 
     /// Camera `c`'s source frame `n` itself (what an overlay is drawn on).

@@ -16,9 +16,9 @@ pub enum Silhouettes {
     /// Mask files, read again whenever a frame is needed; `counts` holds each one's foreground
     /// pixels, from the checking pass of the load.
     Files { paths: Vec<Vec<PathBuf>>, counts: Vec<Vec<u64>> },
-    /// Camera images or videos, segmented again whenever a frame is needed: frame `k` of camera
-    /// `c` is the source's frame `index[k][c]`; `counts` as for files.
-    Segmented { seg: Arc<Segmenter>, index: Vec<Vec<usize>>, counts: Vec<Vec<u64>> },
+    /// Camera images or videos, segmented whenever a frame is needed: frame `k` of camera `c` is
+    /// the source's frame `index[k][c]`. The segmenter keeps the counts of what it segmented.
+    Segmented { seg: Arc<Segmenter>, index: Vec<Vec<usize>> },
 }
 
 impl Silhouettes {
@@ -47,11 +47,22 @@ impl Silhouettes {
         }
     }
 
-    /// The foreground pixels of frame `f`'s silhouettes, without reading them again.
-    pub fn counts(&self, f: usize) -> Vec<u64> {
+    /// The foreground pixels of frame `f`'s silhouettes: known without reading them again, except
+    /// for a segmented frame not segmented yet, which is segmented now.
+    pub fn counts(&self, f: usize) -> Result<Vec<u64>> {
+        match self.counts_known(f) {
+            Some(c) => Ok(c),
+            None => Ok(self.views(f)?.iter().map(Bitmask::count).collect()),
+        }
+    }
+
+    /// [`Silhouettes::counts`] where they are known without segmenting (`None` for a segmented
+    /// frame not segmented yet).
+    pub fn counts_known(&self, f: usize) -> Option<Vec<u64>> {
         match self {
-            Silhouettes::Memory(m) => m[f].iter().map(Bitmask::count).collect(),
-            Silhouettes::Files { counts, .. } | Silhouettes::Segmented { counts, .. } => counts[f].clone(),
+            Silhouettes::Memory(m) => Some(m[f].iter().map(Bitmask::count).collect()),
+            Silhouettes::Files { counts, .. } => Some(counts[f].clone()),
+            Silhouettes::Segmented { seg, index } => index[f].iter().enumerate().map(|(c, &n)| seg.count(c, n)).collect(),
         }
     }
 
@@ -66,11 +77,24 @@ impl Silhouettes {
                 paths: (0..frames).map(|k| (0..cameras).map(|c| paths[frame_of(k, c)][c].clone()).collect()).collect(),
                 counts: (0..frames).map(|k| (0..cameras).map(|c| counts[frame_of(k, c)][c]).collect()).collect(),
             },
-            Silhouettes::Segmented { seg, index, counts } => Silhouettes::Segmented {
+            Silhouettes::Segmented { seg, index } => Silhouettes::Segmented {
                 seg: seg.clone(),
                 index: (0..frames).map(|k| (0..cameras).map(|c| index[frame_of(k, c)][c]).collect()).collect(),
-                counts: (0..frames).map(|k| (0..cameras).map(|c| counts[frame_of(k, c)][c]).collect()).collect(),
             },
+        }
+    }
+
+    /// Whether the silhouettes are segmented from pictures as they are needed.
+    pub fn is_segmented(&self) -> bool {
+        matches!(self, Silhouettes::Segmented { .. })
+    }
+
+    /// Keeps frames `frames`' silhouettes once segmented, for a later look (the view check after
+    /// tracking), so that they are not segmented twice; the rest are let go as before. A no-op
+    /// where they are not segmented.
+    pub fn keep(&self, frames: &[usize]) {
+        if let Silhouettes::Segmented { seg, index } = self {
+            seg.keep(frames.iter().filter_map(|&f| index.get(f)).flat_map(|cams| cams.iter().copied().enumerate()));
         }
     }
 

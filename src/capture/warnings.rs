@@ -46,10 +46,14 @@ pub fn implausible_scale(cams: &[Camera], units: Units) -> Option<String> {
     }
 }
 
-/// What the silhouettes say is amiss: views without the subject in some frames, and signs that the
+/// What the silhouettes say is amiss: views without the subject in some frames (for masks; a
+/// segmented capture's come after tracking, which segments every frame), and signs that the
 /// silhouettes and the calibration disagree (`placement_warnings`).
 pub fn silhouette_warnings(capture: &Capture) -> Vec<String> {
-    let mut out = empty_view_warnings(capture);
+    let mut out = match capture.silhouettes.is_segmented() {
+        false => empty_view_warnings(capture).unwrap_or_default(),
+        true => Vec::new(),
+    };
     out.extend(placement_warnings(capture));
     out
 }
@@ -59,10 +63,11 @@ pub fn silhouette_warnings(capture: &Capture) -> Vec<String> {
 const FULL_FRAME: f64 = 0.95;
 
 /// Per camera, the frames whose silhouette is empty (left out of those frames' fitness), and the
-/// frames fewer than two views see (carried from the frame before).
-fn empty_view_warnings(capture: &Capture) -> Vec<String> {
+/// frames fewer than two views see (carried from the frame before); `None` before every frame's
+/// count is known (a segmented capture, before tracking segments it).
+pub fn empty_view_warnings(capture: &Capture) -> Option<Vec<String>> {
     let n = capture.num_frames();
-    let counts: Vec<Vec<u64>> = (0..n).map(|f| capture.silhouettes.counts(f)).collect();
+    let counts: Vec<Vec<u64>> = (0..n).map(|f| capture.silhouettes.counts_known(f)).collect::<Option<_>>()?;
     let mut out: Vec<String> = capture
         .cameras
         .iter()
@@ -89,7 +94,7 @@ fn empty_view_warnings(capture: &Capture) -> Vec<String> {
             crate::geometry::MIN_VIEWS
         ));
     }
-    out
+    Some(out)
 }
 
 /// Signs that the silhouettes and the calibration disagree, from the first frame: the subject's

@@ -19,6 +19,12 @@ pub(super) fn check(
     capture_dir: &Path,
     events: &mut dyn Events,
 ) -> Result<()> {
+    // A segmented capture's frames are all segmented now (the load segmented a few).
+    if capture.silhouettes.is_segmented() {
+        for w in crate::capture::empty_view_warnings(capture).unwrap_or_default() {
+            events.message(&format!("warning: {}: {w}", capture_dir.display()));
+        }
+    }
     let (fits, warnings) = view_check(capture, model, cfg, result)?;
     // The load's warnings already name the frames a camera is left out of; poses.json keeps the count.
     let line: Vec<String> = fits
@@ -60,6 +66,13 @@ pub(super) fn check(
 /// Frames the view check renders (spread over the take): a bound on its cost for long takes.
 pub const VIEW_CHECK_FRAMES: usize = 50;
 
+/// The frames of a take of `n` that the view check looks at (those of them that were fitted, not
+/// carried): at most [`VIEW_CHECK_FRAMES`], evenly spread. Known before tracking, so that a
+/// segmented capture keeps their masks as it makes them (`Silhouettes::keep`).
+pub fn view_check_frames(n: usize) -> Vec<usize> {
+    (0..n).step_by(n.div_ceil(VIEW_CHECK_FRAMES).max(1)).collect()
+}
+
 /// How well the tracked model explains each camera's silhouettes: the mean IoU of the model's
 /// silhouette with the observed one (and, where the view has keypoints, the mean of the fitness's
 /// keypoint term, `cpu::keypoints`: 1 on the spot, 1/2 at 5 % of the person's size), over up to [`VIEW_CHECK_FRAMES`] fitted frames spread over the
@@ -67,12 +80,10 @@ pub const VIEW_CHECK_FRAMES: usize = 50;
 /// silhouettes the model never overlaps (its calibration is wrong, or it is another camera's),
 /// which the fitness alone does not tell as long as the other views fit.
 pub fn view_check(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &TrackResult) -> Result<(Vec<ViewFit>, Vec<String>)> {
-    let fitted: Vec<usize> = (0..r.frames.len()).filter(|&f| !r.frames[f].carried).collect();
-    if fitted.is_empty() {
+    let sample: Vec<usize> = view_check_frames(r.frames.len()).into_iter().filter(|&f| !r.frames[f].carried).collect();
+    if sample.is_empty() {
         return Ok((Vec::new(), Vec::new()));
     }
-    let step = fitted.len().div_ceil(VIEW_CHECK_FRAMES);
-    let sample: Vec<usize> = fitted.iter().copied().step_by(step).collect();
     let cpu = CpuBackend::new(model.clone(), &capture.cameras, cfg);
     let n = capture.cameras.len();
     let (mut seen, mut iou) = (vec![0usize; n], vec![0f64; n]);
@@ -89,7 +100,7 @@ pub fn view_check(capture: &Capture, model: &BodyModel, cfg: PsoConfig, r: &Trac
     let agreement = keypoint_agreement(capture, r, &sample);
     let mut left_out = vec![0usize; n];
     for f in 0..r.frames.len() {
-        for (v, &z) in capture.silhouettes.counts(f).iter().enumerate() {
+        for (v, &z) in capture.silhouettes.counts(f)?.iter().enumerate() {
             left_out[v] += (z == 0) as usize;
         }
     }

@@ -170,6 +170,7 @@ pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &m
     let resumed = done.len();
 
     let t_track = Instant::now();
+    loaded.capture.silhouettes.keep(&check::view_check_frames(loaded.capture.num_frames()));
     let model = BodyModel::new(loaded.dims, opts.levels);
     let (mut result, checkpoint) = track::track(&loaded, &model, out, done, opts, events)?;
     check::check(&loaded.capture, &model, opts.cfg, &mut result, capture_dir, events)?;

@@ -172,13 +172,13 @@ impl Tracker<'_> {
                 frames.push(r);
             }
         }
-        for f in frames.len()..capture.num_frames() {
-            // Read frame by frame: no capture from files is ever held whole.
-            let views = capture.views(f)?;
-            let r = self.frame_result(capture, f, &views, &frames, known, None)?;
+        // Read frame by frame, ahead of the search: no capture from files is ever held whole.
+        capture.for_each_frame(frames.len()..capture.num_frames(), |f, views| {
+            let r = self.frame_result(capture, f, views, &frames, known, None)?;
             progress(f + 1, capture.num_frames(), &r)?;
             frames.push(r);
-        }
+            Ok(())
+        })?;
         let fps = frame_rate(capture);
         Ok(TrackResult {
             pso: self.cfg,
