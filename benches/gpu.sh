@@ -14,7 +14,7 @@
 #   realtime    the realtime preset's frame time at 10 particles, after the first frames' window
 #   raster      the raster workgroup size: 256, 512 and 1,024 at 10 and 1,000 particles (device
 #               times per stage)
-#   queue       raster queueing the faces that can draw before filling (`bench --front-queue`),
+#   queue       raster filling every face, not only those queued as able to draw (`bench --no-front-queue`),
 #               at 10 and 1,000 particles, against the bench part's default
 #   band        the raster band's size (`bench --band-words`): 2,048, 4,096 and the default (what
 #               shared memory holds) at 10 and 1,000 particles
@@ -121,7 +121,7 @@ for part in "${parts[@]}"; do
     ;;
   queue)
     capture
-    vulkan_with --front-queue queue
+    vulkan_with --no-front-queue queue
     ;;
   band)
     capture

@@ -14,9 +14,18 @@ use std::path::{Path, PathBuf};
 const OWNER: &str = ".vk-posetrack.owner";
 
 /// Whether process `pid` of this machine still runs (Linux: /proc; elsewhere every process is
-/// taken to run, so nothing is ever removed as stale).
+/// taken to run, so nothing is ever removed as stale). A zombie does not: a killed run whose
+/// parent has not reaped it (in a container whose first process reaps nothing, for good).
 pub fn alive(pid: u32) -> bool {
-    !Path::new("/proc/self").exists() || Path::new(&format!("/proc/{pid}")).exists()
+    if !Path::new("/proc/self").exists() {
+        return true;
+    }
+    match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+        // "PID (COMMAND) STATE ...": the command may hold spaces and parentheses, the state
+        // follows the last ')'.
+        Ok(stat) => stat.rsplit_once(')').and_then(|(_, rest)| rest.split_whitespace().next()).is_none_or(|state| state != "Z"),
+        Err(_) => false,
+    }
 }
 
 /// This machine's name, as locks and owner files record it.
@@ -117,6 +126,7 @@ mod tests {
         std::fs::write(sibling.join(OWNER), format!("{} {}", u32::MAX - 1, host())).unwrap();
         let p = Partial::beside(&dest).unwrap();
         assert!(!dead.exists(), "the killed run's folder is removed");
+        assert!(alive(std::process::id()) && !alive(u32::MAX - 1));
         assert!(live.exists() && other.exists() && sibling.exists(), "nothing else is touched");
         std::fs::write(p.path().join("a"), b"1").unwrap();
         p.persist(&dest).unwrap();

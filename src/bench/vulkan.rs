@@ -70,14 +70,14 @@ pub struct RasterSettings {
 
 impl Default for RasterSettings {
     fn default() -> Self {
-        RasterSettings { wg: None, projects: true, band_words: None, front_queue: false }
+        RasterSettings { wg: None, projects: true, band_words: None, front_queue: true }
     }
 }
 
 impl RasterSettings {
     /// Whether these are `track`'s settings.
     pub fn is_default(&self) -> bool {
-        self.wg.is_none() && self.projects && self.band_words.is_none() && !self.front_queue
+        self.wg.is_none() && self.projects && self.band_words.is_none() && self.front_queue
     }
 }
 

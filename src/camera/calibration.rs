@@ -65,7 +65,8 @@ pub(super) fn camera(key: &str, t: &toml::Table, path: &Path) -> Result<Camera> 
     let rows = field("matrix")?.as_array().filter(|r| r.len() == 3).ok_or_else(|| bad("`matrix` must be 3x3".into()))?;
     let mut matrix = [[0.0; 3]; 3];
     for (r, row) in rows.iter().enumerate() {
-        let row = numbers(row).filter(|x| x.len() == 3).ok_or_else(|| bad("`matrix` must be 3x3 numbers".into()))?;
+        let row =
+            numbers(row).filter(|x| x.len() == 3).ok_or_else(|| bad("`matrix` must be 3x3 numbers (finite, within f32's range)".into()))?;
         matrix[r].copy_from_slice(&row);
     }
     if !(matrix[0][0] > 0.0 && matrix[1][1] > 0.0) || matrix[1][0] != 0.0 || matrix[2] != [0.0, 0.0, 1.0] {

@@ -22,9 +22,9 @@ pub struct Args {
     /// At most this many shared-memory words per raster band (default: what shared memory holds)
     #[arg(long)]
     pub band_words: Option<u32>,
-    /// raster queues the faces that can draw before filling (to measure it against the default)
+    /// raster fills every face, not only those queued as able to draw (to measure the default's queue against)
     #[arg(long)]
-    pub front_queue: bool,
+    pub no_front_queue: bool,
     /// Frames tracked for the per-frame time (0: skip)
     #[arg(long, default_value_t = 2)]
     pub track_frames: usize,
@@ -123,7 +123,7 @@ impl Args {
             wg: self.raster_wg,
             projects: !self.separate_project,
             band_words: self.band_words,
-            front_queue: self.front_queue,
+            front_queue: !self.no_front_queue,
         }
     }
 }

@@ -42,6 +42,9 @@ fn check_options(capture_dir: &Path, opts: &TakeOptions) -> Result<()> {
         crate::limits::fps(f).map_err(|e| Error::Usage(format!("`fps` {e}")))?;
     }
     opts.cfg.validate().map_err(Error::Usage)?;
+    // Even where masks are given and nothing is segmented: a setting that is not a number is a
+    // mistake to name, not one to ignore.
+    opts.load.segment.validate().map_err(Error::Usage)?;
     if opts.refine_cameras && opts.keypoints.is_none() && !crate::detect::runs(capture_dir, &opts.load, opts.detector) {
         return Err(Error::Usage("`refine_cameras` refines the cameras from 2-D keypoints: give them with `keypoints` DIR".into()));
     }

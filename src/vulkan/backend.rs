@@ -91,7 +91,7 @@ impl VulkanBackend {
             model,
             cameras,
             cfg,
-            EngineConfig { batch, raster_wg, raster_projects: true, band_words: None, front_queue: false, readback: false },
+            EngineConfig { batch, raster_wg, raster_projects: true, band_words: None, front_queue: true, readback: false },
         )
     }
 

@@ -23,8 +23,10 @@ pub struct EngineConfig {
     /// At most this many shared-memory words per raster band (none: as many as shared memory
     /// holds; a smaller band leaves room for more workgroups at once, measured by `bench`).
     pub band_words: Option<u32>,
-    /// raster queues the faces that can draw before filling (not the default: measured by
-    /// `bench --front-queue`).
+    /// raster queues the faces that can draw before filling, where the queue leaves a band of
+    /// the least size beside it (the default: 1.11 times faster an iteration at 10 particles and
+    /// 1.32 at 1,000 on an H100, BENCHMARKS.md; false fills every face, as `bench
+    /// --no-front-queue` measures).
     pub front_queue: bool,
     /// Keep host copies of the cage, refined vertices, snapped vertices and model bitmasks after
     /// `evaluate` (tests, rendering; read with the `probes` feature).
@@ -124,17 +126,20 @@ impl Dims {
         // at least the default's words or one row of the widest image, whichever is more.
         let shared = limits.max_compute_shared_memory_size;
         let most = cfg.band_words.unwrap_or(abi::RASTER_BAND_WORDS_MAX).min(abi::RASTER_BAND_WORDS_MAX);
-        let queue = queue_faces(cfg.front_queue, model.faces.len() as u32);
-        let band_for = |verts: u32| (shared.saturating_sub(abi::raster_shared_extra_bytes(verts, queue)) / 4).min(most);
+        let band_beside = |verts: u32, queue: u32| (shared.saturating_sub(abi::raster_shared_extra_bytes(verts, queue)) / 4).min(most);
         let refined = model.num_refined_vertices() as u32;
         let least = abi::RASTER_BAND_WORDS.min(most).max(max_wpr);
+        // The queue where it leaves the least band (a device of little shared memory goes without).
+        let front_queue = cfg.front_queue && band_beside(1, model.faces.len() as u32) >= least;
+        let queue = queue_faces(front_queue, model.faces.len() as u32);
+        let band_for = |verts: u32| band_beside(verts, queue);
         let raster_projects = cfg.raster_projects && band_for(refined) >= least;
         let band_words = band_for(shared_verts(raster_projects, refined));
         if band_words < max_wpr {
             return Err(GpuError::Unsupported(format!(
                 "images {} pixels wide do not fit one raster band ({band_words} words{})",
                 max_wpr * 32,
-                if cfg.front_queue { ", beside the queue of faces" } else { "" }
+                if front_queue { ", beside the queue of faces" } else { "" }
             ))
             .into());
         }
@@ -147,7 +152,7 @@ impl Dims {
             mask_words: words,
             band_words,
             raster_projects,
-            front_queue: cfg.front_queue,
+            front_queue,
             max_step_dofs: pso.max_step_dofs() as u32,
             w_table: pso.max_iterations + 1,
             stencil_offsets: model.stencil.offsets.len() as u32,
