@@ -117,7 +117,12 @@ fn first_line(s: &str) -> &str {
 
 /// The video of camera `name` in `dir` (any of [`VIDEO_EXTENSIONS`]), if there is exactly one.
 pub fn find(dir: &Path, name: &str) -> Result<PathBuf> {
-    let found: Vec<PathBuf> = VIDEO_EXTENSIONS.iter().map(|e| dir.join(format!("{name}.{e}"))).filter(|p| p.is_file()).collect();
+    let found: Vec<PathBuf> = VIDEO_EXTENSIONS.iter().map(|e| dir.join(format!("{name}.{e}"))).filter(|p| p.exists()).collect();
+    // Not a video to hand to ffmpeg, which would block on a FIFO.
+    if let Some(p) = found.iter().find(|p| !p.is_file()) {
+        let what = if p.is_dir() { "a folder" } else { "a FIFO, a socket or a device" };
+        return Err(Error::invalid(p, format!("is {what}, not a regular file")));
+    }
     match found.len() {
         1 => Ok(found.into_iter().next().expect("one")),
         0 => Err(Error::invalid(dir, format!("missing: no video for camera `{name}` ({name}.mp4, .mov, .avi or .mkv)"))),
