@@ -13,7 +13,7 @@ pub const AHEAD: usize = 2;
 
 impl Capture {
     /// Calls `each(f, views)` for every frame `f` of `range` in order, frame `f`'s silhouettes
-    /// read (as [`Capture::views`]) in another thread up to [`AHEAD`] frames before `each` asks
+    /// read (as [`Capture::views`]) in another thread up to two frames (`AHEAD`) before `each` asks
     /// for them. Stops at the first error, of the reading or of `each`; silhouettes in memory are
     /// handed over as they are.
     pub fn for_each_frame(&self, range: Range<usize>, mut each: impl FnMut(usize, &[Bitmask]) -> Result<()>) -> Result<()> {
