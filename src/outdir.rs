@@ -18,7 +18,7 @@
 //! moving it into place. Either way the folder ends with one whole set.
 
 use crate::error::{Error, Result};
-use crate::partial::{alive, host};
+use crate::partial::{alive, Owner};
 use std::path::{Path, PathBuf};
 
 /// The lock file's name inside the output folder.
@@ -48,10 +48,9 @@ fn age_s(path: &Path) -> Option<u64> {
 
 /// Who holds a lock whose content is `text` ("PID HOST"), if that run still goes on.
 fn holder(text: &str, dir: &Path, lock: &Path) -> Option<String> {
-    let mut parts = text.split_whitespace();
-    let pid: u32 = parts.next()?.parse().ok()?;
-    let their = parts.next().unwrap_or("");
-    if their.is_empty() || their == host() {
+    let owner = Owner::parse(text)?;
+    let (pid, their) = (owner.pid, &owner.host);
+    if owner.is_here() {
         return alive(pid).then(|| format!("process {pid}"));
     }
     // Another machine's process cannot be asked: a run that made no progress for a while is gone.
@@ -66,7 +65,7 @@ fn take_lock(path: &Path, lock: &Path) -> Result<()> {
     for _ in 0..2 {
         match std::fs::OpenOptions::new().write(true).create_new(true).open(lock) {
             Ok(mut f) => {
-                return f.write_all(format!("{} {}", std::process::id(), host()).as_bytes()).map_err(|e| {
+                return f.write_all(Owner::stamp().as_bytes()).map_err(|e| {
                     let _ = std::fs::remove_file(lock);
                     Error::io(lock, e)
                 });

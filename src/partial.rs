@@ -29,8 +29,35 @@ pub fn alive(pid: u32) -> bool {
 }
 
 /// This machine's name, as locks and owner files record it.
-pub fn host() -> String {
+fn host() -> String {
     std::fs::read_to_string("/proc/sys/kernel/hostname").map(|h| h.trim().to_string()).unwrap_or_default()
+}
+
+/// Who writes a lock or a partial folder: "PID HOST", the text both hold.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Owner {
+    pub pid: u32,
+    /// Empty where an older build wrote the pid alone.
+    pub host: String,
+}
+
+impl Owner {
+    /// This process, on this machine, as its stamp's text.
+    pub fn stamp() -> String {
+        format!("{} {}", std::process::id(), host())
+    }
+
+    /// The owner a stamp names; `None` for text that is none.
+    pub fn parse(text: &str) -> Option<Owner> {
+        let mut parts = text.split_whitespace();
+        let pid = parts.next()?.parse().ok()?;
+        Some(Owner { pid, host: parts.next().unwrap_or("").to_string() })
+    }
+
+    /// Whether it is a process of this machine, which can be asked whether it runs.
+    pub fn is_here(&self) -> bool {
+        self.host.is_empty() || self.host == host()
+    }
 }
 
 /// A folder being written, removed on drop unless persisted.
@@ -53,7 +80,7 @@ impl Partial {
         remove_dead(parent, &prefix);
         let path = crate::error::temp_dir_in(parent, &prefix)?;
         let p = Partial { path, kept: false };
-        crate::error::write_new(&p.path.join(OWNER), format!("{} {}", std::process::id(), host()).as_bytes())?;
+        crate::error::write_new(&p.path.join(OWNER), Owner::stamp().as_bytes())?;
         Ok(p)
     }
 
@@ -91,11 +118,8 @@ fn remove_dead(parent: &Path, prefix: &str) {
         if random.len() != 6 || !e.file_type().is_ok_and(|t| t.is_dir()) {
             continue;
         }
-        let Ok(text) = crate::error::read_text(&e.path().join(OWNER)) else { continue };
-        let mut parts = text.split_whitespace();
-        let Some(Ok(pid)) = parts.next().map(str::parse::<u32>) else { continue };
-        let their = parts.next().unwrap_or("");
-        if (their.is_empty() || their == host()) && !alive(pid) {
+        let Some(owner) = crate::error::read_own_text(&e.path().join(OWNER)).ok().and_then(|t| Owner::parse(&t)) else { continue };
+        if owner.is_here() && !alive(owner.pid) {
             eprintln!("warning: {}: the partial output of a run that was killed; removed", e.path().display());
             let _ = std::fs::remove_dir_all(e.path());
         }
@@ -127,6 +151,10 @@ mod tests {
         let p = Partial::beside(&dest).unwrap();
         assert!(!dead.exists(), "the killed run's folder is removed");
         assert!(alive(std::process::id()) && !alive(u32::MAX - 1));
+        let me = Owner::parse(&Owner::stamp()).unwrap();
+        assert!(me.pid == std::process::id() && me.is_here());
+        assert!(Owner::parse("12").unwrap().is_here() && !Owner::parse("12 elsewhere-host").unwrap().is_here());
+        assert_eq!(Owner::parse("not a pid"), None);
         assert!(live.exists() && other.exists() && sibling.exists(), "nothing else is touched");
         std::fs::write(p.path().join("a"), b"1").unwrap();
         p.persist(&dest).unwrap();

@@ -13,6 +13,12 @@ use std::path::{Path, PathBuf};
 /// moves through fewer than half of them does not shift.
 pub const BACKGROUND_SAMPLES: usize = 16;
 
+/// Frames of the range that the load segments per camera to check it: this many for images, 4 to
+/// 7 spread evenly for a video (whose length is known only at its end). Enough to tell a camera
+/// that never sees the subject (a wrong plate, a wrong threshold) from one that does, at a few
+/// segmentations instead of the whole take's.
+pub const CHECK_FRAMES: usize = 4;
+
 /// One kind of per-camera file: its folder, the extensions it may have, and what it is, for errors.
 pub(super) struct FileKind {
     pub folder: &'static str,

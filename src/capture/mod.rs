@@ -178,7 +178,10 @@ impl Source {
 fn person_hints(cameras: &[Camera], opts: &LoadOptions) -> Result<Vec<Option<PersonHints>>> {
     match &opts.person {
         None => Ok(vec![None; cameras.len()]),
-        Some(dir) => cameras.iter().map(|c| PersonHints::for_camera(dir, &c.name)).collect(),
+        Some(dir) => {
+            crate::error::links_stay_inside(dir, 2)?;
+            cameras.iter().map(|c| PersonHints::for_camera(dir, &c.name)).collect()
+        }
     }
 }
 
@@ -518,11 +521,11 @@ fn mask_counts(cameras: &[Camera], files: &[Vec<PathBuf>], range: std::ops::Rang
     range.map(|f| (0..cameras.len()).into_par_iter().map(|v| Ok(load_mask(&files[v][f], &cameras[v])?.count())).collect()).collect()
 }
 
-/// Per camera, the foreground pixels of [`videos::CHECK_FRAMES`] frames of `range` spread
+/// Per camera, the foreground pixels of [`files::CHECK_FRAMES`] frames of `range` spread
 /// evenly, segmented by `seg` (which keeps the counts): the load's check of an images capture,
 /// at a few segmentations instead of the whole take's.
 fn sampled_counts(seg: &Segmenter, cameras: usize, range: std::ops::Range<usize>) -> Result<Vec<Vec<(usize, u64)>>> {
-    let k = videos::CHECK_FRAMES.min(range.len());
+    let k = files::CHECK_FRAMES.min(range.len());
     let frames: Vec<usize> = (0..k).map(|i| range.start + i * range.len() / k).collect();
     (0..cameras).into_par_iter().map(|c| frames.iter().map(|&n| Ok((n, seg.view(c, n)?.count()))).collect()).collect()
 }

@@ -2,7 +2,7 @@
 //! that a take costs memory for one frame, not for the take: the masks are not kept, only each
 //! one's count of foreground pixels, as it is made. Loading segments a few frames of each camera
 //! to check it; tracking segments each frame once, a frame or two ahead of the search
-//! (`Capture::views_ahead`).
+//! (`Capture::for_each_frame`).
 //!
 //! A video is read forwards by one decoder per camera, as tracking asks for frames in order; a
 //! frame before the decoder's position starts that camera's decoder again from the beginning.

@@ -5,7 +5,7 @@
 //! check the camera. Tracking decodes and segments each frame once more (`segmented`), ahead of
 //! the search.
 
-use super::files::{background_model, check_size, BACKGROUND_SAMPLES};
+use super::files::{background_model, check_size, BACKGROUND_SAMPLES, CHECK_FRAMES};
 use crate::camera::Camera;
 use crate::error::Result;
 use crate::segment::person::PersonHints;
@@ -14,11 +14,6 @@ use crate::video::Video;
 use image::RgbImage;
 use std::ops::Range;
 use std::path::Path;
-
-/// Frames of the range that the load segments per camera, at least (it keeps up to twice as
-/// many, spread evenly): enough to tell a camera that never sees the subject (a wrong plate, a
-/// wrong threshold) from one that does, at a few segmentations instead of the whole take's.
-pub const CHECK_FRAMES: usize = 4;
 
 /// One camera's video as the load saw it: its background, the foreground pixels of the frames it
 /// segmented to check it (source frame, count), its frame count and frame rate.

@@ -205,7 +205,6 @@ impl PersonHints {
         if !dir.is_dir() {
             return Err(Error::invalid(dir, "no such keypoint folder"));
         }
-        crate::error::links_stay_inside(dir, 2)?;
         let Some(folder) = read::camera_folder(dir, name) else { return Ok(None) };
         let masks = dir.join(format!("{name}_mask"));
         let masks = if masks.is_dir() { read::files_by_number_of(&masks, "png")? } else { HashMap::new() };

@@ -96,7 +96,8 @@ pub const RASTER_BAND_WORDS_ID: u32 = 0;
 /// counts, the vertices' box, the queue's length, the vertices and the queue, and 16 bytes for
 /// the padding a compiler may put before the 16-byte-aligned box and the 8-byte-aligned vertices
 /// (it lays them out in an order of its own). Without it a band that fills shared memory to its
-/// last word can overrun it: the front queue's run lost the device on an H200 (2026-12-22).
+/// last word can overrun it, the likely cause of the front queue losing the device on an H200
+/// (2026-12-22; with the allowance it ran on an H100).
 pub const fn raster_shared_extra_bytes(verts: u32, queue: u32) -> u32 {
     (2 + 4 + 1) * 4 + verts * 8 + queue * 4 + RASTER_SHARED_PADDING
 }
