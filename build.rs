@@ -1,6 +1,6 @@
 //! Build script: compiles the GLSL compute shaders in `glsl/` to SPIR-V with `glslc` (shaderc's own
-//! compiler; README, "Shaders", says why this way), writes the shared GLSL header from
-//! `src/vulkan/abi.rs`, and records the commit the binary was built from.
+//! compiler; README, "Shaders", says why this way), writes the shared GLSL headers (the engine's and the
+//! segmentation's) from `src/vulkan/abi.rs`, and records the commit the binary was built from.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -16,6 +16,7 @@ fn main() {
     record_commit();
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     std::fs::write(out.join("layout.glsl"), abi::glsl_header()).expect("write layout.glsl");
+    std::fs::write(out.join("segment_layout.glsl"), abi::segment_glsl_header()).expect("write segment_layout.glsl");
     println!("cargo:rerun-if-changed=src/vulkan/abi.rs");
     println!("cargo:rerun-if-changed=src/shared.rs");
     println!("cargo:rerun-if-changed=glsl");

@@ -33,23 +33,24 @@ impl PersonColours {
     /// The histogram of `sure` (colours of pixels surely his), as a density over RGB (per unit
     /// of colour volume); `None` with fewer than [`MIN_SURE`] of them.
     pub fn new(sure: impl Iterator<Item = [f32; 3]>) -> Option<PersonColours> {
-        let mut counts = vec![0f32; BINS * BINS * BINS];
+        // Integer counts and sums, exact at any size, as the device's (`segment_difference`).
+        let mut counts = vec![0u32; BINS * BINS * BINS];
         let mut n = 0usize;
         for c in sure {
-            counts[bin(c)] += 1.0;
+            counts[bin(c)] += 1;
             n += 1;
         }
         if n < MIN_SURE {
             return None;
         }
         // A 3x3x3 box over the bins, and the total normalised to one over the colour cube.
-        let mut density = vec![0f32; counts.len()];
+        let mut smoothed = vec![0u32; counts.len()];
         let idx = |r: usize, g: usize, b: usize| (r * BINS + g) * BINS + b;
         let near = |v: usize| v.saturating_sub(1)..(v + 2).min(BINS);
         for r in 0..BINS {
             for g in 0..BINS {
                 for b in 0..BINS {
-                    let mut s = 0.0;
+                    let mut s = 0;
                     for rr in near(r) {
                         for gg in near(g) {
                             for bb in near(b) {
@@ -57,14 +58,13 @@ impl PersonColours {
                             }
                         }
                     }
-                    density[idx(r, g, b)] = s;
+                    smoothed[idx(r, g, b)] = s;
                 }
             }
         }
-        let total: f32 = density.iter().sum();
-        let scale = 1.0 / (total * BIN_WIDTH.powi(3));
-        density.iter_mut().for_each(|d| *d *= scale);
-        Some(PersonColours { density })
+        let total: u64 = smoothed.iter().map(|&s| s as u64).sum();
+        let scale = 1.0 / (total as f32 * BIN_WIDTH.powi(3));
+        Some(PersonColours { density: smoothed.iter().map(|&s| s as f32 * scale).collect() })
     }
 
     /// Whether colour `p` is his rather than its background `lit` seen with noise `sigma` (an

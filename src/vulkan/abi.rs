@@ -254,13 +254,13 @@ pub struct BindingDecl {
 }
 
 macro_rules! bindings {
-    ($($konst:ident = $n:literal : $name:literal $ty:literal $array:literal),* $(,)?) => {
-        pub mod binding { $(pub const $konst: u32 = $n;)* }
-        pub const BINDINGS: &[BindingDecl] = &[$(BindingDecl { binding: $n, name: $name, ty: $ty, array: $array }),*];
+    ($module:ident, $table:ident; $($konst:ident = $n:literal : $name:literal $ty:literal $array:literal),* $(,)?) => {
+        pub mod $module { $(pub const $konst: u32 = $n;)* }
+        pub const $table: &[BindingDecl] = &[$(BindingDecl { binding: $n, name: $name, ty: $ty, array: $array }),*];
     };
 }
 
-bindings! {
+bindings! { binding, BINDINGS;
     PARAMS = 0: "params" "Params" false,
     STEPS = 1: "steps" "Step" true,
     STATE = 2: "state" "State" false,
@@ -333,13 +333,179 @@ pub fn glsl_header() -> String {
     for decl in [Params::GLSL, Step::GLSL, State::GLSL, CameraGpu::GLSL, KeypointGpu::GLSL] {
         s += decl;
     }
-    for b in BINDINGS {
+    s + &buffer_declarations(BINDINGS, "")
+}
+
+/// The GLSL declarations of a table of storage buffers, set 0, each with `qualifier` (`coherent`
+/// where a stage reads what other invocations of the same dispatch write: the segmentation's
+/// union-find; not the engine's, where it would keep reads out of the GPU's caches).
+fn buffer_declarations(table: &[BindingDecl], qualifier: &str) -> String {
+    let mut s = String::new();
+    for b in table {
         let block = format!("Buf_{}", b.name);
-        if b.array {
-            s += &format!("layout(std430, set = 0, binding = {}) buffer {block} {{ {} {}[]; }};\n", b.binding, b.ty, b.name);
-        } else {
-            s += &format!("layout(std430, set = 0, binding = {}) buffer {block} {{ {} {}; }};\n", b.binding, b.ty, b.name);
-        }
+        let (ty, name) = (b.ty, b.name);
+        let member = if b.array { format!("{ty} {name}[]") } else { format!("{ty} {name}") };
+        s += &format!("layout(std430, set = 0, binding = {}) {qualifier} buffer {block} {{ {member}; }};\n", b.binding);
     }
     s
+}
+
+// ---- Segmentation (`vulkan::segment`): its own buffers, layout and push constants. ----
+
+/// Invocations per workgroup of the segmentation stages (one word of 32 pixels, or one pixel,
+/// each).
+pub const SEG_WG_SIZE: u32 = 64;
+/// Bins of the person's colour histogram (`segment::colours`, 16 per channel).
+pub const SEG_HIST_BINS: u32 = 16 * 16 * 16;
+/// `hist[SEG_HIST_SURE]`: his sure pixels; `hist[SEG_HIST_TOTAL]`: the smoothed histogram's sum.
+pub const SEG_HIST_SURE: u32 = SEG_HIST_BINS;
+pub const SEG_HIST_TOTAL: u32 = SEG_HIST_BINS + 1;
+/// A pixel outside what is being labelled.
+pub const SEG_NO_LABEL: u32 = u32::MAX;
+/// `root_flags` bits: the component reaches into his area; the background component reaches the
+/// filled box's edge (not a hole).
+pub const SEG_NEAR: u32 = 1;
+pub const SEG_OPEN: u32 = 2;
+
+/// The bit planes of `planes`, each one frame's bitmask (`SegParams::plane_words`): what the
+/// difference found, the morphology's intermediate and its two results in turn, the filled mask,
+/// the silhouette, and the person's area, band and mask as the host drew them.
+pub mod plane {
+    pub const RAW: u32 = 0;
+    pub const TMP: u32 = 1;
+    pub const A: u32 = 2;
+    pub const B: u32 = 3;
+    pub const FILLED: u32 = 4;
+    pub const OUT: u32 = 5;
+    pub const HIS: u32 = 6;
+    pub const NEAR: u32 = 7;
+    pub const PERSON_MASK: u32 = 8;
+    pub const COUNT: u32 = 9;
+}
+
+/// Push-constant `mode`s: difference's two passes, morph's two directions (or'd with
+/// `SEG_MORPH_ALL` for erosion), label's three steps, keep's three.
+pub const SEG_DIFFERENCE_SURE: u32 = 0;
+pub const SEG_DIFFERENCE_COLOURS: u32 = 1;
+pub const SEG_MORPH_ROWS: u32 = 0;
+pub const SEG_MORPH_COLUMNS: u32 = 1;
+pub const SEG_MORPH_ALL: u32 = 2;
+pub const SEG_LABEL_INIT: u32 = 0;
+pub const SEG_LABEL_MERGE: u32 = 1;
+pub const SEG_LABEL_ROOTS: u32 = 2;
+pub const SEG_KEEP_FILL: u32 = 0;
+pub const SEG_KEEP_LARGEST: u32 = 1;
+pub const SEG_KEEP_KEEP: u32 = 2;
+/// `SegParams::combine`: the silhouette as kept, cut to the person's mask, or joined to it.
+pub const SEG_COMBINE_NONE: u32 = 0;
+pub const SEG_COMBINE_WITHIN: u32 = 1;
+pub const SEG_COMBINE_UNION: u32 = 2;
+
+gpu_struct! {
+    /// One camera's frame as the segmentation stages see it: its size, this frame's lighting gain
+    /// and person box, and `SegmentConfig`'s thresholds.
+    SegParams {
+        width: u32,
+        height: u32,
+        stride: u32,
+        plane_words: u32,
+        gain: f32,
+        threshold: f32,
+        sigmas: f32,
+        shadow: f32,
+        person_threshold: f32,
+        person_colours: f32,
+        noise_per_threshold: f32,
+        min_component: f32,
+        min_sure: u32,
+        /// 1: the person's area and band planes hold this frame's (keypoints saw him).
+        has_person: u32,
+        /// The box whose holes are filled (his area's, one pixel wider), `box_w` 0 for none.
+        box_x0: u32,
+        box_y0: u32,
+        box_w: u32,
+        box_h: u32,
+        combine: u32,
+    }
+}
+
+gpu_struct! {
+    /// What the segmentation leaves besides the silhouette: the largest component's area (of
+    /// all, and of those reaching into his area), whether any reaches it, and the silhouette's
+    /// count and box. The box's low corner is kept as `width - 1 - x` maximised, so that every
+    /// field starts at zero.
+    SegSummary {
+        largest_all: u32,
+        largest_near: u32,
+        any_near: u32,
+        count: u32,
+        x0_flipped: u32,
+        y0_flipped: u32,
+        x1: u32,
+        y1: u32,
+        any: u32,
+    }
+}
+
+gpu_struct! {
+    /// Each dispatch's push constants: the planes it reads and writes, its `mode`, and `arg`:
+    /// morph's radius, label's region (1: the box whose holes are filled).
+    SegPush {
+        src: u32,
+        dst: u32,
+        mode: u32,
+        arg: u32,
+    }
+}
+
+bindings! { seg_binding, SEG_BINDINGS;
+    PARAMS = 0: "seg" "SegParams" false,
+    RGB = 1: "rgb" "uint" true,
+    BG_MEAN = 2: "bg_mean" "float" true,
+    BG_SPREAD = 3: "bg_spread" "float" true,
+    PLANES = 4: "planes" "uint" true,
+    HIST = 5: "hist" "uint" true,
+    LABELS = 6: "labels" "uint" true,
+    AREAS = 7: "areas" "uint" true,
+    ROOT_FLAGS = 8: "root_flags" "uint" true,
+    SUMMARY = 9: "summary" "SegSummary" false,
+}
+
+/// The GLSL header of the segmentation stages (`segment_*.comp`).
+pub fn segment_glsl_header() -> String {
+    let mut s = String::from("// Generated by build.rs from src/vulkan/abi.rs. Do not edit.\n");
+    for (name, v) in [
+        ("SEG_WG_SIZE", SEG_WG_SIZE),
+        ("SEG_HIST_BINS", SEG_HIST_BINS),
+        ("SEG_HIST_SURE", SEG_HIST_SURE),
+        ("SEG_HIST_TOTAL", SEG_HIST_TOTAL),
+        ("SEG_NO_LABEL", SEG_NO_LABEL),
+        ("SEG_NEAR", SEG_NEAR),
+        ("SEG_OPEN", SEG_OPEN),
+        ("PLANE_RAW", plane::RAW),
+        ("PLANE_HIS", plane::HIS),
+        ("PLANE_NEAR", plane::NEAR),
+        ("PLANE_PERSON_MASK", plane::PERSON_MASK),
+        ("PLANE_OUT", plane::OUT),
+        ("SEG_DIFFERENCE_SURE", SEG_DIFFERENCE_SURE),
+        ("SEG_DIFFERENCE_COLOURS", SEG_DIFFERENCE_COLOURS),
+        ("SEG_MORPH_ROWS", SEG_MORPH_ROWS),
+        ("SEG_MORPH_COLUMNS", SEG_MORPH_COLUMNS),
+        ("SEG_MORPH_ALL", SEG_MORPH_ALL),
+        ("SEG_LABEL_INIT", SEG_LABEL_INIT),
+        ("SEG_LABEL_MERGE", SEG_LABEL_MERGE),
+        ("SEG_LABEL_ROOTS", SEG_LABEL_ROOTS),
+        ("SEG_KEEP_FILL", SEG_KEEP_FILL),
+        ("SEG_KEEP_LARGEST", SEG_KEEP_LARGEST),
+        ("SEG_KEEP_KEEP", SEG_KEEP_KEEP),
+        ("SEG_COMBINE_WITHIN", SEG_COMBINE_WITHIN),
+        ("SEG_COMBINE_UNION", SEG_COMBINE_UNION),
+    ] {
+        s += &format!("#define {name} {v}u\n");
+    }
+    for decl in [SegParams::GLSL, SegSummary::GLSL, SegPush::GLSL] {
+        s += decl;
+    }
+    s += "layout(push_constant) uniform Push { SegPush pc; };\n";
+    s + &buffer_declarations(SEG_BINDINGS, "coherent")
 }

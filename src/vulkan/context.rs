@@ -64,7 +64,11 @@ struct Messages(Mutex<Vec<String>>);
 /// Instance, device and queue, destroyed in reverse order on drop.
 pub struct Context {
     pub device: ash::Device,
-    pub queue: vk::Queue,
+    /// Submitted to through [`Context::submit_and_wait`] only: the engine and the segmentation
+    /// (in the thread that reads frames ahead) share it, and Vulkan wants a queue's submissions
+    /// serialised.
+    queue: vk::Queue,
+    queue_lock: Mutex<()>,
     pub queue_family: u32,
     pub physical: vk::PhysicalDevice,
     pub info: DeviceInfo,
@@ -288,7 +292,39 @@ impl Context {
         // SAFETY: queue 0 of the family was requested above.
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
         let (instance, debug) = (partial.instance.take().expect("set"), partial.debug.take());
-        Ok(Context { device, queue, queue_family, physical, info: infos[index].clone(), instance, debug, messages, _entry: entry })
+        Ok(Context {
+            device,
+            queue,
+            queue_lock: Mutex::new(()),
+            queue_family,
+            physical,
+            info: infos[index].clone(),
+            instance,
+            debug,
+            messages,
+            _entry: entry,
+        })
+    }
+
+    /// Submits `cbs` signalling `fence`, waits for it and resets it.
+    ///
+    /// # Safety
+    /// The command buffers are fully recorded, belong to this device and are not pending; `fence`
+    /// is unsignalled and no other submission uses it.
+    pub unsafe fn submit_and_wait(&self, cbs: &[vk::CommandBuffer], fence: vk::Fence) -> GpuResult<()> {
+        let submit = [vk::SubmitInfo::default().command_buffers(cbs)];
+        {
+            // A poisoned lock guards nothing broken: the queue holds no host state.
+            let _queue = self.queue_lock.lock().unwrap_or_else(|p| p.into_inner());
+            // SAFETY: the caller's promises, and the lock serialises the queue.
+            unsafe { self.device.queue_submit(self.queue, &submit, fence) }.map_err(vk_err("vkQueueSubmit"))?;
+        }
+        // SAFETY: the fence belongs to this device; it is reset only after the wait.
+        unsafe {
+            let waited = self.device.wait_for_fences(&[fence], true, u64::MAX).map_err(vk_err("vkWaitForFences"));
+            self.device.reset_fences(&[fence]).map_err(vk_err("vkResetFences"))?;
+            waited
+        }
     }
 
     /// The validation messages reported since the last call (empty without validation).

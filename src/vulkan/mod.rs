@@ -6,6 +6,8 @@
 //! - `memory`: buffers through gpu-allocator.
 //! - `pipelines`: one pipeline per stage (`glsl/<stage>.comp`).
 //! - `engine`: the buffers of one capture and the recorded command buffers.
+//! - `segment`: silhouettes from camera images, `segment::segment`'s stages on the device.
+//! - `sync`: the named barriers both record.
 //! - `backend`: the tracker's `Backend` on top.
 
 pub mod abi;
@@ -15,6 +17,8 @@ pub mod engine;
 mod error;
 pub mod memory;
 pub mod pipelines;
+pub mod segment;
+mod sync;
 
 pub use backend::VulkanBackend;
 pub use context::{list_devices, Context, ContextOptions, DeviceInfo};

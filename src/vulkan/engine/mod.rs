@@ -25,7 +25,6 @@ mod probes;
 mod record;
 mod sizing;
 mod submit;
-mod sync;
 
 #[cfg(feature = "probes")]
 pub use probes::Intermediates;

@@ -5,8 +5,8 @@ use super::super::abi::{binding, State, Step};
 use super::super::error::{vk_err, GpuResult};
 use super::super::memory::Buffer;
 use super::super::pipelines::Stage;
+use super::super::sync::{barrier, ANY, COMPUTE_RW, COMPUTE_W, HOST_R, TRANSFER_RW, TRANSFER_W};
 use super::sizing::bytes_of;
-use super::sync::{barrier, ANY, COMPUTE_RW, COMPUTE_W, HOST_R, TRANSFER_RW, TRANSFER_W};
 use super::Engine;
 use ash::vk;
 

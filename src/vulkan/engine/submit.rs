@@ -4,8 +4,8 @@
 use super::super::abi::binding;
 use super::super::error::{vk_err, GpuResult};
 use super::super::memory::{Buffer, Place};
+use super::super::sync::{barrier, ANY};
 use super::sizing::bytes_of;
-use super::sync::{barrier, ANY};
 use super::Engine;
 use crate::body::BodyModel;
 use ash::vk;
@@ -39,16 +39,9 @@ impl Engine {
     }
 
     pub(super) fn submit(&self, cbs: &[vk::CommandBuffer]) -> GpuResult<()> {
-        let d = &self.ctx.device;
-        let submit = [vk::SubmitInfo::default().command_buffers(cbs)];
-        // SAFETY: the command buffers are fully recorded; the fence is unsignalled (reset below
-        // after every wait) and no other submission uses it.
-        unsafe {
-            d.queue_submit(self.ctx.queue, &submit, self.fence).map_err(vk_err("vkQueueSubmit"))?;
-            let waited = d.wait_for_fences(&[self.fence], true, u64::MAX).map_err(vk_err("vkWaitForFences"));
-            d.reset_fences(&[self.fence]).map_err(vk_err("vkResetFences"))?;
-            waited
-        }
+        // SAFETY: the command buffers are fully recorded and not pending (every submission is
+        // waited for); the fence is the engine's own, unsignalled between submissions.
+        unsafe { self.ctx.submit_and_wait(cbs, self.fence) }
     }
 
     /// Copies `data` into a device buffer through a staging buffer.

@@ -1,6 +1,7 @@
-//! Barriers, named by the stage and access on each side; every use says why it is there.
+//! Barriers, named by the stage and access on each side; every use says why it is there. The
+//! engine and the segmentation record with them.
 
-use super::super::context::Context;
+use super::context::Context;
 use ash::vk;
 
 /// A memory barrier from the `src` (stage, access) to the `dst` one.

@@ -1,0 +1,332 @@
+//! Silhouettes from camera images on the device: [`crate::segment::segment`]'s stages as compute
+//! pipelines (`stages` names each with its CPU twin), for one camera's frames. The background
+//! model is uploaded once; a frame costs the upload of its pixels (and of the person's area, where
+//! keypoints saw him), one submission of a command buffer recorded once, and the read-back of the
+//! silhouette and its summary.
+//!
+//! What stays on the CPU, and why: the lighting gain (a median over a sixteenth of the pixels, a
+//! selection a GPU does badly and the CPU does in well under a millisecond), the person's area
+//! (drawn from a few keypoints), and a person mask taken as the silhouette itself
+//! (`MaskUse::Only`: there is no difference to compute, only the mask's components).
+
+mod record;
+pub mod stages;
+
+use super::abi::{self, plane, seg_binding, SegParams, SegSummary, SEG_BINDINGS};
+use super::context::Context;
+use super::error::{vk_err, GpuResult};
+use super::memory::{Buffer, Memory, Place};
+use crate::segment::person::PersonArea;
+use crate::segment::{BackgroundModel, MaskUse, SegmentConfig};
+use crate::silhouette::Bitmask;
+use ash::vk;
+use image::RgbImage;
+use stages::SegPipelines;
+use std::sync::Arc;
+
+/// A frame's silhouette as the device made it, with what the tracker asks of it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segmented {
+    pub mask: Bitmask,
+    /// Its foreground pixels and its box `(x0, y0, x1, y1)`, inclusive (`None`: empty).
+    pub count: u64,
+    pub bbox: Option<(u32, u32, u32, u32)>,
+}
+
+/// The device buffers by binding, and the host-visible ones the host writes and reads.
+struct SegBuffers {
+    /// `device[b]` is the buffer of `SEG_BINDINGS[b]` (the parameters and the pixels are
+    /// host-visible, written by the host and read once by the device).
+    device: Vec<Buffer>,
+    /// His area, band and mask, copied into their planes.
+    person_up: Buffer,
+    /// The silhouette's plane (every plane, with `all_planes`), and the summary.
+    planes_rb: Buffer,
+    summary_rb: Buffer,
+}
+
+/// One camera's segmentation on the device.
+///
+/// ## Safety
+/// The segmenter owns every handle it creates; its command buffer is recorded once against its
+/// buffers and never re-recorded, and every submission is waited for before the host writes a
+/// mapped buffer again, so `&mut self` methods never race the device.
+pub struct DeviceSegmenter {
+    cmd_pool: vk::CommandPool,
+    desc_pool: vk::DescriptorPool,
+    set: vk::DescriptorSet,
+    fence: vk::Fence,
+    cb: vk::CommandBuffer,
+    // Dropped after the handles above (Drop body runs first), buffers before the allocator.
+    bufs: SegBuffers,
+    pipes: SegPipelines,
+    mem: Arc<Memory>,
+    ctx: Arc<Context>,
+    bg: Arc<BackgroundModel>,
+    cfg: SegmentConfig,
+    params: SegParams,
+    /// The planes read back: all of them (tests), or the silhouette's only.
+    all_planes: bool,
+}
+
+/// Workgroups `(x, y)` for `n` elements of a stage, x within the 65,535 every device allows.
+fn groups(n: u32) -> [u32; 2] {
+    let g = n.div_ceil(abi::SEG_WG_SIZE).max(1);
+    let x = g.min(65_535);
+    [x, g.div_ceil(x)]
+}
+
+impl DeviceSegmenter {
+    /// Uploads `bg` and records the command buffer for `cfg`'s stages. `all_planes`: read every
+    /// plane back after a frame, for [`DeviceSegmenter::planes`] (tests).
+    pub fn new(ctx: Arc<Context>, bg: Arc<BackgroundModel>, cfg: &SegmentConfig, all_planes: bool) -> crate::Result<DeviceSegmenter> {
+        cfg.validate().map_err(crate::Error::Usage)?;
+        let (w, h) = (bg.width, bg.height);
+        let n = w as u64 * h as u64;
+        let limit = ctx.info.limits.max_compute_work_group_count[1] as u64;
+        if n == 0 || n > u32::MAX as u64 / 2 || groups(n as u32)[1] as u64 > limit {
+            return Err(crate::Error::Usage(format!("a {w}x{h} background: the device segments pictures of 1 to 2^31 pixels")));
+        }
+        let stride = w.div_ceil(32);
+        let plane_words = stride * h;
+        let mem = Memory::new(ctx.clone())?;
+        let bytes = |b: u32| -> u64 {
+            match b {
+                seg_binding::PARAMS => std::mem::size_of::<SegParams>() as u64,
+                seg_binding::RGB => (3 * n).next_multiple_of(4),
+                seg_binding::BG_MEAN => 12 * n,
+                seg_binding::PLANES => 4 * plane::COUNT as u64 * plane_words as u64,
+                seg_binding::HIST => 4 * (abi::SEG_HIST_TOTAL as u64 + 1),
+                seg_binding::SUMMARY => std::mem::size_of::<SegSummary>() as u64,
+                _ => 4 * n,
+            }
+        };
+        let device = SEG_BINDINGS
+            .iter()
+            .enumerate()
+            .map(|(i, b)| {
+                assert_eq!(b.binding as usize, i, "abi::SEG_BINDINGS is in binding order");
+                let host = matches!(b.binding, seg_binding::PARAMS | seg_binding::RGB);
+                Buffer::new(&mem, b.name, bytes(b.binding), if host { Place::Upload } else { Place::Device })
+            })
+            .collect::<GpuResult<Vec<_>>>()?;
+        let planes_read = if all_planes { plane::COUNT } else { 1 };
+        let bufs = SegBuffers {
+            device,
+            person_up: Buffer::new(&mem, "person planes upload", 4 * 3 * plane_words as u64, Place::Upload)?,
+            planes_rb: Buffer::new(&mem, "planes readback", 4 * planes_read as u64 * plane_words as u64, Place::Readback)?,
+            summary_rb: Buffer::new(&mem, "summary readback", bytes(seg_binding::SUMMARY), Place::Readback)?,
+        };
+        let pipes = SegPipelines::new(ctx.clone())?;
+        let params = SegParams {
+            width: w,
+            height: h,
+            stride,
+            plane_words,
+            gain: 1.0,
+            threshold: cfg.threshold,
+            sigmas: cfg.sigmas,
+            shadow: cfg.shadow,
+            person_threshold: cfg.person_threshold,
+            person_colours: cfg.person_colours,
+            noise_per_threshold: crate::segment::colours::NOISE_PER_THRESHOLD,
+            min_component: cfg.min_component,
+            min_sure: crate::segment::colours::MIN_SURE as u32,
+            has_person: 0,
+            box_x0: 0,
+            box_y0: 0,
+            box_w: 0,
+            box_h: 0,
+            combine: abi::SEG_COMBINE_NONE,
+        };
+        let mut s = DeviceSegmenter {
+            cmd_pool: vk::CommandPool::null(),
+            desc_pool: vk::DescriptorPool::null(),
+            set: vk::DescriptorSet::null(),
+            fence: vk::Fence::null(),
+            cb: vk::CommandBuffer::null(),
+            bufs,
+            pipes,
+            mem,
+            ctx,
+            bg,
+            cfg: *cfg,
+            params,
+            all_planes,
+        };
+        s.create_handles()?;
+        s.upload_background()?;
+        s.record()?;
+        Ok(s)
+    }
+
+    fn create_handles(&mut self) -> GpuResult<()> {
+        let d = &self.ctx.device;
+        let n = SEG_BINDINGS.len() as u32;
+        // SAFETY: valid device; each handle is stored at once so that Drop destroys it.
+        unsafe {
+            self.cmd_pool = d
+                .create_command_pool(&vk::CommandPoolCreateInfo::default().queue_family_index(self.ctx.queue_family), None)
+                .map_err(vk_err("vkCreateCommandPool"))?;
+            let sizes = [vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: n }];
+            self.desc_pool = d
+                .create_descriptor_pool(&vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes), None)
+                .map_err(vk_err("vkCreateDescriptorPool"))?;
+            let layouts = [self.pipes.set_layout];
+            self.set = d
+                .allocate_descriptor_sets(&vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.desc_pool).set_layouts(&layouts))
+                .map_err(vk_err("vkAllocateDescriptorSets"))?[0];
+            let infos: Vec<[vk::DescriptorBufferInfo; 1]> =
+                self.bufs.device.iter().map(|b| [vk::DescriptorBufferInfo { buffer: b.raw, offset: 0, range: vk::WHOLE_SIZE }]).collect();
+            let writes: Vec<_> = SEG_BINDINGS
+                .iter()
+                .zip(&infos)
+                .map(|(b, info)| {
+                    vk::WriteDescriptorSet::default()
+                        .dst_set(self.set)
+                        .dst_binding(b.binding)
+                        .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                        .buffer_info(info)
+                })
+                .collect();
+            d.update_descriptor_sets(&writes, &[]);
+            self.fence = d.create_fence(&vk::FenceCreateInfo::default(), None).map_err(vk_err("vkCreateFence"))?;
+            self.cb = d
+                .allocate_command_buffers(
+                    &vk::CommandBufferAllocateInfo::default()
+                        .command_pool(self.cmd_pool)
+                        .level(vk::CommandBufferLevel::PRIMARY)
+                        .command_buffer_count(1),
+                )
+                .map_err(vk_err("vkAllocateCommandBuffers"))?[0];
+        }
+        Ok(())
+    }
+
+    /// The silhouette of `img` (the background's size) with `person` where keypoints saw him, as
+    /// [`crate::segment::segment`] makes it.
+    pub fn segment(&mut self, img: &RgbImage, person: Option<&PersonArea>) -> crate::Result<Segmented> {
+        let (w, h) = (self.params.width, self.params.height);
+        if img.dimensions() != (w, h) {
+            return Err(crate::Error::Usage(format!("a {}x{} picture for a {w}x{h} background", img.width(), img.height())));
+        }
+        let mask = person.and_then(|p| p.mask.as_ref());
+        if let (MaskUse::Only, Some(mask)) = (self.cfg.person_mask, mask) {
+            let m = crate::segment::components::keep_large(mask, self.cfg.min_component);
+            return Ok(Segmented { count: m.count(), bbox: m.bounding_box(), mask: m });
+        }
+        let planes = [person.map(|p| &p.his), person.map(|p| &p.near), mask];
+        if planes.iter().flatten().any(|m| (m.width, m.height) != (w, h)) {
+            return Err(crate::Error::Usage(format!("a person's area of another size than the {w}x{h} background")));
+        }
+        let mut words = vec![0u32; 3 * self.params.plane_words as usize];
+        for (chunk, m) in words.chunks_mut(self.params.plane_words as usize).zip(planes) {
+            if let Some(m) = m {
+                chunk.copy_from_slice(&m.words);
+            }
+        }
+        self.params.gain = crate::segment::lighting_gain(&self.bg, img);
+        self.params.has_person = person.is_some() as u32;
+        // The holes of his area are looked for in its box, one pixel wider (`fill_holes`).
+        (self.params.box_x0, self.params.box_y0, self.params.box_w, self.params.box_h) = match person.and_then(|p| p.his.bounding_box()) {
+            Some((x0, y0, x1, y1)) => {
+                let (x0, y0, x1, y1) = (x0.saturating_sub(1), y0.saturating_sub(1), (x1 + 1).min(w - 1), (y1 + 1).min(h - 1));
+                (x0, y0, x1 - x0 + 1, y1 - y0 + 1)
+            }
+            None => (0, 0, 0, 0),
+        };
+        self.params.combine = match (self.cfg.person_mask, mask) {
+            (MaskUse::Within, Some(_)) => abi::SEG_COMBINE_WITHIN,
+            (MaskUse::Union, Some(_)) => abi::SEG_COMBINE_UNION,
+            _ => abi::SEG_COMBINE_NONE,
+        };
+        let params = self.params;
+        self.bufs.device[seg_binding::PARAMS as usize].write(std::slice::from_ref(&params));
+        self.bufs.device[seg_binding::RGB as usize].write(img.as_raw().as_slice());
+        self.bufs.person_up.write(&words);
+        // SAFETY: the command buffer is recorded and not pending (every submission is waited
+        // for); the fence is the segmenter's own.
+        unsafe { self.ctx.submit_and_wait(&[self.cb], self.fence) }?;
+        let s: SegSummary = self.bufs.summary_rb.read::<SegSummary>(1)[0];
+        let at = if self.all_planes { plane::OUT as usize * self.params.plane_words as usize } else { 0 };
+        let read: Vec<u32> = self.bufs.planes_rb.read(at + self.params.plane_words as usize);
+        let mask = Bitmask { width: w, height: h, stride: self.params.stride, words: read[at..].to_vec() };
+        let bbox = (s.any != 0).then(|| (w - 1 - s.x0_flipped, h - 1 - s.y0_flipped, s.x1, s.y1));
+        Ok(Segmented { mask, count: s.count as u64, bbox })
+    }
+
+    /// Every plane as the last frame left it (`abi::plane`), with `all_planes` only; the planes
+    /// the morphology ended in are named by [`DeviceSegmenter::cleaned_plane`].
+    pub fn planes(&self) -> Option<Vec<Bitmask>> {
+        let (w, h, stride, n) = (self.params.width, self.params.height, self.params.stride, self.params.plane_words as usize);
+        self.all_planes.then(|| {
+            let words: Vec<u32> = self.bufs.planes_rb.read(plane::COUNT as usize * n);
+            words.chunks(n).map(|c| Bitmask { width: w, height: h, stride, words: c.to_vec() }).collect()
+        })
+    }
+
+    /// The plane holding the cleaned mask (after the morphology, before the holes are filled).
+    pub fn cleaned_plane(&self) -> u32 {
+        record::plan(&self.cfg).cleaned
+    }
+
+    fn upload_background(&mut self) -> GpuResult<()> {
+        let mean: Vec<f32> = self.bg.mean.iter().flatten().copied().collect();
+        for (b, data) in [(seg_binding::BG_MEAN, &mean[..]), (seg_binding::BG_SPREAD, &self.bg.spread[..])] {
+            let mut staging = Buffer::new(&self.mem, "background staging", 4 * data.len() as u64, Place::Upload)?;
+            staging.write(data);
+            self.one_off(|d, cb| {
+                let size = staging.size.min(self.bufs.device[b as usize].size);
+                // SAFETY: both buffers hold `size` bytes.
+                unsafe {
+                    d.cmd_copy_buffer(
+                        cb,
+                        staging.raw,
+                        self.bufs.device[b as usize].raw,
+                        &[vk::BufferCopy { src_offset: 0, dst_offset: 0, size }],
+                    )
+                };
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Records a one-off command buffer with `f`, submits it and waits.
+    fn one_off(&self, f: impl FnOnce(&ash::Device, vk::CommandBuffer)) -> GpuResult<()> {
+        let d = &self.ctx.device;
+        // SAFETY: the pool belongs to this device; the buffer is freed after the wait.
+        unsafe {
+            let cb = d
+                .allocate_command_buffers(
+                    &vk::CommandBufferAllocateInfo::default()
+                        .command_pool(self.cmd_pool)
+                        .level(vk::CommandBufferLevel::PRIMARY)
+                        .command_buffer_count(1),
+                )
+                .map_err(vk_err("vkAllocateCommandBuffers"))?[0];
+            let r = (|| {
+                d.begin_command_buffer(cb, &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT))
+                    .map_err(vk_err("vkBeginCommandBuffer"))?;
+                f(d, cb);
+                d.end_command_buffer(cb).map_err(vk_err("vkEndCommandBuffer"))?;
+                self.ctx.submit_and_wait(&[cb], self.fence)
+            })();
+            d.free_command_buffers(self.cmd_pool, &[cb]);
+            r
+        }
+    }
+}
+
+impl Drop for DeviceSegmenter {
+    fn drop(&mut self) {
+        let d = &self.ctx.device;
+        // SAFETY: every submission was waited for, so nothing on the device uses these handles;
+        // null handles (a failed construction) are ignored by Vulkan. Buffers, pipelines and
+        // memory drop after this body, in field order.
+        unsafe {
+            d.destroy_fence(self.fence, None);
+            d.destroy_descriptor_pool(self.desc_pool, None);
+            d.destroy_command_pool(self.cmd_pool, None);
+        }
+    }
+}
