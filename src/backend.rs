@@ -11,6 +11,19 @@ pub trait Backend {
     fn name(&self) -> String;
     /// Makes `observed` (one mask per camera, in calibration order) the frame to fit.
     fn load_frame(&mut self, observed: &[Bitmask]) -> Result<()>;
+    /// Whether [`Backend::load_pictures`] takes frames segmented with `cfg`: where the backend
+    /// segments on the device it tracks on, faster than the CPU would.
+    fn segments_pictures(&self, cfg: &crate::segment::SegmentConfig) -> bool {
+        let _ = cfg;
+        false
+    }
+    /// Segments `frame`'s pictures (as `segment::segment` does) where the backend tracks and
+    /// makes the silhouettes the frame to fit, none of them leaving the device; returns what each
+    /// is (count, box). Only where [`Backend::segments_pictures`] says so.
+    fn load_pictures(&mut self, frame: &crate::segment::frame::PictureFrame) -> Result<Vec<crate::segment::frame::MaskSummary>> {
+        let _ = frame;
+        Err(crate::Error::Usage(format!("{}: this backend does not segment pictures; segment them and load the masks", self.name())))
+    }
     /// Makes `keypoints` (one entry per camera, or none at all) the loaded frame's 2-D keypoints;
     /// the fitness adds their term (`cpu::keypoints`) until the next call.
     fn load_keypoints(&mut self, keypoints: &[crate::keypoints::ViewKeypoints]) -> Result<()>;

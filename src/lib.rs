@@ -32,16 +32,17 @@
 //!
 //! | floor | modules | what they are |
 //! |---|---|---|
-//! | 13 | `demo` | the demo, start to finish |
-//! | 12 | `plot`, `suite` | pictures of an evaluation; the accuracy suite |
-//! | 11 | `batch`, `eval` | many takes; a run scored against the truth or against masks |
-//! | 10 | `take` | one take: prepare, load, track, check, write |
-//! | 9 | `bench`, `fit`, `outdir` | profiling; the subject's size; the output folder |
-//! | 8 | `checkpoint`, `export`, `track` | an interrupted run's frames; BVH/CSV/TRC/C3D/.mot; the tracker |
-//! | 7 | `record` | the run record (`poses.json`) |
-//! | 6 | `detect`, `offsets`, `select`, `synth` | the built-in person detector; cameras' time offsets; which backend; synthetic captures |
-//! | 5 | `capture`, `cpu`, `vulkan` | a capture on disk or in memory; the two backends |
-//! | 4 | `backend`, `segment` | what a backend does; silhouettes from images |
+//! | 14 | `demo` | the demo, start to finish |
+//! | 13 | `plot`, `suite` | pictures of an evaluation; the accuracy suite |
+//! | 12 | `batch`, `eval` | many takes; a run scored against the truth or against masks |
+//! | 11 | `take` | one take: prepare, load, track, check, write |
+//! | 10 | `bench`, `fit`, `outdir` | profiling; the subject's size; the output folder |
+//! | 9 | `checkpoint`, `export`, `track` | an interrupted run's frames; BVH/CSV/TRC/C3D/.mot; the tracker |
+//! | 8 | `record` | the run record (`poses.json`) |
+//! | 7 | `detect`, `offsets`, `select`, `synth` | the built-in person detector; cameras' time offsets; which backend; synthetic captures |
+//! | 6 | `capture`, `cpu`, `vulkan` | a capture on disk or in memory; the two backends |
+//! | 5 | `backend` | what a backend does (segmenting a frame's pictures where it tracks, too) |
+//! | 4 | `segment` | silhouettes from images |
 //! | 3 | `keypoints` | 2-D keypoints: read, triangulated, the cameras refined, the body measured |
 //! | 2 | `filter`, `geometry`, `overlay`, `pso` | smoothing a motion; rays and centres; drawings over images; the swarm and its steps |
 //! | 1 | `body`, `camera`, `partial`, `silhouette`, `speed`, `video` | the body model; cameras; folders written whole and renamed into place; bitmasks; `bench`'s speed records; decoding |

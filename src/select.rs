@@ -55,11 +55,18 @@ pub struct BackendSpec {
     pub context: crate::vulkan::ContextOptions,
     /// PSO iterations per GPU submission.
     pub batch: u32,
+    /// Where a take's pictures are segmented (the Vulkan backend's device, or the CPU).
+    pub segment_on: crate::segment::frame::SegmentOn,
 }
 
 impl Default for BackendSpec {
     fn default() -> Self {
-        BackendSpec { choice: Choice::Auto, context: Default::default(), batch: crate::vulkan::backend::DEFAULT_BATCH }
+        BackendSpec {
+            choice: Choice::Auto,
+            context: Default::default(),
+            batch: crate::vulkan::backend::DEFAULT_BATCH,
+            segment_on: Default::default(),
+        }
     }
 }
 
@@ -67,7 +74,7 @@ impl BackendSpec {
     /// Opens the backend `choice` asks for, for `model` seen by `cameras` under `cfg`: `context`
     /// picks the Vulkan device, `batch` is the Vulkan engine's iterations per submission.
     pub fn open(&self, model: &crate::body::BodyModel, cameras: &[crate::camera::Camera], cfg: crate::pso::PsoConfig) -> Result<Opened> {
-        let BackendSpec { choice, context: opts, batch } = self;
+        let BackendSpec { choice, context: opts, batch, segment_on } = self;
         let (choice, batch) = (*choice, *batch);
         let side_by_side = cfg.limb_steps == crate::pso::LimbSteps::SideBySide;
         let (vulkan, reason) = match choice {
@@ -93,8 +100,10 @@ impl BackendSpec {
             },
         };
         Ok(if vulkan {
-            let b = crate::vulkan::VulkanBackend::new(opts, model, cameras, cfg, batch)?;
-            let why = format!("backend vulkan on {} ({reason})", b.engine.ctx.info);
+            let mut b = crate::vulkan::VulkanBackend::new(opts, model, cameras, cfg, batch)?;
+            b.set_segment_on(*segment_on);
+            let place = if b.segment_on_device { "; pictures segmented on the device" } else { "" };
+            let why = format!("backend vulkan on {} ({reason}){place}", b.engine.ctx.info);
             Opened { backend: Box::new(b), why }
         } else {
             let why = format!("backend cpu, {} threads ({reason})", rayon::current_num_threads());

@@ -7,11 +7,12 @@
 use image::{Rgb, RgbImage};
 use std::path::Path;
 use std::sync::Arc;
+use vk_posetrack::segment::frame::MaskSummary;
 use vk_posetrack::segment::person::PersonArea;
 use vk_posetrack::segment::{clean, components, difference, segment, BackgroundModel, MaskUse, SegmentConfig};
 use vk_posetrack::silhouette::Bitmask;
 use vk_posetrack::vulkan::abi::plane;
-use vk_posetrack::vulkan::segment::DeviceSegmenter;
+use vk_posetrack::vulkan::segment::{DeviceSegmenter, Output};
 use vk_posetrack::vulkan::{Context, ContextOptions};
 
 fn context() -> Arc<Context> {
@@ -98,8 +99,8 @@ fn differing(a: &Bitmask, b: &Bitmask) -> u64 {
 /// Runs the scene through the device and compares every stage; returns the pixels where the
 /// device's difference and the twin's differ.
 fn compare(ctx: &Arc<Context>, s: &Scene, cfg: &SegmentConfig, person: Option<&PersonArea>) -> u64 {
-    let mut dev = DeviceSegmenter::new(ctx.clone(), s.bg.clone(), cfg, true).unwrap();
-    let out = dev.segment(&s.img, person).unwrap();
+    let mut dev = DeviceSegmenter::new(ctx.clone(), s.bg.clone(), cfg, Output::AllPlanes).unwrap();
+    let (mask, summary) = dev.segment(&s.img, person).unwrap();
     let planes = dev.planes().unwrap();
     let raw = &planes[plane::RAW as usize];
     let off = differing(raw, &difference(&s.bg, &s.img, cfg, person));
@@ -121,11 +122,11 @@ fn compare(ctx: &Arc<Context>, s: &Scene, cfg: &SegmentConfig, person: Option<&P
         (MaskUse::Union, Some(m)) => kept.union(m),
         _ => kept,
     };
-    assert_eq!(out.mask, kept, "the components kept, against the twin");
-    assert_eq!(planes[plane::OUT as usize], out.mask);
-    assert_eq!((out.count, out.bbox), (out.mask.count(), out.mask.bounding_box()), "the summary");
+    assert_eq!(mask, kept, "the components kept, against the twin");
+    assert_eq!(planes[plane::OUT as usize], mask);
+    assert_eq!(summary, MaskSummary::of(&mask), "the summary");
     if off == 0 {
-        assert_eq!(out.mask, segment(&s.bg, &s.img, cfg, person), "the whole chain, where the difference agrees");
+        assert_eq!(mask, segment(&s.bg, &s.img, cfg, person), "the whole chain, where the difference agrees");
     }
     off
 }
@@ -175,9 +176,9 @@ fn a_person_mask_cuts_or_joins_on_the_device_as_on_the_cpu() {
     let person = PersonArea { mask: Some(mask), ..s.person.clone() };
     for person_mask in [MaskUse::Within, MaskUse::Union, MaskUse::Only] {
         let cfg = SegmentConfig { person_mask, ..Default::default() };
-        let mut dev = DeviceSegmenter::new(ctx.clone(), s.bg.clone(), &cfg, false).unwrap();
-        let out = dev.segment(&s.img, Some(&person)).unwrap();
-        assert_eq!(out.mask, segment(&s.bg, &s.img, &cfg, Some(&person)), "{person_mask:?}");
+        let mut dev = DeviceSegmenter::new(ctx.clone(), s.bg.clone(), &cfg, Output::Host).unwrap();
+        let (mask, _) = dev.segment(&s.img, Some(&person)).unwrap();
+        assert_eq!(mask, segment(&s.bg, &s.img, &cfg, Some(&person)), "{person_mask:?}");
     }
     assert_no_validation_messages(&ctx);
 }
@@ -186,7 +187,7 @@ fn a_person_mask_cuts_or_joins_on_the_device_as_on_the_cpu() {
 fn a_picture_of_another_size_is_refused() {
     let ctx = context();
     let s = scene(64, 48, 1);
-    let mut dev = DeviceSegmenter::new(ctx.clone(), s.bg.clone(), &SegmentConfig::default(), false).unwrap();
+    let mut dev = DeviceSegmenter::new(ctx.clone(), s.bg.clone(), &SegmentConfig::default(), Output::Host).unwrap();
     let e = dev.segment(&RgbImage::new(48, 64), None).unwrap_err().to_string();
     assert!(e.contains("48x64") && e.contains("64x48"), "{e}");
     // The segmenter goes on after a refusal.
@@ -214,4 +215,75 @@ fn the_scene_exercises_every_rule() {
     assert!(components::keep_large(&cleaned, cfg.min_component).count() < cleaned.count(), "specks and blobs go");
     let near = components::keep_large_near(&cleaned, 0.0, &s.person.his);
     assert!(near.count() < components::keep_large(&cleaned, 0.0).count(), "the floor away from him goes");
+}
+
+/// A take from its images tracked with the pictures segmented on the device (the silhouettes
+/// never leaving it: `Backend::load_pictures`) gives the poses of the same take segmented on the
+/// CPU, where the device's difference is exact (lavapipe): the masks are the same, so is all else.
+/// Without keypoints, with them (his area), and with person masks for some frames (taken as the
+/// silhouette, the default, where there is one).
+#[test]
+fn a_take_segmented_on_the_device_tracks_as_one_segmented_on_the_cpu() {
+    use vk_posetrack::body::{BodyDims, BodyModel};
+    use vk_posetrack::capture::{Capture, LoadOptions, Source};
+    use vk_posetrack::pso::PsoConfig;
+    use vk_posetrack::segment::frame::SegmentOn;
+    use vk_posetrack::track::Tracker;
+    use vk_posetrack::vulkan::{EngineConfig, VulkanBackend};
+    let d = tempfile::tempdir().unwrap();
+    let dir = d.path().join("cap");
+    let synth = vk_posetrack::synth::SynthConfig {
+        cameras: 3,
+        width: 120,
+        height: 96,
+        frames: Some(0..6),
+        images: true,
+        keypoints: Some(Default::default()),
+        ..Default::default()
+    };
+    vk_posetrack::synth::write_capture(&synth, &dir, |_, _| {}).unwrap();
+    let ctx = context();
+    let cfg = PsoConfig { particles: 8, max_iterations: 6, ..Default::default() };
+    let model = BodyModel::new(BodyDims::default(), 1);
+    let ecfg = EngineConfig { batch: 4, raster_wg: 64, raster_projects: true, band_words: None, front_queue: false, readback: false };
+    let keypoints = dir.join(vk_posetrack::synth::KEYPOINTS);
+    for hints in ["none", "keypoints", "masks"] {
+        if hints == "masks" {
+            // Frame 5's masks beside its keypoints, as a detector's.
+            for cam in &Capture::load(&dir, None).unwrap().cameras {
+                let to = keypoints.join(format!("{}_mask", cam.name));
+                std::fs::create_dir(&to).unwrap();
+                let mut files: Vec<_> =
+                    std::fs::read_dir(dir.join("silhouettes").join(&cam.name)).unwrap().map(|e| e.unwrap().path()).collect();
+                files.sort();
+                std::fs::copy(&files[5], to.join(files[5].file_name().unwrap())).unwrap();
+            }
+        }
+        let person = (hints != "none").then(|| keypoints.clone());
+        let capture = Capture::load_with(&dir, &LoadOptions { source: Source::Images, person, ..Default::default() }).unwrap();
+        let mut runs = Vec::new();
+        for on in [SegmentOn::Device, SegmentOn::Cpu] {
+            let mut b = VulkanBackend::with_context(ctx.clone(), &model, &capture.cameras, cfg, ecfg.clone()).unwrap();
+            b.set_segment_on(on);
+            assert_eq!(b.segment_on_device, on == SegmentOn::Device);
+            let mut t = Tracker { backend: &mut b, skeleton: model.skeleton.clone(), cfg, levels: model.levels };
+            let r = t.track(&capture, |_, _, _| {}).unwrap();
+            // The first frames from nothing (`track::FIRST_WINDOW`) are segmented on the host:
+            // their searches read the masks.
+            assert_eq!(b.frames_segmented, if on == SegmentOn::Device { 2 } else { 0 }, "{on:?}: the frames after the first window");
+            runs.push(r.frames.iter().map(|f| (f.pose, f.fitness, f.iterations, f.cut.clone())).collect::<Vec<_>>());
+        }
+        assert_eq!(runs[0].len(), 6);
+        assert_eq!(runs[0], runs[1], "{hints}: the device's silhouettes are the CPU's, so are the poses");
+        // The counts for the checks after tracking were kept from the device's summaries.
+        let counts = capture.silhouettes.counts_known(5).expect("frame 5's counts, kept");
+        assert_eq!(counts, capture.views(5).unwrap().iter().map(|m| m.count()).collect::<Vec<_>>(), "{hints}");
+        if hints == "masks" {
+            let truth = Capture::load_with(&dir, &LoadOptions { source: Source::Masks, ..Default::default() }).unwrap();
+            let kept = |m: &Bitmask| components::keep_large(m, SegmentConfig::default().min_component);
+            let want: Vec<Bitmask> = truth.views(5).unwrap().iter().map(kept).collect();
+            assert_eq!(capture.views(5).unwrap().to_vec(), want, "frame 5's silhouettes are its masks");
+        }
+    }
+    assert_no_validation_messages(&ctx);
 }

@@ -20,11 +20,27 @@ pub struct SegmentBench {
     pub components_s: f64,
     /// Learning one camera's background model from its plates (once per run).
     pub background_s: f64,
+    /// The whole CPU twin (`segment::segment`) on one thread ...
+    pub segment_s: f64,
+    /// ... and per image with one image per thread on every thread at once (`threads`), as
+    /// loading spreads a frame's views.
+    pub segment_parallel_s: f64,
+    pub threads: usize,
+    /// The device stages (`vulkan::segment`), per image, one after another, where a Vulkan device
+    /// was asked for: the device's name and the time, its upload and read-back included.
+    pub device: Option<(String, f64)>,
 }
 
-/// Measures segmentation on the first camera's first image, where the capture has images.
-pub fn bench_segment(capture: &Capture, cfg: &crate::segment::SegmentConfig, reps: usize) -> Result<Option<SegmentBench>> {
-    use crate::segment::{clean, components, difference, load_rgb};
+/// Measures segmentation on the first camera's first image, where the capture has images; on the
+/// device `device` opens too, where given.
+pub fn bench_segment(
+    capture: &Capture,
+    cfg: &crate::segment::SegmentConfig,
+    reps: usize,
+    device: Option<&crate::vulkan::ContextOptions>,
+) -> Result<Option<SegmentBench>> {
+    use crate::segment::{clean, components, difference, load_rgb, segment};
+    use rayon::prelude::*;
     let Some(images) = &capture.images else { return Ok(None) };
     let (cam, path) = (&capture.cameras[0], &images[0][0]);
     let secs = |d: Duration| d.as_secs_f64();
@@ -38,12 +54,46 @@ pub fn bench_segment(capture: &Capture, cfg: &crate::segment::SegmentConfig, rep
     let cleaned = clean(&raw, cfg);
     let morphology_s = secs(median(reps, || drop(clean(&raw, cfg))));
     let components_s = secs(median(reps, || drop(components::keep_large(&cleaned, cfg.min_component))));
-    Ok(Some(SegmentBench { width: cam.width, height: cam.height, decode_s, difference_s, morphology_s, components_s, background_s }))
+    let segment_s = secs(median(reps, || drop(segment(&bg, &img, cfg, None))));
+    let threads = rayon::current_num_threads();
+    let all = median(reps.min(5), || (0..threads).into_par_iter().for_each(|_| drop(segment(&bg, &img, cfg, None))));
+    let segment_parallel_s = secs(all) / threads as f64;
+    let device = match device {
+        Some(opts) => {
+            let ctx = std::sync::Arc::new(crate::vulkan::Context::new(opts)?);
+            let mut dev = crate::vulkan::segment::DeviceSegmenter::new(
+                ctx.clone(),
+                std::sync::Arc::new(bg.clone()),
+                cfg,
+                crate::vulkan::segment::Output::Host,
+            )?;
+            let mut failed = None;
+            let t = median(reps, || failed = dev.segment(&img, None).err().or(failed.take()));
+            if let Some(e) = failed {
+                return Err(e);
+            }
+            Some((ctx.info.name.clone(), secs(t)))
+        }
+        None => None,
+    };
+    Ok(Some(SegmentBench {
+        width: cam.width,
+        height: cam.height,
+        decode_s,
+        difference_s,
+        morphology_s,
+        components_s,
+        background_s,
+        segment_s,
+        segment_parallel_s,
+        threads,
+        device,
+    }))
 }
 
 pub fn report_segment(b: &SegmentBench) -> String {
     let ms = |s: f64| s * 1e3;
-    format!(
+    let mut out = format!(
         "segmentation, per {}x{} image on one thread: decode {:.2} ms, difference {:.2} ms, morphology {:.2} ms, components {:.2} ms \
          (segmenting / decoding: {:.2}); background model {:.1} ms per camera, once\n",
         b.width,
@@ -54,5 +104,16 @@ pub fn report_segment(b: &SegmentBench) -> String {
         ms(b.components_s),
         (b.difference_s + b.morphology_s + b.components_s) / b.decode_s,
         ms(b.background_s)
-    )
+    );
+    out += &format!(
+        "segmentation, whole, per image: {:.2} ms on one thread, {:.2} ms with {} images on {} threads at once",
+        ms(b.segment_s),
+        ms(b.segment_parallel_s),
+        b.threads,
+        b.threads
+    );
+    if let Some((name, s)) = &b.device {
+        out += &format!("; on {name}: {:.2} ms (device / cpu at once: {:.2})", ms(*s), s / b.segment_parallel_s);
+    }
+    out + "\n"
 }

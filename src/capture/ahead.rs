@@ -1,9 +1,11 @@
 //! A take's frames read ahead of the search: while frame `t` is tracked, another thread decodes
-//! and segments the frames after it (images and videos) or reads their masks, through a bounded
-//! queue, so that the search waits on neither and memory stays flat with the take.
+//! and segments the frames after it (images and videos; or only decodes them, for a backend that
+//! segments on its device) or reads their masks, through a bounded queue, so that the search
+//! waits on neither and memory stays flat with the take.
 
 use super::Capture;
 use crate::error::{Error, Result};
+use crate::segment::frame::{MaskSummary, PictureFrame};
 use crate::silhouette::Bitmask;
 use std::ops::Range;
 
@@ -20,26 +22,53 @@ impl Capture {
         if self.silhouettes.in_memory().is_some() {
             return range.into_iter().try_for_each(|f| each(f, &self.views(f)?));
         }
-        std::thread::scope(|s| {
-            let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Vec<Bitmask>>>(AHEAD);
-            let frames = range.clone();
-            s.spawn(move || {
-                for f in frames {
-                    let views = self.views(f).map(std::borrow::Cow::into_owned);
-                    let failed = views.is_err();
-                    // A send fails once the search stopped (its end of the queue is gone).
-                    if tx.send(views).is_err() || failed {
-                        break;
-                    }
-                }
-            });
-            for f in range {
-                let views = rx.recv().map_err(|_| Error::Usage(format!("frame {f}: the reader of the frames stopped")))??;
-                each(f, &views)?;
-            }
-            Ok(())
-        })
+        read_ahead(range, |f| self.views(f).map(std::borrow::Cow::into_owned), |f, v| each(f, &v))
     }
+
+    /// As [`Capture::for_each_frame`], each frame's pictures decoded ahead instead, not segmented
+    /// (a backend segments them where it tracks: `Backend::load_pictures`), for a capture of
+    /// images or videos; `None` for any other.
+    pub fn for_each_picture_frame(&self, range: Range<usize>, each: impl FnMut(usize, PictureFrame) -> Result<()>) -> Option<Result<()>> {
+        let (seg, index) = self.silhouettes.segmenter()?;
+        Some(read_ahead(range, |f| seg.pictures(&index[f]), each))
+    }
+
+    /// What a backend that segmented frame `f`'s pictures found (`summaries`, one per camera),
+    /// kept as the frame's counts for the checks after tracking.
+    pub fn counted(&self, f: usize, summaries: &[MaskSummary]) {
+        if let Some((seg, index)) = self.silhouettes.segmenter() {
+            seg.counted(&index[f], summaries.iter().map(|s| s.count));
+        }
+    }
+}
+
+/// `each(f, read(f))` for every frame `f` of `range` in order, `read` running in another thread
+/// up to `AHEAD` frames before `each`, through a bounded queue; stops at the first error.
+fn read_ahead<T: Send>(
+    range: Range<usize>,
+    read: impl Fn(usize) -> Result<T> + Sync,
+    mut each: impl FnMut(usize, T) -> Result<()>,
+) -> Result<()> {
+    std::thread::scope(|s| {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Result<T>>(AHEAD);
+        let frames = range.clone();
+        let read = &read;
+        s.spawn(move || {
+            for f in frames {
+                let frame = read(f);
+                let failed = frame.is_err();
+                // A send fails once the search stopped (its end of the queue is gone).
+                if tx.send(frame).is_err() || failed {
+                    break;
+                }
+            }
+        });
+        for f in range {
+            let frame = rx.recv().map_err(|_| Error::Usage(format!("frame {f}: the reader of the frames stopped")))??;
+            each(f, frame)?;
+        }
+        Ok(())
+    })
 }
 
 #[cfg(test)]

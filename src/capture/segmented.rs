@@ -10,6 +10,7 @@
 use super::files::check_size;
 use crate::camera::Camera;
 use crate::error::{Error, Result};
+use crate::segment::frame::{Picture, PictureFrame};
 use crate::segment::person::{PersonArea, PersonHints};
 use crate::segment::{BackgroundModel, SegmentConfig};
 use crate::silhouette::Bitmask;
@@ -35,7 +36,7 @@ pub struct Segmenter {
 /// and the detections of the person in them, if any.
 pub(crate) struct CameraFrames {
     cam: Camera,
-    bg: BackgroundModel,
+    bg: Arc<BackgroundModel>,
     from: FrameSource,
     person: Option<PersonHints>,
 }
@@ -57,12 +58,12 @@ struct Cursor {
 impl CameraFrames {
     /// Camera `cam`'s image files, frame `n` the `n`th.
     pub(crate) fn images(cam: Camera, bg: BackgroundModel, files: Vec<PathBuf>, person: Option<PersonHints>) -> CameraFrames {
-        CameraFrames { cam, bg, from: FrameSource::Images(files), person }
+        CameraFrames { cam, bg: Arc::new(bg), from: FrameSource::Images(files), person }
     }
 
     /// Camera `cam`'s video.
     pub(crate) fn video(cam: Camera, bg: BackgroundModel, path: PathBuf, person: Option<PersonHints>) -> CameraFrames {
-        CameraFrames { cam, bg, from: FrameSource::Video { path, cursor: Mutex::new(None) }, person }
+        CameraFrames { cam, bg: Arc::new(bg), from: FrameSource::Video { path, cursor: Mutex::new(None) }, person }
     }
 
     /// Where the detector saw the person in frame `n`, as `cfg` draws it (`None` without
@@ -148,6 +149,28 @@ impl Segmenter {
         Ok(m)
     }
 
+    /// The pictures of source frames `sources` (one per camera), with the person's area in each,
+    /// for a backend that segments them itself ([`crate::backend::Backend::load_pictures`]);
+    /// [`Segmenter::counted`] then keeps what it made of them.
+    pub fn pictures(&self, sources: &[usize]) -> Result<PictureFrame> {
+        use rayon::prelude::*;
+        let pictures = self
+            .cams
+            .par_iter()
+            .zip(sources)
+            .map(|(cam, &n)| Ok(Picture { img: cam.picture(n)?, person: cam.person(n, &self.cfg)? }))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(PictureFrame { pictures, backgrounds: self.cams.iter().map(|c| c.bg.clone()).collect(), cfg: self.cfg })
+    }
+
+    /// Keeps `counts` (one per camera) as the foreground pixels of source frames `sources`.
+    pub fn counted(&self, sources: &[usize], counts: impl Iterator<Item = u64>) {
+        let mut known = self.counts.lock().unwrap_or_else(|p| p.into_inner());
+        for ((c, &n), k) in sources.iter().enumerate().zip(counts) {
+            known.insert((c, n), k);
+        }
+    }
+
     /// Keeps the masks of these (camera, source frame) pairs once they are made: a bounded set
     /// (the view check's frames), so memory stays flat with the take.
     pub fn keep(&self, pairs: impl Iterator<Item = (usize, usize)>) {
@@ -165,6 +188,11 @@ impl Segmenter {
     /// Camera `c`'s source frame `n` itself (what an overlay is drawn on).
     pub fn picture(&self, c: usize, n: usize) -> Result<Arc<RgbImage>> {
         self.cams[c].picture(n)
+    }
+
+    /// The settings it segments with.
+    pub fn config(&self) -> &SegmentConfig {
+        &self.cfg
     }
 
     pub fn cameras(&self) -> usize {

@@ -30,6 +30,14 @@ impl Silhouettes {
         }
     }
 
+    /// The segmenter and each frame's source frames, for a capture of images or videos.
+    pub fn segmenter(&self) -> Option<(&Segmenter, &[Vec<usize>])> {
+        match self {
+            Silhouettes::Segmented { seg, index } => Some((seg, index)),
+            _ => None,
+        }
+    }
+
     /// Frame `f`'s silhouettes, one per camera (read from the files or segmented again where
     /// they are not in memory; a file changed since the load gets its error here).
     pub fn views(&self, f: usize) -> Result<Cow<'_, [Bitmask]>> {

@@ -49,7 +49,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     use super::track::BackendKind;
     let cfg = a.pso.config()?;
     let capture = Capture::load_with(&a.capture, &a.capture_args.options(None))?;
-    let seg = vk_posetrack::bench::bench_segment(&capture, &a.capture_args.seg.config(), a.reps)?;
+    let opts = a.device.context_options();
+    let on_device = a.backends.contains(&BackendKind::Vulkan).then_some(&opts);
+    let seg = vk_posetrack::bench::bench_segment(&capture, &a.capture_args.seg.config(), a.reps, on_device)?;
     let dims = super::track::body_for(&a.capture, None)?;
     let model = BodyModel::new(dims, a.pso.levels());
     let cpu = if a.backends.contains(&BackendKind::Cpu) {
@@ -58,7 +60,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         None
     };
     let gpu = if a.backends.contains(&BackendKind::Vulkan) {
-        let opts = a.device.context_options();
         Some(vk_posetrack::bench::bench_vulkan(
             &capture,
             &model,

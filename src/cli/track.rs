@@ -47,6 +47,10 @@ pub struct DeviceArgs {
     /// Run the Khronos validation layers and fail if they report anything (also VK_POSETRACK_VALIDATION=1)
     #[arg(long)]
     pub validation: bool,
+    /// Where pictures (images, videos) are segmented while tracking: auto (the Vulkan device
+    /// where it is a GPU, else the CPU), cpu or device
+    #[arg(long)]
+    pub segment_on: Option<vk_posetrack::segment::frame::SegmentOn>,
 }
 
 impl DeviceArgs {
@@ -67,7 +71,12 @@ impl EngineArgs {
 
     /// The backend the flags ask for (`default` where `--backend` is not given), for the library.
     pub fn spec(&self, default: BackendKind) -> BackendSpec {
-        BackendSpec { choice: self.choice(default), context: self.device.context_options(), batch: self.device.batch }
+        BackendSpec {
+            choice: self.choice(default),
+            context: self.device.context_options(),
+            batch: self.device.batch,
+            segment_on: self.device.segment_on.unwrap_or_default(),
+        }
     }
 
     fn choice(&self, default: BackendKind) -> Choice {

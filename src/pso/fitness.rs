@@ -15,7 +15,12 @@ pub const BORDER_WEIGHT: f32 = 0.5;
 
 /// A view's weight in the fitness for this frame's silhouette `observed`.
 pub fn view_weight(observed: &crate::silhouette::Bitmask) -> f32 {
-    if observed.touches_border() {
+    border_weight(observed.touches_border())
+}
+
+/// The weight of a view whose silhouette reaches the border (`touches_border`) or not.
+pub fn border_weight(touches_border: bool) -> f32 {
+    if touches_border {
         BORDER_WEIGHT
     } else {
         1.0

@@ -2,15 +2,17 @@
 //! empty-studio plates ([`background`]), a colour distance after compensating a global change of
 //! lighting, then morphology ([`morph`]) and the largest connected components ([`components`]).
 //!
-//! It runs on the CPU, one view per thread. On a 720x576 image it costs about 1.4 times the
-//! image's decoding, some 4 ms on one core (BENCHMARKS.md, "Silhouettes from images"), so a frame
-//! of 10 views is a few ms on a GPU machine's 16 cores against about 100 ms of tracking: a GPU pass
-//! would save little, and the images would still be decoded on the CPU.
+//! These functions are the CPU path, one view per thread, and the CPU twins of the device's
+//! stages (`vulkan::segment`), which the Vulkan backend runs on a GPU where it tracks: a frame's
+//! pictures go to it ([`frame`]) and the silhouettes never come back. On lavapipe the stages are
+//! slower than these functions on the same cores (BENCHMARKS.md, "Segmentation on the device"),
+//! so a machine without a GPU segments here.
 
 pub mod background;
 pub mod colours;
 pub mod components;
 pub mod fill;
+pub mod frame;
 pub mod mask;
 pub mod morph;
 pub mod person;

@@ -148,7 +148,7 @@ impl Tracker<'_> {
         let views = (0..window).map(|f| capture.views(f).map(|v| v.into_owned())).collect::<Result<Vec<_>>>()?;
         if views[0].iter().filter(|m| m.count() > 0).count() < MIN_VIEWS {
             // Too few views: the single path says so.
-            return Ok(vec![self.frame_result(capture, 0, &views[0], &[], None, None)?]);
+            return Ok(vec![self.frame_result(capture, 0, super::Views::Masks(&views[0]), &[], None, None)?]);
         }
         self.backend.load_frame(&views[0])?;
         self.backend.load_keypoints(capture.keypoints(0))?;
@@ -160,7 +160,8 @@ impl Tracker<'_> {
         for (pose, fitness) in hypotheses(fits, self.cfg.first_keep as usize) {
             let mut run: Vec<FrameResult> = Vec::with_capacity(window);
             for (f, w) in work.iter_mut().enumerate() {
-                let r = self.frame_result(capture, f, &views[f], &run, None, (f == 0).then_some((pose, 0, fitness)))?;
+                let r =
+                    self.frame_result(capture, f, super::Views::Masks(&views[f]), &run, None, (f == 0).then_some((pose, 0, fitness)))?;
                 (w.0, w.1) = (w.0 + r.iterations, w.1 + r.seconds);
                 run.push(r);
             }

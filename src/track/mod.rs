@@ -18,6 +18,7 @@ use crate::pso::hierarchy::{first_frame_spread, pass_steps, LimbSteps};
 use crate::pso::swarm::StepJob;
 use crate::pso::PsoConfig;
 use crate::record::{FrameResult, TrackResult};
+use crate::segment::frame::MaskSummary;
 use crate::silhouette::Bitmask;
 use crate::Result;
 
@@ -173,12 +174,33 @@ impl Tracker<'_> {
             }
         }
         // Read frame by frame, ahead of the search: no capture from files is ever held whole.
-        capture.for_each_frame(frames.len()..capture.num_frames(), |f, views| {
-            let r = self.frame_result(capture, f, views, &frames, known, None)?;
+        // From nothing, the first frame's silhouettes are wanted on the host (`initial_search`).
+        let mut rest = frames.len()..capture.num_frames();
+        if frames.is_empty() && known.is_none() && !rest.is_empty() {
+            let r = self.frame_result(capture, 0, Views::Masks(&capture.views(0)?), &frames, known, None)?;
+            progress(1, capture.num_frames(), &r)?;
+            frames.push(r);
+            rest.start = 1;
+        }
+        let on_device = capture.silhouettes.segmenter().is_some_and(|(seg, _)| self.backend.segments_pictures(seg.config()));
+        let each_picture_frame = |f, pictures: crate::segment::frame::PictureFrame| {
+            let summaries = self.backend.load_pictures(&pictures)?;
+            drop(pictures);
+            capture.counted(f, &summaries);
+            let r = self.frame_result(capture, f, Views::Loaded(&summaries), &frames, known, None)?;
             progress(f + 1, capture.num_frames(), &r)?;
             frames.push(r);
             Ok(())
-        })?;
+        };
+        match on_device.then(|| capture.for_each_picture_frame(rest.clone(), each_picture_frame)).flatten() {
+            Some(done) => done?,
+            None => capture.for_each_frame(rest, |f, views| {
+                let r = self.frame_result(capture, f, Views::Masks(views), &frames, known, None)?;
+                progress(f + 1, capture.num_frames(), &r)?;
+                frames.push(r);
+                Ok(())
+            })?,
+        }
         let fps = frame_rate(capture);
         Ok(TrackResult {
             pso: self.cfg,
@@ -198,13 +220,14 @@ impl Tracker<'_> {
         &mut self,
         capture: &Capture,
         f: usize,
-        views: &[Bitmask],
+        views: Views,
         frames: &[FrameResult],
         known: Option<Pose>,
         first: Option<(Pose, u32, f64)>,
     ) -> Result<FrameResult> {
         let t0 = std::time::Instant::now();
-        let seen = views.iter().filter(|m| m.count() > 0).count();
+        let summaries = views.summaries();
+        let seen = summaries.iter().filter(|m| m.count > 0).count();
         if seen < MIN_VIEWS {
             let Some(pose) = frames.last().map(|l| l.pose).or(known) else {
                 return Err(crate::Error::Usage(format!(
@@ -216,12 +239,15 @@ impl Tracker<'_> {
             return Ok(FrameResult { carried: true, ..carried });
         }
         let views_n = seen as f64;
-        self.backend.load_frame(views)?;
+        if let Views::Masks(masks) = views {
+            self.backend.load_frame(masks)?;
+        }
         self.backend.load_keypoints(capture.keypoints(f))?;
         let search = match frames {
-            [] => match &known {
-                Some(k) => self.follow_search(k, None),
-                None => self.initial_search(&capture.cameras, views),
+            [] => match (&known, views) {
+                (Some(k), _) => self.follow_search(k, None),
+                (None, Views::Masks(masks)) => self.initial_search(&capture.cameras, masks),
+                (None, Views::Loaded(_)) => self.initial_search(&capture.cameras, &capture.views(f)?),
             },
             [.., b, l] => self.follow_search(&l.pose, Some(&b.pose)),
             [.., l] => self.follow_search(&l.pose, None),
@@ -242,7 +268,7 @@ impl Tracker<'_> {
             }
         }
         let r = self.result(&capture.frame_names[f], pose, (fitness, iterations), t0, seen);
-        let cut = (0..views.len() as u32).filter(|&v| views[v as usize].touches_border()).collect();
+        let cut = (0..summaries.len() as u32).filter(|&v| summaries[v as usize].touches_border()).collect();
         Ok(FrameResult { recovered, cut, ..r })
     }
 
@@ -322,4 +348,21 @@ fn recovery_reference(frames: &[FrameResult], drop: f32) -> Option<f64> {
 /// The frame rate a run of `capture` records: its ground truth's, else its videos', else 25.
 pub fn frame_rate(capture: &Capture) -> f64 {
     capture.ground_truth.as_ref().map(|g| g.fps).or(capture.fps).unwrap_or_else(crate::record::default_fps)
+}
+
+/// A frame's silhouettes as the tracker gets them: on the host, or made and loaded where the
+/// backend tracks (`Backend::load_pictures`), of which it has only what each is.
+#[derive(Clone, Copy)]
+enum Views<'a> {
+    Masks(&'a [Bitmask]),
+    Loaded(&'a [MaskSummary]),
+}
+
+impl Views<'_> {
+    fn summaries(&self) -> Vec<MaskSummary> {
+        match self {
+            Views::Masks(m) => m.iter().map(MaskSummary::of).collect(),
+            Views::Loaded(s) => s.to_vec(),
+        }
+    }
 }

@@ -165,7 +165,7 @@ fn the_first_frames_keep_the_hypothesis_that_fits_them_best() {
         .map(|(pose, fitness)| {
             let mut run = Vec::new();
             for (f, v) in views.iter().enumerate() {
-                run.push(t.frame_result(&capture, f, v, &run, None, (f == 0).then_some((pose, 0, fitness))).unwrap());
+                run.push(t.frame_result(&capture, f, super::Views::Masks(v), &run, None, (f == 0).then_some((pose, 0, fitness))).unwrap());
             }
             run.iter().map(|r| r.fitness).collect()
         })

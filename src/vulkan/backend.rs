@@ -3,11 +3,14 @@
 use super::abi::{State, Step, MAX_DOFS, MAX_FRAME_STEPS};
 use super::context::{Context, ContextOptions};
 use super::engine::{Engine, EngineConfig};
+use super::segment::DeviceSegmenter;
 use crate::backend::Backend;
 use crate::body::{BodyModel, Pose};
 use crate::camera::Camera;
 use crate::pso::swarm::{StepJob, StepResult};
 use crate::pso::PsoConfig;
+use crate::segment::frame::{MaskSummary, PictureFrame};
+use crate::segment::SegmentConfig;
 use crate::silhouette::Bitmask;
 use crate::{Error, Result};
 use std::sync::Arc;
@@ -16,6 +19,13 @@ use std::sync::Arc;
 pub const DEFAULT_BATCH: u32 = 32;
 
 pub struct VulkanBackend {
+    /// Each camera's segmentation on the device, writing into the engine's observed silhouettes,
+    /// with the settings they were made for; dropped before the engine.
+    segmenters: Option<(SegmentConfig, Vec<DeviceSegmenter>)>,
+    /// Whether [`Backend::load_pictures`] is offered: on a GPU, not on a CPU device.
+    pub segment_on_device: bool,
+    /// Frames whose pictures were segmented on the device so far.
+    pub frames_segmented: u64,
     pub engine: Engine,
     pub cfg: PsoConfig,
 }
@@ -95,6 +105,17 @@ impl VulkanBackend {
         )
     }
 
+    /// Where the pictures of a take from images or videos are segmented: `Auto` on the device
+    /// where it is a GPU.
+    pub fn set_segment_on(&mut self, on: crate::segment::frame::SegmentOn) {
+        use crate::segment::frame::SegmentOn;
+        self.segment_on_device = match on {
+            SegmentOn::Auto => !self.engine.ctx.info.is_cpu(),
+            SegmentOn::Cpu => false,
+            SegmentOn::Device => true,
+        };
+    }
+
     pub fn with_context(
         ctx: Arc<Context>,
         model: &BodyModel,
@@ -102,7 +123,14 @@ impl VulkanBackend {
         cfg: PsoConfig,
         ecfg: EngineConfig,
     ) -> Result<VulkanBackend> {
-        Ok(VulkanBackend { engine: Engine::new(ctx, model, cameras, cfg, ecfg)?, cfg })
+        let segment_on_device = !ctx.info.is_cpu();
+        Ok(VulkanBackend {
+            segmenters: None,
+            segment_on_device,
+            frames_segmented: 0,
+            engine: Engine::new(ctx, model, cameras, cfg, ecfg)?,
+            cfg,
+        })
     }
 }
 
@@ -117,6 +145,48 @@ impl Backend for VulkanBackend {
 
     fn load_keypoints(&mut self, keypoints: &[crate::keypoints::ViewKeypoints]) -> Result<()> {
         self.engine.load_keypoints(keypoints)
+    }
+
+    fn segments_pictures(&self, _: &SegmentConfig) -> bool {
+        // On lavapipe the stages are slower than the CPU twins on the same cores (BENCHMARKS.md,
+        // "Segmentation on the device"): `set_segment_on`'s auto leaves them off there.
+        self.segment_on_device
+    }
+
+    fn load_pictures(&mut self, frame: &PictureFrame) -> Result<Vec<MaskSummary>> {
+        let n = self.engine.dims.views as usize;
+        if frame.pictures.len() != n || frame.backgrounds.len() != n {
+            return Err(Error::Usage(format!(
+                "{} pictures and {} backgrounds for {n} cameras",
+                frame.pictures.len(),
+                frame.backgrounds.len()
+            )));
+        }
+        // Made at the first frame, for its backgrounds and settings, which a take keeps.
+        let fresh = match &self.segmenters {
+            Some((cfg, segs)) => *cfg != frame.cfg || segs.iter().zip(&frame.backgrounds).any(|(s, b)| !Arc::ptr_eq(s.background(), b)),
+            None => true,
+        };
+        if fresh {
+            self.segmenters = None;
+            let mut segs = Vec::with_capacity(n);
+            for (v, bg) in frame.backgrounds.iter().enumerate() {
+                let (buffer, offset, bytes) = self.engine.observed_target(v);
+                if bytes != 4 * bg.height as u64 * bg.width.div_ceil(32) as u64 {
+                    return Err(Error::Usage(format!("camera {v}'s background is {}x{}, not its calibrated size", bg.width, bg.height)));
+                }
+                // SAFETY: the engine's observed buffer is on this device, made with TRANSFER_DST,
+                // holds view v's plane at `offset`; the segmenters are dropped before the engine
+                // (field order) and run only in `load_pictures`, when the engine is idle.
+                segs.push(unsafe { DeviceSegmenter::into_device(self.engine.ctx.clone(), bg.clone(), &frame.cfg, buffer, offset) }?);
+            }
+            self.segmenters = Some((frame.cfg, segs));
+        }
+        let segs = &mut self.segmenters.as_mut().expect("made above").1;
+        let summaries = segs.iter_mut().zip(&frame.pictures).map(|(s, p)| s.run(&p.img, p.person.as_ref())).collect::<Result<Vec<_>>>()?;
+        self.engine.load_summaries(&summaries)?;
+        self.frames_segmented += 1;
+        Ok(summaries)
     }
 
     fn run_step(&mut self, job: StepJob) -> Result<StepResult> {

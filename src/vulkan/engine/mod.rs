@@ -209,6 +209,38 @@ impl Engine {
         Ok(())
     }
 
+    /// Where view `v`'s observed silhouette lies: the buffer, and the offset and length in bytes,
+    /// for a segmentation on this device to write it straight there ([`Engine::load_summaries`]
+    /// then makes it the frame).
+    pub fn observed_target(&self, v: usize) -> (vk::Buffer, u64, u64) {
+        let c = &self.cameras[v];
+        (
+            self.bufs.get(binding::OBSERVED).raw,
+            bytes_of::<u32>(c.mask_offset as usize),
+            bytes_of::<u32>((c.words_per_row * c.height) as usize),
+        )
+    }
+
+    /// Makes the silhouettes written into `observed_target` the frame to fit, given what each
+    /// is (`summaries`, one per camera): its count and whether it reaches the border.
+    pub fn load_summaries(&mut self, summaries: &[crate::segment::frame::MaskSummary]) -> crate::Result<()> {
+        if summaries.len() != self.cameras.len() {
+            return Err(crate::Error::Usage(format!("{} silhouettes for {} cameras", summaries.len(), self.cameras.len())));
+        }
+        for (i, (m, c)) in summaries.iter().zip(&mut self.cameras).enumerate() {
+            if (m.width, m.height) != (c.width, c.height) {
+                return Err(crate::Error::Usage(format!(
+                    "silhouette {i} is {}x{}, its camera {}x{}",
+                    m.width, m.height, c.width, c.height
+                )));
+            }
+            c.z = m.count as u32;
+            c.weight = crate::pso::fitness::border_weight(m.touches_border());
+        }
+        self.upload(self.bufs.get(binding::CAMERAS), &self.cameras)?;
+        Ok(())
+    }
+
     /// Makes `keypoints` (one entry per camera, or none) the loaded frame's keypoints; the
     /// fitness adds their term until the next call.
     pub fn load_keypoints(&mut self, keypoints: &[crate::keypoints::ViewKeypoints]) -> crate::Result<()> {

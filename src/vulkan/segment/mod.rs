@@ -16,6 +16,7 @@ use super::abi::{self, plane, seg_binding, SegParams, SegSummary, SEG_BINDINGS};
 use super::context::Context;
 use super::error::{vk_err, GpuResult};
 use super::memory::{Buffer, Memory, Place};
+use crate::segment::frame::MaskSummary;
 use crate::segment::person::PersonArea;
 use crate::segment::{BackgroundModel, MaskUse, SegmentConfig};
 use crate::silhouette::Bitmask;
@@ -24,13 +25,16 @@ use image::RgbImage;
 use stages::SegPipelines;
 use std::sync::Arc;
 
-/// A frame's silhouette as the device made it, with what the tracker asks of it.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Segmented {
-    pub mask: Bitmask,
-    /// Its foreground pixels and its box `(x0, y0, x1, y1)`, inclusive (`None`: empty).
-    pub count: u64,
-    pub bbox: Option<(u32, u32, u32, u32)>,
+/// Where a frame's silhouette goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Output {
+    /// Back to the host ([`DeviceSegmenter::segment`]).
+    Host,
+    /// Back to the host with every plane ([`DeviceSegmenter::planes`], for tests).
+    AllPlanes,
+    /// Into a buffer of the same device at an offset, there to stay (the engine's observed
+    /// silhouettes, `Engine::observed_target`); only its summary comes back.
+    Device { buffer: vk::Buffer, offset: u64 },
 }
 
 /// The device buffers by binding, and the host-visible ones the host writes and reads.
@@ -40,7 +44,8 @@ struct SegBuffers {
     device: Vec<Buffer>,
     /// His area, band and mask, copied into their planes.
     person_up: Buffer,
-    /// The silhouette's plane (every plane, with `all_planes`), and the summary.
+    /// The silhouette's plane (every plane, for `Output::AllPlanes`; none for `Output::Device`),
+    /// and the summary.
     planes_rb: Buffer,
     summary_rb: Buffer,
 }
@@ -65,8 +70,7 @@ pub struct DeviceSegmenter {
     bg: Arc<BackgroundModel>,
     cfg: SegmentConfig,
     params: SegParams,
-    /// The planes read back: all of them (tests), or the silhouette's only.
-    all_planes: bool,
+    output: Output,
 }
 
 /// Workgroups `(x, y)` for `n` elements of a stage, x within the 65,535 every device allows.
@@ -77,9 +81,42 @@ fn groups(n: u32) -> [u32; 2] {
 }
 
 impl DeviceSegmenter {
-    /// Uploads `bg` and records the command buffer for `cfg`'s stages. `all_planes`: read every
-    /// plane back after a frame, for [`DeviceSegmenter::planes`] (tests).
-    pub fn new(ctx: Arc<Context>, bg: Arc<BackgroundModel>, cfg: &SegmentConfig, all_planes: bool) -> crate::Result<DeviceSegmenter> {
+    /// Uploads `bg` and records the command buffer for `cfg`'s stages, the silhouette going back
+    /// to the host (`Output::Host` or `AllPlanes`).
+    pub fn new(ctx: Arc<Context>, bg: Arc<BackgroundModel>, cfg: &SegmentConfig, output: Output) -> crate::Result<DeviceSegmenter> {
+        if let Output::Device { .. } = output {
+            return Err(crate::Error::Usage("a segmenter writing into a device buffer is made by `into_device`".into()));
+        }
+        // SAFETY: no device buffer is written.
+        unsafe { Self::with_output(ctx, bg, cfg, output) }
+    }
+
+    /// As [`DeviceSegmenter::new`], each frame's silhouette written into `buffer` at `offset`
+    /// (bytes) and left there: [`DeviceSegmenter::run`] returns only its summary.
+    ///
+    /// # Safety
+    /// `buffer` belongs to `ctx`'s device, was made with TRANSFER_DST, holds a plane (`height`
+    /// rows of `width.div_ceil(32)` words) from `offset`, and outlives the segmenter; nothing
+    /// else uses it while [`DeviceSegmenter::run`] runs.
+    pub unsafe fn into_device(
+        ctx: Arc<Context>,
+        bg: Arc<BackgroundModel>,
+        cfg: &SegmentConfig,
+        buffer: vk::Buffer,
+        offset: u64,
+    ) -> crate::Result<DeviceSegmenter> {
+        // SAFETY: the caller's promises.
+        unsafe { Self::with_output(ctx, bg, cfg, Output::Device { buffer, offset }) }
+    }
+
+    /// # Safety
+    /// As [`DeviceSegmenter::into_device`] for `Output::Device`.
+    unsafe fn with_output(
+        ctx: Arc<Context>,
+        bg: Arc<BackgroundModel>,
+        cfg: &SegmentConfig,
+        output: Output,
+    ) -> crate::Result<DeviceSegmenter> {
         cfg.validate().map_err(crate::Error::Usage)?;
         let (w, h) = (bg.width, bg.height);
         let n = w as u64 * h as u64;
@@ -110,7 +147,11 @@ impl DeviceSegmenter {
                 Buffer::new(&mem, b.name, bytes(b.binding), if host { Place::Upload } else { Place::Device })
             })
             .collect::<GpuResult<Vec<_>>>()?;
-        let planes_read = if all_planes { plane::COUNT } else { 1 };
+        let planes_read = match output {
+            Output::Host => 1,
+            Output::AllPlanes => plane::COUNT,
+            Output::Device { .. } => 0,
+        };
         let bufs = SegBuffers {
             device,
             person_up: Buffer::new(&mem, "person planes upload", 4 * 3 * plane_words as u64, Place::Upload)?,
@@ -152,7 +193,7 @@ impl DeviceSegmenter {
             bg,
             cfg: *cfg,
             params,
-            all_planes,
+            output,
         };
         s.create_handles()?;
         s.upload_background()?;
@@ -204,16 +245,45 @@ impl DeviceSegmenter {
     }
 
     /// The silhouette of `img` (the background's size) with `person` where keypoints saw him, as
-    /// [`crate::segment::segment`] makes it.
-    pub fn segment(&mut self, img: &RgbImage, person: Option<&PersonArea>) -> crate::Result<Segmented> {
+    /// [`crate::segment::segment`] makes it, back on the host, with its summary.
+    pub fn segment(&mut self, img: &RgbImage, person: Option<&PersonArea>) -> crate::Result<(Bitmask, MaskSummary)> {
+        if let Output::Device { .. } = self.output {
+            return Err(crate::Error::Usage("this segmenter leaves its silhouettes on the device".into()));
+        }
+        if let (MaskUse::Only, Some(mask)) = (self.cfg.person_mask, person.and_then(|p| p.mask.as_ref())) {
+            let m = crate::segment::components::keep_large(mask, self.cfg.min_component);
+            let summary = MaskSummary::of(&m);
+            return Ok((m, summary));
+        }
+        let summary = self.run(img, person)?;
+        let at = if self.output == Output::AllPlanes { plane::OUT as usize * self.params.plane_words as usize } else { 0 };
+        let read: Vec<u32> = self.bufs.planes_rb.read(at + self.params.plane_words as usize);
+        let (w, h) = (self.params.width, self.params.height);
+        Ok((Bitmask { width: w, height: h, stride: self.params.stride, words: read[at..].to_vec() }, summary))
+    }
+
+    /// Segments `img` with `person` on the device, the silhouette where the output says, and
+    /// returns its summary. Where the person's mask is taken as the silhouette (`MaskUse::Only`)
+    /// it is the host's already (a detector's): its components are kept there, as the twin does,
+    /// and the result uploaded.
+    pub fn run(&mut self, img: &RgbImage, person: Option<&PersonArea>) -> crate::Result<MaskSummary> {
         let (w, h) = (self.params.width, self.params.height);
         if img.dimensions() != (w, h) {
             return Err(crate::Error::Usage(format!("a {}x{} picture for a {w}x{h} background", img.width(), img.height())));
         }
         let mask = person.and_then(|p| p.mask.as_ref());
-        if let (MaskUse::Only, Some(mask)) = (self.cfg.person_mask, mask) {
+        if let (MaskUse::Only, Some(mask), Output::Device { buffer, offset }) = (self.cfg.person_mask, mask, self.output) {
+            if (mask.width, mask.height) != (w, h) {
+                return Err(crate::Error::Usage(format!("a person mask of another size than the {w}x{h} background")));
+            }
             let m = crate::segment::components::keep_large(mask, self.cfg.min_component);
-            return Ok(Segmented { count: m.count(), bbox: m.bounding_box(), mask: m });
+            self.bufs.person_up.write(&m.words);
+            let (src, size) = (self.bufs.person_up.raw, 4 * m.words.len() as u64);
+            self.one_off(|d, cb| {
+                // SAFETY: the upload holds a plane; `into_device`'s promise for the target.
+                unsafe { d.cmd_copy_buffer(cb, src, buffer, &[vk::BufferCopy { src_offset: 0, dst_offset: offset, size }]) };
+            })?;
+            return Ok(MaskSummary::of(&m));
         }
         let planes = [person.map(|p| &p.his), person.map(|p| &p.near), mask];
         if planes.iter().flatten().any(|m| (m.width, m.height) != (w, h)) {
@@ -248,21 +318,23 @@ impl DeviceSegmenter {
         // for); the fence is the segmenter's own.
         unsafe { self.ctx.submit_and_wait(&[self.cb], self.fence) }?;
         let s: SegSummary = self.bufs.summary_rb.read::<SegSummary>(1)[0];
-        let at = if self.all_planes { plane::OUT as usize * self.params.plane_words as usize } else { 0 };
-        let read: Vec<u32> = self.bufs.planes_rb.read(at + self.params.plane_words as usize);
-        let mask = Bitmask { width: w, height: h, stride: self.params.stride, words: read[at..].to_vec() };
         let bbox = (s.any != 0).then(|| (w - 1 - s.x0_flipped, h - 1 - s.y0_flipped, s.x1, s.y1));
-        Ok(Segmented { mask, count: s.count as u64, bbox })
+        Ok(MaskSummary { width: w, height: h, count: s.count as u64, bbox })
     }
 
-    /// Every plane as the last frame left it (`abi::plane`), with `all_planes` only; the planes
+    /// Every plane as the last frame left it (`abi::plane`), for `Output::AllPlanes` only; the planes
     /// the morphology ended in are named by [`DeviceSegmenter::cleaned_plane`].
     pub fn planes(&self) -> Option<Vec<Bitmask>> {
         let (w, h, stride, n) = (self.params.width, self.params.height, self.params.stride, self.params.plane_words as usize);
-        self.all_planes.then(|| {
+        (self.output == Output::AllPlanes).then(|| {
             let words: Vec<u32> = self.bufs.planes_rb.read(plane::COUNT as usize * n);
             words.chunks(n).map(|c| Bitmask { width: w, height: h, stride, words: c.to_vec() }).collect()
         })
+    }
+
+    /// The background this segmenter was made for.
+    pub fn background(&self) -> &Arc<BackgroundModel> {
+        &self.bg
     }
 
     /// The plane holding the cleaned mask (after the morphology, before the holes are filled).

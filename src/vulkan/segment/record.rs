@@ -62,9 +62,10 @@ impl DeviceSegmenter {
         unsafe { self.ctx.device.cmd_fill_buffer(cb, self.bufs.device[b as usize].raw, 0, vk::WHOLE_SIZE, 0) };
     }
 
-    fn copy(&self, cb: vk::CommandBuffer, src: vk::Buffer, src_offset: u64, dst: vk::Buffer, size: u64) {
-        // SAFETY: `cb` is recording; both buffers hold the range.
-        unsafe { self.ctx.device.cmd_copy_buffer(cb, src, dst, &[vk::BufferCopy { src_offset, dst_offset: 0, size }]) };
+    fn copy(&self, cb: vk::CommandBuffer, src: vk::Buffer, src_offset: u64, dst: vk::Buffer, dst_offset: u64, size: u64) {
+        // SAFETY: `cb` is recording; both buffers hold the ranges (`into_device`'s promise for
+        // another's buffer).
+        unsafe { self.ctx.device.cmd_copy_buffer(cb, src, dst, &[vk::BufferCopy { src_offset, dst_offset, size }]) };
     }
 
     /// Labels the components of plane `src` (`in_box`: the clear pixels of the box to fill).
@@ -136,11 +137,16 @@ impl DeviceSegmenter {
         self.dispatch(cb, SegStage::Keep, SegPush { src: plane::FILLED, dst: plane::OUT, mode: abi::SEG_KEEP_KEEP, arg: 0 }, words);
         // The silhouette and its summary are written before they are copied out.
         barrier(ctx, cb, COMPUTE_W, TRANSFER_RW);
-        let (first, n) = if self.all_planes { (0, plane::COUNT as u64) } else { (plane::OUT as u64, 1) };
-        self.copy(cb, planes, first * plane_bytes, self.bufs.planes_rb.raw, n * plane_bytes);
+        match self.output {
+            super::Output::Host => self.copy(cb, planes, plane::OUT as u64 * plane_bytes, self.bufs.planes_rb.raw, 0, plane_bytes),
+            super::Output::AllPlanes => self.copy(cb, planes, 0, self.bufs.planes_rb.raw, 0, plane::COUNT as u64 * plane_bytes),
+            super::Output::Device { buffer, offset } => self.copy(cb, planes, plane::OUT as u64 * plane_bytes, buffer, offset, plane_bytes),
+        }
         let summary = &self.bufs.device[seg_binding::SUMMARY as usize];
-        self.copy(cb, summary.raw, 0, self.bufs.summary_rb.raw, summary.size);
-        // The copies are done before the host reads them.
+        self.copy(cb, summary.raw, 0, self.bufs.summary_rb.raw, 0, summary.size);
+        // The copies are done before the host reads them (the one into another buffer of the
+        // device, before its owner's next submission: same queue, in order, and the engine's
+        // submissions start with a barrier from every write).
         barrier(ctx, cb, TRANSFER_W, HOST_R);
         // SAFETY: recording.
         unsafe { d.end_command_buffer(cb) }.map_err(vk_err("vkEndCommandBuffer"))
