@@ -35,6 +35,11 @@
 #               tracked from its videos with the defaults, the built-in detector included: the
 #               wall time of each step and the model's IoU per camera; then the detector alone
 #               (`segment --frames 0..25`, the detector's folder made afresh) for its cost per image
+#   segment     segmentation on the device against the CPU twins: a frame of 2 cameras at
+#               1920x1080 (`bench`'s segmentation lines: per image on the device, per part, and the
+#               CPU twin on one thread and on every thread), then the Pose2Sim demo (DEMO) from its
+#               videos with its keypoints reused (run the demo part first) segmented on the device
+#               (the default on a GPU) and with `--segment-on cpu`, wall times
 #   batch       takes per hour: benches/batch.sh on every GPU (--devices all)
 #   search      the searches of issue 35 ("Out of the trap"): the quick suite on the Vulkan
 #               backend for SEARCH_VARIANTS of accuracy.sh at each of SEEDS (default 1 2), each
@@ -175,6 +180,22 @@ for part in "${parts[@]}"; do
       grep -E 'tracked|Elapsed|Maximum resident|"(load|track|write)_s"'
     /usr/bin/time -v timeout 120 "$bin" segment "$demo" --out /tmp/demo_seg --frames 0..25 2>&1 | tee "$out/demo_segment.txt" |
       grep -E 'detector|segmented|Elapsed'
+    ;;
+  segment)
+    seg=/tmp/seg1080
+    [ -d "$seg" ] || "$bin" synth --out "$seg" --cameras 2 --width 1920 --height 1080 --frames 0..1 --images >/dev/null
+    timeout 120 "$bin" bench "$seg" --backends vulkan --batches 0 --track-frames 0 --reps 20 2>&1 | tee "$out/segment_bench.txt" |
+      grep -E 'segmentation'
+    demo=${DEMO:-.dev/demo}
+    if [ -d /tmp/demo_run ]; then
+      for on in device cpu; do
+        echo "--segment-on $on" | tee -a "$out/segment_demo.txt"
+        /usr/bin/time -v timeout 200 "$bin" track "$demo" --out /tmp/demo_run --markers halpe26 --json --force --segment-on "$on" 2>&1 |
+          tee -a "$out/segment_demo.txt" | grep -E 'backend|tracked|Elapsed|Maximum resident|"(load|track|write)_s"'
+      done
+    else
+      echo "no /tmp/demo_run: run the demo part first" | tee -a "$out/segment_demo.txt"
+    fi
     ;;
   batch)
     timeout 120 bash "$here/batch.sh" "$bin" /tmp/batch "devices:--devices all" 2>&1 | tee "$out/batch.txt"

@@ -27,8 +27,10 @@ pub struct SegmentBench {
     pub segment_parallel_s: f64,
     pub threads: usize,
     /// The device stages (`vulkan::segment`), per image, one after another, where a Vulkan device
-    /// was asked for: the device's name and the time, its upload and read-back included.
+    /// was asked for: the device's name and the time, its upload and read-back included ...
     pub device: Option<(String, f64)>,
+    /// ... and the device's time of each part (`vulkan::segment::TIMED_PARTS`) in the last run.
+    pub device_parts: Vec<(String, f64)>,
 }
 
 /// Measures segmentation on the first camera's first image, where the capture has images; on the
@@ -72,10 +74,15 @@ pub fn bench_segment(
             if let Some(e) = failed {
                 return Err(e);
             }
-            Some((ctx.info.name.clone(), secs(t)))
+            let parts = dev.part_times()?;
+            Some((ctx.info.name.clone(), secs(t), parts))
         }
         None => None,
     };
+    let device_parts = device
+        .as_ref()
+        .map_or(Vec::new(), |d| crate::vulkan::segment::TIMED_PARTS.iter().map(|p| p.to_string()).zip(d.2.iter().copied()).collect());
+    let device = device.map(|(name, s, _)| (name, s));
     Ok(Some(SegmentBench {
         width: cam.width,
         height: cam.height,
@@ -88,6 +95,7 @@ pub fn bench_segment(
         segment_parallel_s,
         threads,
         device,
+        device_parts,
     }))
 }
 
@@ -114,6 +122,8 @@ pub fn report_segment(b: &SegmentBench) -> String {
     );
     if let Some((name, s)) = &b.device {
         out += &format!("; on {name}: {:.2} ms (device / cpu at once: {:.2})", ms(*s), s / b.segment_parallel_s);
+        let parts: Vec<String> = b.device_parts.iter().map(|(p, s)| format!("{p} {:.3} ms", ms(*s))).collect();
+        out += &format!("\nsegmentation on the device, per part: {}", parts.join(", "));
     }
     out + "\n"
 }

@@ -25,6 +25,11 @@ use image::RgbImage;
 use stages::SegPipelines;
 use std::sync::Arc;
 
+/// The parts of a frame the segmenter times on the device ([`DeviceSegmenter::part_times`]):
+/// segment_difference's passes, segment_morph's, the holes (segment_label in the box and
+/// segment_keep's fill), the components (segment_label and segment_keep's other two).
+pub const TIMED_PARTS: [&str; 4] = ["difference", "morph", "holes", "components"];
+
 /// Where a frame's silhouette goes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Output {
@@ -61,6 +66,7 @@ pub struct DeviceSegmenter {
     desc_pool: vk::DescriptorPool,
     set: vk::DescriptorSet,
     fence: vk::Fence,
+    queries: vk::QueryPool,
     cb: vk::CommandBuffer,
     // Dropped after the handles above (Drop body runs first), buffers before the allocator.
     bufs: SegBuffers,
@@ -185,6 +191,7 @@ impl DeviceSegmenter {
             desc_pool: vk::DescriptorPool::null(),
             set: vk::DescriptorSet::null(),
             fence: vk::Fence::null(),
+            queries: vk::QueryPool::null(),
             cb: vk::CommandBuffer::null(),
             bufs,
             pipes,
@@ -232,6 +239,12 @@ impl DeviceSegmenter {
                 .collect();
             d.update_descriptor_sets(&writes, &[]);
             self.fence = d.create_fence(&vk::FenceCreateInfo::default(), None).map_err(vk_err("vkCreateFence"))?;
+            self.queries = d
+                .create_query_pool(
+                    &vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(TIMED_PARTS.len() as u32 + 1),
+                    None,
+                )
+                .map_err(vk_err("vkCreateQueryPool"))?;
             self.cb = d
                 .allocate_command_buffers(
                     &vk::CommandBufferAllocateInfo::default()
@@ -332,6 +345,18 @@ impl DeviceSegmenter {
         })
     }
 
+    /// Device seconds of each of [`TIMED_PARTS`] in the last frame segmented.
+    pub fn part_times(&self) -> GpuResult<Vec<f64>> {
+        let mut ticks = [0u64; TIMED_PARTS.len() + 1];
+        // SAFETY: every query was written by the last submission, which was waited for.
+        unsafe {
+            self.ctx.device.get_query_pool_results(self.queries, 0, &mut ticks, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT)
+        }
+        .map_err(vk_err("vkGetQueryPoolResults"))?;
+        let period = self.ctx.timestamp_period() * 1e-9;
+        Ok(ticks.windows(2).map(|t| t[1].saturating_sub(t[0]) as f64 * period).collect())
+    }
+
     /// The background this segmenter was made for.
     pub fn background(&self) -> &Arc<BackgroundModel> {
         &self.bg
@@ -397,6 +422,7 @@ impl Drop for DeviceSegmenter {
         // memory drop after this body, in field order.
         unsafe {
             d.destroy_fence(self.fence, None);
+            d.destroy_query_pool(self.queries, None);
             d.destroy_descriptor_pool(self.desc_pool, None);
             d.destroy_command_pool(self.cmd_pool, None);
         }

@@ -68,6 +68,13 @@ impl DeviceSegmenter {
         unsafe { self.ctx.device.cmd_copy_buffer(cb, src, dst, &[vk::BufferCopy { src_offset, dst_offset, size }]) };
     }
 
+    /// A timestamp after everything recorded so far: query `i` (0 the start, then one after each
+    /// part of `TIMED_PARTS`).
+    fn timestamp(&self, cb: vk::CommandBuffer, i: u32) {
+        // SAFETY: `cb` is recording; the query was reset at its start.
+        unsafe { self.ctx.device.cmd_write_timestamp(cb, vk::PipelineStageFlags::COMPUTE_SHADER, self.queries, i) };
+    }
+
     /// Labels the components of plane `src` (`in_box`: the clear pixels of the box to fill).
     fn label(&self, cb: vk::CommandBuffer, src: u32, in_box: bool, pixels: u32) {
         for mode in [abi::SEG_LABEL_INIT, abi::SEG_LABEL_MERGE, abi::SEG_LABEL_ROOTS] {
@@ -89,6 +96,8 @@ impl DeviceSegmenter {
             d.begin_command_buffer(cb, &vk::CommandBufferBeginInfo::default()).map_err(vk_err("vkBeginCommandBuffer"))?;
             d.cmd_bind_descriptor_sets(cb, vk::PipelineBindPoint::COMPUTE, self.pipes.layout, 0, &[self.set], &[]);
         }
+        // SAFETY: recording, outside a render pass.
+        unsafe { d.cmd_reset_query_pool(cb, self.queries, 0, super::TIMED_PARTS.len() as u32 + 1) };
         // The last frame's reads of the counters and planes are done before they are cleared.
         barrier(ctx, cb, COMPUTE_RW, TRANSFER_RW);
         for b in [seg_binding::HIST, seg_binding::AREAS, seg_binding::ROOT_FLAGS, seg_binding::SUMMARY] {
@@ -105,6 +114,7 @@ impl DeviceSegmenter {
         };
         // The counters are zero and his planes in place before the stages read them.
         barrier(ctx, cb, TRANSFER_W, COMPUTE_RW);
+        self.timestamp(cb, 0);
         let push = |mode| SegPush { src: plane::RAW, dst: plane::RAW, mode, arg: 0 };
         self.dispatch(cb, SegStage::Difference, push(abi::SEG_DIFFERENCE_SURE), words);
         // The colours pass reads the whole histogram and the sure bits; the morphology reads RAW.
@@ -114,16 +124,19 @@ impl DeviceSegmenter {
             // The morphology reads RAW with his pixels added.
             barrier(ctx, cb, COMPUTE_W, COMPUTE_RW);
         }
+        self.timestamp(cb, 1);
         let plan = plan(&self.cfg);
         for m in &plan.morph {
             self.dispatch(cb, SegStage::Morph, SegPush { src: m.src, dst: m.dst, mode: m.mode, arg: m.radius }, words);
             // The next pass reads the neighbouring rows and words of what this one wrote.
             barrier(ctx, cb, COMPUTE_W, COMPUTE_RW);
         }
+        self.timestamp(cb, 2);
         // The holes of his area: the background of the box, labelled; FILLED is the cleaned mask
         // with them filled (a copy where there is no box this frame).
         self.label(cb, plan.cleaned, true, pixels);
         self.dispatch(cb, SegStage::Keep, SegPush { src: plan.cleaned, dst: plane::FILLED, mode: abi::SEG_KEEP_FILL, arg: 0 }, words);
+        self.timestamp(cb, 3);
         // The box's open flags were read; they are cleared for the components' flags.
         barrier(ctx, cb, COMPUTE_RW, TRANSFER_RW);
         self.fill_zero(cb, seg_binding::ROOT_FLAGS);
@@ -135,6 +148,7 @@ impl DeviceSegmenter {
         // Keeping reads the largest areas every root gave.
         barrier(ctx, cb, COMPUTE_W, COMPUTE_RW);
         self.dispatch(cb, SegStage::Keep, SegPush { src: plane::FILLED, dst: plane::OUT, mode: abi::SEG_KEEP_KEEP, arg: 0 }, words);
+        self.timestamp(cb, 4);
         // The silhouette and its summary are written before they are copied out.
         barrier(ctx, cb, COMPUTE_W, TRANSFER_RW);
         match self.output {
