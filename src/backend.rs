@@ -24,6 +24,11 @@ pub trait Backend {
         let _ = frame;
         Err(crate::Error::Usage(format!("{}: this backend does not segment pictures; segment them and load the masks", self.name())))
     }
+    /// The silhouettes of the frame [`Backend::load_pictures`] loaded, read back (for the checks
+    /// after tracking, on the few frames they look at).
+    fn loaded_masks(&mut self) -> Result<Vec<Bitmask>> {
+        Err(crate::Error::Usage(format!("{}: this backend does not segment pictures", self.name())))
+    }
     /// Makes `keypoints` (one entry per camera, or none at all) the loaded frame's 2-D keypoints;
     /// the fitness adds their term (`cpu::keypoints`) until the next call.
     fn load_keypoints(&mut self, keypoints: &[crate::keypoints::ViewKeypoints]) -> Result<()>;

@@ -260,9 +260,14 @@ fn a_take_segmented_on_the_device_tracks_as_one_segmented_on_the_cpu() {
             }
         }
         let person = (hints != "none").then(|| keypoints.clone());
-        let capture = Capture::load_with(&dir, &LoadOptions { source: Source::Images, person, ..Default::default() }).unwrap();
+        let load =
+            || Capture::load_with(&dir, &LoadOptions { source: Source::Images, person: person.clone(), ..Default::default() }).unwrap();
         let mut runs = Vec::new();
+        let mut kept = Vec::new();
         for on in [SegmentOn::Device, SegmentOn::Cpu] {
+            let capture = load();
+            // Frame 5's masks kept, as the view check after tracking asks for its frames'.
+            capture.silhouettes.segmenter().unwrap().0.keep((0..3).map(|c| (c, 5)));
             let mut b = VulkanBackend::with_context(ctx.clone(), &model, &capture.cameras, cfg, ecfg.clone()).unwrap();
             b.set_segment_on(on);
             assert_eq!(b.segment_on_device, on == SegmentOn::Device);
@@ -271,13 +276,17 @@ fn a_take_segmented_on_the_device_tracks_as_one_segmented_on_the_cpu() {
             // The first frames from nothing (`track::FIRST_WINDOW`) are segmented on the host:
             // their searches read the masks.
             assert_eq!(b.frames_segmented, if on == SegmentOn::Device { 2 } else { 0 }, "{on:?}: the frames after the first window");
+            assert_eq!(b.frames_read_back, if on == SegmentOn::Device { 1 } else { 0 }, "{on:?}: frame 5, to be kept");
             runs.push(r.frames.iter().map(|f| (f.pose, f.fitness, f.iterations, f.cut.clone())).collect::<Vec<_>>());
+            // The counts for the checks after tracking, and the kept masks, from the device's.
+            let counts = capture.silhouettes.counts_known(5).expect("frame 5's counts, kept");
+            kept.push(capture.views(5).unwrap().to_vec());
+            assert_eq!(counts, kept.last().unwrap().iter().map(|m| m.count()).collect::<Vec<_>>(), "{hints}");
         }
+        assert_eq!(kept[0], kept[1], "{hints}: the masks read back from the device are the CPU's");
+        let capture = load();
         assert_eq!(runs[0].len(), 6);
         assert_eq!(runs[0], runs[1], "{hints}: the device's silhouettes are the CPU's, so are the poses");
-        // The counts for the checks after tracking were kept from the device's summaries.
-        let counts = capture.silhouettes.counts_known(5).expect("frame 5's counts, kept");
-        assert_eq!(counts, capture.views(5).unwrap().iter().map(|m| m.count()).collect::<Vec<_>>(), "{hints}");
         if hints == "masks" {
             let truth = Capture::load_with(&dir, &LoadOptions { source: Source::Masks, ..Default::default() }).unwrap();
             let kept = |m: &Bitmask| components::keep_large(m, SegmentConfig::default().min_component);

@@ -34,10 +34,12 @@ impl Capture {
     }
 
     /// What a backend that segmented frame `f`'s pictures found (`summaries`, one per camera),
-    /// kept as the frame's counts for the checks after tracking.
-    pub fn counted(&self, f: usize, summaries: &[MaskSummary]) {
-        if let Some((seg, index)) = self.silhouettes.segmenter() {
-            seg.counted(&index[f], summaries.iter().map(|s| s.count));
+    /// kept as the frame's counts for the checks after tracking, with its masks where those
+    /// checks look at this frame (`masks()` reads them back).
+    pub fn counted(&self, f: usize, summaries: &[MaskSummary], masks: impl FnOnce() -> Result<Vec<Bitmask>>) -> Result<()> {
+        match self.silhouettes.segmenter() {
+            Some((seg, index)) => seg.counted(&index[f], summaries.iter().map(|s| s.count), masks),
+            None => Ok(()),
         }
     }
 }

@@ -163,12 +163,28 @@ impl Segmenter {
         Ok(PictureFrame { pictures, backgrounds: self.cams.iter().map(|c| c.bg.clone()).collect(), cfg: self.cfg })
     }
 
-    /// Keeps `counts` (one per camera) as the foreground pixels of source frames `sources`.
-    pub fn counted(&self, sources: &[usize], counts: impl Iterator<Item = u64>) {
+    /// Keeps `counts` (one per camera) as the foreground pixels of source frames `sources`, and
+    /// their masks (`masks()`, called only where one of them is to be kept: [`Segmenter::keep`]).
+    pub fn counted(
+        &self,
+        sources: &[usize],
+        counts: impl Iterator<Item = u64>,
+        masks: impl FnOnce() -> Result<Vec<Bitmask>>,
+    ) -> Result<()> {
         let mut known = self.counts.lock().unwrap_or_else(|p| p.into_inner());
         for ((c, &n), k) in sources.iter().enumerate().zip(counts) {
             known.insert((c, n), k);
         }
+        drop(known);
+        let mut kept = self.kept.lock().unwrap_or_else(|p| p.into_inner());
+        if sources.iter().enumerate().any(|(c, &n)| kept.get(&(c, n)).is_some_and(Option::is_none)) {
+            for ((c, &n), m) in sources.iter().enumerate().zip(masks()?) {
+                if let Some(slot) = kept.get_mut(&(c, n)) {
+                    *slot = Some(m);
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Keeps the masks of these (camera, source frame) pairs once they are made: a bounded set

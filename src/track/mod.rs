@@ -186,7 +186,7 @@ impl Tracker<'_> {
         let each_picture_frame = |f, pictures: crate::segment::frame::PictureFrame| {
             let summaries = self.backend.load_pictures(&pictures)?;
             drop(pictures);
-            capture.counted(f, &summaries);
+            capture.counted(f, &summaries, || self.backend.loaded_masks())?;
             let r = self.frame_result(capture, f, Views::Loaded(&summaries), &frames, known, None)?;
             progress(f + 1, capture.num_frames(), &r)?;
             frames.push(r);

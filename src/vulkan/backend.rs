@@ -24,8 +24,10 @@ pub struct VulkanBackend {
     segmenters: Option<(SegmentConfig, Vec<DeviceSegmenter>)>,
     /// Whether [`Backend::load_pictures`] is offered: on a GPU, not on a CPU device.
     pub segment_on_device: bool,
-    /// Frames whose pictures were segmented on the device so far.
+    /// Frames whose pictures were segmented on the device so far, and of those whose
+    /// silhouettes were read back (the checks' frames).
     pub frames_segmented: u64,
+    pub frames_read_back: u64,
     pub engine: Engine,
     pub cfg: PsoConfig,
 }
@@ -128,6 +130,7 @@ impl VulkanBackend {
             segmenters: None,
             segment_on_device,
             frames_segmented: 0,
+            frames_read_back: 0,
             engine: Engine::new(ctx, model, cameras, cfg, ecfg)?,
             cfg,
         })
@@ -151,6 +154,11 @@ impl Backend for VulkanBackend {
         // On lavapipe the stages are slower than the CPU twins on the same cores (BENCHMARKS.md,
         // "Segmentation on the device"): `set_segment_on`'s auto leaves them off there.
         self.segment_on_device
+    }
+
+    fn loaded_masks(&mut self) -> Result<Vec<Bitmask>> {
+        self.frames_read_back += 1;
+        self.engine.observed_masks()
     }
 
     fn load_pictures(&mut self, frame: &PictureFrame) -> Result<Vec<MaskSummary>> {

@@ -221,6 +221,28 @@ impl Engine {
         )
     }
 
+    /// The loaded frame's observed silhouettes, read back (one per camera).
+    pub fn observed_masks(&self) -> crate::Result<Vec<Bitmask>> {
+        let words = self.dims.mask_words as usize;
+        let rb = Buffer::new(&self.mem, "observed readback", bytes_of::<u32>(words), Place::Readback)?;
+        let src = self.bufs.get(binding::OBSERVED);
+        self.one_off(|cb| {
+            self.copy(cb, src, &rb, bytes_of::<u32>(words));
+            // The copy is done before the host reads it.
+            super::sync::barrier(&self.ctx, cb, super::sync::TRANSFER_W, super::sync::HOST_R);
+        })?;
+        let all: Vec<u32> = rb.read(words);
+        Ok(self
+            .cameras
+            .iter()
+            .map(|c| {
+                let at = c.mask_offset as usize;
+                let n = (c.words_per_row * c.height) as usize;
+                Bitmask { width: c.width, height: c.height, stride: c.words_per_row, words: all[at..at + n].to_vec() }
+            })
+            .collect())
+    }
+
     /// Makes the silhouettes written into `observed_target` the frame to fit, given what each
     /// is (`summaries`, one per camera): its count and whether it reaches the border.
     pub fn load_summaries(&mut self, summaries: &[crate::segment::frame::MaskSummary]) -> crate::Result<()> {
