@@ -49,6 +49,9 @@ struct SegBuffers {
     device: Vec<Buffer>,
     /// His area, band and mask, copied into their planes.
     person_up: Buffer,
+    /// The workgroups of the dispatches over the box whose holes are filled (`groups` of its
+    /// pixels), written per frame: the box is a small part of the picture, or none.
+    box_groups: Buffer,
     /// The silhouette's plane (every plane, for `Output::AllPlanes`; none for `Output::Device`),
     /// and the summary.
     planes_rb: Buffer,
@@ -161,6 +164,7 @@ impl DeviceSegmenter {
         let bufs = SegBuffers {
             device,
             person_up: Buffer::new(&mem, "person planes upload", 4 * 3 * plane_words as u64, Place::Upload)?,
+            box_groups: Buffer::new(&mem, "box dispatch", std::mem::size_of::<vk::DispatchIndirectCommand>() as u64, Place::Upload)?,
             planes_rb: Buffer::new(&mem, "planes readback", 4 * planes_read as u64 * plane_words as u64, Place::Readback)?,
             summary_rb: Buffer::new(&mem, "summary readback", bytes(seg_binding::SUMMARY), Place::Readback)?,
         };
@@ -324,6 +328,9 @@ impl DeviceSegmenter {
             _ => abi::SEG_COMBINE_NONE,
         };
         let params = self.params;
+        let [x, y] = groups(params.box_w * params.box_h);
+        // No box: one workgroup, whose invocations all lie outside it.
+        self.bufs.box_groups.write(&[x, y, 1]);
         self.bufs.device[seg_binding::PARAMS as usize].write(std::slice::from_ref(&params));
         self.bufs.device[seg_binding::RGB as usize].write(img.as_raw().as_slice());
         self.bufs.person_up.write(&words);

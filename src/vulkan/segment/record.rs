@@ -68,6 +68,18 @@ impl DeviceSegmenter {
         unsafe { self.ctx.device.cmd_copy_buffer(cb, src, dst, &[vk::BufferCopy { src_offset, dst_offset, size }]) };
     }
 
+    /// `dispatch` with the workgroups the host wrote for this frame's box.
+    fn dispatch_box(&self, cb: vk::CommandBuffer, s: SegStage, push: SegPush) {
+        let d = &self.ctx.device;
+        // SAFETY: as `dispatch`; the indirect buffer holds one VkDispatchIndirectCommand, written
+        // by the host before the submission (which makes host writes visible).
+        unsafe {
+            d.cmd_bind_pipeline(cb, vk::PipelineBindPoint::COMPUTE, self.pipes.get(s));
+            d.cmd_push_constants(cb, self.pipes.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(&push));
+            d.cmd_dispatch_indirect(cb, self.bufs.box_groups.raw, 0);
+        }
+    }
+
     /// A timestamp after everything recorded so far: query `i` (0 the start, then one after each
     /// part of `TIMED_PARTS`).
     fn timestamp(&self, cb: vk::CommandBuffer, i: u32) {
@@ -75,10 +87,16 @@ impl DeviceSegmenter {
         unsafe { self.ctx.device.cmd_write_timestamp(cb, vk::PipelineStageFlags::COMPUTE_SHADER, self.queries, i) };
     }
 
-    /// Labels the components of plane `src` (`in_box`: the clear pixels of the box to fill).
+    /// Labels the components of plane `src` (`in_box`: the clear pixels of the box to fill,
+    /// with the box's workgroups).
     fn label(&self, cb: vk::CommandBuffer, src: u32, in_box: bool, pixels: u32) {
         for mode in [abi::SEG_LABEL_INIT, abi::SEG_LABEL_MERGE, abi::SEG_LABEL_ROOTS] {
-            self.dispatch(cb, SegStage::Label, SegPush { src, dst: 0, mode, arg: in_box as u32 }, pixels);
+            let push = SegPush { src, dst: 0, mode, arg: in_box as u32 };
+            if in_box {
+                self.dispatch_box(cb, SegStage::Label, push);
+            } else {
+                self.dispatch(cb, SegStage::Label, push, pixels);
+            }
             // Merging reads every label the first step wrote; the last step every merge.
             barrier(&self.ctx, cb, COMPUTE_W, COMPUTE_RW);
         }
