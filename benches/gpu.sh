@@ -6,7 +6,8 @@
 #               720x576; the CPU one on the device machine's cores, for a same-machine ratio)
 #   track       the capture tracked with the defaults, and its accuracy
 #   images      the same walk filmed as images: segmentation, then tracking from the images
-#   validation  two frames under the Khronos validation layers (carry the package in .gl:
+#   validation  two frames under the Khronos validation layers, and a take from images segmented on
+#               the device under them too (carry the package in .gl:
 #               `cd .gl && apt-get download vulkan-validationlayers`; ../shared/device/prepare
 #               fetches only the loader)
 #   fusion      raster projecting its own vertices against raster_project before it
@@ -103,6 +104,11 @@ for part in "${parts[@]}"; do
     layer=/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json
     [ -f "$layer" ] || { for f in .gl/vulkan-validationlayers_*.deb; do dpkg -x "$f" /; done; ldconfig; }
     timeout 60 "$bin" track "$cap" --out /tmp/run_val --frames 0..2 --validation --force 2>&1 | tail -3 | tee "$out/validation.txt"
+    # The segmentation's stages too: a take from images, its frames after the first window
+    # segmented on the device.
+    [ -d /tmp/cap_img ] || "$bin" synth --out /tmp/cap_img --cameras 4 --width 480 --height 360 --frames 0..8 --images >/dev/null
+    timeout 90 "$bin" track /tmp/cap_img --out /tmp/run_val_img --silhouettes images --backend vulkan --segment-on device --validation --force 2>&1 |
+      tail -3 | tee -a "$out/validation.txt"
     ;;
   fusion)
     capture

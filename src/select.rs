@@ -99,6 +99,11 @@ impl BackendSpec {
                 Err(e) => (false, format!("auto: no Vulkan ({e})")),
             },
         };
+        if !vulkan && *segment_on == crate::segment::frame::SegmentOn::Device {
+            return Err(crate::Error::Usage(format!(
+                "`segment-on` device segments on the Vulkan backend's device, and this run gets the CPU backend ({reason})"
+            )));
+        }
         Ok(if vulkan {
             let mut b = crate::vulkan::VulkanBackend::new(opts, model, cameras, cfg, batch)?;
             b.set_segment_on(*segment_on);
