@@ -40,7 +40,8 @@
 #               1920x1080 (`bench`'s segmentation lines: per image on the device, per part, and the
 #               CPU twin on one thread and on every thread), then the Pose2Sim demo (DEMO) from its
 #               videos with its keypoints reused (run the demo part first) segmented on the device
-#               (the default on a GPU) and with `--segment-on cpu`, wall times
+#               (the default on a GPU) and with `--segment-on cpu`, with the detector's masks as the
+#               silhouettes (the default) and without (`--seg-person-mask none`), wall times
 #   batch       takes per hour: benches/batch.sh on every GPU (--devices all)
 #   search      the searches of issue 35 ("Out of the trap"): the quick suite on the Vulkan
 #               backend for SEARCH_VARIANTS of accuracy.sh at each of SEEDS (default 1 2), each
@@ -194,10 +195,15 @@ for part in "${parts[@]}"; do
       grep -E 'segmentation'
     demo=${DEMO:-.dev/demo}
     if [ -d /tmp/demo_run ]; then
-      for on in device cpu; do
-        echo "--segment-on $on" | tee -a "$out/segment_demo.txt"
-        /usr/bin/time -v timeout 200 "$bin" track "$demo" --out /tmp/demo_run --markers halpe26 --json --force --segment-on "$on" 2>&1 |
-          tee -a "$out/segment_demo.txt" | grep -E 'backend|tracked|Elapsed|Maximum resident|"(load|track|write)_s"'
+      # With the detector's masks taken as the silhouettes (the default), and without them
+      # (`--seg-person-mask none`: every picture segmented against the background).
+      for mask in only none; do
+        for on in device cpu; do
+          echo "--segment-on $on --seg-person-mask $mask" | tee -a "$out/segment_demo.txt"
+          /usr/bin/time -v timeout 200 "$bin" track "$demo" --out /tmp/demo_run --markers halpe26 --json --force --segment-on "$on" \
+            --seg-person-mask "$mask" 2>&1 | tee -a "$out/segment_demo.txt" |
+            grep -E 'backend|tracked|Elapsed|Maximum resident|"(load|track|write)_s"|seconds_per_frame'
+        done
       done
     else
       echo "no /tmp/demo_run: run the demo part first" | tee -a "$out/segment_demo.txt"

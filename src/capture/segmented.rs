@@ -158,7 +158,16 @@ impl Segmenter {
             .cams
             .par_iter()
             .zip(sources)
-            .map(|(cam, &n)| Ok(Picture { img: cam.picture(n)?, person: cam.person(n, &self.cfg)? }))
+            .map(|(cam, &n)| {
+                let person = cam.person(n, &self.cfg)?;
+                Ok(match crate::segment::from_mask(&self.cfg, person.as_ref()) {
+                    Some(m) => Picture::Silhouette(m),
+                    None => {
+                        let img = cam.picture(n)?;
+                        Picture::Image { gain: crate::segment::lighting_gain(&cam.bg, &img), img, person }
+                    }
+                })
+            })
             .collect::<Result<Vec<_>>>()?;
         Ok(PictureFrame { pictures, backgrounds: self.cams.iter().map(|c| c.bg.clone()).collect(), cfg: self.cfg })
     }

@@ -23,10 +23,17 @@ pub enum SegmentOn {
 
 crate::choices::named_choices!(SegmentOn, "segmentation place", { Auto => "auto", Cpu => "cpu", Device => "device" });
 
-/// One camera's picture of the frame, with the person's area where keypoints saw him.
-pub struct Picture {
-    pub img: Arc<RgbImage>,
-    pub person: Option<PersonArea>,
+/// One camera's picture of the frame, with the person's area where keypoints saw him; or its
+/// silhouette already, where that is the person's mask and not the picture's ([`super::from_mask`],
+/// made where the frame is read, ahead of the search).
+pub enum Picture {
+    /// `gain`: the lighting's against the background ([`super::lighting_gain`]), found ahead too.
+    Image {
+        img: Arc<RgbImage>,
+        person: Option<PersonArea>,
+        gain: f32,
+    },
+    Silhouette(crate::silhouette::Bitmask),
 }
 
 /// A frame's pictures, one per camera in calibration order, with each camera's background and

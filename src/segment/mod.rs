@@ -232,10 +232,10 @@ pub fn clean(raw: &Bitmask, cfg: &SegmentConfig) -> Bitmask {
 /// if anywhere), [`clean`]ed, its holes in his area filled, and cut to its large components
 /// (with `person`, those that reach into his area).
 pub fn segment(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, person: Option<&PersonArea>) -> Bitmask {
-    let mask = person.and_then(|p| p.mask.as_ref());
-    if let (MaskUse::Only, Some(mask)) = (cfg.person_mask, mask) {
-        return components::keep_large(mask, cfg.min_component);
+    if let Some(m) = from_mask(cfg, person) {
+        return m;
     }
+    let mask = person.and_then(|p| p.mask.as_ref());
     let m = clean(&difference(bg, img, cfg, person), cfg);
     // A hole in his area is a patch of him that matches the background, not a gap in him.
     let m = match person.map(|p| &p.his) {
@@ -246,6 +246,15 @@ pub fn segment(bg: &BackgroundModel, img: &RgbImage, cfg: &SegmentConfig, person
         (MaskUse::Within, Some(mask)) => m.intersection(mask),
         (MaskUse::Union, Some(mask)) => m.union(mask),
         _ => m,
+    }
+}
+
+/// The silhouette where it is the person's mask and not the picture's (`MaskUse::Only`, with a
+/// mask for this frame): the mask's large components.
+pub fn from_mask(cfg: &SegmentConfig, person: Option<&PersonArea>) -> Option<Bitmask> {
+    match (cfg.person_mask, person.and_then(|p| p.mask.as_ref())) {
+        (MaskUse::Only, Some(mask)) => Some(components::keep_large(mask, cfg.min_component)),
+        _ => None,
     }
 }
 

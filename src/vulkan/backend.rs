@@ -9,7 +9,7 @@ use crate::body::{BodyModel, Pose};
 use crate::camera::Camera;
 use crate::pso::swarm::{StepJob, StepResult};
 use crate::pso::PsoConfig;
-use crate::segment::frame::{MaskSummary, PictureFrame};
+use crate::segment::frame::{MaskSummary, Picture, PictureFrame};
 use crate::segment::SegmentConfig;
 use crate::silhouette::Bitmask;
 use crate::{Error, Result};
@@ -191,7 +191,14 @@ impl Backend for VulkanBackend {
             self.segmenters = Some((frame.cfg, segs));
         }
         let segs = &mut self.segmenters.as_mut().expect("made above").1;
-        let summaries = segs.iter_mut().zip(&frame.pictures).map(|(s, p)| s.run(&p.img, p.person.as_ref())).collect::<Result<Vec<_>>>()?;
+        let summaries = segs
+            .iter_mut()
+            .zip(&frame.pictures)
+            .map(|(s, p)| match p {
+                Picture::Image { img, person, gain } => s.run_lit(img, person.as_ref(), *gain),
+                Picture::Silhouette(m) => s.upload(m),
+            })
+            .collect::<Result<Vec<_>>>()?;
         self.engine.load_summaries(&summaries)?;
         self.frames_segmented += 1;
         Ok(summaries)

@@ -267,8 +267,7 @@ impl DeviceSegmenter {
         if let Output::Device { .. } = self.output {
             return Err(crate::Error::Usage("this segmenter leaves its silhouettes on the device".into()));
         }
-        if let (MaskUse::Only, Some(mask)) = (self.cfg.person_mask, person.and_then(|p| p.mask.as_ref())) {
-            let m = crate::segment::components::keep_large(mask, self.cfg.min_component);
+        if let Some(m) = crate::segment::from_mask(&self.cfg, person) {
             let summary = MaskSummary::of(&m);
             return Ok((m, summary));
         }
@@ -280,28 +279,31 @@ impl DeviceSegmenter {
     }
 
     /// Segments `img` with `person` on the device, the silhouette where the output says, and
-    /// returns its summary. Where the person's mask is taken as the silhouette (`MaskUse::Only`)
-    /// it is the host's already (a detector's): its components are kept there, as the twin does,
-    /// and the result uploaded.
+    /// returns its summary. Where the person's mask is taken as the silhouette
+    /// ([`crate::segment::from_mask`]) the host makes it, as the twin does, and it is uploaded.
     pub fn run(&mut self, img: &RgbImage, person: Option<&PersonArea>) -> crate::Result<MaskSummary> {
         let (w, h) = (self.params.width, self.params.height);
         if img.dimensions() != (w, h) {
             return Err(crate::Error::Usage(format!("a {}x{} picture for a {w}x{h} background", img.width(), img.height())));
         }
-        let mask = person.and_then(|p| p.mask.as_ref());
-        if let (MaskUse::Only, Some(mask), Output::Device { buffer, offset }) = (self.cfg.person_mask, mask, self.output) {
-            if (mask.width, mask.height) != (w, h) {
-                return Err(crate::Error::Usage(format!("a person mask of another size than the {w}x{h} background")));
-            }
-            let m = crate::segment::components::keep_large(mask, self.cfg.min_component);
-            self.bufs.person_up.write(&m.words);
-            let (src, size) = (self.bufs.person_up.raw, 4 * m.words.len() as u64);
-            self.one_off(|d, cb| {
-                // SAFETY: the upload holds a plane; `into_device`'s promise for the target.
-                unsafe { d.cmd_copy_buffer(cb, src, buffer, &[vk::BufferCopy { src_offset: 0, dst_offset: offset, size }]) };
-            })?;
-            return Ok(MaskSummary::of(&m));
+        let gain = crate::segment::lighting_gain(&self.bg, img);
+        self.run_lit(img, person, gain)
+    }
+
+    /// [`DeviceSegmenter::run`] with the lighting's `gain` against the background found already
+    /// (where the frame was read, ahead of the search).
+    pub fn run_lit(&mut self, img: &RgbImage, person: Option<&PersonArea>, gain: f32) -> crate::Result<MaskSummary> {
+        if !(gain.is_finite() && gain >= 0.0) {
+            return Err(crate::Error::Usage(format!("a lighting gain of {gain}")));
         }
+        let (w, h) = (self.params.width, self.params.height);
+        if img.dimensions() != (w, h) {
+            return Err(crate::Error::Usage(format!("a {}x{} picture for a {w}x{h} background", img.width(), img.height())));
+        }
+        if let Some(m) = crate::segment::from_mask(&self.cfg, person) {
+            return self.upload(&m);
+        }
+        let mask = person.and_then(|p| p.mask.as_ref());
         let planes = [person.map(|p| &p.his), person.map(|p| &p.near), mask];
         if planes.iter().flatten().any(|m| (m.width, m.height) != (w, h)) {
             return Err(crate::Error::Usage(format!("a person's area of another size than the {w}x{h} background")));
@@ -312,7 +314,7 @@ impl DeviceSegmenter {
                 chunk.copy_from_slice(&m.words);
             }
         }
-        self.params.gain = crate::segment::lighting_gain(&self.bg, img);
+        self.params.gain = gain;
         self.params.has_person = person.is_some() as u32;
         // The holes of his area are looked for in its box, one pixel wider (`fill_holes`).
         (self.params.box_x0, self.params.box_y0, self.params.box_w, self.params.box_h) = match person.and_then(|p| p.his.bounding_box()) {
@@ -340,6 +342,24 @@ impl DeviceSegmenter {
         let s: SegSummary = self.bufs.summary_rb.read::<SegSummary>(1)[0];
         let bbox = (s.any != 0).then(|| (w - 1 - s.x0_flipped, h - 1 - s.y0_flipped, s.x1, s.y1));
         Ok(MaskSummary { width: w, height: h, count: s.count as u64, bbox })
+    }
+
+    /// Puts `m`, a silhouette made on the host, where this segmenter's silhouettes go (for
+    /// `Output::Device`; the others have nothing to put it in), and returns its summary.
+    pub fn upload(&mut self, m: &Bitmask) -> crate::Result<MaskSummary> {
+        let (w, h) = (self.params.width, self.params.height);
+        if (m.width, m.height) != (w, h) {
+            return Err(crate::Error::Usage(format!("a {}x{} silhouette for a {w}x{h} background", m.width, m.height)));
+        }
+        if let Output::Device { buffer, offset } = self.output {
+            self.bufs.person_up.write(&m.words);
+            let (src, size) = (self.bufs.person_up.raw, 4 * m.words.len() as u64);
+            self.one_off(|d, cb| {
+                // SAFETY: the upload holds a plane; `into_device`'s promise for the target.
+                unsafe { d.cmd_copy_buffer(cb, src, buffer, &[vk::BufferCopy { src_offset: 0, dst_offset: offset, size }]) };
+            })?;
+        }
+        Ok(MaskSummary::of(m))
     }
 
     /// Every plane as the last frame left it (`abi::plane`), for `Output::AllPlanes` only; the planes
