@@ -47,8 +47,8 @@ pub struct DeviceArgs {
     /// Run the Khronos validation layers and fail if they report anything (also VK_POSETRACK_VALIDATION=1)
     #[arg(long)]
     pub validation: bool,
-    /// Where pictures (images, videos) are segmented while tracking: auto (the Vulkan device
-    /// where it is a GPU, else the CPU), cpu or device
+    /// Where pictures (images, videos) are segmented while tracking: cpu (ahead of the search,
+    /// the default) or device (the Vulkan backend's; the silhouettes never leave it)
     #[arg(long)]
     pub segment_on: Option<vk_posetrack::segment::frame::SegmentOn>,
 }

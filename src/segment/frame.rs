@@ -10,18 +10,17 @@ use std::sync::Arc;
 /// Where a tracked take's pictures are segmented.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SegmentOn {
-    /// On the tracking device where it is a GPU; on the CPU with the CPU backend or lavapipe,
-    /// where the device's stages are slower than the CPU twins (BENCHMARKS.md, "Segmentation on
-    /// the device").
+    /// On the CPU, one view per thread, in the thread that reads frames ahead of the search: the
+    /// default, as it is hidden behind the search there, where the device's stages, fast as they
+    /// are, run between the search's submissions (BENCHMARKS.md, "Segmentation on the device":
+    /// the demo's 100 frames on an H100 took 12.2 s on the device against 10.8 s so).
     #[default]
-    Auto,
-    /// On the CPU, one view per thread, ahead of the search.
     Cpu,
-    /// On the Vulkan backend's device, whatever it is.
+    /// On the Vulkan backend's device, the silhouettes never leaving it.
     Device,
 }
 
-crate::choices::named_choices!(SegmentOn, "segmentation place", { Auto => "auto", Cpu => "cpu", Device => "device" });
+crate::choices::named_choices!(SegmentOn, "segmentation place", { Cpu => "cpu", Device => "device" });
 
 /// One camera's picture of the frame, with the person's area where keypoints saw him; or its
 /// silhouette already, where that is the person's mask and not the picture's ([`super::from_mask`],

@@ -2,11 +2,12 @@
 //! empty-studio plates ([`background`]), a colour distance after compensating a global change of
 //! lighting, then morphology ([`morph`]) and the largest connected components ([`components`]).
 //!
-//! These functions are the CPU path, one view per thread, and the CPU twins of the device's
-//! stages (`vulkan::segment`), which the Vulkan backend runs on a GPU where it tracks: a frame's
-//! pictures go to it ([`frame`]) and the silhouettes never come back. On lavapipe the stages are
-//! slower than these functions on the same cores (BENCHMARKS.md, "Segmentation on the device"),
-//! so a machine without a GPU segments here.
+//! These functions are the CPU path, one view per thread, ahead of the search, and the CPU twins
+//! of the device's stages (`vulkan::segment`), which the Vulkan backend runs where it tracks with
+//! `--segment-on device`: a frame's pictures go to it ([`frame`]) and the silhouettes never come
+//! back. The CPU path is the default: it is hidden behind the search, and on lavapipe the stages
+//! are slower than these functions on the same cores (BENCHMARKS.md, "Segmentation on the
+//! device").
 
 pub mod background;
 pub mod colours;

@@ -22,7 +22,7 @@ pub struct VulkanBackend {
     /// Each camera's segmentation on the device, writing into the engine's observed silhouettes,
     /// with the settings they were made for; dropped before the engine.
     segmenters: Option<(SegmentConfig, Vec<DeviceSegmenter>)>,
-    /// Whether [`Backend::load_pictures`] is offered: on a GPU, not on a CPU device.
+    /// Whether [`Backend::load_pictures`] is offered (`set_segment_on`; not by default).
     pub segment_on_device: bool,
     /// Frames whose pictures were segmented on the device so far, and of those whose
     /// silhouettes were read back (the checks' frames).
@@ -107,15 +107,9 @@ impl VulkanBackend {
         )
     }
 
-    /// Where the pictures of a take from images or videos are segmented: `Auto` on the device
-    /// where it is a GPU.
+    /// Where the pictures of a take from images or videos are segmented.
     pub fn set_segment_on(&mut self, on: crate::segment::frame::SegmentOn) {
-        use crate::segment::frame::SegmentOn;
-        self.segment_on_device = match on {
-            SegmentOn::Auto => !self.engine.ctx.info.is_cpu(),
-            SegmentOn::Cpu => false,
-            SegmentOn::Device => true,
-        };
+        self.segment_on_device = on == crate::segment::frame::SegmentOn::Device;
     }
 
     pub fn with_context(
@@ -125,10 +119,9 @@ impl VulkanBackend {
         cfg: PsoConfig,
         ecfg: EngineConfig,
     ) -> Result<VulkanBackend> {
-        let segment_on_device = !ctx.info.is_cpu();
         Ok(VulkanBackend {
             segmenters: None,
-            segment_on_device,
+            segment_on_device: false,
             frames_segmented: 0,
             frames_read_back: 0,
             engine: Engine::new(ctx, model, cameras, cfg, ecfg)?,
@@ -151,8 +144,6 @@ impl Backend for VulkanBackend {
     }
 
     fn segments_pictures(&self, _: &SegmentConfig) -> bool {
-        // On lavapipe the stages are slower than the CPU twins on the same cores (BENCHMARKS.md,
-        // "Segmentation on the device"): `set_segment_on`'s auto leaves them off there.
         self.segment_on_device
     }
 
