@@ -4,6 +4,8 @@
 //! - `abi`: the layouts, bindings and sizes shared with the GLSL (the one owner).
 //! - `context`: instance, device choice, validation layers.
 //! - `memory`: buffers through gpu-allocator.
+//! - `compute`: pipelines over a set of storage buffers, the set, a one-off submission (both
+//!   users' common part).
 //! - `pipelines`: one pipeline per stage (`glsl/<stage>.comp`).
 //! - `engine`: the buffers of one capture and the recorded command buffers.
 //! - `segment`: silhouettes from camera images, `segment::segment`'s stages on the device.
@@ -12,6 +14,7 @@
 
 pub mod abi;
 pub mod backend;
+pub mod compute;
 pub mod context;
 pub mod engine;
 mod error;

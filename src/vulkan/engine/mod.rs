@@ -126,7 +126,8 @@ impl Engine {
 
     fn create_handles(&mut self) -> GpuResult<()> {
         let d = &self.ctx.device;
-        let n = abi::BINDINGS.len() as u32;
+        let buffers: Vec<vk::Buffer> = abi::BINDINGS.iter().map(|b| self.bufs.get(b.binding).raw).collect();
+        (self.desc_pool, self.set) = super::compute::storage_set(&self.ctx, self.pipes.set_layout, abi::BINDINGS, &buffers)?;
         // SAFETY: valid device; each handle is stored at once so that Drop destroys it.
         unsafe {
             self.cmd_pool = d
@@ -137,30 +138,6 @@ impl Engine {
                     None,
                 )
                 .map_err(vk_err("vkCreateCommandPool"))?;
-            let sizes = [vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: n }];
-            self.desc_pool = d
-                .create_descriptor_pool(&vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes), None)
-                .map_err(vk_err("vkCreateDescriptorPool"))?;
-            let layouts = [self.pipes.set_layout];
-            self.set = d
-                .allocate_descriptor_sets(&vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.desc_pool).set_layouts(&layouts))
-                .map_err(vk_err("vkAllocateDescriptorSets"))?[0];
-            let infos: Vec<[vk::DescriptorBufferInfo; 1]> = abi::BINDINGS
-                .iter()
-                .map(|b| [vk::DescriptorBufferInfo { buffer: self.bufs.get(b.binding).raw, offset: 0, range: vk::WHOLE_SIZE }])
-                .collect();
-            let writes: Vec<_> = abi::BINDINGS
-                .iter()
-                .zip(&infos)
-                .map(|(b, info)| {
-                    vk::WriteDescriptorSet::default()
-                        .dst_set(self.set)
-                        .dst_binding(b.binding)
-                        .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-                        .buffer_info(info)
-                })
-                .collect();
-            d.update_descriptor_sets(&writes, &[]);
             self.fence = d.create_fence(&vk::FenceCreateInfo::default(), None).map_err(vk_err("vkCreateFence"))?;
             self.queries = d
                 .create_query_pool(

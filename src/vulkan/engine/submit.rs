@@ -2,9 +2,8 @@
 //! submission is waited for before it returns.
 
 use super::super::abi::binding;
-use super::super::error::{vk_err, GpuResult};
+use super::super::error::GpuResult;
 use super::super::memory::{Buffer, Place};
-use super::super::sync::{barrier, ANY};
 use super::sizing::bytes_of;
 use super::Engine;
 use crate::body::BodyModel;
@@ -13,29 +12,9 @@ use ash::vk;
 impl Engine {
     /// Records a one-off command buffer with `f`, submits it and waits.
     pub(super) fn one_off(&self, f: impl FnOnce(vk::CommandBuffer)) -> GpuResult<()> {
-        let d = &self.ctx.device;
-        // SAFETY: the pool belongs to this device; the buffer is freed after the wait.
-        unsafe {
-            let cb = d
-                .allocate_command_buffers(
-                    &vk::CommandBufferAllocateInfo::default()
-                        .command_pool(self.cmd_pool)
-                        .level(vk::CommandBufferLevel::PRIMARY)
-                        .command_buffer_count(1),
-                )
-                .map_err(vk_err("vkAllocateCommandBuffers"))?[0];
-            let r = (|| {
-                d.begin_command_buffer(cb, &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT))
-                    .map_err(vk_err("vkBeginCommandBuffer"))?;
-                // Whatever ran before (uploads, other submissions) is finished and visible.
-                barrier(&self.ctx, cb, ANY, ANY);
-                f(cb);
-                d.end_command_buffer(cb).map_err(vk_err("vkEndCommandBuffer"))?;
-                self.submit(&[cb])
-            })();
-            d.free_command_buffers(self.cmd_pool, &[cb]);
-            r
-        }
+        // SAFETY: the pool and the fence are the engine's own; `&self` methods submit one at a
+        // time and wait, so the fence is unsignalled and nothing else records meanwhile.
+        unsafe { super::super::compute::one_off(&self.ctx, self.cmd_pool, self.fence, f) }
     }
 
     pub(super) fn submit(&self, cbs: &[vk::CommandBuffer]) -> GpuResult<()> {

@@ -214,34 +214,13 @@ impl DeviceSegmenter {
 
     fn create_handles(&mut self) -> GpuResult<()> {
         let d = &self.ctx.device;
-        let n = SEG_BINDINGS.len() as u32;
+        let buffers: Vec<vk::Buffer> = self.bufs.device.iter().map(|b| b.raw).collect();
+        (self.desc_pool, self.set) = super::compute::storage_set(&self.ctx, self.pipes.set_layout, SEG_BINDINGS, &buffers)?;
         // SAFETY: valid device; each handle is stored at once so that Drop destroys it.
         unsafe {
             self.cmd_pool = d
                 .create_command_pool(&vk::CommandPoolCreateInfo::default().queue_family_index(self.ctx.queue_family), None)
                 .map_err(vk_err("vkCreateCommandPool"))?;
-            let sizes = [vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: n }];
-            self.desc_pool = d
-                .create_descriptor_pool(&vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes), None)
-                .map_err(vk_err("vkCreateDescriptorPool"))?;
-            let layouts = [self.pipes.set_layout];
-            self.set = d
-                .allocate_descriptor_sets(&vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.desc_pool).set_layouts(&layouts))
-                .map_err(vk_err("vkAllocateDescriptorSets"))?[0];
-            let infos: Vec<[vk::DescriptorBufferInfo; 1]> =
-                self.bufs.device.iter().map(|b| [vk::DescriptorBufferInfo { buffer: b.raw, offset: 0, range: vk::WHOLE_SIZE }]).collect();
-            let writes: Vec<_> = SEG_BINDINGS
-                .iter()
-                .zip(&infos)
-                .map(|(b, info)| {
-                    vk::WriteDescriptorSet::default()
-                        .dst_set(self.set)
-                        .dst_binding(b.binding)
-                        .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-                        .buffer_info(info)
-                })
-                .collect();
-            d.update_descriptor_sets(&writes, &[]);
             self.fence = d.create_fence(&vk::FenceCreateInfo::default(), None).map_err(vk_err("vkCreateFence"))?;
             self.queries = d
                 .create_query_pool(
@@ -417,27 +396,9 @@ impl DeviceSegmenter {
 
     /// Records a one-off command buffer with `f`, submits it and waits.
     fn one_off(&self, f: impl FnOnce(&ash::Device, vk::CommandBuffer)) -> GpuResult<()> {
-        let d = &self.ctx.device;
-        // SAFETY: the pool belongs to this device; the buffer is freed after the wait.
-        unsafe {
-            let cb = d
-                .allocate_command_buffers(
-                    &vk::CommandBufferAllocateInfo::default()
-                        .command_pool(self.cmd_pool)
-                        .level(vk::CommandBufferLevel::PRIMARY)
-                        .command_buffer_count(1),
-                )
-                .map_err(vk_err("vkAllocateCommandBuffers"))?[0];
-            let r = (|| {
-                d.begin_command_buffer(cb, &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT))
-                    .map_err(vk_err("vkBeginCommandBuffer"))?;
-                f(d, cb);
-                d.end_command_buffer(cb).map_err(vk_err("vkEndCommandBuffer"))?;
-                self.ctx.submit_and_wait(&[cb], self.fence)
-            })();
-            d.free_command_buffers(self.cmd_pool, &[cb]);
-            r
-        }
+        // SAFETY: the pool and the fence are the segmenter's own; `&mut self` methods submit one
+        // at a time and wait, so the fence is unsignalled and nothing else records meanwhile.
+        unsafe { super::compute::one_off(&self.ctx, self.cmd_pool, self.fence, |cb| f(&self.ctx.device, cb)) }
     }
 }
 

@@ -3,8 +3,9 @@
 //! stage's shader and its CPU twin, and says where they differ.
 
 use super::super::abi::{SegPush, SEG_BINDINGS};
+use super::super::compute::ComputeSet;
 use super::super::context::Context;
-use super::super::error::{vk_err, vk_err_pair, GpuResult};
+use super::super::error::GpuResult;
 use ash::vk;
 use std::sync::Arc;
 
@@ -43,88 +44,24 @@ seg_stages! {
     Keep => "segment_keep", "segment::components::fill_holes, keep_large, keep_large_near", "exact (integer, and the twin's double comparison)";
 }
 
-/// The pipelines, their layout and the set layout.
-pub struct SegPipelines {
-    pub set_layout: vk::DescriptorSetLayout,
-    pub layout: vk::PipelineLayout,
-    pipelines: Vec<vk::Pipeline>,
-    ctx: Arc<Context>,
+/// The segmentation's pipelines, one per [`SegStage`], over `abi::SEG_BINDINGS`, with a
+/// `SegPush` of push constants.
+pub struct SegPipelines(ComputeSet);
+
+impl std::ops::Deref for SegPipelines {
+    type Target = ComputeSet;
+    fn deref(&self) -> &ComputeSet {
+        &self.0
+    }
 }
 
 impl SegPipelines {
     pub fn new(ctx: Arc<Context>) -> GpuResult<SegPipelines> {
-        let device = &ctx.device;
-        let bindings: Vec<_> = SEG_BINDINGS
-            .iter()
-            .map(|b| {
-                vk::DescriptorSetLayoutBinding::default()
-                    .binding(b.binding)
-                    .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-                    .descriptor_count(1)
-                    .stage_flags(vk::ShaderStageFlags::COMPUTE)
-            })
-            .collect();
-        // Handles are collected into `p` as they are made, so that Drop cleans up after a failure.
-        let mut p = SegPipelines {
-            set_layout: vk::DescriptorSetLayout::null(),
-            layout: vk::PipelineLayout::null(),
-            pipelines: Vec::new(),
-            ctx: ctx.clone(),
-        };
-        let push = [vk::PushConstantRange::default()
-            .stage_flags(vk::ShaderStageFlags::COMPUTE)
-            .offset(0)
-            .size(std::mem::size_of::<SegPush>() as u32)];
-        // SAFETY: valid device; the create infos live until each call returns.
-        unsafe {
-            p.set_layout = device
-                .create_descriptor_set_layout(&vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings), None)
-                .map_err(vk_err("vkCreateDescriptorSetLayout"))?;
-            let layouts = [p.set_layout];
-            p.layout = device
-                .create_pipeline_layout(&vk::PipelineLayoutCreateInfo::default().set_layouts(&layouts).push_constant_ranges(&push), None)
-                .map_err(vk_err("vkCreatePipelineLayout"))?;
-            let mut modules = Vec::new();
-            for s in SegStage::ALL {
-                let code = ash::util::read_spv(&mut std::io::Cursor::new(s.spirv())).expect("build.rs wrote valid SPIR-V");
-                match device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) {
-                    Ok(m) => modules.push(m),
-                    Err(e) => {
-                        modules.iter().for_each(|&m| device.destroy_shader_module(m, None));
-                        return Err(vk_err("vkCreateShaderModule")(e));
-                    }
-                }
-            }
-            let infos: Vec<_> = modules
-                .iter()
-                .map(|&m| {
-                    let stage = vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(m).name(c"main");
-                    vk::ComputePipelineCreateInfo::default().stage(stage).layout(p.layout)
-                })
-                .collect();
-            let made = device.create_compute_pipelines(vk::PipelineCache::null(), &infos, None);
-            modules.iter().for_each(|&m| device.destroy_shader_module(m, None));
-            p.pipelines = made.map_err(vk_err_pair("vkCreateComputePipelines"))?;
-        }
-        Ok(p)
+        let shaders: Vec<_> = SegStage::ALL.iter().map(|s| (s.spirv(), None)).collect();
+        Ok(SegPipelines(ComputeSet::new(ctx, SEG_BINDINGS, std::mem::size_of::<SegPush>() as u32, &shaders)?))
     }
 
     pub fn get(&self, s: SegStage) -> vk::Pipeline {
-        self.pipelines[s as usize]
-    }
-}
-
-impl Drop for SegPipelines {
-    fn drop(&mut self) {
-        let d = &self.ctx.device;
-        // SAFETY: the segmenter waits for the device to go idle before dropping its pipelines;
-        // null handles (a failed construction) are ignored by Vulkan.
-        unsafe {
-            for &p in &self.pipelines {
-                d.destroy_pipeline(p, None);
-            }
-            d.destroy_pipeline_layout(self.layout, None);
-            d.destroy_descriptor_set_layout(self.set_layout, None);
-        }
+        self.0.pipelines[s as usize]
     }
 }
