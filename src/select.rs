@@ -71,6 +71,15 @@ impl Default for BackendSpec {
 }
 
 impl BackendSpec {
+    /// Refuses settings that contradict each other whatever the machine, before any work:
+    /// `segment_on` device with the CPU backend asked for.
+    pub fn check(&self) -> Result<()> {
+        if self.choice == Choice::Cpu && self.segment_on == crate::segment::frame::SegmentOn::Device {
+            return Err(crate::Error::Usage("`segment_on` device segments on the Vulkan backend's device; `backend` cpu has none".into()));
+        }
+        Ok(())
+    }
+
     /// Opens the backend `choice` asks for, for `model` seen by `cameras` under `cfg`: `context`
     /// picks the Vulkan device, `batch` is the Vulkan engine's iterations per submission.
     pub fn open(&self, model: &crate::body::BodyModel, cameras: &[crate::camera::Camera], cfg: crate::pso::PsoConfig) -> Result<Opened> {
@@ -101,7 +110,7 @@ impl BackendSpec {
         };
         if !vulkan && *segment_on == crate::segment::frame::SegmentOn::Device {
             return Err(crate::Error::Usage(format!(
-                "`segment-on` device segments on the Vulkan backend's device, and this run gets the CPU backend ({reason})"
+                "`segment_on` device segments on the Vulkan backend's device, and this run gets the CPU backend ({reason})"
             )));
         }
         Ok(if vulkan {
@@ -124,6 +133,19 @@ mod tests {
 
     fn rec(threads: usize, cpu: f64, vulkan: f64) -> crate::speed::SpeedRecord {
         record("llvmpipe", threads, cpu, vulkan)
+    }
+
+    #[test]
+    fn segmenting_on_the_device_with_the_cpu_backend_is_refused_at_once() {
+        use super::{BackendSpec, Choice};
+        use crate::segment::frame::SegmentOn;
+        let spec = |choice, segment_on| BackendSpec { choice, segment_on, ..Default::default() };
+        let e = spec(Choice::Cpu, SegmentOn::Device).check().unwrap_err().to_string();
+        assert!(e.contains("`segment_on` device") && e.contains("cpu"), "{e}");
+        assert!(spec(Choice::Cpu, SegmentOn::Cpu).check().is_ok());
+        assert!(spec(Choice::Vulkan, SegmentOn::Device).check().is_ok());
+        // Auto is decided by the machine, when the backend opens.
+        assert!(spec(Choice::Auto, SegmentOn::Device).check().is_ok());
     }
 
     #[test]

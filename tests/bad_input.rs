@@ -516,3 +516,13 @@ fn masks_are_read_frame_by_frame() {
     let e = capture.views(1).err().unwrap().to_string();
     assert!(e.contains("cam_02/000001.png"), "{e}");
 }
+
+#[test]
+fn segmenting_on_the_device_with_the_cpu_backend_is_refused_before_any_work() {
+    let d = tempfile::tempdir().unwrap();
+    let cap = common::small_capture(d.path(), "cap");
+    let out = d.path().join("run");
+    let o = common::run(&["track", cap.to_str().unwrap(), "--out", out.to_str().unwrap(), "--backend", "cpu", "--segment-on", "device"]);
+    assert_clean_failure(&o, &["--segment-on device", "--backend cpu has none"]);
+    assert!(!out.exists(), "nothing written");
+}

@@ -162,6 +162,7 @@ const SETTINGS: &[&str] = &[
     "refine_cameras",
     "resume",
     "seg_threshold",
+    "segment_on",
     "shards",
     "truth",
     "units",

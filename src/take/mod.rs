@@ -158,6 +158,7 @@ pub fn is_complete(out: &Path) -> bool {
 
 /// Tracks the capture in `capture_dir` and writes its output set into `out`.
 pub fn track_take(capture_dir: &Path, out: &Path, opts: &TakeOptions, events: &mut dyn Events) -> Result<TakeReport> {
+    opts.backend.check()?;
     let outdir = prepare::prepare(capture_dir, out, opts)?;
     let t_load = Instant::now();
     let opts = &detect::with_detector(capture_dir, out, opts, events)?;
