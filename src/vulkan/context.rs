@@ -64,9 +64,8 @@ struct Messages(Mutex<Vec<String>>);
 /// Instance, device and queue, destroyed in reverse order on drop.
 pub struct Context {
     pub device: ash::Device,
-    /// Submitted to through [`Context::submit_and_wait`] only: the engine and the segmentation
-    /// (in the thread that reads frames ahead) share it, and Vulkan wants a queue's submissions
-    /// serialised.
+    /// Submitted to through [`Context::submit_and_wait`] only: the engine and the segmenters
+    /// share it, `Context` is `Sync`, and Vulkan wants a queue's submissions serialised.
     queue: vk::Queue,
     queue_lock: Mutex<()>,
     pub queue_family: u32,
