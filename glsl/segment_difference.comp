@@ -7,9 +7,9 @@
 //   histogram smoothed over neighbouring bins, which each pixel knows: its bin's neighbours);
 // - SEG_DIFFERENCE_COLOURS: his unsure pixels that his colours explain (`colours::PersonColours`),
 //   or'd into RAW, where he had enough sure ones.
-// Exact to the twin where the arithmetic is IEEE (lavapipe); `exp`, `pow` and the division are
-// within Vulkan's bounds elsewhere, so the colours pass, and the rare pixel at a threshold, may
-// differ there (tests/segment_parity.rs says how much is allowed).
+// Exact to the twin where the arithmetic is IEEE (lavapipe), bar the colours pass, whose `exp`
+// and `pow` are the driver's; elsewhere the division is within Vulkan's bounds, so the rare pixel
+// at a threshold may differ (tests/segment_parity.rs says how much is allowed).
 #include "segment_common.glsl"
 layout(local_size_x = SEG_WG_SIZE) in;
 

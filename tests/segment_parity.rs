@@ -142,25 +142,30 @@ fn every_stage_matches_its_twin() {
         SegmentConfig { open: 2, close: 0, min_component: 1.0, person_colours: 0.0, ..base },
         SegmentConfig { shadow: 1.0, sigmas: 0.0, person_threshold: 0.5, ..base },
     ];
-    let mut total = 0;
-    let mut pixels = 0;
+    // Pixels that differ, and all pixels: without his colours' rule (`+ - * /` and max only,
+    // IEEE on lavapipe), and with it (its exp and pow are each driver's own approximations).
+    let (mut plain, mut with_colours) = ([0u64; 2], [0u64; 2]);
     for (i, (w, h)) in [(97, 61), (160, 120), (64, 48), (31, 200)].into_iter().enumerate() {
         let s = scene(w, h, 11 + i as u32);
         for cfg in &configs {
             for person in [None, Some(&s.person)] {
-                total += compare(&ctx, &s, cfg, person);
-                pixels += (w * h) as u64;
+                let tally = if person.is_some() && cfg.person_colours > 0.0 { &mut with_colours } else { &mut plain };
+                tally[0] += compare(&ctx, &s, cfg, person);
+                tally[1] += (w * h) as u64;
             }
         }
     }
-    // The difference's bound: exact on an IEEE device; elsewhere a pixel in 10,000 may sit on
-    // a threshold or on the colours rule's exp.
-    let exact = ctx.info.is_cpu();
-    eprintln!("difference: {total} of {pixels} pixels differ from the twin on {}", ctx.info.name);
-    if exact {
-        assert_eq!(total, 0, "the difference on an IEEE device");
-    } else {
-        assert!(total * 10_000 <= pixels, "{total} of {pixels} pixels differ");
+    eprintln!(
+        "difference: {} of {} pixels differ from the twin without his colours, {} of {} with them, on {}",
+        plain[0], plain[1], with_colours[0], with_colours[1], ctx.info.name
+    );
+    // Exact on an IEEE device (lavapipe) where only the basic operations decide; elsewhere, and
+    // with the colours rule, a pixel in 10,000 may sit on a threshold.
+    if ctx.info.is_cpu() {
+        assert_eq!(plain[0], 0, "the difference on an IEEE device, without his colours");
+    }
+    for [off, all] in [plain, with_colours] {
+        assert!(off * 10_000 <= all, "{off} of {all} pixels differ");
     }
     assert_no_validation_messages(&ctx);
 }
@@ -219,7 +224,8 @@ fn the_scene_exercises_every_rule() {
 
 /// A take from its images tracked with the pictures segmented on the device (the silhouettes
 /// never leaving it: `Backend::load_pictures`) gives the poses of the same take segmented on the
-/// CPU, where the device's difference is exact (lavapipe): the masks are the same, so is all else.
+/// CPU, where the device's difference is exact (lavapipe, his colours' rule off): the masks are the
+/// same, so is all else.
 /// Without keypoints, with them (his area), and with person masks for some frames (taken as the
 /// silhouette, the default, where there is one).
 #[test]
@@ -242,6 +248,9 @@ fn a_take_segmented_on_the_device_tracks_as_one_segmented_on_the_cpu() {
         ..Default::default()
     };
     vk_posetrack::synth::write_capture(&synth, &dir, |_, _| {}).unwrap();
+    // Without his colours' rule, whose exp and pow are the driver's: the rest is IEEE on lavapipe,
+    // so the silhouettes, and the poses, are the CPU's to the bit.
+    let segment = SegmentConfig { person_colours: 0.0, ..Default::default() };
     let ctx = context();
     let cfg = PsoConfig { particles: 8, max_iterations: 6, ..Default::default() };
     let model = BodyModel::new(BodyDims::default(), 1);
@@ -260,8 +269,8 @@ fn a_take_segmented_on_the_device_tracks_as_one_segmented_on_the_cpu() {
             }
         }
         let person = (hints != "none").then(|| keypoints.clone());
-        let load =
-            || Capture::load_with(&dir, &LoadOptions { source: Source::Images, person: person.clone(), ..Default::default() }).unwrap();
+        let opts = LoadOptions { source: Source::Images, person: person.clone(), segment, ..Default::default() };
+        let load = || Capture::load_with(&dir, &opts).unwrap();
         let mut runs = Vec::new();
         let mut kept = Vec::new();
         for on in [SegmentOn::Device, SegmentOn::Cpu] {

@@ -37,7 +37,7 @@ macro_rules! seg_stages {
 
 seg_stages! {
     Difference => "segment_difference", "segment::difference",
-        "exact where the float arithmetic is IEEE (lavapipe); the colours rule's exp and pow, and the divisions, are within Vulkan's bounds elsewhere";
+        "exact where the float arithmetic is IEEE (lavapipe) bar his colours' rule, whose exp and pow are the driver's (exact on build-2c's lavapipe too); within a pixel in 10,000 elsewhere (Vulkan bounds the divisions, not to IEEE)";
     Morph => "segment_morph", "segment::morph::erode, segment::morph::dilate", "exact (integer)";
     Label => "segment_label", "segment::components::label",
         "exact in the components (integer); a component's label is its smallest pixel index, the twin's the order it found them";
