@@ -11,10 +11,9 @@ pub trait Backend {
     fn name(&self) -> String;
     /// Makes `observed` (one mask per camera, in calibration order) the frame to fit.
     fn load_frame(&mut self, observed: &[Bitmask]) -> Result<()>;
-    /// Whether [`Backend::load_pictures`] takes frames segmented with `cfg`: where the backend
-    /// segments on the device it tracks on, faster than the CPU would.
-    fn segments_pictures(&self, cfg: &crate::segment::SegmentConfig) -> bool {
-        let _ = cfg;
+    /// Whether [`Backend::load_pictures`] takes a take's pictures: where the backend was asked
+    /// to segment on the device it tracks on.
+    fn segments_pictures(&self) -> bool {
         false
     }
     /// Segments `frame`'s pictures (as `segment::segment` does) where the backend tracks and

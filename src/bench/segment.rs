@@ -33,6 +33,26 @@ pub struct SegmentBench {
     pub device_parts: Vec<(String, f64)>,
 }
 
+/// The device stages on `img`: the device's name, the median time per picture (its upload and
+/// read-back included) and the device's time of each part in the last run.
+fn bench_device(
+    opts: &crate::vulkan::ContextOptions,
+    bg: &crate::segment::BackgroundModel,
+    img: &image::RgbImage,
+    cfg: &crate::segment::SegmentConfig,
+    reps: usize,
+) -> Result<(String, f64, Vec<f64>)> {
+    use crate::vulkan::segment::{DeviceSegmenter, Output};
+    let ctx = std::sync::Arc::new(crate::vulkan::Context::new(opts)?);
+    let mut dev = DeviceSegmenter::new(ctx.clone(), std::sync::Arc::new(bg.clone()), cfg, Output::Host)?;
+    let mut failed = None;
+    let t = median(reps, || failed = dev.segment(img, None).err().or(failed.take()));
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    Ok((ctx.info.name.clone(), t.as_secs_f64(), dev.part_times()?))
+}
+
 /// Measures segmentation on the first camera's first image, where the capture has images; on the
 /// device `device` opens too, where given.
 pub fn bench_segment(
@@ -60,25 +80,7 @@ pub fn bench_segment(
     let threads = rayon::current_num_threads();
     let all = median(reps.min(5), || (0..threads).into_par_iter().for_each(|_| drop(segment(&bg, &img, cfg, None))));
     let segment_parallel_s = secs(all) / threads as f64;
-    let device = match device {
-        Some(opts) => {
-            let ctx = std::sync::Arc::new(crate::vulkan::Context::new(opts)?);
-            let mut dev = crate::vulkan::segment::DeviceSegmenter::new(
-                ctx.clone(),
-                std::sync::Arc::new(bg.clone()),
-                cfg,
-                crate::vulkan::segment::Output::Host,
-            )?;
-            let mut failed = None;
-            let t = median(reps, || failed = dev.segment(&img, None).err().or(failed.take()));
-            if let Some(e) = failed {
-                return Err(e);
-            }
-            let parts = dev.part_times()?;
-            Some((ctx.info.name.clone(), secs(t), parts))
-        }
-        None => None,
-    };
+    let device = device.map(|opts| bench_device(opts, &bg, &img, cfg, reps)).transpose()?;
     let device_parts = device
         .as_ref()
         .map_or(Vec::new(), |d| crate::vulkan::segment::TIMED_PARTS.iter().map(|p| p.to_string()).zip(d.2.iter().copied()).collect());

@@ -215,11 +215,6 @@ impl Segmenter {
         self.cams[c].picture(n)
     }
 
-    /// The settings it segments with.
-    pub fn config(&self) -> &SegmentConfig {
-        &self.cfg
-    }
-
     pub fn cameras(&self) -> usize {
         self.cams.len()
     }

@@ -182,7 +182,7 @@ impl Tracker<'_> {
             frames.push(r);
             rest.start = 1;
         }
-        let on_device = capture.silhouettes.segmenter().is_some_and(|(seg, _)| self.backend.segments_pictures(seg.config()));
+        let on_device = self.backend.segments_pictures();
         let each_picture_frame = |f, pictures: crate::segment::frame::PictureFrame| {
             let summaries = self.backend.load_pictures(&pictures)?;
             drop(pictures);

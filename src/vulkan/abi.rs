@@ -333,19 +333,20 @@ pub fn glsl_header() -> String {
     for decl in [Params::GLSL, Step::GLSL, State::GLSL, CameraGpu::GLSL, KeypointGpu::GLSL] {
         s += decl;
     }
-    s + &buffer_declarations(BINDINGS, "")
+    s + &buffer_declarations(BINDINGS, &[])
 }
 
-/// The GLSL declarations of a table of storage buffers, set 0, each with `qualifier` (`coherent`
-/// where a stage reads what other invocations of the same dispatch write: the segmentation's
-/// union-find; not the engine's, where it would keep reads out of the GPU's caches).
-fn buffer_declarations(table: &[BindingDecl], qualifier: &str) -> String {
+/// The GLSL declarations of a table of storage buffers, set 0, those named in `coherent` so
+/// qualified: where a stage reads what other invocations of the same dispatch write (the
+/// segmentation's union-find labels). Nowhere else, as it keeps reads out of the GPU's caches.
+fn buffer_declarations(table: &[BindingDecl], coherent: &[&str]) -> String {
     let mut s = String::new();
     for b in table {
         let block = format!("Buf_{}", b.name);
         let (ty, name) = (b.ty, b.name);
         let member = if b.array { format!("{ty} {name}[]") } else { format!("{ty} {name}") };
-        s += &format!("layout(std430, set = 0, binding = {}) {qualifier} buffer {block} {{ {member}; }};\n", b.binding);
+        let qualifier = if coherent.contains(&name) { "coherent " } else { "" };
+        s += &format!("layout(std430, set = 0, binding = {}) {qualifier}buffer {block} {{ {member}; }};\n", b.binding);
     }
     s
 }
@@ -507,5 +508,5 @@ pub fn segment_glsl_header() -> String {
         s += decl;
     }
     s += "layout(push_constant) uniform Push { SegPush pc; };\n";
-    s + &buffer_declarations(SEG_BINDINGS, "coherent")
+    s + &buffer_declarations(SEG_BINDINGS, &["labels"])
 }

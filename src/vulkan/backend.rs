@@ -143,7 +143,7 @@ impl Backend for VulkanBackend {
         self.engine.load_keypoints(keypoints)
     }
 
-    fn segments_pictures(&self, _: &SegmentConfig) -> bool {
+    fn segments_pictures(&self) -> bool {
         self.segment_on_device
     }
 

@@ -62,17 +62,7 @@ impl ComputeSet {
             p.layout = device
                 .create_pipeline_layout(&vk::PipelineLayoutCreateInfo::default().set_layouts(&layouts).push_constant_ranges(push), None)
                 .map_err(vk_err("vkCreatePipelineLayout"))?;
-            let mut modules = Vec::new();
-            for (spirv, _) in shaders {
-                let code = ash::util::read_spv(&mut std::io::Cursor::new(spirv)).expect("build.rs wrote valid SPIR-V");
-                match device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) {
-                    Ok(m) => modules.push(m),
-                    Err(e) => {
-                        modules.iter().for_each(|&m| device.destroy_shader_module(m, None));
-                        return Err(vk_err("vkCreateShaderModule")(e));
-                    }
-                }
-            }
+            let modules = shader_modules(device, shaders.iter().map(|(spirv, _)| *spirv))?;
             let infos: Vec<_> = modules
                 .iter()
                 .zip(shaders)
@@ -91,6 +81,25 @@ impl ComputeSet {
         }
         Ok(p)
     }
+}
+
+/// A shader module of each SPIR-V blob; none left behind where one fails.
+fn shader_modules<'a>(device: &ash::Device, spirv: impl Iterator<Item = &'a [u8]>) -> GpuResult<Vec<vk::ShaderModule>> {
+    let mut modules = Vec::new();
+    for blob in spirv {
+        let code = ash::util::read_spv(&mut std::io::Cursor::new(blob)).expect("build.rs wrote valid SPIR-V");
+        // SAFETY: valid device; the create info lives until the call returns; a module made
+        // here is destroyed here if a later one fails.
+        match unsafe { device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) } {
+            Ok(m) => modules.push(m),
+            Err(e) => {
+                // SAFETY: the modules were made above and are used by nothing yet.
+                modules.iter().for_each(|&m| unsafe { device.destroy_shader_module(m, None) });
+                return Err(vk_err("vkCreateShaderModule")(e));
+            }
+        }
+    }
+    Ok(modules)
 }
 
 impl Drop for ComputeSet {

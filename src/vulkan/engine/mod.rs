@@ -164,15 +164,13 @@ impl Engine {
             return Err(crate::Error::Usage(format!("{} silhouettes for {} cameras", observed.len(), self.cameras.len())));
         }
         let mut words = Vec::with_capacity(self.dims.mask_words as usize);
-        for (i, (m, c)) in observed.iter().zip(&mut self.cameras).enumerate() {
+        for (i, (m, c)) in observed.iter().zip(&self.cameras).enumerate() {
             if (m.width, m.height) != (c.width, c.height) || m.stride != c.words_per_row {
                 return Err(crate::Error::Usage(format!(
                     "silhouette {i} is {}x{}, its camera {}x{}",
                     m.width, m.height, c.width, c.height
                 )));
             }
-            c.z = m.count() as u32;
-            c.weight = crate::pso::fitness::view_weight(m);
             words.extend_from_slice(&m.words);
         }
         self.bufs.observed_up.write(&words);
@@ -182,8 +180,8 @@ impl Engine {
             // SAFETY: both buffers hold the frame's words.
             unsafe { self.ctx.device.cmd_copy_buffer(cb, src, dst, &[vk::BufferCopy { src_offset: 0, dst_offset: 0, size }]) };
         })?;
-        self.upload(self.bufs.get(binding::CAMERAS), &self.cameras)?;
-        Ok(())
+        let summaries: Vec<_> = observed.iter().map(crate::segment::frame::MaskSummary::of).collect();
+        self.load_summaries(&summaries)
     }
 
     /// Where view `v`'s observed silhouette lies: the buffer, and the offset and length in bytes,

@@ -58,6 +58,70 @@ struct SegBuffers {
     summary_rb: Buffer,
 }
 
+impl SegBuffers {
+    /// The buffers of a picture of `n` pixels, `plane_words` a plane, for `output`.
+    fn new(mem: &Arc<Memory>, n: u64, plane_words: u32, output: Output) -> GpuResult<SegBuffers> {
+        let bytes = |b: u32| -> u64 {
+            match b {
+                seg_binding::PARAMS => std::mem::size_of::<SegParams>() as u64,
+                seg_binding::RGB => (3 * n).next_multiple_of(4),
+                seg_binding::BG_MEAN => 12 * n,
+                seg_binding::PLANES => 4 * plane::COUNT as u64 * plane_words as u64,
+                seg_binding::HIST => 4 * (abi::SEG_HIST_TOTAL as u64 + 1),
+                seg_binding::SUMMARY => std::mem::size_of::<SegSummary>() as u64,
+                _ => 4 * n,
+            }
+        };
+        let device = SEG_BINDINGS
+            .iter()
+            .enumerate()
+            .map(|(i, b)| {
+                assert_eq!(b.binding as usize, i, "abi::SEG_BINDINGS is in binding order");
+                let host = matches!(b.binding, seg_binding::PARAMS | seg_binding::RGB);
+                Buffer::new(mem, b.name, bytes(b.binding), if host { Place::Upload } else { Place::Device })
+            })
+            .collect::<GpuResult<Vec<_>>>()?;
+        let planes_read = match output {
+            Output::Host => 1,
+            Output::AllPlanes => plane::COUNT,
+            Output::Device { .. } => 0,
+        };
+        Ok(SegBuffers {
+            device,
+            person_up: Buffer::new(mem, "person planes upload", 4 * 3 * plane_words as u64, Place::Upload)?,
+            box_groups: Buffer::new(mem, "box dispatch", std::mem::size_of::<vk::DispatchIndirectCommand>() as u64, Place::Upload)?,
+            planes_rb: Buffer::new(mem, "planes readback", 4 * planes_read as u64 * plane_words as u64, Place::Readback)?,
+            summary_rb: Buffer::new(mem, "summary readback", bytes(seg_binding::SUMMARY), Place::Readback)?,
+        })
+    }
+}
+
+/// `cfg`'s thresholds for a `w` x `h` picture, before any frame (no gain, no person, no box).
+fn params(cfg: &SegmentConfig, w: u32, h: u32) -> SegParams {
+    let stride = w.div_ceil(32);
+    SegParams {
+        width: w,
+        height: h,
+        stride,
+        plane_words: stride * h,
+        gain: 1.0,
+        threshold: cfg.threshold,
+        sigmas: cfg.sigmas,
+        shadow: cfg.shadow,
+        person_threshold: cfg.person_threshold,
+        person_colours: cfg.person_colours,
+        noise_per_threshold: crate::segment::colours::NOISE_PER_THRESHOLD,
+        min_component: cfg.min_component,
+        min_sure: crate::segment::colours::MIN_SURE as u32,
+        has_person: 0,
+        box_x0: 0,
+        box_y0: 0,
+        box_w: 0,
+        box_h: 0,
+        combine: abi::SEG_COMBINE_NONE,
+    }
+}
+
 /// One camera's segmentation on the device.
 ///
 /// ## Safety
@@ -81,6 +145,10 @@ pub struct DeviceSegmenter {
     params: SegParams,
     output: Output,
 }
+
+/// The most pixels a picture may have: the smoothed histogram's sum, a `uint`, adds up to 27
+/// (a bin's neighbourhood) per pixel of him (159 M pixels; 8K is 33 M).
+pub const MAX_PIXELS: u32 = u32::MAX / 27;
 
 /// Workgroups `(x, y)` for `n` elements of a stage, x within the 65,535 every device allows.
 fn groups(n: u32) -> [u32; 2] {
@@ -130,66 +198,13 @@ impl DeviceSegmenter {
         let (w, h) = (bg.width, bg.height);
         let n = w as u64 * h as u64;
         let limit = ctx.info.limits.max_compute_work_group_count[1] as u64;
-        if n == 0 || n > u32::MAX as u64 / 2 || groups(n as u32)[1] as u64 > limit {
-            return Err(crate::Error::Usage(format!("a {w}x{h} background: the device segments pictures of 1 to 2^31 pixels")));
+        if n == 0 || n > MAX_PIXELS as u64 || groups(n as u32)[1] as u64 > limit {
+            return Err(crate::Error::Usage(format!("a {w}x{h} background: the device segments pictures of 1 to {MAX_PIXELS} pixels")));
         }
-        let stride = w.div_ceil(32);
-        let plane_words = stride * h;
         let mem = Memory::new(ctx.clone())?;
-        let bytes = |b: u32| -> u64 {
-            match b {
-                seg_binding::PARAMS => std::mem::size_of::<SegParams>() as u64,
-                seg_binding::RGB => (3 * n).next_multiple_of(4),
-                seg_binding::BG_MEAN => 12 * n,
-                seg_binding::PLANES => 4 * plane::COUNT as u64 * plane_words as u64,
-                seg_binding::HIST => 4 * (abi::SEG_HIST_TOTAL as u64 + 1),
-                seg_binding::SUMMARY => std::mem::size_of::<SegSummary>() as u64,
-                _ => 4 * n,
-            }
-        };
-        let device = SEG_BINDINGS
-            .iter()
-            .enumerate()
-            .map(|(i, b)| {
-                assert_eq!(b.binding as usize, i, "abi::SEG_BINDINGS is in binding order");
-                let host = matches!(b.binding, seg_binding::PARAMS | seg_binding::RGB);
-                Buffer::new(&mem, b.name, bytes(b.binding), if host { Place::Upload } else { Place::Device })
-            })
-            .collect::<GpuResult<Vec<_>>>()?;
-        let planes_read = match output {
-            Output::Host => 1,
-            Output::AllPlanes => plane::COUNT,
-            Output::Device { .. } => 0,
-        };
-        let bufs = SegBuffers {
-            device,
-            person_up: Buffer::new(&mem, "person planes upload", 4 * 3 * plane_words as u64, Place::Upload)?,
-            box_groups: Buffer::new(&mem, "box dispatch", std::mem::size_of::<vk::DispatchIndirectCommand>() as u64, Place::Upload)?,
-            planes_rb: Buffer::new(&mem, "planes readback", 4 * planes_read as u64 * plane_words as u64, Place::Readback)?,
-            summary_rb: Buffer::new(&mem, "summary readback", bytes(seg_binding::SUMMARY), Place::Readback)?,
-        };
+        let params = params(cfg, w, h);
+        let bufs = SegBuffers::new(&mem, n, params.plane_words, output)?;
         let pipes = SegPipelines::new(ctx.clone())?;
-        let params = SegParams {
-            width: w,
-            height: h,
-            stride,
-            plane_words,
-            gain: 1.0,
-            threshold: cfg.threshold,
-            sigmas: cfg.sigmas,
-            shadow: cfg.shadow,
-            person_threshold: cfg.person_threshold,
-            person_colours: cfg.person_colours,
-            noise_per_threshold: crate::segment::colours::NOISE_PER_THRESHOLD,
-            min_component: cfg.min_component,
-            min_sure: crate::segment::colours::MIN_SURE as u32,
-            has_person: 0,
-            box_x0: 0,
-            box_y0: 0,
-            box_w: 0,
-            box_h: 0,
-            combine: abi::SEG_COMBINE_NONE,
-        };
         let mut s = DeviceSegmenter {
             cmd_pool: vk::CommandPool::null(),
             desc_pool: vk::DescriptorPool::null(),
@@ -261,12 +276,17 @@ impl DeviceSegmenter {
     /// returns its summary. Where the person's mask is taken as the silhouette
     /// ([`crate::segment::from_mask`]) the host makes it, as the twin does, and it is uploaded.
     pub fn run(&mut self, img: &RgbImage, person: Option<&PersonArea>) -> crate::Result<MaskSummary> {
+        self.check_size(img)?;
+        let gain = crate::segment::lighting_gain(&self.bg, img);
+        self.run_lit(img, person, gain)
+    }
+
+    fn check_size(&self, img: &RgbImage) -> crate::Result<()> {
         let (w, h) = (self.params.width, self.params.height);
         if img.dimensions() != (w, h) {
             return Err(crate::Error::Usage(format!("a {}x{} picture for a {w}x{h} background", img.width(), img.height())));
         }
-        let gain = crate::segment::lighting_gain(&self.bg, img);
-        self.run_lit(img, person, gain)
+        Ok(())
     }
 
     /// [`DeviceSegmenter::run`] with the lighting's `gain` against the background found already
@@ -275,10 +295,8 @@ impl DeviceSegmenter {
         if !(gain.is_finite() && gain >= 0.0) {
             return Err(crate::Error::Usage(format!("a lighting gain of {gain}")));
         }
+        self.check_size(img)?;
         let (w, h) = (self.params.width, self.params.height);
-        if img.dimensions() != (w, h) {
-            return Err(crate::Error::Usage(format!("a {}x{} picture for a {w}x{h} background", img.width(), img.height())));
-        }
         if let Some(m) = crate::segment::from_mask(&self.cfg, person) {
             return self.upload(&m);
         }

@@ -102,12 +102,55 @@ impl DeviceSegmenter {
         }
     }
 
+    /// segment_difference's passes, then segment_morph's; returns the plane the cleaned mask
+    /// ends in.
+    fn record_difference_and_morph(&self, cb: vk::CommandBuffer) -> u32 {
+        let words = self.params.plane_words;
+        let push = |mode| SegPush { src: plane::RAW, dst: plane::RAW, mode, arg: 0 };
+        self.dispatch(cb, SegStage::Difference, push(abi::SEG_DIFFERENCE_SURE), words);
+        // The colours pass reads the whole histogram and the sure bits; the morphology reads RAW.
+        barrier(&self.ctx, cb, COMPUTE_W, COMPUTE_RW);
+        if self.cfg.person_colours > 0.0 {
+            self.dispatch(cb, SegStage::Difference, push(abi::SEG_DIFFERENCE_COLOURS), words);
+            // The morphology reads RAW with his pixels added.
+            barrier(&self.ctx, cb, COMPUTE_W, COMPUTE_RW);
+        }
+        self.timestamp(cb, 1);
+        let plan = plan(&self.cfg);
+        for m in &plan.morph {
+            self.dispatch(cb, SegStage::Morph, SegPush { src: m.src, dst: m.dst, mode: m.mode, arg: m.radius }, words);
+            // The next pass reads the neighbouring rows and words of what this one wrote.
+            barrier(&self.ctx, cb, COMPUTE_W, COMPUTE_RW);
+        }
+        plan.cleaned
+    }
+
+    /// The holes of his area filled, then the components kept, from the `cleaned` plane into OUT.
+    fn record_components(&self, cb: vk::CommandBuffer, cleaned: u32) {
+        let (words, pixels) = (self.params.plane_words, self.params.width * self.params.height);
+        // The holes of his area: the background of the box, labelled; FILLED is the cleaned mask
+        // with them filled (a copy where there is no box this frame).
+        self.label(cb, cleaned, true, pixels);
+        self.dispatch(cb, SegStage::Keep, SegPush { src: cleaned, dst: plane::FILLED, mode: abi::SEG_KEEP_FILL, arg: 0 }, words);
+        self.timestamp(cb, 3);
+        // The box's open flags were read; they are cleared for the components' flags.
+        barrier(&self.ctx, cb, COMPUTE_RW, TRANSFER_RW);
+        self.fill_zero(cb, seg_binding::ROOT_FLAGS);
+        // The flags are zero before the components' roots flag themselves ...
+        barrier(&self.ctx, cb, TRANSFER_W, COMPUTE_RW);
+        // ... and FILLED, which the fill pass wrote, is whole before it is labelled.
+        barrier(&self.ctx, cb, COMPUTE_W, COMPUTE_RW);
+        self.label(cb, plane::FILLED, false, pixels);
+        self.dispatch(cb, SegStage::Keep, SegPush { src: plane::FILLED, dst: plane::OUT, mode: abi::SEG_KEEP_LARGEST, arg: 0 }, pixels);
+        // Keeping reads the largest areas every root gave.
+        barrier(&self.ctx, cb, COMPUTE_W, COMPUTE_RW);
+        self.dispatch(cb, SegStage::Keep, SegPush { src: plane::FILLED, dst: plane::OUT, mode: abi::SEG_KEEP_KEEP, arg: 0 }, words);
+    }
+
     pub(super) fn record(&mut self) -> GpuResult<()> {
         let (cb, ctx) = (self.cb, &self.ctx);
         let d = &ctx.device;
-        let p = self.params;
-        let (words, pixels) = (p.plane_words, p.width * p.height);
-        let plane_bytes = 4 * p.plane_words as u64;
+        let plane_bytes = 4 * self.params.plane_words as u64;
         let planes = self.bufs.device[seg_binding::PLANES as usize].raw;
         // SAFETY: the command buffer is new and not pending.
         unsafe {
@@ -133,39 +176,9 @@ impl DeviceSegmenter {
         // The counters are zero and his planes in place before the stages read them.
         barrier(ctx, cb, TRANSFER_W, COMPUTE_RW);
         self.timestamp(cb, 0);
-        let push = |mode| SegPush { src: plane::RAW, dst: plane::RAW, mode, arg: 0 };
-        self.dispatch(cb, SegStage::Difference, push(abi::SEG_DIFFERENCE_SURE), words);
-        // The colours pass reads the whole histogram and the sure bits; the morphology reads RAW.
-        barrier(ctx, cb, COMPUTE_W, COMPUTE_RW);
-        if self.cfg.person_colours > 0.0 {
-            self.dispatch(cb, SegStage::Difference, push(abi::SEG_DIFFERENCE_COLOURS), words);
-            // The morphology reads RAW with his pixels added.
-            barrier(ctx, cb, COMPUTE_W, COMPUTE_RW);
-        }
-        self.timestamp(cb, 1);
-        let plan = plan(&self.cfg);
-        for m in &plan.morph {
-            self.dispatch(cb, SegStage::Morph, SegPush { src: m.src, dst: m.dst, mode: m.mode, arg: m.radius }, words);
-            // The next pass reads the neighbouring rows and words of what this one wrote.
-            barrier(ctx, cb, COMPUTE_W, COMPUTE_RW);
-        }
+        let cleaned = self.record_difference_and_morph(cb);
         self.timestamp(cb, 2);
-        // The holes of his area: the background of the box, labelled; FILLED is the cleaned mask
-        // with them filled (a copy where there is no box this frame).
-        self.label(cb, plan.cleaned, true, pixels);
-        self.dispatch(cb, SegStage::Keep, SegPush { src: plan.cleaned, dst: plane::FILLED, mode: abi::SEG_KEEP_FILL, arg: 0 }, words);
-        self.timestamp(cb, 3);
-        // The box's open flags were read; they are cleared for the components' flags.
-        barrier(ctx, cb, COMPUTE_RW, TRANSFER_RW);
-        self.fill_zero(cb, seg_binding::ROOT_FLAGS);
-        // The flags are zero, and FILLED written, before the components are labelled.
-        barrier(ctx, cb, TRANSFER_W, COMPUTE_RW);
-        barrier(ctx, cb, COMPUTE_W, COMPUTE_RW);
-        self.label(cb, plane::FILLED, false, pixels);
-        self.dispatch(cb, SegStage::Keep, SegPush { src: plane::FILLED, dst: plane::OUT, mode: abi::SEG_KEEP_LARGEST, arg: 0 }, pixels);
-        // Keeping reads the largest areas every root gave.
-        barrier(ctx, cb, COMPUTE_W, COMPUTE_RW);
-        self.dispatch(cb, SegStage::Keep, SegPush { src: plane::FILLED, dst: plane::OUT, mode: abi::SEG_KEEP_KEEP, arg: 0 }, words);
+        self.record_components(cb, cleaned);
         self.timestamp(cb, 4);
         // The silhouette and its summary are written before they are copied out.
         barrier(ctx, cb, COMPUTE_W, TRANSFER_RW);
