@@ -83,9 +83,12 @@ pub fn load_manifest(path: &Path, base: &TakeOptions) -> Result<Vec<Take>> {
         if !seen.insert(e.name.clone()) {
             return Err(bad("listed twice".into()));
         }
-        // The take's folder would stand where the batch writes its summary.
+        // The take's folder would stand where the batch writes its summary or its index page.
         if e.name == "batch.json" || (e.name.starts_with("batch-shard-") && e.name.ends_with(".json")) {
             return Err(bad("is the name of the batch's summary file; choose another".into()));
+        }
+        if e.name == "index.html" || (e.name.starts_with("index-shard-") && e.name.ends_with(".html")) {
+            return Err(bad("is the name of the batch's index page; choose another".into()));
         }
         let capture = here.join(&e.capture);
         if !capture.is_dir() {
@@ -280,10 +283,11 @@ pub fn run_take(take: &Take, dir: &Path, backend: &BackendSpec, lines: Lines) ->
     let out = dir.join(&take.name);
     if take::is_complete(&out) {
         let skipped = Outcome::empty(&take.name, "skipped");
-        return match crate::record::TrackResult::load(&out.join("poses.json")) {
-            Ok(r) => skipped.judged(&r),
+        let skipped = match crate::record::TrackResult::load(&out.join("poses.json")) {
+            Ok(r) => Outcome { frames: r.frames.len(), ..skipped }.judged(&r),
             Err(_) => skipped,
         };
+        return view_of_skipped(take, &out, skipped);
     }
     let resume = crate::checkpoint::Checkpoint::exists(&out);
     let opts = TakeOptions { resume, force: !resume, backend: backend.clone(), ..take.opts.clone() };
@@ -304,6 +308,20 @@ pub fn run_take(take: &Take, dir: &Path, backend: &BackendSpec, lines: Lines) ->
             .judged(&r.result)
         }
         Err(e) => Outcome { error: Some(e.to_string()), ..Outcome::empty(&take.name, "failed") },
+    }
+}
+
+/// A take finished by an earlier batch, without its viewer where this one asks for it: the
+/// viewer written now from its folder and its capture.
+fn view_of_skipped(take: &Take, out: &Path, skipped: Outcome) -> Outcome {
+    let Some(v) = &take.opts.view else { return skipped };
+    let page = out.join(take::view::VIEW_PAGE);
+    if page.exists() {
+        return skipped;
+    }
+    match take::view::view_run(out, Some(&take.capture), &take.opts.load, &page, v, false) {
+        Ok(_) => skipped,
+        Err(e) => Outcome { error: Some(format!("its viewer: {e}")), ..skipped },
     }
 }
 
@@ -383,6 +401,36 @@ pub fn write_summary(dir: &Path, shard: Option<Shard>, outcomes: &[Outcome]) -> 
     Ok(path)
 }
 
+/// The index page's file in the batch folder: `index.html`, or one per shard.
+pub fn index_path(dir: &Path, shard: Option<Shard>) -> PathBuf {
+    match shard {
+        Some(s) => dir.join(format!("index-shard-{}-of-{}.html", s.index, s.count)),
+        None => dir.join("index.html"),
+    }
+}
+
+/// Writes the batch's index page ([`index_path`]): every take with its verdict and figures,
+/// linking its viewer where it has one; returns its path.
+pub fn write_index(dir: &Path, shard: Option<Shard>, outcomes: &[Outcome]) -> Result<PathBuf> {
+    let rows: Vec<crate::view::IndexRow> = outcomes
+        .iter()
+        .map(|o| crate::view::IndexRow {
+            take: o.take.clone(),
+            view: dir.join(&o.take).join(take::view::VIEW_PAGE).is_file().then(|| format!("{}/{}", o.take, take::view::VIEW_PAGE)),
+            status: o.status.to_string(),
+            frames: o.frames,
+            verdict: o.verdict.map(|v| v.name().to_string()),
+            iou: o.iou,
+            seconds_per_frame: o.seconds_per_frame,
+            error: o.error.clone(),
+        })
+        .collect();
+    let path = index_path(dir, shard);
+    let title = format!("vk-posetrack batch: {}", dir.file_name().map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned()));
+    crate::error::write_atomic(&path, &crate::view::index_page(&title, &rows))?;
+    Ok(path)
+}
+
 /// The summary as a Markdown table.
 pub fn table(outcomes: &[Outcome]) -> String {
     let mut s = String::from(
@@ -450,6 +498,7 @@ mod tests {
         check("[[take]]\nname = \"a\"\ncapture = \"cap\"\n[[take]]\nname = \"a\"\ncapture = \"cap\"\n", "listed twice");
         check("[[take]]\nname = \"../x\"\ncapture = \"cap\"\n", "plain file name");
         check("[[take]]\nname = \"batch.json\"\ncapture = \"cap\"\n", "the batch's summary file");
+        check("[[take]]\nname = \"index.html\"\ncapture = \"cap\"\n", "the batch's index page");
         check("[[take]]\nname = \"a\"\ncapture = \"cap\"\nparticles = 1\n", "particles");
         check("[[take]]\nname = \"a\"\ncapture = \"cap\"\nframes = \"5..2\"\n", "frames");
         check("take = []\n", "0 takes");

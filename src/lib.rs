@@ -36,7 +36,7 @@
 //! | 13 | `plot`, `suite` | pictures of an evaluation; the accuracy suite |
 //! | 12 | `batch`, `eval` | many takes; a run scored against the truth or against masks |
 //! | 11 | `take` | one take: prepare, load, track, check, write |
-//! | 10 | `bench`, `fit`, `outdir` | profiling; the subject's size; the output folder |
+//! | 10 | `bench`, `fit`, `outdir`, `view` | profiling; the subject's size; the output folder; the viewer page |
 //! | 9 | `checkpoint`, `export`, `track` | an interrupted run's frames; BVH/CSV/TRC/C3D/.mot; the tracker |
 //! | 8 | `record` | the run record (`poses.json`) |
 //! | 7 | `detect`, `offsets`, `select`, `synth` | the built-in person detector; cameras' time offsets; which backend; synthetic captures |
@@ -89,4 +89,5 @@ pub mod synth;
 pub mod take;
 pub mod track;
 pub mod video;
+pub mod view;
 pub mod vulkan;

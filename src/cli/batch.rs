@@ -29,6 +29,12 @@ pub struct Args {
     /// Also write each take's overlays
     #[arg(long, help_heading = "Output")]
     pub overlays: bool,
+    /// Also write each take's viewer (TAKE/view.html) and an index page of the takes, with their
+    /// verdicts and figures, linking them (index.html)
+    #[arg(long, help_heading = "Output")]
+    pub view: bool,
+    #[command(flatten)]
+    pub pictures: super::view::PictureArgs,
     /// Marker names and order of each take's joints.trc and joints.c3d: native, halpe26, body25 or coco17
     #[arg(long, default_value = "native", help_heading = "Output")]
     pub markers: vk_posetrack::export::MarkerSet,
@@ -63,6 +69,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         cfg: a.pso.config()?,
         levels: a.pso.levels(),
         overlays: a.overlays,
+        view: a.view.then(|| a.pictures.options()),
         markers: a.markers,
         backend: a.engine.spec(super::track::BackendKind::Auto),
         detector: a.detect.detector,
@@ -87,6 +94,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     })?;
     print!("{}", batch::table(&outcomes));
     let path = batch::write_summary(&a.out, shard, &outcomes)?;
+    if a.view {
+        eprintln!("wrote {}", batch::write_index(&a.out, shard, &outcomes)?.display());
+    }
     let failed = outcomes.iter().filter(|o| o.error.is_some()).count();
     anyhow::ensure!(failed == 0, "{failed} of {} takes failed (above; summary in {})", outcomes.len(), path.display());
     let Some(min) = a.min_iou else { return Ok(()) };

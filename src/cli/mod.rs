@@ -15,13 +15,14 @@ mod segment;
 mod synth;
 mod terminal;
 mod track;
+mod view;
 
 use clap::{CommandFactory, Parser, Subcommand};
 
 #[derive(Parser)]
 #[command(name = "vk-posetrack", version = concat!(env!("CARGO_PKG_VERSION"), " (", env!("VK_POSETRACK_COMMIT"), ")"), about = "Markerless multi-view human-body tracking by hierarchical PSO", long_about = None)]
 #[command(
-    after_help = "Examples:\n  vk-posetrack demo\n  vk-posetrack synth --motion builtin --out cap --images\n  vk-posetrack segment cap --out cap-masks\n  vk-posetrack track cap --out run-img --silhouettes images\n  vk-posetrack track cap --out run\n  vk-posetrack batch takes.toml --out runs --workers 2\n  vk-posetrack track cap --out run-cpu --backend cpu\n  vk-posetrack track cap --out run2 --cameras cam_01,cam_03,cam_05 --overlays\n  vk-posetrack eval run --capture cap\n  vk-posetrack export run --fps 30 --force\n  vk-posetrack fit-body cap --out cap/body.toml\n  vk-posetrack eval-suite ../shared/data/motions --form quick\n  vk-posetrack bench cap --particles 100\n  vk-posetrack devices"
+    after_help = "Examples:\n  vk-posetrack demo\n  vk-posetrack synth --motion builtin --out cap --images\n  vk-posetrack segment cap --out cap-masks\n  vk-posetrack track cap --out run-img --silhouettes images\n  vk-posetrack track cap --out run\n  vk-posetrack batch takes.toml --out runs --workers 2\n  vk-posetrack track cap --out run-cpu --backend cpu\n  vk-posetrack track cap --out run2 --cameras cam_01,cam_03,cam_05 --overlays\n  vk-posetrack eval run --capture cap\n  vk-posetrack view run --capture cap --out run/view.html\n  vk-posetrack export run --fps 30 --force\n  vk-posetrack fit-body cap --out cap/body.toml\n  vk-posetrack eval-suite ../shared/data/motions --form quick\n  vk-posetrack bench cap --particles 100\n  vk-posetrack devices"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -52,6 +53,10 @@ enum Command {
     FitBody(fit_body::Args),
     /// Write a run's motion as BVH, CSV and TRC (track does this too)
     Export(export::Args),
+    /// Write a run's viewer: one HTML file that plays the skeleton among the cameras, with the
+    /// camera pictures, the model's outline and each frame's fit (and the truth of a synthetic
+    /// capture)
+    View(view::Args),
     /// List the Vulkan devices (the index or a part of the name goes to --device)
     Devices,
     /// The long explanations, by topic (setup, commands, batch, library, capture, method, engine,
@@ -88,6 +93,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Export(a) => export::run(a),
         Command::FitBody(a) => fit_body::run(a),
         Command::Segment(a) => segment::run(a),
+        Command::View(a) => view::run(a),
         Command::Guide(a) => guide::run(a),
         Command::Completions { shell } => {
             // Into memory first: clap_complete panics where its writer fails (a closed pipe).

@@ -115,6 +115,12 @@ pub struct Args {
     /// paper's Fig. 1
     #[arg(long, help_heading = "Output")]
     pub overlays: bool,
+    /// Also write view.html: the run's viewer, one HTML file that plays it among the cameras
+    /// (`vk-posetrack view` writes one for a finished run)
+    #[arg(long, help_heading = "Output")]
+    pub view: bool,
+    #[command(flatten)]
+    pub pictures: super::view::PictureArgs,
     /// Frame rate written to the BVH and TRC (default: the capture's ground truth's, else its
     /// videos', else 25)
     #[arg(long, help_heading = "Output")]
@@ -236,6 +242,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         resume: a.resume,
         markers: a.markers,
         overlays: a.overlays,
+        view: a.view.then(|| a.pictures.options()),
         offsets: a.offsets.clone().unwrap_or_default(),
         keypoints: a.keypoints.clone(),
         refine_cameras: a.refine_cameras,

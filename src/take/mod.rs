@@ -5,7 +5,7 @@
 //! (how well the model explains each camera) and `write` (the output set).
 //!
 //! The output folder holds one set (`poses.json`, the exports of [`crate::export::FILES`], and
-//! `overlays/` when asked for), written into a staging folder and moved into place together
+//! `overlays/` and the viewer page `view.html` when asked for), written into a staging folder and moved into place together
 //! ([`crate::outdir`]). Finished frames go to a checkpoint as they complete
 //! ([`crate::checkpoint`]); [`TakeOptions::resume`] goes on from an interrupted run's last one.
 
@@ -17,6 +17,7 @@ mod prepare;
 pub mod segment;
 mod summary;
 mod track;
+pub mod view;
 mod write;
 
 pub use summary::TakeSummary;
@@ -56,6 +57,8 @@ pub struct TakeOptions {
     /// Frame rate written to the exports (default: the capture's).
     pub fps: Option<f64>,
     pub overlays: bool,
+    /// Also write the run's viewer page ([`view::VIEW_PAGE`], `crate::view`), its pictures so.
+    pub view: Option<crate::view::ViewOptions>,
     /// Replace an existing output set (and start an interrupted run again).
     pub force: bool,
     /// Go on from an interrupted run's checkpoint.
@@ -92,6 +95,7 @@ impl Default for TakeOptions {
             fit_shape: true,
             fps: None,
             overlays: false,
+            view: None,
             force: false,
             resume: false,
             backend: BackendSpec::default(),
@@ -132,7 +136,7 @@ pub struct TakeReport {
 }
 
 /// The outputs' names in the folder, the ones that exist for this run's options.
-fn output_names(overlays: bool, refined: bool) -> Vec<&'static str> {
+fn output_names(overlays: bool, refined: bool, view: bool) -> Vec<&'static str> {
     let mut v = vec!["poses.json"];
     v.extend(crate::export::FILES);
     if refined {
@@ -140,6 +144,9 @@ fn output_names(overlays: bool, refined: bool) -> Vec<&'static str> {
     }
     if overlays {
         v.push("overlays");
+    }
+    if view {
+        v.push(view::VIEW_PAGE);
     }
     v
 }

@@ -21,7 +21,7 @@ pub(super) fn prepare(capture_dir: &Path, out: &Path, opts: &TakeOptions) -> Res
         return Err(Error::invalid(out, "holds an interrupted run: pass `resume` to go on with it, or `force` to start again"));
     }
     if !opts.resume && !opts.force {
-        for name in output_names(opts.overlays, opts.refine_cameras) {
+        for name in output_names(opts.overlays, opts.refine_cameras, opts.view.is_some()) {
             let p = out.join(name);
             if p.exists() {
                 return Err(Error::invalid(&p, "already exists (pass `force` to replace it)"));
@@ -35,6 +35,9 @@ pub(super) fn prepare(capture_dir: &Path, out: &Path, opts: &TakeOptions) -> Res
 fn check_options(capture_dir: &Path, opts: &TakeOptions) -> Result<()> {
     // Before anything of the capture is read (the calibration, for the detector's choice).
     crate::error::links_stay_inside(capture_dir, 3)?;
+    if let Some(v) = &opts.view {
+        v.check()?;
+    }
     if let Some(k) = &opts.keypoints {
         crate::error::links_stay_inside(k, 2)?;
     }

@@ -1,4 +1,4 @@
-//! The output set: poses.json, the exports, the refined calibration and the overlays, written
+//! The output set: poses.json, the exports, the refined calibration, the overlays and the viewer, written
 //! into the folder's staging area and moved into place together, replacing what an earlier run
 //! left that this one does not write.
 
@@ -28,11 +28,15 @@ pub(super) fn write(outdir: OutDir, capture: &Capture, model: &BodyModel, result
     if opts.overlays {
         write_overlays(capture, model, opts.cfg, result, &staging.join("overlays"))?;
     }
+    if let Some(v) = &opts.view {
+        let page = crate::view::build(result, Some(capture), v)?;
+        crate::error::write_atomic(&staging.join(super::view::VIEW_PAGE), &page.html)?;
+    }
     // A run that replaces an earlier one (`force`, or `resume` of one that did) leaves none of
     // the earlier set behind: an overlays/ or a refined calibration this run does not write
     // would belong to other poses.
-    let all = output_names(true, true);
-    let written = output_names(opts.overlays, result.cameras_refined.is_some());
+    let all = output_names(true, true, true);
+    let written = output_names(opts.overlays, result.cameras_refined.is_some(), opts.view.is_some());
     let stale: Vec<&str> = if opts.force || opts.resume { all.into_iter().filter(|n| !written.contains(n)).collect() } else { Vec::new() };
     outdir.commit_replacing(&stale)
 }

@@ -1,0 +1,107 @@
+//! The viewer of a run: one self-contained HTML page (its script, its styles and the run's data
+//! inside it; no network, no server) that plays the tracked skeleton in the world with the floor
+//! and the cameras, the per-frame evidence on a timeline (fitness, IoU per camera, views cut or
+//! empty, frames searched again or carried), the selected camera's picture with the model's
+//! outline and the projected skeleton over it, and, for a synthetic capture, the true skeleton
+//! and the error per joint over time.
+//!
+//! The page draws with the browser's Canvas 2D, by hand, not with a WebGL library: the scene is
+//! a few hundred line segments a frame (bones, floor grid, frusta), which Canvas draws in well
+//! under a millisecond; three.js would add some 700 kB to every file and its own camera model, and
+//! WebGL needs a GPU (or a software fallback that Chromium no longer enables by itself) where
+//! Canvas 2D works on any machine, the CI's headless browser included. The page's projection of
+//! a joint into a camera is the tracker's (`camera::Projector::project`, distortion included),
+//! so that its drawings can be checked against the run's numbers (`tests/viewer.rs`).
+//!
+//! [`build`] makes the page from what is loaded; `take::view` loads a run from disk for it, and
+//! a take writes it into its output set where asked.
+
+mod page;
+mod pictures;
+mod scene;
+
+pub use page::{index_page, IndexRow};
+pub use scene::Scene;
+
+use crate::capture::Capture;
+use crate::error::{Error, Result};
+use crate::record::TrackResult;
+
+/// How the pictures go into the page.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ViewOptions {
+    /// The width the camera pictures are shrunk to (pixels; never enlarged).
+    pub picture_width: u32,
+    /// Their JPEG quality (1 to 100).
+    pub quality: u8,
+    /// Every how many frames a picture is kept; `None`: every frame, or fewer where the pictures
+    /// would pass `budget_mb`.
+    pub every: Option<usize>,
+    /// The pictures' share of the page, in megabytes, that `every` is chosen to stay under.
+    pub budget_mb: f64,
+}
+
+impl Default for ViewOptions {
+    fn default() -> Self {
+        // 480 pixels wide shows a limb's outline in a camera of the paper's rig or a 1080p
+        // video; at quality 70 a 1080p video frame is some 20 kB, so that 100 frames of 4
+        // cameras stay well under the 25 MB.
+        ViewOptions { picture_width: 480, quality: 70, every: None, budget_mb: 20.0 }
+    }
+}
+
+impl ViewOptions {
+    /// Checks the numbers before any work.
+    pub fn check(&self) -> Result<()> {
+        let bad = |w: String| Err(Error::Usage(w));
+        if !(16..=4096).contains(&self.picture_width) {
+            return bad(format!("`picture-width` {}: 16 to 4096 pixels", self.picture_width));
+        }
+        if !(1..=100).contains(&self.quality) {
+            return bad(format!("`picture-quality` {}: 1 to 100", self.quality));
+        }
+        if self.every == Some(0) {
+            return bad("`picture-every` 0: a picture every 1 frame or more".into());
+        }
+        if !(self.budget_mb.is_finite() && self.budget_mb > 0.0 && self.budget_mb <= 10_000.0) {
+            return bad(format!("`picture-budget` {} MB: more than 0, at most 10000", self.budget_mb));
+        }
+        Ok(())
+    }
+}
+
+/// A page made by [`build`], with what it holds.
+pub struct Page {
+    pub html: Vec<u8>,
+    /// Frames with a picture per camera, and every how many frames they are.
+    pub picture_frames: usize,
+    pub every: usize,
+    /// The pictures' bytes in the page (base64 as they are there), and what a minute of the take
+    /// would take at this spacing.
+    pub picture_bytes: usize,
+    pub bytes_per_minute: f64,
+    /// Why the page has no camera pictures, where it has none.
+    pub no_pictures: Option<String>,
+}
+
+/// The viewer page of `result`, with `capture` (its frames found by name, its cameras the ones the
+/// run tracked with) for the pictures, the IoU per camera and the ground truth, where given.
+pub fn build(result: &TrackResult, capture: Option<&Capture>, opts: &ViewOptions) -> Result<Page> {
+    opts.check()?;
+    let mut scene = Scene::new(result, capture)?;
+    let mut page = Page { html: Vec::new(), picture_frames: 0, every: 1, picture_bytes: 0, bytes_per_minute: 0.0, no_pictures: None };
+    match (capture, result.body) {
+        (None, _) => page.no_pictures = Some("no capture given".into()),
+        (Some(_), None) => page.no_pictures = Some("the run records no body, so its model cannot be drawn".into()),
+        (Some(cap), Some(dims)) => {
+            let model = crate::body::BodyModel::new(dims, result.levels);
+            let p = pictures::add(&mut scene, result, cap, &model, opts)?;
+            page.picture_frames = p.frames;
+            page.every = p.every;
+            page.picture_bytes = p.bytes;
+            page.bytes_per_minute = p.bytes as f64 / p.frames.max(1) as f64 * result.fps * 60.0 / p.every as f64;
+        }
+    }
+    page.html = page::html(&scene)?;
+    Ok(page)
+}
