@@ -18,7 +18,7 @@ pub const FRAMES: std::ops::Range<usize> = 0..10;
 pub struct DemoOptions {
     /// The capture to film (the built-in walk, [`FRAMES`], with camera images and plates).
     pub synth: SynthConfig,
-    /// How the take is tracked (from the segmented camera images, with overlays).
+    /// How the take is tracked (from the segmented camera images, with overlays and the viewer).
     pub take: TakeOptions,
 }
 
@@ -29,6 +29,7 @@ impl Default for DemoOptions {
             take: TakeOptions {
                 load: LoadOptions { source: Source::Images, ..LoadOptions::default() },
                 overlays: true,
+                view: Some(crate::view::ViewOptions::default()),
                 ..TakeOptions::default()
             },
         }

@@ -44,5 +44,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         demo.run.join("overlays").display(),
         demo.plots.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
     );
+    println!("viewer: {} (open it in a browser)", demo.run.join(vk_posetrack::take::view::VIEW_PAGE).display());
     Ok(())
 }

@@ -3,7 +3,7 @@
 //! outline of the model's silhouette at the picture's size and the model's IoU with the observed
 //! silhouette. The skeleton is not drawn into them: the page projects it, on every frame.
 
-use super::scene::Scene;
+use super::scene::{Scene, ScenePicture};
 use crate::body::BodyModel;
 use crate::camera::Camera;
 use crate::capture::Capture;
@@ -13,17 +13,7 @@ use crate::record::TrackResult;
 use crate::silhouette::Bitmask;
 use base64::Engine as _;
 use rayon::prelude::*;
-use serde::Serialize;
 use std::collections::HashMap;
-
-/// One camera's picture of a frame.
-#[derive(Debug, Clone, Serialize)]
-pub struct ScenePicture {
-    /// A `data:` URL of the picture, at the camera's `picture_width` x `picture_height`.
-    pub src: String,
-    /// The model's outline there: base64 of little-endian u16 pairs (x, y), one per pixel.
-    pub outline: String,
-}
 
 /// What [`add`] put into the scene.
 pub(super) struct Added {

@@ -81,7 +81,16 @@ pub struct SceneFrame {
     pub truth: Option<Vec<[f32; 3]>>,
     pub error_cm: Option<Vec<f32>>,
     /// Per camera, its picture and the model's outline over it, on every `picture_every`-th frame.
-    pub pictures: Option<Vec<super::pictures::ScenePicture>>,
+    pub pictures: Option<Vec<ScenePicture>>,
+}
+
+/// One camera's picture of a frame (`view::pictures` makes them).
+#[derive(Debug, Clone, Serialize)]
+pub struct ScenePicture {
+    /// A `data:` URL of the picture, at the camera's `picture_width` x `picture_height`.
+    pub src: String,
+    /// The model's outline there: base64 of little-endian u16 pairs (x, y), one per pixel.
+    pub outline: String,
 }
 
 impl Scene {
