@@ -225,3 +225,33 @@ fn batch_view_writes_a_page_per_take_and_an_index_of_them() {
     assert!(out.join("a").join("view.html").is_file());
     assert!(String::from_utf8_lossy(&o.stdout).contains("skipped"));
 }
+
+#[test]
+fn names_from_the_run_are_shown_as_text_and_a_page_without_a_capture_still_plays() {
+    let Some(chrome) = chromium() else { return };
+    let d = tempfile::tempdir().unwrap();
+    let cap = small_capture(d.path(), "cap");
+    let run_dir = d.path().join("run");
+    let o = run(&[&["track", cap.to_str().unwrap(), "--out", run_dir.to_str().unwrap()][..], &FLAGS].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A poses.json whose frame and capture are named like markup, its capture nowhere.
+    let mut r: serde_json::Value = serde_json::from_slice(&std::fs::read(run_dir.join("poses.json")).unwrap()).unwrap();
+    let hostile = "<img src=x onerror=\"document.title='owned'\"></script>";
+    r["frames"][0]["frame"] = hostile.into();
+    r["capture"] = format!("{hostile}/nowhere").into();
+    let other = d.path().join("hostile");
+    std::fs::create_dir(&other).unwrap();
+    std::fs::write(other.join("poses.json"), serde_json::to_vec(&r).unwrap()).unwrap();
+    let page = d.path().join("hostile.html");
+    let o = run(&["view", other.to_str().unwrap(), "--out", page.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no capture"), "{}", stderr(&o));
+    let (dom, console) = browse(&chrome, &format!("file://{}#frame=0&report", page.display()), &["--dump-dom", "--virtual-time-budget=2000"]);
+    assert!(console.is_empty(), "the page logged: {console:?}");
+    let rep = report(&dom);
+    assert_eq!(rep["errors"], serde_json::json!([]), "{rep}");
+    assert!(dom.contains("&lt;img src=x"), "the name is text in the page");
+    assert!(!dom.contains("<img src=\"x\"") && !dom.contains("<img src=x"), "no element was made of it");
+    assert!(!dom.contains("<title>owned</title>"), "no script of the name ran");
+    assert_eq!(rep["world_page"].as_array().unwrap().iter().filter_map(xy).count(), 21, "the skeleton is drawn without cameras");
+}

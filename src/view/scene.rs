@@ -111,11 +111,11 @@ impl Scene {
                 None => None,
             };
             let error_cm = t.map(|t| {
-                f.joints.iter().zip(&t.joints).map(|(a, b)| (glam::Vec3::from(*a) - glam::Vec3::from(*b)).length() * 100.0).collect()
+                f.joints.iter().zip(&t.joints).map(|(a, b)| ((glam::Vec3::from(*a) - glam::Vec3::from(*b)).length() * 1e4).round() / 100.0).collect()
             });
             frames.push(SceneFrame {
                 name: f.frame.clone(),
-                joints: f.joints.clone(),
+                joints: f.joints.iter().map(hundredth_mm).collect(),
                 fitness: f.fitness,
                 views: f.views,
                 carried: f.carried,
@@ -123,7 +123,7 @@ impl Scene {
                 cut: f.cut.clone(),
                 empty: None,
                 iou: None,
-                truth: t.map(|t| t.joints.clone()),
+                truth: t.map(|t| t.joints.iter().map(hundredth_mm).collect()),
                 error_cm,
                 pictures: None,
             });
@@ -148,6 +148,12 @@ impl Scene {
             no_pictures: None,
         })
     }
+}
+
+/// A joint to a hundredth of a millimetre, in fewer digits: at most a hundredth of a pixel off
+/// at a metre from a camera of 2,000 pixels' focal length.
+fn hundredth_mm(p: &[f32; 3]) -> [f32; 3] {
+    p.map(|x| (x * 1e5).round() / 1e5)
 }
 
 fn scene_camera(c: &Camera, fit: Option<&crate::record::ViewFit>) -> SceneCamera {

@@ -16,7 +16,7 @@
   const $ = (id) => document.getElementById(id);
   const N = D.frames.length;
   const COLOURS = { bone: '#ffb300', joint: '#ffe600', truth: '#4aa3ff', outline: '#00e5ff', shadow: 'rgba(0,0,0,0.45)', grid: '#2c3038', axisX: '#a33', axisY: '#3a3', frustum: '#8a8f99', frustumOn: '#ffffff' };
-  const S = { frame: 0, camera: 0, playing: false, speed: 1, truth: D.has_truth, last: null, acc: 0, draws: [], played: 0, ready: null };
+  const S = { frame: 0, camera: 0, playing: false, speed: 1, truth: D.has_truth, last: null, acc: 0, draws: [], played: 0, missed: 0, ready: null };
 
   // --- Projection into a camera, as camera::Projector::project (distortion included).
   function project(cam, p) {
@@ -235,6 +235,7 @@
       const px = outline(p, S.camera), sx = w / cam.picture_width, sy = h / cam.picture_height;
       ctx.fillStyle = COLOURS.outline;
       for (let i = 0; i + 1 < px.length; i += 2) ctx.fillRect(px[i] * sx, px[i + 1] * sy, Math.max(1, sx), Math.max(1, sy));
+      if (S.playing && !panel.picture) S.missed++;
       note = p === S.frame ? 'model outline (cyan) and skeleton of this frame' : 'picture and outline of frame ' + D.frames[p].name + '; skeleton of this frame';
     }
     $('camnote').textContent = note;
@@ -258,11 +259,13 @@
 
   // --- The numbers of the frame.
   const fmt = (x, d) => (x === null || x === undefined ? '–' : x.toFixed(d));
-  const camName = (v) => (D.cameras[v] ? D.cameras[v].name : 'camera ' + v);
+  // Every name from the run goes into HTML as text: a frame named like markup stays a name.
+  const esc = (s) => String(s).replace(/[&<>"']/g, (ch) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;', "'": '&#39;' }[ch]));
+  const camName = (v) => esc(D.cameras[v] ? D.cameras[v].name : 'camera ' + v);
 
   function drawInfo() {
     const fr = D.frames[S.frame], rows = [];
-    rows.push(['frame', fr.name + ' (' + (S.frame + 1) + ' of ' + N + ')']);
+    rows.push(['frame', esc(fr.name) + ' (' + (S.frame + 1) + ' of ' + N + ')']);
     rows.push(['fitness', fmt(fr.fitness, 4)]);
     const flags = [fr.carried ? 'carried (fewer than two views)' : null, fr.recovered ? 're-searched (recovery)' : null].filter(Boolean);
     rows.push(['views', fr.views + ' of ' + D.cameras.length + (flags.length ? ' · ' + flags.join(' · ') : '')]);
@@ -273,13 +276,13 @@
     D.cameras.forEach((c, v) => {
       const x = iou ? iou[v] : null, cls = x === null ? '' : x >= D.good_iou ? 'good' : x >= D.failed_iou ? 'poor' : 'failed';
       const fit = c.fit_iou === null ? '' : ' (take ' + fmt(c.fit_iou, 2) + ')';
-      rows.push(['IoU ' + c.name + (p !== null && p !== S.frame ? ' @' + D.frames[p].name : ''), '<span class="' + cls + '">' + (iou ? (x === null ? 'empty' : fmt(x, 3)) : '–') + '</span>' + fit]);
+      rows.push(['IoU ' + esc(c.name) + (p !== null && p !== S.frame ? ' @' + esc(D.frames[p].name) : ''), '<span class="' + cls + '">' + (iou ? (x === null ? 'empty' : fmt(x, 3)) : '–') + '</span>' + fit]);
     });
     if (fr.error_cm) {
       const mean = D.table3.reduce((s, j) => s + fr.error_cm[j], 0) / D.table3.length;
       let worst = 0;
       fr.error_cm.forEach((e, j) => { if (e > fr.error_cm[worst]) worst = j; });
-      rows.push(['error (16 joints)', fmt(mean, 1) + ' cm · worst ' + D.joint_names[worst] + ' ' + fmt(fr.error_cm[worst], 1) + ' cm']);
+      rows.push(['error (16 joints)', fmt(mean, 1) + ' cm · worst ' + esc(D.joint_names[worst]) + ' ' + fmt(fr.error_cm[worst], 1) + ' cm']);
     }
     $('info').innerHTML = rows.map(([k, v]) => '<tr><td>' + k + '</td><td>' + v + '</td></tr>').join('');
   }
@@ -381,10 +384,9 @@
   }
 
   function header() {
-    const v = D.verdict ? ' · verdict <span class="' + D.verdict + '">' + D.verdict + '</span>' : '';
+    const v = D.verdict ? ' · verdict <span class="' + esc(D.verdict) + '">' + esc(D.verdict) + '</span>' : '';
     const iou = D.model_iou === null ? '' : ' (model IoU ' + fmt(D.model_iou, 2) + ')';
-    const text = (s) => s.replace(/[&<>"]/g, (ch) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' }[ch]));
-    $('title').innerHTML = '<b>' + text(D.title) + '</b> · ' + N + ' frames at ' + D.fps + ' fps · ' + text(D.backend) + v + iou + ' · vk-posetrack ' + text(D.commit);
+    $('title').innerHTML = '<b>' + esc(D.title) + '</b> · ' + N + ' frames at ' + D.fps + ' fps · ' + esc(D.backend) + v + iou + ' · vk-posetrack ' + esc(D.commit);
     document.title = D.title + ' – vk-posetrack viewer';
   }
 
@@ -465,6 +467,7 @@
       world_page: report.world.map((s) => (s ? [wr.left + s[0], wr.top + s[1]] : null)),
       draw_ms: S.draws,
       played: S.played,
+      missed_pictures: S.missed,
       errors,
       violations,
       resources: performance.getEntriesByType('resource').map((e) => e.name),
