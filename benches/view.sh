@@ -8,7 +8,7 @@
 # the same clip and rig (the same world, so its poses are the 1080p take's; a small swarm, as
 # only the page is measured). With CAPTURE_WITH_VIDEOS (the Pose2Sim demo), also the page's size
 # with that recording's video frames: a stand-in run (the synthetic take's poses, renamed frames),
-# so that only its pictures' sizes are figures. Needs node and npm (playwright-core is installed
+# so that only its pictures' sizes are figures (the video capture's frames are named 0, 1, ...). Needs node and npm (playwright-core is installed
 # into WORKDIR) and Chromium at /usr/bin/chromium (or CHROMIUM).
 set -euo pipefail
 bin=$(realpath "${1:?usage: view.sh BINARY WORKDIR [CAPTURE_WITH_VIDEOS]}")
@@ -47,6 +47,8 @@ for k in ["view_fit", "verdict", "offsets", "filtered"]:
     r.pop(k, None)
 r["capture"] = sys.argv[1] + " (stand-in run: another take's poses, for the pictures' sizes only)"
 r["fps"] = 30.0
+for i, f in enumerate(r["frames"]):
+    f["frame"] = str(i)  # a capture of videos names its frames by their index
 json.dump(r, open("standin/poses.json", "w"))
 EOF
   page videos standin "$videos"

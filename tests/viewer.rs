@@ -188,7 +188,7 @@ fn view_refuses_what_it_must_not_write_over_and_numbers_out_of_range() {
         assert_clean_failure(&view(&fifo, &["--force"]), &["fifo.html", "not a regular file"]);
     }
     let fresh = d.path().join("w.html");
-    for (flag, value) in [("--picture-quality", "0"), ("--picture-width", "1"), ("--picture-every", "0"), ("--picture-budget", "nan")] {
+    for (flag, value) in [("--picture-quality", "0"), ("--picture-size", "1"), ("--picture-every", "0"), ("--picture-budget", "nan")] {
         assert_clean_failure(&view(&fresh, &[flag, value]), &[&flag[2..]]);
         assert!(!fresh.exists(), "{flag} {value}: nothing written");
     }

@@ -6,9 +6,9 @@ use vk_posetrack::view::ViewOptions;
 #[derive(clap::Args, Clone)]
 #[command(next_help_heading = "Viewer")]
 pub struct PictureArgs {
-    /// Width the camera pictures are shrunk to in the page (pixels; never enlarged)
-    #[arg(long, default_value_t = ViewOptions::default().picture_width)]
-    pub picture_width: u32,
+    /// The longer side the camera pictures are shrunk to in the page (pixels; never enlarged)
+    #[arg(long, default_value_t = ViewOptions::default().picture_size)]
+    pub picture_size: u32,
     /// JPEG quality of the pictures (1 to 100)
     #[arg(long, default_value_t = ViewOptions::default().quality)]
     pub picture_quality: u8,
@@ -23,7 +23,7 @@ pub struct PictureArgs {
 
 impl PictureArgs {
     pub fn options(&self) -> ViewOptions {
-        ViewOptions { picture_width: self.picture_width, quality: self.picture_quality, every: self.picture_every, budget_mb: self.picture_budget }
+        ViewOptions { picture_size: self.picture_size, quality: self.picture_quality, every: self.picture_every, budget_mb: self.picture_budget }
     }
 }
 

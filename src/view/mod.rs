@@ -30,8 +30,8 @@ use crate::record::TrackResult;
 /// How the pictures go into the page.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ViewOptions {
-    /// The width the camera pictures are shrunk to (pixels; never enlarged).
-    pub picture_width: u32,
+    /// The longer side the camera pictures are shrunk to (pixels; never enlarged).
+    pub picture_size: u32,
     /// Their JPEG quality (1 to 100).
     pub quality: u8,
     /// Every how many frames a picture is kept; `None`: every frame, or fewer where the pictures
@@ -43,10 +43,11 @@ pub struct ViewOptions {
 
 impl Default for ViewOptions {
     fn default() -> Self {
-        // 480 pixels wide shows a limb's outline in a camera of the paper's rig or a 1080p
-        // video; at quality 70 a 1080p video frame is some 20 kB, so that 100 frames of 4
-        // cameras stay well under the issue's 25 MB.
-        ViewOptions { picture_width: 480, quality: 70, every: None, budget_mb: 20.0 }
+        // 480 pixels on the longer side show a limb's outline in a camera of the paper's rig or
+        // of a 1080p video; at quality 70 a frame of the Pose2Sim demo's videos is some 20 kB,
+        // so that 100 frames of 4 cameras stay under the issue's 25 MB (BENCHMARKS.md, "The
+        // viewer").
+        ViewOptions { picture_size: 480, quality: 70, every: None, budget_mb: 20.0 }
     }
 }
 
@@ -54,8 +55,8 @@ impl ViewOptions {
     /// Checks the numbers before any work.
     pub fn check(&self) -> Result<()> {
         let bad = |w: String| Err(Error::Usage(w));
-        if !(16..=4096).contains(&self.picture_width) {
-            return bad(format!("`picture-width` {}: 16 to 4096 pixels", self.picture_width));
+        if !(16..=4096).contains(&self.picture_size) {
+            return bad(format!("`picture-size` {}: 16 to 4096 pixels", self.picture_size));
         }
         if !(1..=100).contains(&self.quality) {
             return bad(format!("`picture-quality` {}: 1 to 100", self.quality));

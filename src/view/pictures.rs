@@ -37,7 +37,7 @@ pub(super) fn add(scene: &mut Scene, r: &TrackResult, cap: &Capture, model: &Bod
             })
         })
         .collect::<Result<_>>()?;
-    let sizes: Vec<(u32, u32)> = cap.cameras.iter().map(|c| picture_size(c, opts.picture_width)).collect();
+    let sizes: Vec<(u32, u32)> = cap.cameras.iter().map(|c| picture_size(c, opts.picture_size)).collect();
     for (sc, &(w, h)) in scene.cameras.iter_mut().zip(&sizes) {
         (sc.picture_width, sc.picture_height) = (w, h);
     }
@@ -66,10 +66,12 @@ pub(super) fn add(scene: &mut Scene, r: &TrackResult, cap: &Capture, model: &Bod
     Ok(Added { frames, every, bytes })
 }
 
-/// The size of a camera's pictures: `width` wide at most (never enlarged), its shape kept.
-fn picture_size(c: &Camera, width: u32) -> (u32, u32) {
-    let w = width.min(c.width);
-    (w, ((c.height as f64 * w as f64 / c.width as f64).round() as u32).max(1))
+/// The size of a camera's pictures: `longer` on the longer side at most (never enlarged), its
+/// shape kept (a portrait camera's pictures are as small as a landscape one's).
+fn picture_size(c: &Camera, longer: u32) -> (u32, u32) {
+    let s = (longer as f64 / c.width.max(c.height) as f64).min(1.0);
+    let side = |n: u32| ((n as f64 * s).round() as u32).max(1);
+    (side(c.width), side(c.height))
 }
 
 fn empty_of(counts: Vec<u64>) -> Vec<u32> {
@@ -181,5 +183,7 @@ mod tests {
         assert_eq!(picture_size(&c, 480), (480, 270));
         let small = Camera::look_at("c", 96, 80, 100.0, glam::DVec3::new(3.0, 0.0, 1.0), glam::DVec3::ZERO);
         assert_eq!(picture_size(&small, 480), (96, 80));
+        let portrait = Camera::look_at("c", 1080, 1920, 1000.0, glam::DVec3::new(3.0, 0.0, 1.0), glam::DVec3::ZERO);
+        assert_eq!(picture_size(&portrait, 480), (270, 480));
     }
 }

@@ -215,7 +215,9 @@
   function drawCamera() {
     const cam = D.cameras[S.camera], c = panel.canvas, dpr = window.devicePixelRatio || 1;
     if (!cam) { c.style.display = 'none'; $('camnote').textContent = D.no_pictures ? 'no cameras: ' + D.no_pictures : 'no cameras'; return; }
-    const w = $('right').clientWidth - 20, h = Math.round(w * cam.height / cam.width);
+    // The column's width, or less for a portrait camera, so that the picture fits the column's height.
+    const right = $('right'), tall = Math.max(120, right.clientHeight - 140);
+    const w = Math.round(Math.min(right.clientWidth - 20, tall * cam.width / cam.height)), h = Math.round(w * cam.height / cam.width);
     c.style.width = w + 'px'; c.style.height = h + 'px';
     if (c.width !== Math.round(w * dpr) || c.height !== Math.round(h * dpr)) { c.width = Math.round(w * dpr); c.height = Math.round(h * dpr); }
     const ctx = c.getContext('2d');
