@@ -426,7 +426,8 @@ pub fn write_index(dir: &Path, shard: Option<Shard>, outcomes: &[Outcome]) -> Re
         })
         .collect();
     let path = index_path(dir, shard);
-    let title = format!("vk-posetrack batch: {}", dir.file_name().map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned()));
+    let title =
+        format!("vk-posetrack batch: {}", dir.file_name().map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned()));
     crate::error::write_atomic(&path, &crate::view::index_page(&title, &rows))?;
     Ok(path)
 }

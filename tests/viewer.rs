@@ -21,8 +21,7 @@ fn chromium() -> Option<PathBuf> {
     if let Some(p) = std::env::var_os("VK_POSETRACK_CHROMIUM") {
         return Some(PathBuf::from(p));
     }
-    let found = std::env::var_os("PATH")
-        .and_then(|paths| std::env::split_paths(&paths).map(|d| d.join("chromium")).find(|p| p.is_file()));
+    let found = std::env::var_os("PATH").and_then(|paths| std::env::split_paths(&paths).map(|d| d.join("chromium")).find(|p| p.is_file()));
     if found.is_none() {
         let required = std::env::var("VK_POSETRACK_REQUIRE_BROWSER").is_ok_and(|v| v == "1");
         assert!(!required, "VK_POSETRACK_REQUIRE_BROWSER=1 but no chromium on the PATH (bash .ci/setup installs it)");
@@ -116,8 +115,12 @@ fn the_viewer_draws_the_run_where_its_cameras_see_it_offline_and_without_errors(
 
     // The page's projection of the run's joints is the tracker's.
     let poses: serde_json::Value = serde_json::from_slice(&std::fs::read(run_dir.join("poses.json")).unwrap()).unwrap();
-    let joints: Vec<glam::Vec3> =
-        poses["frames"][frame]["joints"].as_array().unwrap().iter().map(|j| glam::Vec3::new(j[0].as_f64().unwrap() as f32, j[1].as_f64().unwrap() as f32, j[2].as_f64().unwrap() as f32)).collect();
+    let joints: Vec<glam::Vec3> = poses["frames"][frame]["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| glam::Vec3::new(j[0].as_f64().unwrap() as f32, j[1].as_f64().unwrap() as f32, j[2].as_f64().unwrap() as f32))
+        .collect();
     let cams: Vec<Camera> = vk_posetrack::camera::calibration::load(&cap.join("calibration.toml")).unwrap();
     let v = cams.iter().position(|c| c.name == camera).unwrap();
     assert_eq!(r["camera"], v);
@@ -146,7 +149,12 @@ fn the_viewer_draws_the_run_where_its_cameras_see_it_offline_and_without_errors(
     }
     // The picture (the synthetic studio, not black) and the model's outline (cyan) are in the panel.
     let p = &r["camera_panel"];
-    let (x0, y0, w, h) = (p["left"].as_f64().unwrap() as u32, p["top"].as_f64().unwrap() as u32, p["width"].as_f64().unwrap() as u32, p["height"].as_f64().unwrap() as u32);
+    let (x0, y0, w, h) = (
+        p["left"].as_f64().unwrap() as u32,
+        p["top"].as_f64().unwrap() as u32,
+        p["width"].as_f64().unwrap() as u32,
+        p["height"].as_f64().unwrap() as u32,
+    );
     let panel: Vec<[u8; 3]> = (y0..y0 + h).flat_map(|y| (x0..x0 + w).map(move |x| (x, y))).map(|(x, y)| shot.get_pixel(x, y).0).collect();
     let lit = panel.iter().filter(|c| c.iter().map(|&x| x as u32).sum::<u32>() > 60).count();
     let cyan = panel.iter().filter(|c| c[0] < 60 && c[1] > 200 && c[2] > 220).count();
@@ -165,7 +173,8 @@ fn view_refuses_what_it_must_not_write_over_and_numbers_out_of_range() {
     let run_dir = d.path().join("run");
     let o = run(&[&["track", cap.to_str().unwrap(), "--out", run_dir.to_str().unwrap()][..], &FLAGS].concat());
     assert!(o.status.success(), "{}", stderr(&o));
-    let view = |out: &Path, extra: &[&str]| run(&[&["view", run_dir.to_str().unwrap(), "--out", out.to_str().unwrap()][..], extra].concat());
+    let view =
+        |out: &Path, extra: &[&str]| run(&[&["view", run_dir.to_str().unwrap(), "--out", out.to_str().unwrap()][..], extra].concat());
     // The capture poses.json names is found; the page is written, then kept unless --force.
     let out = d.path().join("v.html");
     let o = view(&out, &[]);
@@ -246,7 +255,8 @@ fn names_from_the_run_are_shown_as_text_and_a_page_without_a_capture_still_plays
     let o = run(&["view", other.to_str().unwrap(), "--out", page.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("no capture"), "{}", stderr(&o));
-    let (dom, console) = browse(&chrome, &format!("file://{}#frame=0&report", page.display()), &["--dump-dom", "--virtual-time-budget=2000"]);
+    let (dom, console) =
+        browse(&chrome, &format!("file://{}#frame=0&report", page.display()), &["--dump-dom", "--virtual-time-budget=2000"]);
     assert!(console.is_empty(), "the page logged: {console:?}");
     let rep = report(&dom);
     assert_eq!(rep["errors"], serde_json::json!([]), "{rep}");

@@ -23,7 +23,12 @@ pub struct PictureArgs {
 
 impl PictureArgs {
     pub fn options(&self) -> ViewOptions {
-        ViewOptions { picture_size: self.picture_size, quality: self.picture_quality, every: self.picture_every, budget_mb: self.picture_budget }
+        ViewOptions {
+            picture_size: self.picture_size,
+            quality: self.picture_quality,
+            every: self.picture_every,
+            budget_mb: self.picture_budget,
+        }
     }
 }
 

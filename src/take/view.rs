@@ -65,7 +65,9 @@ fn check_out(out: &Path, force: bool) -> Result<()> {
     match std::fs::symlink_metadata(out) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
         Err(e) => Err(Error::io(out, e)),
-        Ok(m) if !m.file_type().is_file() => Err(Error::invalid(out, "exists and is not a regular file (a folder, a link or a FIFO); not replaced")),
+        Ok(m) if !m.file_type().is_file() => {
+            Err(Error::invalid(out, "exists and is not a regular file (a folder, a link or a FIFO); not replaced"))
+        }
         Ok(_) if !force => Err(Error::invalid(out, "already exists (pass `force` to replace it)")),
         Ok(_) => Ok(()),
     }
@@ -85,7 +87,10 @@ fn load_as_tracked(dir: &Path, folder: &Path, r: &TrackResult, load: &LoadOption
         let cams = crate::camera::calibration::load(&refined)?;
         let names = |c: &[crate::camera::Camera]| c.iter().map(|c| c.name.clone()).collect::<Vec<_>>();
         if names(&cams) != names(&cap.cameras) {
-            return Err(Error::invalid(&refined, format!("its cameras {:?} are not the capture's {:?}", names(&cams), names(&cap.cameras))));
+            return Err(Error::invalid(
+                &refined,
+                format!("its cameras {:?} are not the capture's {:?}", names(&cams), names(&cap.cameras)),
+            ));
         }
         cap.cameras = cams;
     }

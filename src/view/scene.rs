@@ -111,7 +111,11 @@ impl Scene {
                 None => None,
             };
             let error_cm = t.map(|t| {
-                f.joints.iter().zip(&t.joints).map(|(a, b)| ((glam::Vec3::from(*a) - glam::Vec3::from(*b)).length() * 1e4).round() / 100.0).collect()
+                f.joints
+                    .iter()
+                    .zip(&t.joints)
+                    .map(|(a, b)| ((glam::Vec3::from(*a) - glam::Vec3::from(*b)).length() * 1e4).round() / 100.0)
+                    .collect()
             });
             frames.push(SceneFrame {
                 name: f.frame.clone(),
