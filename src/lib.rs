@@ -20,7 +20,8 @@
 //! ```
 //!
 //! Then [`export::write_all`] writes the run as BVH, CSV and TRC, [`eval::evaluate`] scores it
-//! against a ground truth, [`plot::write_plots`] and [`overlay::overlay`] draw it.
+//! against a ground truth, [`plot::write_plots`] and [`overlay::overlay`] draw it, and
+//! [`view::build`] makes its viewer, one HTML page that plays it.
 //!
 //! A take from start to finish is [`take::track_take`]; `batch`, `demo` and an embedding program
 //! call it as `track` does.
