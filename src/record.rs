@@ -57,6 +57,15 @@ impl FrameResult {
     }
 }
 
+/// A run as the user names it, its folder or its poses.json: the folder (where its refined
+/// calibration and exports are) and the poses.json.
+pub fn run_files(run: &std::path::Path) -> (std::path::PathBuf, std::path::PathBuf) {
+    match run.is_dir() {
+        true => (run.to_path_buf(), run.join("poses.json")),
+        false => (run.parent().unwrap_or(std::path::Path::new(".")).to_path_buf(), run.to_path_buf()),
+    }
+}
+
 /// The farthest a joint in a poses.json may lie from the world origin, in metres.
 pub const MAX_JOINT_M: f32 = 10_000.0;
 

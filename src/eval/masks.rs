@@ -48,10 +48,7 @@ pub struct Scored {
 /// capture's `silhouettes/`), with the cameras of the run's `calibration.refined.toml` where it
 /// refined them, else the capture's calibration (in `opts`' units and subset of cameras).
 pub fn score_paths(run: &Path, capture: &Path, masks: Option<&Path>, opts: &LoadOptions) -> Result<Scored> {
-    let (folder, poses) = match run.is_dir() {
-        true => (run.to_path_buf(), run.join("poses.json")),
-        false => (run.parent().unwrap_or(Path::new(".")).to_path_buf(), run.to_path_buf()),
-    };
+    let (folder, poses) = crate::record::run_files(run);
     let result = TrackResult::load(&poses)?;
     let masks = masks.map_or_else(|| capture.join(crate::capture::SILHOUETTES), Path::to_path_buf);
     let refined = folder.join(crate::take::REFINED_CALIBRATION);

@@ -137,7 +137,7 @@ pub fn evaluate(runs: &[(String, TrackResult)], truth: Option<&GroundTruth>) -> 
 pub fn evaluate_paths(runs: &[PathBuf], capture: &Path, exported: bool) -> Result<(Evaluation, bool)> {
     let mut loaded = Vec::new();
     for r in runs {
-        let p = if r.is_dir() { r.join("poses.json") } else { r.clone() };
+        let p = crate::record::run_files(r).1;
         let run = TrackResult::load(&p)?;
         let run = if exported { run.exported().into_owned() } else { run };
         loaded.push((p.display().to_string(), run));

@@ -35,10 +35,7 @@ pub struct Viewed {
 pub fn view_run(run: &Path, capture: Option<&Path>, load: &LoadOptions, out: &Path, opts: &ViewOptions, force: bool) -> Result<Viewed> {
     opts.check()?;
     check_out(out, force)?;
-    let (folder, poses) = match run.is_dir() {
-        true => (run.to_path_buf(), run.join("poses.json")),
-        false => (run.parent().unwrap_or(Path::new(".")).to_path_buf(), run.to_path_buf()),
-    };
+    let (folder, poses) = crate::record::run_files(run);
     let result = TrackResult::load(&poses)?;
     let from = match capture {
         Some(c) => CaptureFrom::Given(c.to_path_buf()),
