@@ -261,6 +261,7 @@ fn names_from_the_run_are_shown_as_text_and_a_page_without_a_capture_still_plays
     let rep = report(&dom);
     assert_eq!(rep["errors"], serde_json::json!([]), "{rep}");
     assert!(dom.contains("&lt;img src=x"), "the name is text in the page");
+    assert!(dom.contains("no cameras: no capture given"), "the page says why it has no camera");
     assert!(!dom.contains("<img src=\"x\"") && !dom.contains("<img src=x"), "no element was made of it");
     assert!(!dom.contains("<title>owned</title>"), "no script of the name ran");
     assert_eq!(rep["world_page"].as_array().unwrap().iter().filter_map(xy).count(), 21, "the skeleton is drawn without cameras");

@@ -103,6 +103,7 @@ pub fn build(result: &TrackResult, capture: Option<&Capture>, opts: &ViewOptions
             page.bytes_per_minute = p.bytes as f64 / p.frames.max(1) as f64 * result.fps * 60.0 / p.every as f64;
         }
     }
+    scene.no_pictures = page.no_pictures.clone();
     page.html = page::html(&scene)?;
     Ok(page)
 }

@@ -270,7 +270,7 @@
     rows.push(['frame', esc(fr.name) + ' (' + (S.frame + 1) + ' of ' + N + ')']);
     rows.push(['fitness', fmt(fr.fitness, 4)]);
     const flags = [fr.carried ? 'carried (fewer than two views)' : null, fr.recovered ? 're-searched (recovery)' : null].filter(Boolean);
-    rows.push(['views', fr.views + ' of ' + D.cameras.length + (flags.length ? ' · ' + flags.join(' · ') : '')]);
+    rows.push(['views', fr.views + (D.cameras.length ? ' of ' + D.cameras.length : '') + (flags.length ? ' · ' + flags.join(' · ') : '')]);
     if (fr.cut.length) rows.push(['cut by the border', fr.cut.map(camName).join(', ')]);
     if (fr.empty && fr.empty.length) rows.push(['empty silhouette', fr.empty.map(camName).join(', ')]);
     const p = pictureFrame(S.frame);
@@ -292,57 +292,87 @@
   // --- The timeline: fitness bars coloured by the frame's worst IoU, and rows for the frames
   // searched again, carried, and with views cut or empty.
   const GUTTER = 84;
-  function stripCanvas(c) {
-    // The height the page gives it, kept before the first resize for the pixel ratio.
-    if (!c.dataset.h) c.dataset.h = c.height;
-    const dpr = window.devicePixelRatio || 1, w = c.clientWidth, ch = +c.dataset.h;
-    c.width = Math.round(w * dpr); c.height = Math.round(ch * dpr); c.style.height = ch + 'px';
+  // A strip is painted once per size into a canvas of its own, then copied under the cursor on
+  // every draw: a long take's thousands of frames cost nothing while it plays. Where there are
+  // more frames than columns, a column shows its frames' worst (lowest IoU, largest error).
+  const strips = new Map();
+  function drawStrip(c, paint) {
+    if (!c.dataset.h) c.dataset.h = c.height; // the height the page gives it
+    const dpr = window.devicePixelRatio || 1, w = c.clientWidth, h = +c.dataset.h;
+    const cols = Math.max(1, Math.min(N, Math.floor(w - GUTTER))), dx = (w - GUTTER) / cols;
+    const at = (k) => Math.min(cols - 1, Math.floor((k * cols) / N));
+    let cached = strips.get(c);
+    if (!cached || cached.w !== w || cached.dpr !== dpr) {
+      const off = document.createElement('canvas');
+      off.width = Math.round(w * dpr); off.height = Math.round(h * dpr);
+      const ctx = off.getContext('2d');
+      ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+      ctx.fillStyle = '#1b1e23'; ctx.fillRect(0, 0, w, h);
+      ctx.font = '10px system-ui, sans-serif';
+      // Each column's frames, first to last.
+      const frames = (col) => { const out = []; for (let k = Math.floor((col * N + cols - 1) / cols); k < N && at(k) === col; k++) out.push(D.frames[k]); return out; };
+      paint(ctx, { w, h, cols, x: (col) => GUTTER + col * dx, dx: Math.max(1, dx), frames });
+      cached = { w, dpr, off };
+      strips.set(c, cached);
+    }
+    if (c.width !== cached.off.width || c.height !== cached.off.height) { c.width = cached.off.width; c.height = cached.off.height; c.style.height = h + 'px'; }
     const ctx = c.getContext('2d');
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    ctx.drawImage(cached.off, 0, 0);
     ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
-    ctx.fillStyle = '#1b1e23'; ctx.fillRect(0, 0, w, ch);
-    ctx.font = '10px system-ui, sans-serif';
-    return { ctx, w, h: ch, x: (k) => GUTTER + (k / N) * (w - GUTTER), dx: Math.max(1, (w - GUTTER) / N) };
+    ctx.fillStyle = '#fff';
+    ctx.fillRect(GUTTER + at(S.frame) * dx + Math.max(1, dx) / 2 - 1, 0, 2, h);
   }
 
   function iouColour(x) { return x === null ? '#555' : x >= D.good_iou ? '#3fa55a' : x >= D.failed_iou ? '#d08a20' : '#d64545'; }
 
-  function drawTimeline() {
-    const { ctx, h, x, dx } = stripCanvas($('timeline'));
-    const fit = D.frames.map((f) => f.fitness), lo = Math.min(...fit), hi = Math.max(...fit);
-    const bar = 30, rows = [['re-searched', (f) => f.recovered, '#b06cff'], ['carried', (f) => f.carried, '#9aa0aa'], ['cut / empty', (f) => f.cut.length > 0 || (f.empty && f.empty.length > 0), '#f0a030']];
+  let fitLo = Infinity, fitHi = -Infinity;
+  for (const f of D.frames) { fitLo = Math.min(fitLo, f.fitness); fitHi = Math.max(fitHi, f.fitness); }
+  const ROWS = [['re-searched', (f) => f.recovered, '#b06cff'], ['carried', (f) => f.carried, '#9aa0aa'], ['cut / empty', (f) => f.cut.length > 0 || (f.empty !== null && f.empty.length > 0), '#f0a030']];
+
+  // Fitness bars coloured by the worst camera's IoU, and a row per kind of trouble.
+  function paintTimeline(ctx, g) {
+    const bar = 30;
     ctx.fillStyle = '#8a8f99';
     ctx.fillText('fitness, IoU', 4, 18);
-    rows.forEach(([name], i) => ctx.fillText(name, 4, bar + 12 + 11 * i));
-    D.frames.forEach((f, k) => {
-      const ious = f.iou ? f.iou.filter((v) => v !== null) : null;
-      ctx.fillStyle = ious ? iouColour(ious.length ? Math.min(...ious) : 0) : '#4a6a8a';
-      const t = hi > lo ? (f.fitness - lo) / (hi - lo) : 1, bh = 4 + t * (bar - 6);
-      ctx.fillRect(x(k), bar - bh, dx, bh);
-      rows.forEach(([, has, colour], i) => { if (has(f)) { ctx.fillStyle = colour; ctx.fillRect(x(k), bar + 4 + 11 * i, dx, 8); } });
-    });
-    ctx.fillStyle = '#fff';
-    ctx.fillRect(x(S.frame) + dx / 2 - 1, 0, 2, h);
+    ROWS.forEach(([name], i) => ctx.fillText(name, 4, bar + 12 + 11 * i));
+    for (let col = 0; col < g.cols; col++) {
+      const fs = g.frames(col);
+      if (!fs.length) continue;
+      let fit = Infinity, iou = null, scored = false;
+      for (const f of fs) {
+        fit = Math.min(fit, f.fitness);
+        if (f.iou) { scored = true; for (const v of f.iou) if (v !== null) iou = iou === null ? v : Math.min(iou, v); }
+      }
+      ctx.fillStyle = scored ? iouColour(iou === null ? 0 : iou) : '#4a6a8a';
+      const t = fitHi > fitLo ? (fit - fitLo) / (fitHi - fitLo) : 1, bh = 4 + t * (bar - 6);
+      ctx.fillRect(g.x(col), bar - bh, g.dx, bh);
+      ROWS.forEach(([, has, colour], i) => { if (fs.some(has)) { ctx.fillStyle = colour; ctx.fillRect(g.x(col), bar + 4 + 11 * i, g.dx, 8); } });
+    }
   }
 
   // The error of each joint over the take (a synthetic capture's truth): green at 0, red at 10 cm.
-  function drawErrors() {
-    const c = $('errors');
-    if (!D.has_truth) { c.style.display = 'none'; return; }
-    const { ctx, h, x, dx } = stripCanvas(c), rh = (h - 6) / D.joint_names.length, every = Math.ceil(10 / rh);
+  function paintErrors(ctx, g) {
+    const rh = (g.h - 6) / D.joint_names.length, every = Math.ceil(10 / rh);
     ctx.fillStyle = '#8a8f99';
     ctx.fillText('error per joint', 4, 10);
     D.joint_names.forEach((name, j) => {
-      // As many names as fit, the others by their rows' order.
-      ctx.fillStyle = '#8a8f99';
-      if (j % every === 0 && j > 0) ctx.fillText(name, 4, 3 + (j + 1) * rh);
-      D.frames.forEach((f, k) => {
-        const t = Math.min(1, f.error_cm[j] / 10);
+      // As many names as fit; the rows keep the joints' order.
+      if (j % every === 0 && j > 0) { ctx.fillStyle = '#8a8f99'; ctx.fillText(name, 4, 3 + (j + 1) * rh); }
+      for (let col = 0; col < g.cols; col++) {
+        const fs = g.frames(col);
+        if (!fs.length) continue;
+        const t = Math.min(1, Math.max(...fs.map((f) => f.error_cm[j])) / 10);
         ctx.fillStyle = 'hsl(' + Math.round(120 * (1 - t)) + ',70%,' + (35 + 10 * t) + '%)';
-        ctx.fillRect(x(k), 3 + j * rh, dx + 0.5, rh - 0.5);
-      });
+        ctx.fillRect(g.x(col), 3 + j * rh, g.dx + 0.5, rh - 0.5);
+      }
     });
-    ctx.fillStyle = '#fff';
-    ctx.fillRect(x(S.frame) + dx / 2 - 1, 0, 2, h);
+  }
+
+  function drawTimeline() { drawStrip($('timeline'), paintTimeline); }
+  function drawErrors() {
+    if (!D.has_truth) { $('errors').style.display = 'none'; return; }
+    drawStrip($('errors'), paintErrors);
   }
 
   function seekFrom(c, e) {
