@@ -133,6 +133,22 @@ fn the_viewer_draws_the_run_where_its_cameras_see_it_offline_and_without_errors(
         assert!((got.0 - want.x as f64).abs() < 0.01 && (got.1 - want.y as f64).abs() < 0.01, "joint {j}: page {got:?}, tracker {want}");
     }
 
+    // The page's surface is the tracker's subdivision of the frame's pose (its cage kept to 0.1 mm).
+    let dims: vk_posetrack::body::BodyDims = serde_json::from_value(poses["body"].clone()).unwrap();
+    let model = vk_posetrack::body::BodyModel::new(dims, poses["levels"].as_u64().unwrap() as u32);
+    let pose: vk_posetrack::body::Pose = serde_json::from_value(poses["frames"][frame]["pose"].clone()).unwrap();
+    let (mut cage, mut refined) = (Vec::new(), Vec::new());
+    vk_posetrack::cpu::subdivide::subdivide(&model, &pose, glam::Mat3::IDENTITY, &mut cage, &mut refined);
+    let surface = r["surface"].as_array().expect("the page has the surface");
+    assert_eq!(surface.len(), refined.len());
+    for (i, (got, want)) in surface.iter().zip(&refined).enumerate() {
+        for k in 0..3 {
+            let d = (got[k].as_f64().unwrap() - want[k] as f64).abs();
+            assert!(d < 1.5e-4, "surface vertex {i}: page {got}, tracker {want} ({d} m apart)");
+        }
+    }
+    assert!(r["surface_faces_drawn"].as_u64().unwrap() * 3 > model.faces.len() as u64, "about half the faces face the eye: {r}");
+
     // And the screenshot has the joints where the page says, in the camera panel and in the world.
     let shot_path = d.path().join("viewer.png");
     let url = format!("file://{}#frame={frame}&camera={camera}&size={}x{}", page.display(), WINDOW.0, WINDOW.1);

@@ -19,6 +19,7 @@
 mod page;
 mod pictures;
 mod scene;
+mod surface;
 
 pub use page::{index_page, IndexRow};
 pub use scene::Scene;
@@ -91,12 +92,16 @@ pub fn build(result: &TrackResult, capture: Option<&Capture>, opts: &ViewOptions
     opts.check()?;
     let mut scene = Scene::new(result, capture)?;
     let mut page = Page { html: Vec::new(), picture_frames: 0, every: 1, picture_bytes: 0, bytes_per_minute: 0.0, no_pictures: None };
-    match (capture, result.body) {
+    let model = result.body.map(|dims| crate::body::BodyModel::new(dims, result.levels));
+    scene.no_surface = match &model {
+        Some(m) => surface::add(&mut scene, result, m),
+        None => Some("the run records no body".into()),
+    };
+    match (capture, &model) {
         (None, _) => page.no_pictures = Some("no capture given".into()),
         (Some(_), None) => page.no_pictures = Some("the run records no body, so its model cannot be drawn".into()),
-        (Some(cap), Some(dims)) => {
-            let model = crate::body::BodyModel::new(dims, result.levels);
-            let p = pictures::add(&mut scene, result, cap, &model, opts)?;
+        (Some(cap), Some(model)) => {
+            let p = pictures::add(&mut scene, result, cap, model, opts)?;
             page.picture_frames = p.frames;
             page.every = p.every;
             page.picture_bytes = p.bytes;

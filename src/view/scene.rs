@@ -36,6 +36,9 @@ pub struct Scene {
     pub picture_every: usize,
     /// Why there are no pictures, where there are none.
     pub no_pictures: Option<String>,
+    /// The model's surface (`view::surface`), or why it is left out.
+    pub surface: Option<SceneSurface>,
+    pub no_surface: Option<String>,
 }
 
 /// A camera as `camera::Projector` holds it (rotation row-major), with its centre and its fit.
@@ -82,6 +85,20 @@ pub struct SceneFrame {
     pub error_cm: Option<Vec<f32>>,
     /// Per camera, its picture and the model's outline over it, on every `picture_every`-th frame.
     pub pictures: Option<Vec<ScenePicture>>,
+    /// The posed cage (`view::surface`), where the page has the surface.
+    pub cage: Option<String>,
+}
+
+/// What the page refines each frame's cage with (`body::Stencil`, rows as offsets into the
+/// indices and weights) and the refined quads, counter-clockwise seen from outside.
+#[derive(Debug, Clone, Serialize)]
+pub struct SceneSurface {
+    pub offsets: Vec<u32>,
+    pub indices: Vec<u32>,
+    pub weights: Vec<f32>,
+    pub faces: Vec<[u32; 4]>,
+    pub cage_vertices: usize,
+    pub step: f32,
 }
 
 /// One camera's picture of a frame (`view::pictures` makes them).
@@ -130,6 +147,7 @@ impl Scene {
                 truth: t.map(|t| t.joints.iter().map(hundredth_mm).collect()),
                 error_cm,
                 pictures: None,
+                cage: None,
             });
         }
         Ok(Scene {
@@ -150,6 +168,8 @@ impl Scene {
             has_truth: truth.is_some(),
             picture_every: 1,
             no_pictures: None,
+            surface: None,
+            no_surface: None,
         })
     }
 }

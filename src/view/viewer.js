@@ -16,7 +16,7 @@
   const $ = (id) => document.getElementById(id);
   const N = D.frames.length;
   const COLOURS = { bone: '#ffb300', joint: '#ffe600', truth: '#4aa3ff', outline: '#00e5ff', shadow: 'rgba(0,0,0,0.45)', grid: '#2c3038', axisX: '#a33', axisY: '#3a3', frustum: '#8a8f99', frustumOn: '#ffffff' };
-  const S = { frame: 0, camera: 0, playing: false, speed: 1, truth: D.has_truth, last: null, acc: 0, draws: [], played: 0, missed: 0, ready: null };
+  const S = { frame: 0, camera: 0, playing: false, speed: 1, truth: D.has_truth, surface: true, last: null, acc: 0, draws: [], played: 0, missed: 0, ready: null };
 
   // --- Projection into a camera, as camera::Projector::project (distortion included).
   function project(cam, p) {
@@ -61,7 +61,7 @@
     for (const p of pts) r = Math.max(r, Math.hypot(p[0] - subject[0], p[1] - subject[1]));
     return { subject, radius: r };
   })();
-  const orbit = { target: [extent.subject[0], extent.subject[1], Math.max(0.8, extent.subject[2])], az: -2.2, el: 0.45, dist: 1.7 * extent.radius + 1 };
+  const orbit = { target: [extent.subject[0], extent.subject[1], Math.max(0.8, extent.subject[2])], az: -2.2, el: 0.45, dist: 1.4 * extent.radius + 1 };
 
   function eyeBasis() {
     const ce = Math.cos(orbit.el);
@@ -117,6 +117,53 @@
     return { segs, top: [world[0], world[1]] };
   }
 
+  // --- The model's surface, where the page has it (view/surface.rs): the frame's cage refined
+  // by the stencil as cpu::subdivide::apply_stencil does, the faces towards the eye shaded and
+  // painted far to near, half transparent so that the skeleton shows through.
+  const surf = D.surface;
+  let surfaceCache = { frame: -1, verts: null };
+  function surfaceOf(k) {
+    if (surfaceCache.frame === k) return surfaceCache.verts;
+    const fr = D.frames[k], bin = atob(fr.cage), dv = new DataView(new ArrayBuffer(bin.length));
+    for (let i = 0; i < bin.length; i++) dv.setUint8(i, bin.charCodeAt(i));
+    const root = fr.joints[0], cage = new Float64Array(3 * surf.cage_vertices);
+    for (let i = 0; i < cage.length; i++) cage[i] = root[i % 3] + dv.getInt16(2 * i, true) * surf.step;
+    const verts = [];
+    for (let r = 0; r + 1 < surf.offsets.length; r++) {
+      let x = 0, y = 0, z = 0;
+      for (let e = surf.offsets[r]; e < surf.offsets[r + 1]; e++) {
+        const c = 3 * surf.indices[e], w = surf.weights[e];
+        x += cage[c] * w; y += cage[c + 1] * w; z += cage[c + 2] * w;
+      }
+      verts.push([x, y, z]);
+    }
+    surfaceCache = { frame: k, verts };
+    return verts;
+  }
+
+  function drawSurface(ctx, k) {
+    const verts = surfaceOf(k), view = verts.map(toView), eye = world.basis.eye, faces = [];
+    for (const f of surf.faces) {
+      const p = f.map((i) => verts[i]), v = f.map((i) => view[i]);
+      if (v.some((q) => q[2] < NEAR3)) continue;
+      // The diagonals' cross product points out of a face counter-clockwise from outside.
+      const n = norm(cross(sub(p[2], p[0]), sub(p[3], p[1])));
+      const centre = mul(add(add(p[0], p[1]), add(p[2], p[3])), 0.25), toEye = norm(sub(eye, centre));
+      const facing = dot(n, toEye);
+      if (facing <= 0) continue;
+      faces.push([v[0][2] + v[1][2] + v[2][2] + v[3][2], 0.35 + 0.65 * facing, v]);
+    }
+    faces.sort((a, b) => b[0] - a[0]);
+    report.faces = faces.length;
+    for (const [, shade, v] of faces) {
+      ctx.beginPath();
+      v.forEach((q, i) => { const s = toScreen(q); if (i) ctx.lineTo(s[0], s[1]); else ctx.moveTo(s[0], s[1]); });
+      ctx.closePath();
+      ctx.fillStyle = 'rgba(' + Math.round(175 * shade) + ',' + Math.round(195 * shade) + ',' + Math.round(220 * shade) + ',0.55)';
+      ctx.fill();
+    }
+  }
+
   const report = { world: [], cameras: [] };
   const hash = new URLSearchParams(location.hash.slice(1));
   const reporting = hash.has('report');
@@ -159,6 +206,7 @@
     const fr = D.frames[S.frame];
     // The skeleton's shadow on the floor, the truth, then the tracked skeleton and its joints.
     strokeSegments(ctx, bones(fr.joints.map((p) => [p[0], p[1], 0])), COLOURS.shadow, 4);
+    if (S.surface && surf && fr.cage) drawSurface(ctx, S.frame);
     if (S.truth && fr.truth) strokeSegments(ctx, bones(fr.truth), COLOURS.truth, 2.5);
     strokeSegments(ctx, bones(fr.joints), COLOURS.bone, 3.5);
     report.world = fr.joints.map((p) => {
@@ -432,6 +480,9 @@
     });
     $('truthToggle').style.display = D.has_truth ? '' : 'none';
     $('showTruth').onchange = (e) => { S.truth = e.target.checked; draw(); };
+    $('surfaceToggle').style.display = surf ? '' : 'none';
+    $('surfaceToggle').title = D.no_surface || '';
+    $('showSurface').onchange = (e) => { S.surface = e.target.checked; draw(); };
     $('slider').max = N - 1;
     $('slider').oninput = (e) => setFrame(+e.target.value);
     $('play').onclick = () => setPlaying(!S.playing);
@@ -496,6 +547,8 @@
       camera_page: (panel.uv || []).map((q) => (q ? [r.left + q[0] * panel.scale[0], r.top + q[1] * panel.scale[1]] : null)),
       world_panel: { left: wr.left, top: wr.top, width: wr.width, height: wr.height, inner: [world.w, world.h] },
       window: [window.innerWidth, window.innerHeight],
+      surface: surf && D.frames[S.frame].cage ? surfaceOf(S.frame) : null,
+      surface_faces_drawn: report.faces,
       world_page: report.world.map((s) => (s ? [wr.left + s[0], wr.top + s[1]] : null)),
       draw_ms: S.draws,
       played: S.played,
