@@ -118,8 +118,9 @@
   }
 
   // --- The model's surface, where the page has it (view/surface.rs): the frame's cage refined
-  // by the stencil as cpu::subdivide::apply_stencil does, the faces towards the eye shaded and
-  // painted far to near, half transparent so that the skeleton shows through.
+  // by the stencil as cpu::subdivide::apply_stencil does, the faces towards the eye shaded in a
+  // few levels, each level one half-transparent path (a few fills a frame, not one a face; the
+  // skeleton shows through).
   const surf = D.surface;
   let surfaceCache = { frame: -1, verts: null };
   function surfaceOf(k) {
@@ -151,18 +152,22 @@
       const centre = mul(add(add(p[0], p[1]), add(p[2], p[3])), 0.25), toEye = norm(sub(eye, centre));
       const facing = dot(n, toEye);
       if (facing <= 0) continue;
-      faces.push([v[0][2] + v[1][2] + v[2][2] + v[3][2], 0.35 + 0.65 * facing, v]);
+      faces.push([Math.min(LEVELS - 1, Math.floor(facing * LEVELS)), v]);
     }
-    faces.sort((a, b) => b[0] - a[0]);
     report.faces = faces.length;
-    for (const [, shade, v] of faces) {
-      ctx.beginPath();
-      v.forEach((q, i) => { const s = toScreen(q); if (i) ctx.lineTo(s[0], s[1]); else ctx.moveTo(s[0], s[1]); });
-      ctx.closePath();
-      ctx.fillStyle = 'rgba(' + Math.round(175 * shade) + ',' + Math.round(195 * shade) + ',' + Math.round(220 * shade) + ',0.55)';
-      ctx.fill();
+    const paths = Array.from({ length: LEVELS }, () => new Path2D());
+    for (const [level, v] of faces) {
+      const path = paths[level];
+      v.forEach((q, i) => { const s = toScreen(q); if (i) path.lineTo(s[0], s[1]); else path.moveTo(s[0], s[1]); });
+      path.closePath();
     }
+    paths.forEach((path, level) => {
+      const shade = 0.35 + 0.65 * (level + 0.5) / LEVELS;
+      ctx.fillStyle = 'rgba(' + Math.round(175 * shade) + ',' + Math.round(195 * shade) + ',' + Math.round(220 * shade) + ',0.55)';
+      ctx.fill(path);
+    });
   }
+  const LEVELS = 6;
 
   const report = { world: [], cameras: [] };
   const hash = new URLSearchParams(location.hash.slice(1));
