@@ -1,6 +1,6 @@
 //! The viewer of a run: one self-contained HTML page (its script, its styles and the run's data
-//! inside it; no network, no server) that plays the tracked skeleton in the world with the floor
-//! and the cameras, the per-frame evidence on a timeline (fitness, IoU per camera, views cut or
+//! inside it; no network, no server) that plays the tracked skeleton and the model's surface in
+//! the world with the floor and the cameras, the per-frame evidence on a timeline (fitness, IoU per camera, views cut or
 //! empty, frames searched again or carried), the selected camera's picture with the model's
 //! outline and the projected skeleton over it, and, for a synthetic capture, the true skeleton
 //! and the error per joint over time.
