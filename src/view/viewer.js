@@ -117,6 +117,13 @@
     return { segs, top: [world[0], world[1]] };
   }
 
+  // The bytes of base64 text (the outlines and the cages: little-endian integers, view/*.rs).
+  function bytes(b64) {
+    const bin = atob(b64), view = new DataView(new ArrayBuffer(bin.length));
+    for (let i = 0; i < bin.length; i++) view.setUint8(i, bin.charCodeAt(i));
+    return view;
+  }
+
   // --- The model's surface, where the page has it (view/surface.rs): the frame's cage refined
   // by the stencil as cpu::subdivide::apply_stencil does, the faces towards the eye shaded in a
   // few levels, each level one half-transparent path (a few fills a frame, not one a face; the
@@ -125,8 +132,7 @@
   let surfaceCache = { frame: -1, verts: null };
   function surfaceOf(k) {
     if (surfaceCache.frame === k) return surfaceCache.verts;
-    const fr = D.frames[k], bin = atob(fr.cage), dv = new DataView(new ArrayBuffer(bin.length));
-    for (let i = 0; i < bin.length; i++) dv.setUint8(i, bin.charCodeAt(i));
+    const fr = D.frames[k], dv = bytes(fr.cage);
     const root = fr.joints[0], cage = new Float64Array(3 * surf.cage_vertices);
     for (let i = 0; i < cage.length; i++) cage[i] = root[i % 3] + dv.getInt16(2 * i, true) * surf.step;
     const verts = [];
@@ -253,9 +259,7 @@
   function outline(p, v) {
     const key = p + '/' + v;
     if (!outlines.has(key)) {
-      const bin = atob(D.frames[p].pictures[v].outline), view = new DataView(new ArrayBuffer(bin.length));
-      for (let i = 0; i < bin.length; i++) view.setUint8(i, bin.charCodeAt(i));
-      const px = new Uint16Array(bin.length / 2);
+      const view = bytes(D.frames[p].pictures[v].outline), px = new Uint16Array(view.byteLength / 2);
       for (let i = 0; i < px.length; i++) px[i] = view.getUint16(2 * i, true);
       outlines.set(key, px);
       if (outlines.size > 256) outlines.delete(outlines.keys().next().value);
