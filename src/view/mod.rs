@@ -53,22 +53,24 @@ impl Default for ViewOptions {
 }
 
 impl ViewOptions {
-    /// Checks the numbers before any work.
+    /// The picture's longer side, pixels: a thumbnail's to a 4K frame's.
+    pub const PICTURE_SIZE: (f64, f64) = (16.0, 4096.0);
+    /// JPEG's quality scale.
+    pub const QUALITY: (f64, f64) = (1.0, 100.0);
+    /// The pictures' budget, megabytes: a kilobyte to what no browser opens.
+    pub const BUDGET_MB: (f64, f64) = (1e-3, 10_000.0);
+
+    /// Checks the numbers before any work (`limits::check`, naming the flag).
     pub fn check(&self) -> Result<()> {
-        let bad = |w: String| Err(Error::Usage(w));
-        if !(16..=4096).contains(&self.picture_size) {
-            return bad(format!("`picture-size` {}: 16 to 4096 pixels", self.picture_size));
+        let flag =
+            |name: &str, value: f64, range| crate::limits::check(value, range).map(drop).map_err(|e| Error::Usage(format!("`{name}` {e}")));
+        flag("picture-size", self.picture_size as f64, Self::PICTURE_SIZE)?;
+        flag("picture-quality", self.quality as f64, Self::QUALITY)?;
+        flag("picture-budget", self.budget_mb, Self::BUDGET_MB)?;
+        match self.every {
+            Some(0) => Err(Error::Usage("`picture-every` 0: a picture every 1 frame or more".into())),
+            _ => Ok(()),
         }
-        if !(1..=100).contains(&self.quality) {
-            return bad(format!("`picture-quality` {}: 1 to 100", self.quality));
-        }
-        if self.every == Some(0) {
-            return bad("`picture-every` 0: a picture every 1 frame or more".into());
-        }
-        if !(self.budget_mb.is_finite() && self.budget_mb > 0.0 && self.budget_mb <= 10_000.0) {
-            return bad(format!("`picture-budget` {} MB: more than 0, at most 10000", self.budget_mb));
-        }
-        Ok(())
     }
 }
 

@@ -45,18 +45,19 @@ pub(super) fn add(scene: &mut Scene, r: &TrackResult, cap: &Capture, model: &Bod
         sf.empty = cap.silhouettes.counts_known(f).map(empty_of);
     }
     let cpu = CpuBackend::new(model.clone(), &cap.cameras, r.pso);
-    let every = match opts.every {
-        Some(e) => e,
-        None => {
-            // The first frame's pictures tell what one frame costs; the spacing keeps the take's under the budget.
-            let first = frame_pictures(cap, &cpu, &r.frames[0].pose, at[0], &sizes, opts.quality)?;
-            let per_frame: usize = first.0.iter().map(|p| p.src.len() + p.outline.len()).sum();
-            (r.frames.len() * per_frame).div_ceil((opts.budget_mb * 1e6) as usize).max(1)
-        }
-    };
+    // The first frame has a picture at any spacing; its pictures tell what one frame costs, and
+    // the default spacing keeps the take's under the budget.
+    let mut first = Some(frame_pictures(cap, &cpu, &r.frames[0].pose, at[0], &sizes, opts.quality)?);
+    let every = opts.every.unwrap_or_else(|| {
+        let per_frame: usize = first.iter().flat_map(|f| &f.0).map(|p| p.src.len() + p.outline.len()).sum();
+        (r.frames.len() * per_frame).div_ceil((opts.budget_mb * 1e6) as usize).max(1)
+    });
     let (mut frames, mut bytes) = (0, 0);
     for k in (0..r.frames.len()).step_by(every) {
-        let (pictures, iou, empty) = frame_pictures(cap, &cpu, &r.frames[k].pose, at[k], &sizes, opts.quality)?;
+        let (pictures, iou, empty) = match first.take() {
+            Some(f) => f,
+            None => frame_pictures(cap, &cpu, &r.frames[k].pose, at[k], &sizes, opts.quality)?,
+        };
         bytes += pictures.iter().map(|p| p.src.len() + p.outline.len()).sum::<usize>();
         frames += 1;
         let sf = &mut scene.frames[k];

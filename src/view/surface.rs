@@ -19,8 +19,8 @@ pub const CAGE_STEP: f32 = 1e-4;
 /// Adds the surface to `scene` where its cages fit [`SURFACE_BUDGET`]; otherwise a line saying why
 /// it is left out.
 pub(super) fn add(scene: &mut Scene, r: &TrackResult, model: &BodyModel) -> Option<String> {
-    let per_frame = base64::engine::general_purpose::STANDARD.encode(vec![0u8; model.cage.local.len() * 6]).len();
-    if per_frame * r.frames.len() > SURFACE_BUDGET {
+    let per_frame = base64::encoded_len(model.cage.local.len() * 6, true).unwrap_or(usize::MAX);
+    if per_frame.saturating_mul(r.frames.len()) > SURFACE_BUDGET {
         return Some(format!(
             "the model's surface left out: {} frames' cages would take {:.1} MB (at most {:.0} MB)",
             r.frames.len(),

@@ -582,7 +582,8 @@
   }
   if (hash.has('frame')) S.frame = Math.max(0, Math.min(N - 1, +hash.get('frame') || 0));
   setCamera(S.camera);
-  window.vkView = { state: S, setFrame, setCamera, setPlaying, writeReport, project };
+  // What benches/view_browser.mjs drives.
+  window.vkView = { state: S, setFrame, setCamera, setPlaying };
   if (hash.has('play')) setPlaying(true);
   requestAnimationFrame(tick);
 })();
