@@ -191,11 +191,14 @@ fn view_refuses_what_it_must_not_write_over_and_numbers_out_of_range() {
     assert!(o.status.success(), "{}", stderr(&o));
     let view =
         |out: &Path, extra: &[&str]| run(&[&["view", run_dir.to_str().unwrap(), "--out", out.to_str().unwrap()][..], extra].concat());
-    // The capture poses.json names is found; the page is written, then kept unless --force.
+    // The capture poses.json names is said, not read (a poses.json from elsewhere could name any
+    // folder here); the page is written, then kept unless --force.
     let out = d.path().join("v.html");
     let o = view(&out, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains("the one poses.json names"), "{}", stderr(&o));
+    assert!(stderr(&o).contains(&format!("poses.json names `{}`", cap.display())), "{}", stderr(&o));
+    let page = std::fs::read_to_string(&out).unwrap();
+    assert!(!page.contains("data:image/"), "no picture of the named capture went into the page");
     let o = view(&out, &[]);
     assert_clean_failure(&o, &["v.html", "already exists"]);
     assert!(view(&out, &["--force"]).status.success());

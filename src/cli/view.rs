@@ -1,5 +1,5 @@
 use std::path::PathBuf;
-use vk_posetrack::take::view::{view_run, CaptureFrom};
+use vk_posetrack::take::view::view_run;
 use vk_posetrack::view::ViewOptions;
 
 /// How the camera pictures go into a viewer page (`view`, and `track --view`, `batch --view`).
@@ -36,8 +36,8 @@ impl PictureArgs {
 pub struct Args {
     /// A run: its folder (holding poses.json) or the poses.json itself
     pub run: PathBuf,
-    /// The capture the run tracked, for its pictures, silhouettes and ground truth (default: the
-    /// folder poses.json names, where there is one)
+    /// The capture the run tracked, for its pictures, silhouettes and ground truth (without it
+    /// the page shows the skeleton alone; the folder poses.json names is said, not read)
     #[arg(long)]
     pub capture: Option<PathBuf>,
     /// The page to write: one HTML file holding everything it shows (open it in any browser,
@@ -55,10 +55,11 @@ pub struct Args {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let v = view_run(&a.run, a.capture.as_deref(), &a.capture_args.options(None), &a.out, &a.pictures.options(), a.force)?;
-    match &v.capture {
-        CaptureFrom::Given(_) => {}
-        CaptureFrom::Recorded(c) => eprintln!("capture: {} (the one poses.json names)", c.display()),
-        CaptureFrom::None(why) => eprintln!("no capture: {why}; the page shows the skeleton alone (give --capture)"),
+    if a.capture.is_none() {
+        eprintln!(
+            "no capture given: the page shows the skeleton alone (poses.json names `{}`; --capture CAP adds its pictures)",
+            v.recorded_capture
+        );
     }
     let p = &v.page;
     let mb = |b: f64| b / 1e6;

@@ -11,49 +11,27 @@ use std::path::{Path, PathBuf};
 /// The page's file in a take's output set (`TakeOptions::view`).
 pub const VIEW_PAGE: &str = "view.html";
 
-/// Where the capture came from.
-#[derive(Debug, Clone, PartialEq)]
-pub enum CaptureFrom {
-    Given(PathBuf),
-    /// The folder the run's poses.json names.
-    Recorded(PathBuf),
-    /// None: given none, and the run names none that is a folder here.
-    None(String),
-}
-
-/// A written page.
+/// A written page, and the capture the run's poses.json names (a hint for `capture`: it is not
+/// read unless given, since a poses.json from elsewhere could name any folder of this machine,
+/// whose pictures would go into a page meant to be passed on).
 pub struct Viewed {
     pub out: PathBuf,
     pub page: Page,
-    pub capture: CaptureFrom,
+    pub recorded_capture: String,
 }
 
 /// Writes the viewer of the run at `run` (its folder, or its poses.json) to `out`, with the
-/// capture at `capture` (default: the one the run names, where that is a folder) read with `load`
-/// (the run's cameras where `load` names none). An existing `out` is refused unless `force`, and
-/// is never anything but a regular file.
+/// capture at `capture`, where given, read with `load` (the run's cameras where `load` names
+/// none). An existing `out` is refused unless `force`, and is never anything but a regular file.
 pub fn view_run(run: &Path, capture: Option<&Path>, load: &LoadOptions, out: &Path, opts: &ViewOptions, force: bool) -> Result<Viewed> {
     opts.check()?;
     check_out(out, force)?;
     let (folder, poses) = crate::record::run_files(run);
     let result = TrackResult::load(&poses)?;
-    let from = match capture {
-        Some(c) => CaptureFrom::Given(c.to_path_buf()),
-        None => {
-            let named = PathBuf::from(&result.capture);
-            match named.is_dir() {
-                true => CaptureFrom::Recorded(named),
-                false => CaptureFrom::None(format!("{} names `{}`, not a folder here", poses.display(), result.capture)),
-            }
-        }
-    };
-    let cap = match &from {
-        CaptureFrom::Given(c) | CaptureFrom::Recorded(c) => Some(load_as_tracked(c, &folder, &result, load)?),
-        CaptureFrom::None(_) => None,
-    };
+    let cap = capture.map(|c| load_as_tracked(c, &folder, &result, load)).transpose()?;
     let page = crate::view::build(&result, cap.as_ref(), opts)?;
     crate::error::write_atomic(out, &page.html)?;
-    Ok(Viewed { out: out.to_path_buf(), page, capture: from })
+    Ok(Viewed { out: out.to_path_buf(), page, recorded_capture: result.capture })
 }
 
 /// Refuses an `out` that exists (unless `force`) or is not a regular file: a folder, a link or a
