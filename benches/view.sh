@@ -8,7 +8,9 @@
 # the same clip and rig (the same world, so its poses are the 1080p take's; a small swarm, as
 # only the page is measured). With CAPTURE_WITH_VIDEOS (the Pose2Sim demo), also the page's size
 # with that recording's video frames: a stand-in run (the synthetic take's poses, renamed frames),
-# so that only its pictures' sizes are figures (the video capture's frames are named 0, 1, ...). Needs node and npm (playwright-core is installed
+# so that only its pictures' sizes are figures (the video capture's frames are named 0, 1, ...).
+# Last, a long take without a capture: the run's 100 frames repeated to 20,000 (a carried frame
+# every 997, a re-searched one every 1,499), for the timeline's and the surface's budgets. Needs node and npm (playwright-core is installed
 # into WORKDIR) and Chromium at /usr/bin/chromium (or CHROMIUM).
 set -euo pipefail
 bin=$(realpath "${1:?usage: view.sh BINARY WORKDIR [CAPTURE_WITH_VIDEOS]}")
@@ -29,12 +31,12 @@ done
 [ -d node_modules/playwright-core ] || npm install --silent --prefix . playwright-core@1.64.1 >/dev/null
 cp "$here/view_browser.mjs" .
 
-page() { # NAME RUN CAPTURE: the page written (timed), its size, then the browser's figures
+page() { # NAME RUN [CAPTURE]: the page written (timed, its peak memory), its size, the browser's figures
   local start wall
   start=$(date +%s.%N)
-  "$bin" view "$2" --capture "$3" --out "$1.html" --force 2>"$1.log" >/dev/null
+  /usr/bin/time -f "peak memory %M kB" "$bin" view "$2" ${3:+--capture "$3"} --out "$1.html" --force 2>"$1.log" >/dev/null
   wall=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN {printf "%.1f", b - a}')
-  echo "$1: written in $wall s; $(grep pictures "$1.log"); $(stat -c %s "$1.html") bytes"
+  echo "$1: written in $wall s, $(grep 'peak memory' "$1.log"); $(grep -h 'pictures\|surface' "$1.log" | tr '\n' ' '); $(stat -c %s "$1.html") bytes"
   node view_browser.mjs "$PWD/$1.html" 5 "$chrome"
 }
 page synthetic run hd
@@ -53,3 +55,20 @@ json.dump(r, open("standin/poses.json", "w"))
 EOF
   page videos standin "$videos"
 fi
+mkdir -p long
+python3 - <<'EOF'
+import copy, json
+r = json.load(open("run/poses.json"))
+frames = []
+for i in range(20000):
+    f = copy.deepcopy(r["frames"][i % len(r["frames"])])
+    f["frame"] = f"{i:06d}"
+    f["carried"] = f["carried"] or i % 997 == 0
+    f["recovered"] = f["recovered"] or i % 1499 == 0
+    frames.append(f)
+r["frames"] = frames
+for k in ["view_fit", "filtered"]:
+    r.pop(k, None)
+json.dump(r, open("long/poses.json", "w"))
+EOF
+page long long

@@ -73,6 +73,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             mb(p.bytes_per_minute)
         ),
     }
+    if let Some(why) = &p.no_surface {
+        eprintln!("{why}");
+    }
     println!("wrote {} ({:.1} MB)", v.out.display(), mb(p.html.len() as f64));
     Ok(())
 }

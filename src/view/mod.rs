@@ -84,8 +84,9 @@ pub struct Page {
     /// would take at this spacing.
     pub picture_bytes: usize,
     pub bytes_per_minute: f64,
-    /// Why the page has no camera pictures, where it has none.
+    /// Why the page has no camera pictures, or no model surface, where it has none.
     pub no_pictures: Option<String>,
+    pub no_surface: Option<String>,
 }
 
 /// The viewer page of `result`, with `capture` (its frames found by name, its cameras the ones the
@@ -93,7 +94,15 @@ pub struct Page {
 pub fn build(result: &TrackResult, capture: Option<&Capture>, opts: &ViewOptions) -> Result<Page> {
     opts.check()?;
     let mut scene = Scene::new(result, capture)?;
-    let mut page = Page { html: Vec::new(), picture_frames: 0, every: 1, picture_bytes: 0, bytes_per_minute: 0.0, no_pictures: None };
+    let mut page = Page {
+        html: Vec::new(),
+        picture_frames: 0,
+        every: 1,
+        picture_bytes: 0,
+        bytes_per_minute: 0.0,
+        no_pictures: None,
+        no_surface: None,
+    };
     let model = result.body.map(|dims| crate::body::BodyModel::new(dims, result.levels));
     scene.no_surface = match &model {
         Some(m) => surface::add(&mut scene, result, m),
@@ -111,6 +120,7 @@ pub fn build(result: &TrackResult, capture: Option<&Capture>, opts: &ViewOptions
         }
     }
     scene.no_pictures = page.no_pictures.clone();
+    page.no_surface = scene.no_surface.clone();
     page.html = page::html(&scene)?;
     Ok(page)
 }
